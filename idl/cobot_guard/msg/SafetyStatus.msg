@@ -1,0 +1,24 @@
+# cobot_guard/msg/SafetyStatus: same field order and types as SafetyStatus.idl.
+uint8 MODE_NORMAL=0
+uint8 MODE_REDUCED=1
+uint8 MODE_PROTECTIVE_STOP=2
+uint8 MODE_FAULT_STOP=3
+uint8 MODE_HAND_GUIDING=4
+builtin_interfaces/Time stamp
+uint8 mode
+string mode_name
+float64 speed_scaling
+float64 min_distance_m
+float64 protective_distance_m
+geometry_msgs/Point closest_point_robot_m
+geometry_msgs/Point closest_point_human_m
+string limiting_link
+string limiting_rule
+uint8 body_region_id
+float64 human_speed_m_per_s
+float64 robot_speed_m_per_s
+float64 v_rel_max_m_per_s
+float64 effective_mass_kg
+float64 reflected_mass_kg
+float64 cycle_latency_s
+string fault_reason

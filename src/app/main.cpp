@@ -1,0 +1,334 @@
+// cobot-guard: the command line. Exit codes: 0 success, 1 runtime failure (DDS, timeout),
+// 2 bad configuration or usage.
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include "app/json_out.hpp"
+#include "config/config.hpp"
+#include "core/clock.hpp"
+#include "model/robot_model.hpp"
+#include "service/service.hpp"
+#include "transport/transport.hpp"
+
+namespace cg = cobot_guard;
+using nlohmann::json;
+
+namespace {
+
+constexpr int kExitRuntime = 1;
+constexpr int kExitConfig = 2;
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+/// Options shared by every subcommand that touches DDS.
+struct DdsOptions {
+  std::optional<int> domain;
+  std::string dds_config;
+  std::string cell_file;
+};
+
+void add_dds_options(CLI::App* cmd, DdsOptions& o, bool cell_required) {
+  auto* cfg = cmd->add_option("--config", o.cell_file, "Cell YAML (gives the robot and domain)")
+                  ->check(CLI::ExistingFile);
+  if (cell_required) cfg->required();
+  cmd->add_option("--domain", o.domain, "DDS domain id (default: the cell's, else 0)")
+      ->check(CLI::Range(0, 232));
+  cmd->add_option("--dds-config", o.dds_config,
+                  "Cyclone DDS XML (default: the cell's dds.config, else the bundled "
+                  "config/cyclonedds.xml)")
+      ->check(CLI::ExistingFile);
+}
+
+std::filesystem::path default_dds_config() {
+#ifdef COBOT_GUARD_DEFAULT_DDS_CONFIG
+  const std::filesystem::path p = COBOT_GUARD_DEFAULT_DDS_CONFIG;
+  if (std::filesystem::exists(p)) return p;
+#endif
+  return {};
+}
+
+struct DdsSetup {
+  int domain = 0;
+  std::filesystem::path xml;
+};
+
+DdsSetup resolve_dds(const DdsOptions& o, const cg::CellConfig* cell) {
+  DdsSetup s;
+  s.domain = o.domain ? *o.domain : (cell != nullptr ? cell->dds_domain : 0);
+  if (!o.dds_config.empty()) {
+    s.xml = o.dds_config;
+  } else if (cell != nullptr && !cell->dds_config.empty()) {
+    s.xml = cell->dds_config;
+  } else {
+    s.xml = default_dds_config();
+  }
+  return s;
+}
+
+std::vector<double> parse_list(const std::string& text, const char* what) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
+    if (item.empty() || used != item.size() || !std::isfinite(v)) {
+      throw CLI::ValidationError(what, "'" + item + "' is not a finite number");
+    }
+    out.push_back(v);
+  }
+  return out;
+}
+
+int cmd_check_config(const std::string& file) {
+  if (cg::detect_config_kind(file) == cg::ConfigKind::kRobot) {
+    std::cout << cg::app::to_json(cg::load_robot_model(file)).dump(2) << "\n";
+  } else {
+    std::cout << cg::app::to_json(cg::load_cell(file)).dump(2) << "\n";
+  }
+  return 0;
+}
+
+int cmd_model(const std::string& file, const std::string& q_text) {
+  const cg::RobotModel model = cg::load_robot_model(file);
+  const std::vector<double> q = parse_list(q_text, "--q");
+  if (q.size() != model.dof()) {
+    throw CLI::ValidationError("--q", "expected " + std::to_string(model.dof()) +
+                                          " joint values for " + model.name + ", got " +
+                                          std::to_string(q.size()));
+  }
+  cg::RobotData data;
+  cg::forward_kinematics(model, data, q);
+  json frames = json::array();
+  for (std::size_t i = 1; i <= model.dof(); ++i) {
+    frames.push_back(cg::app::matrix_rows(data.X_BL[i].matrix()));
+  }
+  const json out = {{"robot", model.name},
+                    {"q", q},
+                    {"T_base_flange", cg::app::matrix_rows(data.X_BL[model.dof()].matrix())},
+                    {"T_base_tool", cg::app::matrix_rows(data.X_BT.matrix())},
+                    {"link_frames", frames}};
+  std::cout << out.dump(2) << "\n";
+  return 0;
+}
+
+template <class T, class ToJson>
+int echo_loop(const cg::transport::Participant& p, const std::string& topic,
+              const cg::transport::Qos& qos, long count, double timeout_s, ToJson to_json) {
+  cg::transport::Reader<T> reader(p, topic, qos);
+  cg::transport::Waitset ws(p);
+  ws.attach(reader.handle());
+  T sample{};
+  long printed = 0;
+  const std::int64_t start = cg::steady_now_ns();
+  while (!g_stop.load() && (count <= 0 || printed < count)) {
+    if (timeout_s > 0 && cg::steady_now_ns() - start > cg::seconds_to_ns(timeout_s)) {
+      spdlog::error("echo: {} sample(s) of {} within {} s, wanted {}", printed, topic, timeout_s,
+                    count);
+      return kExitRuntime;
+    }
+    (void)ws.wait(50'000'000);
+    // Every sample, not only the newest: echo shows what was on the wire.
+    while (reader.take_latest(sample) > 0 && (count <= 0 || printed < count)) {
+      std::cout << to_json(sample).dump() << "\n" << std::flush;
+      ++printed;
+    }
+  }
+  return 0;
+}
+
+int cmd_echo(const std::string& topic, long count, double timeout_s, const DdsOptions& o) {
+  std::optional<cg::CellConfig> cell;
+  if (!o.cell_file.empty()) cell = cg::load_cell(o.cell_file);
+  const DdsSetup dds = resolve_dds(o, cell ? &*cell : nullptr);
+  cg::transport::Participant p(dds.domain, dds.xml);
+  namespace t = cg::transport;
+  const t::Qos watch = t::qos::safety_watch(0, 0);
+  const t::Qos sensor = t::qos::sensor_input();
+  if (topic == "/safety/speed_scaling") {
+    return echo_loop<t::Float64Sample>(p, topic, watch, count, timeout_s, [](const auto& s) {
+      return json{{"data", cg::app::number(s.data)}};
+    });
+  }
+  if (topic == "/safety/status") {
+    return echo_loop<cg::SafetyStatusSample>(p, topic, watch, count, timeout_s,
+                                             [](const auto& s) { return cg::app::to_json(s); });
+  }
+  if (topic == "/joint_states") {
+    return echo_loop<cg::JointStateSample>(p, topic, sensor, count, timeout_s,
+                                           [](const auto& s) { return cg::app::to_json(s); });
+  }
+  if (topic == "/human/points") {
+    return echo_loop<cg::PointCloudSample>(p, topic, sensor, count, timeout_s,
+                                           [](const auto& s) { return cg::app::to_json(s); });
+  }
+  if (topic == "/ft_sensor/wrench") {
+    return echo_loop<cg::WrenchSample>(p, topic, sensor, count, timeout_s,
+                                       [](const auto& s) { return cg::app::to_json(s); });
+  }
+  if (topic == "/hand_guiding/enable") {
+    return echo_loop<t::BoolSample>(p, topic, watch, count, timeout_s,
+                                    [](const auto& s) { return json{{"data", s.data}}; });
+  }
+  if (topic == "/clock") {
+    return echo_loop<t::ClockSample>(p, topic, sensor, count, timeout_s,
+                                     [](const auto& s) { return json{{"clock_ns", s.clock_ns}}; });
+  }
+  if (topic == "/hand_guiding/joint_velocity_cmd") {
+    return echo_loop<t::Float64ArraySample>(p, topic, watch, count, timeout_s,
+                                            [](const auto& s) { return json{{"data", s.data}}; });
+  }
+  throw CLI::ValidationError("TOPIC", "unknown topic " + topic +
+                                          " (see docs/topics.md for the list)");
+}
+
+int cmd_serve(const DdsOptions& o) {
+  const cg::CellConfig cell = cg::load_cell(o.cell_file);
+  const DdsSetup dds = resolve_dds(o, &cell);
+  cg::ServiceOptions options;
+  options.domain = dds.domain;
+  options.dds_config = dds.xml;
+  spdlog::info("serve: cell '{}', robot '{}' ({} joints), DDS domain {}, config {}", cell.name,
+               cell.robot.name, cell.robot.dof(), dds.domain,
+               dds.xml.empty() ? std::string("(Cyclone defaults)") : dds.xml.string());
+  cg::Service service(cell, options);
+  install_signal_handlers();
+  service.run(g_stop);
+  spdlog::info("serve: stopped after {} cycles, {} joint states, {} clouds", 
+               service.counters().cycles.load(), service.counters().joint_states.load(),
+               service.counters().clouds.load());
+  return 0;
+}
+
+int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz) {
+  const cg::CellConfig cell = cg::load_cell(o.cell_file);
+  const DdsSetup dds = resolve_dds(o, &cell);
+  cg::transport::Participant p(dds.domain, dds.xml);
+  cg::transport::Writer<cg::JointStateSample> writer(p, "/joint_states",
+                                                     cg::transport::qos::command_input());
+  install_signal_handlers();
+  const cg::RobotModel& m = cell.robot;
+  cg::JointStateSample s;
+  s.name_count = s.position_count = s.velocity_count = m.dof();
+  for (std::size_t i = 0; i < m.dof(); ++i) s.name[i] = m.joints[i].name;
+  const std::int64_t period = cg::seconds_to_ns(1.0 / rate_hz);
+  const std::int64_t start = cg::steady_now_ns();
+  long sent = 0;
+  for (std::int64_t next = start; !g_stop.load(); next += period) {
+    const double t = static_cast<double>(next - start) * 1e-9;
+    if (t > duration_s) break;
+    // A slow swing of every joint around the middle of its range, 10 % of the range wide.
+    for (std::size_t i = 0; i < m.dof(); ++i) {
+      const cg::JointModel& j = m.joints[i];
+      const double mid = 0.5 * (j.position_min + j.position_max);
+      const double amp = 0.05 * (j.position_max - j.position_min);
+      s.position[i] = mid + amp * std::sin(0.5 * t);
+      s.velocity[i] = 0.5 * amp * std::cos(0.5 * t);
+    }
+    s.stamp_ns = cg::wall_now_ns();
+    if (writer.write(s)) ++sent;
+    std::this_thread::sleep_for(std::chrono::nanoseconds(next + period - cg::steady_now_ns()));
+  }
+  spdlog::info("feed: published {} joint states for '{}' at {} Hz", sent, m.name, rate_hz);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_default_logger(spdlog::stderr_color_mt("cobot-guard"));
+  spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
+
+  CLI::App app{"cobot-guard: ISO/TS 15066 safety monitor for collaborative robots"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "cobot-guard 0.1.0");
+
+  std::string check_file;
+  auto* check = app.add_subcommand("check-config", "Validate a robot or cell YAML and print it "
+                                                   "resolved, as JSON");
+  check->add_option("FILE", check_file, "Robot model or cell YAML")->required();
+
+  std::string model_file, q_text;
+  auto* model = app.add_subcommand("model", "Forward kinematics of a robot model, as JSON");
+  model->add_option("ROBOT", model_file, "Robot model YAML")->required();
+  model->add_option("--q", q_text, "Joint positions q1,q2,... [rad or m]")->required();
+
+  std::string topic = "/safety/speed_scaling";
+  long count = 0;
+  double timeout_s = 0.0;
+  DdsOptions echo_dds;
+  auto* echo = app.add_subcommand("echo", "Print each sample of a topic as one JSON line");
+  echo->add_option("TOPIC", topic, "ROS topic name")->capture_default_str();
+  echo->add_option("--count", count, "Stop after N samples (default: run until SIGINT)")
+      ->check(CLI::NonNegativeNumber);
+  echo->add_option("--timeout", timeout_s, "Fail (exit 1) if not done within this many seconds")
+      ->check(CLI::NonNegativeNumber);
+  add_dds_options(echo, echo_dds, false);
+
+  DdsOptions serve_dds;
+  auto* serve = app.add_subcommand("serve", "Run the monitor until SIGINT or SIGTERM");
+  add_dds_options(serve, serve_dds, true);
+
+  DdsOptions feed_dds;
+  double feed_duration_s = 3.0, feed_rate_hz = 100.0;
+  auto* feed = app.add_subcommand("feed", "Publish a short built-in joint-state feed for the "
+                                          "cell's robot (demo and tests)");
+  add_dds_options(feed, feed_dds, true);
+  feed->add_option("--duration", feed_duration_s, "How long to publish [s]")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  feed->add_option("--rate", feed_rate_hz, "Publication rate [Hz]")
+      ->check(CLI::Range(1.0, 2000.0))
+      ->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : kExitConfig;
+  }
+
+  try {
+    if (check->parsed()) return cmd_check_config(check_file);
+    if (model->parsed()) return cmd_model(model_file, q_text);
+    if (echo->parsed()) return cmd_echo(topic, count, timeout_s, echo_dds);
+    if (serve->parsed()) return cmd_serve(serve_dds);
+    if (feed->parsed()) return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz);
+  } catch (const cg::ConfigError& e) {
+    std::cerr << "configuration error: " << e.what() << "\n";
+    return kExitConfig;
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "usage error: " << e.what() << "\n";
+    return kExitConfig;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitRuntime;
+  }
+  return kExitConfig;
+}

@@ -1,0 +1,296 @@
+#include "config/config.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <numbers>
+#include <set>
+
+#include "config/yaml_reader.hpp"
+
+namespace cobot_guard {
+
+using yaml::Map;
+using yaml::Range;
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+Eigen::Vector3d vec3(Map& m, const std::string& key, Range range = Range::any()) {
+  const std::vector<double> v = m.numbers(key, 3, range);
+  return {v[0], v[1], v[2]};
+}
+
+/// `{xyz_m: [x, y, z], rpy_deg: [roll, pitch, yaw]}`
+Eigen::Isometry3d read_pose(Map m) {
+  const Eigen::Vector3d xyz = vec3(m, "xyz_m");
+  const Eigen::Vector3d rpy = vec3(m, "rpy_deg", Range::closed(-360.0, 360.0)) * kDeg;
+  m.finish();
+  return pose_from_xyz_rpy(xyz, rpy);
+}
+
+LinkModel read_link(Map m, std::size_t index) {
+  LinkModel link;
+  link.name = m.has("name") ? m.string("name") : "link" + std::to_string(index + 1);
+  link.inertia.mass_kg = m.number("mass_kg", Range::non_negative());
+  link.inertia.p_LCom = vec3(m, "com_m");
+  const std::vector<double> I = m.numbers("inertia_kg_m2", 6, Range::any());
+  // [ixx, iyy, izz, ixy, ixz, iyz] about the centre of mass, in the link frame
+  link.inertia.I_Com_L << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(link.inertia.I_Com_L);
+  const Eigen::Vector3d p = eig.eigenvalues();
+  const double tol = 1e-9 * std::max(1.0, p.cwiseAbs().maxCoeff());
+  if (p.minCoeff() < -tol || p[0] + p[1] < p[2] - tol) {
+    m.fail("inertia_kg_m2",
+           "must be positive semi-definite with principal moments obeying the triangle "
+           "inequality");
+  }
+  if (m.has("capsules")) {
+    for (Map c : m.list("capsules")) {
+      Capsule cap;
+      cap.p_LA = vec3(c, "a_m");
+      cap.p_LB = vec3(c, "b_m");
+      cap.radius_m = c.number("radius_m", Range::positive());
+      c.finish();
+      link.capsules.push_back(cap);
+    }
+  }
+  m.finish();
+  return link;
+}
+
+JointModel read_joint(Map& m) {
+  JointModel j;
+  j.name = m.string("name");
+  const std::string type = m.string("type");
+  if (type == "revolute") {
+    j.type = JointType::kRevolute;
+  } else if (type == "prismatic") {
+    j.type = JointType::kPrismatic;
+  } else {
+    m.fail("type", "expected revolute or prismatic");
+  }
+  j.a_m = m.number("a_m", Range::any());
+  j.alpha_rad = m.number("alpha_deg", Range::closed(-360.0, 360.0)) * kDeg;
+  j.d_m = m.number("d_m", Range::any());
+  j.theta_rad = m.number("theta_deg", Range::closed(-360.0, 360.0)) * kDeg;
+  Map lim = m.map("limits");
+  const bool rev = j.type == JointType::kRevolute;
+  const std::string u = rev ? "rad" : "m";
+  j.position_min = lim.number("position_min_" + u, Range::any());
+  j.position_max = lim.number("position_max_" + u, Range::any());
+  if (!(j.position_max > j.position_min)) {
+    lim.fail("position_max_" + u, "must be greater than position_min_" + u);
+  }
+  j.velocity_max = lim.number("velocity_max_" + u + "_per_s", Range::positive());
+  j.acceleration_max = lim.number("acceleration_max_" + u + "_per_s2", Range::positive());
+  lim.finish();
+  return j;
+}
+
+RobotModel read_robot(Map& top) {
+  RobotModel model;
+  model.name = top.string("name");
+  (void)top.optional_string("source");
+  const std::string conv = top.string("dh_convention");
+  if (conv == "standard") {
+    model.convention = DhConvention::kStandard;
+  } else if (conv == "modified") {
+    model.convention = DhConvention::kModified;
+  } else {
+    top.fail("dh_convention", "expected standard or modified");
+  }
+  std::vector<Map> joints = top.list("joints");
+  if (joints.empty() || joints.size() > kMaxJoints) {
+    top.fail("joints", "expected 1 to " + std::to_string(kMaxJoints) + " joints");
+  }
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    Map& jm = joints[i];
+    JointModel j = read_joint(jm);
+    if (!names.insert(j.name).second) jm.fail("name", "duplicate joint name");
+    model.links.push_back(read_link(jm.map("link"), i));
+    jm.finish();
+    model.joints.push_back(std::move(j));
+  }
+  model.X_NT = top.has("tool") ? read_pose(top.map("tool")) : Eigen::Isometry3d::Identity();
+  model.payload_kg = top.optional_number("payload_kg", Range::non_negative()).value_or(0.0);
+  return model;
+}
+
+BodyRegion read_region(Map m) {
+  BodyRegion r;
+  r.id = static_cast<std::uint8_t>(m.integer("id", 1, 255));
+  r.name = m.string("name");
+  r.quasi_static_force_n = m.number("quasi_static_force_n", Range::positive());
+  const YAML::Node t = m.raw("transient_force_n");
+  if (t.IsScalar() && t.Scalar() == "not_permitted") {
+    r.transient_force_n.reset();
+  } else {
+    r.transient_force_n = m.number("transient_force_n", Range::positive());
+  }
+  r.effective_mass_kg = m.number("effective_mass_kg", Range::positive());
+  r.spring_constant_n_per_m = m.number("spring_constant_n_per_mm", Range::positive()) * 1000.0;
+  m.finish();
+  return r;
+}
+
+StoppingModel read_stopping(Map m) {
+  StoppingModel s;
+  const std::string kind = m.string("model");
+  if (kind == "constant_deceleration") {
+    s.kind = StoppingModel::Kind::kConstantDeceleration;
+    s.deceleration_m_per_s2 = m.number("deceleration_m_per_s2", Range::positive());
+    s.delay_s = m.number("delay_s", Range::non_negative());
+  } else if (kind == "table") {
+    s.kind = StoppingModel::Kind::kTable;
+    s.speed_m_per_s = m.numbers("speed_m_per_s", -1, Range::non_negative());
+    s.stopping_time_s = m.numbers("stopping_time_s", static_cast<int>(s.speed_m_per_s.size()),
+                                  Range::non_negative());
+    s.stopping_distance_m = m.numbers(
+        "stopping_distance_m", static_cast<int>(s.speed_m_per_s.size()), Range::non_negative());
+    for (std::size_t i = 1; i < s.speed_m_per_s.size(); ++i) {
+      if (!(s.speed_m_per_s[i] > s.speed_m_per_s[i - 1])) {
+        m.fail("speed_m_per_s", "speeds must increase strictly");
+      }
+      if (s.stopping_time_s[i] < s.stopping_time_s[i - 1] ||
+          s.stopping_distance_m[i] < s.stopping_distance_m[i - 1]) {
+        m.fail("stopping_distance_m",
+               "stopping time and distance must not decrease with speed (a faster robot never "
+               "stops sooner)");
+      }
+    }
+  } else {
+    m.fail("model", "expected constant_deceleration or table");
+  }
+  m.finish();
+  return s;
+}
+
+SafetyParams read_safety(Map m) {
+  SafetyParams p;
+  Map t = m.map("timeouts");
+  p.timeouts.joint_state_s = t.number("joint_state_s", Range{0.0, 1.0, true, false});
+  p.timeouts.human_points_s = t.number("human_points_s", Range{0.0, 1.0, true, false});
+  t.finish();
+  Map s = m.map("ssm");
+  p.ssm.human_speed_m_per_s = s.number("human_speed_m_per_s", Range::positive());
+  p.ssm.human_speed_close_m_per_s = s.number("human_speed_close_m_per_s", Range::positive());
+  p.ssm.close_distance_m = s.number("close_distance_m", Range::non_negative());
+  p.ssm.reaction_time_s = s.number("reaction_time_s", Range::non_negative());
+  p.ssm.intrusion_distance_m = s.number("intrusion_distance_m", Range::non_negative());
+  p.ssm.human_uncertainty_m = s.number("human_uncertainty_m", Range::non_negative());
+  p.ssm.robot_uncertainty_m = s.number("robot_uncertainty_m", Range::non_negative());
+  p.ssm.stopping = read_stopping(s.map("stopping"));
+  s.finish();
+  std::set<int> ids;
+  for (Map r : m.list("body_regions")) {
+    BodyRegion region = read_region(r);
+    if (!ids.insert(region.id).second) r.fail("id", "duplicate body region id");
+    p.body_regions.push_back(std::move(region));
+  }
+  if (p.body_regions.empty()) m.fail("body_regions", "expected at least one body region");
+  m.finish();
+  return p;
+}
+
+SensorConfig read_sensor(Map m) {
+  SensorConfig s;
+  s.name = m.string("name");
+  s.X_WS = read_pose(m.map("pose"));
+  const std::vector<double> res = m.numbers("resolution_px", 2, Range{1.0, 4096.0});
+  s.width_px = static_cast<int>(res[0]);
+  s.height_px = static_cast<int>(res[1]);
+  if (res[0] != s.width_px || res[1] != s.height_px) {
+    m.fail("resolution_px", "expected two whole numbers [width, height]");
+  }
+  const std::vector<double> fov = m.numbers("fov_deg", 2, Range{0.0, 180.0, true, true});
+  s.fov_horizontal_deg = fov[0];
+  s.fov_vertical_deg = fov[1];
+  s.rate_hz = m.number("rate_hz", Range{0.0, 1000.0, true, false});
+  s.range_min_m = m.number("range_min_m", Range::non_negative());
+  s.range_max_m = m.number("range_max_m", Range::positive());
+  if (!(s.range_max_m > s.range_min_m)) m.fail("range_max_m", "must exceed range_min_m");
+  s.range_noise_m = m.number("range_noise_m", Range::non_negative());
+  s.dropout = m.number("dropout", Range{0.0, 1.0, false, true});
+  m.finish();
+  return s;
+}
+
+}  // namespace
+
+Eigen::Isometry3d pose_from_xyz_rpy(const Eigen::Vector3d& xyz_m, const Eigen::Vector3d& rpy_rad) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translate(xyz_m);
+  X.rotate(Eigen::AngleAxisd(rpy_rad[2], Eigen::Vector3d::UnitZ()) *
+           Eigen::AngleAxisd(rpy_rad[1], Eigen::Vector3d::UnitY()) *
+           Eigen::AngleAxisd(rpy_rad[0], Eigen::Vector3d::UnitX()));
+  return X;
+}
+
+ConfigKind detect_config_kind(const std::filesystem::path& file) {
+  const std::string f = file.string();
+  const YAML::Node root = yaml::load_file(f);
+  if (root["joints"].IsDefined()) return ConfigKind::kRobot;
+  if (root["robot"].IsDefined()) return ConfigKind::kCell;
+  throw ConfigError(f + ":1: top level: neither a robot model (key 'joints') nor a cell (key "
+                        "'robot')");
+}
+
+RobotModel load_robot_model(const std::filesystem::path& file) {
+  const std::string f = file.string();
+  Map top(yaml::load_file(f), "", f);
+  RobotModel model = read_robot(top);
+  top.finish();
+  return model;
+}
+
+CellConfig load_cell(const std::filesystem::path& file) {
+  const std::string f = file.string();
+  Map top(yaml::load_file(f), "", f);
+  CellConfig cell;
+  cell.file = file;
+  cell.name = top.string("name");
+  (void)top.optional_string("description");
+  const std::filesystem::path dir = file.parent_path();
+  Map robot = top.map("robot");
+  cell.robot_file = dir / robot.string("model");
+  if (!std::filesystem::exists(cell.robot_file)) {
+    robot.fail("model", "no such file: " + cell.robot_file.string());
+  }
+  cell.robot = load_robot_model(cell.robot_file);
+  cell.X_WB = read_pose(robot.map("base_pose"));
+  robot.finish();
+  // Gravity points down the cell's z axis; express it in the robot base frame.
+  cell.robot.g_B = cell.X_WB.linear().transpose() * Eigen::Vector3d(0.0, 0.0, -9.81);
+  if (top.has("sensors")) {
+    for (Map s : top.list("sensors")) cell.sensors.push_back(read_sensor(s));
+  }
+  Map scene = top.map("scene");
+  cell.floor_z_m = scene.number("floor_z_m", Range::any());
+  if (scene.has("boxes")) {
+    for (Map b : scene.list("boxes")) {
+      BoxConfig box;
+      box.name = b.string("name");
+      box.center_m = vec3(b, "center_m");
+      box.size_m = vec3(b, "size_m", Range::positive());
+      b.finish();
+      cell.boxes.push_back(box);
+    }
+  }
+  scene.finish();
+  cell.safety = read_safety(top.map("safety"));
+  Map dds = top.map("dds");
+  cell.dds_domain = dds.integer("domain", 0, 232);
+  if (const auto xml = dds.optional_string("config")) {
+    cell.dds_config = dir / *xml;
+    if (!std::filesystem::exists(cell.dds_config)) {
+      dds.fail("config", "no such file: " + cell.dds_config.string());
+    }
+  }
+  dds.finish();
+  top.finish();
+  return cell;
+}
+
+}  // namespace cobot_guard

@@ -1,0 +1,70 @@
+#pragma once
+/// Loading and validating the YAML configuration: robot models and cells (docs/formats.md).
+/// Everything here runs at configuration time and throws ConfigError; nothing here runs in the
+/// cycle.
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config/config_error.hpp"
+#include "model/robot_model.hpp"
+#include "safety/safety_params.hpp"
+
+namespace cobot_guard {
+
+/// A depth sensor of the cell.
+struct SensorConfig {
+  std::string name;
+  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();  ///< sensor pose in the cell (world)
+  int width_px = 0;
+  int height_px = 0;
+  double fov_horizontal_deg = 0.0;
+  double fov_vertical_deg = 0.0;
+  double rate_hz = 0.0;
+  double range_min_m = 0.0;
+  double range_max_m = 0.0;
+  double range_noise_m = 0.0;  ///< standard deviation
+  double dropout = 0.0;        ///< fraction of pixels with no return, [0, 1)
+};
+
+/// A static axis-aligned box of the scene, in the cell (world) frame.
+struct BoxConfig {
+  std::string name;
+  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+};
+
+struct CellConfig {
+  std::string name;
+  std::filesystem::path file;        ///< where it was read from
+  std::filesystem::path robot_file;  ///< resolved robot model path
+  RobotModel robot;
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  ///< robot base in the cell (world)
+  std::vector<SensorConfig> sensors;
+  double floor_z_m = 0.0;  ///< floor height in the cell frame
+  std::vector<BoxConfig> boxes;
+  SafetyParams safety;
+  int dds_domain = 0;
+  std::filesystem::path dds_config;  ///< Cyclone XML, resolved; empty: the bundled default
+};
+
+/// What kind of file a YAML configuration is (by its top-level keys).
+enum class ConfigKind { kRobot, kCell };
+
+/// Loads a robot model YAML. Throws ConfigError.
+[[nodiscard]] RobotModel load_robot_model(const std::filesystem::path& file);
+
+/// Loads a cell YAML and the robot model it names. Throws ConfigError.
+[[nodiscard]] CellConfig load_cell(const std::filesystem::path& file);
+
+/// Tells a robot file (has `joints`) from a cell file (has `robot`). Throws ConfigError.
+[[nodiscard]] ConfigKind detect_config_kind(const std::filesystem::path& file);
+
+/// Pose from xyz [m] and roll-pitch-yaw [rad] (R = Rz(yaw) Ry(pitch) Rx(roll)).
+[[nodiscard]] Eigen::Isometry3d pose_from_xyz_rpy(const Eigen::Vector3d& xyz_m,
+                                                  const Eigen::Vector3d& rpy_rad);
+
+}  // namespace cobot_guard

@@ -1,0 +1,5 @@
+add_library(cobot_guard_core core.cpp)
+add_library(cobot_guard::core ALIAS cobot_guard_core)
+target_include_directories(cobot_guard_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+target_compile_features(cobot_guard_core PUBLIC cxx_std_20)
+target_link_libraries(cobot_guard_core PRIVATE cobot_guard_warnings)

@@ -1,0 +1,113 @@
+#include "safety/input_health.hpp"
+
+#include <charconv>
+#include <cmath>
+
+namespace cobot_guard {
+
+JointStateCheck validate_joint_state(const RobotModel& model, const JointStateSample& sample,
+                                     std::span<double> q, std::span<double> qd) noexcept {
+  JointStateCheck check;
+  const std::size_t n = model.dof();
+  if (sample.position_count != n || (sample.name_count != 0 && sample.name_count != n) ||
+      (sample.velocity_count != 0 && sample.velocity_count != n)) {
+    check.fault = JointStateFault::kWrongSize;
+    return check;
+  }
+  check.has_velocity = sample.velocity_count == n;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::size_t k = i;  // index in the sample of model joint i
+    if (sample.name_count != 0) {
+      k = n;
+      for (std::size_t j = 0; j < n; ++j) {
+        if (sample.name[j] == model.joints[i].name) {
+          k = j;
+          break;
+        }
+      }
+      if (k == n) {
+        check.fault = JointStateFault::kUnknownNames;
+        check.joint = i;
+        return check;
+      }
+    }
+    q[i] = sample.position[k];
+    qd[i] = check.has_velocity ? sample.velocity[k] : 0.0;
+    if (!std::isfinite(q[i]) || !std::isfinite(qd[i])) {
+      check.fault = JointStateFault::kNonFinite;
+      check.joint = i;
+      return check;
+    }
+    const JointModel& joint = model.joints[i];
+    if (q[i] < joint.position_min - kLimitTolerance ||
+        q[i] > joint.position_max + kLimitTolerance) {
+      check.fault = JointStateFault::kOutOfLimits;
+      check.joint = i;
+      return check;
+    }
+  }
+  return check;
+}
+
+namespace {
+
+void add(std::string& reason, const char* text) noexcept {
+  if (!reason.empty()) reason += "; ";
+  reason += text;
+}
+
+void add_joint(std::string& reason, const char* text, const std::string& joint) noexcept {
+  add(reason, text);
+  reason += joint;
+}
+
+void add_age(std::string& reason, const char* text, std::int64_t age_ns) noexcept {
+  add(reason, text);
+  char buf[32];
+  const auto ms = static_cast<long long>(age_ns / 1'000'000);
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, ms);
+  if (ec == std::errc()) reason.append(buf, end);
+  reason += " ms ago)";
+}
+
+}  // namespace
+
+bool inputs_healthy(const RobotModel& model, const InputHealthLimits& limits,
+                    const InputHealthInputs& in, std::string& reason) noexcept {
+  const std::size_t before = reason.size();
+  if (in.joint_state_rx_ns < 0) {
+    add(reason, "joint states missing (none received on /joint_states)");
+  } else if (in.now_ns - in.joint_state_rx_ns > limits.joint_state_timeout_ns) {
+    add_age(reason, "joint states stale (last received ", in.now_ns - in.joint_state_rx_ns);
+  } else {
+    const std::string& joint =
+        in.joint_state.joint < model.dof() ? model.joints[in.joint_state.joint].name : "";
+    switch (in.joint_state.fault) {
+      case JointStateFault::kNone:
+        break;
+      case JointStateFault::kWrongSize:
+        add(reason, "joint state has the wrong size for the robot model");
+        break;
+      case JointStateFault::kUnknownNames:
+        add_joint(reason, "joint state lacks model joint ", joint);
+        break;
+      case JointStateFault::kNonFinite:
+        add_joint(reason, "joint state not finite at ", joint);
+        break;
+      case JointStateFault::kOutOfLimits:
+        add_joint(reason, "joint state outside position limits at ", joint);
+        break;
+    }
+  }
+  if (in.human_points_rx_ns < 0) {
+    add(reason, "human data missing (none received on /human/points)");
+  } else if (in.now_ns - in.human_points_rx_ns > limits.human_points_timeout_ns) {
+    add_age(reason, "human data stale (last received ", in.now_ns - in.human_points_rx_ns);
+  } else if (!in.human_points_valid) {
+    add(reason, "human data malformed: ");
+    reason += in.human_points_error;
+  }
+  return reason.size() == before;
+}
+
+}  // namespace cobot_guard

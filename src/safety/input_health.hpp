@@ -1,0 +1,61 @@
+#pragma once
+/// Input health law: decides from the age and validity of the inputs whether the monitor may
+/// compute anything at all. Pure: no DDS, no YAML, no allocation.
+
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "core/types.hpp"
+#include "model/robot_model.hpp"
+
+namespace cobot_guard {
+
+/// Why a joint-state sample was rejected.
+enum class JointStateFault : std::uint8_t {
+  kNone,
+  kWrongSize,     ///< position count (or names, velocities) != model dof
+  kUnknownNames,  ///< names do not match the model's joint names
+  kNonFinite,     ///< NaN or infinite position or velocity
+  kOutOfLimits,   ///< a position beyond the model's limits (+ kLimitTolerance)
+};
+
+/// Tolerance on position limits before a sample counts as out of limits [rad or m]:
+/// encoders may read slightly past a limit the controller holds.
+inline constexpr double kLimitTolerance = 1e-3;
+
+/// Result of validate_joint_state: q and qd in the model's joint order.
+struct JointStateCheck {
+  JointStateFault fault = JointStateFault::kNone;
+  std::size_t joint = 0;        ///< offending model joint index, where one applies
+  bool has_velocity = false;    ///< the sample carried velocities
+};
+
+/// Validates a sample against the model and maps it into model order (by name when names are
+/// given, else by position). Writes q and qd (size model.dof()); allocates nothing.
+[[nodiscard]] JointStateCheck validate_joint_state(const RobotModel& model,
+                                                   const JointStateSample& sample,
+                                                   std::span<double> q,
+                                                   std::span<double> qd) noexcept;
+
+/// Freshness and validity of every input at one instant.
+struct InputHealthInputs {
+  std::int64_t now_ns = 0;             ///< CLOCK_MONOTONIC
+  std::int64_t joint_state_rx_ns = -1;  ///< reception time of the last joint state, -1 never
+  JointStateCheck joint_state;          ///< check of that sample
+  std::int64_t human_points_rx_ns = -1;  ///< reception time of the last cloud, -1 never
+  bool human_points_valid = false;       ///< the last cloud passed its layout check
+  const char* human_points_error = "";   ///< why not, when invalid
+};
+
+struct InputHealthLimits {
+  std::int64_t joint_state_timeout_ns = 0;
+  std::int64_t human_points_timeout_ns = 0;
+};
+
+/// Appends every reason the inputs forbid motion to `reason` (separated by "; ") and returns
+/// true when there is none. `reason` should have capacity reserved: then nothing allocates.
+[[nodiscard]] bool inputs_healthy(const RobotModel& model, const InputHealthLimits& limits,
+                                  const InputHealthInputs& in, std::string& reason) noexcept;
+
+}  // namespace cobot_guard

@@ -1,0 +1,58 @@
+#pragma once
+/// Safety parameters of a cell: ISO/TS 15066 terms, the body-region table and the input
+/// timeouts. Filled by config from the cell YAML; every field is required there (no silent
+/// defaults for a safety parameter).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace cobot_guard {
+
+/// One ISO/TS 15066 Annex A body region (Tables A.2 and A.3).
+struct BodyRegion {
+  std::uint8_t id = 0;  ///< 1..12 as in ../shared/reference/iso_ts_15066.md
+  std::string name;
+  double quasi_static_force_n = 0.0;
+  std::optional<double> transient_force_n;  ///< empty: transient contact not permitted (head)
+  double effective_mass_kg = 0.0;           ///< m_H
+  double spring_constant_n_per_m = 0.0;     ///< k (the YAML gives N/mm)
+};
+
+/// Robot stopping behaviour, ISO 10218-1 Annex B style.
+struct StoppingModel {
+  enum class Kind { kConstantDeceleration, kTable };
+  Kind kind = Kind::kConstantDeceleration;
+  double deceleration_m_per_s2 = 0.0;  ///< kConstantDeceleration: braking at the tool
+  double delay_s = 0.0;                ///< kConstantDeceleration: time before braking starts
+  std::vector<double> speed_m_per_s;        ///< kTable: increasing speeds
+  std::vector<double> stopping_time_s;      ///< kTable: T_s at each speed
+  std::vector<double> stopping_distance_m;  ///< kTable: S_s at each speed
+};
+
+/// ISO/TS 15066 5.5.4 speed-and-separation terms.
+struct SsmParams {
+  double human_speed_m_per_s = 0.0;        ///< v_H far (ISO 13855: 1.6)
+  double human_speed_close_m_per_s = 0.0;  ///< v_H when S_p < close_distance_m (ISO 13855: 2.0)
+  double close_distance_m = 0.0;           ///< threshold for the close speed (ISO 13855: 0.5)
+  double reaction_time_s = 0.0;  ///< T_r without the monitor's own measured latency
+  double intrusion_distance_m = 0.0;    ///< C
+  double human_uncertainty_m = 0.0;     ///< Z_d
+  double robot_uncertainty_m = 0.0;     ///< Z_r
+  StoppingModel stopping;
+};
+
+/// How old an input may be before the monitor stops [s], on CLOCK_MONOTONIC from reception.
+struct InputTimeouts {
+  double joint_state_s = 0.0;
+  double human_points_s = 0.0;
+};
+
+struct SafetyParams {
+  InputTimeouts timeouts;
+  SsmParams ssm;
+  std::vector<BodyRegion> body_regions;
+};
+
+}  // namespace cobot_guard

@@ -1,0 +1,269 @@
+#include "transport/transport.hpp"
+
+#include <dds/dds.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+#include "transport/wire.hpp"
+
+namespace cobot_guard::transport {
+
+namespace {
+
+[[noreturn]] void throw_dds(const char* what, dds_return_t rc) {
+  throw DdsError(std::string(what) + " failed: " + dds_strretcode(rc));
+}
+
+dds_entity_t check(dds_entity_t e, const char* what) {
+  if (e < 0) throw_dds(what, e);
+  return e;
+}
+
+/// Domains created with an explicit config, shared by every participant of the process.
+struct DomainRegistry {
+  std::mutex mutex;
+  std::map<int, std::pair<dds_entity_t, int>> domains;  // id -> (handle, participants)
+};
+
+DomainRegistry& registry() {
+  static DomainRegistry r;
+  return r;
+}
+
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw DdsError("cannot read DDS config " + file.string());
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+dds_qos_t* make_qos(const Qos& q) {
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos,
+                       q.reliability == Qos::Reliability::kReliable ? DDS_RELIABILITY_RELIABLE
+                                                                    : DDS_RELIABILITY_BEST_EFFORT,
+                       DDS_MSECS(100));
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.history_depth);
+  dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+  if (q.deadline_ns > 0) dds_qset_deadline(qos, q.deadline_ns);
+  dds_qset_liveliness(qos,
+                      q.liveliness == Qos::Liveliness::kManualByTopic
+                          ? DDS_LIVELINESS_MANUAL_BY_TOPIC
+                          : DDS_LIVELINESS_AUTOMATIC,
+                      q.liveliness_lease_ns > 0 ? q.liveliness_lease_ns : DDS_INFINITY);
+  return qos;
+}
+
+template <class T>
+dds_entity_t make_topic(const Participant& p, std::string_view ros_topic) {
+  const std::string name = wire_topic_name(ros_topic);
+  return check(dds_create_topic(p.handle(), Wire<T>::descriptor(), name.c_str(), nullptr, nullptr),
+               "dds_create_topic");
+}
+
+}  // namespace
+
+std::string wire_topic_name(std::string_view ros_name) {
+  if (ros_name.size() < 2 || ros_name.front() != '/' || ros_name.back() == '/') {
+    throw std::invalid_argument("topic name must be absolute, like /joint_states: '" +
+                                std::string(ros_name) + "'");
+  }
+  return "rt" + std::string(ros_name);
+}
+
+namespace qos {
+Qos sensor_input() {
+  Qos q;
+  q.reliability = Qos::Reliability::kBestEffort;
+  return q;
+}
+Qos command_input() { return Qos{}; }
+Qos safety_output(std::int64_t deadline_ns, std::int64_t lease_ns) {
+  Qos q;
+  q.deadline_ns = deadline_ns;
+  q.liveliness = Qos::Liveliness::kManualByTopic;
+  q.liveliness_lease_ns = lease_ns;
+  return q;
+}
+Qos safety_watch(std::int64_t deadline_ns, std::int64_t lease_ns) {
+  Qos q;
+  q.deadline_ns = deadline_ns;
+  q.liveliness_lease_ns = lease_ns;  // AUTOMATIC requested: matches the MANUAL_BY_TOPIC offer
+  return q;
+}
+}  // namespace qos
+
+Participant::Participant(int domain, const std::filesystem::path& config_xml) : domain_(domain) {
+  if (domain < 0 || domain > 232) throw DdsError("DDS domain must be in [0, 232]");
+  std::string xml;
+  if (!config_xml.empty()) xml = read_text(config_xml);
+  {
+    std::lock_guard<std::mutex> lock(registry().mutex);
+    auto it = registry().domains.find(domain);
+    if (it == registry().domains.end()) {
+      const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(domain),
+                                               xml.empty() ? nullptr : xml.c_str());
+      if (d < 0) throw_dds("dds_create_domain (check the DDS config XML)", d);
+      it = registry().domains.emplace(domain, std::make_pair(d, 0)).first;
+    }
+    participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
+    if (participant_ < 0) throw_dds("dds_create_participant", participant_);
+    ++it->second.second;
+  }
+}
+
+Participant::~Participant() {
+  std::lock_guard<std::mutex> lock(registry().mutex);
+  dds_delete(participant_);
+  auto it = registry().domains.find(domain_);
+  if (it != registry().domains.end() && --it->second.second == 0) {
+    dds_delete(it->second.first);
+    registry().domains.erase(it);
+  }
+}
+
+template <class T>
+struct Writer<T>::Scratch {
+  typename Wire<T>::Buffers buffers;
+  typename Wire<T>::Type wire{};
+};
+
+template <class T>
+Writer<T>::Writer(const Participant& participant, std::string_view ros_topic, const Qos& qos)
+    : topic_(make_topic<T>(participant, ros_topic)), writer_(0), scratch_(new Scratch) {
+  dds_qos_t* q = make_qos(qos);
+  writer_ = dds_create_writer(participant.handle(), topic_, q, nullptr);
+  dds_delete_qos(q);
+  check(writer_, "dds_create_writer");
+}
+
+template <class T>
+Writer<T>::~Writer() {
+  dds_delete(writer_);
+  dds_delete(topic_);
+}
+
+template <class T>
+bool Writer<T>::write(const T& sample) noexcept {
+  Wire<T>::to_wire(sample, scratch_->wire, scratch_->buffers);
+  return dds_write(writer_, &scratch_->wire) == DDS_RETCODE_OK;
+}
+
+template <class T>
+int Writer<T>::matched_subscribers() const noexcept {
+  dds_publication_matched_status_t st{};
+  if (dds_get_publication_matched_status(writer_, &st) != DDS_RETCODE_OK) return 0;
+  return static_cast<int>(st.current_count);
+}
+
+template <class T>
+Reader<T>::Reader(const Participant& participant, std::string_view ros_topic, const Qos& qos)
+    : topic_(make_topic<T>(participant, ros_topic)), reader_(0) {
+  dds_qos_t* q = make_qos(qos);
+  reader_ = dds_create_reader(participant.handle(), topic_, q, nullptr);
+  dds_delete_qos(q);
+  check(reader_, "dds_create_reader");
+}
+
+template <class T>
+Reader<T>::~Reader() {
+  dds_delete(reader_);
+  dds_delete(topic_);
+}
+
+template <class T>
+int Reader<T>::take_latest(T& out) noexcept {
+  constexpr int kBatch = 8;
+  int valid = 0;
+  dds_return_t n = kBatch;
+  while (n == kBatch) {
+    void* samples[kBatch] = {};
+    dds_sample_info_t infos[kBatch];
+    n = dds_take(reader_, samples, infos, kBatch, kBatch);
+    if (n <= 0) break;
+    int newest = -1;  // samples arrive oldest first: keep the last valid one of the batch
+    for (int i = 0; i < n; ++i) {
+      if (infos[i].valid_data) {
+        newest = i;
+        ++valid;
+      }
+    }
+    if (newest >= 0) {
+      try {
+        Wire<T>::from_wire(*static_cast<const typename Wire<T>::Type*>(samples[newest]), out);
+      } catch (...) {  // allocation failure copying a sample: report nothing taken
+        valid = 0;
+      }
+    }
+    dds_return_loan(reader_, samples, n);
+  }
+  return valid;
+}
+
+template <class T>
+PublisherStatus Reader<T>::publishers() const noexcept {
+  PublisherStatus s;
+  dds_subscription_matched_status_t m{};
+  if (dds_get_subscription_matched_status(reader_, &m) == DDS_RETCODE_OK) {
+    s.matched = static_cast<int>(m.current_count);
+  }
+  dds_liveliness_changed_status_t l{};
+  if (dds_get_liveliness_changed_status(reader_, &l) == DDS_RETCODE_OK) {
+    s.alive = static_cast<int>(l.alive_count);
+  }
+  dds_requested_deadline_missed_status_t d{};
+  if (dds_get_requested_deadline_missed_status(reader_, &d) == DDS_RETCODE_OK) {
+    s.deadline_missed_total = d.total_count;
+  }
+  return s;
+}
+
+Waitset::Waitset(const Participant& participant)
+    : waitset_(check(dds_create_waitset(participant.handle()), "dds_create_waitset")),
+      guard_(check(dds_create_guardcondition(participant.handle()), "dds_create_guardcondition")) {
+  check(dds_waitset_attach(waitset_, guard_, guard_), "dds_waitset_attach");
+}
+
+Waitset::~Waitset() {
+  for (dds_entity_t c : conditions_) dds_delete(c);
+  dds_delete(guard_);
+  dds_delete(waitset_);
+}
+
+void Waitset::attach(std::int32_t reader_handle) {
+  const dds_entity_t rc =
+      check(dds_create_readcondition(reader_handle, DDS_ANY_STATE), "dds_create_readcondition");
+  conditions_.push_back(rc);
+  check(dds_waitset_attach(waitset_, rc, rc), "dds_waitset_attach");
+}
+
+void Waitset::trigger() noexcept { dds_set_guardcondition(guard_, true); }
+
+int Waitset::wait(std::int64_t timeout_ns) noexcept {
+  const dds_return_t n = dds_waitset_wait(waitset_, nullptr, 0, timeout_ns);
+  bool triggered = false;
+  dds_take_guardcondition(guard_, &triggered);
+  return n < 0 ? 0 : static_cast<int>(n);
+}
+
+#define COBOT_GUARD_INSTANTIATE(T) \
+  template class Writer<T>;        \
+  template class Reader<T>;
+COBOT_GUARD_INSTANTIATE(JointStateSample)
+COBOT_GUARD_INSTANTIATE(PointCloudSample)
+COBOT_GUARD_INSTANTIATE(WrenchSample)
+COBOT_GUARD_INSTANTIATE(SafetyStatusSample)
+COBOT_GUARD_INSTANTIATE(Float64Sample)
+COBOT_GUARD_INSTANTIATE(BoolSample)
+COBOT_GUARD_INSTANTIATE(Float64ArraySample)
+COBOT_GUARD_INSTANTIATE(ClockSample)
+#undef COBOT_GUARD_INSTANTIATE
+
+}  // namespace cobot_guard::transport

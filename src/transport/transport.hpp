@@ -1,0 +1,162 @@
+#pragma once
+/// Thin RAII layer over the Cyclone DDS C API. It owns participants, topics, readers and
+/// writers and converts between the ROS 2 wire types (idl/) and the project's own types
+/// (core/types.hpp). Nothing outside this folder includes a Cyclone header.
+///
+/// Topic names are ROS names ("/joint_states"); on the wire they become "rt/joint_states" and
+/// the types "sensor_msgs::msg::dds_::JointState_", so ROS 2 nodes match without a bridge.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace cobot_guard::transport {
+
+/// A DDS call failed; the message names the call and the Cyclone return code.
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// std_msgs/Float64
+struct Float64Sample {
+  double data = 0.0;
+};
+/// std_msgs/Bool
+struct BoolSample {
+  bool data = false;
+};
+/// std_msgs/Float64MultiArray with a one-dimensional layout (label "joints").
+struct Float64ArraySample {
+  std::vector<double> data;
+};
+/// rosgraph_msgs/Clock
+struct ClockSample {
+  std::int64_t clock_ns = 0;
+};
+
+/// QoS of one endpoint (docs/topics.md gives each topic's profile and the reasons).
+struct Qos {
+  enum class Reliability { kBestEffort, kReliable };
+  enum class Liveliness { kAutomatic, kManualByTopic };
+  Reliability reliability = Reliability::kReliable;
+  int history_depth = 1;            ///< KEEP_LAST depth
+  std::int64_t deadline_ns = 0;     ///< 0: infinite (never 0 on the wire: it crashes 0.10)
+  Liveliness liveliness = Liveliness::kAutomatic;
+  std::int64_t liveliness_lease_ns = 0;  ///< 0: infinite
+};
+
+/// The project's profiles.
+namespace qos {
+/// Inputs from sensors and drivers: best effort (matches reliable and best-effort writers),
+/// newest sample only; no deadline requested so any ROS 2 publisher matches.
+Qos sensor_input();
+/// Commands and enables the monitor reads: reliable, newest only.
+Qos command_input();
+/// Safety outputs: reliable, newest only, offered deadline and MANUAL_BY_TOPIC liveliness so
+/// a subscriber can detect a dead or hung monitor within the lease.
+Qos safety_output(std::int64_t deadline_ns, std::int64_t lease_ns);
+/// A subscriber of the safety outputs that wants deadline and liveliness detection.
+Qos safety_watch(std::int64_t deadline_ns, std::int64_t lease_ns);
+}  // namespace qos
+
+/// "rt/joint_states" from "/joint_states"; throws std::invalid_argument on a bad name.
+[[nodiscard]] std::string wire_topic_name(std::string_view ros_name);
+
+/// A domain participant. The Cyclone XML (socket buffers, interfaces, discovery) is loaded by
+/// the program itself from `config_xml`; an empty path means the bundled config/cyclonedds.xml
+/// when it can be found, else Cyclone's own defaults.
+class Participant {
+ public:
+  Participant(int domain, const std::filesystem::path& config_xml);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  [[nodiscard]] std::int32_t handle() const noexcept { return participant_; }
+  [[nodiscard]] int domain() const noexcept { return domain_; }
+
+ private:
+  int domain_;
+  std::int32_t participant_;
+};
+
+/// Status of the writers a reader is matched with.
+struct PublisherStatus {
+  int matched = 0;               ///< writers currently matched
+  int alive = 0;                 ///< of those, alive per the liveliness QoS
+  std::uint32_t deadline_missed_total = 0;  ///< requested-deadline misses so far
+};
+
+/// Typed writer. Supported T: JointStateSample, PointCloudSample, WrenchSample,
+/// SafetyStatusSample, Float64Sample, BoolSample, Float64ArraySample, ClockSample.
+template <class T>
+class Writer {
+ public:
+  Writer(const Participant& participant, std::string_view ros_topic, const Qos& qos);
+  ~Writer();
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  /// Publishes one sample; false (never a throw) when DDS refuses it.
+  [[nodiscard]] bool write(const T& sample) noexcept;
+  /// Number of matched readers.
+  [[nodiscard]] int matched_subscribers() const noexcept;
+  [[nodiscard]] std::int32_t handle() const noexcept { return writer_; }
+
+ private:
+  struct Scratch;
+  std::int32_t topic_;
+  std::int32_t writer_;
+  std::unique_ptr<Scratch> scratch_;
+};
+
+/// Typed reader; see Writer for the supported types.
+template <class T>
+class Reader {
+ public:
+  Reader(const Participant& participant, std::string_view ros_topic, const Qos& qos);
+  ~Reader();
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  /// Takes every sample waiting and keeps the newest valid one in `out`; returns how many
+  /// valid samples were taken (0: `out` untouched).
+  [[nodiscard]] int take_latest(T& out) noexcept;
+  [[nodiscard]] PublisherStatus publishers() const noexcept;
+  [[nodiscard]] std::int32_t handle() const noexcept { return reader_; }
+
+ private:
+  std::int32_t topic_;
+  std::int32_t reader_;
+};
+
+/// Blocks until any attached reader has data or the timeout passes. Wakes the cycle only;
+/// every timeout decision is made on CLOCK_MONOTONIC by the caller (Cyclone's own timers run
+/// on the wall clock).
+class Waitset {
+ public:
+  explicit Waitset(const Participant& participant);
+  ~Waitset();
+  Waitset(const Waitset&) = delete;
+  Waitset& operator=(const Waitset&) = delete;
+
+  void attach(std::int32_t reader_handle);
+  /// Wakes a wait() from another thread (e.g. a signal handler's helper).
+  void trigger() noexcept;
+  /// Number of triggered conditions, 0 on timeout.
+  int wait(std::int64_t timeout_ns) noexcept;
+
+ private:
+  std::int32_t waitset_;
+  std::int32_t guard_;
+  std::vector<std::int32_t> conditions_;
+};
+
+}  // namespace cobot_guard::transport
