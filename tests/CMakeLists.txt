@@ -1,1 +1,39 @@
 find_package(GTest REQUIRED)
+find_package(orocos_kdl REQUIRED)  # test-only oracle for forward kinematics
+
+# Paths the tests read: the bundled configuration and the built command.
+set(COBOT_GUARD_TEST_DEFS
+  COBOT_GUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  COBOT_GUARD_BINARY="$<TARGET_FILE:cobot-guard>")
+
+add_library(cobot_guard_test_support STATIC support/test_support.cpp)
+target_link_libraries(cobot_guard_test_support PUBLIC GTest::gtest cobot_guard::core
+                      PRIVATE cobot_guard_warnings)
+target_include_directories(cobot_guard_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(cobot_guard_test_support PRIVATE ${COBOT_GUARD_TEST_DEFS})
+add_dependencies(cobot_guard_test_support cobot-guard)
+
+function(cobot_guard_test name)
+  cmake_parse_arguments(T "" "TIMEOUT" "LIBS" ${ARGN})
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE cobot_guard_test_support GTest::gtest_main ${T_LIBS}
+                        cobot_guard_warnings)
+  add_test(NAME ${name} COMMAND ${name})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 120)
+  endif()
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${T_TIMEOUT})
+endfunction()
+
+cobot_guard_test(test_kinematics LIBS cobot_guard::config cobot_guard::model
+                 ${orocos_kdl_LIBRARIES})
+target_include_directories(test_kinematics SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+cobot_guard_test(test_config LIBS cobot_guard::config)
+cobot_guard_test(test_input_health LIBS cobot_guard::safety cobot_guard::config)
+cobot_guard_test(test_cloud_layout LIBS cobot_guard::perception)
+cobot_guard_test(test_transport LIBS cobot_guard::transport)
+cobot_guard_test(test_serve LIBS cobot_guard::transport cobot_guard::config)
+cobot_guard_test(test_cli LIBS cobot_guard::core)
+# test_kinematics replaces the global operator new/delete to count allocations; GCC 12 then
+# warns about free() on memory from "new" although both ends are the replacements.
+target_compile_options(test_kinematics PRIVATE -Wno-mismatched-new-delete)

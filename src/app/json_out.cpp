@@ -6,13 +6,16 @@ namespace cobot_guard::app {
 
 using nlohmann::json;
 
-json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json number(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
 
 json matrix_rows(const Eigen::Matrix4d& m) {
   json rows = json::array();
   for (int r = 0; r < 4; ++r) {
     json row = json::array();
-    for (int c = 0; c < 4; ++c) row.push_back(m(r, c));
+    for (int c = 0; c < 4; ++c)
+      row.push_back(m(r, c));
     rows.push_back(row);
   }
   return rows;
@@ -20,7 +23,9 @@ json matrix_rows(const Eigen::Matrix4d& m) {
 
 namespace {
 
-json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json vec(const Eigen::Vector3d& v) {
+  return json::array({v.x(), v.y(), v.z()});
+}
 
 json pose(const Eigen::Isometry3d& X) {
   const Eigen::Vector3d rpy = X.rotation().eulerAngles(2, 1, 0).reverse();
@@ -107,8 +112,8 @@ json to_json(const CellConfig& cell) {
     regions.push_back({{"id", r.id},
                        {"name", r.name},
                        {"quasi_static_force_n", r.quasi_static_force_n},
-                       {"transient_force_n", r.transient_force_n ? json(*r.transient_force_n)
-                                                                 : json("not_permitted")},
+                       {"transient_force_n",
+                        r.transient_force_n ? json(*r.transient_force_n) : json("not_permitted")},
                        {"effective_mass_kg", r.effective_mass_kg},
                        {"spring_constant_n_per_mm", r.spring_constant_n_per_m / 1000.0}});
   }
@@ -166,11 +171,13 @@ json to_json(const SafetyStatusSample& s) {
 json to_json(const JointStateSample& s) {
   const auto list = [](const std::array<double, kMaxJoints>& a, std::size_t n) {
     json out = json::array();
-    for (std::size_t i = 0; i < std::min(n, kMaxJoints); ++i) out.push_back(number(a[i]));
+    for (std::size_t i = 0; i < std::min(n, kMaxJoints); ++i)
+      out.push_back(number(a[i]));
     return out;
   };
   json names = json::array();
-  for (std::size_t i = 0; i < std::min(s.name_count, kMaxJoints); ++i) names.push_back(s.name[i]);
+  for (std::size_t i = 0; i < std::min(s.name_count, kMaxJoints); ++i)
+    names.push_back(s.name[i]);
   return {{"stamp_ns", s.stamp_ns},
           {"name", names},
           {"position", list(s.position, s.position_count)},
@@ -184,19 +191,18 @@ json to_json(const PointCloudSample& s) {
     fields.push_back(
         {{"name", f.name}, {"offset", f.offset}, {"datatype", f.datatype}, {"count", f.count}});
   }
-  return {{"stamp_ns", s.stamp_ns},   {"frame_id", s.frame_id},
-          {"height", s.height},       {"width", s.width},
-          {"fields", fields},         {"is_bigendian", s.is_bigendian},
-          {"point_step", s.point_step}, {"row_step", s.row_step},
-          {"data_bytes", s.data.size()}, {"is_dense", s.is_dense}};
+  return {{"stamp_ns", s.stamp_ns},     {"frame_id", s.frame_id}, {"height", s.height},
+          {"width", s.width},           {"fields", fields},       {"is_bigendian", s.is_bigendian},
+          {"point_step", s.point_step}, {"row_step", s.row_step}, {"data_bytes", s.data.size()},
+          {"is_dense", s.is_dense}};
 }
 
 json to_json(const WrenchSample& s) {
-  return {{"stamp_ns", s.stamp_ns},
-          {"frame_id", s.frame_id},
-          {"force_n", {number(s.force_n[0]), number(s.force_n[1]), number(s.force_n[2])}},
-          {"torque_n_m",
-           {number(s.torque_n_m[0]), number(s.torque_n_m[1]), number(s.torque_n_m[2])}}};
+  return {
+      {"stamp_ns", s.stamp_ns},
+      {"frame_id", s.frame_id},
+      {"force_n", {number(s.force_n[0]), number(s.force_n[1]), number(s.force_n[2])}},
+      {"torque_n_m", {number(s.torque_n_m[0]), number(s.torque_n_m[1]), number(s.torque_n_m[2])}}};
 }
 
 }  // namespace cobot_guard::app

@@ -30,7 +30,9 @@ constexpr int kExitConfig = 2;
 
 std::atomic<bool> g_stop{false};
 
-extern "C" void on_signal(int) { g_stop.store(true); }
+extern "C" void on_signal(int) {
+  g_stop.store(true);
+}
 
 void install_signal_handlers() {
   struct sigaction sa {};
@@ -50,7 +52,8 @@ struct DdsOptions {
 void add_dds_options(CLI::App* cmd, DdsOptions& o, bool cell_required) {
   auto* cfg = cmd->add_option("--config", o.cell_file, "Cell YAML (gives the robot and domain)")
                   ->check(CLI::ExistingFile);
-  if (cell_required) cfg->required();
+  if (cell_required)
+    cfg->required();
   cmd->add_option("--domain", o.domain, "DDS domain id (default: the cell's, else 0)")
       ->check(CLI::Range(0, 232));
   cmd->add_option("--dds-config", o.dds_config,
@@ -62,7 +65,8 @@ void add_dds_options(CLI::App* cmd, DdsOptions& o, bool cell_required) {
 std::filesystem::path default_dds_config() {
 #ifdef COBOT_GUARD_DEFAULT_DDS_CONFIG
   const std::filesystem::path p = COBOT_GUARD_DEFAULT_DDS_CONFIG;
-  if (std::filesystem::exists(p)) return p;
+  if (std::filesystem::exists(p))
+    return p;
 #endif
   return {};
 }
@@ -97,7 +101,8 @@ std::vector<double> parse_list(const std::string& text, const char* what) {
     } catch (const std::exception&) {
       used = 0;
     }
-    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
+    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used])))
+      ++used;
     if (item.empty() || used != item.size() || !std::isfinite(v)) {
       throw CLI::ValidationError(what, "'" + item + "' is not a finite number");
     }
@@ -165,7 +170,8 @@ int echo_loop(const cg::transport::Participant& p, const std::string& topic,
 
 int cmd_echo(const std::string& topic, long count, double timeout_s, const DdsOptions& o) {
   std::optional<cg::CellConfig> cell;
-  if (!o.cell_file.empty()) cell = cg::load_cell(o.cell_file);
+  if (!o.cell_file.empty())
+    cell = cg::load_cell(o.cell_file);
   const DdsSetup dds = resolve_dds(o, cell ? &*cell : nullptr);
   cg::transport::Participant p(dds.domain, dds.xml);
   namespace t = cg::transport;
@@ -193,19 +199,22 @@ int cmd_echo(const std::string& topic, long count, double timeout_s, const DdsOp
                                        [](const auto& s) { return cg::app::to_json(s); });
   }
   if (topic == "/hand_guiding/enable") {
-    return echo_loop<t::BoolSample>(p, topic, watch, count, timeout_s,
-                                    [](const auto& s) { return json{{"data", s.data}}; });
+    return echo_loop<t::BoolSample>(p, topic, watch, count, timeout_s, [](const auto& s) {
+      return json{{"data", s.data}};
+    });
   }
   if (topic == "/clock") {
-    return echo_loop<t::ClockSample>(p, topic, sensor, count, timeout_s,
-                                     [](const auto& s) { return json{{"clock_ns", s.clock_ns}}; });
+    return echo_loop<t::ClockSample>(p, topic, sensor, count, timeout_s, [](const auto& s) {
+      return json{{"clock_ns", s.clock_ns}};
+    });
   }
   if (topic == "/hand_guiding/joint_velocity_cmd") {
-    return echo_loop<t::Float64ArraySample>(p, topic, watch, count, timeout_s,
-                                            [](const auto& s) { return json{{"data", s.data}}; });
+    return echo_loop<t::Float64ArraySample>(p, topic, watch, count, timeout_s, [](const auto& s) {
+      return json{{"data", s.data}};
+    });
   }
-  throw CLI::ValidationError("TOPIC", "unknown topic " + topic +
-                                          " (see docs/topics.md for the list)");
+  throw CLI::ValidationError("TOPIC",
+                             "unknown topic " + topic + " (see docs/topics.md for the list)");
 }
 
 int cmd_serve(const DdsOptions& o) {
@@ -220,7 +229,7 @@ int cmd_serve(const DdsOptions& o) {
   cg::Service service(cell, options);
   install_signal_handlers();
   service.run(g_stop);
-  spdlog::info("serve: stopped after {} cycles, {} joint states, {} clouds", 
+  spdlog::info("serve: stopped after {} cycles, {} joint states, {} clouds",
                service.counters().cycles.load(), service.counters().joint_states.load(),
                service.counters().clouds.load());
   return 0;
@@ -236,13 +245,15 @@ int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz) {
   const cg::RobotModel& m = cell.robot;
   cg::JointStateSample s;
   s.name_count = s.position_count = s.velocity_count = m.dof();
-  for (std::size_t i = 0; i < m.dof(); ++i) s.name[i] = m.joints[i].name;
+  for (std::size_t i = 0; i < m.dof(); ++i)
+    s.name[i] = m.joints[i].name;
   const std::int64_t period = cg::seconds_to_ns(1.0 / rate_hz);
   const std::int64_t start = cg::steady_now_ns();
   long sent = 0;
   for (std::int64_t next = start; !g_stop.load(); next += period) {
     const double t = static_cast<double>(next - start) * 1e-9;
-    if (t > duration_s) break;
+    if (t > duration_s)
+      break;
     // A slow swing of every joint around the middle of its range, 10 % of the range wide.
     for (std::size_t i = 0; i < m.dof(); ++i) {
       const cg::JointModel& j = m.joints[i];
@@ -252,7 +263,8 @@ int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz) {
       s.velocity[i] = 0.5 * amp * std::cos(0.5 * t);
     }
     s.stamp_ns = cg::wall_now_ns();
-    if (writer.write(s)) ++sent;
+    if (writer.write(s))
+      ++sent;
     std::this_thread::sleep_for(std::chrono::nanoseconds(next + period - cg::steady_now_ns()));
   }
   spdlog::info("feed: published {} joint states for '{}' at {} Hz", sent, m.name, rate_hz);
@@ -270,8 +282,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "cobot-guard 0.1.0");
 
   std::string check_file;
-  auto* check = app.add_subcommand("check-config", "Validate a robot or cell YAML and print it "
-                                                   "resolved, as JSON");
+  auto* check = app.add_subcommand("check-config",
+                                   "Validate a robot or cell YAML and print it "
+                                   "resolved, as JSON");
   check->add_option("FILE", check_file, "Robot model or cell YAML")->required();
 
   std::string model_file, q_text;
@@ -297,8 +310,9 @@ int main(int argc, char** argv) {
 
   DdsOptions feed_dds;
   double feed_duration_s = 3.0, feed_rate_hz = 100.0;
-  auto* feed = app.add_subcommand("feed", "Publish a short built-in joint-state feed for the "
-                                          "cell's robot (demo and tests)");
+  auto* feed = app.add_subcommand("feed",
+                                  "Publish a short built-in joint-state feed for the "
+                                  "cell's robot (demo and tests)");
   add_dds_options(feed, feed_dds, true);
   feed->add_option("--duration", feed_duration_s, "How long to publish [s]")
       ->check(CLI::Range(0.0, 3600.0))
@@ -315,11 +329,16 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (check->parsed()) return cmd_check_config(check_file);
-    if (model->parsed()) return cmd_model(model_file, q_text);
-    if (echo->parsed()) return cmd_echo(topic, count, timeout_s, echo_dds);
-    if (serve->parsed()) return cmd_serve(serve_dds);
-    if (feed->parsed()) return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz);
+    if (check->parsed())
+      return cmd_check_config(check_file);
+    if (model->parsed())
+      return cmd_model(model_file, q_text);
+    if (echo->parsed())
+      return cmd_echo(topic, count, timeout_s, echo_dds);
+    if (serve->parsed())
+      return cmd_serve(serve_dds);
+    if (feed->parsed())
+      return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz);
   } catch (const cg::ConfigError& e) {
     std::cerr << "configuration error: " << e.what() << "\n";
     return kExitConfig;

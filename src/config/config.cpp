@@ -108,7 +108,8 @@ RobotModel read_robot(Map& top) {
   for (std::size_t i = 0; i < joints.size(); ++i) {
     Map& jm = joints[i];
     JointModel j = read_joint(jm);
-    if (!names.insert(j.name).second) jm.fail("name", "duplicate joint name");
+    if (!names.insert(j.name).second)
+      jm.fail("name", "duplicate joint name");
     model.links.push_back(read_link(jm.map("link"), i));
     jm.finish();
     model.joints.push_back(std::move(j));
@@ -186,10 +187,12 @@ SafetyParams read_safety(Map m) {
   std::set<int> ids;
   for (Map r : m.list("body_regions")) {
     BodyRegion region = read_region(r);
-    if (!ids.insert(region.id).second) r.fail("id", "duplicate body region id");
+    if (!ids.insert(region.id).second)
+      r.fail("id", "duplicate body region id");
     p.body_regions.push_back(std::move(region));
   }
-  if (p.body_regions.empty()) m.fail("body_regions", "expected at least one body region");
+  if (p.body_regions.empty())
+    m.fail("body_regions", "expected at least one body region");
   m.finish();
   return p;
 }
@@ -210,7 +213,8 @@ SensorConfig read_sensor(Map m) {
   s.rate_hz = m.number("rate_hz", Range{0.0, 1000.0, true, false});
   s.range_min_m = m.number("range_min_m", Range::non_negative());
   s.range_max_m = m.number("range_max_m", Range::positive());
-  if (!(s.range_max_m > s.range_min_m)) m.fail("range_max_m", "must exceed range_min_m");
+  if (!(s.range_max_m > s.range_min_m))
+    m.fail("range_max_m", "must exceed range_min_m");
   s.range_noise_m = m.number("range_noise_m", Range::non_negative());
   s.dropout = m.number("dropout", Range{0.0, 1.0, false, true});
   m.finish();
@@ -231,10 +235,13 @@ Eigen::Isometry3d pose_from_xyz_rpy(const Eigen::Vector3d& xyz_m, const Eigen::V
 ConfigKind detect_config_kind(const std::filesystem::path& file) {
   const std::string f = file.string();
   const YAML::Node root = yaml::load_file(f);
-  if (root["joints"].IsDefined()) return ConfigKind::kRobot;
-  if (root["robot"].IsDefined()) return ConfigKind::kCell;
-  throw ConfigError(f + ":1: top level: neither a robot model (key 'joints') nor a cell (key "
-                        "'robot')");
+  if (root["joints"].IsDefined())
+    return ConfigKind::kRobot;
+  if (root["robot"].IsDefined())
+    return ConfigKind::kCell;
+  throw ConfigError(f +
+                    ":1: top level: neither a robot model (key 'joints') nor a cell (key "
+                    "'robot')");
 }
 
 RobotModel load_robot_model(const std::filesystem::path& file) {
@@ -264,7 +271,8 @@ CellConfig load_cell(const std::filesystem::path& file) {
   // Gravity points down the cell's z axis; express it in the robot base frame.
   cell.robot.g_B = cell.X_WB.linear().transpose() * Eigen::Vector3d(0.0, 0.0, -9.81);
   if (top.has("sensors")) {
-    for (Map s : top.list("sensors")) cell.sensors.push_back(read_sensor(s));
+    for (Map s : top.list("sensors"))
+      cell.sensors.push_back(read_sensor(s));
   }
   Map scene = top.map("scene");
   cell.floor_z_m = scene.number("floor_z_m", Range::any());

@@ -8,8 +8,10 @@ namespace cobot_guard::yaml {
 namespace {
 
 std::string show(const YAML::Node& n) {
-  if (!n.IsDefined() || n.IsNull()) return "(empty)";
-  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (!n.IsDefined() || n.IsNull())
+    return "(empty)";
+  if (n.IsScalar())
+    return "'" + n.Scalar() + "'";
   std::ostringstream s;
   s << (n.IsSequence() ? "a list" : "a mapping");
   return s.str();
@@ -24,7 +26,8 @@ std::string format_number(double v) {
 }  // namespace
 
 bool Range::contains(double v) const {
-  if (!std::isfinite(v)) return false;
+  if (!std::isfinite(v))
+    return false;
   const bool above = min_open ? v > min : v >= min;
   const bool below = max_open ? v < max : v <= max;
   return above && below;
@@ -37,13 +40,16 @@ std::string Range::describe() const {
     return std::string("must be in ") + (min_open ? "(" : "[") + format_number(min) + ", " +
            format_number(max) + (max_open ? ")" : "]");
   }
-  if (has_min) return std::string("must be ") + (min_open ? "> " : ">= ") + format_number(min);
-  if (has_max) return std::string("must be ") + (max_open ? "< " : "<= ") + format_number(max);
+  if (has_min)
+    return std::string("must be ") + (min_open ? "> " : ">= ") + format_number(min);
+  if (has_max)
+    return std::string("must be ") + (max_open ? "< " : "<= ") + format_number(max);
   return "must be a finite number";
 }
 
 int line_of(const YAML::Node& node) {
-  if (!node.IsDefined()) return 0;
+  if (!node.IsDefined())
+    return 0;
   const int line = node.Mark().line;
   return line >= 0 ? line + 1 : 0;
 }
@@ -57,7 +63,8 @@ YAML::Node load_file(const std::string& file) {
   } catch (const YAML::ParserException& e) {
     throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
-  if (!root.IsMap()) throw ConfigError(file + ":1: top level must be a mapping of keys");
+  if (!root.IsMap())
+    throw ConfigError(file + ":1: top level must be a mapping of keys");
   return root;
 }
 
@@ -86,19 +93,25 @@ void Map::fail_here(const std::string& what) const {
                     (path_.empty() ? "top level" : path_) + ": " + what);
 }
 
-bool Map::has(const std::string& key) const { return node_[key].IsDefined(); }
+bool Map::has(const std::string& key) const {
+  return node_[key].IsDefined();
+}
 
 YAML::Node Map::required(const std::string& key) {
   read_.insert(key);
   const YAML::Node value = node_[key];
-  if (!value.IsDefined() || value.IsNull()) fail(key, "required key is missing");
+  if (!value.IsDefined() || value.IsNull())
+    fail(key, "required key is missing");
   return value;
 }
 
-YAML::Node Map::raw(const std::string& key) { return required(key); }
+YAML::Node Map::raw(const std::string& key) {
+  return required(key);
+}
 
 double Map::to_number(const YAML::Node& n, const std::string& key) const {
-  if (!n.IsScalar()) fail(key, "expected a number");
+  if (!n.IsScalar())
+    fail(key, "expected a number");
   double v = 0.0;
   try {
     v = n.as<double>();
@@ -110,7 +123,8 @@ double Map::to_number(const YAML::Node& n, const std::string& key) const {
 
 double Map::number(const std::string& key, Range range) {
   const double v = to_number(required(key), key);
-  if (!range.contains(v)) fail(key, range.describe());
+  if (!range.contains(v))
+    fail(key, range.describe());
   return v;
 }
 
@@ -138,7 +152,8 @@ int Map::integer(const std::string& key, int min, int max) {
 
 std::string Map::string(const std::string& key) {
   const YAML::Node n = required(key);
-  if (!n.IsScalar() || n.Scalar().empty()) fail(key, "expected a non-empty string");
+  if (!n.IsScalar() || n.Scalar().empty())
+    fail(key, "expected a non-empty string");
   return n.Scalar();
 }
 
@@ -163,7 +178,8 @@ bool Map::boolean(const std::string& key) {
 
 std::vector<double> Map::numbers(const std::string& key, int size, Range range) {
   const YAML::Node n = required(key);
-  if (!n.IsSequence() || n.size() == 0 || (size >= 0 && n.size() != static_cast<std::size_t>(size))) {
+  if (!n.IsSequence() || n.size() == 0 ||
+      (size >= 0 && n.size() != static_cast<std::size_t>(size))) {
     fail(key, size >= 0 ? "expected a list of " + std::to_string(size) + " numbers"
                         : "expected a non-empty list of numbers");
   }
@@ -172,7 +188,8 @@ std::vector<double> Map::numbers(const std::string& key, int size, Range range) 
     const std::string item_key = key + "[" + std::to_string(i) + "]";
     double v = 0.0;
     try {
-      if (!n[i].IsScalar()) throw YAML::Exception(YAML::Mark::null_mark(), "");
+      if (!n[i].IsScalar())
+        throw YAML::Exception(YAML::Mark::null_mark(), "");
       v = n[i].as<double>();
     } catch (const YAML::Exception&) {
       throw ConfigError(*file_ + ":" + std::to_string(line_of(n[i])) + ": " + key_path(item_key) +
@@ -187,11 +204,14 @@ std::vector<double> Map::numbers(const std::string& key, int size, Range range) 
   return out;
 }
 
-Map Map::map(const std::string& key) { return Map(required(key), key_path(key), *file_); }
+Map Map::map(const std::string& key) {
+  return Map(required(key), key_path(key), *file_);
+}
 
 std::vector<Map> Map::list(const std::string& key) {
   const YAML::Node n = required(key);
-  if (!n.IsSequence()) fail(key, "expected a list");
+  if (!n.IsSequence())
+    fail(key, "expected a list");
   std::vector<Map> out;
   for (std::size_t i = 0; i < n.size(); ++i) {
     out.emplace_back(n[i], key_path(key) + "[" + std::to_string(i) + "]", *file_);

@@ -13,8 +13,12 @@ std::int64_t read_clock(clockid_t id) noexcept {
 }
 }  // namespace
 
-std::int64_t steady_now_ns() noexcept { return read_clock(CLOCK_MONOTONIC); }
-std::int64_t wall_now_ns() noexcept { return read_clock(CLOCK_REALTIME); }
+std::int64_t steady_now_ns() noexcept {
+  return read_clock(CLOCK_MONOTONIC);
+}
+std::int64_t wall_now_ns() noexcept {
+  return read_clock(CLOCK_REALTIME);
+}
 
 const char* mode_name(Mode mode) noexcept {
   switch (mode) {

@@ -30,8 +30,8 @@ struct JointStateSample {
 /// One field of a point cloud (mirrors sensor_msgs/PointField).
 struct CloudField {
   std::string name;
-  std::uint32_t offset = 0;    ///< [bytes] from the start of a point
-  std::uint8_t datatype = 0;   ///< sensor_msgs/PointField constants (7 = FLOAT32)
+  std::uint32_t offset = 0;   ///< [bytes] from the start of a point
+  std::uint8_t datatype = 0;  ///< sensor_msgs/PointField constants (7 = FLOAT32)
   std::uint32_t count = 0;
 };
 

@@ -30,8 +30,8 @@ struct JointModel {
   JointType type = JointType::kRevolute;
   double a_m = 0.0;
   double alpha_rad = 0.0;
-  double d_m = 0.0;      ///< constant part of d [m]; a prismatic joint adds q
-  double theta_rad = 0.0;  ///< constant part of theta [rad]; a revolute joint adds q
+  double d_m = 0.0;               ///< constant part of d [m]; a prismatic joint adds q
+  double theta_rad = 0.0;         ///< constant part of theta [rad]; a revolute joint adds q
   double position_min = 0.0;      ///< [rad] or [m]
   double position_max = 0.0;      ///< [rad] or [m]
   double velocity_max = 0.0;      ///< [rad/s] or [m/s]
@@ -48,7 +48,7 @@ struct Capsule {
 /// Inertial data of a link, in its own DH frame.
 struct LinkInertia {
   double mass_kg = 0.0;
-  Eigen::Vector3d p_LCom = Eigen::Vector3d::Zero();  ///< centre of mass [m]
+  Eigen::Vector3d p_LCom = Eigen::Vector3d::Zero();   ///< centre of mass [m]
   Eigen::Matrix3d I_Com_L = Eigen::Matrix3d::Zero();  ///< about the centre of mass [kg m^2]
 };
 
@@ -62,8 +62,8 @@ struct LinkModel {
 struct RobotModel {
   std::string name;
   DhConvention convention = DhConvention::kStandard;
-  std::vector<JointModel> joints;  ///< one per DH row, base to tip
-  std::vector<LinkModel> links;    ///< links[i] is moved by joints[i]
+  std::vector<JointModel> joints;                          ///< one per DH row, base to tip
+  std::vector<LinkModel> links;                            ///< links[i] is moved by joints[i]
   Eigen::Isometry3d X_NT = Eigen::Isometry3d::Identity();  ///< tool centre point in N
   double payload_kg = 0.0;
   Eigen::Vector3d g_B = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< gravity in B [m/s^2]

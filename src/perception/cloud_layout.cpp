@@ -18,12 +18,17 @@ CloudLayoutCheck check_cloud_layout(const PointCloudSample& cloud) noexcept {
   const CloudField* fz = nullptr;
   const CloudField* fl = nullptr;
   for (const CloudField& f : cloud.fields) {
-    if (f.name == "x") fx = &f;
-    if (f.name == "y") fy = &f;
-    if (f.name == "z") fz = &f;
-    if (f.name == "label") fl = &f;
+    if (f.name == "x")
+      fx = &f;
+    if (f.name == "y")
+      fy = &f;
+    if (f.name == "z")
+      fz = &f;
+    if (f.name == "label")
+      fl = &f;
   }
-  if (fx == nullptr || fy == nullptr || fz == nullptr) return fail("x, y or z field missing");
+  if (fx == nullptr || fy == nullptr || fz == nullptr)
+    return fail("x, y or z field missing");
   for (const CloudField* f : {fx, fy, fz}) {
     if (f->datatype != static_cast<std::uint8_t>(CloudType::kFloat32) || f->count != 1) {
       return fail("x, y and z must be single FLOAT32 fields");
@@ -37,7 +42,8 @@ CloudLayoutCheck check_cloud_layout(const PointCloudSample& cloud) noexcept {
     return fail("label field must be a single UINT8 inside point_step");
   }
   const std::uint64_t row_bytes = std::uint64_t{cloud.width} * cloud.point_step;
-  if (cloud.row_step < row_bytes) return fail("row_step smaller than width * point_step");
+  if (cloud.row_step < row_bytes)
+    return fail("row_step smaller than width * point_step");
   if (std::uint64_t{cloud.row_step} * cloud.height != cloud.data.size()) {
     return fail("data size differs from row_step * height");
   }

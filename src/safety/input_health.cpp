@@ -52,7 +52,8 @@ JointStateCheck validate_joint_state(const RobotModel& model, const JointStateSa
 namespace {
 
 void add(std::string& reason, const char* text) noexcept {
-  if (!reason.empty()) reason += "; ";
+  if (!reason.empty())
+    reason += "; ";
   reason += text;
 }
 
@@ -66,7 +67,8 @@ void add_age(std::string& reason, const char* text, std::int64_t age_ns) noexcep
   char buf[32];
   const auto ms = static_cast<long long>(age_ns / 1'000'000);
   auto [end, ec] = std::to_chars(buf, buf + sizeof buf, ms);
-  if (ec == std::errc()) reason.append(buf, end);
+  if (ec == std::errc())
+    reason.append(buf, end);
   reason += " ms ago)";
 }
 

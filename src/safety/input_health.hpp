@@ -27,8 +27,8 @@ inline constexpr double kLimitTolerance = 1e-3;
 /// Result of validate_joint_state: q and qd in the model's joint order.
 struct JointStateCheck {
   JointStateFault fault = JointStateFault::kNone;
-  std::size_t joint = 0;        ///< offending model joint index, where one applies
-  bool has_velocity = false;    ///< the sample carried velocities
+  std::size_t joint = 0;      ///< offending model joint index, where one applies
+  bool has_velocity = false;  ///< the sample carried velocities
 };
 
 /// Validates a sample against the model and maps it into model order (by name when names are
@@ -40,9 +40,9 @@ struct JointStateCheck {
 
 /// Freshness and validity of every input at one instant.
 struct InputHealthInputs {
-  std::int64_t now_ns = 0;             ///< CLOCK_MONOTONIC
-  std::int64_t joint_state_rx_ns = -1;  ///< reception time of the last joint state, -1 never
-  JointStateCheck joint_state;          ///< check of that sample
+  std::int64_t now_ns = 0;               ///< CLOCK_MONOTONIC
+  std::int64_t joint_state_rx_ns = -1;   ///< reception time of the last joint state, -1 never
+  JointStateCheck joint_state;           ///< check of that sample
   std::int64_t human_points_rx_ns = -1;  ///< reception time of the last cloud, -1 never
   bool human_points_valid = false;       ///< the last cloud passed its layout check
   const char* human_points_error = "";   ///< why not, when invalid

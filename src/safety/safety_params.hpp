@@ -24,8 +24,8 @@ struct BodyRegion {
 struct StoppingModel {
   enum class Kind { kConstantDeceleration, kTable };
   Kind kind = Kind::kConstantDeceleration;
-  double deceleration_m_per_s2 = 0.0;  ///< kConstantDeceleration: braking at the tool
-  double delay_s = 0.0;                ///< kConstantDeceleration: time before braking starts
+  double deceleration_m_per_s2 = 0.0;       ///< kConstantDeceleration: braking at the tool
+  double delay_s = 0.0;                     ///< kConstantDeceleration: time before braking starts
   std::vector<double> speed_m_per_s;        ///< kTable: increasing speeds
   std::vector<double> stopping_time_s;      ///< kTable: T_s at each speed
   std::vector<double> stopping_distance_m;  ///< kTable: S_s at each speed
@@ -36,10 +36,10 @@ struct SsmParams {
   double human_speed_m_per_s = 0.0;        ///< v_H far (ISO 13855: 1.6)
   double human_speed_close_m_per_s = 0.0;  ///< v_H when S_p < close_distance_m (ISO 13855: 2.0)
   double close_distance_m = 0.0;           ///< threshold for the close speed (ISO 13855: 0.5)
-  double reaction_time_s = 0.0;  ///< T_r without the monitor's own measured latency
-  double intrusion_distance_m = 0.0;    ///< C
-  double human_uncertainty_m = 0.0;     ///< Z_d
-  double robot_uncertainty_m = 0.0;     ///< Z_r
+  double reaction_time_s = 0.0;            ///< T_r without the monitor's own measured latency
+  double intrusion_distance_m = 0.0;       ///< C
+  double human_uncertainty_m = 0.0;        ///< Z_d
+  double robot_uncertainty_m = 0.0;        ///< Z_r
   StoppingModel stopping;
 };
 

@@ -77,7 +77,8 @@ void Service::Impl::cycle(ServiceCounters& counters) {
     health.human_points_error = c.error;
     counters.clouds.fetch_add(1, std::memory_order_relaxed);
   }
-  if (!new_joint_state && start_ns - last_publish_ns < options.heartbeat_ns) return;
+  if (!new_joint_state && start_ns - last_publish_ns < options.heartbeat_ns)
+    return;
 
   health.now_ns = start_ns;
   status.fault_reason.clear();
@@ -87,7 +88,8 @@ void Service::Impl::cycle(ServiceCounters& counters) {
     forward_kinematics(cell.robot, data, std::span<const double>(q.data(), n));
     kinematics_ok = data.X_BT.matrix().allFinite();
     if (!kinematics_ok) {
-      if (!status.fault_reason.empty()) status.fault_reason += "; ";
+      if (!status.fault_reason.empty())
+        status.fault_reason += "; ";
       status.fault_reason += "forward kinematics not finite";
     }
   }
@@ -119,7 +121,8 @@ void Service::Impl::cycle(ServiceCounters& counters) {
   status.cycle_latency_s = static_cast<double>(steady_now_ns() - start_ns) * 1e-9;
   const bool ok_scale = scaling_writer.write(scale);
   const bool ok_status = status_writer.write(status);
-  if (!ok_scale || !ok_status) counters.publish_failures.fetch_add(1, std::memory_order_relaxed);
+  if (!ok_scale || !ok_status)
+    counters.publish_failures.fetch_add(1, std::memory_order_relaxed);
   last_publish_ns = start_ns;
   counters.cycles.fetch_add(1, std::memory_order_relaxed);
 }

@@ -21,7 +21,8 @@ namespace {
 }
 
 dds_entity_t check(dds_entity_t e, const char* what) {
-  if (e < 0) throw_dds(what, e);
+  if (e < 0)
+    throw_dds(what, e);
   return e;
 }
 
@@ -38,7 +39,8 @@ DomainRegistry& registry() {
 
 std::string read_text(const std::filesystem::path& file) {
   std::ifstream in(file);
-  if (!in) throw DdsError("cannot read DDS config " + file.string());
+  if (!in)
+    throw DdsError("cannot read DDS config " + file.string());
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
@@ -52,7 +54,8 @@ dds_qos_t* make_qos(const Qos& q) {
                        DDS_MSECS(100));
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.history_depth);
   dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
-  if (q.deadline_ns > 0) dds_qset_deadline(qos, q.deadline_ns);
+  if (q.deadline_ns > 0)
+    dds_qset_deadline(qos, q.deadline_ns);
   dds_qset_liveliness(qos,
                       q.liveliness == Qos::Liveliness::kManualByTopic
                           ? DDS_LIVELINESS_MANUAL_BY_TOPIC
@@ -84,7 +87,9 @@ Qos sensor_input() {
   q.reliability = Qos::Reliability::kBestEffort;
   return q;
 }
-Qos command_input() { return Qos{}; }
+Qos command_input() {
+  return Qos{};
+}
 Qos safety_output(std::int64_t deadline_ns, std::int64_t lease_ns) {
   Qos q;
   q.deadline_ns = deadline_ns;
@@ -101,20 +106,24 @@ Qos safety_watch(std::int64_t deadline_ns, std::int64_t lease_ns) {
 }  // namespace qos
 
 Participant::Participant(int domain, const std::filesystem::path& config_xml) : domain_(domain) {
-  if (domain < 0 || domain > 232) throw DdsError("DDS domain must be in [0, 232]");
+  if (domain < 0 || domain > 232)
+    throw DdsError("DDS domain must be in [0, 232]");
   std::string xml;
-  if (!config_xml.empty()) xml = read_text(config_xml);
+  if (!config_xml.empty())
+    xml = read_text(config_xml);
   {
     std::lock_guard<std::mutex> lock(registry().mutex);
     auto it = registry().domains.find(domain);
     if (it == registry().domains.end()) {
       const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(domain),
                                                xml.empty() ? nullptr : xml.c_str());
-      if (d < 0) throw_dds("dds_create_domain (check the DDS config XML)", d);
+      if (d < 0)
+        throw_dds("dds_create_domain (check the DDS config XML)", d);
       it = registry().domains.emplace(domain, std::make_pair(d, 0)).first;
     }
     participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
-    if (participant_ < 0) throw_dds("dds_create_participant", participant_);
+    if (participant_ < 0)
+      throw_dds("dds_create_participant", participant_);
     ++it->second.second;
   }
 }
@@ -159,7 +168,8 @@ bool Writer<T>::write(const T& sample) noexcept {
 template <class T>
 int Writer<T>::matched_subscribers() const noexcept {
   dds_publication_matched_status_t st{};
-  if (dds_get_publication_matched_status(writer_, &st) != DDS_RETCODE_OK) return 0;
+  if (dds_get_publication_matched_status(writer_, &st) != DDS_RETCODE_OK)
+    return 0;
   return static_cast<int>(st.current_count);
 }
 
@@ -187,7 +197,8 @@ int Reader<T>::take_latest(T& out) noexcept {
     void* samples[kBatch] = {};
     dds_sample_info_t infos[kBatch];
     n = dds_take(reader_, samples, infos, kBatch, kBatch);
-    if (n <= 0) break;
+    if (n <= 0)
+      break;
     int newest = -1;  // samples arrive oldest first: keep the last valid one of the batch
     for (int i = 0; i < n; ++i) {
       if (infos[i].valid_data) {
@@ -232,7 +243,8 @@ Waitset::Waitset(const Participant& participant)
 }
 
 Waitset::~Waitset() {
-  for (dds_entity_t c : conditions_) dds_delete(c);
+  for (dds_entity_t c : conditions_)
+    dds_delete(c);
   dds_delete(guard_);
   dds_delete(waitset_);
 }
@@ -244,7 +256,9 @@ void Waitset::attach(std::int32_t reader_handle) {
   check(dds_waitset_attach(waitset_, rc, rc), "dds_waitset_attach");
 }
 
-void Waitset::trigger() noexcept { dds_set_guardcondition(guard_, true); }
+void Waitset::trigger() noexcept {
+  dds_set_guardcondition(guard_, true);
+}
 
 int Waitset::wait(std::int64_t timeout_ns) noexcept {
   const dds_return_t n = dds_waitset_wait(waitset_, nullptr, 0, timeout_ns);

@@ -46,8 +46,8 @@ struct Qos {
   enum class Reliability { kBestEffort, kReliable };
   enum class Liveliness { kAutomatic, kManualByTopic };
   Reliability reliability = Reliability::kReliable;
-  int history_depth = 1;            ///< KEEP_LAST depth
-  std::int64_t deadline_ns = 0;     ///< 0: infinite (never 0 on the wire: it crashes 0.10)
+  int history_depth = 1;         ///< KEEP_LAST depth
+  std::int64_t deadline_ns = 0;  ///< 0: infinite (never 0 on the wire: it crashes 0.10)
   Liveliness liveliness = Liveliness::kAutomatic;
   std::int64_t liveliness_lease_ns = 0;  ///< 0: infinite
 };
@@ -89,8 +89,8 @@ class Participant {
 
 /// Status of the writers a reader is matched with.
 struct PublisherStatus {
-  int matched = 0;               ///< writers currently matched
-  int alive = 0;                 ///< of those, alive per the liveliness QoS
+  int matched = 0;                          ///< writers currently matched
+  int alive = 0;                            ///< of those, alive per the liveliness QoS
   std::uint32_t deadline_missed_total = 0;  ///< requested-deadline misses so far
 };
 

@@ -45,8 +45,12 @@ void view(Seq& seq, E* data, std::size_t n) noexcept {
   seq._release = false;
 }
 
-inline char* c_str(const std::string& s) noexcept { return const_cast<char*>(s.c_str()); }
-inline std::string from_c(const char* s) { return s != nullptr ? std::string(s) : std::string(); }
+inline char* c_str(const std::string& s) noexcept {
+  return const_cast<char*>(s.c_str());
+}
+inline std::string from_c(const char* s) {
+  return s != nullptr ? std::string(s) : std::string();
+}
 
 template <class T>
 struct Wire;
@@ -57,12 +61,15 @@ struct Wire<JointStateSample> {
   struct Buffers {
     std::array<char*, kMaxJoints> names{};
   };
-  static const dds_topic_descriptor_t* descriptor() { return &sensor_msgs_msg_dds__JointState__desc; }
+  static const dds_topic_descriptor_t* descriptor() {
+    return &sensor_msgs_msg_dds__JointState__desc;
+  }
   static void to_wire(const JointStateSample& s, Type& w, Buffers& b) noexcept {
     w.header.stamp = to_wire_time(s.stamp_ns);
     w.header.frame_id = const_cast<char*>("");
     const auto cap = [](std::size_t n) { return std::min(n, kMaxJoints); };
-    for (std::size_t i = 0; i < cap(s.name_count); ++i) b.names[i] = c_str(s.name[i]);
+    for (std::size_t i = 0; i < cap(s.name_count); ++i)
+      b.names[i] = c_str(s.name[i]);
     view(w.name, b.names.data(), cap(s.name_count));
     view(w.position, const_cast<double*>(s.position.data()), cap(s.position_count));
     view(w.velocity, const_cast<double*>(s.velocity.data()), cap(s.velocity_count));
@@ -189,7 +196,7 @@ struct Wire<SafetyStatusSample> {
     s.stamp_ns = from_wire_time(w.stamp);
     // An unknown mode number is reported as a fault stop: never read as permission to move.
     s.mode = w.mode <= static_cast<uint8_t>(Mode::kHandGuiding) ? static_cast<Mode>(w.mode)
-                                                                 : Mode::kFaultStop;
+                                                                : Mode::kFaultStop;
     s.speed_scaling = w.speed_scaling;
     s.min_distance_m = w.min_distance_m;
     s.protective_distance_m = w.protective_distance_m;

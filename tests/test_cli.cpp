@@ -1,0 +1,99 @@
+// The command line: exit codes, error messages, JSON output.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "support/test_support.hpp"
+
+namespace cg = cobot_guard;
+using cg::test::run_command;
+
+namespace {
+
+std::string bin() {
+  return cg::test::binary_path().string();
+}
+std::string src(const char* p) {
+  return cg::test::source_path(p).string();
+}
+
+}  // namespace
+
+TEST(Cli, HelpOnEverySubcommand) {
+  for (const char* sub : {"check-config", "model", "echo", "serve", "feed"}) {
+    const auto r = run_command({bin(), sub, "--help"});
+    EXPECT_EQ(r.exit_code, 0) << sub;
+    EXPECT_NE(r.out.find("Usage:"), std::string::npos) << sub;
+  }
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+  EXPECT_EQ(run_command({bin()}).exit_code, 2);
+  EXPECT_EQ(run_command({bin(), "frobnicate"}).exit_code, 2);
+  EXPECT_EQ(run_command({bin(), "serve"}).exit_code, 2);  // --config is required
+  EXPECT_EQ(run_command({bin(), "serve", "--config", "/nonexistent.yaml"}).exit_code, 2);
+  const auto echo = run_command({bin(), "echo", "/no/such/topic", "--timeout", "1"});
+  EXPECT_EQ(echo.exit_code, 2);
+  EXPECT_NE(echo.err.find("unknown topic /no/such/topic"), std::string::npos) << echo.err;
+}
+
+TEST(Cli, CheckConfigPrintsResolvedCell) {
+  const auto r = run_command({bin(), "check-config", src("config/cells/default.yaml")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["kind"], "cell");
+  EXPECT_EQ(j["robot"]["model"]["name"], "ur5e");
+  EXPECT_EQ(j["safety"]["body_regions"].size(), 12u);
+  EXPECT_EQ(j["safety"]["body_regions"][0]["transient_force_n"], "not_permitted");
+  EXPECT_EQ(j["safety"]["timeouts"]["joint_state_s"], 0.02);
+}
+
+TEST(Cli, CheckConfigBadFileExitsTwoWithTheMessage) {
+  const std::string text = cg::test::read_text(cg::test::source_path("config/robots/seed_pr.yaml"));
+  std::string bad = text;
+  const std::string from = "mass_kg: 3.0";
+  bad.replace(bad.find(from), from.size(), "mass_kg: -3.0");
+  const auto file = cg::test::write_temp("bad_seed.yaml", bad);
+  const auto r = run_command({bin(), "check-config", file.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("configuration error: " + file.string() + ":"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("joints[1].link.mass_kg: '-3.0': must be >= 0"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+}
+
+TEST(Cli, ModelPrintsTheSeedClosedForm) {
+  // seed Ex.1 with a1 = 0.30, link 2 length 0.60: p_2 = [a1 + 0.6 c2, 0, d1 - 0.6 s2].
+  const double d1 = 0.7, th2 = 0.9;
+  const auto r = run_command({bin(), "model", src("config/robots/seed_pr.yaml"), "--q", "0.7,0.9"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& T = j["T_base_flange"];
+  ASSERT_EQ(T.size(), 4u);
+  EXPECT_NEAR(T[0][3].get<double>(), 0.30 + 0.6 * std::cos(th2), 1e-12);
+  EXPECT_NEAR(T[1][3].get<double>(), 0.0, 1e-12);
+  EXPECT_NEAR(T[2][3].get<double>(), d1 - 0.6 * std::sin(th2), 1e-12);
+  EXPECT_EQ(T[3], nlohmann::json::parse("[0.0, 0.0, 0.0, 1.0]"));
+  ASSERT_EQ(j["link_frames"].size(), 2u);
+  EXPECT_NEAR(j["link_frames"][0][2][3].get<double>(), d1, 1e-12);  // p_1 z = d1
+}
+
+TEST(Cli, ModelRejectsWrongJointCountAndGarbage) {
+  auto r = run_command({bin(), "model", src("config/robots/ur5e.yaml"), "--q", "0,0,0"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("expected 6 joint values for ur5e, got 3"), std::string::npos) << r.err;
+  r = run_command({bin(), "model", src("config/robots/ur5e.yaml"), "--q", "0,0,x,0,0,0"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("'x' is not a finite number"), std::string::npos) << r.err;
+  r = run_command({bin(), "model", src("config/robots/ur5e.yaml"), "--q", "0,0,nan,0,0,0"});
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+TEST(Cli, EchoTimesOutWithExitOne) {
+  const auto r = run_command({bin(), "echo", "/safety/speed_scaling", "--count", "1", "--timeout",
+                              "0.5", "--domain", "43"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("0 sample(s) of /safety/speed_scaling within 0.5 s"), std::string::npos)
+      << r.err;
+}

@@ -1,0 +1,274 @@
+// Configuration errors: every bad field gives a message naming file, line, key, value and what
+// was expected. Table style: each case mutates one line of a valid file.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <functional>
+#include <sstream>
+
+#include "config/config.hpp"
+#include "support/test_support.hpp"
+
+namespace cg = cobot_guard;
+
+namespace {
+
+const char* kRobot = R"(name: two_link
+dh_convention: standard
+joints:
+  - name: j1
+    type: revolute
+    a_m: 0.5
+    alpha_deg: 0
+    d_m: 0.1
+    theta_deg: 0
+    limits: {position_min_rad: -3, position_max_rad: 3, velocity_max_rad_per_s: 2, acceleration_max_rad_per_s2: 5}
+    link:
+      mass_kg: 2.0
+      com_m: [-0.25, 0, 0]
+      inertia_kg_m2: [0.001, 0.04, 0.04, 0, 0, 0]
+      capsules:
+        - {a_m: [-0.5, 0, 0], b_m: [0, 0, 0], radius_m: 0.05}
+  - name: j2
+    type: prismatic
+    a_m: 0
+    alpha_deg: 0
+    d_m: 0
+    theta_deg: 0
+    limits: {position_min_m: 0, position_max_m: 0.4, velocity_max_m_per_s: 0.5, acceleration_max_m_per_s2: 2}
+    link:
+      mass_kg: 1.0
+      com_m: [0, 0, -0.1]
+      inertia_kg_m2: [0.01, 0.01, 0.001, 0, 0, 0]
+payload_kg: 0.5
+)";
+
+const char* kCell = R"(name: test_cell
+robot:
+  model: robot.yaml
+  base_pose: {xyz_m: [0, 0, 0.8], rpy_deg: [0, 0, 90]}
+sensors:
+  - name: cam
+    pose: {xyz_m: [1, 0, 2], rpy_deg: [180, 0, 0]}
+    resolution_px: [64, 48]
+    fov_deg: [80, 60]
+    rate_hz: 30
+    range_min_m: 0.2
+    range_max_m: 5
+    range_noise_m: 0.01
+    dropout: 0.0
+scene:
+  floor_z_m: 0
+safety:
+  timeouts:
+    joint_state_s: 0.02
+    human_points_s: 0.1
+  ssm:
+    human_speed_m_per_s: 1.6
+    human_speed_close_m_per_s: 2.0
+    close_distance_m: 0.5
+    reaction_time_s: 0.05
+    intrusion_distance_m: 0.0
+    human_uncertainty_m: 0.04
+    robot_uncertainty_m: 0.01
+    stopping:
+      model: constant_deceleration
+      deceleration_m_per_s2: 2.5
+      delay_s: 0.02
+  body_regions:
+    - {id: 1, name: skull, quasi_static_force_n: 130, transient_force_n: not_permitted, effective_mass_kg: 4.4, spring_constant_n_per_mm: 150}
+    - {id: 10, name: hand, quasi_static_force_n: 140, transient_force_n: 280, effective_mass_kg: 0.6, spring_constant_n_per_mm: 75}
+dds:
+  domain: 3
+)";
+
+std::string replace_once(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "test setup: '" << from << "' not in the file";
+  if (at != std::string::npos)
+    text.replace(at, from.size(), to);
+  return text;
+}
+
+/// 1-based line of the first occurrence of `needle`.
+int line_of(const std::string& text, const std::string& needle) {
+  const std::size_t at = text.find(needle);
+  if (at == std::string::npos)
+    return -1;
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+}
+
+struct Case {
+  const char* name;
+  const char* from;               ///< text of the valid file to replace
+  const char* to;                 ///< its replacement
+  const char* expected;           ///< must appear in the message after "file:line: "
+  const char* line_at = nullptr;  ///< text on the reported line, when not `to` (missing keys)
+};
+
+std::string error_of(const std::function<void()>& load) {
+  try {
+    load();
+  } catch (const cg::ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+void expect_error(const Case& c, const std::string& base, const std::string& file_name,
+                  const std::function<void(const std::filesystem::path&)>& load) {
+  const std::string text = replace_once(base, c.from, c.to);
+  const std::filesystem::path file = cg::test::write_temp(file_name, text);
+  const std::string msg = error_of([&] { load(file); });
+  const int line = line_of(text, c.line_at != nullptr ? c.line_at : c.to);
+  const std::string where = file.string() + ":" + std::to_string(line) + ": ";
+  EXPECT_EQ(msg.rfind(where, 0), 0u)
+      << c.name << ": expected to start with '" << where << "', got: " << msg;
+  EXPECT_NE(msg.find(c.expected), std::string::npos)
+      << c.name << ": expected '" << c.expected << "' in: " << msg;
+}
+
+}  // namespace
+
+TEST(RobotConfig, ValidFileLoads) {
+  const auto file = cg::test::write_temp("valid/robot.yaml", kRobot);
+  const cg::RobotModel m = cg::load_robot_model(file);
+  ASSERT_EQ(m.dof(), 2u);
+  EXPECT_EQ(m.joints[1].type, cg::JointType::kPrismatic);
+  EXPECT_DOUBLE_EQ(m.links[0].inertia.mass_kg, 2.0);
+  EXPECT_DOUBLE_EQ(m.links[0].capsules.at(0).radius_m, 0.05);
+  EXPECT_DOUBLE_EQ(m.payload_kg, 0.5);
+}
+
+TEST(RobotConfig, EachBadFieldIsNamed) {
+  const Case cases[] = {
+      {"negative mass", "mass_kg: 2.0", "mass_kg: -1.2",
+       "joints[0].link.mass_kg: '-1.2': must be >= 0"},
+      {"unknown joint type", "type: prismatic", "type: spherical",
+       "joints[1].type: 'spherical': expected revolute or prismatic"},
+      {"unknown convention", "dh_convention: standard", "dh_convention: craig",
+       "dh_convention: 'craig': expected standard or modified"},
+      {"limits reversed", "position_max_m: 0.4", "position_max_m: -0.4",
+       "joints[1].limits.position_max_m: '-0.4': must be greater than position_min_m"},
+      {"zero velocity limit", "velocity_max_rad_per_s: 2", "velocity_max_rad_per_s: 0",
+       "joints[0].limits.velocity_max_rad_per_s: '0': must be > 0"},
+      {"not a number", "a_m: 0.5", "a_m: half", "joints[0].a_m: 'half': expected a number"},
+      {"not finite", "d_m: 0.1", "d_m: .nan", "joints[0].d_m: '.nan': must be a finite number"},
+      {"typo in a key", "payload_kg: 0.5", "payload_kgs: 0.5", "payload_kgs: unknown key"},
+      {"impossible inertia", "inertia_kg_m2: [0.001, 0.04, 0.04, 0, 0, 0]",
+       "inertia_kg_m2: [0.001, 0.04, 0.5, 0, 0, 0]",
+       "joints[0].link.inertia_kg_m2: a list: must be positive semi-definite"},
+      {"zero capsule radius", "radius_m: 0.05", "radius_m: 0",
+       "joints[0].link.capsules[0].radius_m: '0': must be > 0"},
+      {"short vector", "com_m: [0, 0, -0.1]", "com_m: [0, 0]",
+       "joints[1].link.com_m: a list: expected a list of 3 numbers"},
+      {"duplicate joint", "- name: j2", "- name: \"j1\"",
+       "joints[1].name: 'j1': duplicate joint name"},
+      {"unit of the wrong joint type", "position_min_m: 0,", "position_min_rad: 0,",
+       "joints[1].limits.position_min_m: required key is missing"},
+  };
+  for (const Case& c : cases) {
+    expect_error(c, kRobot, std::string("robot_") + std::to_string(&c - cases) + ".yaml",
+                 [](const auto& f) { (void)cg::load_robot_model(f); });
+  }
+}
+
+TEST(RobotConfig, SyntaxErrorNamesTheLine) {
+  const std::string text = replace_once(kRobot, "a_m: 0.5", "a_m: [0.5");
+  const auto file = cg::test::write_temp("syntax.yaml", text);
+  const std::string msg = error_of([&] { (void)cg::load_robot_model(file); });
+  EXPECT_NE(msg.find(file.string() + ":"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("not valid YAML"), std::string::npos) << msg;
+}
+
+TEST(RobotConfig, MissingFileIsAnError) {
+  const std::string msg = error_of([] { (void)cg::load_robot_model("/nonexistent/r.yaml"); });
+  EXPECT_EQ(msg, "/nonexistent/r.yaml: cannot open file");
+}
+
+TEST(CellConfig, ValidFileLoadsWithItsRobot) {
+  cg::test::write_temp("cell_ok/robot.yaml", kRobot);
+  const auto file = cg::test::write_temp("cell_ok/cell.yaml", kCell);
+  const cg::CellConfig cell = cg::load_cell(file);
+  EXPECT_EQ(cell.robot.name, "two_link");
+  EXPECT_EQ(cell.dds_domain, 3);
+  ASSERT_EQ(cell.safety.body_regions.size(), 2u);
+  EXPECT_FALSE(cell.safety.body_regions[0].transient_force_n.has_value());
+  EXPECT_DOUBLE_EQ(cell.safety.body_regions[1].spring_constant_n_per_m, 75000.0);
+  // Base yawed 90 deg about the vertical: gravity stays straight down in the base frame.
+  EXPECT_NEAR((cell.robot.g_B - Eigen::Vector3d(0, 0, -9.81)).norm(), 0.0, 1e-12);
+}
+
+TEST(CellConfig, GravityFollowsATiltedBase) {
+  cg::test::write_temp("cell_tilt/robot.yaml", kRobot);
+  const auto file = cg::test::write_temp(
+      "cell_tilt/cell.yaml", replace_once(kCell, "rpy_deg: [0, 0, 90]", "rpy_deg: [90, 0, 0]"));
+  const cg::CellConfig cell = cg::load_cell(file);
+  // Base rolled +90 deg about x (a wall mount): world -z is base +y... R^T (0,0,-g).
+  EXPECT_NEAR((cell.robot.g_B - Eigen::Vector3d(0, -9.81, 0)).norm(), 0.0, 1e-12);
+}
+
+TEST(CellConfig, EachBadFieldIsNamed) {
+  const Case cases[] = {
+      {"zero timeout", "joint_state_s: 0.02", "joint_state_s: 0",
+       "safety.timeouts.joint_state_s: '0': must be in (0, 1]"},
+      {"negative uncertainty", "human_uncertainty_m: 0.04", "human_uncertainty_m: -0.04",
+       "safety.ssm.human_uncertainty_m: '-0.04': must be >= 0"},
+      {"missing safety parameter", "    reaction_time_s: 0.05\n", "    reaction_timee_s: 0.05\n",
+       "safety.ssm.reaction_time_s: required key is missing", "human_speed_m_per_s: 1.6"},
+      {"negative force", "transient_force_n: 280", "transient_force_n: -280",
+       "safety.body_regions[1].transient_force_n: '-280': must be > 0"},
+      {"duplicate region", "{id: 10,", "{id:  1,",
+       "safety.body_regions[1].id: '1': duplicate body region id"},
+      {"domain out of range", "domain: 3", "domain: 300",
+       "dds.domain: '300': must be an integer in [0, 232]"},
+      {"missing robot file", "model: robot.yaml", "model: nope.yaml",
+       "robot.model: 'nope.yaml': no such file"},
+      {"unknown stopping model", "model: constant_deceleration", "model: magic",
+       "safety.ssm.stopping.model: 'magic': expected constant_deceleration or table"},
+      {"dropout of one", "dropout: 0.0", "dropout: 1.0",
+       "sensors[0].dropout: '1.0': must be in [0, 1)"},
+      {"fractional resolution", "resolution_px: [64, 48]", "resolution_px: [64.5, 48]",
+       "sensors[0].resolution_px: a list: expected two whole numbers"},
+  };
+  for (const Case& c : cases) {
+    const std::string dir = "cell_bad_" + std::to_string(&c - cases);
+    cg::test::write_temp(dir + "/robot.yaml", kRobot);
+    expect_error(c, kCell, dir + "/cell.yaml", [](const auto& f) { (void)cg::load_cell(f); });
+  }
+}
+
+TEST(CellConfig, StoppingTableMustNotDecrease) {
+  cg::test::write_temp("cell_table/robot.yaml", kRobot);
+  const std::string table =
+      "model: table\n      speed_m_per_s: [0.25, 0.5, 1.0]\n"
+      "      stopping_time_s: [0.1, 0.2, 0.15]\n"
+      "      stopping_distance_m: [0.01, 0.05, 0.2]\n";
+  std::string text = replace_once(kCell, "model: constant_deceleration\n", table);
+  text = replace_once(text, "      deceleration_m_per_s2: 2.5\n      delay_s: 0.02\n", "");
+  const auto file = cg::test::write_temp("cell_table/cell.yaml", text);
+  const std::string msg = error_of([&] { (void)cg::load_cell(file); });
+  EXPECT_NE(msg.find("safety.ssm.stopping.stopping_distance_m"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("must not decrease with speed"), std::string::npos) << msg;
+}
+
+TEST(BundledConfig, EveryBundledFileLoads) {
+  for (const char* robot : {"seed_pr", "ur5e", "panda"}) {
+    EXPECT_NO_THROW((void)cg::load_robot_model(
+        cg::test::source_path(std::string("config/robots/") + robot + ".yaml")))
+        << robot;
+  }
+  const cg::CellConfig cell = cg::load_cell(cg::test::source_path("config/cells/default.yaml"));
+  EXPECT_EQ(cell.robot.name, "ur5e");
+  // The bundled body-region table is the one of ../shared/reference/iso_ts_15066.md.
+  ASSERT_EQ(cell.safety.body_regions.size(), 12u);
+  const cg::BodyRegion& hand = cell.safety.body_regions[9];
+  EXPECT_EQ(hand.id, 10);
+  EXPECT_DOUBLE_EQ(hand.quasi_static_force_n, 140.0);
+  EXPECT_DOUBLE_EQ(*hand.transient_force_n, 280.0);
+  EXPECT_DOUBLE_EQ(hand.effective_mass_kg, 0.6);
+  EXPECT_DOUBLE_EQ(hand.spring_constant_n_per_m, 75e3);
+  EXPECT_FALSE(cell.safety.body_regions[0].transient_force_n.has_value());
+  EXPECT_FALSE(cell.safety.body_regions[1].transient_force_n.has_value());
+}
