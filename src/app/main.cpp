@@ -143,9 +143,30 @@ int cmd_model(const std::string& file, const std::string& q_text) {
   return 0;
 }
 
+/// What echo prints: every sample, or only the named top-level keys of each.
+struct EchoOptions {
+  long count = 0;
+  double timeout_s = 0.0;
+  std::vector<std::string> fields;
+};
+
+json select_fields(const json& j, const std::vector<std::string>& fields) {
+  if (fields.empty())
+    return j;
+  json out = json::object();
+  for (const std::string& f : fields) {
+    if (!j.contains(f))
+      throw CLI::ValidationError("--fields", "no field '" + f + "' in " + j.dump());
+    out[f] = j[f];
+  }
+  return out;
+}
+
 template <class T, class ToJson>
 int echo_loop(const cg::transport::Participant& p, const std::string& topic,
-              const cg::transport::Qos& qos, long count, double timeout_s, ToJson to_json) {
+              const cg::transport::Qos& qos, const EchoOptions& o, ToJson to_json) {
+  const long count = o.count;
+  const double timeout_s = o.timeout_s;
   cg::transport::Reader<T> reader(p, topic, qos);
   cg::transport::Waitset ws(p);
   ws.attach(reader.handle());
@@ -159,16 +180,16 @@ int echo_loop(const cg::transport::Participant& p, const std::string& topic,
       return kExitRuntime;
     }
     (void)ws.wait(50'000'000);
-    // Every sample, not only the newest: echo shows what was on the wire.
+    // The reader keeps the newest sample (history depth 1), as the monitor's own readers do.
     while (reader.take_latest(sample) > 0 && (count <= 0 || printed < count)) {
-      std::cout << to_json(sample).dump() << "\n" << std::flush;
+      std::cout << select_fields(to_json(sample), o.fields).dump() << "\n" << std::flush;
       ++printed;
     }
   }
   return 0;
 }
 
-int cmd_echo(const std::string& topic, long count, double timeout_s, const DdsOptions& o) {
+int cmd_echo(const std::string& topic, const EchoOptions& e, const DdsOptions& o) {
   std::optional<cg::CellConfig> cell;
   if (!o.cell_file.empty())
     cell = cg::load_cell(o.cell_file);
@@ -178,38 +199,38 @@ int cmd_echo(const std::string& topic, long count, double timeout_s, const DdsOp
   const t::Qos watch = t::qos::safety_watch(0, 0);
   const t::Qos sensor = t::qos::sensor_input();
   if (topic == "/safety/speed_scaling") {
-    return echo_loop<t::Float64Sample>(p, topic, watch, count, timeout_s, [](const auto& s) {
+    return echo_loop<t::Float64Sample>(p, topic, watch, e, [](const auto& s) {
       return json{{"data", cg::app::number(s.data)}};
     });
   }
   if (topic == "/safety/status") {
-    return echo_loop<cg::SafetyStatusSample>(p, topic, watch, count, timeout_s,
+    return echo_loop<cg::SafetyStatusSample>(p, topic, watch, e,
                                              [](const auto& s) { return cg::app::to_json(s); });
   }
   if (topic == "/joint_states") {
-    return echo_loop<cg::JointStateSample>(p, topic, sensor, count, timeout_s,
+    return echo_loop<cg::JointStateSample>(p, topic, sensor, e,
                                            [](const auto& s) { return cg::app::to_json(s); });
   }
   if (topic == "/human/points") {
-    return echo_loop<cg::PointCloudSample>(p, topic, sensor, count, timeout_s,
+    return echo_loop<cg::PointCloudSample>(p, topic, sensor, e,
                                            [](const auto& s) { return cg::app::to_json(s); });
   }
   if (topic == "/ft_sensor/wrench") {
-    return echo_loop<cg::WrenchSample>(p, topic, sensor, count, timeout_s,
+    return echo_loop<cg::WrenchSample>(p, topic, sensor, e,
                                        [](const auto& s) { return cg::app::to_json(s); });
   }
   if (topic == "/hand_guiding/enable") {
-    return echo_loop<t::BoolSample>(p, topic, watch, count, timeout_s, [](const auto& s) {
+    return echo_loop<t::BoolSample>(p, topic, watch, e, [](const auto& s) {
       return json{{"data", s.data}};
     });
   }
   if (topic == "/clock") {
-    return echo_loop<t::ClockSample>(p, topic, sensor, count, timeout_s, [](const auto& s) {
+    return echo_loop<t::ClockSample>(p, topic, sensor, e, [](const auto& s) {
       return json{{"clock_ns", s.clock_ns}};
     });
   }
   if (topic == "/hand_guiding/joint_velocity_cmd") {
-    return echo_loop<t::Float64ArraySample>(p, topic, watch, count, timeout_s, [](const auto& s) {
+    return echo_loop<t::Float64ArraySample>(p, topic, watch, e, [](const auto& s) {
       return json{{"data", s.data}};
     });
   }
@@ -293,14 +314,15 @@ int main(int argc, char** argv) {
   model->add_option("--q", q_text, "Joint positions q1,q2,... [rad or m]")->required();
 
   std::string topic = "/safety/speed_scaling";
-  long count = 0;
-  double timeout_s = 0.0;
+  EchoOptions echo_opts;
   DdsOptions echo_dds;
   auto* echo = app.add_subcommand("echo", "Print each sample of a topic as one JSON line");
   echo->add_option("TOPIC", topic, "ROS topic name")->capture_default_str();
-  echo->add_option("--count", count, "Stop after N samples (default: run until SIGINT)")
+  echo->add_option("--count", echo_opts.count, "Stop after N samples (default: run until SIGINT)")
       ->check(CLI::NonNegativeNumber);
-  echo->add_option("--timeout", timeout_s, "Fail (exit 1) if not done within this many seconds")
+  echo->add_option("--fields", echo_opts.fields, "Print only these top-level keys")->delimiter(',');
+  echo->add_option("--timeout", echo_opts.timeout_s,
+                   "Fail (exit 1) if not done within this many seconds")
       ->check(CLI::NonNegativeNumber);
   add_dds_options(echo, echo_dds, false);
 
@@ -334,7 +356,7 @@ int main(int argc, char** argv) {
     if (model->parsed())
       return cmd_model(model_file, q_text);
     if (echo->parsed())
-      return cmd_echo(topic, count, timeout_s, echo_dds);
+      return cmd_echo(topic, echo_opts, echo_dds);
     if (serve->parsed())
       return cmd_serve(serve_dds);
     if (feed->parsed())
