@@ -33,6 +33,7 @@ find_package(CycloneDDS REQUIRED)
 # points): found here so a missing package fails at configure time.
 find_package(fcl REQUIRED)
 find_package(octomap REQUIRED)
+find_package(PCL 1.13 REQUIRED COMPONENTS common filters)
 
 include(cmake/warnings.cmake)
 
