@@ -127,6 +127,12 @@ void expect_error(const Case& c, const std::string& base, const std::string& fil
       << c.name << ": expected to start with '" << where << "', got: " << msg;
   EXPECT_NE(msg.find(c.expected), std::string::npos)
       << c.name << ": expected '" << c.expected << "' in: " << msg;
+  // The command says the same and exits 2.
+  const auto r =
+      cg::test::run_command({cg::test::binary_path().string(), "check-config", file.string()});
+  EXPECT_EQ(r.exit_code, 2) << c.name;
+  EXPECT_EQ(r.err, "configuration error: " + msg + "\n") << c.name;
+  EXPECT_TRUE(r.out.empty()) << c.name;
 }
 
 }  // namespace

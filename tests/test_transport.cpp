@@ -50,6 +50,31 @@ TEST(WireNames, FollowRos2) {
   EXPECT_THROW((void)t::wire_topic_name("/"), std::invalid_argument);
 }
 
+// What a ROS 2 node (rmw_cyclonedds) expects on the wire for each topic.
+TEST(WireNames, TopicsAndTypesAreThoseOfRos2) {
+  t::Participant p(kDomain, dds_xml());
+  const t::Qos q = t::qos::command_input();
+  const auto expect = [](const auto& endpoint, const char* topic, const char* type) {
+    EXPECT_EQ(endpoint.wire_topic(), topic);
+    EXPECT_EQ(endpoint.wire_type(), type);
+  };
+  expect(t::Reader<cg::JointStateSample>(p, "/joint_states", q), "rt/joint_states",
+         "sensor_msgs::msg::dds_::JointState_");
+  expect(t::Reader<cg::PointCloudSample>(p, "/human/points", q), "rt/human/points",
+         "sensor_msgs::msg::dds_::PointCloud2_");
+  expect(t::Reader<cg::WrenchSample>(p, "/ft_sensor/wrench", q), "rt/ft_sensor/wrench",
+         "geometry_msgs::msg::dds_::WrenchStamped_");
+  expect(t::Reader<t::BoolSample>(p, "/hand_guiding/enable", q), "rt/hand_guiding/enable",
+         "std_msgs::msg::dds_::Bool_");
+  expect(t::Reader<t::ClockSample>(p, "/clock", q), "rt/clock", "rosgraph_msgs::msg::dds_::Clock_");
+  expect(t::Writer<t::Float64Sample>(p, "/safety/speed_scaling", q), "rt/safety/speed_scaling",
+         "std_msgs::msg::dds_::Float64_");
+  expect(t::Writer<cg::SafetyStatusSample>(p, "/safety/status", q), "rt/safety/status",
+         "cobot_guard::msg::dds_::SafetyStatus_");
+  expect(t::Writer<t::Float64ArraySample>(p, "/hand_guiding/joint_velocity_cmd", q),
+         "rt/hand_guiding/joint_velocity_cmd", "std_msgs::msg::dds_::Float64MultiArray_");
+}
+
 TEST(RoundTrip, JointState) {
   cg::JointStateSample s;
   s.stamp_ns = 1'700'000'000'123'456'789;

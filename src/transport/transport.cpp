@@ -71,6 +71,22 @@ dds_entity_t make_topic(const Participant& p, std::string_view ros_topic) {
                "dds_create_topic");
 }
 
+std::string topic_name_of(dds_entity_t topic) {
+  char buf[256];
+  const dds_return_t rc = dds_get_name(topic, buf, sizeof buf);
+  if (rc < 0)
+    throw_dds("dds_get_name", rc);
+  return buf;
+}
+
+std::string type_name_of(dds_entity_t topic) {
+  char buf[256];
+  const dds_return_t rc = dds_get_type_name(topic, buf, sizeof buf);
+  if (rc < 0)
+    throw_dds("dds_get_type_name", rc);
+  return buf;
+}
+
 }  // namespace
 
 std::string wire_topic_name(std::string_view ros_name) {
@@ -171,6 +187,26 @@ int Writer<T>::matched_subscribers() const noexcept {
   if (dds_get_publication_matched_status(writer_, &st) != DDS_RETCODE_OK)
     return 0;
   return static_cast<int>(st.current_count);
+}
+
+template <class T>
+std::string Writer<T>::wire_topic() const {
+  return topic_name_of(topic_);
+}
+
+template <class T>
+std::string Writer<T>::wire_type() const {
+  return type_name_of(topic_);
+}
+
+template <class T>
+std::string Reader<T>::wire_topic() const {
+  return topic_name_of(topic_);
+}
+
+template <class T>
+std::string Reader<T>::wire_type() const {
+  return type_name_of(topic_);
 }
 
 template <class T>

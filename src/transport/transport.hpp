@@ -108,6 +108,9 @@ class Writer {
   [[nodiscard]] bool write(const T& sample) noexcept;
   /// Number of matched readers.
   [[nodiscard]] int matched_subscribers() const noexcept;
+  /// DDS topic and type names as on the wire ("rt/...", "pkg::msg::dds_::Type_").
+  [[nodiscard]] std::string wire_topic() const;
+  [[nodiscard]] std::string wire_type() const;
   [[nodiscard]] std::int32_t handle() const noexcept { return writer_; }
 
  private:
@@ -130,6 +133,8 @@ class Reader {
   /// valid samples were taken (0: `out` untouched).
   [[nodiscard]] int take_latest(T& out) noexcept;
   [[nodiscard]] PublisherStatus publishers() const noexcept;
+  [[nodiscard]] std::string wire_topic() const;
+  [[nodiscard]] std::string wire_type() const;
   [[nodiscard]] std::int32_t handle() const noexcept { return reader_; }
 
  private:
