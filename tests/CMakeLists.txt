@@ -28,6 +28,9 @@ endfunction()
 cobot_guard_test(test_kinematics LIBS cobot_guard::config cobot_guard::model
                  ${orocos_kdl_LIBRARIES})
 target_include_directories(test_kinematics SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+cobot_guard_test(test_dynamics LIBS cobot_guard::config cobot_guard::model
+                 ${orocos_kdl_LIBRARIES})
+target_include_directories(test_dynamics SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 cobot_guard_test(test_config LIBS cobot_guard::config)
 cobot_guard_test(test_input_health LIBS cobot_guard::safety cobot_guard::config)
 cobot_guard_test(test_cloud_layout LIBS cobot_guard::perception)
@@ -37,3 +40,4 @@ cobot_guard_test(test_cli LIBS cobot_guard::core)
 # test_kinematics replaces the global operator new/delete to count allocations; GCC 12 then
 # warns about free() on memory from "new" although both ends are the replacements.
 target_compile_options(test_kinematics PRIVATE -Wno-mismatched-new-delete)
+target_compile_options(test_dynamics PRIVATE -Wno-mismatched-new-delete)
