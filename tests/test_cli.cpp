@@ -79,6 +79,40 @@ TEST(Cli, ModelPrintsTheSeedClosedForm) {
   EXPECT_NEAR(j["link_frames"][0][2][3].get<double>(), d1, 1e-12);  // p_1 z = d1
 }
 
+TEST(Cli, ModelPrintsTheSeedDynamics) {
+  // seed Ex.1 with m1 = 8, m2 = 3, l2 = 0.35, I2 = 0.12 (config/robots/seed_pr.yaml).
+  const double m1 = 8, m2 = 3, l2 = 0.35, I2 = 0.12, g = 9.81;
+  const double d1 = 0.5, th2 = 0.3, dd1 = 0.2, dth2 = -1.0, ddd1 = 0.7, ddth2 = -2.0;
+  const auto r = run_command({bin(), "model", src("config/robots/seed_pr.yaml"), "--q", "0.5,0.3",
+                              "--qd", "0.2,-1.0", "--qdd", "0.7,-2.0"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const double c2 = std::cos(th2), s2 = std::sin(th2);
+  const double b11 = m1 + m2, b12 = -m2 * l2 * c2, b22 = I2 + m2 * l2 * l2;
+  EXPECT_NEAR(j["inertia_matrix"][0][0].get<double>(), b11, 1e-12);
+  EXPECT_NEAR(j["inertia_matrix"][0][1].get<double>(), b12, 1e-12);
+  EXPECT_NEAR(j["inertia_matrix"][1][1].get<double>(), b22, 1e-12);
+  EXPECT_NEAR(j["gravity_torques"][0].get<double>(), (m1 + m2) * g, 1e-12);
+  EXPECT_NEAR(j["gravity_torques"][1].get<double>(), -m2 * g * l2 * c2, 1e-12);
+  // C(q, qd) qd: d/dt(b12) = m2 l2 s2 dth2 acts on joint 1; nothing on joint 2.
+  EXPECT_NEAR(j["coriolis_torques"][0].get<double>(), m2 * l2 * s2 * dth2 * dth2, 1e-12);
+  EXPECT_NEAR(j["coriolis_torques"][1].get<double>(), 0.0, 1e-12);
+  EXPECT_NEAR(j["torques"][0].get<double>(),
+              b11 * ddd1 + b12 * ddth2 + m2 * l2 * s2 * dth2 * dth2 + (m1 + m2) * g, 1e-10);
+  EXPECT_NEAR(j["torques"][1].get<double>(), b12 * ddd1 + b22 * ddth2 - m2 * g * l2 * c2, 1e-10);
+  EXPECT_NEAR(j["kinetic_energy_J"].get<double>(),
+              0.5 * (b11 * dd1 * dd1 + 2 * b12 * dd1 * dth2 + b22 * dth2 * dth2), 1e-12);
+  EXPECT_NEAR(j["potential_energy_J"].get<double>(), m1 * g * d1 + m2 * g * (d1 - l2 * s2),
+              1e-12);
+  // Flange Jacobian: joint 1 slides along z0; joint 2 turns about y0 at p_1 (length 0.6).
+  const auto& J = j["jacobian_flange"];
+  ASSERT_EQ(J.size(), 6u);
+  EXPECT_NEAR(J[2][0].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(J[0][1].get<double>(), -0.6 * s2, 1e-12);
+  EXPECT_NEAR(J[2][1].get<double>(), -0.6 * c2, 1e-12);
+  EXPECT_NEAR(J[4][1].get<double>(), 1.0, 1e-12);
+}
+
 TEST(Cli, ModelRejectsWrongJointCountAndGarbage) {
   auto r = run_command({bin(), "model", src("config/robots/ur5e.yaml"), "--q", "0,0,0"});
   EXPECT_EQ(r.exit_code, 2);
@@ -88,6 +122,11 @@ TEST(Cli, ModelRejectsWrongJointCountAndGarbage) {
   EXPECT_NE(r.err.find("'x' is not a finite number"), std::string::npos) << r.err;
   r = run_command({bin(), "model", src("config/robots/ur5e.yaml"), "--q", "0,0,nan,0,0,0"});
   EXPECT_EQ(r.exit_code, 2);
+  r = run_command(
+      {bin(), "model", src("config/robots/ur5e.yaml"), "--q", "0,0,0,0,0,0", "--qd", "1,2"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--qd: expected 6 joint values for ur5e, got 2"), std::string::npos)
+      << r.err;
 }
 
 TEST(Cli, EchoTimesOutWithExitOne) {
