@@ -1,0 +1,10 @@
+# Benchmarks (Google Benchmark). Build in Release in a separate tree:
+#   cmake -S . -B build-release -DCMAKE_BUILD_TYPE=Release -DCOBOT_GUARD_BENCHMARKS=ON
+find_package(benchmark REQUIRED)
+find_package(orocos_kdl REQUIRED)  # the baseline run side by side
+
+add_executable(bench_model bench_model.cpp)
+target_link_libraries(bench_model PRIVATE cobot_guard::model cobot_guard::config
+                      benchmark::benchmark ${orocos_kdl_LIBRARIES})
+target_include_directories(bench_model SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_compile_definitions(bench_model PRIVATE COBOT_GUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,278 @@
+// Robot-model benchmarks for panda: Jacobian at a point, B(q), g(q), inverse dynamics, with
+// Orocos KDL's solvers as the baseline run side by side. Each benchmark also times every call
+// on CLOCK_MONOTONIC and reports the per-call median and p99 (counters median_ns, p99_ns;
+// they include about 20 ns of clock reading).
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <kdl/chain.hpp>
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+#include <random>
+
+#include "config/config.hpp"
+#include "model/dynamics.hpp"
+
+namespace cg = cobot_guard;
+
+namespace {
+
+const cg::RobotModel& panda() {
+  static const cg::RobotModel m =
+      cg::load_robot_model(std::string(COBOT_GUARD_SOURCE_DIR) + "/config/robots/panda.yaml");
+  return m;
+}
+
+std::vector<std::array<double, cg::kMaxJoints>> configurations() {
+  std::mt19937 rng(7);
+  std::vector<std::array<double, cg::kMaxJoints>> qs(256);
+  for (auto& q : qs) {
+    for (std::size_t i = 0; i < panda().dof(); ++i) {
+      q[i] = std::uniform_real_distribution<double>(panda().joints[i].position_min,
+                                                    panda().joints[i].position_max)(rng);
+    }
+  }
+  return qs;
+}
+
+/// Per-call timing: samples preallocated, so the loop allocates nothing.
+class CallTimer {
+ public:
+  CallTimer() { samples_.reserve(1 << 21); }
+  template <class F>
+  void time(F&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    const auto t1 = std::chrono::steady_clock::now();
+    if (samples_.size() < samples_.capacity()) {
+      samples_.push_back(static_cast<double>((t1 - t0).count()));
+    }
+  }
+  void report(benchmark::State& state) {
+    if (samples_.empty()) return;
+    std::sort(samples_.begin(), samples_.end());
+    state.counters["median_ns"] = samples_[samples_.size() / 2];
+    state.counters["p99_ns"] = samples_[samples_.size() * 99 / 100];
+  }
+
+ private:
+  std::vector<double> samples_;
+};
+
+KDL::Chain kdl_chain(const cg::RobotModel& m) {
+  KDL::Chain chain;
+  for (std::size_t i = 0; i < m.dof(); ++i) {
+    const cg::JointModel& j = m.joints[i];
+    const cg::LinkInertia& li = m.links[i].inertia;
+    const Eigen::Matrix3d& I = li.I_Com_L;
+    const KDL::RigidBodyInertia inertia(
+        li.mass_kg, KDL::Vector(li.p_LCom.x(), li.p_LCom.y(), li.p_LCom.z()),
+        KDL::RotationalInertia(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)));
+    chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
+                                  KDL::Frame::DH_Craig1989(j.a_m, j.alpha_rad, 0.0, 0.0)));
+    chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ),
+                                  KDL::Frame::DH_Craig1989(0.0, 0.0, j.d_m, j.theta_rad),
+                                  inertia));
+  }
+  return chain;
+}
+
+void BM_ForwardKinematics(benchmark::State& state) {
+  const auto qs = configurations();
+  cg::RobotData data;
+  CallTimer timer;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& q = qs[k++ % qs.size()];
+    timer.time([&] { cg::forward_kinematics(panda(), data, std::span(q.data(), 7)); });
+    benchmark::DoNotOptimize(data.X_BT);
+  }
+  timer.report(state);
+}
+
+void BM_PointJacobian(benchmark::State& state) {
+  const auto qs = configurations();
+  cg::RobotData data;
+  cg::DynamicsData dyn;
+  CallTimer timer;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& q = qs[k++ % qs.size()];
+    cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
+    timer.time([&] { cg::point_jacobian(panda(), data, 7, data.X_BT.translation(), dyn.J); });
+    benchmark::DoNotOptimize(dyn.J.data());
+  }
+  timer.report(state);
+}
+
+void BM_InertiaMatrix(benchmark::State& state) {
+  const auto qs = configurations();
+  cg::RobotData data;
+  cg::DynamicsData dyn;
+  CallTimer timer;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& q = qs[k++ % qs.size()];
+    cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
+    timer.time([&] { cg::inertia_matrix(panda(), data, dyn); });
+    benchmark::DoNotOptimize(dyn.B.data());
+  }
+  timer.report(state);
+}
+
+void BM_GravityTorques(benchmark::State& state) {
+  const auto qs = configurations();
+  cg::RobotData data;
+  cg::DynamicsData dyn;
+  CallTimer timer;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& q = qs[k++ % qs.size()];
+    cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
+    timer.time([&] { cg::gravity_torques(panda(), data, dyn); });
+    benchmark::DoNotOptimize(dyn.g.data());
+  }
+  timer.report(state);
+}
+
+void BM_InverseDynamics(benchmark::State& state) {
+  const auto qs = configurations();
+  cg::RobotData data;
+  cg::DynamicsData dyn;
+  std::array<cg::LinkParams, cg::kMaxJoints> p{};
+  cg::link_params(panda(), std::span(p.data(), 7));
+  const std::array<double, 7> qd{0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7};
+  CallTimer timer;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& q = qs[k++ % qs.size()];
+    cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
+    timer.time([&] {
+      cg::inverse_dynamics(panda(), data, dyn, std::span<const cg::LinkParams>(p.data(), 7), qd,
+                           qd, panda().g_B);
+    });
+    benchmark::DoNotOptimize(dyn.tau.data());
+  }
+  timer.report(state);
+}
+
+// ---- the same with forward kinematics inside the timed call, as KDL's solvers do
+void BM_FkAndJacobian(benchmark::State& state) {
+  const auto qs = configurations();
+  cg::RobotData data;
+  cg::DynamicsData dyn;
+  CallTimer timer;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& q = qs[k++ % qs.size()];
+    timer.time([&] {
+      cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
+      cg::point_jacobian(panda(), data, 7, data.X_BL[7].translation(), dyn.J);
+    });
+    benchmark::DoNotOptimize(dyn.J.data());
+  }
+  timer.report(state);
+}
+
+void BM_FkAndInertiaMatrix(benchmark::State& state) {
+  const auto qs = configurations();
+  cg::RobotData data;
+  cg::DynamicsData dyn;
+  CallTimer timer;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& q = qs[k++ % qs.size()];
+    timer.time([&] {
+      cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
+      cg::inertia_matrix(panda(), data, dyn);
+    });
+    benchmark::DoNotOptimize(dyn.B.data());
+  }
+  timer.report(state);
+}
+
+void BM_FkAndGravityTorques(benchmark::State& state) {
+  const auto qs = configurations();
+  cg::RobotData data;
+  cg::DynamicsData dyn;
+  CallTimer timer;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& q = qs[k++ % qs.size()];
+    timer.time([&] {
+      cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
+      cg::gravity_torques(panda(), data, dyn);
+    });
+    benchmark::DoNotOptimize(dyn.g.data());
+  }
+  timer.report(state);
+}
+
+// ---- baseline: Orocos KDL 1.5 on the same chain (its solvers include forward kinematics)
+void BM_Kdl_Jacobian(benchmark::State& state) {
+  const auto qs = configurations();
+  const KDL::Chain chain = kdl_chain(panda());
+  KDL::ChainJntToJacSolver solver(chain);
+  KDL::JntArray q(7);
+  KDL::Jacobian J(7);
+  CallTimer timer;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& qq = qs[k++ % qs.size()];
+    for (unsigned i = 0; i < 7; ++i) q(i) = qq[i];
+    timer.time([&] { solver.JntToJac(q, J); });
+    benchmark::DoNotOptimize(J.data.data());
+  }
+  timer.report(state);
+}
+
+void BM_Kdl_InertiaMatrix(benchmark::State& state) {
+  const auto qs = configurations();
+  const KDL::Chain chain = kdl_chain(panda());
+  KDL::ChainDynParam solver(chain, KDL::Vector(0, 0, -9.81));
+  KDL::JntArray q(7);
+  KDL::JntSpaceInertiaMatrix B(7);
+  CallTimer timer;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& qq = qs[k++ % qs.size()];
+    for (unsigned i = 0; i < 7; ++i) q(i) = qq[i];
+    timer.time([&] { solver.JntToMass(q, B); });
+    benchmark::DoNotOptimize(B.data.data());
+  }
+  timer.report(state);
+}
+
+void BM_Kdl_GravityTorques(benchmark::State& state) {
+  const auto qs = configurations();
+  const KDL::Chain chain = kdl_chain(panda());
+  KDL::ChainDynParam solver(chain, KDL::Vector(0, 0, -9.81));
+  KDL::JntArray q(7), g(7);
+  CallTimer timer;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& qq = qs[k++ % qs.size()];
+    for (unsigned i = 0; i < 7; ++i) q(i) = qq[i];
+    timer.time([&] { solver.JntToGravity(q, g); });
+    benchmark::DoNotOptimize(g.data.data());
+  }
+  timer.report(state);
+}
+
+}  // namespace
+
+BENCHMARK(BM_ForwardKinematics);
+BENCHMARK(BM_PointJacobian);
+BENCHMARK(BM_InertiaMatrix);
+BENCHMARK(BM_GravityTorques);
+BENCHMARK(BM_InverseDynamics);
+BENCHMARK(BM_FkAndJacobian);
+BENCHMARK(BM_FkAndInertiaMatrix);
+BENCHMARK(BM_FkAndGravityTorques);
+BENCHMARK(BM_Kdl_Jacobian);
+BENCHMARK(BM_Kdl_InertiaMatrix);
+BENCHMARK(BM_Kdl_GravityTorques);
+
+BENCHMARK_MAIN();
