@@ -13,6 +13,7 @@
 #include <sstream>
 #include <thread>
 
+#include "app/commands.hpp"
 #include "app/json_out.hpp"
 #include "config/config.hpp"
 #include "core/clock.hpp"
@@ -396,6 +397,19 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 2000.0))
       ->capture_default_str();
 
+  std::string id_robot, id_log;
+  int id_window = 5;
+  auto* identify = app.add_subcommand(
+      "identify", "Identify the base dynamic parameters from a CSV log (docs/formats.md)");
+  identify->add_option("--robot", id_robot, "Robot model YAML")->required();
+  identify->add_option("--log", id_log, "CSV of q, tau and optionally qd, qdd")->required();
+  identify
+      ->add_option("--window", id_window,
+                   "Half-width h of the Savitzky-Golay window (2h+1 samples) used when the "
+                   "log has no qd, qdd")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -404,16 +418,24 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (check->parsed())
+    if (check->parsed()) {
       return cmd_check_config(check_file);
-    if (model->parsed())
+    }
+    if (model->parsed()) {
       return cmd_model(model_file, q_text, qd_text, qdd_text);
-    if (echo->parsed())
+    }
+    if (echo->parsed()) {
       return cmd_echo(topic, echo_opts, echo_dds);
-    if (serve->parsed())
+    }
+    if (serve->parsed()) {
       return cmd_serve(serve_dds);
-    if (feed->parsed())
+    }
+    if (feed->parsed()) {
       return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz);
+    }
+    if (identify->parsed()) {
+      return cg::app::cmd_identify(id_robot, id_log, id_window);
+    }
   } catch (const cg::ConfigError& e) {
     std::cerr << "configuration error: " << e.what() << "\n";
     return kExitConfig;
@@ -424,5 +446,6 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitRuntime;
   }
-  return kExitConfig;
+  std::cerr << "internal error: no subcommand ran\n";
+  return kExitRuntime;
 }

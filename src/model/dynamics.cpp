@@ -28,7 +28,8 @@ void add_body(const RobotModel& model, const RobotData& data, std::size_t link, 
   }
   if (want_g) {
     for (std::size_t j = 0; j < n; ++j) {
-      dyn.g[static_cast<Eigen::Index>(j)] -= mass * model.g_B.dot(Jp.col(static_cast<Eigen::Index>(j)));
+      dyn.g[static_cast<Eigen::Index>(j)] -=
+          mass * model.g_B.dot(Jp.col(static_cast<Eigen::Index>(j)));
     }
   }
 }
@@ -37,8 +38,10 @@ void jacobian_sum(const RobotModel& model, const RobotData& data, DynamicsData& 
                   bool want_g) noexcept {
   const std::size_t n = model.dof();
   const auto N = static_cast<Eigen::Index>(n);
-  if (want_B) dyn.B.setZero(N, N);
-  if (want_g) dyn.g.setZero(N);
+  if (want_B)
+    dyn.B.setZero(N, N);
+  if (want_g)
+    dyn.g.setZero(N);
   for (std::size_t i = 0; i < n; ++i) {
     const LinkInertia& li = model.links[i].inertia;
     const Eigen::Isometry3d& X_BL = data.X_BL[i + 1];
@@ -189,8 +192,8 @@ void inverse_dynamics(const RobotModel& model, const RobotData& data, DynamicsDa
     const Eigen::Vector3d r_next =
         (i < n ? data.X_BL[i + 1].translation() : O_i) - O_i;  // f[n+1] is zero anyway
     dyn.f[i] = p.m * dyn.a[i] + dw.cross(h) + w.cross(w.cross(h)) + dyn.f[i + 1];
-    dyn.n[i] = I * dw + w.cross(I * w) + h.cross(dyn.a[i]) + dyn.n[i + 1] +
-               r_next.cross(dyn.f[i + 1]);
+    dyn.n[i] =
+        I * dw + w.cross(I * w) + h.cross(dyn.a[i]) + dyn.n[i + 1] + r_next.cross(dyn.f[i + 1]);
     const Eigen::Vector3d z = data.X_BJ[i - 1].linear().col(2);
     const auto row = static_cast<Eigen::Index>(i - 1);
     if (model.joints[i - 1].type == JointType::kRevolute) {

@@ -18,8 +18,8 @@ using Matrix6Xn = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxJoints>;
 /// Inertial parameters of one link, linear form (about the link frame origin, in the link
 /// frame): mass, first moment h = m p_LCom, inertia I_O = I_Com + m (|c|^2 1 - c c^T).
 struct LinkParams {
-  double m = 0.0;                                  ///< [kg]
-  Eigen::Vector3d h_L = Eigen::Vector3d::Zero();   ///< [kg m]
+  double m = 0.0;                                   ///< [kg]
+  Eigen::Vector3d h_L = Eigen::Vector3d::Zero();    ///< [kg m]
   Eigen::Matrix3d I_O_L = Eigen::Matrix3d::Zero();  ///< [kg m^2]
 };
 
@@ -42,11 +42,11 @@ void params_to_vector(std::span<const LinkParams> params, std::span<double> Pi) 
 /// Workspace of the dynamics algorithms (kept apart from RobotData so kinematics-only users
 /// carry none of it).
 struct DynamicsData {
-  Matrix6Xn J;        ///< scratch Jacobian
-  MatrixXn B;         ///< inertia matrix [kg m^2 / kg]
-  VectorXn g;         ///< gravity torques [N m / N]
-  VectorXn c;         ///< Coriolis and centrifugal torques C(q, qd) qd
-  VectorXn tau;       ///< inverse dynamics result
+  Matrix6Xn J;   ///< scratch Jacobian
+  MatrixXn B;    ///< inertia matrix [kg m^2 / kg]
+  VectorXn g;    ///< gravity torques [N m / N]
+  VectorXn c;    ///< Coriolis and centrifugal torques C(q, qd) qd
+  VectorXn tau;  ///< inverse dynamics result
   std::array<LinkParams, kMaxJoints> params{};
   // Recursive Newton-Euler state per DH frame (0 = base), in B.
   std::array<Eigen::Vector3d, kMaxJoints + 1> w{};   ///< angular velocity
