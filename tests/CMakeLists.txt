@@ -33,6 +33,8 @@ cobot_guard_test(test_dynamics LIBS cobot_guard::config cobot_guard::model
 target_include_directories(test_dynamics SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 cobot_guard_test(test_identification LIBS cobot_guard::config cobot_guard::model
                  nlohmann_json::nlohmann_json)
+cobot_guard_test(test_calibration LIBS cobot_guard::config cobot_guard::model
+                 nlohmann_json::nlohmann_json)
 cobot_guard_test(test_config LIBS cobot_guard::config)
 cobot_guard_test(test_input_health LIBS cobot_guard::safety cobot_guard::config)
 cobot_guard_test(test_cloud_layout LIBS cobot_guard::perception)

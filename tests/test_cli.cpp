@@ -102,8 +102,7 @@ TEST(Cli, ModelPrintsTheSeedDynamics) {
   EXPECT_NEAR(j["torques"][1].get<double>(), b12 * ddd1 + b22 * ddth2 - m2 * g * l2 * c2, 1e-10);
   EXPECT_NEAR(j["kinetic_energy_J"].get<double>(),
               0.5 * (b11 * dd1 * dd1 + 2 * b12 * dd1 * dth2 + b22 * dth2 * dth2), 1e-12);
-  EXPECT_NEAR(j["potential_energy_J"].get<double>(), m1 * g * d1 + m2 * g * (d1 - l2 * s2),
-              1e-12);
+  EXPECT_NEAR(j["potential_energy_J"].get<double>(), m1 * g * d1 + m2 * g * (d1 - l2 * s2), 1e-12);
   // Flange Jacobian: joint 1 slides along z0; joint 2 turns about y0 at p_1 (length 0.6).
   const auto& J = j["jacobian_flange"];
   ASSERT_EQ(J.size(), 6u);

@@ -28,11 +28,16 @@ std::atomic<long> g_allocations{0};
 
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  if (void* p = std::malloc(n == 0 ? 1 : n))
+    return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace {
 
@@ -51,7 +56,8 @@ std::vector<double> random_q(const cg::RobotModel& m, std::mt19937& rng) {
 
 std::vector<double> random_vec(std::size_t n, double scale, std::mt19937& rng) {
   std::vector<double> v(n);
-  for (double& x : v) x = std::uniform_real_distribution<double>(-scale, scale)(rng);
+  for (double& x : v)
+    x = std::uniform_real_distribution<double>(-scale, scale)(rng);
   return v;
 }
 
@@ -73,9 +79,8 @@ Computed jacobian_path(const cg::RobotModel& m, const std::vector<double>& q) {
   return {dyn.B, dyn.g};
 }
 
-VectorXd rnea(const cg::RobotModel& m, const std::vector<double>& q,
-              const std::vector<double>& qd, const std::vector<double>& qdd,
-              const Vector3d& g_B) {
+VectorXd rnea(const cg::RobotModel& m, const std::vector<double>& q, const std::vector<double>& qd,
+              const std::vector<double>& qdd, const Vector3d& g_B) {
   cg::RobotData data;
   cg::DynamicsData dyn;
   cg::forward_kinematics(m, data, q);
@@ -106,8 +111,8 @@ class General : public ::testing::TestWithParam<const char*> {
 
 }  // namespace
 
-// ---------------------------------------------------------------- seed Exercise 1, symbol by symbol
-// Numbers of config/robots/seed_pr.yaml: m1 = 8, m2 = 3, l2 = 0.35, I2 = 0.12, g = 9.81.
+// ---------------------------------------------------------------- seed Exercise 1, symbol by
+// symbol Numbers of config/robots/seed_pr.yaml: m1 = 8, m2 = 3, l2 = 0.35, I2 = 0.12, g = 9.81.
 TEST(SeedPr, InertiaGravityAndRegressorMatchTheSeed) {
   const cg::RobotModel m = robot("seed_pr");
   const double m1 = 8.0, m2 = 3.0, l2 = 0.35, I2 = 0.12, g = 9.81;
@@ -240,8 +245,9 @@ TEST_P(General, CoriolisMatchesChristoffelAndBdotMinus2CIsSkew) {
       for (Eigen::Index j = 0; j < N; ++j) {
         for (std::size_t k = 0; k < n; ++k) {
           const auto K = static_cast<Eigen::Index>(k);
-          C(i, j) += 0.5 * (dB[k](i, j) + dB[static_cast<std::size_t>(j)](i, K) -
-                            dB[static_cast<std::size_t>(i)](j, K)) *
+          C(i, j) += 0.5 *
+                     (dB[k](i, j) + dB[static_cast<std::size_t>(j)](i, K) -
+                      dB[static_cast<std::size_t>(i)](j, K)) *
                      qd[k];
           Bdot(i, j) += dB[k](i, j) * qd[k];
         }
@@ -311,15 +317,15 @@ KDL::Chain kdl_dynamic_chain(const cg::RobotModel& m) {
         li.mass_kg, KDL::Vector(li.p_LCom.x(), li.p_LCom.y(), li.p_LCom.z()),
         KDL::RotationalInertia(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)));
     const KDL::Joint joint(j.type == cg::JointType::kRevolute ? KDL::Joint::RotZ
-                                                                 : KDL::Joint::TransZ);
+                                                              : KDL::Joint::TransZ);
     if (m.convention == cg::DhConvention::kStandard) {
       chain.addSegment(
           KDL::Segment(joint, KDL::Frame::DH(j.a_m, j.alpha_rad, j.d_m, j.theta_rad), inertia));
     } else {
       chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
                                     KDL::Frame::DH_Craig1989(j.a_m, j.alpha_rad, 0.0, 0.0)));
-      chain.addSegment(KDL::Segment(
-          joint, KDL::Frame::DH_Craig1989(0.0, 0.0, j.d_m, j.theta_rad), inertia));
+      chain.addSegment(
+          KDL::Segment(joint, KDL::Frame::DH_Craig1989(0.0, 0.0, j.d_m, j.theta_rad), inertia));
     }
   }
   return chain;

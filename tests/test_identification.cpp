@@ -85,7 +85,8 @@ TEST(BaseParameters, SeedPrReproducesTheSeed) {
   const double a2 = 0.6;
   const auto e = [&](std::initializer_list<std::pair<const char*, double>> terms) {
     VectorXd w = VectorXd::Zero(N);
-    for (const auto& [name, c] : terms) w[param(m, name)] += c;
+    for (const auto& [name, c] : terms)
+      w[param(m, name)] += c;
     return w;
   };
   EXPECT_TRUE(cg::identifiable(base, e({{"m_1", 1}, {"m_2", 1}})));
@@ -156,7 +157,8 @@ TEST_P(Identify, RecoversTheBaseParametersFromNoisyData) {
     const Trajectory x = fourier(m, 0.02 * k, 99);
     cg::DynamicsSample s{x.q, x.qd, x.qdd, torques(m, x)};
     clean.push_back(s);
-    for (double& t : s.tau) t += noise(rng);
+    for (double& t : s.tau)
+      t += noise(rng);
     noisy.push_back(s);
   }
   const cg::IdentificationResult exact = cg::identify(m, base, clean);
@@ -230,9 +232,9 @@ std::filesystem::path write_seed_log(const std::string& name, double dt) {
 
 TEST(IdentifyCommand, DifferentiatedLogOfSeedPr) {
   const auto file = write_seed_log("seed_log.csv", 0.001);
-  const auto r = cg::test::run_command({cg::test::binary_path().string(), "identify", "--robot",
-                                        cg::test::source_path("config/robots/seed_pr.yaml").string(),
-                                        "--log", file.string()});
+  const auto r = cg::test::run_command(
+      {cg::test::binary_path().string(), "identify", "--robot",
+       cg::test::source_path("config/robots/seed_pr.yaml").string(), "--log", file.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["base_parameters"].size(), 4u);
@@ -270,8 +272,8 @@ TEST(IdentifyCommand, BadCsvGetsAClearErrorAndExitTwo) {
   };
   for (const Case& c : cases) {
     const auto file = cg::test::write_temp("bad.csv", c.text);
-    const auto r = cg::test::run_command({cg::test::binary_path().string(), "identify",
-                                          "--robot", robot_file, "--log", file.string()});
+    const auto r = cg::test::run_command({cg::test::binary_path().string(), "identify", "--robot",
+                                          robot_file, "--log", file.string()});
     EXPECT_EQ(r.exit_code, 2) << c.name;
     EXPECT_NE(r.err.find(c.expected), std::string::npos) << c.name << ": " << r.err;
   }

@@ -8,4 +8,9 @@ namespace cobot_guard::app {
 /// `identify --robot R.yaml --log samples.csv [--window H]`; throws ConfigError on bad input.
 int cmd_identify(const std::string& robot_file, const std::string& log_file, int half_window);
 
+/// `calibrate --robot R.yaml --measurements poses.csv --output out.yaml`; throws ConfigError on
+/// bad input; returns 1 when the iteration does not converge.
+int cmd_calibrate(const std::string& robot_file, const std::string& measurements_file,
+                  const std::string& output_file, double threshold);
+
 }  // namespace cobot_guard::app

@@ -410,6 +410,17 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
 
+  std::string cal_robot, cal_meas, cal_out;
+  double cal_threshold = 1e-10;
+  auto* calibrate = app.add_subcommand(
+      "calibrate", "Calibrate the DH parameters from measured tool poses (docs/formats.md)");
+  calibrate->add_option("--robot", cal_robot, "Nominal robot model YAML")->required();
+  calibrate->add_option("--measurements", cal_meas, "CSV of q and measured tool poses")->required();
+  calibrate->add_option("--output", cal_out, "Where to write the corrected robot YAML")->required();
+  calibrate->add_option("--threshold", cal_threshold, "Stop when |Delta zeta| < this [m, rad]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -435,6 +446,9 @@ int main(int argc, char** argv) {
     }
     if (identify->parsed()) {
       return cg::app::cmd_identify(id_robot, id_log, id_window);
+    }
+    if (calibrate->parsed()) {
+      return cg::app::cmd_calibrate(cal_robot, cal_meas, cal_out, cal_threshold);
     }
   } catch (const cg::ConfigError& e) {
     std::cerr << "configuration error: " << e.what() << "\n";

@@ -1,9 +1,13 @@
 #include "config/config.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <set>
+#include <sstream>
 
 #include "config/yaml_reader.hpp"
 
@@ -230,6 +234,79 @@ Eigen::Isometry3d pose_from_xyz_rpy(const Eigen::Vector3d& xyz_m, const Eigen::V
            Eigen::AngleAxisd(rpy_rad[1], Eigen::Vector3d::UnitY()) *
            Eigen::AngleAxisd(rpy_rad[0], Eigen::Vector3d::UnitX()));
   return X;
+}
+
+namespace {
+
+void emit_vec(YAML::Emitter& e, const Eigen::Vector3d& v) {
+  e << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z() << YAML::EndSeq;
+}
+
+}  // namespace
+
+void save_robot_model(const RobotModel& model, const std::filesystem::path& file,
+                      const std::string& header) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << YAML::BeginMap;
+  e << YAML::Key << "name" << YAML::Value << model.name;
+  e << YAML::Key << "dh_convention" << YAML::Value << to_string(model.convention);
+  e << YAML::Key << "joints" << YAML::Value << YAML::BeginSeq;
+  for (std::size_t i = 0; i < model.dof(); ++i) {
+    const JointModel& j = model.joints[i];
+    const LinkModel& l = model.links[i];
+    const std::string u = j.type == JointType::kRevolute ? "rad" : "m";
+    e << YAML::BeginMap;
+    e << YAML::Key << "name" << YAML::Value << j.name;
+    e << YAML::Key << "type" << YAML::Value << to_string(j.type);
+    e << YAML::Key << "a_m" << YAML::Value << j.a_m;
+    e << YAML::Key << "alpha_deg" << YAML::Value << j.alpha_rad / kDeg;
+    e << YAML::Key << "d_m" << YAML::Value << j.d_m;
+    e << YAML::Key << "theta_deg" << YAML::Value << j.theta_rad / kDeg;
+    e << YAML::Key << "limits" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    e << YAML::Key << "position_min_" + u << YAML::Value << j.position_min;
+    e << YAML::Key << "position_max_" + u << YAML::Value << j.position_max;
+    e << YAML::Key << "velocity_max_" + u + "_per_s" << YAML::Value << j.velocity_max;
+    e << YAML::Key << "acceleration_max_" + u + "_per_s2" << YAML::Value << j.acceleration_max;
+    e << YAML::EndMap;
+    e << YAML::Key << "link" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "name" << YAML::Value << l.name;
+    e << YAML::Key << "mass_kg" << YAML::Value << l.inertia.mass_kg;
+    e << YAML::Key << "com_m" << YAML::Value;
+    emit_vec(e, l.inertia.p_LCom);
+    const Eigen::Matrix3d& I = l.inertia.I_Com_L;
+    e << YAML::Key << "inertia_kg_m2" << YAML::Value << YAML::Flow << YAML::BeginSeq << I(0, 0)
+      << I(1, 1) << I(2, 2) << I(0, 1) << I(0, 2) << I(1, 2) << YAML::EndSeq;
+    if (!l.capsules.empty()) {
+      e << YAML::Key << "capsules" << YAML::Value << YAML::BeginSeq;
+      for (const Capsule& c : l.capsules) {
+        e << YAML::Flow << YAML::BeginMap << YAML::Key << "a_m" << YAML::Value;
+        emit_vec(e, c.p_LA);
+        e << YAML::Key << "b_m" << YAML::Value;
+        emit_vec(e, c.p_LB);
+        e << YAML::Key << "radius_m" << YAML::Value << c.radius_m << YAML::EndMap;
+      }
+      e << YAML::EndSeq;
+    }
+    e << YAML::EndMap << YAML::EndMap;
+  }
+  e << YAML::EndSeq;
+  const Eigen::Vector3d rpy = model.X_NT.rotation().eulerAngles(2, 1, 0).reverse() / kDeg;
+  e << YAML::Key << "tool" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "xyz_m"
+    << YAML::Value;
+  emit_vec(e, model.X_NT.translation());
+  e << YAML::Key << "rpy_deg" << YAML::Value;
+  emit_vec(e, rpy);
+  e << YAML::EndMap;
+  e << YAML::Key << "payload_kg" << YAML::Value << model.payload_kg;
+  e << YAML::EndMap;
+  std::ofstream out(file);
+  std::istringstream lines(header);
+  for (std::string line; std::getline(lines, line);)
+    out << "# " << line << "\n";
+  out << e.c_str() << "\n";
+  if (!out)
+    throw ConfigError(file.string() + ": cannot write file");
 }
 
 ConfigKind detect_config_kind(const std::filesystem::path& file) {

@@ -57,6 +57,12 @@ enum class ConfigKind { kRobot, kCell };
 /// Loads a robot model YAML. Throws ConfigError.
 [[nodiscard]] RobotModel load_robot_model(const std::filesystem::path& file);
 
+/// Writes a robot model as YAML in the format load_robot_model reads (round trip exact to
+/// 17 significant digits); `header` becomes comment lines at the top. Throws ConfigError when
+/// the file cannot be written.
+void save_robot_model(const RobotModel& model, const std::filesystem::path& file,
+                      const std::string& header);
+
 /// Loads a cell YAML and the robot model it names. Throws ConfigError.
 [[nodiscard]] CellConfig load_cell(const std::filesystem::path& file);
 
