@@ -14,6 +14,7 @@
 
 #include "config/config.hpp"
 #include "model/dynamics.hpp"
+#include "model/inverse_kinematics.hpp"
 
 namespace cg = cobot_guard;
 
@@ -51,7 +52,8 @@ class CallTimer {
     }
   }
   void report(benchmark::State& state) {
-    if (samples_.empty()) return;
+    if (samples_.empty())
+      return;
     std::sort(samples_.begin(), samples_.end());
     state.counters["median_ns"] = samples_[samples_.size() / 2];
     state.counters["p99_ns"] = samples_[samples_.size() * 99 / 100];
@@ -73,8 +75,7 @@ KDL::Chain kdl_chain(const cg::RobotModel& m) {
     chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
                                   KDL::Frame::DH_Craig1989(j.a_m, j.alpha_rad, 0.0, 0.0)));
     chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ),
-                                  KDL::Frame::DH_Craig1989(0.0, 0.0, j.d_m, j.theta_rad),
-                                  inertia));
+                                  KDL::Frame::DH_Craig1989(0.0, 0.0, j.d_m, j.theta_rad), inertia));
   }
   return chain;
 }
@@ -150,10 +151,31 @@ void BM_InverseDynamics(benchmark::State& state) {
     const auto& q = qs[k++ % qs.size()];
     cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
     timer.time([&] {
-      cg::inverse_dynamics(panda(), data, dyn, std::span<const cg::LinkParams>(p.data(), 7), qd,
-                           qd, panda().g_B);
+      cg::inverse_dynamics(panda(), data, dyn, std::span<const cg::LinkParams>(p.data(), 7), qd, qd,
+                           panda().g_B);
     });
     benchmark::DoNotOptimize(dyn.tau.data());
+  }
+  timer.report(state);
+}
+
+void BM_RedundantIk(benchmark::State& state) {
+  const auto qs = configurations();
+  cg::RobotData data;
+  cg::DynamicsData dyn;
+  const cg::Vector6 xd = (cg::Vector6() << 0.05, -0.02, 0.03, 0.1, 0.0, -0.1).finished();
+  std::array<double, 7> qd{};
+  CallTimer timer;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& q = qs[k++ % qs.size()];
+    timer.time([&] {
+      cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
+      const cg::IkResult r =
+          cg::redundant_ik(panda(), data, dyn, std::span(q.data(), 7), xd, {}, qd);
+      benchmark::DoNotOptimize(r);
+    });
+    benchmark::DoNotOptimize(qd.data());
   }
   timer.report(state);
 }
@@ -221,7 +243,8 @@ void BM_Kdl_Jacobian(benchmark::State& state) {
   std::size_t k = 0;
   for (auto _ : state) {
     const auto& qq = qs[k++ % qs.size()];
-    for (unsigned i = 0; i < 7; ++i) q(i) = qq[i];
+    for (unsigned i = 0; i < 7; ++i)
+      q(i) = qq[i];
     timer.time([&] { solver.JntToJac(q, J); });
     benchmark::DoNotOptimize(J.data.data());
   }
@@ -238,7 +261,8 @@ void BM_Kdl_InertiaMatrix(benchmark::State& state) {
   std::size_t k = 0;
   for (auto _ : state) {
     const auto& qq = qs[k++ % qs.size()];
-    for (unsigned i = 0; i < 7; ++i) q(i) = qq[i];
+    for (unsigned i = 0; i < 7; ++i)
+      q(i) = qq[i];
     timer.time([&] { solver.JntToMass(q, B); });
     benchmark::DoNotOptimize(B.data.data());
   }
@@ -254,7 +278,8 @@ void BM_Kdl_GravityTorques(benchmark::State& state) {
   std::size_t k = 0;
   for (auto _ : state) {
     const auto& qq = qs[k++ % qs.size()];
-    for (unsigned i = 0; i < 7; ++i) q(i) = qq[i];
+    for (unsigned i = 0; i < 7; ++i)
+      q(i) = qq[i];
     timer.time([&] { solver.JntToGravity(q, g); });
     benchmark::DoNotOptimize(g.data.data());
   }
@@ -268,6 +293,7 @@ BENCHMARK(BM_PointJacobian);
 BENCHMARK(BM_InertiaMatrix);
 BENCHMARK(BM_GravityTorques);
 BENCHMARK(BM_InverseDynamics);
+BENCHMARK(BM_RedundantIk);
 BENCHMARK(BM_FkAndJacobian);
 BENCHMARK(BM_FkAndInertiaMatrix);
 BENCHMARK(BM_FkAndGravityTorques);

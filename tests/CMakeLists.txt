@@ -35,6 +35,8 @@ cobot_guard_test(test_identification LIBS cobot_guard::config cobot_guard::model
                  nlohmann_json::nlohmann_json)
 cobot_guard_test(test_calibration LIBS cobot_guard::config cobot_guard::model
                  nlohmann_json::nlohmann_json)
+cobot_guard_test(test_inverse_kinematics LIBS cobot_guard::config cobot_guard::model)
+target_compile_options(test_inverse_kinematics PRIVATE -Wno-mismatched-new-delete)
 cobot_guard_test(test_config LIBS cobot_guard::config)
 cobot_guard_test(test_input_health LIBS cobot_guard::safety cobot_guard::config)
 cobot_guard_test(test_cloud_layout LIBS cobot_guard::perception)

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -103,6 +104,15 @@ TEST(BaseParameters, SeedPrReproducesTheSeed) {
   EXPECT_NEAR(e({{"Izz_2", 1}, {"mx_2", 2 * a2}, {"m_2", a2 * a2}}).dot(Pi),
               3.0 * 0.35 * 0.35 + 0.12, 1e-12);
   EXPECT_EQ(base.expressions.at(0), "m_1 + m_2");
+  // The report says so: m_1 appears only in combinations; my_2 alone is identifiable.
+  const auto has = [](const std::vector<std::string>& v, const char* s) {
+    return std::find(v.begin(), v.end(), s) != v.end();
+  };
+  EXPECT_TRUE(has(base.only_in_combinations, "m_1"));
+  EXPECT_TRUE(has(base.only_in_combinations, "m_2"));
+  EXPECT_TRUE(has(base.identifiable_alone, "my_2"));
+  EXPECT_TRUE(has(base.unidentifiable, "Izz_1"));
+  EXPECT_EQ(base.identifiable_alone.size(), 1u);
 }
 
 // Known base-parameter counts without friction: 36 for a 6R arm of the UR/PUMA family
@@ -239,6 +249,7 @@ TEST(IdentifyCommand, DifferentiatedLogOfSeedPr) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["base_parameters"].size(), 4u);
   EXPECT_EQ(j["base_parameters"][0]["expression"], "m_1 + m_2");
+  EXPECT_EQ(j["only_in_combinations"][0], "m_1");
   // Derivatives from a 11-sample quadratic fit at 1 kHz: within 0.5 % of the truth.
   for (const auto& p : j["base_parameters"]) {
     const double truth = p["model_value"].get<double>();

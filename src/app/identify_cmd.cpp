@@ -121,6 +121,8 @@ int cmd_identify(const std::string& robot_file, const std::string& log_file, int
        "and inertia about the link frame origin"},
       {"base_parameters", params},
       {"unidentifiable", base.unidentifiable},
+      {"only_in_combinations", base.only_in_combinations},
+      {"identifiable_alone", base.identifiable_alone},
       {"condition_number", result.condition_number},
       {"residual_rms", residual}};
   std::cout << out.dump(2) << "\n";

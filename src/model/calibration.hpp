@@ -22,7 +22,7 @@ struct PoseMeasurement {
 struct CalibrationOptions {
   bool use_orientation = true;  ///< false: positions only (3 rows per pose)
   int max_iterations = 50;
-  double threshold = 1e-10;  ///< stop when |Delta zeta| falls below [m, rad]
+  double threshold = 1e-10;      ///< stop when |Delta zeta| falls below [m, rad]
   double rank_tolerance = 1e-9;  ///< on |R_ii| / |R_00| of the column-scaled stacked Phi
 };
 

@@ -127,9 +127,14 @@ BaseParameters base_parameters(const RobotModel& model, int samples, std::uint32
     base.expressions.push_back(e);
   }
   for (Eigen::Index k = 0; k < N; ++k) {
+    const std::string name = parameter_name(static_cast<std::size_t>(k) / kParamsPerLink + 1,
+                                            static_cast<std::size_t>(k) % kParamsPerLink);
     if (base.K.col(k).cwiseAbs().maxCoeff() == 0.0) {
-      base.unidentifiable.push_back(parameter_name(static_cast<std::size_t>(k) / kParamsPerLink + 1,
-                                                   static_cast<std::size_t>(k) % kParamsPerLink));
+      base.unidentifiable.push_back(name);
+    } else if (identifiable(base, Eigen::VectorXd::Unit(N, k))) {
+      base.identifiable_alone.push_back(name);
+    } else {
+      base.only_in_combinations.push_back(name);
     }
   }
   return base;

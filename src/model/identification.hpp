@@ -28,7 +28,11 @@ struct BaseParameters {
   Eigen::MatrixXd K;                        ///< rank x 10n
   std::vector<std::string> expressions;     ///< "m_1 + 1 m_2", one per base parameter
   std::vector<std::string> unidentifiable;  ///< standard parameters absent from every beta
-  double tolerance = 0.0;                   ///< rank threshold used on |R_ii| / |R_00|
+  /// Standard parameters that appear in some beta but cannot be identified alone (seed
+  /// Ex.1.4: m_1 of seed_pr only in m_1 + m_2), and those that can.
+  std::vector<std::string> only_in_combinations;
+  std::vector<std::string> identifiable_alone;
+  double tolerance = 0.0;  ///< rank threshold used on |R_ii| / |R_00|
 };
 
 /// Finds the base parameters of a model from `samples` random states (seeded).
