@@ -40,6 +40,7 @@ target_compile_options(test_inverse_kinematics PRIVATE -Wno-mismatched-new-delet
 cobot_guard_test(test_config LIBS cobot_guard::config)
 cobot_guard_test(test_input_health LIBS cobot_guard::safety cobot_guard::config)
 cobot_guard_test(test_cloud_layout LIBS cobot_guard::perception)
+cobot_guard_test(test_ssm LIBS cobot_guard::safety)
 cobot_guard_test(test_transport LIBS cobot_guard::transport)
 cobot_guard_test(test_serve LIBS cobot_guard::transport cobot_guard::config)
 cobot_guard_test(test_cli LIBS cobot_guard::core)

@@ -68,6 +68,7 @@ safety:
     human_speed_m_per_s: 1.6
     human_speed_close_m_per_s: 2.0
     close_distance_m: 0.5
+    human_speed_floor_m_per_s: 0.8
     reaction_time_s: 0.05
     intrusion_distance_m: 0.0
     human_uncertainty_m: 0.04

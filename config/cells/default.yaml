@@ -27,6 +27,7 @@ safety:
     human_speed_m_per_s: 1.6        # ISO 13855 walking speed
     human_speed_close_m_per_s: 2.0  # ISO 13855, when S_p < 0.5 m
     close_distance_m: 0.5
+    human_speed_floor_m_per_s: 0.8  # lowest v_H a tracked (measured) speed may give
     reaction_time_s: 0.05           # T_r of sensor + robot controller, without the monitor
     intrusion_distance_m: 0.0       # C: reach over a 3-D sensed body is not beyond the points
     human_uncertainty_m: 0.04       # Z_d: sensor range noise and voxel size

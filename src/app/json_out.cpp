@@ -134,6 +134,7 @@ json to_json(const CellConfig& cell) {
              {{"human_speed_m_per_s", s.human_speed_m_per_s},
               {"human_speed_close_m_per_s", s.human_speed_close_m_per_s},
               {"close_distance_m", s.close_distance_m},
+              {"human_speed_floor_m_per_s", s.human_speed_floor_m_per_s},
               {"reaction_time_s", s.reaction_time_s},
               {"intrusion_distance_m", s.intrusion_distance_m},
               {"human_uncertainty_m", s.human_uncertainty_m},

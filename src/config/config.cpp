@@ -182,6 +182,7 @@ SafetyParams read_safety(Map m) {
   p.ssm.human_speed_m_per_s = s.number("human_speed_m_per_s", Range::positive());
   p.ssm.human_speed_close_m_per_s = s.number("human_speed_close_m_per_s", Range::positive());
   p.ssm.close_distance_m = s.number("close_distance_m", Range::non_negative());
+  p.ssm.human_speed_floor_m_per_s = s.number("human_speed_floor_m_per_s", Range::positive());
   p.ssm.reaction_time_s = s.number("reaction_time_s", Range::non_negative());
   p.ssm.intrusion_distance_m = s.number("intrusion_distance_m", Range::non_negative());
   p.ssm.human_uncertainty_m = s.number("human_uncertainty_m", Range::non_negative());

@@ -36,6 +36,7 @@ struct SsmParams {
   double human_speed_m_per_s = 0.0;        ///< v_H far (ISO 13855: 1.6)
   double human_speed_close_m_per_s = 0.0;  ///< v_H when S_p < close_distance_m (ISO 13855: 2.0)
   double close_distance_m = 0.0;           ///< threshold for the close speed (ISO 13855: 0.5)
+  double human_speed_floor_m_per_s = 0.0;  ///< lowest v_H a measured speed may give
   double reaction_time_s = 0.0;            ///< T_r without the monitor's own measured latency
   double intrusion_distance_m = 0.0;       ///< C
   double human_uncertainty_m = 0.0;        ///< Z_d

@@ -1,0 +1,68 @@
+#pragma once
+/// Speed-and-separation monitoring law, ISO/TS 15066 5.5.4 (seed Ex.3.4 writes the simplified
+/// form D(t0) - v_R (T_r + T_B) - v_H (T_r + T_B) >= S). Pure: no DDS, no geometry library.
+///
+///   S_p(t0) = S_h + S_r + S_s + C + Z_d + Z_r
+///   S_h = v_H (T_r + T_s),  S_r = v_R T_r,  S_s, T_s from the stopping model at speed v_R.
+///
+/// The speed scaling alpha is the largest value in [0, 1] such that the robot moving at
+/// alpha times its nominal speed keeps D >= S_p.
+
+#include "safety/safety_params.hpp"
+
+namespace cobot_guard {
+
+/// Stopping time and distance of the robot from speed v [m/s] at the monitored point.
+struct Stopping {
+  double time_s = 0.0;      ///< T_s
+  double distance_m = 0.0;  ///< S_s
+  bool known = false;       ///< false: v beyond the stopping data (treat as "cannot stop")
+};
+
+/// Constant deceleration: T_s = delay + v / a, S_s = v delay + v^2 / (2 a). Table: linear
+/// interpolation between the measured speeds; beyond the last speed the stop is unknown
+/// (a doubt: the scale is kept within the measured data). ISO 10218-1 Annex B style.
+[[nodiscard]] Stopping stopping_at(const StoppingModel& model, double v_m_per_s) noexcept;
+
+/// Terms of one S_p evaluation, for the status and for tests.
+struct SeparationTerms {
+  double S_h = 0.0, S_r = 0.0, S_s = 0.0, C = 0.0, Z_d = 0.0, Z_r = 0.0;
+  double v_H = 0.0;  ///< human speed used [m/s]
+  double T_r = 0.0;  ///< reaction time used, monitor latency included [s]
+  double T_s = 0.0;
+  double minimum_m = 0.0;  ///< ISO 13855: with the walking speed, S_p is at least this
+  bool known = false;      ///< false when the stopping model cannot answer
+  [[nodiscard]] double S_p() const noexcept {
+    const double sum = S_h + S_r + S_s + C + Z_d + Z_r;
+    return sum > minimum_m ? sum : minimum_m;
+  }
+};
+
+/// Inputs of the law at one instant.
+struct SsmInputs {
+  double distance_m = 0.0;           ///< D: minimum human-robot distance
+  double v_R_nominal_m_per_s = 0.0;  ///< robot speed towards the human at full scale (>= 0)
+  double v_H_m_per_s = -1.0;  ///< measured human speed towards the robot; < 0: ISO 13855 constants
+  double monitor_latency_s = 0.0;  ///< added to T_r
+};
+
+/// S_p for the robot moving at v_R [m/s] towards the human. Without a measured human speed,
+/// the ISO 13855 rule: v_H = human_speed_close when the result is at most close_distance, else
+/// human_speed with S_p at least close_distance. A measured v_H is used, but never below
+/// human_speed_floor.
+[[nodiscard]] SeparationTerms protective_separation(const SsmParams& p, double v_R_m_per_s,
+                                                    const SsmInputs& in) noexcept;
+
+/// Result of the law.
+struct SsmVerdict {
+  double alpha = 0.0;        ///< speed scaling in [0, 1]
+  SeparationTerms at_alpha;  ///< S_p at the returned alpha
+  bool violated = false;     ///< D < S_p even at alpha = 0: protective stop
+};
+
+/// Largest alpha in [0, 1] with D >= S_p(alpha v_R_nominal); S_p never decreases with alpha,
+/// so bisection finds it (to 1e-9). Returns alpha = 0 and violated when even a standstill
+/// does not meet the inequality, or when an input is not finite.
+[[nodiscard]] SsmVerdict ssm_scale(const SsmParams& p, const SsmInputs& in) noexcept;
+
+}  // namespace cobot_guard

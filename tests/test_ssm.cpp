@@ -1,0 +1,178 @@
+// Speed-and-separation law (ISO/TS 15066 5.5.4): worked examples by hand, the closed form of
+// the constant-deceleration case, and properties on seeded random inputs.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "safety/ssm.hpp"
+#include "support/test_support.hpp"
+
+namespace cg = cobot_guard;
+
+namespace {
+
+cg::SsmParams params() {
+  cg::SsmParams p;
+  p.human_speed_m_per_s = 1.6;
+  p.human_speed_close_m_per_s = 2.0;
+  p.close_distance_m = 0.5;
+  p.human_speed_floor_m_per_s = 0.8;
+  p.reaction_time_s = 0.1;
+  p.intrusion_distance_m = 0.0;
+  p.human_uncertainty_m = 0.05;
+  p.robot_uncertainty_m = 0.01;
+  p.stopping.kind = cg::StoppingModel::Kind::kConstantDeceleration;
+  p.stopping.deceleration_m_per_s2 = 2.5;
+  p.stopping.delay_s = 0.02;
+  return p;
+}
+
+cg::SsmInputs inputs(double D, double vR) {
+  cg::SsmInputs in;
+  in.distance_m = D;
+  in.v_R_nominal_m_per_s = vR;
+  return in;
+}
+
+}  // namespace
+
+// v_R = 0.5 m/s: T_s = 0.02 + 0.5/2.5 = 0.22 s, S_s = 0.5*0.02 + 0.25/5 = 0.06 m.
+// With v_H = 2.0: S_h = 2.0 (0.1 + 0.22) = 0.64, total 0.64 + 0.05 + 0.06 + 0.06 = 0.81 > 0.5,
+// so v_H = 1.6: S_h = 0.512, S_p = 0.512 + 0.05 + 0.06 + 0.05 + 0.01 = 0.682 m.
+TEST(Separation, WorkedExampleWalkingSpeed) {
+  const cg::SeparationTerms t = cg::protective_separation(params(), 0.5, inputs(1.0, 0.5));
+  ASSERT_TRUE(t.known);
+  EXPECT_DOUBLE_EQ(t.v_H, 1.6);
+  EXPECT_NEAR(t.T_s, 0.22, 1e-12);
+  EXPECT_NEAR(t.S_s, 0.06, 1e-12);
+  EXPECT_NEAR(t.S_h, 0.512, 1e-12);
+  EXPECT_NEAR(t.S_r, 0.05, 1e-12);
+  EXPECT_NEAR(t.S_p(), 0.682, 1e-12);
+}
+
+// A robot at standstill with a short reaction: v_H = 2.0 gives 2.0 * 0.12 + 0.06 = 0.30 m < 0.5,
+// so the close speed applies and S_p = 0.30 m.
+TEST(Separation, WorkedExampleCloseSpeed) {
+  const cg::SeparationTerms t = cg::protective_separation(params(), 0.0, inputs(1.0, 0.0));
+  EXPECT_DOUBLE_EQ(t.v_H, 2.0);
+  EXPECT_NEAR(t.S_p(), 0.30, 1e-12);
+}
+
+// ISO 13855: when the walking speed gives less than 0.5 m but the close speed more, S_p = 0.5.
+TEST(Separation, WalkingSpeedNeverBelowTheCloseDistance) {
+  cg::SsmParams p = params();
+  p.reaction_time_s = 0.15;  // close: 2.0*0.17 + 0.06 = 0.40 < 0.5 -> close applies
+  EXPECT_NEAR(cg::protective_separation(p, 0.0, inputs(1, 0)).S_p(), 0.40, 1e-12);
+  p.reaction_time_s = 0.2;  // close: 2.0*0.22 + 0.06 = 0.50 -> at the threshold, close applies
+  EXPECT_NEAR(cg::protective_separation(p, 0.0, inputs(1, 0)).S_p(), 0.50, 1e-12);
+  p.reaction_time_s = 0.21;  // close: 0.52 > 0.5; walk: 1.6*0.23 + 0.06 = 0.428 -> 0.5
+  const auto t = cg::protective_separation(p, 0.0, inputs(1, 0));
+  EXPECT_DOUBLE_EQ(t.v_H, 1.6);
+  EXPECT_NEAR(t.S_p(), 0.5, 1e-12);
+}
+
+TEST(Separation, MonitorLatencyAddsToTheReactionTime) {
+  // Every millisecond at 1.6 m/s costs 1.6 mm (../shared/reference/iso_ts_15066.md).
+  cg::SsmInputs in = inputs(2.0, 0.5);
+  const double base = cg::protective_separation(params(), 0.5, in).S_p();
+  in.monitor_latency_s = 0.001;
+  const double later = cg::protective_separation(params(), 0.5, in).S_p();
+  EXPECT_NEAR(later - base, 0.001 * (1.6 + 0.5), 1e-12);  // S_h and S_r both grow
+}
+
+// Constant deceleration: S_p(u) = u^2/(2a) + u (v_H/a + T_r + delay) + v_H (T_r + delay) + K,
+// u = alpha v_R. Its positive root is the largest admissible u.
+TEST(Scale, MatchesTheQuadraticRoot) {
+  const cg::SsmParams p = params();
+  const double a = 2.5, d = 0.02, Tr = 0.1, vH = 1.6, K = 0.06;
+  for (const double D : {0.6, 0.8, 1.0, 1.3}) {
+    const double vR = 1.5;
+    const double A = 1 / (2 * a), B = vH / a + Tr + d, Cc = vH * (Tr + d) + K - D;
+    const double u = (-B + std::sqrt(B * B - 4 * A * Cc)) / (2 * A);
+    const double expected = std::clamp(u / vR, 0.0, 1.0);
+    const cg::SsmVerdict v = cg::ssm_scale(p, inputs(D, vR));
+    EXPECT_FALSE(v.violated);
+    EXPECT_NEAR(v.alpha, expected, 1e-8) << "D = " << D;
+  }
+}
+
+TEST(Scale, StopWhenEvenStandstillIsTooClose) {
+  const cg::SsmVerdict v = cg::ssm_scale(params(), inputs(0.25, 1.0));  // S_p(0) = 0.30
+  EXPECT_TRUE(v.violated);
+  EXPECT_EQ(v.alpha, 0.0);
+}
+
+TEST(Scale, NonFiniteInputsStop) {
+  for (const double bad : {NAN, INFINITY}) {
+    cg::SsmInputs in = inputs(bad, 0.5);
+    EXPECT_TRUE(cg::ssm_scale(params(), in).violated);
+    in = inputs(1.0, bad);
+    EXPECT_TRUE(cg::ssm_scale(params(), in).violated);
+    EXPECT_EQ(cg::ssm_scale(params(), in).alpha, 0.0);
+  }
+}
+
+TEST(Stopping, TableInterpolatesAndRefusesSpeedsBeyondIt) {
+  cg::StoppingModel m;
+  m.kind = cg::StoppingModel::Kind::kTable;
+  m.speed_m_per_s = {0.25, 0.5, 1.0};
+  m.stopping_time_s = {0.1, 0.2, 0.35};
+  m.stopping_distance_m = {0.02, 0.06, 0.2};
+  auto s = cg::stopping_at(m, 0.75);
+  EXPECT_TRUE(s.known);
+  EXPECT_NEAR(s.time_s, 0.275, 1e-12);
+  EXPECT_NEAR(s.distance_m, 0.13, 1e-12);
+  s = cg::stopping_at(m, 0.1);  // below the table: bounded by its first row
+  EXPECT_NEAR(s.distance_m, 0.02, 1e-12);
+  EXPECT_FALSE(cg::stopping_at(m, 1.01).known);
+  // The scale stays within the measured data: at most 1.0 / 2.0 of a 2 m/s nominal speed.
+  cg::SsmParams p = params();
+  p.stopping = m;
+  const cg::SsmVerdict v = cg::ssm_scale(p, inputs(5.0, 2.0));
+  EXPECT_LE(v.alpha * 2.0, 1.0 + 1e-9);
+  EXPECT_GT(v.alpha, 0.49);
+}
+
+// Ruckig-style properties on seeded random inputs.
+TEST(Scale, Properties) {
+  std::mt19937 rng(cg::test::test_seed());
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int trial = 0; trial < 5000; ++trial) {
+    cg::SsmParams p = params();
+    p.reaction_time_s = 0.3 * U(rng);
+    p.stopping.deceleration_m_per_s2 = 0.5 + 5 * U(rng);
+    p.stopping.delay_s = 0.1 * U(rng);
+    p.human_uncertainty_m = 0.1 * U(rng);
+    cg::SsmInputs in = inputs(3.0 * U(rng), 2.0 * U(rng));
+    if (U(rng) < 0.5)
+      in.v_H_m_per_s = 2.5 * U(rng);
+    in.monitor_latency_s = 0.01 * U(rng);
+    const cg::SsmVerdict v = cg::ssm_scale(p, in);
+    ASSERT_GE(v.alpha, 0.0);
+    ASSERT_LE(v.alpha, 1.0);
+    if (!v.violated) {
+      // At the returned alpha the inequality holds.
+      ASSERT_GE(in.distance_m, v.at_alpha.S_p() - 1e-12) << "trial " << trial;
+    } else {
+      ASSERT_EQ(v.alpha, 0.0);
+      ASSERT_LT(in.distance_m, cg::protective_separation(p, 0.0, in).S_p() + 1e-12);
+    }
+    // A faster human never raises alpha.
+    cg::SsmInputs faster = in;
+    faster.v_H_m_per_s = std::max(in.v_H_m_per_s, p.human_speed_floor_m_per_s) + 0.5 * U(rng);
+    if (in.v_H_m_per_s >= 0) {
+      ASSERT_LE(cg::ssm_scale(p, faster).alpha, v.alpha + 1e-9);
+    }
+    // A slower stop (weaker brakes, longer delay) never raises alpha.
+    cg::SsmParams weaker = p;
+    weaker.stopping.deceleration_m_per_s2 *= 0.5 + 0.5 * U(rng);
+    weaker.stopping.delay_s += 0.05 * U(rng);
+    ASSERT_LE(cg::ssm_scale(weaker, in).alpha, v.alpha + 1e-9) << "trial " << trial;
+    // Less distance never raises alpha.
+    cg::SsmInputs closer = in;
+    closer.distance_m *= U(rng);
+    ASSERT_LE(cg::ssm_scale(p, closer).alpha, v.alpha + 1e-9);
+  }
+}
