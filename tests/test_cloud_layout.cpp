@@ -31,6 +31,14 @@ TEST(CloudLayout, ValidOrganizedCloudWithPaddingAndLabel) {
   EXPECT_EQ(check.layout.label_offset, 12);
 }
 
+TEST(CloudLayout, NoLabelFieldMeansNoLabel) {
+  cg::PointCloudSample c = cloud(4, 2, 0);
+  c.fields.pop_back();
+  const auto check = cg::check_cloud_layout(c);
+  ASSERT_TRUE(check.ok);
+  EXPECT_EQ(check.layout.label_offset, -1);  // a bug once made this 4294967295
+}
+
 TEST(CloudLayout, EmptyCloudIsValid) {
   // A sensor that sees no one publishes an empty cloud: that is data, not a fault.
   EXPECT_TRUE(cg::check_cloud_layout(cloud(0, 1, 0)).ok);

@@ -52,7 +52,7 @@ CloudLayoutCheck check_cloud_layout(const PointCloudSample& cloud) noexcept {
   c.layout.x_offset = fx->offset;
   c.layout.y_offset = fy->offset;
   c.layout.z_offset = fz->offset;
-  c.layout.label_offset = fl != nullptr ? fl->offset : -1;
+  c.layout.label_offset = fl != nullptr ? static_cast<std::int64_t>(fl->offset) : -1;
   return c;
 }
 

@@ -1,0 +1,242 @@
+#include "perception/human_map.hpp"
+
+#include <fcl/geometry/octree/octree.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/distance.h>
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "perception/geometry.hpp"
+
+namespace cobot_guard {
+
+namespace {
+
+constexpr std::int64_t kKeyBits = 21;
+constexpr std::int64_t kKeyOffset = std::int64_t{1} << (kKeyBits - 1);
+
+std::int64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) noexcept {
+  const std::int64_t m = (std::int64_t{1} << kKeyBits) - 1;
+  return ((x + kKeyOffset) & m) << (2 * kKeyBits) | ((y + kKeyOffset) & m) << kKeyBits |
+         ((z + kKeyOffset) & m);
+}
+
+bool inside_capsule(const Eigen::Vector3d& p, const CapsuleB& c, double margin) noexcept {
+  const double r = c.radius_m + margin;
+  return (p - closest_on_segment(c.a, c.b, p)).squaredNorm() <= r * r;
+}
+
+}  // namespace
+
+struct HumanMap::Impl {
+  explicit Impl(const PerceptionParams& p)
+      : params(p),
+        tree(std::make_shared<octomap::OcTree>(p.voxel_size_m)),
+        fcl_tree(std::make_shared<fcl::OcTree<double>>(tree)),
+        fcl_tree_object(fcl_tree) {
+    keyed.reserve(p.max_points);
+    voxels.reserve(p.max_points);
+    for (std::size_t i = 0; i < kMaxCapsules; ++i) {
+      capsule_shapes[i] = std::make_shared<fcl::Capsule<double>>(0.1, 0.1);
+      capsule_objects[i] = std::make_unique<fcl::CollisionObject<double>>(capsule_shapes[i]);
+    }
+  }
+
+  static constexpr std::size_t kMaxCapsules = 64;
+  PerceptionParams params;
+  std::vector<std::pair<std::int64_t, std::uint8_t>> keyed;  // voxel key, region
+  std::vector<Voxel> voxels;
+  std::shared_ptr<octomap::OcTree> tree;
+  std::shared_ptr<fcl::OcTree<double>> fcl_tree;
+  fcl::CollisionObject<double> fcl_tree_object;
+  std::array<std::shared_ptr<fcl::Capsule<double>>, kMaxCapsules> capsule_shapes;
+  std::array<std::unique_ptr<fcl::CollisionObject<double>>, kMaxCapsules> capsule_objects;
+};
+
+HumanMap::HumanMap(const PerceptionParams& params) : impl_(std::make_unique<Impl>(params)) {}
+HumanMap::~HumanMap() = default;
+
+std::span<const Voxel> HumanMap::voxels() const noexcept {
+  return impl_->voxels;
+}
+double HumanMap::voxel_size_m() const noexcept {
+  return impl_->params.voxel_size_m;
+}
+
+MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_WS,
+                         const Eigen::Isometry3d& X_WB, const SceneW& scene,
+                         std::span<const CapsuleB> robot) noexcept {
+  Impl& m = *impl_;
+  const PerceptionParams& p = m.params;
+  MapStats s;
+  s.input = cloud.p_S.size();
+  m.keyed.clear();
+  const Eigen::Isometry3d X_BS = X_WB.inverse() * X_WS;
+  const double inv = 1.0 / p.voxel_size_m;
+  for (std::size_t i = 0; i < cloud.p_S.size(); ++i) {
+    const Eigen::Vector3d p_S = cloud.p_S[i].cast<double>();
+    const Eigen::Vector3d p_W = X_WS * p_S;
+    if ((p_W.array() < p.monitored_min_W.array()).any() ||
+        (p_W.array() > p.monitored_max_W.array()).any()) {
+      ++s.cropped;
+      continue;
+    }
+    bool in_scene = p_W.z() <= scene.floor_z_m + p.scene_margin_m;
+    for (const Eigen::AlignedBox3d& box : scene.boxes) {
+      if (in_scene)
+        break;
+      in_scene = box.exteriorDistance(p_W) <= p.scene_margin_m;
+    }
+    if (in_scene) {
+      ++s.scene;
+      continue;
+    }
+    const Eigen::Vector3d p_B = X_BS * p_S;
+    bool on_robot = false;
+    for (const CapsuleB& c : robot) {
+      if (inside_capsule(p_B, c, p.self_filter_margin_m)) {
+        on_robot = true;
+        break;
+      }
+    }
+    if (on_robot) {
+      ++s.robot;
+      continue;
+    }
+    ++s.kept;
+    const auto ix = static_cast<std::int64_t>(std::floor(p_B.x() * inv));
+    const auto iy = static_cast<std::int64_t>(std::floor(p_B.y() * inv));
+    const auto iz = static_cast<std::int64_t>(std::floor(p_B.z() * inv));
+    m.keyed.emplace_back(pack(ix, iy, iz), cloud.label[i]);
+  }
+  // Voxel grid (equivalent of PCL's VoxelGrid, one point per voxel): sort keys, keep unique;
+  // a voxel holding points of several regions keeps the smallest region id.
+  std::sort(m.keyed.begin(), m.keyed.end());
+  m.voxels.clear();
+  m.tree->clear();
+  const std::int64_t mask = (std::int64_t{1} << kKeyBits) - 1;
+  for (std::size_t i = 0; i < m.keyed.size(); ++i) {
+    if (i > 0 && m.keyed[i].first == m.keyed[i - 1].first) {
+      std::uint8_t& r = m.voxels.back().region;
+      if (m.keyed[i].second != 0 && (r == 0 || m.keyed[i].second < r))
+        r = m.keyed[i].second;
+      continue;
+    }
+    const std::int64_t k = m.keyed[i].first;
+    const double x = static_cast<double>(((k >> (2 * kKeyBits)) & mask) - kKeyOffset);
+    const double y = static_cast<double>(((k >> kKeyBits) & mask) - kKeyOffset);
+    const double z = static_cast<double>((k & mask) - kKeyOffset);
+    Voxel v;
+    v.c_B = (Eigen::Vector3d(x, y, z) + Eigen::Vector3d::Constant(0.5)) * p.voxel_size_m;
+    v.region = m.keyed[i].second;
+    m.voxels.push_back(v);
+    // One hit on a fresh tree: occupancy 0.7 > 0.5, occupied at once.
+    m.tree->updateNode(
+        octomap::point3d(static_cast<float>(v.c_B.x()), static_cast<float>(v.c_B.y()),
+                         static_cast<float>(v.c_B.z())),
+        true, true);
+  }
+  // FCL trusts inner-node occupancy (pitfall: without this it skips occupied leaves).
+  m.tree->updateInnerOccupancy();
+  m.fcl_tree_object.computeAABB();
+  s.voxels = m.voxels.size();
+  return s;
+}
+
+MapDistance HumanMap::distance_direct(std::span<const CapsuleB> robot) const noexcept {
+  const Impl& m = *impl_;
+  MapDistance d;
+  d.valid = true;
+  d.empty = m.voxels.empty();
+  if (d.empty || robot.empty()) {
+    d.distance_m = std::numeric_limits<double>::infinity();
+    return d;
+  }
+  const double half = 0.5 * m.params.voxel_size_m;
+  const double half_diag = half * std::sqrt(3.0);
+  double best = std::numeric_limits<double>::infinity();
+  for (const CapsuleB& c : robot) {
+    // Pass 1: centre distance bounds the box distance within half a diagonal.
+    double ub = std::numeric_limits<double>::infinity();
+    for (const Voxel& v : m.voxels) {
+      ub = std::min(ub, (v.c_B - closest_on_segment(c.a, c.b, v.c_B)).norm());
+    }
+    if (ub - half_diag - c.radius_m >= best)
+      continue;
+    // Pass 2: exact segment-box distance for the voxels that can still win.
+    for (const Voxel& v : m.voxels) {
+      const double centre = (v.c_B - closest_on_segment(c.a, c.b, v.c_B)).norm();
+      if (centre - half_diag > ub || centre - half_diag - c.radius_m >= best)
+        continue;
+      const Eigen::Vector3d h = Eigen::Vector3d::Constant(half);
+      const SegmentBoxDistance sb = segment_box_distance(c.a, c.b, v.c_B - h, v.c_B + h);
+      const double dist = std::max(0.0, sb.distance - c.radius_m);
+      if (dist < best) {
+        best = dist;
+        d.link = c.link;
+        d.region = v.region;
+        d.p_human_B = sb.on_box;
+        const Eigen::Vector3d dir = sb.on_box - sb.on_segment;
+        const double n = dir.norm();
+        d.p_robot_B = n > 0 ? Eigen::Vector3d(sb.on_segment + dir / n * std::min(c.radius_m, n))
+                            : Eigen::Vector3d(sb.on_segment);
+      }
+    }
+  }
+  d.distance_m = best;
+  d.valid = std::isfinite(best);
+  return d;
+}
+
+MapDistance HumanMap::distance_fcl(std::span<const CapsuleB> robot) noexcept {
+  Impl& m = *impl_;
+  MapDistance d;
+  d.empty = m.voxels.empty();
+  if (d.empty || robot.empty()) {
+    d.valid = true;
+    d.distance_m = std::numeric_limits<double>::infinity();
+    return d;
+  }
+  if (robot.size() > Impl::kMaxCapsules)
+    return d;
+  double best = std::numeric_limits<double>::infinity();
+  try {
+    for (std::size_t i = 0; i < robot.size(); ++i) {
+      const CapsuleB& c = robot[i];
+      const Eigen::Vector3d axis = c.b - c.a;
+      const double length = axis.norm();
+      *m.capsule_shapes[i] = fcl::Capsule<double>(c.radius_m, length);
+      m.capsule_shapes[i]->computeLocalAABB();
+      fcl::Transform3<double> X = fcl::Transform3<double>::Identity();
+      X.translation() = 0.5 * (c.a + c.b);
+      if (length > 0) {
+        X.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis / length)
+                         .toRotationMatrix();
+      }
+      fcl::CollisionObject<double>& obj = *m.capsule_objects[i];
+      obj.setTransform(X);
+      obj.computeAABB();
+      fcl::DistanceRequest<double> request;  // unsigned distance (pitfall: signed can abort)
+      fcl::DistanceResult<double> result;
+      fcl::distance(&obj, &m.fcl_tree_object, request, result);
+      // A penetration is reported as a negative or zero distance: contact.
+      const double dist = std::max(0.0, result.min_distance);
+      if (dist < best) {
+        best = dist;
+        d.link = c.link;
+      }
+    }
+  } catch (...) {  // FCL may throw (EPA); never let it escape the cycle
+    d.valid = false;
+    return d;
+  }
+  d.distance_m = best;
+  d.valid = std::isfinite(best);
+  return d;
+}
+
+}  // namespace cobot_guard

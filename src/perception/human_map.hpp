@@ -1,0 +1,105 @@
+#pragma once
+/// The map of the people in the cell and the two distance channels.
+///
+/// Per cloud (build): decoded points -> cell frame W -> crop to the monitored volume -> drop
+/// the floor and the static boxes (padded) -> robot base frame B -> drop the robot's own points
+/// (capsules padded) -> voxel grid (one point per occupied voxel) -> OctoMap, rebuilt from
+/// scratch each cloud: a voxel seen in this cloud is occupied now, one not seen is not (no
+/// three-hit delay of OctoMap's default sensor model, no decay lag; the sensor's rate and the
+/// input timeout bound how old the map can be).
+///
+/// Per joint state (distance): channel A is FCL 0.7 (capsule vs fcl::OcTree, unsigned
+/// distance, inner occupancy updated after every build); channel B, written here, is the exact
+/// capsule-to-voxel-box distance with a centre-distance bound that prunes the search. The
+/// service compares them each cycle.
+///
+/// FCL, OctoMap headers stay in the .cpp. Buffers are sized at construction.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "perception/cloud_decode.hpp"
+
+namespace cobot_guard {
+
+/// Perception settings of the cell (config key `perception`).
+struct PerceptionParams {
+  double voxel_size_m = 0.0;
+  double self_filter_margin_m = 0.0;  ///< robot capsules grow by this before removing points
+  double scene_margin_m = 0.0;        ///< floor and boxes grow by this
+  Eigen::Vector3d monitored_min_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d monitored_max_W = Eigen::Vector3d::Zero();
+  double max_non_finite_fraction = 0.0;
+  std::size_t max_points = 0;
+  double channel_tolerance_m = 0.0;  ///< allowed disagreement between the distance channels
+};
+
+/// A robot collision capsule in the base frame.
+struct CapsuleB {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  double radius_m = 0.0;
+  std::uint16_t link = 0;  ///< 1-based link index
+};
+
+/// The static scene in the cell frame.
+struct SceneW {
+  double floor_z_m = 0.0;
+  std::vector<Eigen::AlignedBox3d> boxes;
+};
+
+/// An occupied voxel: centre in B and the body region of its points (0 unknown).
+struct Voxel {
+  Eigen::Vector3d c_B = Eigen::Vector3d::Zero();
+  std::uint8_t region = 0;
+};
+
+struct MapStats {
+  std::size_t input = 0;    ///< finite points decoded
+  std::size_t cropped = 0;  ///< outside the monitored volume
+  std::size_t scene = 0;    ///< floor and boxes
+  std::size_t robot = 0;    ///< the robot's own points
+  std::size_t kept = 0;     ///< human points
+  std::size_t voxels = 0;
+};
+
+/// Minimum distance between the robot capsules and the map.
+struct MapDistance {
+  bool valid = false;       ///< false: the channel failed (exception, non-finite)
+  bool empty = true;        ///< no occupied voxel: nobody seen
+  double distance_m = 0.0;  ///< >= 0; 0 means contact
+  Eigen::Vector3d p_robot_B = Eigen::Vector3d::Zero();  ///< on the capsule surface
+  Eigen::Vector3d p_human_B = Eigen::Vector3d::Zero();  ///< in the voxel
+  std::uint16_t link = 0;
+  std::uint8_t region = 0;
+};
+
+class HumanMap {
+ public:
+  explicit HumanMap(const PerceptionParams& params);
+  ~HumanMap();
+  HumanMap(const HumanMap&) = delete;
+  HumanMap& operator=(const HumanMap&) = delete;
+
+  /// Rebuilds the map from a decoded cloud. X_WS: sensor in the cell frame; X_WB: robot base.
+  MapStats build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_WS,
+                 const Eigen::Isometry3d& X_WB, const SceneW& scene,
+                 std::span<const CapsuleB> robot) noexcept;
+
+  [[nodiscard]] std::span<const Voxel> voxels() const noexcept;
+  [[nodiscard]] double voxel_size_m() const noexcept;
+
+  /// Channel B: exact capsule-to-voxel distance, written in the project.
+  [[nodiscard]] MapDistance distance_direct(std::span<const CapsuleB> robot) const noexcept;
+  /// Channel A: FCL over the OctoMap.
+  [[nodiscard]] MapDistance distance_fcl(std::span<const CapsuleB> robot) noexcept;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cobot_guard

@@ -1,0 +1,295 @@
+// Perception: PointCloud2 decoding for any layout, the scene and self filters, the voxel map
+// and the two distance channels against analytic cases under random base poses.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "perception/cloud_decode.hpp"
+#include "perception/geometry.hpp"
+#include "perception/human_map.hpp"
+#include "support/test_support.hpp"
+
+namespace cg = cobot_guard;
+using Eigen::Vector3d;
+
+namespace {
+
+/// Builds a cloud with fields at the given offsets; `big` writes big-endian floats.
+cg::PointCloudSample make_cloud(const std::vector<Eigen::Vector3f>& pts,
+                                const std::vector<std::uint8_t>& labels, std::uint32_t width,
+                                std::uint32_t point_step, std::uint32_t xo, std::uint32_t yo,
+                                std::uint32_t zo, int lo, std::uint32_t row_pad, bool big) {
+  cg::PointCloudSample c;
+  c.width = width;
+  c.height = static_cast<std::uint32_t>(pts.size()) / width;
+  c.point_step = point_step;
+  c.row_step = width * point_step + row_pad;
+  c.is_bigendian = big;
+  c.fields = {{"x", xo, 7, 1}, {"y", yo, 7, 1}, {"z", zo, 7, 1}};
+  if (lo >= 0)
+    c.fields.push_back({"label", static_cast<std::uint32_t>(lo), 2, 1});
+  c.data.assign(std::size_t{c.row_step} * c.height, 0xEE);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    std::uint8_t* p = c.data.data() + (i / width) * c.row_step + (i % width) * point_step;
+    const auto put = [&](std::uint32_t off, float f) {
+      std::uint32_t u;
+      std::memcpy(&u, &f, 4);
+      if (big)
+        u = __builtin_bswap32(u);
+      std::memcpy(p + off, &u, 4);
+    };
+    put(xo, pts[i].x());
+    put(yo, pts[i].y());
+    put(zo, pts[i].z());
+    if (lo >= 0)
+      p[lo] = labels[i];
+  }
+  return c;
+}
+
+cg::DecodedCloud buffers(std::size_t n) {
+  cg::DecodedCloud d;
+  d.p_S.reserve(n);
+  d.label.reserve(n);
+  return d;
+}
+
+cg::PerceptionParams params(double voxel) {
+  cg::PerceptionParams p;
+  p.voxel_size_m = voxel;
+  p.self_filter_margin_m = 0.02;
+  p.scene_margin_m = 0.02;
+  p.monitored_min_W = Vector3d(-5, -5, -5);
+  p.monitored_max_W = Vector3d(5, 5, 5);
+  p.max_non_finite_fraction = 0.5;
+  p.max_points = 200000;
+  p.channel_tolerance_m = voxel;
+  return p;
+}
+
+Eigen::Isometry3d random_pose(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Vector3d(u(rng), u(rng), u(rng));
+  X.linear() = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+  return X;
+}
+
+}  // namespace
+
+TEST(Decode, AnyLayoutAndEndianness) {
+  const std::vector<Eigen::Vector3f> pts = {{1, 2, 3}, {-0.5f, 0.25f, 4}, {7, 8, 9}, {0, 0, 1}};
+  const std::vector<std::uint8_t> labels = {10, 5, 1, 0};
+  for (const bool big : {false, true}) {
+    // z first, then label, then y, then x, with padding in the point and in the rows.
+    const auto c = make_cloud(pts, labels, 2, 20, 12, 6, 0, 4, 3, big);
+    const auto layout = cg::check_cloud_layout(c);
+    ASSERT_TRUE(layout.ok) << layout.error;
+    cg::DecodedCloud d = buffers(16);
+    ASSERT_TRUE(cg::decode_cloud(c, layout.layout, 0.0, d).ok);
+    ASSERT_EQ(d.p_S.size(), 4u);
+    for (std::size_t i = 0; i < 4; ++i) {
+      EXPECT_EQ(d.p_S[i], pts[i]) << (big ? "big" : "little") << " point " << i;
+      EXPECT_EQ(d.label[i], labels[i]);
+    }
+    EXPECT_TRUE(d.has_label);
+  }
+}
+
+TEST(Decode, NonFinitePointsAreDroppedUpToTheConfiguredFraction) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<Eigen::Vector3f> pts = {{1, 2, 3}, {nan, 0, 0}, {0, nan, 1}, {1, 1, 1}};
+  const auto c = make_cloud(pts, {}, 4, 12, 0, 4, 8, -1, 0, false);
+  const auto layout = cg::check_cloud_layout(c).layout;
+  cg::DecodedCloud d = buffers(16);
+  const auto ok = cg::decode_cloud(c, layout, 0.5, d);
+  EXPECT_TRUE(ok.ok);
+  EXPECT_EQ(d.p_S.size(), 2u);
+  EXPECT_EQ(d.non_finite, 2u);
+  const auto too_many = cg::decode_cloud(c, layout, 0.49, d);
+  EXPECT_FALSE(too_many.ok);
+  EXPECT_STREQ(too_many.error,
+               "too many non-finite points (more than perception.max_non_finite_fraction)");
+  cg::DecodedCloud small = buffers(2);
+  EXPECT_FALSE(cg::decode_cloud(c, layout, 1.0, small).ok);  // more points than capacity
+}
+
+TEST(Geometry, SegmentBoxDistanceClosedForms) {
+  const Vector3d lo(1, -0.5, -0.5), hi(2, 0.5, 0.5);
+  // Segment on the z axis from -1 to 1: closest to the face x = 1, distance 1.
+  auto d = cg::segment_box_distance(Vector3d(0, 0, -1), Vector3d(0, 0, 1), lo, hi);
+  EXPECT_NEAR(d.distance, 1.0, 1e-9);
+  // Segment above the box edge (x = 1.5..., z = 2): to the top face z = 0.5.
+  d = cg::segment_box_distance(Vector3d(1.2, 0, 2), Vector3d(1.8, 0, 2), lo, hi);
+  EXPECT_NEAR(d.distance, 1.5, 1e-9);
+  // Diagonal to a corner: from (0, 1.5, 1.5) the corner (1, 0.5, 0.5) is sqrt(3) away.
+  d = cg::segment_box_distance(Vector3d(0, 1.5, 1.5), Vector3d(-1, 2.5, 2.5), lo, hi);
+  EXPECT_NEAR(d.distance, std::sqrt(3.0), 1e-9);
+  EXPECT_NEAR((d.on_box - Vector3d(1, 0.5, 0.5)).norm(), 0.0, 1e-6);
+  // Crossing the box: zero.
+  d = cg::segment_box_distance(Vector3d(0, 0, 0), Vector3d(3, 0, 0), lo, hi);
+  EXPECT_NEAR(d.distance, 0.0, 1e-12);
+}
+
+// Analytic cases: a capsule on the base z axis (0..0.5 m, r = 0.05) and human points at voxel
+// centres. Each case gives the exact distance from the capsule to the voxel boxes.
+class Distance : public ::testing::Test {
+ protected:
+  static constexpr double kRes = 0.02;
+  cg::CapsuleB capsule_B() const {
+    cg::CapsuleB c;
+    c.a = Vector3d(0, 0, 0);
+    c.b = Vector3d(0, 0, 0.5);
+    c.radius_m = 0.05;
+    c.link = 3;
+    return c;
+  }
+  /// Decodes points given in B into a map built with the base at X_WB (sensor at the origin
+  /// of W), the way the service would.
+  void build(cg::HumanMap& map, const std::vector<Vector3d>& pts_B, const Eigen::Isometry3d& X_WB) {
+    std::vector<Eigen::Vector3f> pts_W;
+    for (const Vector3d& p : pts_B)
+      pts_W.push_back((X_WB * p).cast<float>());
+    cg::DecodedCloud d = buffers(pts_W.size());
+    for (const auto& p : pts_W) {
+      d.p_S.push_back(p);
+      d.label.push_back(9);
+    }
+    cg::SceneW scene;
+    scene.floor_z_m = -100;  // no floor here
+    map.build(d, Eigen::Isometry3d::Identity(), X_WB, scene, {});
+  }
+  /// Voxel centre nearest to p (grid of the map in B).
+  static Vector3d centre(const Vector3d& p) {
+    return ((p / kRes).array().floor() + 0.5).matrix() * kRes;
+  }
+};
+
+TEST_F(Distance, PointBoxAndCylinderUnderRandomBasePoses) {
+  std::mt19937 rng(cg::test::test_seed());
+  const cg::CapsuleB cap = capsule_B();
+  struct Case {
+    const char* name;
+    std::vector<Vector3d> points;  // voxel centres in B
+    double expected;               // exact capsule-to-voxel-box distance
+  };
+  std::vector<Case> cases;
+  // A point straight out from the side: voxel [0.50, 0.52] x [0, 0.02] x [0.24, 0.26].
+  cases.push_back({"point", {centre(Vector3d(0.51, 0.01, 0.25))}, 0.50 - 0.05});
+  // Beyond the top end: voxel [0, 0.02]^2 x [0.80, 0.82]: 0.30 above the end cap.
+  cases.push_back({"above the end", {centre(Vector3d(0.01, 0.01, 0.81))}, 0.30 - 0.05});
+  // A box of points 0.4..0.6 m in x: its nearest face is x = 0.40 (voxels start there).
+  {
+    std::vector<Vector3d> box;
+    for (double x = 0.41; x < 0.6; x += kRes) {
+      for (double y = -0.09; y < 0.1; y += kRes) {
+        for (double z = 0.11; z < 0.4; z += kRes)
+          box.push_back(centre(Vector3d(x, y, z)));
+      }
+    }
+    cases.push_back({"box", box, 0.40 - 0.05});
+  }
+  // A cylinder of points of radius ~0.7 around the capsule axis: the nearest voxel face.
+  {
+    std::vector<Vector3d> cyl;
+    double expected = 1e9;
+    for (int k = 0; k < 72; ++k) {
+      const double a = 2 * M_PI * k / 72.0;
+      for (double z = 0.05; z < 0.5; z += 0.05) {
+        const Vector3d c = centre(Vector3d(0.7 * std::cos(a), 0.7 * std::sin(a), z));
+        cyl.push_back(c);
+        // Distance from the z axis to the box of that voxel, minus the radius.
+        const Vector3d lo = c - Vector3d::Constant(kRes / 2), hi = c + Vector3d::Constant(kRes / 2);
+        const double dx = std::max({lo.x(), 0.0, -hi.x()}), dy = std::max({lo.y(), 0.0, -hi.y()});
+        expected = std::min(expected, std::hypot(dx, dy) - 0.05);
+      }
+    }
+    cases.push_back({"cylinder", cyl, expected});
+  }
+  for (int trial = 0; trial < 5; ++trial) {
+    const Eigen::Isometry3d X_WB = trial == 0 ? Eigen::Isometry3d::Identity() : random_pose(rng);
+    for (const Case& c : cases) {
+      cg::HumanMap map(params(kRes));
+      build(map, c.points, X_WB);
+      const std::array<cg::CapsuleB, 1> robot{cap};
+      const cg::MapDistance direct = map.distance_direct(robot);
+      const cg::MapDistance fcl = map.distance_fcl(robot);
+      ASSERT_TRUE(direct.valid && fcl.valid) << c.name;
+      // Round-trip through float and the grid: within 1e-6 of the exact value.
+      EXPECT_NEAR(direct.distance_m, c.expected, 2e-6) << c.name << " trial " << trial;
+      // FCL capsule-box via GJK is accurate to about 10 um (pitfalls note).
+      EXPECT_NEAR(fcl.distance_m, c.expected, 5e-5) << c.name << " trial " << trial;
+      EXPECT_EQ(direct.link, 3);
+      EXPECT_EQ(direct.region, 9);
+      // The witness points: on the capsule surface and in a voxel, d apart.
+      EXPECT_NEAR((direct.p_human_B - direct.p_robot_B).norm(), direct.distance_m, 1e-6);
+    }
+  }
+}
+
+TEST_F(Distance, NearVoxelAmongManyFarOnesIsFound) {
+  // Pitfall: FCL trusts inner-node occupancy; a map built without updateInnerOccupancy reports
+  // the person metres away. One near voxel hidden among far ones must be found by both.
+  std::vector<Vector3d> pts;
+  for (double x = 2.01; x < 3.0; x += kRes) {
+    for (double y = -0.49; y < 0.5; y += kRes)
+      pts.push_back(centre(Vector3d(x, y, 0.25)));
+  }
+  pts.push_back(centre(Vector3d(0.31, 0.01, 0.25)));
+  cg::HumanMap map(params(kRes));
+  build(map, pts, Eigen::Isometry3d::Identity());
+  const std::array<cg::CapsuleB, 1> robot{capsule_B()};
+  EXPECT_NEAR(map.distance_direct(robot).distance_m, 0.25, 2e-6);
+  EXPECT_NEAR(map.distance_fcl(robot).distance_m, 0.25, 5e-5);
+}
+
+TEST_F(Distance, ContactIsZeroAndEmptyIsInfinite) {
+  cg::HumanMap map(params(kRes));
+  const std::array<cg::CapsuleB, 1> robot{capsule_B()};
+  build(map, {}, Eigen::Isometry3d::Identity());
+  EXPECT_TRUE(map.distance_direct(robot).empty);
+  EXPECT_TRUE(std::isinf(map.distance_fcl(robot).distance_m));
+  build(map, {centre(Vector3d(0.03, 0.01, 0.25))}, Eigen::Isometry3d::Identity());
+  EXPECT_EQ(map.distance_direct(robot).distance_m, 0.0);
+  EXPECT_EQ(map.distance_fcl(robot).distance_m, 0.0);
+}
+
+TEST(Filter, RemovesRobotFloorBoxesAndOutsidePoints) {
+  cg::PerceptionParams p = params(0.05);
+  p.monitored_min_W = Vector3d(-2, -2, -1);
+  p.monitored_max_W = Vector3d(2, 2, 3);
+  cg::HumanMap map(p);
+  cg::DecodedCloud d = buffers(16);
+  const std::vector<Vector3d> pts_W = {
+      {0.0, 0.0, 1.2},   // on the robot capsule (base at z = 0.8, capsule up to 0.5 above)
+      {1.0, 1.0, 0.01},  // floor
+      {1.5, -1.5, 0.5},  // inside the table box
+      {3.0, 0.0, 1.0},   // outside the monitored volume
+      {1.0, 0.0, 1.5},   // a person
+  };
+  for (const Vector3d& q : pts_W) {
+    d.p_S.push_back(q.cast<float>());
+    d.label.push_back(0);
+  }
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.translation() = Vector3d(0, 0, 0.8);
+  cg::SceneW scene;
+  scene.floor_z_m = 0.0;
+  scene.boxes.emplace_back(Vector3d(1.2, -1.8, 0.0), Vector3d(1.8, -1.2, 0.8));
+  cg::CapsuleB cap;
+  cap.a = Vector3d(0, 0, 0);
+  cap.b = Vector3d(0, 0, 0.5);
+  cap.radius_m = 0.1;
+  const std::array<cg::CapsuleB, 1> robot{cap};
+  const cg::MapStats s = map.build(d, Eigen::Isometry3d::Identity(), X_WB, scene, robot);
+  EXPECT_EQ(s.robot, 1u);
+  EXPECT_EQ(s.scene, 2u);
+  EXPECT_EQ(s.cropped, 1u);
+  EXPECT_EQ(s.kept, 1u);
+  ASSERT_EQ(map.voxels().size(), 1u);
+  // The person's voxel, in the base frame: (1.0, 0.0, 0.7) -> centre of its 5 cm voxel.
+  EXPECT_NEAR((map.voxels()[0].c_B - Vector3d(1.025, 0.025, 0.725)).norm(), 0.0, 1e-9);
+}
