@@ -64,6 +64,9 @@ safety:
   timeouts:
     joint_state_s: 0.02
     human_points_s: 0.1
+  resume:
+    hold_s: 0.5
+    margin_m: 0.05
   ssm:
     human_speed_m_per_s: 1.6
     human_speed_close_m_per_s: 2.0
@@ -80,6 +83,14 @@ safety:
   body_regions:
     - {id: 1, name: skull, quasi_static_force_n: 130, transient_force_n: not_permitted, effective_mass_kg: 4.4, spring_constant_n_per_mm: 150}
     - {id: 10, name: hand, quasi_static_force_n: 140, transient_force_n: 280, effective_mass_kg: 0.6, spring_constant_n_per_mm: 75}
+perception:
+  voxel_size_m: 0.04               # map resolution; a voxel counts as occupied whole
+  self_filter_margin_m: 0.03       # robot capsules grow by this before removing its points
+  scene_margin_m: 0.03             # floor and boxes grow by this
+  monitored_volume: {min_m: [-2, -2, 0], max_m: [2, 2, 2.5]}
+  max_non_finite_fraction: 0.6     # more NaN than this: a blind sensor, not an empty room
+  max_points: 400000               # 640 x 480 with margin; buffers are sized to it
+  channel_tolerance_m: 0.01        # FCL and the direct channel must agree to this
 dds:
   domain: 3
 )";
@@ -236,6 +247,12 @@ TEST(CellConfig, EachBadFieldIsNamed) {
        "safety.ssm.stopping.model: 'magic': expected constant_deceleration or table"},
       {"dropout of one", "dropout: 0.0", "dropout: 1.0",
        "sensors[0].dropout: '1.0': must be in [0, 1)"},
+      {"inverted volume", "max_m: [2, 2, 2.5]", "max_m: [2, -2, 2.5]",
+       "perception.monitored_volume.max_m: a list: must exceed min_m on every axis"},
+      {"voxel too small", "voxel_size_m: 0.04", "voxel_size_m: 0.001",
+       "perception.voxel_size_m: '0.001': must be in [0.005, 0.5]"},
+      {"missing resume hold", "    hold_s: 0.5\n", "    hold: 0.5\n",
+       "safety.resume.hold_s: required key is missing", "hold: 0.5"},
       {"fractional resolution", "resolution_px: [64, 48]", "resolution_px: [64.5, 48]",
        "sensors[0].resolution_px: a list: expected two whole numbers"},
   };

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <thread>
 
 #include "config/config.hpp"
@@ -18,27 +19,37 @@ using namespace std::chrono_literals;
 namespace {
 
 constexpr int kDomain = 42;
-constexpr const char* kNoLaw =
-    "no separation-monitoring law in this build: inputs are healthy, robot held at zero";
 
 /// Publishes joint states and clouds from a thread at 200 Hz while told to.
 class Feeder {
  public:
-  explicit Feeder(const t::Participant& p, const cg::RobotModel& model)
+  Feeder(const t::Participant& p, const cg::CellConfig& cell)
       : joints_(p, "/joint_states", t::qos::command_input()),
-        points_(p, "/human/points", t::qos::command_input()) {
+        points_(p, "/human/points", t::qos::command_input()),
+        X_SW_(cell.sensors.at(0).X_WS.inverse()) {
+    const cg::RobotModel& model = cell.robot;
     sample_.name_count = sample_.position_count = sample_.velocity_count = model.dof();
     for (std::size_t i = 0; i < model.dof(); ++i) {
       sample_.name[i] = model.joints[i].name;
       sample_.position[i] = 0.1;
     }
-    cloud_.width = 10;
+    cloud_.frame_id = cell.sensors.at(0).name;
     cloud_.height = 1;
     cloud_.point_step = 12;
-    cloud_.row_step = 120;
     cloud_.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}};
-    cloud_.data.assign(120, 0);
+    set_person({});
     thread_ = std::thread([this] { loop(); });
+  }
+  /// The cloud shows these points, given in the cell frame W (empty: nobody).
+  void set_person(const std::vector<Eigen::Vector3d>& points_W) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    cloud_.width = static_cast<std::uint32_t>(points_W.size());
+    cloud_.row_step = cloud_.width * 12;
+    cloud_.data.assign(cloud_.row_step, 0);
+    for (std::size_t i = 0; i < points_W.size(); ++i) {
+      const Eigen::Vector3f p_S = (X_SW_ * points_W[i]).cast<float>();
+      std::memcpy(cloud_.data.data() + 12 * i, p_S.data(), 12);
+    }
   }
   ~Feeder() {
     quit_ = true;
@@ -50,6 +61,10 @@ class Feeder {
   void set(const std::function<void(cg::JointStateSample&)>& edit) {
     std::lock_guard<std::mutex> lock(mutex_);
     edit(sample_);
+  }
+  void set_cloud_frame(const std::string& frame) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    cloud_.frame_id = frame;
   }
   std::chrono::steady_clock::time_point last_joint_send() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -73,6 +88,7 @@ class Feeder {
   }
   t::Writer<cg::JointStateSample> joints_;
   t::Writer<cg::PointCloudSample> points_;
+  Eigen::Isometry3d X_SW_;
   cg::JointStateSample sample_;
   cg::PointCloudSample cloud_;
   std::mutex mutex_;
@@ -85,14 +101,14 @@ class Serve : public ::testing::Test {
  protected:
   void SetUp() override {
     cell_file = cg::test::source_path("config/cells/default.yaml");
-    model = cg::load_cell(cell_file).robot;
+    cell = cg::load_cell(cell_file);
     participant =
         std::make_unique<t::Participant>(kDomain, cg::test::source_path("config/cyclonedds.xml"));
     status = std::make_unique<t::Reader<cg::SafetyStatusSample>>(*participant, "/safety/status",
                                                                  t::qos::safety_watch(0, 0));
     scaling = std::make_unique<t::Reader<t::Float64Sample>>(*participant, "/safety/speed_scaling",
                                                             t::qos::safety_watch(0, 0));
-    feeder = std::make_unique<Feeder>(*participant, model);
+    feeder = std::make_unique<Feeder>(*participant, cell);
     service = std::make_unique<cg::test::ChildProcess>(
         std::vector<std::string>{cg::test::binary_path().string(), "serve", "--config",
                                  cell_file.string(), "--domain", std::to_string(kDomain)},
@@ -127,7 +143,7 @@ class Serve : public ::testing::Test {
   }
 
   std::filesystem::path cell_file;
-  cg::RobotModel model;
+  cg::CellConfig cell;
   std::unique_ptr<t::Participant> participant;
   std::unique_ptr<t::Reader<cg::SafetyStatusSample>> status;
   std::unique_ptr<t::Reader<t::Float64Sample>> scaling;
@@ -174,7 +190,7 @@ TEST_F(Serve, NoHumanDataGivesScaleZero) {
 TEST_F(Serve, StaleJointStatesGiveScaleZero) {
   feeder->send_joints = true;
   feeder->send_points = true;
-  ASSERT_TRUE(wait_status([](const auto& st) { return reason_is(st, kNoLaw); }));
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
   feeder->send_joints = false;
   const auto stopped = feeder->last_joint_send();
   const auto s = wait_status([](const auto& st) {
@@ -191,7 +207,7 @@ TEST_F(Serve, StaleJointStatesGiveScaleZero) {
 TEST_F(Serve, StaleHumanDataGivesScaleZero) {
   feeder->send_joints = true;
   feeder->send_points = true;
-  ASSERT_TRUE(wait_status([](const auto& st) { return reason_is(st, kNoLaw); }));
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
   feeder->send_points = false;
   const auto s = wait_status([](const auto& st) {
     return st.fault_reason.rfind("human data stale (last received ", 0) == 0;
@@ -203,7 +219,7 @@ TEST_F(Serve, StaleHumanDataGivesScaleZero) {
 TEST_F(Serve, WrongSizeAndNonFiniteJointStates) {
   feeder->send_points = true;
   feeder->send_joints = true;
-  ASSERT_TRUE(wait_status([](const auto& st) { return reason_is(st, kNoLaw); }));
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
   feeder->set([](auto& js) { js.position_count = 5; });
   auto s = wait_status([](const auto& st) {
     return reason_is(st, "joint state has the wrong size for the robot model");
@@ -216,6 +232,68 @@ TEST_F(Serve, WrongSizeAndNonFiniteJointStates) {
   });
   s = wait_status(
       [](const auto& st) { return reason_is(st, "joint state not finite at wrist_2_joint"); });
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->speed_scaling, 0.0);
+}
+
+// Nobody in the cell, fresh inputs: after the resume hold (0.5 s) the robot runs at full speed;
+// a person at the tool stops it; once they leave it resumes by itself.
+TEST_F(Serve, PersonCloseStopsAndLeavingResumes) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  auto s = wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; });
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->speed_scaling, 1.0);
+  EXPECT_EQ(s->fault_reason, "");
+  EXPECT_TRUE(std::isinf(s->min_distance_m) || std::isnan(s->min_distance_m) ||
+              s->min_distance_m > 1.0);
+  // A column of points 5 cm from the UR5e's base link, in the cell frame (base at z = 0.8).
+  std::vector<Eigen::Vector3d> person;
+  for (double z = 0.85; z < 1.1; z += 0.02)
+    person.emplace_back(0.0, 0.13, z);
+  feeder->set_person(person);
+  s = wait_status([](const auto& st) { return st.mode == cg::Mode::kProtectiveStop; });
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->speed_scaling, 0.0);
+  EXPECT_LT(s->min_distance_m, 0.1);
+  EXPECT_EQ(s->limiting_rule, "ssm");
+  EXPECT_EQ(s->fault_reason, "separation violated: distance below S_p at standstill");
+  feeder->set_person({});
+  s = wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; });
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->speed_scaling, 1.0);
+}
+
+// A fault latches: after stale joint states come back, the stop stays until a reset.
+TEST_F(Serve, FaultLatchesUntilReset) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  feeder->send_joints = false;
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kFaultStop; }));
+  feeder->send_joints = true;
+  auto s = wait_status([](const auto& st) {
+    return st.fault_reason ==
+           "fault latched: send a reset (cobot-guard reset) once inputs are valid";
+  });
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->speed_scaling, 0.0);
+  const auto r = cg::test::run_command({cg::test::binary_path().string(), "reset", "--domain",
+                                        std::to_string(kDomain), "--timeout", "10"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  s = wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; });
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->speed_scaling, 1.0);
+}
+
+TEST_F(Serve, CloudFromAnUnknownSensorIsMalformed) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  feeder->set_cloud_frame("somewhere_else");
+  const auto s = wait_status([](const auto& st) {
+    return st.fault_reason == "human data malformed: frame_id names no sensor of the cell";
+  });
   ASSERT_TRUE(s);
   EXPECT_EQ(s->speed_scaling, 0.0);
 }

@@ -23,6 +23,9 @@ safety:
   timeouts:
     joint_state_s: 0.02     # 10 periods of a 500 Hz driver
     human_points_s: 0.1     # 3 frames of a 30 Hz camera
+  resume:
+    hold_s: 0.5             # separation restored this long before a protective stop ends
+    margin_m: 0.05          # ... by this much beyond S_p at standstill (hysteresis)
   ssm:
     human_speed_m_per_s: 1.6        # ISO 13855 walking speed
     human_speed_close_m_per_s: 2.0  # ISO 13855, when S_p < 0.5 m
@@ -51,6 +54,14 @@ safety:
     - {id: 10, name: hand_fingers, quasi_static_force_n: 140, transient_force_n: 280, effective_mass_kg: 0.6, spring_constant_n_per_mm: 75}
     - {id: 11, name: thigh_knee, quasi_static_force_n: 220, transient_force_n: 440, effective_mass_kg: 75, spring_constant_n_per_mm: 50}
     - {id: 12, name: lower_leg, quasi_static_force_n: 130, transient_force_n: 260, effective_mass_kg: 75, spring_constant_n_per_mm: 60}
+perception:
+  voxel_size_m: 0.04               # map resolution; a voxel counts as occupied whole
+  self_filter_margin_m: 0.03       # robot capsules grow by this before removing its points
+  scene_margin_m: 0.03             # floor and boxes grow by this
+  monitored_volume: {min_m: [-2.5, -2.5, 0.0], max_m: [2.5, 2.5, 2.5]}
+  max_non_finite_fraction: 0.6     # more NaN than this: a blind sensor, not an empty room
+  max_points: 400000               # 640 x 480 with margin; buffers are sized to it
+  channel_tolerance_m: 0.01        # FCL and the direct channel must agree to this
 dds:
   domain: 0
   config: ../cyclonedds.xml

@@ -343,6 +343,35 @@ int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz) {
   return 0;
 }
 
+int cmd_reset(const DdsOptions& o, double timeout_s) {
+  std::optional<cg::CellConfig> cell;
+  if (!o.cell_file.empty())
+    cell = cg::load_cell(o.cell_file);
+  const DdsSetup dds = resolve_dds(o, cell ? &*cell : nullptr);
+  cg::transport::Participant p(dds.domain, dds.xml);
+  cg::transport::Writer<cg::transport::BoolSample> writer(p, "/safety/reset",
+                                                          cg::transport::qos::command_input());
+  const std::int64_t start = cg::steady_now_ns();
+  while (writer.matched_subscribers() == 0) {
+    if (cg::steady_now_ns() - start > cg::seconds_to_ns(timeout_s)) {
+      spdlog::error("reset: no monitor subscribed to /safety/reset within {} s", timeout_s);
+      return kExitRuntime;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (!writer.write(cg::transport::BoolSample{true})) {
+    spdlog::error("reset: the write was refused");
+    return kExitRuntime;
+  }
+  // Reliable delivery: the sample must be acknowledged before the writer goes.
+  if (!writer.wait_for_acks(cg::seconds_to_ns(timeout_s))) {
+    spdlog::error("reset: the monitor did not acknowledge within {} s", timeout_s);
+    return kExitRuntime;
+  }
+  spdlog::info("reset: sent; a latched fault clears only if the inputs are valid again");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -397,6 +426,15 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 2000.0))
       ->capture_default_str();
 
+  DdsOptions reset_dds;
+  double reset_timeout_s = 5.0;
+  auto* reset =
+      app.add_subcommand("reset", "Ask the monitor to clear a latched fault stop (/safety/reset)");
+  add_dds_options(reset, reset_dds, false);
+  reset->add_option("--timeout", reset_timeout_s, "Fail if no monitor is found within [s]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+
   std::string id_robot, id_log;
   int id_window = 5;
   auto* identify = app.add_subcommand(
@@ -443,6 +481,9 @@ int main(int argc, char** argv) {
     }
     if (feed->parsed()) {
       return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz);
+    }
+    if (reset->parsed()) {
+      return cmd_reset(reset_dds, reset_timeout_s);
     }
     if (identify->parsed()) {
       return cg::app::cmd_identify(id_robot, id_log, id_window);

@@ -178,6 +178,10 @@ SafetyParams read_safety(Map m) {
   p.timeouts.joint_state_s = t.number("joint_state_s", Range{0.0, 1.0, true, false});
   p.timeouts.human_points_s = t.number("human_points_s", Range{0.0, 1.0, true, false});
   t.finish();
+  Map res = m.map("resume");
+  p.resume.hold_s = res.number("hold_s", Range::non_negative());
+  p.resume.margin_m = res.number("margin_m", Range::non_negative());
+  res.finish();
   Map s = m.map("ssm");
   p.ssm.human_speed_m_per_s = s.number("human_speed_m_per_s", Range::positive());
   p.ssm.human_speed_close_m_per_s = s.number("human_speed_close_m_per_s", Range::positive());
@@ -198,6 +202,29 @@ SafetyParams read_safety(Map m) {
   }
   if (p.body_regions.empty())
     m.fail("body_regions", "expected at least one body region");
+  m.finish();
+  return p;
+}
+
+PerceptionParams read_perception(Map m) {
+  PerceptionParams p;
+  p.voxel_size_m = m.number("voxel_size_m", Range{0.005, 0.5});
+  p.self_filter_margin_m = m.number("self_filter_margin_m", Range::non_negative());
+  p.scene_margin_m = m.number("scene_margin_m", Range::non_negative());
+  Map vol = m.map("monitored_volume");
+  p.monitored_min_W = vec3(vol, "min_m");
+  p.monitored_max_W = vec3(vol, "max_m");
+  if (!(p.monitored_max_W.array() > p.monitored_min_W.array()).all()) {
+    vol.fail("max_m", "must exceed min_m on every axis");
+  }
+  // The voxel index must fit the grid (PCL's VoxelGrid silently gives up when it does not).
+  if (((p.monitored_max_W - p.monitored_min_W) / p.voxel_size_m).maxCoeff() > 1e5) {
+    vol.fail("max_m", "the volume spans more than 100000 voxels on an axis");
+  }
+  vol.finish();
+  p.max_non_finite_fraction = m.number("max_non_finite_fraction", Range{0.0, 1.0});
+  p.max_points = static_cast<std::size_t>(m.integer("max_points", 1, 4'000'000));
+  p.channel_tolerance_m = m.number("channel_tolerance_m", Range::positive());
   m.finish();
   return p;
 }
@@ -366,6 +393,7 @@ CellConfig load_cell(const std::filesystem::path& file) {
   }
   scene.finish();
   cell.safety = read_safety(top.map("safety"));
+  cell.perception = read_perception(top.map("perception"));
   Map dds = top.map("dds");
   cell.dds_domain = dds.integer("domain", 0, 232);
   if (const auto xml = dds.optional_string("config")) {

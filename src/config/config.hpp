@@ -11,6 +11,7 @@
 
 #include "config/config_error.hpp"
 #include "model/robot_model.hpp"
+#include "perception/human_map.hpp"
 #include "safety/safety_params.hpp"
 
 namespace cobot_guard {
@@ -47,6 +48,7 @@ struct CellConfig {
   double floor_z_m = 0.0;  ///< floor height in the cell frame
   std::vector<BoxConfig> boxes;
   SafetyParams safety;
+  PerceptionParams perception;
   int dds_domain = 0;
   std::filesystem::path dds_config;  ///< Cyclone XML, resolved; empty: the bundled default
 };

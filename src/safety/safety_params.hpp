@@ -50,8 +50,15 @@ struct InputTimeouts {
   double human_points_s = 0.0;
 };
 
+/// Leaving a protective stop (hysteresis).
+struct ResumeParams {
+  double hold_s = 0.0;    ///< separation must stay restored this long
+  double margin_m = 0.0;  ///< restored means D >= S_p(0) + margin
+};
+
 struct SafetyParams {
   InputTimeouts timeouts;
+  ResumeParams resume;
   SsmParams ssm;
   std::vector<BodyRegion> body_regions;
 };

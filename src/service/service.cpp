@@ -4,16 +4,28 @@
 #include <limits>
 
 #include "core/clock.hpp"
+#include "model/dynamics.hpp"
 #include "model/robot_model.hpp"
+#include "perception/cloud_decode.hpp"
 #include "perception/cloud_layout.hpp"
+#include "perception/human_map.hpp"
 #include "safety/input_health.hpp"
+#include "safety/modes.hpp"
+#include "safety/ssm.hpp"
 #include "transport/transport.hpp"
 
 namespace cobot_guard {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Below this previous scale the measured speed says nothing about the nominal speed.
+constexpr double kMinScaleForNominal = 0.1;
+
+std::array<double, 3> arr(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
 }
+}  // namespace
 
 struct Service::Impl {
   Impl(const CellConfig& c, const ServiceOptions& o)
@@ -22,21 +34,38 @@ struct Service::Impl {
         participant(o.domain, o.dds_config),
         joint_reader(participant, "/joint_states", transport::qos::sensor_input()),
         cloud_reader(participant, "/human/points", transport::qos::sensor_input()),
+        reset_reader(participant, "/safety/reset", transport::qos::command_input()),
         scaling_writer(participant, "/safety/speed_scaling",
                        transport::qos::safety_output(2 * o.heartbeat_ns, 4 * o.heartbeat_ns)),
         status_writer(participant, "/safety/status",
                       transport::qos::safety_output(2 * o.heartbeat_ns, 4 * o.heartbeat_ns)),
-        waitset(participant) {
+        waitset(participant),
+        map(c.perception),
+        modes(ModeParams{seconds_to_ns(c.safety.resume.hold_s), c.safety.resume.margin_m}) {
     waitset.attach(joint_reader.handle());
     waitset.attach(cloud_reader.handle());
+    waitset.attach(reset_reader.handle());
     limits.joint_state_timeout_ns = seconds_to_ns(cell.safety.timeouts.joint_state_s);
     limits.human_points_timeout_ns = seconds_to_ns(cell.safety.timeouts.human_points_s);
     status.fault_reason.reserve(1024);
-    health.joint_state.fault = JointStateFault::kNone;
+    status.limiting_link.reserve(64);
+    decoded.p_S.reserve(c.perception.max_points);
+    decoded.label.reserve(c.perception.max_points);
+    cloud.data.reserve(c.perception.max_points * 32);
+    scene.floor_z_m = c.floor_z_m;
+    for (const BoxConfig& b : c.boxes) {
+      scene.boxes.emplace_back(b.center_m - 0.5 * b.size_m, b.center_m + 0.5 * b.size_m);
+    }
+    std::size_t count = 0;
+    for (const LinkModel& l : c.robot.links)
+      count += l.capsules.size();
+    capsules.reserve(count);
   }
 
-  /// One cycle: take new inputs, decide, publish. Returns after publishing or when nothing
-  /// was due.
+  void take_inputs(std::int64_t now, ServiceCounters& counters);
+  void process_cloud(std::int64_t now);
+  void update_capsules();
+  void evaluate(std::int64_t now);
   void cycle(ServiceCounters& counters);
 
   const CellConfig& cell;
@@ -44,6 +73,7 @@ struct Service::Impl {
   transport::Participant participant;
   transport::Reader<JointStateSample> joint_reader;
   transport::Reader<PointCloudSample> cloud_reader;
+  transport::Reader<transport::BoolSample> reset_reader;
   transport::Writer<transport::Float64Sample> scaling_writer;
   transport::Writer<SafetyStatusSample> status_writer;
   transport::Waitset waitset;
@@ -52,60 +82,99 @@ struct Service::Impl {
   InputHealthInputs health;
   JointStateSample joint_state;
   PointCloudSample cloud;
+  DecodedCloud decoded;
+  HumanMap map;
+  SceneW scene;
+  std::vector<CapsuleB> capsules;
+  std::int64_t cloud_rx_ns = -1;
+  std::int64_t cloud_done_ns = -1;
+  bool reset_requested = false;
   std::array<double, kMaxJoints> q{};
   std::array<double, kMaxJoints> qd{};
   RobotData data;
+  DynamicsData dyn;
+  ModeMachine modes;
+  double last_scale = 0.0;
   SafetyStatusSample status;
   std::int64_t last_publish_ns = std::numeric_limits<std::int64_t>::min() / 2;
 };
 
-void Service::Impl::cycle(ServiceCounters& counters) {
-  const std::int64_t start_ns = steady_now_ns();
+void Service::Impl::update_capsules() {
+  forward_kinematics(cell.robot, data, std::span<const double>(q.data(), cell.robot.dof()));
+  capsules.clear();
+  for (std::size_t i = 0; i < cell.robot.dof(); ++i) {
+    for (const Capsule& c : cell.robot.links[i].capsules) {
+      CapsuleB b;
+      b.a = data.X_BL[i + 1] * c.p_LA;
+      b.b = data.X_BL[i + 1] * c.p_LB;
+      b.radius_m = c.radius_m;
+      b.link = static_cast<std::uint16_t>(i + 1);
+      capsules.push_back(b);
+    }
+  }
+}
+
+void Service::Impl::process_cloud(std::int64_t now) {
+  cloud_rx_ns = now;
+  health.human_points_rx_ns = now;
+  const CloudLayoutCheck layout = check_cloud_layout(cloud);
+  health.human_points_valid = false;
+  if (!layout.ok) {
+    health.human_points_error = layout.error;
+    return;
+  }
+  const SensorConfig* sensor = nullptr;
+  for (const SensorConfig& s : cell.sensors) {
+    if (s.name == cloud.frame_id)
+      sensor = &s;
+  }
+  if (sensor == nullptr) {
+    health.human_points_error = "frame_id names no sensor of the cell";
+    return;
+  }
+  const CloudDecodeCheck d =
+      decode_cloud(cloud, layout.layout, cell.perception.max_non_finite_fraction, decoded);
+  if (!d.ok) {
+    health.human_points_error = d.error;
+    return;
+  }
+  // The robot's own points are removed at the latest joint state (see docs/architecture.md).
+  map.build(decoded, sensor->X_WS, cell.X_WB, scene, capsules);
+  health.human_points_valid = true;
+  health.human_points_error = "";
+  cloud_done_ns = steady_now_ns();
+}
+
+void Service::Impl::take_inputs(std::int64_t now, ServiceCounters& counters) {
   const std::size_t n = cell.robot.dof();
-  bool new_joint_state = false;
   if (joint_reader.take_latest(joint_state) > 0) {
-    health.joint_state_rx_ns = start_ns;
+    health.joint_state_rx_ns = now;
     health.joint_state = validate_joint_state(cell.robot, joint_state, std::span(q.data(), n),
                                               std::span(qd.data(), n));
-    new_joint_state = true;
+    if (health.joint_state.fault == JointStateFault::kNone)
+      update_capsules();
     counters.joint_states.fetch_add(1, std::memory_order_relaxed);
   }
   if (cloud_reader.take_latest(cloud) > 0) {
-    health.human_points_rx_ns = start_ns;
-    const CloudLayoutCheck c = check_cloud_layout(cloud);
-    health.human_points_valid = c.ok;
-    health.human_points_error = c.error;
+    process_cloud(now);
     counters.clouds.fetch_add(1, std::memory_order_relaxed);
   }
-  if (!new_joint_state && start_ns - last_publish_ns < options.heartbeat_ns)
-    return;
+  transport::BoolSample reset;
+  if (reset_reader.take_latest(reset) > 0 && reset.data)
+    reset_requested = true;
+}
 
+void Service::Impl::evaluate(std::int64_t start_ns) {
+  const std::size_t n = cell.robot.dof();
   health.now_ns = start_ns;
   status.fault_reason.clear();
-  const bool healthy = inputs_healthy(cell.robot, limits, health, status.fault_reason);
-  bool kinematics_ok = false;
-  if (health.joint_state_rx_ns >= 0 && health.joint_state.fault == JointStateFault::kNone) {
-    forward_kinematics(cell.robot, data, std::span<const double>(q.data(), n));
-    kinematics_ok = data.X_BT.matrix().allFinite();
-    if (!kinematics_ok) {
-      if (!status.fault_reason.empty())
-        status.fault_reason += "; ";
-      status.fault_reason += "forward kinematics not finite";
-    }
-  }
-
-  // moveit_servo's lesson inverted: the scale is decided here, then written once.
-  // This build has no separation law yet: with healthy inputs it still holds the robot.
-  if (healthy && kinematics_ok) {
-    status.mode = Mode::kProtectiveStop;
-    status.limiting_rule = "none";
-    status.fault_reason =
-        "no separation-monitoring law in this build: inputs are healthy, robot held at zero";
-  } else {
-    status.mode = Mode::kFaultStop;
-    status.limiting_rule = "input_health";
-  }
-  status.speed_scaling = 0.0;
+  status.limiting_link.clear();
+  const bool inputs_ok = inputs_healthy(cell.robot, limits, health, status.fault_reason);
+  ModeInputs mi;
+  mi.now_ns = start_ns;
+  mi.inputs_valid = inputs_ok;
+  mi.reset_requested = reset_requested;
+  reset_requested = false;
   status.min_distance_m = kNaN;
   status.protective_distance_m = kNaN;
   status.closest_point_robot_m = {kNaN, kNaN, kNaN};
@@ -115,7 +184,97 @@ void Service::Impl::cycle(ServiceCounters& counters) {
   status.v_rel_max_m_per_s = kNaN;
   status.effective_mass_kg = kNaN;
   status.reflected_mass_kg = kNaN;
+  status.body_region_id = 0;
+  status.limiting_rule = "input_health";
+  if (inputs_ok) {
+    const MapDistance direct = map.distance_direct(capsules);
+    const MapDistance fcl = map.distance_fcl(capsules);
+    if (!direct.valid || !fcl.valid) {
+      mi.fault = true;
+      status.fault_reason =
+          !fcl.valid ? "distance channel FCL failed" : "direct distance channel failed";
+    } else if (std::abs(direct.distance_m - fcl.distance_m) > cell.perception.channel_tolerance_m &&
+               !(std::isinf(direct.distance_m) && std::isinf(fcl.distance_m))) {
+      mi.fault = true;
+      status.fault_reason = "distance channels disagree beyond channel_tolerance_m";
+    }
+    const double D = std::min(direct.distance_m, fcl.distance_m);  // the smaller, always
+    status.min_distance_m = D;
+    status.limiting_rule = "ssm";
+    if (direct.empty) {
+      // Nobody in the monitored volume: separation is unbounded.
+      mi.alpha = 1.0;
+      mi.restored = true;
+      status.protective_distance_m = kNaN;
+    } else {
+      status.closest_point_robot_m = arr(direct.p_robot_B);
+      status.closest_point_human_m = arr(direct.p_human_B);
+      status.body_region_id = direct.region;
+      if (direct.link >= 1)
+        status.limiting_link = cell.robot.links[direct.link - 1].name;
+      // v_R: speed of the closest robot point towards the human, from the Jacobian there.
+      point_jacobian(cell.robot, data, direct.link, direct.p_robot_B, dyn.J);
+      const Eigen::Vector3d gap = direct.p_human_B - direct.p_robot_B;
+      const double gap_norm = gap.norm();
+      const Eigen::Vector3d u =
+          gap_norm > 1e-9 ? Eigen::Vector3d(gap / gap_norm) : Eigen::Vector3d::UnitX();
+      double v_measured = 0.0, v_bound = 0.0;
+      for (std::size_t j = 0; j < n; ++j) {
+        const double along = u.dot(dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(j)));
+        v_measured += along * qd[j];
+        v_bound += std::abs(along) * cell.robot.joints[j].velocity_max;
+      }
+      if (gap_norm <= 1e-9)
+        v_measured = std::abs(v_measured);  // in contact: any direction
+      // The nominal speed while the robot runs scaled: the measured speed divided by the
+      // scale it runs at; when that scale is small or velocities are not published, the
+      // bound from the joint velocity limits (conservative). docs/architecture.md.
+      const double v_nominal = health.joint_state.has_velocity && last_scale >= kMinScaleForNominal
+                                   ? std::max(0.0, v_measured) / last_scale
+                                   : v_bound;
+      SsmInputs in;
+      in.distance_m = D;
+      in.v_R_nominal_m_per_s = v_nominal;
+      // Latency: the map is as old as the last cloud; add this cycle's own work.
+      in.monitor_latency_s = static_cast<double>(start_ns - cloud_rx_ns) * 1e-9 +
+                             static_cast<double>(steady_now_ns() - start_ns) * 1e-9;
+      const SsmVerdict v = ssm_scale(cell.safety.ssm, in);
+      mi.alpha = v.alpha;
+      mi.violated = v.violated;
+      const double sp0 = protective_separation(cell.safety.ssm, 0.0, in).S_p();
+      mi.restored = D >= sp0 + cell.safety.resume.margin_m;
+      status.protective_distance_m = v.at_alpha.S_p();
+      status.human_speed_m_per_s = v.at_alpha.v_H;
+      status.robot_speed_m_per_s = std::max(0.0, v_measured);
+      if (v.violated && status.fault_reason.empty()) {
+        status.fault_reason = "separation violated: distance below S_p at standstill";
+      }
+    }
+  }
+  status.mode = modes.update(mi);
+  if (modes.latched() && status.fault_reason.empty()) {
+    status.fault_reason = "fault latched: send a reset (cobot-guard reset) once inputs are valid";
+  }
+  if (status.mode == Mode::kProtectiveStop && status.fault_reason.empty()) {
+    status.fault_reason = "protective stop: waiting for the separation to be restored";
+  }
+  const bool moving = status.mode == Mode::kNormal || status.mode == Mode::kReduced;
+  // moveit_servo's lesson inverted: the scale is decided here, then written once.
+  status.speed_scaling = moving ? std::clamp(mi.alpha, 0.0, 1.0) : 0.0;
+  if (status.mode == Mode::kReduced && status.fault_reason.empty()) {
+    status.fault_reason = "reduced by speed-and-separation monitoring";
+  }
+}
 
+void Service::Impl::cycle(ServiceCounters& counters) {
+  const std::int64_t start_ns = steady_now_ns();
+  const std::uint64_t joint_states_before = counters.joint_states.load(std::memory_order_relaxed);
+  take_inputs(start_ns, counters);
+  const bool new_joint_state =
+      counters.joint_states.load(std::memory_order_relaxed) != joint_states_before;
+  if (!new_joint_state && start_ns - last_publish_ns < options.heartbeat_ns)
+    return;
+  evaluate(start_ns);
   const transport::Float64Sample scale{status.speed_scaling};
   status.stamp_ns = wall_now_ns();
   status.cycle_latency_s = static_cast<double>(steady_now_ns() - start_ns) * 1e-9;
@@ -123,6 +282,7 @@ void Service::Impl::cycle(ServiceCounters& counters) {
   const bool ok_status = status_writer.write(status);
   if (!ok_scale || !ok_status)
     counters.publish_failures.fetch_add(1, std::memory_order_relaxed);
+  last_scale = status.speed_scaling;
   last_publish_ns = start_ns;
   counters.cycles.fetch_add(1, std::memory_order_relaxed);
 }

@@ -190,6 +190,11 @@ int Writer<T>::matched_subscribers() const noexcept {
 }
 
 template <class T>
+bool Writer<T>::wait_for_acks(std::int64_t timeout_ns) noexcept {
+  return dds_wait_for_acks(writer_, timeout_ns) == DDS_RETCODE_OK;
+}
+
+template <class T>
 std::string Writer<T>::wire_topic() const {
   return topic_name_of(topic_);
 }

@@ -108,6 +108,8 @@ class Writer {
   [[nodiscard]] bool write(const T& sample) noexcept;
   /// Number of matched readers.
   [[nodiscard]] int matched_subscribers() const noexcept;
+  /// Blocks until every reliable reader acknowledged what was written (or the timeout).
+  [[nodiscard]] bool wait_for_acks(std::int64_t timeout_ns) noexcept;
   /// DDS topic and type names as on the wire ("rt/...", "pkg::msg::dds_::Type_").
   [[nodiscard]] std::string wire_topic() const;
   [[nodiscard]] std::string wire_type() const;
