@@ -8,3 +8,16 @@ target_link_libraries(bench_model PRIVATE cobot_guard::model cobot_guard::config
                       benchmark::benchmark ${orocos_kdl_LIBRARIES})
 target_include_directories(bench_model SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_compile_definitions(bench_model PRIVATE COBOT_GUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_pipeline bench_pipeline.cpp)
+target_link_libraries(bench_pipeline PRIVATE cobot_guard::perception cobot_guard::safety
+                      cobot_guard::config benchmark::benchmark ${OCTOMAP_LIBRARIES})
+target_include_directories(bench_pipeline SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_compile_definitions(bench_pipeline PRIVATE COBOT_GUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# End-to-end latency harness over real DDS (not Google Benchmark: one process, three
+# participants, matched samples).
+add_executable(e2e_latency e2e_latency.cpp)
+target_link_libraries(e2e_latency PRIVATE cobot_guard::service cobot_guard::transport
+                      cobot_guard::config)
+target_compile_definitions(e2e_latency PRIVATE COBOT_GUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

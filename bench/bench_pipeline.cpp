@@ -1,0 +1,209 @@
+// Perception and distance pipeline benchmarks: panda (its capsules) and one person in an
+// organized depth cloud (320 x 240 and 640 x 480) seen by an overhead sensor.
+// Per cloud: decode + filters + voxel grid + OctoMap (the service's path) against the way a
+// first attempt would do it (octomap insertPointCloud with ray casting). Per joint state:
+// both distance channels + SSM against the lower bound (capsule to voxel centres, brute force).
+// Counters median_ns / p99_ns are per call (CLOCK_MONOTONIC around each call).
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <octomap/OcTree.h>
+#include <random>
+
+#include "config/config.hpp"
+#include "perception/cloud_decode.hpp"
+#include "perception/geometry.hpp"
+#include "perception/human_map.hpp"
+#include "safety/ssm.hpp"
+#include "synthetic_cloud.hpp"
+
+namespace cg = cobot_guard;
+using Eigen::Vector3d;
+
+namespace {
+
+class CallTimer {
+ public:
+  CallTimer() { samples_.reserve(1 << 20); }
+  template <class F>
+  void time(F&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    const auto t1 = std::chrono::steady_clock::now();
+    if (samples_.size() < samples_.capacity()) samples_.push_back(static_cast<double>((t1 - t0).count()));
+  }
+  void report(benchmark::State& state) {
+    if (samples_.empty()) return;
+    std::sort(samples_.begin(), samples_.end());
+    state.counters["median_ns"] = samples_[samples_.size() / 2];
+    state.counters["p99_ns"] = samples_[samples_.size() * 99 / 100];
+  }
+
+ private:
+  std::vector<double> samples_;
+};
+
+struct Scene {
+  cg::CellConfig cell;
+  std::vector<cg::CapsuleB> capsules;
+  cg::RobotData data;
+};
+
+const Scene& scene() {
+  static const Scene s = [] {
+    Scene x;
+    x.cell = cg::load_cell(std::string(COBOT_GUARD_SOURCE_DIR) + "/config/cells/default.yaml");
+    x.cell.robot =
+        cg::load_robot_model(std::string(COBOT_GUARD_SOURCE_DIR) + "/config/robots/panda.yaml");
+    const std::vector<double> q = {0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8};
+    cg::forward_kinematics(x.cell.robot, x.data, q);
+    for (std::size_t i = 0; i < 7; ++i) {
+      for (const cg::Capsule& c : x.cell.robot.links[i].capsules) {
+        x.capsules.push_back({x.data.X_BL[i + 1] * c.p_LA, x.data.X_BL[i + 1] * c.p_LB,
+                              c.radius_m, static_cast<std::uint16_t>(i + 1)});
+      }
+    }
+    return x;
+  }();
+  return s;
+}
+
+void BM_CloudToMap(benchmark::State& state) {
+  const cg::PointCloudSample cloud = cg::bench::depth_cloud(scene().cell.sensors.at(0), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), Vector3d(0.7, 0.0, 0.0));
+  const Scene& s = scene();
+  cg::HumanMap map(s.cell.perception);
+  cg::DecodedCloud decoded;
+  decoded.p_S.reserve(s.cell.perception.max_points);
+  decoded.label.reserve(s.cell.perception.max_points);
+  cg::SceneW sw;
+  sw.floor_z_m = s.cell.floor_z_m;
+  for (const auto& b : s.cell.boxes) sw.boxes.emplace_back(b.center_m - b.size_m / 2, b.center_m + b.size_m / 2);
+  CallTimer timer;
+  cg::MapStats stats;
+  for (auto _ : state) {
+    timer.time([&] {
+      const auto layout = cg::check_cloud_layout(cloud);
+      (void)cg::decode_cloud(cloud, layout.layout, 1.0, decoded);
+      stats = map.build(decoded, s.cell.sensors[0].X_WS, s.cell.X_WB, sw, s.capsules);
+    });
+  }
+  timer.report(state);
+  state.counters["voxels"] = static_cast<double>(stats.voxels);
+  state.counters["human_points"] = static_cast<double>(stats.kept);
+}
+
+/// The first attempt: octomap's insertPointCloud (ray casting from the sensor) at the same
+/// resolution, no filtering at all.
+void BM_Baseline_InsertPointCloud(benchmark::State& state) {
+  const cg::PointCloudSample cloud = cg::bench::depth_cloud(scene().cell.sensors.at(0), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), Vector3d(0.7, 0.0, 0.0));
+  const Scene& s = scene();
+  cg::DecodedCloud decoded;
+  decoded.p_S.reserve(s.cell.perception.max_points);
+  decoded.label.reserve(s.cell.perception.max_points);
+  (void)cg::decode_cloud(cloud, cg::check_cloud_layout(cloud).layout, 1.0, decoded);
+  const Eigen::Isometry3d X_BS = s.cell.X_WB.inverse() * s.cell.sensors[0].X_WS;
+  octomap::Pointcloud pc;
+  for (const auto& p : decoded.p_S) {
+    const Vector3d b = X_BS * p.cast<double>();
+    pc.push_back(static_cast<float>(b.x()), static_cast<float>(b.y()), static_cast<float>(b.z()));
+  }
+  const Vector3d o = X_BS.translation();
+  CallTimer timer;
+  for (auto _ : state) {
+    octomap::OcTree tree(s.cell.perception.voxel_size_m);
+    timer.time([&] {
+      tree.insertPointCloud(pc, octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
+                                                 static_cast<float>(o.z())));
+    });
+    benchmark::DoNotOptimize(tree.size());
+  }
+  timer.report(state);
+}
+
+struct BuiltMap {
+  std::unique_ptr<cg::HumanMap> map;
+  BuiltMap(int w, int h) {
+    const Scene& s = scene();
+    map = std::make_unique<cg::HumanMap>(s.cell.perception);
+    const cg::PointCloudSample cloud = cg::bench::depth_cloud(scene().cell.sensors.at(0), w, h, Vector3d(0.7, 0.0, 0.0));
+    cg::DecodedCloud decoded;
+    decoded.p_S.reserve(s.cell.perception.max_points);
+    decoded.label.reserve(s.cell.perception.max_points);
+    (void)cg::decode_cloud(cloud, cg::check_cloud_layout(cloud).layout, 1.0, decoded);
+    cg::SceneW sw;
+    sw.floor_z_m = s.cell.floor_z_m;
+    map->build(decoded, s.cell.sensors[0].X_WS, s.cell.X_WB, sw, s.capsules);
+  }
+};
+
+void BM_JointStateCycle(benchmark::State& state) {
+  BuiltMap built(320, 240);
+  const Scene& s = scene();
+  CallTimer timer;
+  for (auto _ : state) {
+    timer.time([&] {
+      const cg::MapDistance a = built.map->distance_direct(s.capsules);
+      const cg::MapDistance b = built.map->distance_fcl(s.capsules);
+      cg::SsmInputs in;
+      in.distance_m = std::min(a.distance_m, b.distance_m);
+      in.v_R_nominal_m_per_s = 0.5;
+      const cg::SsmVerdict v = cg::ssm_scale(s.cell.safety.ssm, in);
+      benchmark::DoNotOptimize(v);
+    });
+  }
+  timer.report(state);
+  state.counters["voxels"] = static_cast<double>(built.map->voxels().size());
+}
+
+void BM_DirectChannelOnly(benchmark::State& state) {
+  BuiltMap built(320, 240);
+  CallTimer timer;
+  for (auto _ : state) {
+    timer.time([&] { benchmark::DoNotOptimize(built.map->distance_direct(scene().capsules)); });
+  }
+  timer.report(state);
+}
+
+void BM_FclChannelOnly(benchmark::State& state) {
+  BuiltMap built(320, 240);
+  CallTimer timer;
+  for (auto _ : state) {
+    timer.time([&] { benchmark::DoNotOptimize(built.map->distance_fcl(scene().capsules)); });
+  }
+  timer.report(state);
+}
+
+/// Lower bound: capsule axis to voxel centres, brute force, nothing else.
+void BM_LowerBound_CentreDistance(benchmark::State& state) {
+  BuiltMap built(320, 240);
+  CallTimer timer;
+  for (auto _ : state) {
+    timer.time([&] {
+      double best = 1e9;
+      for (const cg::CapsuleB& c : scene().capsules) {
+        for (const cg::Voxel& v : built.map->voxels()) {
+          best = std::min(best, (v.c_B - cg::closest_on_segment(c.a, c.b, v.c_B)).norm());
+        }
+      }
+      benchmark::DoNotOptimize(best);
+    });
+  }
+  timer.report(state);
+}
+
+}  // namespace
+
+BENCHMARK(BM_CloudToMap)->Args({320, 240})->Args({640, 480})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Baseline_InsertPointCloud)
+    ->Args({320, 240})
+    ->Args({640, 480})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_JointStateCycle)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DirectChannelOnly)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FclChannelOnly)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LowerBound_CentreDistance)->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_MAIN();

@@ -1,0 +1,113 @@
+// End-to-end latency over real DDS: from publishing a /human/points cloud to the first
+// /safety/speed_scaling-carrying /safety/status computed from it, with the monitor (Service)
+// running in this process on its own participant and thread, joint states at 500 Hz from a
+// third participant. panda, one person in a 320 x 240 cloud (1.2 MB) that alternates between
+// two positions so each status can be matched to its cloud by its distance.
+//
+// Usage: e2e_latency [samples=200] [width=320] [height=240]
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <thread>
+
+#include "config/config.hpp"
+#include "core/clock.hpp"
+#include "service/service.hpp"
+#include "synthetic_cloud.hpp"
+#include "transport/transport.hpp"
+
+namespace cg = cobot_guard;
+namespace t = cobot_guard::transport;
+
+int main(int argc, char** argv) {
+  const int samples = argc > 1 ? std::atoi(argv[1]) : 200;
+  const int w = argc > 2 ? std::atoi(argv[2]) : 320;
+  const int h = argc > 3 ? std::atoi(argv[3]) : 240;
+  const std::string src = COBOT_GUARD_SOURCE_DIR;
+  cg::CellConfig cell = cg::load_cell(src + "/config/cells/default.yaml");
+  cell.robot = cg::load_robot_model(src + "/config/robots/panda.yaml");
+  cg::ServiceOptions options;
+  options.domain = 91;
+  options.dds_config = src + "/config/cyclonedds.xml";
+  cg::Service service(cell, options);
+  std::atomic<bool> stop{false};
+  std::thread monitor([&] { service.run(stop); });
+
+  t::Participant p(options.domain, options.dds_config);
+  t::Writer<cg::JointStateSample> joints(p, "/joint_states", t::qos::command_input());
+  t::Writer<cg::PointCloudSample> points(p, "/human/points", t::qos::command_input());
+  t::Reader<cg::SafetyStatusSample> status(p, "/safety/status", t::qos::safety_watch(0, 0));
+  std::atomic<bool> feeding{true};
+  std::thread feeder([&] {
+    cg::JointStateSample js;
+    js.name_count = js.position_count = js.velocity_count = 7;
+    const double q[7] = {0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8};
+    for (std::size_t i = 0; i < 7; ++i) {
+      js.name[i] = cell.robot.joints[i].name;
+      js.position[i] = q[i];
+    }
+    while (feeding) {
+      js.stamp_ns = cg::wall_now_ns();
+      (void)joints.write(js);
+      std::this_thread::sleep_for(std::chrono::microseconds(2000));
+    }
+  });
+  const cg::PointCloudSample near =
+      cg::bench::depth_cloud(cell.sensors.at(0), w, h, Eigen::Vector3d(0.7, 0.0, 0.0));
+  const cg::PointCloudSample far =
+      cg::bench::depth_cloud(cell.sensors.at(0), w, h, Eigen::Vector3d(1.7, 0.0, 0.0));
+  // Wait for matches and a first healthy status.
+  cg::SafetyStatusSample s;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::chrono::steady_clock::now() < deadline) {
+    (void)points.write(far);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (status.take_latest(s) > 0 && std::isfinite(s.min_distance_m)) break;
+  }
+  if (!std::isfinite(s.min_distance_m)) {
+    std::fprintf(stderr, "e2e_latency: the monitor never reported a distance (mode %s: %s)\n",
+                 cg::mode_name(s.mode), s.fault_reason.c_str());
+    feeding = false;
+    feeder.join();
+    stop = true;
+    monitor.join();
+    return 1;
+  }
+  const double d_far = s.min_distance_m;
+  std::vector<double> lat_ms;
+  for (int k = 0; k < samples; ++k) {
+    const bool use_near = k % 2 == 0;
+    while (status.take_latest(s) > 0) {
+    }
+    const std::int64_t t0 = cg::steady_now_ns();
+    (void)points.write(use_near ? near : far);
+    bool got = false;
+    while (cg::steady_now_ns() - t0 < 2'000'000'000) {
+      if (status.take_latest(s) > 0 && std::isfinite(s.min_distance_m) &&
+          (use_near ? s.min_distance_m < d_far - 0.2 : std::abs(s.min_distance_m - d_far) < 0.05)) {
+        got = true;
+        break;
+      }
+      std::this_thread::yield();
+    }
+    if (got) lat_ms.push_back(static_cast<double>(cg::steady_now_ns() - t0) * 1e-6);
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  }
+  feeding = false;
+  feeder.join();
+  stop = true;
+  monitor.join();
+  if (lat_ms.empty()) {
+    std::fprintf(stderr, "e2e_latency: no status matched a cloud\n");
+    return 1;
+  }
+  std::sort(lat_ms.begin(), lat_ms.end());
+  std::printf("e2e_latency %dx%d cloud (%zu bytes): %zu/%d matched, median %.3f ms, p99 %.3f ms, "
+              "max %.3f ms\n",
+              w, h, near.data.size(), lat_ms.size(), samples, lat_ms[lat_ms.size() / 2],
+              lat_ms[std::min(lat_ms.size() - 1, lat_ms.size() * 99 / 100)], lat_ms.back());
+  return 0;
+}

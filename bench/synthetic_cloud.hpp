@@ -1,0 +1,60 @@
+#pragma once
+/// Synthetic depth clouds for the benchmarks: an organized PointCloud2 ray-cast from a sensor
+/// of the cell, with label 5 (chest) on the person's points and NaN where a ray hits nothing.
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstring>
+
+#include "config/config.hpp"
+#include "core/types.hpp"
+
+namespace cobot_guard::bench {
+
+/// An organized cloud from `sensor`: ray-cast floor and one
+/// person (a 1.75 m cylinder of radius 0.2 m standing at `person` in the cell frame).
+inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::SensorConfig& sensor, int w,
+                                                int h, const Eigen::Vector3d& person) {
+  namespace cg = cobot_guard;
+  using Eigen::Vector3d;
+  cg::PointCloudSample c;
+  c.frame_id = sensor.name;
+  c.width = static_cast<std::uint32_t>(w);
+  c.height = static_cast<std::uint32_t>(h);
+  c.point_step = 16;
+  c.row_step = c.width * 16;
+  c.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}, {"label", 12, 2, 1}};
+  c.data.assign(std::size_t{c.row_step} * c.height, 0);
+  const double fx = std::tan(sensor.fov_horizontal_deg * M_PI / 360.0);
+  const double fy = std::tan(sensor.fov_vertical_deg * M_PI / 360.0);
+  const Vector3d o = sensor.X_WS.translation();
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const Vector3d d_S((2.0 * u / w - 1) * fx, (2.0 * v / h - 1) * fy, 1.0);
+      const Vector3d d = (sensor.X_WS.linear() * d_S).normalized();
+      double t = d.z() < 0 ? -o.z() / d.z() : 1e9;  // floor
+      std::uint8_t label = 0;
+      // Vertical cylinder (person).
+      const double a = d.x() * d.x() + d.y() * d.y();
+      const double b = 2 * (d.x() * (o.x() - person.x()) + d.y() * (o.y() - person.y()));
+      const double cc = std::pow(o.x() - person.x(), 2) + std::pow(o.y() - person.y(), 2) - 0.04;
+      const double disc = b * b - 4 * a * cc;
+      if (a > 0 && disc >= 0) {
+        const double tc = (-b - std::sqrt(disc)) / (2 * a);
+        const double z = o.z() + tc * d.z();
+        if (tc > 0 && tc < t && z > 0 && z < 1.75) {
+          t = tc;
+          label = 5;
+        }
+      }
+      Eigen::Vector3f p = (t < 1e8 ? Vector3d(d_S.normalized() * t) : Vector3d::Constant(NAN))
+                              .cast<float>();
+      std::uint8_t* dst = c.data.data() + std::size_t(v) * c.row_step + std::size_t(u) * 16;
+      std::memcpy(dst, p.data(), 12);
+      dst[12] = label;
+    }
+  }
+  return c;
+}
+
+}  // namespace cobot_guard::bench
