@@ -7,10 +7,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include <octomap/OcTree.h>
 #include <algorithm>
 #include <chrono>
 #include <cstring>
-#include <octomap/OcTree.h>
 #include <random>
 
 #include "config/config.hpp"
@@ -33,10 +33,12 @@ class CallTimer {
     const auto t0 = std::chrono::steady_clock::now();
     f();
     const auto t1 = std::chrono::steady_clock::now();
-    if (samples_.size() < samples_.capacity()) samples_.push_back(static_cast<double>((t1 - t0).count()));
+    if (samples_.size() < samples_.capacity())
+      samples_.push_back(static_cast<double>((t1 - t0).count()));
   }
   void report(benchmark::State& state) {
-    if (samples_.empty()) return;
+    if (samples_.empty())
+      return;
     std::sort(samples_.begin(), samples_.end());
     state.counters["median_ns"] = samples_[samples_.size() / 2];
     state.counters["p99_ns"] = samples_[samples_.size() * 99 / 100];
@@ -62,8 +64,8 @@ const Scene& scene() {
     cg::forward_kinematics(x.cell.robot, x.data, q);
     for (std::size_t i = 0; i < 7; ++i) {
       for (const cg::Capsule& c : x.cell.robot.links[i].capsules) {
-        x.capsules.push_back({x.data.X_BL[i + 1] * c.p_LA, x.data.X_BL[i + 1] * c.p_LB,
-                              c.radius_m, static_cast<std::uint16_t>(i + 1)});
+        x.capsules.push_back({x.data.X_BL[i + 1] * c.p_LA, x.data.X_BL[i + 1] * c.p_LB, c.radius_m,
+                              static_cast<std::uint16_t>(i + 1)});
       }
     }
     return x;
@@ -72,7 +74,9 @@ const Scene& scene() {
 }
 
 void BM_CloudToMap(benchmark::State& state) {
-  const cg::PointCloudSample cloud = cg::bench::depth_cloud(scene().cell.sensors.at(0), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), Vector3d(0.7, 0.0, 0.0));
+  const cg::PointCloudSample cloud =
+      cg::bench::depth_cloud(scene().cell.sensors.at(0), static_cast<int>(state.range(0)),
+                             static_cast<int>(state.range(1)), Vector3d(0.7, 0.0, 0.0));
   const Scene& s = scene();
   cg::HumanMap map(s.cell.perception);
   cg::DecodedCloud decoded;
@@ -80,7 +84,8 @@ void BM_CloudToMap(benchmark::State& state) {
   decoded.label.reserve(s.cell.perception.max_points);
   cg::SceneW sw;
   sw.floor_z_m = s.cell.floor_z_m;
-  for (const auto& b : s.cell.boxes) sw.boxes.emplace_back(b.center_m - b.size_m / 2, b.center_m + b.size_m / 2);
+  for (const auto& b : s.cell.boxes)
+    sw.boxes.emplace_back(b.center_m - b.size_m / 2, b.center_m + b.size_m / 2);
   CallTimer timer;
   cg::MapStats stats;
   for (auto _ : state) {
@@ -98,7 +103,9 @@ void BM_CloudToMap(benchmark::State& state) {
 /// The first attempt: octomap's insertPointCloud (ray casting from the sensor) at the same
 /// resolution, no filtering at all.
 void BM_Baseline_InsertPointCloud(benchmark::State& state) {
-  const cg::PointCloudSample cloud = cg::bench::depth_cloud(scene().cell.sensors.at(0), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), Vector3d(0.7, 0.0, 0.0));
+  const cg::PointCloudSample cloud =
+      cg::bench::depth_cloud(scene().cell.sensors.at(0), static_cast<int>(state.range(0)),
+                             static_cast<int>(state.range(1)), Vector3d(0.7, 0.0, 0.0));
   const Scene& s = scene();
   cg::DecodedCloud decoded;
   decoded.p_S.reserve(s.cell.perception.max_points);
@@ -115,8 +122,9 @@ void BM_Baseline_InsertPointCloud(benchmark::State& state) {
   for (auto _ : state) {
     octomap::OcTree tree(s.cell.perception.voxel_size_m);
     timer.time([&] {
-      tree.insertPointCloud(pc, octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
-                                                 static_cast<float>(o.z())));
+      tree.insertPointCloud(pc,
+                            octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
+                                             static_cast<float>(o.z())));
     });
     benchmark::DoNotOptimize(tree.size());
   }
@@ -128,7 +136,8 @@ struct BuiltMap {
   BuiltMap(int w, int h) {
     const Scene& s = scene();
     map = std::make_unique<cg::HumanMap>(s.cell.perception);
-    const cg::PointCloudSample cloud = cg::bench::depth_cloud(scene().cell.sensors.at(0), w, h, Vector3d(0.7, 0.0, 0.0));
+    const cg::PointCloudSample cloud =
+        cg::bench::depth_cloud(scene().cell.sensors.at(0), w, h, Vector3d(0.7, 0.0, 0.0));
     cg::DecodedCloud decoded;
     decoded.p_S.reserve(s.cell.perception.max_points);
     decoded.label.reserve(s.cell.perception.max_points);

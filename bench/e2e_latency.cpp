@@ -65,7 +65,8 @@ int main(int argc, char** argv) {
   while (std::chrono::steady_clock::now() < deadline) {
     (void)points.write(far);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (status.take_latest(s) > 0 && std::isfinite(s.min_distance_m)) break;
+    if (status.take_latest(s) > 0 && std::isfinite(s.min_distance_m))
+      break;
   }
   if (!std::isfinite(s.min_distance_m)) {
     std::fprintf(stderr, "e2e_latency: the monitor never reported a distance (mode %s: %s)\n",
@@ -93,7 +94,8 @@ int main(int argc, char** argv) {
       }
       std::this_thread::yield();
     }
-    if (got) lat_ms.push_back(static_cast<double>(cg::steady_now_ns() - t0) * 1e-6);
+    if (got)
+      lat_ms.push_back(static_cast<double>(cg::steady_now_ns() - t0) * 1e-6);
     std::this_thread::sleep_for(std::chrono::milliseconds(30));
   }
   feeding = false;
@@ -105,9 +107,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::sort(lat_ms.begin(), lat_ms.end());
-  std::printf("e2e_latency %dx%d cloud (%zu bytes): %zu/%d matched, median %.3f ms, p99 %.3f ms, "
-              "max %.3f ms\n",
-              w, h, near.data.size(), lat_ms.size(), samples, lat_ms[lat_ms.size() / 2],
-              lat_ms[std::min(lat_ms.size() - 1, lat_ms.size() * 99 / 100)], lat_ms.back());
+  std::printf(
+      "e2e_latency %dx%d cloud (%zu bytes): %zu/%d matched, median %.3f ms, p99 %.3f ms, "
+      "max %.3f ms\n",
+      w, h, near.data.size(), lat_ms.size(), samples, lat_ms[lat_ms.size() / 2],
+      lat_ms[std::min(lat_ms.size() - 1, lat_ms.size() * 99 / 100)], lat_ms.back());
   return 0;
 }

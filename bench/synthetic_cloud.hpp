@@ -14,7 +14,7 @@ namespace cobot_guard::bench {
 /// An organized cloud from `sensor`: ray-cast floor and one
 /// person (a 1.75 m cylinder of radius 0.2 m standing at `person` in the cell frame).
 inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::SensorConfig& sensor, int w,
-                                                int h, const Eigen::Vector3d& person) {
+                                                 int h, const Eigen::Vector3d& person) {
   namespace cg = cobot_guard;
   using Eigen::Vector3d;
   cg::PointCloudSample c;
@@ -47,8 +47,8 @@ inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::SensorConfig
           label = 5;
         }
       }
-      Eigen::Vector3f p = (t < 1e8 ? Vector3d(d_S.normalized() * t) : Vector3d::Constant(NAN))
-                              .cast<float>();
+      Eigen::Vector3f p =
+          (t < 1e8 ? Vector3d(d_S.normalized() * t) : Vector3d::Constant(NAN)).cast<float>();
       std::uint8_t* dst = c.data.data() + std::size_t(v) * c.row_step + std::size_t(u) * 16;
       std::memcpy(dst, p.data(), 12);
       dst[12] = label;

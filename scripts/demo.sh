@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # The main job on the bundled default: installs missing packages, builds, starts `serve` on
-# config/cells/default.yaml, and shows the fail-safe stop with a short built-in joint-state
-# feed: no inputs -> stop; joint states but no human data -> stop; feed ends -> stale -> stop.
+# config/cells/default.yaml (UR5e, overhead depth sensor) and drives it with the built-in feed
+# (`cobot-guard feed --walk`): joint states at 100 Hz and a person walking from 2.6 m to 1.1 m
+# from the robot base, towards the arm. It shows, from /safety/status: the fail-safe stop
+# before any input, full speed while the person is far, the protective stop once the distance
+# falls below S_p, and the latched fault stop when the feed ends (inputs go stale).
 # DDS stays on loopback (config/cyclonedds.xml). Domain: $COBOT_GUARD_DEMO_DOMAIN or 77.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,22 +21,23 @@ trap 'kill -TERM $serve_pid 2>/dev/null || true; wait $serve_pid 2>/dev/null || 
 
 show() {  # one status sample, reduced to what the demo is about
   "$bin" echo /safety/status --count 1 --timeout 10 --domain "$domain" \
-    --fields mode,speed_scaling,fault_reason | sed 's/^/  /'
+    --fields mode,speed_scaling,min_distance_m,protective_distance_m,robot_speed_m_per_s,fault_reason | sed 's/^/  /'
 }
 
 echo "1. serve is running; nothing publishes joint states or human points yet:"
 show
-echo "2. the built-in feed publishes /joint_states at 100 Hz for 3 s (still no human data):"
-"$bin" feed --config "$cell" --domain "$domain" --duration 3 --rate 100 2>/dev/null &
+echo "2. the built-in feed: joint states at 100 Hz, a person walking towards the robot (10 s):"
+"$bin" feed --config "$cell" --domain "$domain" --duration 10 --rate 100 --walk 2>/dev/null &
 feed_pid=$!
-sleep 1
-show
+for t in 1 2 3 4 5 6 7 8; do
+  sleep 1
+  echo " t=${t}s:"
+  show
+done
 wait $feed_pid
-echo "3. the feed has stopped; within the 20 ms timeout the joint states are stale:"
-sleep 0.2
+echo "3. the feed has stopped: the inputs are stale, the fault stop latches (reset needed):"
+sleep 0.3
 show
-echo "4. /safety/speed_scaling as a robot driver sees it:"
-"$bin" echo /safety/speed_scaling --count 3 --timeout 10 --domain "$domain" | sed 's/^/  /'
 kill -TERM $serve_pid
 wait $serve_pid
 trap - EXIT

@@ -62,6 +62,11 @@ class Feeder {
     std::lock_guard<std::mutex> lock(mutex_);
     edit(sample_);
   }
+  /// Breaks the cloud: its data no longer matches row_step * height.
+  void truncate_cloud() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    cloud_.data.push_back(0);
+  }
   void set_cloud_frame(const std::string& frame) {
     std::lock_guard<std::mutex> lock(mutex_);
     cloud_.frame_id = frame;
@@ -296,4 +301,18 @@ TEST_F(Serve, CloudFromAnUnknownSensorIsMalformed) {
   });
   ASSERT_TRUE(s);
   EXPECT_EQ(s->speed_scaling, 0.0);
+}
+
+TEST_F(Serve, MalformedCloudGivesScaleZeroWithTheReason) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  feeder->truncate_cloud();
+  const auto s = wait_status([](const auto& st) {
+    return st.fault_reason == "human data malformed: data size differs from row_step * height";
+  });
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->speed_scaling, 0.0);
+  EXPECT_EQ(s->mode, cg::Mode::kFaultStop);
+  EXPECT_TRUE(service->running());  // no crash
 }

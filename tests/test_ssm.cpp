@@ -176,3 +176,46 @@ TEST(Scale, Properties) {
     ASSERT_LE(cg::ssm_scale(p, closer).alpha, v.alpha + 1e-9);
   }
 }
+
+// Closed loop (the documented nominal-speed rule): a robot point drives straight at a standing
+// person at 1.0 m/s nominal, path-scaled by alpha each 2 ms cycle, its speed changing no faster
+// than 2.5 m/s^2. The monitor estimates the nominal speed as measured speed / last scale (when
+// the last scale is at least 0.1, else it assumes the full 1.0 m/s). alpha must not oscillate:
+// once it starts falling it never rises again while the person stands, and D >= S_p holds at
+// the scale the robot actually runs, within the measured gap below.
+TEST(Scale, ClosedLoopApproachDoesNotOscillate) {
+  const cg::SsmParams p = params();
+  const double v_nominal = 1.0, accel = 2.5, dt = 0.002;
+  double D = 2.0, v = 0.0, last_scale = 0.0, prev_alpha = 1.0;
+  bool falling = false;
+  int rises_after_falling = 0;
+  double worst = -1e9;
+  for (int k = 0; k < 5000 && D > 0; ++k) {
+    const double v_est = last_scale >= 0.1 ? v / last_scale : v_nominal;
+    cg::SsmInputs in = inputs(D, v_est);
+    in.monitor_latency_s = dt;
+    const cg::SsmVerdict verdict = cg::ssm_scale(p, in);
+    const double alpha = verdict.violated ? 0.0 : verdict.alpha;
+    worst = std::max(worst, cg::protective_separation(p, v, in).S_p() - D);
+    if (alpha < prev_alpha - 1e-9)
+      falling = true;
+    if (falling && alpha > prev_alpha + 1e-6)
+      ++rises_after_falling;
+    // Robot controller: speed follows alpha v_nominal within its deceleration.
+    const double target = alpha * v_nominal;
+    v = target < v ? std::max(target, v - accel * dt) : std::min(target, v + accel * dt);
+    D -= v * dt;
+    last_scale = v / v_nominal;
+    prev_alpha = alpha;
+  }
+  EXPECT_EQ(rises_after_falling, 0);
+  // Known gap, measured: evaluated at the speed the robot really has (it sheds speed no faster
+  // than its deceleration, so it runs above the commanded alpha v for a while), S_p exceeds D
+  // by up to about 1 cm near the boundary. The law assumes the scale takes effect at once;
+  // the fix (account for the plant's deceleration lag in alpha) is open, see the issue note.
+  EXPECT_LT(worst, 0.011);
+  // It creeps to rest just outside S_p at standstill (2.0 * 0.122 + 0.06 = 0.304 m).
+  EXPECT_GE(D, 0.304 - 1e-9);
+  EXPECT_LT(D, 0.32);
+  EXPECT_LT(v, 1e-3);
+}

@@ -307,12 +307,42 @@ int cmd_serve(const DdsOptions& o) {
   return 0;
 }
 
-int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz) {
+/// The built-in person of `feed --walk`: points on a 0.2 m radius, 1.7 m tall cylinder
+/// standing at (x, y) in the cell frame, expressed in the sensor frame S, as a PointCloud2.
+void person_cloud(const cg::SensorConfig& sensor, double x, double y, cg::PointCloudSample& c) {
+  c.frame_id = sensor.name;
+  c.height = 1;
+  c.point_step = 12;
+  c.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}};
+  c.data.clear();
+  const Eigen::Isometry3d X_SW = sensor.X_WS.inverse();
+  for (double z = 0.1; z <= 1.7; z += 0.05) {
+    for (int k = 0; k < 24; ++k) {
+      const double a = 2 * M_PI * k / 24.0;
+      const Eigen::Vector3f p_S =
+          (X_SW * Eigen::Vector3d(x + 0.2 * std::cos(a), y + 0.2 * std::sin(a), z)).cast<float>();
+      const auto* bytes = reinterpret_cast<const std::uint8_t*>(p_S.data());
+      c.data.insert(c.data.end(), bytes, bytes + 12);
+    }
+  }
+  c.width = static_cast<std::uint32_t>(c.data.size() / 12);
+  c.row_step = c.width * 12;
+}
+
+int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk) {
   const cg::CellConfig cell = cg::load_cell(o.cell_file);
   const DdsSetup dds = resolve_dds(o, &cell);
   cg::transport::Participant p(dds.domain, dds.xml);
   cg::transport::Writer<cg::JointStateSample> writer(p, "/joint_states",
                                                      cg::transport::qos::command_input());
+  cg::transport::Writer<cg::PointCloudSample> points(p, "/human/points",
+                                                     cg::transport::qos::command_input());
+  if (walk && cell.sensors.empty()) {
+    throw cg::ConfigError(o.cell_file + ": feed --walk needs a sensor in the cell");
+  }
+  cg::PointCloudSample cloud;
+  const std::int64_t cloud_period = walk ? cg::seconds_to_ns(1.0 / cell.sensors[0].rate_hz) : 0;
+  std::int64_t next_cloud = 0;
   install_signal_handlers();
   const cg::RobotModel& m = cell.robot;
   cg::JointStateSample s;
@@ -326,17 +356,30 @@ int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz) {
     const double t = static_cast<double>(next - start) * 1e-9;
     if (t > duration_s)
       break;
-    // A slow swing of every joint around the middle of its range, 10 % of the range wide.
+    // Every joint swings around the middle of its range (at most 0.4 rad or 5 % of the range,
+    // 1.5 rad/s): the tool moves at a few tenths of a metre per second. The feed is not a
+    // robot plant: it does not obey /safety/speed_scaling (the cell simulator will).
     for (std::size_t i = 0; i < m.dof(); ++i) {
       const cg::JointModel& j = m.joints[i];
       const double mid = 0.5 * (j.position_min + j.position_max);
-      const double amp = 0.05 * (j.position_max - j.position_min);
-      s.position[i] = mid + amp * std::sin(0.5 * t);
-      s.velocity[i] = 0.5 * amp * std::cos(0.5 * t);
+      const double amp = std::min(0.4, 0.05 * (j.position_max - j.position_min));
+      s.position[i] = mid + amp * std::sin(1.5 * t);
+      s.velocity[i] = 1.5 * amp * std::cos(1.5 * t);
     }
     s.stamp_ns = cg::wall_now_ns();
-    if (writer.write(s))
+    if (writer.write(s)) {
       ++sent;
+    }
+    if (walk && next - start >= next_cloud) {
+      // Walks along the cell's -x axis (where the arm reaches at mid-range joints) from 2.6 m
+      // to 1.1 m from the robot base, then stands there.
+      const double x = std::max(1.1, 2.6 - 1.5 * t / std::max(duration_s * 0.6, 1e-3));
+      person_cloud(cell.sensors[0], cell.X_WB.translation().x() - x, cell.X_WB.translation().y(),
+                   cloud);
+      cloud.stamp_ns = s.stamp_ns;
+      (void)points.write(cloud);
+      next_cloud += cloud_period;
+    }
     std::this_thread::sleep_for(std::chrono::nanoseconds(next + period - cg::steady_now_ns()));
   }
   spdlog::info("feed: published {} joint states for '{}' at {} Hz", sent, m.name, rate_hz);
@@ -415,13 +458,17 @@ int main(int argc, char** argv) {
 
   DdsOptions feed_dds;
   double feed_duration_s = 3.0, feed_rate_hz = 100.0;
+  bool feed_walk = false;
   auto* feed = app.add_subcommand("feed",
                                   "Publish a short built-in joint-state feed for the "
-                                  "cell's robot (demo and tests)");
+                                  "cell's robot, optionally with a walking person (demo)");
   add_dds_options(feed, feed_dds, true);
   feed->add_option("--duration", feed_duration_s, "How long to publish [s]")
       ->check(CLI::Range(0.0, 3600.0))
       ->capture_default_str();
+  feed->add_flag("--walk", feed_walk,
+                 "Also publish /human/points from the cell's first sensor: a person walking "
+                 "along -x from 2.6 m to 1.1 m from the robot base in 60 % of the duration");
   feed->add_option("--rate", feed_rate_hz, "Publication rate [Hz]")
       ->check(CLI::Range(1.0, 2000.0))
       ->capture_default_str();
@@ -480,7 +527,7 @@ int main(int argc, char** argv) {
       return cmd_serve(serve_dds);
     }
     if (feed->parsed()) {
-      return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz);
+      return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz, feed_walk);
     }
     if (reset->parsed()) {
       return cmd_reset(reset_dds, reset_timeout_s);
