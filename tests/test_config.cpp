@@ -91,6 +91,8 @@ perception:
   max_non_finite_fraction: 0.6     # more NaN than this: a blind sensor, not an empty room
   max_points: 400000               # 640 x 480 with margin; buffers are sized to it
   channel_tolerance_m: 0.01        # FCL and the direct channel must agree to this
+  occluded_space: occupied_behind_people  # a hand may hide behind a body: count it occupied
+  occlusion_depth_m: 0.4           # ... this far behind each human point
 dds:
   domain: 3
 )";

@@ -293,3 +293,46 @@ TEST(Filter, RemovesRobotFloorBoxesAndOutsidePoints) {
   // The person's voxel, in the base frame: (1.0, 0.0, 0.7) -> centre of its 5 cm voxel.
   EXPECT_NEAR((map.voxels()[0].c_B - Vector3d(1.025, 0.025, 0.725)).norm(), 0.0, 1e-9);
 }
+
+// Conservative mode: a wall of human points 1 m in front of the sensor hides what is behind
+// it. A capsule 0.3 m behind the wall is 0.3 m (minus voxel rounding) from the wall's points
+// when hidden space is free, and touches the shadow when hidden space counts as occupied up to
+// 0.4 m.
+TEST(Occlusion, SpaceBehindAPersonCountsAsOccupied) {
+  std::vector<Vector3d> wall;
+  for (double x = -0.2; x <= 0.2; x += 0.01) {
+    for (double y = -0.2; y <= 0.2; y += 0.01)
+      wall.emplace_back(x, y, 1.0);
+  }
+  cg::CapsuleB cap;  // across the sensor axis, 0.3 m behind the wall
+  cap.a = Vector3d(-0.1, 0, 1.35);
+  cap.b = Vector3d(0.1, 0, 1.35);
+  cap.radius_m = 0.05;
+  const std::array<cg::CapsuleB, 1> robot{cap};
+  for (const bool conservative : {false, true}) {
+    cg::PerceptionParams p = params(0.02);
+    p.occluded_behind_people_occupied = conservative;
+    p.occlusion_depth_m = 0.4;
+    cg::HumanMap map(p);
+    cg::DecodedCloud d = buffers(wall.size());
+    for (const Vector3d& q : wall) {
+      d.p_S.push_back(q.cast<float>());
+      d.label.push_back(0);
+    }
+    cg::SceneW scene;
+    scene.floor_z_m = -100;
+    // Sensor at the origin of W looking along +z; robot base = W.
+    const cg::MapStats s =
+        map.build(d, Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity(), scene, {});
+    const double dist = map.distance_direct(robot).distance_m;
+    if (conservative) {
+      EXPECT_GT(s.shadow, 0u);
+      EXPECT_EQ(dist, 0.0);
+      EXPECT_EQ(map.distance_fcl(robot).distance_m, 0.0);
+    } else {
+      EXPECT_EQ(s.shadow, 0u);
+      // Wall voxels reach z = 1.00..1.02; the capsule surface is at z = 1.30.
+      EXPECT_NEAR(dist, 0.28, 1e-6);
+    }
+  }
+}

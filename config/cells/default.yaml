@@ -62,6 +62,10 @@ perception:
   max_non_finite_fraction: 0.6     # more NaN than this: a blind sensor, not an empty room
   max_points: 400000               # 640 x 480 with margin; buffers are sized to it
   channel_tolerance_m: 0.01        # FCL and the direct channel must agree to this
+  # Hidden space counts as free here. `occupied_behind_people` (with occlusion_depth_m: 0.4)
+  # assumes a hand behind every body point; it triples the voxels and takes the per-joint-state
+  # cycle to about 1.0 ms p99 (bench/README.md), over the 1 ms budget on this machine.
+  occluded_space: free
 dds:
   domain: 0
   config: ../cyclonedds.xml

@@ -152,7 +152,10 @@ json to_json(const CellConfig& cell) {
               {"max_m", vec(cell.perception.monitored_max_W)}}},
             {"max_non_finite_fraction", cell.perception.max_non_finite_fraction},
             {"max_points", cell.perception.max_points},
-            {"channel_tolerance_m", cell.perception.channel_tolerance_m}}},
+            {"channel_tolerance_m", cell.perception.channel_tolerance_m},
+            {"occluded_space",
+             cell.perception.occluded_behind_people_occupied ? "occupied_behind_people" : "free"},
+            {"occlusion_depth_m", cell.perception.occlusion_depth_m}}},
           {"dds",
            {{"domain", cell.dds_domain},
             {"config", cell.dds_config.empty() ? json(nullptr) : json(cell.dds_config.string())}}}};

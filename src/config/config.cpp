@@ -225,6 +225,15 @@ PerceptionParams read_perception(Map m) {
   p.max_non_finite_fraction = m.number("max_non_finite_fraction", Range{0.0, 1.0});
   p.max_points = static_cast<std::size_t>(m.integer("max_points", 1, 4'000'000));
   p.channel_tolerance_m = m.number("channel_tolerance_m", Range::positive());
+  const std::string occluded = m.string("occluded_space");
+  if (occluded == "free") {
+    p.occluded_behind_people_occupied = false;
+  } else if (occluded == "occupied_behind_people") {
+    p.occluded_behind_people_occupied = true;
+    p.occlusion_depth_m = m.number("occlusion_depth_m", Range{0.0, 5.0, true, false});
+  } else {
+    m.fail("occluded_space", "expected free or occupied_behind_people");
+  }
   m.finish();
   return p;
 }

@@ -38,8 +38,12 @@ struct HumanMap::Impl {
         tree(std::make_shared<octomap::OcTree>(p.voxel_size_m)),
         fcl_tree(std::make_shared<fcl::OcTree<double>>(tree)),
         fcl_tree_object(fcl_tree) {
-    keyed.reserve(p.max_points);
-    voxels.reserve(p.max_points);
+    // Shadows add up to occlusion_depth / (voxel / 2) samples per human point.
+    const double shadow =
+        p.occluded_behind_people_occupied ? 2.0 * p.occlusion_depth_m / p.voxel_size_m : 0.0;
+    keyed.reserve(std::min<std::size_t>(p.max_points * static_cast<std::size_t>(1.0 + shadow),
+                                        std::size_t{8} << 20));
+    voxels.reserve(keyed.capacity());
     for (std::size_t i = 0; i < kMaxCapsules; ++i) {
       capsule_shapes[i] = std::make_shared<fcl::Capsule<double>>(0.1, 0.1);
       capsule_objects[i] = std::make_unique<fcl::CollisionObject<double>>(capsule_shapes[i]);
@@ -77,11 +81,19 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
   m.keyed.clear();
   const Eigen::Isometry3d X_BS = X_WB.inverse() * X_WS;
   const double inv = 1.0 / p.voxel_size_m;
+  const auto key_of = [&](const Eigen::Vector3d& p_B) {
+    return pack(static_cast<std::int64_t>(std::floor(p_B.x() * inv)),
+                static_cast<std::int64_t>(std::floor(p_B.y() * inv)),
+                static_cast<std::int64_t>(std::floor(p_B.z() * inv)));
+  };
+  const auto in_volume = [&](const Eigen::Vector3d& p_W) {
+    return (p_W.array() >= p.monitored_min_W.array()).all() &&
+           (p_W.array() <= p.monitored_max_W.array()).all();
+  };
   for (std::size_t i = 0; i < cloud.p_S.size(); ++i) {
     const Eigen::Vector3d p_S = cloud.p_S[i].cast<double>();
     const Eigen::Vector3d p_W = X_WS * p_S;
-    if ((p_W.array() < p.monitored_min_W.array()).any() ||
-        (p_W.array() > p.monitored_max_W.array()).any()) {
+    if (!in_volume(p_W)) {
       ++s.cropped;
       continue;
     }
@@ -108,10 +120,20 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
       continue;
     }
     ++s.kept;
-    const auto ix = static_cast<std::int64_t>(std::floor(p_B.x() * inv));
-    const auto iy = static_cast<std::int64_t>(std::floor(p_B.y() * inv));
-    const auto iz = static_cast<std::int64_t>(std::floor(p_B.z() * inv));
-    m.keyed.emplace_back(pack(ix, iy, iz), cloud.label[i]);
+    if (m.keyed.size() < m.keyed.capacity())
+      m.keyed.emplace_back(key_of(p_B), cloud.label[i]);
+    if (p.occluded_behind_people_occupied) {
+      // March away from the sensor behind the point, half a voxel per step.
+      const Eigen::Vector3d dir_S = p_S.normalized();
+      const double step = 0.5 * p.voxel_size_m;
+      for (double t = step; t <= p.occlusion_depth_m; t += step) {
+        const Eigen::Vector3d q_S = p_S + t * dir_S;
+        if (!in_volume(X_WS * q_S) || m.keyed.size() >= m.keyed.capacity())
+          break;
+        m.keyed.emplace_back(key_of(X_BS * q_S), cloud.label[i]);
+        ++s.shadow;
+      }
+    }
   }
   // Voxel grid (equivalent of PCL's VoxelGrid, one point per voxel): sort keys, keep unique;
   // a voxel holding points of several regions keeps the smallest region id.

@@ -35,6 +35,11 @@ struct PerceptionParams {
   double max_non_finite_fraction = 0.0;
   std::size_t max_points = 0;
   double channel_tolerance_m = 0.0;  ///< allowed disagreement between the distance channels
+  /// Conservative mode: the space hidden behind each human point (seen from the sensor, up to
+  /// occlusion_depth_m further and inside the monitored volume) counts as occupied, since a
+  /// hand may be there. Off: hidden space counts as free.
+  bool occluded_behind_people_occupied = false;
+  double occlusion_depth_m = 0.0;
 };
 
 /// A robot collision capsule in the base frame.
@@ -63,6 +68,7 @@ struct MapStats {
   std::size_t scene = 0;    ///< floor and boxes
   std::size_t robot = 0;    ///< the robot's own points
   std::size_t kept = 0;     ///< human points
+  std::size_t shadow = 0;   ///< occluded voxel samples added (conservative mode)
   std::size_t voxels = 0;
 };
 
