@@ -43,6 +43,7 @@ add_subdirectory(src/safety)
 add_subdirectory(src/perception)
 add_subdirectory(src/config)
 add_subdirectory(src/transport)
+add_subdirectory(src/sim)
 add_subdirectory(src/service)
 add_subdirectory(src/app)
 

@@ -18,6 +18,8 @@
 #include "perception/geometry.hpp"
 #include "perception/human_map.hpp"
 #include "safety/ssm.hpp"
+#include "sim/body.hpp"
+#include "sim/raycast.hpp"
 #include "synthetic_cloud.hpp"
 
 namespace cg = cobot_guard;
@@ -203,8 +205,48 @@ void BM_LowerBound_CentreDistance(benchmark::State& state) {
   timer.report(state);
 }
 
+/// The cell simulator's depth sensor: two people, the robot's capsules, the table, the floor.
+void BM_SimRenderDepth(benchmark::State& state) {
+  const Scene& s = scene();
+  cg::sim::SensorModel sensor;
+  const cg::SensorConfig& c = s.cell.sensors.at(0);
+  sensor.name = c.name;
+  sensor.X_WS = c.X_WS;
+  sensor.width_px = static_cast<int>(state.range(0));
+  sensor.height_px = static_cast<int>(state.range(1));
+  sensor.fov_horizontal_deg = c.fov_horizontal_deg;
+  sensor.fov_vertical_deg = c.fov_vertical_deg;
+  sensor.range_min_m = c.range_min_m;
+  sensor.range_max_m = c.range_max_m;
+  sensor.range_noise_m = c.range_noise_m;
+  sensor.dropout = c.dropout;
+  sensor.labels = true;
+  cg::sim::SceneGeometry geometry;
+  geometry.floor_z_m = s.cell.floor_z_m;
+  for (const auto& b : s.cell.boxes)
+    geometry.boxes.emplace_back(b.center_m - b.size_m / 2, b.center_m + b.size_m / 2);
+  for (const Vector3d xy : {Vector3d(0.9, 0.3, 0), Vector3d(-0.8, -0.9, 0)}) {
+    cg::sim::BodyPose pose;
+    pose.xy_m = xy.head<2>();
+    const cg::sim::Body body = cg::sim::body_capsules(pose);
+    geometry.capsules.insert(geometry.capsules.end(), body.begin(), body.end());
+  }
+  for (const cg::CapsuleB& cap : s.capsules) {
+    geometry.capsules.push_back({s.cell.X_WB * cap.a, s.cell.X_WB * cap.b, cap.radius_m, 0});
+  }
+  std::mt19937 rng(3);
+  cg::PointCloudSample cloud;
+  CallTimer timer;
+  for (auto _ : state) {
+    timer.time([&] { cg::sim::render_depth(sensor, geometry, rng, 0, cloud); });
+    benchmark::DoNotOptimize(cloud.data.data());
+  }
+  timer.report(state);
+}
+
 }  // namespace
 
+BENCHMARK(BM_SimRenderDepth)->Args({320, 240})->Args({640, 480})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CloudToMap)->Args({320, 240})->Args({640, 480})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Baseline_InsertPointCloud)
     ->Args({320, 240})

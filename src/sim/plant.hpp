@@ -1,0 +1,52 @@
+#pragma once
+/// The simulated robot plant: follows a joint-space trajectory given at nominal speed, its
+/// progress along the path scaled by the received speed scaling (path-consistent time scaling,
+/// as the UR controller does), the scaling rate changing no faster than its limits, so
+/// stopping takes time and distance. Without a fresh scaling it stops by itself.
+
+#include <cstdint>
+#include <vector>
+
+namespace cobot_guard::sim {
+
+struct TrajectoryPoint {
+  double t_s = 0.0;       ///< time at nominal speed
+  std::vector<double> q;  ///< joint positions
+};
+
+struct PlantParams {
+  double scale_decel_per_s = 0.0;  ///< max decrease of the time-scaling rate [1/s]
+  double scale_accel_per_s = 0.0;  ///< max increase [1/s]
+  double scaling_timeout_s = 0.0;  ///< no scaling for this long: command 0
+  bool loop = false;               ///< restart the trajectory at its end
+};
+
+class RobotPlant {
+ public:
+  RobotPlant(std::vector<TrajectoryPoint> trajectory, const PlantParams& params);
+
+  /// A speed-scaling sample arrived at time now_s.
+  void on_scaling(double now_s, double scale) noexcept;
+  /// Advances by dt_s to now_s (after the step).
+  void step(double now_s, double dt_s) noexcept;
+
+  [[nodiscard]] const std::vector<double>& q() const noexcept { return q_; }
+  [[nodiscard]] const std::vector<double>& qd() const noexcept { return qd_; }
+  [[nodiscard]] double rate() const noexcept { return rate_; }      ///< actual ds/dt in [0, 1]
+  [[nodiscard]] double path_time_s() const noexcept { return s_; }  ///< progress, nominal time
+  [[nodiscard]] bool finished() const noexcept { return finished_; }
+
+ private:
+  void sample(double s, std::vector<double>& q) const noexcept;
+
+  std::vector<TrajectoryPoint> traj_;
+  PlantParams params_;
+  double s_ = 0.0;
+  double rate_ = 0.0;
+  double commanded_ = 0.0;
+  double last_scaling_s_ = -1.0;
+  bool finished_ = false;
+  std::vector<double> q_, qd_, q_ahead_;
+};
+
+}  // namespace cobot_guard::sim

@@ -1,0 +1,202 @@
+// The simulated cell's parts: body model, ray casting, ground-truth distances, robot plant.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "perception/cloud_decode.hpp"
+#include "sim/body.hpp"
+#include "sim/ground_truth.hpp"
+#include "sim/plant.hpp"
+#include "sim/raycast.hpp"
+#include "support/test_support.hpp"
+
+namespace cg = cobot_guard;
+namespace sim = cobot_guard::sim;
+using Eigen::Vector3d;
+
+TEST(Body, ScalesWithHeightAndCarriesEveryRegion) {
+  for (const double H : {1.5, 1.75, 1.95}) {
+    sim::BodyPose pose;
+    pose.height_m = H;
+    pose.xy_m = Eigen::Vector2d(1.0, -2.0);
+    pose.yaw_rad = 0.7;
+    const sim::Body body = sim::body_capsules(pose);
+    double top = -1, bottom = 1e9;
+    std::set<int> regions;
+    for (const auto& c : body) {
+      top = std::max({top, c.a.z() + c.radius_m, c.b.z() + c.radius_m});
+      bottom = std::min({bottom, c.a.z() - c.radius_m, c.b.z() - c.radius_m});
+      regions.insert(c.region);
+    }
+    EXPECT_NEAR(top, H, 1e-9);            // head top at the height
+    EXPECT_NEAR(bottom, 0.01 * H, 1e-9);  // feet just above the floor
+    EXPECT_EQ(regions, (std::set<int>{1, 3, 5, 6, 7, 8, 9, 10, 11, 12}));
+    // The head is above the floor position.
+    EXPECT_EQ(body[8].region, 1);  // the head, above the floor position
+    EXPECT_NEAR(body[8].a.x(), 1.0, 1e-9);
+    EXPECT_NEAR(body[8].a.y(), -2.0, 1e-9);
+  }
+}
+
+TEST(Body, ReachingHandTouchesTheTargetWhenInReach) {
+  sim::BodyPose pose;
+  pose.height_m = 1.8;
+  pose.reach_target_W = Vector3d(0.5, -0.3, 1.2);
+  pose.reach_hand = sim::Hand::kRight;
+  const sim::Body body = sim::body_capsules(pose);
+  const sim::LabeledCapsule& hand = body[11];  // the right arm is added first: 9, 10, 11
+  ASSERT_EQ(hand.region, 10);
+  EXPECT_NEAR((hand.b - *pose.reach_target_W).norm(), hand.radius_m, 1e-9);
+  // Out of reach: the arm is straight, at full length, pointing at it.
+  pose.reach_target_W = Vector3d(3.0, 0.0, 1.4);
+  const sim::Body far = sim::body_capsules(pose);
+  const Vector3d shoulder = far[9].a;
+  EXPECT_NEAR((far[11].b - shoulder).norm() + far[11].radius_m, sim::arm_reach_m(1.8), 1e-9);
+}
+
+TEST(RayCast, CapsuleAndBoxClosedForms) {
+  const sim::LabeledCapsule c{Vector3d(-1, 0, 1), Vector3d(1, 0, 1), 0.2, 5};
+  EXPECT_NEAR(sim::ray_capsule(Vector3d(0, 0, 5), Vector3d(0, 0, -1), c), 3.8, 1e-12);
+  // Along the axis: hits the end sphere.
+  EXPECT_NEAR(sim::ray_capsule(Vector3d(-5, 0, 1), Vector3d(1, 0, 0), c), 3.8, 1e-12);
+  // Grazing the end sphere at 45 degrees from its centre line: t = 5 - 0.2.
+  EXPECT_NEAR(sim::ray_capsule(Vector3d(1, 0, 6), Vector3d(0, 0, -1), c), 4.8, 1e-12);
+  EXPECT_TRUE(std::isinf(sim::ray_capsule(Vector3d(0, 1, 5), Vector3d(0, 0, -1), c)));
+  EXPECT_TRUE(std::isinf(sim::ray_capsule(Vector3d(0, 0, 5), Vector3d(0, 0, 1), c)));
+  EXPECT_NEAR(
+      sim::ray_box(Vector3d(0, 0, 5), Vector3d(0, 0, -1), Vector3d(-1, -1, 0), Vector3d(1, 1, 2)),
+      3.0, 1e-12);
+  EXPECT_TRUE(std::isinf(
+      sim::ray_box(Vector3d(3, 0, 5), Vector3d(0, 0, -1), Vector3d(-1, -1, 0), Vector3d(1, 1, 2))));
+}
+
+TEST(RayCast, FloorDepthPersonLabelsAndDropout) {
+  sim::SensorModel s;
+  s.name = "cam";
+  s.X_WS.translation() = Vector3d(0, 0, 3.0);
+  s.X_WS.linear() = Eigen::AngleAxisd(M_PI, Vector3d::UnitX()).toRotationMatrix();  // down
+  s.width_px = 64;
+  s.height_px = 48;
+  s.fov_horizontal_deg = 80;
+  s.fov_vertical_deg = 60;
+  s.range_min_m = 0.1;
+  s.range_max_m = 10;
+  s.labels = true;
+  sim::SceneGeometry scene;
+  scene.floor_z_m = 0.0;
+  std::mt19937 rng(cg::test::test_seed());
+  cg::PointCloudSample cloud;
+  sim::render_depth(s, scene, rng, 42, cloud);
+  const auto layout = cg::check_cloud_layout(cloud);
+  ASSERT_TRUE(layout.ok) << layout.error;
+  cg::DecodedCloud d;
+  d.p_S.reserve(64 * 48);
+  d.label.reserve(64 * 48);
+  ASSERT_TRUE(cg::decode_cloud(cloud, layout.layout, 0.0, d).ok);
+  ASSERT_EQ(d.p_S.size(), 64u * 48u);
+  for (const auto& p : d.p_S)
+    EXPECT_NEAR(p.z(), 3.0, 1e-5);  // flat floor 3 m below
+  // A person under the sensor: the pixels that see them carry their regions.
+  sim::BodyPose pose;
+  const sim::Body body = sim::body_capsules(pose);
+  scene.capsules.assign(body.begin(), body.end());
+  sim::render_depth(s, scene, rng, 43, cloud);
+  ASSERT_TRUE(cg::decode_cloud(cloud, layout.layout, 0.0, d).ok);
+  std::set<int> seen;
+  for (std::size_t i = 0; i < d.p_S.size(); ++i) {
+    if (d.label[i] != 0) {
+      seen.insert(d.label[i]);
+      EXPECT_LT(d.p_S[i].z(), 3.0 - 1.0);  // closer than the floor
+    }
+  }
+  EXPECT_TRUE(seen.count(1));  // the top of the head is seen from above
+  // Dropout: about the configured fraction of pixels have no return (3 sigma).
+  s.dropout = 0.2;
+  sim::render_depth(s, scene, rng, 44, cloud);
+  ASSERT_TRUE(cg::decode_cloud(cloud, layout.layout, 1.0, d).ok);
+  const double frac = static_cast<double>(d.non_finite) / (64.0 * 48.0);
+  EXPECT_NEAR(frac, 0.2, 3 * std::sqrt(0.2 * 0.8 / (64.0 * 48.0)));
+}
+
+TEST(GroundTruth, SegmentDistanceAgainstDenseSampling) {
+  std::mt19937 rng(cg::test::test_seed());
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vector3d p0(u(rng), u(rng), u(rng)), p1(u(rng), u(rng), u(rng));
+    const Vector3d q0(u(rng), u(rng), u(rng)), q1(u(rng), u(rng), u(rng));
+    const sim::SegmentPair s = sim::segment_distance(p0, p1, q0, q1);
+    double sampled = 1e9;
+    for (int i = 0; i <= 200; ++i) {
+      for (int j = 0; j <= 200; ++j) {
+        sampled =
+            std::min(sampled, (p0 + (p1 - p0) * i / 200.0 - q0 - (q1 - q0) * j / 200.0).norm());
+      }
+    }
+    EXPECT_LE(s.distance, sampled + 1e-12);
+    EXPECT_NEAR(s.distance, sampled, 0.02);
+    EXPECT_NEAR((s.on_p - s.on_q).norm(), s.distance, 1e-12);
+  }
+  // Parallel segments 1 apart.
+  EXPECT_NEAR(sim::segment_distance(Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(0.5, 1, 0),
+                                    Vector3d(2, 1, 0))
+                  .distance,
+              1.0, 1e-12);
+}
+
+TEST(GroundTruth, TrueSeparationOfCapsules) {
+  const std::array<sim::LabeledCapsule, 1> person{
+      sim::LabeledCapsule{Vector3d(1, 0, 0), Vector3d(1, 0, 1), 0.1, 10}};
+  const std::array<sim::LabeledCapsule, 1> robot{
+      sim::LabeledCapsule{Vector3d(0, 0, 0.5), Vector3d(0.5, 0, 0.5), 0.05, 0}};
+  const sim::TrueSeparation t = sim::true_separation(person, robot);
+  EXPECT_NEAR(t.distance_m, 0.5 - 0.15, 1e-12);
+  EXPECT_EQ(t.region, 10);
+}
+
+namespace {
+std::vector<sim::TrajectoryPoint> line(double T) {
+  return {{0.0, {0.0, 0.0}}, {T, {1.0, -2.0}}};
+}
+}  // namespace
+
+TEST(Plant, NominalTimeWithFullScaleAndTwiceAsLongAtHalf) {
+  const double dt = 0.002, T = 2.0;
+  sim::PlantParams p{4.0, 4.0, 0.05, false};  // ramps in 0.25 s
+  for (const double scale : {1.0, 0.5}) {
+    sim::RobotPlant plant(line(T), p);
+    double t = 0;
+    while (!plant.finished() && t < 10) {
+      plant.on_scaling(t, scale);
+      t += dt;
+      plant.step(t, dt);
+    }
+    // Finishing time: T / scale plus half the ramp time (scale / accel) / 2 lost at the start.
+    EXPECT_NEAR(t, T / scale + 0.5 * scale / 4.0, 2 * dt) << "scale " << scale;
+    EXPECT_NEAR(plant.q()[0], 1.0, 1e-12);
+    EXPECT_NEAR(plant.q()[1], -2.0, 1e-12);
+  }
+}
+
+TEST(Plant, StopsByItselfWhenTheScalingGoesSilent) {
+  const double dt = 0.002;
+  sim::PlantParams p{2.0, 4.0, 0.05, true};
+  sim::RobotPlant plant(line(100.0), p);
+  double t = 0;
+  for (; t < 1.0; t += dt) {
+    plant.on_scaling(t, 1.0);
+    plant.step(t + dt, dt);
+  }
+  ASSERT_NEAR(plant.rate(), 1.0, 1e-12);
+  const double silent_from = t;
+  while (plant.rate() > 0 && t < 5) {
+    t += dt;
+    plant.step(t, dt);
+  }
+  // Timeout 0.05 s, then the rate falls at 2 /s: stopped 0.55 s after the last sample.
+  EXPECT_NEAR(t - silent_from, 0.05 + 0.5, 3 * dt);
+  for (double v : plant.qd())
+    EXPECT_EQ(v, 0.0);
+}
