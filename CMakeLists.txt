@@ -45,6 +45,7 @@ add_subdirectory(src/config)
 add_subdirectory(src/transport)
 add_subdirectory(src/sim)
 add_subdirectory(src/service)
+add_subdirectory(src/runner)
 add_subdirectory(src/app)
 
 if(COBOT_GUARD_TESTS)

@@ -52,3 +52,15 @@ cobot_guard_test(test_cli LIBS cobot_guard::core)
 # warns about free() on memory from "new" although both ends are the replacements.
 target_compile_options(test_kinematics PRIVATE -Wno-mismatched-new-delete)
 target_compile_options(test_dynamics PRIVATE -Wno-mismatched-new-delete)
+
+# Every bundled scenario is a test case: the real service and the simulated cell over real DDS
+# (cobot-guard run), each on its own domain so they can run in parallel.
+file(GLOB COBOT_GUARD_SCENARIOS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
+set(scenario_domain 150)
+foreach(scenario ${COBOT_GUARD_SCENARIOS})
+  get_filename_component(scenario_name ${scenario} NAME_WE)
+  add_test(NAME scenario_${scenario_name}
+           COMMAND cobot-guard run ${scenario} --domain ${scenario_domain})
+  set_tests_properties(scenario_${scenario_name} PROPERTIES TIMEOUT 120)
+  math(EXPR scenario_domain "${scenario_domain} + 1")
+endforeach()

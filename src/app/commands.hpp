@@ -2,6 +2,7 @@
 /// Subcommands that live in files of their own.
 
 #include <string>
+#include <vector>
 
 namespace cobot_guard::app {
 
@@ -10,6 +11,9 @@ int cmd_identify(const std::string& robot_file, const std::string& log_file, int
 
 /// `calibrate --robot R.yaml --measurements poses.csv --output out.yaml`; throws ConfigError on
 /// bad input; returns 1 when the iteration does not converge.
+/// `run [SCENARIO.yaml...] [--json]`: exit 0 only if every expectation of every scenario holds.
+int cmd_run(const std::vector<std::string>& scenarios, bool json, int domain);
+
 int cmd_calibrate(const std::string& robot_file, const std::string& measurements_file,
                   const std::string& output_file, double threshold);
 

@@ -473,6 +473,19 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 2000.0))
       ->capture_default_str();
 
+  std::vector<std::string> run_files;
+  bool run_json = false;
+  int run_domain = -1;
+  auto* run = app.add_subcommand(
+      "run",
+      "Run scenarios end to end: the monitor and the simulated cell on a private DDS "
+      "domain; exit 0 only if every expectation holds (default: scenarios/demo.yaml)");
+  run->add_option("SCENARIO", run_files, "Scenario YAML files (docs/formats.md)")
+      ->check(CLI::ExistingFile);
+  run->add_flag("--json", run_json, "One JSON summary object per scenario per line");
+  run->add_option("--domain", run_domain, "DDS domain (default: a private one per process)")
+      ->check(CLI::Range(0, 232));
+
   DdsOptions reset_dds;
   double reset_timeout_s = 5.0;
   auto* reset =
@@ -528,6 +541,9 @@ int main(int argc, char** argv) {
     }
     if (feed->parsed()) {
       return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz, feed_walk);
+    }
+    if (run->parsed()) {
+      return cg::app::cmd_run(run_files, run_json, run_domain);
     }
     if (reset->parsed()) {
       return cmd_reset(reset_dds, reset_timeout_s);

@@ -1,0 +1,171 @@
+#include "config/scenario.hpp"
+
+#include <set>
+
+#include "config/yaml_reader.hpp"
+
+namespace cobot_guard {
+
+using yaml::Map;
+using yaml::Range;
+
+namespace {
+
+const std::set<std::string> kFaults = {
+    "drop_joint_states", "drop_points",         "freeze_points",    "nan_joint_state",
+    "wrong_joint_count", "out_of_order_stamps", "oversized_points", "kill_monitor"};
+const std::set<std::string> kModes = {"normal", "reduced", "protective_stop", "fault_stop",
+                                      "hand_guiding"};
+
+void check_increasing(Map& m, const std::string& key, const std::vector<double>& t) {
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    if (!(t[i] > t[i - 1]))
+      m.fail(key, "t_s must increase strictly from entry to entry");
+  }
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::filesystem::path& file) {
+  const std::string f = file.string();
+  Map top(yaml::load_file(f), "", f);
+  Scenario sc;
+  sc.file = file;
+  sc.name = top.string("name");
+  sc.description = top.optional_string("description").value_or("");
+  const std::filesystem::path cell_file = file.parent_path() / top.string("cell");
+  if (!std::filesystem::exists(cell_file))
+    top.fail("cell", "no such file: " + cell_file.string());
+  sc.cell = load_cell(cell_file);
+  sc.duration_s = top.number("duration_s", Range{0.0, 600.0, true, false});
+  sc.seed = static_cast<std::uint32_t>(top.integer("seed", 0, 2147483647));
+  const std::size_t n = sc.cell.robot.dof();
+
+  Map robot = top.map("robot");
+  for (Map p : robot.list("trajectory")) {
+    sc.trajectory_t_s.push_back(p.number("t_s", Range::non_negative()));
+    std::vector<double> q = p.numbers("q", static_cast<int>(n), Range::any());
+    for (std::size_t i = 0; i < n; ++i) {
+      const JointModel& j = sc.cell.robot.joints[i];
+      if (q[i] < j.position_min || q[i] > j.position_max) {
+        p.fail("q", "joint " + j.name + " value " + std::to_string(q[i]) +
+                        " is outside its limits [" + std::to_string(j.position_min) + ", " +
+                        std::to_string(j.position_max) + "]");
+      }
+    }
+    sc.trajectory_q.push_back(std::move(q));
+    p.finish();
+  }
+  if (sc.trajectory_t_s.size() < 2)
+    robot.fail("trajectory", "expected at least two points");
+  check_increasing(robot, "trajectory", sc.trajectory_t_s);
+  sc.loop = robot.has("loop") ? robot.boolean("loop") : false;
+  robot.finish();
+
+  if (top.has("humans")) {
+    std::set<std::string> ids;
+    for (Map h : top.list("humans")) {
+      ScenarioHuman human;
+      human.id = h.string("id");
+      if (!ids.insert(human.id).second)
+        h.fail("id", "duplicate human id");
+      human.height_m = h.number("height_m", Range{1.0, 2.2});
+      std::vector<double> times;
+      for (Map k : h.list("keyframes")) {
+        ScenarioKeyframe kf;
+        kf.t_s = k.number("t_s", Range::non_negative());
+        const std::vector<double> xy = k.numbers("xy_m", 2, Range{-50, 50});
+        kf.xy_m = Eigen::Vector2d(xy[0], xy[1]);
+        kf.yaw_deg = k.number("yaw_deg", Range{-360, 360});
+        k.finish();
+        times.push_back(kf.t_s);
+        human.keyframes.push_back(kf);
+      }
+      if (human.keyframes.empty())
+        h.fail("keyframes", "expected at least one keyframe");
+      check_increasing(h, "keyframes", times);
+      if (h.has("reach")) {
+        std::vector<double> rt;
+        for (Map r : h.list("reach")) {
+          ScenarioReach reach;
+          reach.t_s = r.number("t_s", Range::non_negative());
+          if (r.has("target_m")) {
+            const std::vector<double> t = r.numbers("target_m", 3, Range{-50, 50});
+            reach.target_m = Eigen::Vector3d(t[0], t[1], t[2]);
+          }
+          const std::string hand = r.string("hand");
+          if (hand != "left" && hand != "right")
+            r.fail("hand", "expected left or right");
+          reach.right_hand = hand == "right";
+          r.finish();
+          rt.push_back(reach.t_s);
+          human.reach.push_back(reach);
+        }
+        check_increasing(h, "reach", rt);
+      }
+      h.finish();
+      sc.humans.push_back(std::move(human));
+    }
+  }
+  if (top.has("sensor")) {
+    Map s = top.map("sensor");
+    if (s.has("labels"))
+      sc.labels = s.boolean("labels");
+    s.finish();
+  }
+  if (top.has("faults")) {
+    for (Map fm : top.list("faults")) {
+      ScenarioFault fault;
+      fault.t_s = fm.number("t_s", Range{0.0, sc.duration_s});
+      fault.kind = fm.string("kind");
+      if (kFaults.count(fault.kind) == 0) {
+        fm.fail("kind", "unknown fault kind (see docs/formats.md for the list)");
+      }
+      fault.duration_s = fm.number("duration_s", Range::non_negative());
+      fm.finish();
+      sc.faults.push_back(fault);
+    }
+  }
+  for (Map e : top.list("expect")) {
+    ScenarioExpectation x;
+    x.kind = e.string("kind");
+    x.line = yaml::line_of(e.raw("kind"));
+    if (x.kind == "no_contact") {
+    } else if (x.kind == "min_separation_at_least") {
+      x.meters = e.number("meters", Range::non_negative());
+    } else if (x.kind == "scale_between") {
+      x.from_s = e.number("from_s", Range{0.0, sc.duration_s});
+      x.to_s = e.number("to_s", Range{0.0, sc.duration_s});
+      if (!(x.to_s > x.from_s))
+        e.fail("to_s", "must be greater than from_s");
+      x.min = e.number("min", Range{0.0, 1.0});
+      x.max = e.number("max", Range{0.0, 1.0});
+      if (x.max < x.min)
+        e.fail("max", "must be at least min");
+    } else if (x.kind == "stopped_within" || x.kind == "resumes_within") {
+      x.after_s = e.number("after_s", Range{0.0, sc.duration_s});
+      x.within_s = e.number("within_s", Range::positive());
+    } else if (x.kind == "mode_is") {
+      x.from_s = e.number("from_s", Range{0.0, sc.duration_s});
+      x.to_s = e.number("to_s", Range{0.0, sc.duration_s});
+      if (!(x.to_s > x.from_s))
+        e.fail("to_s", "must be greater than from_s");
+      x.mode = e.string("mode");
+      if (kModes.count(x.mode) == 0)
+        e.fail("mode", "unknown mode");
+    } else if (x.kind == "contact_speed_at_most") {
+      x.body_region = e.integer("body_region", 1, 255);
+      x.speed_m_per_s = e.number("speed_m_per_s", Range::non_negative());
+    } else {
+      e.fail("kind", "unknown expectation kind (see docs/formats.md for the list)");
+    }
+    e.finish();
+    sc.expect.push_back(x);
+  }
+  if (sc.expect.empty())
+    top.fail("expect", "a scenario must expect something");
+  top.finish();
+  return sc;
+}
+
+}  // namespace cobot_guard

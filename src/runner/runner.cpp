@@ -1,0 +1,324 @@
+#include "runner/runner.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <thread>
+
+#include "core/clock.hpp"
+#include "model/robot_model.hpp"
+#include "service/service.hpp"
+#include "sim/body.hpp"
+#include "sim/ground_truth.hpp"
+#include "sim/plant.hpp"
+#include "sim/raycast.hpp"
+#include "transport/transport.hpp"
+
+namespace cobot_guard {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+sim::BodyPose pose_at(const ScenarioHuman& h, double t) {
+  sim::BodyPose p;
+  p.height_m = h.height_m;
+  const auto& k = h.keyframes;
+  if (t <= k.front().t_s) {
+    p.xy_m = k.front().xy_m;
+    p.yaw_rad = k.front().yaw_deg * M_PI / 180.0;
+  } else if (t >= k.back().t_s) {
+    p.xy_m = k.back().xy_m;
+    p.yaw_rad = k.back().yaw_deg * M_PI / 180.0;
+  } else {
+    std::size_t i = 1;
+    while (k[i].t_s < t)
+      ++i;
+    const double f = (t - k[i - 1].t_s) / (k[i].t_s - k[i - 1].t_s);
+    p.xy_m = k[i - 1].xy_m + f * (k[i].xy_m - k[i - 1].xy_m);
+    p.yaw_rad = (k[i - 1].yaw_deg + f * (k[i].yaw_deg - k[i - 1].yaw_deg)) * M_PI / 180.0;
+  }
+  for (const ScenarioReach& r : h.reach) {
+    if (r.t_s <= t) {
+      p.reach_target_W = r.target_m;
+      p.reach_hand = r.right_hand ? sim::Hand::kRight : sim::Hand::kLeft;
+    }
+  }
+  return p;
+}
+
+bool fault_active(const Scenario& s, const char* kind, double t) {
+  for (const ScenarioFault& f : s.faults) {
+    if (f.kind == kind && t >= f.t_s && t < f.t_s + f.duration_s)
+      return true;
+  }
+  return false;
+}
+
+bool fault_started(const Scenario& s, const char* kind, double t) {
+  for (const ScenarioFault& f : s.faults) {
+    if (f.kind == kind && t >= f.t_s)
+      return true;
+  }
+  return false;
+}
+
+void evaluate(const Scenario& sc, RunResult& r) {
+  for (const ScenarioExpectation& e : sc.expect) {
+    ExpectationResult x;
+    x.kind = e.kind;
+    x.line = e.line;
+    if (e.kind == "no_contact") {
+      x.measured = static_cast<double>(r.contacts.size());
+      x.passed = r.contacts.empty();
+    } else if (e.kind == "min_separation_at_least") {
+      x.measured = r.min_true_separation_m;
+      x.passed = r.min_true_separation_m >= e.meters;
+    } else if (e.kind == "scale_between") {
+      double lo = 1.0, hi = 0.0;
+      for (const RunSample& s : r.timeline) {
+        if (s.t_s >= e.from_s && s.t_s <= e.to_s) {
+          lo = std::min(lo, s.speed_scaling);
+          hi = std::max(hi, s.speed_scaling);
+        }
+      }
+      x.measured = lo;
+      x.passed = lo >= e.min - 1e-12 && hi <= e.max + 1e-12;
+      x.detail = "scale in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    } else if (e.kind == "stopped_within" || e.kind == "resumes_within") {
+      const bool stop = e.kind == "stopped_within";
+      x.measured = kNaN;
+      for (const RunSample& s : r.timeline) {
+        if (s.t_s < e.after_s)
+          continue;
+        if (stop ? s.speed_scaling == 0.0 : s.speed_scaling > 0.0) {
+          x.measured = s.t_s - e.after_s;
+          break;
+        }
+      }
+      x.passed = std::isfinite(x.measured) && x.measured <= e.within_s;
+    } else if (e.kind == "mode_is") {
+      x.passed = true;
+      double bad = 0;
+      for (const RunSample& s : r.timeline) {
+        if (s.t_s >= e.from_s && s.t_s <= e.to_s && s.mode != e.mode) {
+          x.passed = false;
+          bad += 1;
+        }
+      }
+      x.measured = bad;
+      x.detail = "samples in another mode";
+    } else if (e.kind == "contact_speed_at_most") {
+      x.passed = true;
+      x.measured = 0.0;
+      for (const ContactEvent& c : r.contacts) {
+        if (c.body_region == e.body_region) {
+          x.measured = std::max(x.measured, c.relative_speed_m_per_s);
+          if (c.relative_speed_m_per_s > e.speed_m_per_s)
+            x.passed = false;
+        }
+      }
+    }
+    r.expectations.push_back(x);
+  }
+  r.passed = true;
+  for (const ExpectationResult& x : r.expectations)
+    r.passed = r.passed && x.passed;
+}
+
+}  // namespace
+
+RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
+  const CellConfig& cell = sc.cell;
+  const std::size_t n = cell.robot.dof();
+  const std::filesystem::path xml =
+      !options.dds_config.empty() ? options.dds_config : cell.dds_config;
+  ServiceOptions so;
+  so.domain = options.domain;
+  so.dds_config = xml;
+  auto service = std::make_unique<Service>(cell, so);
+  std::atomic<bool> stop_monitor{false};
+  std::thread monitor([&] { service->run(stop_monitor); });
+  bool monitor_running = true;
+
+  transport::Participant p(options.domain, xml);
+  transport::Writer<JointStateSample> joints(p, "/joint_states", transport::qos::command_input());
+  transport::Writer<PointCloudSample> points(p, "/human/points", transport::qos::command_input());
+  transport::Reader<transport::Float64Sample> scaling(p, "/safety/speed_scaling",
+                                                      transport::qos::safety_watch(0, 0));
+  transport::Reader<SafetyStatusSample> status(p, "/safety/status",
+                                               transport::qos::safety_watch(0, 0));
+  // Wait until the monitor is matched both ways (discovery), at most 10 s.
+  const std::int64_t match_deadline = steady_now_ns() + 10 * kNsPerS;
+  while (steady_now_ns() < match_deadline &&
+         (joints.matched_subscribers() == 0 || points.matched_subscribers() == 0 ||
+          scaling.publishers().matched == 0)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+
+  std::vector<sim::TrajectoryPoint> traj;
+  for (std::size_t i = 0; i < sc.trajectory_t_s.size(); ++i) {
+    traj.push_back({sc.trajectory_t_s[i], sc.trajectory_q[i]});
+  }
+  sim::PlantParams pp;
+  pp.scale_decel_per_s = 2.0;
+  pp.scale_accel_per_s = 2.0;
+  pp.scaling_timeout_s = 0.1;
+  pp.loop = sc.loop;
+  sim::RobotPlant plant(traj, pp);
+
+  const SensorConfig& sc0 = cell.sensors.at(0);
+  sim::SensorModel sensor;
+  sensor.name = sc0.name;
+  sensor.X_WS = sc0.X_WS;
+  sensor.width_px = sc0.width_px;
+  sensor.height_px = sc0.height_px;
+  sensor.fov_horizontal_deg = sc0.fov_horizontal_deg;
+  sensor.fov_vertical_deg = sc0.fov_vertical_deg;
+  sensor.range_min_m = sc0.range_min_m;
+  sensor.range_max_m = sc0.range_max_m;
+  sensor.range_noise_m = sc0.range_noise_m;
+  sensor.dropout = sc0.dropout;
+  sensor.labels = sc.labels.value_or(false);
+  sim::SceneGeometry geometry;
+  geometry.floor_z_m = cell.floor_z_m;
+  for (const BoxConfig& b : cell.boxes) {
+    geometry.boxes.emplace_back(b.center_m - 0.5 * b.size_m, b.center_m + 0.5 * b.size_m);
+  }
+  std::mt19937 rng(sc.seed);
+
+  RunResult r;
+  r.scenario = sc.name;
+  r.nominal_task_time_s = sc.trajectory_t_s.back() - sc.trajectory_t_s.front();
+  r.min_true_separation_m = std::numeric_limits<double>::infinity();
+  r.min_speed_scaling = 1.0;
+  const double dt = 1.0 / options.robot_rate_hz;
+  const double sensor_dt = 1.0 / sc0.rate_hz;
+  double next_cloud_t = 0.0;
+  double received_scale = 0.0;
+  double last_scaling_t = -1.0;
+  double sum_scale = 0.0;
+  bool in_contact = false;
+  double prev_sep = kNaN;
+  RobotData data;
+  PointCloudSample cloud, last_cloud;
+  bool have_last_cloud = false;
+  SafetyStatusSample st;
+  bool have_status = false;
+  const std::int64_t start = steady_now_ns();
+  const auto steps = static_cast<long>(std::llround(sc.duration_s / dt));
+  for (long k = 0; k < steps; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    // Pace on the monotonic clock.
+    const std::int64_t due = start + seconds_to_ns(t);
+    while (steady_now_ns() < due)
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
+
+    if (monitor_running && fault_started(sc, "kill_monitor", t)) {
+      stop_monitor = true;
+      monitor.join();
+      service.reset();  // the participant goes: its writers' liveliness ends
+      monitor_running = false;
+    }
+    transport::Float64Sample sample;
+    if (scaling.take_latest(sample) > 0) {
+      received_scale = sample.data;
+      last_scaling_t = t;
+      plant.on_scaling(t, sample.data);
+    }
+    if (status.take_latest(st) > 0)
+      have_status = true;
+    plant.step(t + dt, dt);
+    if (plant.finished() && r.task_time_s < 0)
+      r.task_time_s = t + dt;
+
+    // Joint states, with faults.
+    JointStateSample js;
+    js.stamp_ns = wall_now_ns();
+    js.name_count = js.position_count = js.velocity_count = n;
+    for (std::size_t i = 0; i < n; ++i) {
+      js.name[i] = cell.robot.joints[i].name;
+      js.position[i] = plant.q()[i];
+      js.velocity[i] = plant.qd()[i];
+    }
+    if (fault_active(sc, "nan_joint_state", t))
+      js.position[0] = kNaN;
+    if (fault_active(sc, "wrong_joint_count", t))
+      js.position_count = n - 1;
+    if (fault_active(sc, "out_of_order_stamps", t))
+      js.stamp_ns -= 1'000'000'000;
+    if (!fault_active(sc, "drop_joint_states", t))
+      (void)joints.write(js);
+
+    // Scene geometry at t: people and the robot, in W.
+    forward_kinematics(cell.robot, data, plant.q());
+    std::vector<sim::LabeledCapsule> people, robot;
+    for (const ScenarioHuman& h : sc.humans) {
+      const sim::Body body = sim::body_capsules(pose_at(h, t));
+      people.insert(people.end(), body.begin(), body.end());
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      for (const Capsule& c : cell.robot.links[i].capsules) {
+        robot.push_back({cell.X_WB * (data.X_BL[i + 1] * c.p_LA),
+                         cell.X_WB * (data.X_BL[i + 1] * c.p_LB), c.radius_m, 0});
+      }
+    }
+    // Ground truth and contacts.
+    const sim::TrueSeparation truth = sim::true_separation(people, robot);
+    r.min_true_separation_m = std::min(r.min_true_separation_m, truth.distance_m);
+    if (truth.distance_m <= 0.0 && !in_contact) {
+      const double speed =
+          std::isfinite(prev_sep) ? std::max(0.0, (prev_sep - truth.distance_m) / dt) : 0.0;
+      r.contacts.push_back({t, truth.region, speed});
+    }
+    in_contact = truth.distance_m <= 0.0;
+    prev_sep = truth.distance_m;
+
+    if (t + 1e-12 >= next_cloud_t) {
+      next_cloud_t += sensor_dt;
+      if (fault_active(sc, "freeze_points", t) && have_last_cloud) {
+        last_cloud.stamp_ns = wall_now_ns();
+        (void)points.write(last_cloud);
+      } else if (!fault_active(sc, "drop_points", t)) {
+        geometry.capsules = people;
+        geometry.capsules.insert(geometry.capsules.end(), robot.begin(), robot.end());
+        sim::render_depth(sensor, geometry, rng, wall_now_ns(), cloud);
+        if (fault_active(sc, "oversized_points", t)) {
+          cloud.width += 1;  // sizes no longer add up
+        }
+        (void)points.write(cloud);
+        last_cloud = cloud;
+        have_last_cloud = true;
+      }
+    }
+
+    RunSample s;
+    s.t_s = t;
+    s.true_separation_m = truth.distance_m;
+    // The scaling the robot obeys: the last one received while fresh, else 0 (its own
+    // timeout, as when the monitor is gone).
+    const bool fresh = last_scaling_t >= 0.0 && t - last_scaling_t <= pp.scaling_timeout_s;
+    s.speed_scaling = fresh ? received_scale : 0.0;
+    s.measured_distance_m = have_status ? st.min_distance_m : kNaN;
+    s.protective_distance_m = have_status ? st.protective_distance_m : kNaN;
+    s.mode = have_status && monitor_running ? mode_name(st.mode) : "none";
+    if (have_status)
+      r.max_cycle_latency_ms = std::max(r.max_cycle_latency_ms, st.cycle_latency_s * 1e3);
+    r.min_speed_scaling = std::min(r.min_speed_scaling, s.speed_scaling);
+    sum_scale += s.speed_scaling;
+    if (s.speed_scaling == 0.0)
+      r.time_stopped_s += dt;
+    r.timeline.push_back(s);
+  }
+  r.mean_speed_scaling = steps > 0 ? sum_scale / static_cast<double>(steps) : 0.0;
+  if (monitor_running) {
+    stop_monitor = true;
+    monitor.join();
+  }
+  evaluate(sc, r);
+  return r;
+}
+
+}  // namespace cobot_guard

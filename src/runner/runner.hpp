@@ -1,0 +1,63 @@
+#pragma once
+/// Runs a scenario end to end: the real monitor (Service) and the simulated cell (src/sim) on a
+/// private DDS domain in one process, paced in real time at the robot rate (500 Hz), with
+/// ground truth, faults on schedule and the scenario's expectations evaluated at the end.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "config/scenario.hpp"
+
+namespace cobot_guard {
+
+struct RunOptions {
+  int domain = 0;
+  std::filesystem::path dds_config;  ///< empty: the cell's, else Cyclone defaults
+  double robot_rate_hz = 500.0;
+};
+
+struct ContactEvent {
+  double t_s = 0.0;
+  int body_region = 0;
+  double relative_speed_m_per_s = 0.0;
+};
+
+struct ExpectationResult {
+  std::string kind;
+  int line = 0;
+  bool passed = false;
+  double measured = 0.0;
+  std::string detail;
+};
+
+/// One timeline sample per robot step.
+struct RunSample {
+  double t_s = 0.0;
+  double true_separation_m = 0.0;
+  double measured_distance_m = 0.0;  ///< NaN when not reported
+  double protective_distance_m = 0.0;
+  double speed_scaling = 0.0;  ///< the last one the robot received (0 before any)
+  std::string mode;
+};
+
+struct RunResult {
+  std::string scenario;
+  bool passed = false;
+  double min_true_separation_m = 0.0;
+  double min_speed_scaling = 0.0;
+  double mean_speed_scaling = 0.0;
+  double time_stopped_s = 0.0;
+  double task_time_s = -1.0;  ///< -1: the trajectory did not finish
+  double nominal_task_time_s = 0.0;
+  std::vector<ContactEvent> contacts;
+  std::vector<ExpectationResult> expectations;
+  double max_cycle_latency_ms = 0.0;
+  std::vector<RunSample> timeline;
+};
+
+/// Throws transport::DdsError when DDS cannot be set up.
+[[nodiscard]] RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
+
+}  // namespace cobot_guard
