@@ -1,0 +1,97 @@
+// Scenario files: every bundled one loads; bad ones get file, line, key and exit code 2; the
+// JSON summary of a run carries the documented fields.
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "config/scenario.hpp"
+#include "support/test_support.hpp"
+
+namespace cg = cobot_guard;
+
+namespace {
+
+std::string valid(const std::string& cell) {
+  return "name: t\ncell: " + cell +
+         "\nduration_s: 1.0\nseed: 1\nrobot:\n  trajectory:\n"
+         "    - {t_s: 0.0, q: [0, -1.2, 1.5, -1.9, -1.57, 0]}\n"
+         "    - {t_s: 1.0, q: [0.5, -1.2, 1.5, -1.9, -1.57, 0]}\n"
+         "humans:\n  - id: a\n    height_m: 1.7\n    keyframes:\n"
+         "      - {t_s: 0.0, xy_m: [-2, 0], yaw_deg: 0}\n"
+         "faults:\n  - {t_s: 0.5, kind: drop_points, duration_s: 0.1}\n"
+         "expect:\n  - {kind: no_contact}\n";
+}
+
+}  // namespace
+
+TEST(Scenario, BundledFilesLoad) {
+  for (const char* f : {"demo", "walk_by", "approach_and_leave", "sensor_dropout", "joint_dropout",
+                        "nan_joint", "monitor_killed"}) {
+    EXPECT_NO_THROW(
+        (void)cg::load_scenario(cg::test::source_path(std::string("scenarios/") + f + ".yaml")))
+        << f;
+  }
+}
+
+TEST(Scenario, BadFieldsAreNamedWithLineAndExitTwo) {
+  const std::string cell = cg::test::source_path("config/cells/default.yaml").string();
+  struct Case {
+    const char* name;
+    const char* from;
+    const char* to;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"unknown key", "seed: 1", "seeed: 1", "seed: required key is missing"},
+      {"q beyond a limit", "[0.5, -1.2, 1.5", "[0.5, -1.2, 3.5",
+       "robot.trajectory[1].q: a list: joint elbow_joint value 3.500000 is outside its limits"},
+      {"time going back", "{t_s: 1.0, q: [0.5", "{t_s: 0.0, q: [0.5",
+       "robot.trajectory: a list: t_s must increase strictly"},
+      {"unknown fault", "kind: drop_points", "kind: drop_everything",
+       "faults[0].kind: "
+       "'drop_everything': unknown fault kind"},
+      {"unknown expectation", "kind: no_contact", "kind: be_safe",
+       "expect[0].kind: 'be_safe': unknown expectation kind"},
+      {"short position", "xy_m: [-2, 0]", "xy_m: [-2]",
+       "humans[0].keyframes[0].xy_m: a list: expected a list of 2 numbers"},
+      {"too tall", "height_m: 1.7", "height_m: 3.0",
+       "humans[0].height_m: '3.0': must be in [1, 2.2]"},
+  };
+  for (const Case& c : cases) {
+    std::string text = valid(cell);
+    text.replace(text.find(c.from), std::string(c.from).size(), c.to);
+    const auto file = cg::test::write_temp("bad_scenario.yaml", text);
+    std::string msg;
+    try {
+      (void)cg::load_scenario(file);
+    } catch (const cg::ConfigError& e) {
+      msg = e.what();
+    }
+    EXPECT_EQ(msg.rfind(file.string() + ":", 0), 0u) << c.name << ": " << msg;
+    EXPECT_NE(msg.find(c.expected), std::string::npos) << c.name << ": " << msg;
+    const auto r = cg::test::run_command({cg::test::binary_path().string(), "run", file.string()});
+    EXPECT_EQ(r.exit_code, 2) << c.name;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << c.name << ": " << r.err;
+  }
+}
+
+TEST(Scenario, RunJsonSummaryHasTheDocumentedFields) {
+  const std::string cell = cg::test::source_path("config/cells/default.yaml").string();
+  const auto file = cg::test::write_temp("short_scenario.yaml", valid(cell));
+  const auto r = cg::test::run_command(
+      {cg::test::binary_path().string(), "run", file.string(), "--json", "--domain", "149"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key :
+       {"scenario", "passed", "min_true_separation_m", "min_speed_scaling", "mean_speed_scaling",
+        "time_stopped_s", "task_time_s", "nominal_task_time_s", "contacts", "expectations",
+        "max_cycle_latency_ms"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["scenario"], "t");
+  EXPECT_TRUE(j["passed"].get<bool>());
+  EXPECT_DOUBLE_EQ(j["nominal_task_time_s"].get<double>(), 1.0);
+  ASSERT_EQ(j["expectations"].size(), 1u);
+  EXPECT_EQ(j["expectations"][0]["kind"], "no_contact");
+}
