@@ -5,6 +5,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "call_timer.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <kdl/chain.hpp>
@@ -38,30 +40,7 @@ std::vector<std::array<double, cg::kMaxJoints>> configurations() {
   return qs;
 }
 
-/// Per-call timing: samples preallocated, so the loop allocates nothing.
-class CallTimer {
- public:
-  CallTimer() { samples_.reserve(1 << 21); }
-  template <class F>
-  void time(F&& f) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    const auto t1 = std::chrono::steady_clock::now();
-    if (samples_.size() < samples_.capacity()) {
-      samples_.push_back(static_cast<double>((t1 - t0).count()));
-    }
-  }
-  void report(benchmark::State& state) {
-    if (samples_.empty())
-      return;
-    std::sort(samples_.begin(), samples_.end());
-    state.counters["median_ns"] = samples_[samples_.size() / 2];
-    state.counters["p99_ns"] = samples_[samples_.size() * 99 / 100];
-  }
-
- private:
-  std::vector<double> samples_;
-};
+using cobot_guard::bench::CallTimer;
 
 KDL::Chain kdl_chain(const cg::RobotModel& m) {
   KDL::Chain chain;

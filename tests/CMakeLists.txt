@@ -13,6 +13,13 @@ target_include_directories(cobot_guard_test_support PUBLIC ${CMAKE_CURRENT_SOURC
 target_compile_definitions(cobot_guard_test_support PRIVATE ${COBOT_GUARD_TEST_DEFS})
 add_dependencies(cobot_guard_test_support cobot-guard)
 
+# Replaces the global operator new/delete to count allocations (linked only where counted).
+# GCC 12 warns about free() on memory from "new" although both ends are the replacements.
+add_library(cobot_guard_allocation_counter OBJECT support/allocation_counter.cpp)
+target_include_directories(cobot_guard_allocation_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cobot_guard_allocation_counter PRIVATE cobot_guard_warnings)
+target_compile_options(cobot_guard_allocation_counter PRIVATE -Wno-mismatched-new-delete)
+
 function(cobot_guard_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "LIBS" ${ARGN})
   add_executable(${name} ${name}.cpp)
@@ -36,7 +43,7 @@ cobot_guard_test(test_identification LIBS cobot_guard::config cobot_guard::model
 cobot_guard_test(test_calibration LIBS cobot_guard::config cobot_guard::model
                  nlohmann_json::nlohmann_json)
 cobot_guard_test(test_inverse_kinematics LIBS cobot_guard::config cobot_guard::model)
-target_compile_options(test_inverse_kinematics PRIVATE -Wno-mismatched-new-delete)
+target_link_libraries(test_inverse_kinematics PRIVATE cobot_guard_allocation_counter)
 cobot_guard_test(test_config LIBS cobot_guard::config)
 cobot_guard_test(test_input_health LIBS cobot_guard::safety cobot_guard::config)
 cobot_guard_test(test_cloud_layout LIBS cobot_guard::perception)
@@ -45,14 +52,12 @@ cobot_guard_test(test_perception LIBS cobot_guard::perception)
 cobot_guard_test(test_sim LIBS cobot_guard::sim cobot_guard::perception)
 cobot_guard_test(test_scenario LIBS cobot_guard::config nlohmann_json::nlohmann_json)
 cobot_guard_test(test_cycle_allocation LIBS cobot_guard::perception cobot_guard::safety)
-target_compile_options(test_cycle_allocation PRIVATE -Wno-mismatched-new-delete)
+target_link_libraries(test_cycle_allocation PRIVATE cobot_guard_allocation_counter)
 cobot_guard_test(test_transport LIBS cobot_guard::transport)
 cobot_guard_test(test_serve LIBS cobot_guard::transport cobot_guard::config)
 cobot_guard_test(test_cli LIBS cobot_guard::core)
-# test_kinematics replaces the global operator new/delete to count allocations; GCC 12 then
-# warns about free() on memory from "new" although both ends are the replacements.
-target_compile_options(test_kinematics PRIVATE -Wno-mismatched-new-delete)
-target_compile_options(test_dynamics PRIVATE -Wno-mismatched-new-delete)
+target_link_libraries(test_kinematics PRIVATE cobot_guard_allocation_counter)
+target_link_libraries(test_dynamics PRIVATE cobot_guard_allocation_counter)
 
 # Every bundled scenario is a test case: the real service and the simulated cell over real DDS
 # (cobot-guard run), each on its own domain so they can run in parallel.

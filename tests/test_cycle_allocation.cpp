@@ -10,25 +10,9 @@
 
 #include "perception/human_map.hpp"
 #include "safety/ssm.hpp"
+#include "support/allocation_counter.hpp"
 
 namespace cg = cobot_guard;
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n))
-    return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 TEST(Cycle, DirectChannelAndSsmDoNotAllocate) {
   cg::PerceptionParams p;
@@ -60,19 +44,19 @@ TEST(Cycle, DirectChannelAndSsmDoNotAllocate) {
   ssm.human_speed_floor_m_per_s = 0.8;
   ssm.reaction_time_s = 0.1;
   ssm.stopping.deceleration_m_per_s2 = 2.5;
-  const long before = g_allocations.load();
+  const long before = cg::test::allocation_count();
   const cg::MapDistance direct = map.distance_direct(robot);
   cg::SsmInputs in;
   in.distance_m = direct.distance_m;
   in.v_R_nominal_m_per_s = 0.5;
   const cg::SsmVerdict v = cg::ssm_scale(ssm, in);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(cg::test::allocation_count() - before, 0);
   EXPECT_TRUE(direct.valid);
   EXPECT_GT(v.alpha, 0.0);
   // FCL 0.7 allocates inside fcl::distance (traversal nodes, results): reported, and a known
   // deviation from "the cycle allocates nothing" (docs/architecture.md).
-  const long before_fcl = g_allocations.load();
+  const long before_fcl = cg::test::allocation_count();
   (void)map.distance_fcl(robot);
   std::printf("[ info     ] FCL distance call: %ld allocations\n",
-              g_allocations.load() - before_fcl);
+              cg::test::allocation_count() - before_fcl);
 }

@@ -15,29 +15,13 @@
 
 #include "config/config.hpp"
 #include "model/dynamics.hpp"
+#include "support/allocation_counter.hpp"
 #include "support/test_support.hpp"
 
 namespace cg = cobot_guard;
 using Eigen::MatrixXd;
 using Eigen::Vector3d;
 using Eigen::VectorXd;
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n))
-    return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace {
 
@@ -289,7 +273,7 @@ TEST_P(General, NothingAllocates) {
     qdd[i] = -0.2;
   }
   std::array<cg::LinkParams, cg::kMaxJoints> p{};
-  const long before = g_allocations.load();
+  const long before = cg::test::allocation_count();
   cg::forward_kinematics(model, data, std::span(q.data(), n));
   cg::point_jacobian(model, data, n, data.X_BT.translation(), dyn.J);
   cg::inertia_matrix(model, data, dyn);
@@ -299,7 +283,7 @@ TEST_P(General, NothingAllocates) {
   cg::inverse_dynamics(model, data, dyn, std::span<const cg::LinkParams>(p.data(), n),
                        std::span(qd.data(), n), std::span(qdd.data(), n), model.g_B);
   (void)cg::kinetic_energy(model, data, dyn, std::span(qd.data(), n));
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(cg::test::allocation_count() - before, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, General, ::testing::Values("seed_pr", "ur5e", "panda"));

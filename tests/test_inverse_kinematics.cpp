@@ -13,26 +13,10 @@
 
 #include "config/config.hpp"
 #include "model/inverse_kinematics.hpp"
+#include "support/allocation_counter.hpp"
 #include "support/test_support.hpp"
 
 namespace cg = cobot_guard;
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n))
-    return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace {
 
@@ -183,8 +167,8 @@ TEST_F(PandaIk, DoesNotAllocate) {
   const std::vector<double> q = regular_q();
   const cg::Vector6 xd = random_twist(0.05);
   cg::forward_kinematics(model, data, q);
-  const long before = g_allocations.load();
+  const long before = cg::test::allocation_count();
   const cg::IkResult r = cg::redundant_ik(model, data, dyn, q, xd, {}, qd);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(cg::test::allocation_count() - before, 0);
   EXPECT_TRUE(r.ok);
 }

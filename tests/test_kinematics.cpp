@@ -14,26 +14,10 @@
 
 #include "config/config.hpp"
 #include "model/robot_model.hpp"
+#include "support/allocation_counter.hpp"
 #include "support/test_support.hpp"
 
 namespace cg = cobot_guard;
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n))
-    return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace {
 
@@ -171,13 +155,13 @@ TEST(ForwardKinematics, DoesNotAllocate) {
   const cg::RobotModel m = robot("panda");
   cg::RobotData data;
   const std::array<double, 7> q{0.1, -0.3, 0.2, -1.5, 0.1, 1.2, 0.3};
-  const long before = g_allocations.load();
+  const long before = cg::test::allocation_count();
   cg::forward_kinematics(m, data, q);
-  const long after = g_allocations.load();
+  const long after = cg::test::allocation_count();
   EXPECT_EQ(after - before, 0);
   EXPECT_TRUE(data.X_BT.matrix().allFinite());
   // The counter works: a vector of doubles allocates.
   std::vector<double>* v = new std::vector<double>(100);
-  EXPECT_GT(g_allocations.load(), after);
+  EXPECT_GT(cg::test::allocation_count(), after);
   delete v;
 }
