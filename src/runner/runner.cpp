@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -40,11 +41,29 @@ sim::BodyPose pose_at(const ScenarioHuman& h, double t) {
     p.xy_m = k[i - 1].xy_m + f * (k[i].xy_m - k[i - 1].xy_m);
     p.yaw_rad = (k[i - 1].yaw_deg + f * (k[i].yaw_deg - k[i - 1].yaw_deg)) * M_PI / 180.0;
   }
+  // The hand moves from where it was to the new target in kReachTime (a reach is a motion).
+  constexpr double kReachTime = 0.5;
+  const auto hand_tip = [](const sim::BodyPose& bp, sim::Hand hand) {
+    const sim::Body body = sim::body_capsules(bp);
+    const sim::LabeledCapsule& c = body[hand == sim::Hand::kRight ? 11 : 14];
+    return Eigen::Vector3d(c.b + (c.b - c.a).normalized() * c.radius_m);
+  };
+  std::optional<Eigen::Vector3d> previous;
   for (const ScenarioReach& r : h.reach) {
-    if (r.t_s <= t) {
-      p.reach_target_W = r.target_m;
-      p.reach_hand = r.right_hand ? sim::Hand::kRight : sim::Hand::kLeft;
-    }
+    if (r.t_s > t)
+      break;
+    const sim::Hand hand = r.right_hand ? sim::Hand::kRight : sim::Hand::kLeft;
+    sim::BodyPose from = p;
+    from.reach_target_W = previous;
+    from.reach_hand = hand;
+    const Eigen::Vector3d start = hand_tip(from, hand);
+    sim::BodyPose down = p;
+    down.reach_target_W.reset();
+    const Eigen::Vector3d goal = r.target_m ? *r.target_m : hand_tip(down, hand);
+    const double f = std::min(1.0, (t - r.t_s) / kReachTime);
+    p.reach_target_W = Eigen::Vector3d(start + f * (goal - start));
+    p.reach_hand = hand;
+    previous = r.target_m;
   }
   return p;
 }

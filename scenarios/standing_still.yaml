@@ -1,0 +1,23 @@
+# A person stands still 1.6 m from the base next to the moving robot. Physics: the tool stays
+# within 0.7 m of the base, so the separation is at least 0.9 m minus the body's radius
+# (about 0.75 m), while S_p at the tool's top speed (about 0.4 m/s) is about 0.6 m: the robot
+# never needs to slow down once the start-up hold has passed.
+name: standing_still
+description: "A person stands next to the working robot"
+cell: ../config/cells/default.yaml
+duration_s: 4.0
+seed: 10
+robot:
+  trajectory:
+    - {t_s: 0.0, q: [-1.2, -1.2, 1.5, -1.9, -1.57, 0.0]}
+    - {t_s: 2.0, q: [1.2, -1.2, 1.5, -1.9, -1.57, 0.0]}
+    - {t_s: 4.0, q: [-1.2, -1.2, 1.5, -1.9, -1.57, 0.0]}
+  loop: true
+humans:
+  - id: bystander
+    height_m: 1.75
+    keyframes:
+      - {t_s: 0.0, xy_m: [-1.6, 0.0], yaw_deg: 0}
+expect:
+  - {kind: no_contact}
+  - {kind: scale_between, from_s: 1.5, to_s: 4.0, min: 1.0, max: 1.0}
