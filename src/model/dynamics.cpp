@@ -1,6 +1,9 @@
 #include "model/dynamics.hpp"
 
+#include <Eigen/Cholesky>
 #include <cassert>
+#include <cmath>
+#include <limits>
 #include <string>
 
 namespace cobot_guard {
@@ -213,6 +216,22 @@ void coriolis_torques(const RobotModel& model, const RobotData& data, DynamicsDa
   inverse_dynamics(model, data, dyn, std::span<const LinkParams>(dyn.params.data(), n), qd,
                    std::span<const double>(zero.data(), n), Eigen::Vector3d::Zero());
   dyn.c = dyn.tau;
+}
+
+double reflected_mass(const RobotModel& model, const RobotData& data, DynamicsData& dyn,
+                      std::size_t link, const Eigen::Vector3d& p_BP,
+                      const Eigen::Vector3d& u_B) noexcept {
+  inertia_matrix(model, data, dyn);
+  point_jacobian(model, data, link, p_BP, dyn.J);
+  const VectorXn Jt_u = dyn.J.topRows<3>().transpose() * u_B;
+  const Eigen::LLT<MatrixXn> llt(dyn.B);
+  if (llt.info() != Eigen::Success)
+    return 0.0;
+  const double inverse_mass = Jt_u.dot(llt.solve(Jt_u));
+  if (!std::isfinite(inverse_mass))
+    return 0.0;
+  // Below 1e-12 1/kg the point cannot move along u (rounding of an exact zero).
+  return inverse_mass > 1e-12 ? 1.0 / inverse_mass : std::numeric_limits<double>::infinity();
 }
 
 double kinetic_energy(const RobotModel& model, const RobotData& data, DynamicsData& dyn,

@@ -88,6 +88,15 @@ void inverse_dynamics(const RobotModel& model, const RobotData& data, DynamicsDa
 void coriolis_torques(const RobotModel& model, const RobotData& data, DynamicsData& dyn,
                       std::span<const double> qd) noexcept;
 
+/// Reflected mass of the robot at the point p_BP on `link` along the unit direction u_B
+/// (ISO/TS 15066 reference: m_u = 1 / (u^T J_P B^-1 J_P^T u)) [kg]; the payload is in B when
+/// the model has one. Needs forward_kinematics; computes dyn.B and dyn.J. Returns +inf when
+/// the point cannot move along u (u^T J_P B^-1 J_P^T u = 0) and 0 for a non-finite result.
+[[nodiscard]] double reflected_mass(const RobotModel& model, const RobotData& data,
+                                    DynamicsData& dyn, std::size_t link,
+                                    const Eigen::Vector3d& p_BP,
+                                    const Eigen::Vector3d& u_B) noexcept;
+
 /// Kinetic energy sum_i 1/2 m_i |v_Ci|^2 + 1/2 w_i^T I_i w_i from the link velocities
 /// (not from B) [J]. Needs forward_kinematics.
 [[nodiscard]] double kinetic_energy(const RobotModel& model, const RobotData& data,

@@ -1,0 +1,45 @@
+#include "safety/pfl.hpp"
+
+#include <cmath>
+
+namespace cobot_guard {
+
+namespace {
+bool positive(double v) noexcept {
+  return std::isfinite(v) && v > 0.0;
+}
+}  // namespace
+
+double iso_effective_mass(double moving_mass_kg, double payload_kg) noexcept {
+  return 0.5 * moving_mass_kg + payload_kg;
+}
+
+double reduced_mass(double human_kg, double robot_kg) noexcept {
+  if (!positive(human_kg) || !positive(robot_kg))
+    return 0.0;
+  return 1.0 / (1.0 / human_kg + 1.0 / robot_kg);
+}
+
+double max_relative_speed(const BodyRegion& region, double robot_mass_kg) noexcept {
+  if (!region.transient_force_n)
+    return 0.0;  // head: no transient contact
+  const double mu = reduced_mass(region.effective_mass_kg, robot_mass_kg);
+  const double k = region.spring_constant_n_per_m;
+  if (!positive(mu) || !positive(k) || !positive(*region.transient_force_n))
+    return 0.0;
+  return *region.transient_force_n / std::sqrt(mu * k);
+}
+
+double max_relative_speed_pressure(const BodyRegion& region, double robot_mass_kg,
+                                   double pressure_max_n_per_m2, double area_m2) noexcept {
+  if (!region.transient_force_n)
+    return 0.0;
+  const double mu = reduced_mass(region.effective_mass_kg, robot_mass_kg);
+  const double k = region.spring_constant_n_per_m;
+  if (!positive(mu) || !positive(k) || !positive(pressure_max_n_per_m2) || !positive(area_m2)) {
+    return 0.0;
+  }
+  return pressure_max_n_per_m2 * area_m2 / std::sqrt(mu * k);
+}
+
+}  // namespace cobot_guard

@@ -1,0 +1,30 @@
+#pragma once
+/// Power-and-force limiting, ISO/TS 15066 Annex A (transient contact). Pure.
+///
+///   m_R = M/2 + m_L                       effective robot mass (ISO formula)
+///   mu = (1/m_H + 1/m_R)^-1               reduced mass
+///   v_rel,max = F_max / sqrt(mu k)        from the body region's transient force limit
+///   v_rel,max = p_max A / sqrt(mu k)      from a pressure limit over a contact area
+///
+/// A region where transient contact is not permitted (the head) allows v_rel,max = 0.
+
+#include "safety/safety_params.hpp"
+
+namespace cobot_guard {
+
+/// ISO/TS 15066 A.3: m_R = M/2 + m_L [kg] (M: mass of the moving parts, m_L: payload).
+[[nodiscard]] double iso_effective_mass(double moving_mass_kg, double payload_kg) noexcept;
+
+/// mu = (1/m_H + 1/m_R)^-1 [kg].
+[[nodiscard]] double reduced_mass(double human_kg, double robot_kg) noexcept;
+
+/// v_rel,max [m/s] for a transient contact of a robot of effective mass m_R with `region`;
+/// 0 where transient contact is not permitted or an input is not positive and finite.
+[[nodiscard]] double max_relative_speed(const BodyRegion& region, double robot_mass_kg) noexcept;
+
+/// The pressure form: v_rel,max = p_max A / sqrt(mu k) [m/s], p_max [N/m^2], A [m^2].
+[[nodiscard]] double max_relative_speed_pressure(const BodyRegion& region, double robot_mass_kg,
+                                                 double pressure_max_n_per_m2,
+                                                 double area_m2) noexcept;
+
+}  // namespace cobot_guard

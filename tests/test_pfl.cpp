@@ -1,0 +1,113 @@
+// Power-and-force limiting (ISO/TS 15066 Annex A): v_rel,max against hand-computed values and
+// the reference's worked check, the reflected mass against the seed robot's closed form.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "config/config.hpp"
+#include "model/dynamics.hpp"
+#include "safety/pfl.hpp"
+#include "support/test_support.hpp"
+
+namespace cg = cobot_guard;
+
+namespace {
+
+const cg::BodyRegion& region(const cg::CellConfig& cell, int id) {
+  for (const cg::BodyRegion& r : cell.safety.body_regions) {
+    if (r.id == id)
+      return r;
+  }
+  throw std::runtime_error("no region");
+}
+
+}  // namespace
+
+// ../shared/reference/iso_ts_15066.md: M = 20 kg, m_L = 2 kg gives about 1.35 m/s for the hand
+// and 0.58 m/s for the chest.
+TEST(Pfl, WorkedCheckOfTheReference) {
+  const cg::CellConfig cell = cg::load_cell(cg::test::source_path("config/cells/default.yaml"));
+  const double m_R = cg::iso_effective_mass(20.0, 2.0);
+  EXPECT_DOUBLE_EQ(m_R, 12.0);
+  const double hand = cg::max_relative_speed(region(cell, 10), m_R);
+  const double chest = cg::max_relative_speed(region(cell, 5), m_R);
+  EXPECT_NEAR(hand, 1.35, 0.005);
+  EXPECT_NEAR(chest, 0.58, 0.005);
+  // Exactly: hand mu = (1/0.6 + 1/12)^-1 = 0.571428..., 280 / sqrt(mu 75000).
+  EXPECT_NEAR(hand, 280.0 / std::sqrt((1.0 / (1.0 / 0.6 + 1.0 / 12.0)) * 75000.0), 1e-12);
+}
+
+TEST(Pfl, HandComputedRegionsAndMasses) {
+  const cg::CellConfig cell = cg::load_cell(cg::test::source_path("config/cells/default.yaml"));
+  struct Case {
+    int id;
+    double m_R;
+    double F, m_H, k_n_per_mm;
+  };
+  // Back 420 N / 40 kg / 35 N/mm; lower arm 320 N / 2 kg / 40 N/mm; thigh 440 N / 75 kg / 50.
+  const Case cases[] = {{4, 12.0, 420, 40, 35},
+                        {9, 5.0, 320, 2, 40},
+                        {11, 30.0, 440, 75, 50},
+                        {10, 3.0, 280, 0.6, 75}};
+  for (const Case& c : cases) {
+    const double mu = c.m_H * c.m_R / (c.m_H + c.m_R);
+    const double expected = c.F / std::sqrt(mu * c.k_n_per_mm * 1000.0);
+    EXPECT_NEAR(cg::max_relative_speed(region(cell, c.id), c.m_R), expected, 1e-12) << c.id;
+  }
+  // Back, m_R = 12 kg: mu = 9.2308 kg, sqrt(mu k) = 568.4, v = 0.739 m/s.
+  EXPECT_NEAR(cg::max_relative_speed(region(cell, 4), 12.0), 0.739, 0.001);
+  // The head: no transient contact at all.
+  EXPECT_EQ(cg::max_relative_speed(region(cell, 1), 12.0), 0.0);
+  EXPECT_EQ(cg::max_relative_speed(region(cell, 2), 12.0), 0.0);
+  // A heavier robot is never allowed to be faster.
+  double last = 1e9;
+  for (double m = 1; m < 100; m *= 1.5) {
+    const double v = cg::max_relative_speed(region(cell, 10), m);
+    EXPECT_LT(v, last);
+    last = v;
+  }
+  // Nonsense masses give 0 (stop), never a large speed.
+  EXPECT_EQ(cg::max_relative_speed(region(cell, 10), 0.0), 0.0);
+  EXPECT_EQ(cg::max_relative_speed(region(cell, 10), NAN), 0.0);
+}
+
+TEST(Pfl, PressureForm) {
+  const cg::CellConfig cell = cg::load_cell(cg::test::source_path("config/cells/default.yaml"));
+  // p A / sqrt(mu k): 2e6 N/m^2 over 1 cm^2 = 200 N, on the chest with m_R = 12 kg.
+  const double mu = 40.0 * 12.0 / 52.0;
+  EXPECT_NEAR(cg::max_relative_speed_pressure(region(cell, 5), 12.0, 2e6, 1e-4),
+              200.0 / std::sqrt(mu * 25000.0), 1e-12);
+}
+
+// seed_pr: B = [[m1 + m2, -m2 l2 c2], [-m2 l2 c2, I2 + m2 l2^2]], flange Jacobian J_P =
+// [[0, -0.6 s2], [0, 0], [1, -0.6 c2]]; m_u = 1 / (x^T B^-1 x) with x = J_P^T u.
+TEST(ReflectedMass, SeedPrClosedForm) {
+  const cg::RobotModel m =
+      cg::load_robot_model(cg::test::source_path("config/robots/seed_pr.yaml"));
+  const double m1 = 8, m2 = 3, l2 = 0.35, I2 = 0.12, a = 0.6;
+  cg::RobotData data;
+  cg::DynamicsData dyn;
+  std::mt19937 rng(cg::test::test_seed());
+  std::uniform_real_distribution<double> th(-3.0, 3.0), ang(0, 2 * M_PI);
+  for (int k = 0; k < 50; ++k) {
+    const std::array<double, 2> q{0.7, th(rng)};
+    cg::forward_kinematics(m, data, q);
+    const double c2 = std::cos(q[1]), s2 = std::sin(q[1]);
+    const double b11 = m1 + m2, b12 = -m2 * l2 * c2, b22 = I2 + m2 * l2 * l2;
+    const double det = b11 * b22 - b12 * b12;
+    const double phi = ang(rng);
+    const Eigen::Vector3d u(std::cos(phi), 0.0, std::sin(phi));  // in the arm's plane
+    const double x1 = u.z(), x2 = -a * s2 * u.x() - a * c2 * u.z();
+    const double inv = (b22 * x1 * x1 - 2 * b12 * x1 * x2 + b11 * x2 * x2) / det;
+    const double m_u = cg::reflected_mass(m, data, dyn, 2, data.X_BL[2].translation(), u);
+    EXPECT_NEAR(m_u, 1.0 / inv, 1e-9 * (1.0 / inv)) << "q2 " << q[1];
+    // The direction's sign does not matter.
+    EXPECT_NEAR(cg::reflected_mass(m, data, dyn, 2, data.X_BL[2].translation(), -u), m_u, 1e-9);
+  }
+  // Across the arm's plane (y) the flange cannot move: infinite reflected mass.
+  cg::forward_kinematics(m, data, std::array<double, 2>{0.7, 0.3});
+  EXPECT_TRUE(std::isinf(
+      cg::reflected_mass(m, data, dyn, 2, data.X_BL[2].translation(), Eigen::Vector3d::UnitY())));
+}
