@@ -61,6 +61,8 @@ sensors:
 scene:
   floor_z_m: 0
 safety:
+  collaboration: ssm        # ssm | ssm_pfl (PFL combined with SSM) | pfl (PFL alone)
+  pfl_robot_mass: reflected # reflected (1 / u^T J B^-1 J^T u) | iso (M/2 + m_L)
   timeouts:
     joint_state_s: 0.02
     human_points_s: 0.1

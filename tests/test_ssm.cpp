@@ -219,3 +219,44 @@ TEST(Scale, ClosedLoopApproachDoesNotOscillate) {
   EXPECT_LT(D, 0.32);
   EXPECT_LT(v, 1e-3);
 }
+
+// SSM combined with PFL (Lucci et al.): braking only down to v_a = 0.5 m/s. At v = 1.0:
+// T_s' = 0.02 + 0.5/2.5 = 0.22 s, S_s' = 1.0*0.02 + (1 - 0.25)/5 = 0.17 m.
+TEST(Combined, WorkedExampleAndReductionToSsm) {
+  cg::SsmInputs in = inputs(1.0, 1.0);
+  in.v_allowed_m_per_s = 0.5;
+  const cg::SeparationTerms t = cg::protective_separation(params(), 1.0, in);
+  EXPECT_NEAR(t.T_s, 0.22, 1e-12);
+  EXPECT_NEAR(t.S_s, 0.17, 1e-12);
+  // v_a = 0 is plain SSM.
+  cg::SsmInputs plain = inputs(1.0, 1.0);
+  cg::SsmInputs zero = plain;
+  zero.v_allowed_m_per_s = 0.0;
+  EXPECT_EQ(cg::ssm_scale(params(), plain).alpha, cg::ssm_scale(params(), zero).alpha);
+  // Too close for SSM even at standstill, but moving at <= v_a is harmless: alpha = v_a / v.
+  cg::SsmInputs close = inputs(0.1, 1.0);
+  close.v_allowed_m_per_s = 0.4;
+  const cg::SsmVerdict v = cg::ssm_scale(params(), close);
+  EXPECT_FALSE(v.violated);
+  EXPECT_NEAR(v.alpha, 0.4, 1e-12);
+  // The head (v_a = 0): a stop.
+  close.v_allowed_m_per_s = 0.0;
+  EXPECT_TRUE(cg::ssm_scale(params(), close).violated);
+}
+
+TEST(Combined, NeverSlowerThanSsmAndNeverAboveTheContactSpeedWhenTooClose) {
+  std::mt19937 rng(cg::test::test_seed());
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int trial = 0; trial < 5000; ++trial) {
+    cg::SsmInputs in = inputs(2.0 * U(rng), 2.0 * U(rng));
+    const double ssm = cg::ssm_scale(params(), in).alpha;
+    in.v_allowed_m_per_s = 1.5 * U(rng);
+    const cg::SsmVerdict v = cg::ssm_scale(params(), in);
+    ASSERT_GE(v.alpha, ssm - 1e-9) << trial;
+    ASSERT_LE(v.alpha, 1.0);
+    // Either the relaxed inequality holds, or the speed is within the contact limit.
+    const bool separated = in.distance_m >= v.at_alpha.S_p() - 1e-9;
+    const bool harmless = v.alpha * in.v_R_nominal_m_per_s <= in.v_allowed_m_per_s + 1e-9;
+    ASSERT_TRUE(separated || harmless) << trial;
+  }
+}

@@ -20,6 +20,8 @@ scene:
   boxes:
     - {name: table, center_m: [0.0, 0.0, 0.4], size_m: [1.2, 0.8, 0.8]}
 safety:
+  collaboration: ssm        # ssm | ssm_pfl (PFL combined with SSM) | pfl (PFL alone)
+  pfl_robot_mass: reflected # reflected (1 / u^T J B^-1 J^T u) | iso (M/2 + m_L)
   timeouts:
     joint_state_s: 0.02     # 10 periods of a 500 Hz driver
     human_points_s: 0.1     # 3 frames of a 30 Hz camera

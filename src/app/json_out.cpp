@@ -127,7 +127,12 @@ json to_json(const CellConfig& cell) {
           {"sensors", sensors},
           {"scene", {{"floor_z_m", cell.floor_z_m}, {"boxes", boxes}}},
           {"safety",
-           {{"resume",
+           {{"collaboration", cell.safety.collaboration == Collaboration::kSsm      ? "ssm"
+                              : cell.safety.collaboration == Collaboration::kSsmPfl ? "ssm_pfl"
+                                                                                    : "pfl"},
+            {"pfl_robot_mass",
+             cell.safety.pfl_robot_mass == PflRobotMass::kReflected ? "reflected" : "iso"},
+            {"resume",
              {{"hold_s", cell.safety.resume.hold_s}, {"margin_m", cell.safety.resume.margin_m}}},
             {"timeouts",
              {{"joint_state_s", cell.safety.timeouts.joint_state_s},

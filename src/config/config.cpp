@@ -174,6 +174,24 @@ StoppingModel read_stopping(Map m) {
 
 SafetyParams read_safety(Map m) {
   SafetyParams p;
+  const std::string collab = m.string("collaboration");
+  if (collab == "ssm") {
+    p.collaboration = Collaboration::kSsm;
+  } else if (collab == "ssm_pfl") {
+    p.collaboration = Collaboration::kSsmPfl;
+  } else if (collab == "pfl") {
+    p.collaboration = Collaboration::kPfl;
+  } else {
+    m.fail("collaboration", "expected ssm, ssm_pfl or pfl");
+  }
+  const std::string mass = m.string("pfl_robot_mass");
+  if (mass == "reflected") {
+    p.pfl_robot_mass = PflRobotMass::kReflected;
+  } else if (mass == "iso") {
+    p.pfl_robot_mass = PflRobotMass::kIso;
+  } else {
+    m.fail("pfl_robot_mass", "expected reflected or iso");
+  }
   Map t = m.map("timeouts");
   p.timeouts.joint_state_s = t.number("joint_state_s", Range{0.0, 1.0, true, false});
   p.timeouts.human_points_s = t.number("human_points_s", Range{0.0, 1.0, true, false});

@@ -56,7 +56,16 @@ struct ResumeParams {
   double margin_m = 0.0;  ///< restored means D >= S_p(0) + margin
 };
 
+/// How the cell collaborates: speed-and-separation only, SSM combined with power-and-force
+/// limiting (Lucci et al.), or power-and-force limiting alone.
+enum class Collaboration { kSsm, kSsmPfl, kPfl };
+
+/// Which robot mass enters v_rel,max.
+enum class PflRobotMass { kReflected, kIso };
+
 struct SafetyParams {
+  Collaboration collaboration = Collaboration::kSsm;
+  PflRobotMass pfl_robot_mass = PflRobotMass::kReflected;
   InputTimeouts timeouts;
   ResumeParams resume;
   SsmParams ssm;

@@ -61,7 +61,17 @@ SeparationTerms protective_separation(const SsmParams& p, double v_R,
                                       const SsmInputs& in) noexcept {
   const double v = std::max(0.0, v_R);  // moving away never earns distance
   const double T_r = p.reaction_time_s + std::max(0.0, in.monitor_latency_s);
-  const Stopping stop = stopping_at(p.stopping, v);
+  Stopping stop = stopping_at(p.stopping, v);
+  if (in.v_allowed_m_per_s > 0.0 && stop.known &&
+      p.stopping.kind == StoppingModel::Kind::kConstantDeceleration) {
+    // Slowing to v_allowed only: the delay at full speed, then braking from v to v_allowed:
+    // T = delay + (v - v_a) / a, S = v delay + (v^2 - v_a^2) / (2 a). (With stopping-table
+    // data the full stop is kept: the table does not say how the speed falls.)
+    const double va = std::min(v, in.v_allowed_m_per_s);
+    const double a = p.stopping.deceleration_m_per_s2;
+    stop.time_s = p.stopping.delay_s + (v - va) / a;
+    stop.distance_m = v * p.stopping.delay_s + (v * v - va * va) / (2.0 * a);
+  }
   if (in.v_H_m_per_s >= 0.0) {
     // Measured human speed, never below the configured floor.
     return terms_with(p, v, std::max(in.v_H_m_per_s, p.human_speed_floor_m_per_s), T_r, stop);
@@ -79,13 +89,22 @@ SeparationTerms protective_separation(const SsmParams& p, double v_R,
 SsmVerdict ssm_scale(const SsmParams& p, const SsmInputs& in) noexcept {
   SsmVerdict v;
   const bool finite = std::isfinite(in.distance_m) && std::isfinite(in.v_R_nominal_m_per_s) &&
-                      std::isfinite(in.v_H_m_per_s) && std::isfinite(in.monitor_latency_s);
+                      std::isfinite(in.v_H_m_per_s) && std::isfinite(in.monitor_latency_s) &&
+                      std::isfinite(in.v_allowed_m_per_s);
+  const double vR = std::max(0.0, in.v_R_nominal_m_per_s);
+  // PFL: a speed at or below v_allowed is harmless at contact.
+  const double alpha_contact = !finite || in.v_allowed_m_per_s <= 0.0 ? 0.0
+                               : vR > 0.0 ? std::min(1.0, in.v_allowed_m_per_s / vR)
+                                          : 1.0;
   v.at_alpha = protective_separation(p, 0.0, in);
   if (!finite || !v.at_alpha.known || in.distance_m < v.at_alpha.S_p()) {
-    v.violated = true;
+    v.alpha = alpha_contact;
+    v.violated = alpha_contact <= 0.0;
+    v.contact_speed_binding = !v.violated;
+    if (!v.violated)
+      v.at_alpha = protective_separation(p, v.alpha * vR, in);
     return v;
   }
-  const double vR = std::max(0.0, in.v_R_nominal_m_per_s);
   const auto ok = [&](double alpha) {
     const SeparationTerms t = protective_separation(p, alpha * vR, in);
     return t.known && in.distance_m >= t.S_p();
@@ -100,6 +119,8 @@ SsmVerdict ssm_scale(const SsmParams& p, const SsmInputs& in) noexcept {
     }
     v.alpha = lo;
   }
+  v.contact_speed_binding = alpha_contact > v.alpha;
+  v.alpha = std::max(v.alpha, alpha_contact);
   v.at_alpha = protective_separation(p, v.alpha * vR, in);
   return v;
 }

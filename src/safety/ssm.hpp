@@ -44,6 +44,9 @@ struct SsmInputs {
   double v_R_nominal_m_per_s = 0.0;  ///< robot speed towards the human at full scale (>= 0)
   double v_H_m_per_s = -1.0;  ///< measured human speed towards the robot; < 0: ISO 13855 constants
   double monitor_latency_s = 0.0;  ///< added to T_r
+  /// Power-and-force limiting combined with SSM (Lucci et al., RA-L 2020): the robot need only
+  /// be able to slow to this speed before contact, not to zero (0: plain SSM) [m/s].
+  double v_allowed_m_per_s = 0.0;
 };
 
 /// S_p for the robot moving at v_R [m/s] towards the human. Without a measured human speed,
@@ -55,14 +58,20 @@ struct SsmInputs {
 
 /// Result of the law.
 struct SsmVerdict {
-  double alpha = 0.0;        ///< speed scaling in [0, 1]
-  SeparationTerms at_alpha;  ///< S_p at the returned alpha
-  bool violated = false;     ///< D < S_p even at alpha = 0: protective stop
+  double alpha = 0.0;                  ///< speed scaling in [0, 1]
+  SeparationTerms at_alpha;            ///< S_p at the returned alpha
+  bool violated = false;               ///< D < S_p even at alpha = 0: protective stop
+  bool contact_speed_binding = false;  ///< alpha is the PFL contact-speed bound v_a / v_R
 };
 
 /// Largest alpha in [0, 1] with D >= S_p(alpha v_R_nominal); S_p never decreases with alpha,
 /// so bisection finds it (to 1e-9). Returns alpha = 0 and violated when even a standstill
 /// does not meet the inequality, or when an input is not finite.
+/// With v_allowed > 0 (SSM combined with PFL) S_s and T_s are those of slowing from alpha v_R
+/// to v_allowed only (constant deceleration; a stopping table keeps the full stop), and a speed
+/// alpha v_R <= v_allowed is admissible at any distance (a contact at that speed stays within the
+/// body region's limit): alpha = max(alpha_SSM', min(1, v_allowed / v_R)). The verdict is violated
+/// only when v_allowed is 0.
 [[nodiscard]] SsmVerdict ssm_scale(const SsmParams& p, const SsmInputs& in) noexcept;
 
 }  // namespace cobot_guard

@@ -11,6 +11,7 @@
 #include "perception/human_map.hpp"
 #include "safety/input_health.hpp"
 #include "safety/modes.hpp"
+#include "safety/pfl.hpp"
 #include "safety/ssm.hpp"
 #include "transport/transport.hpp"
 
@@ -95,6 +96,7 @@ struct Service::Impl {
   DynamicsData dyn;
   ModeMachine modes;
   double last_scale = 0.0;
+  double moving_mass_kg = 0.0;  ///< M of ISO/TS 15066's m_R = M/2 + m_L
   SafetyStatusSample status;
   std::int64_t last_publish_ns = std::numeric_limits<std::int64_t>::min() / 2;
 };
@@ -232,13 +234,39 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       const double v_nominal = health.joint_state.has_velocity && last_scale >= kMinScaleForNominal
                                    ? std::max(0.0, v_measured) / last_scale
                                    : v_bound;
+      // PFL terms at the closest point: the body region from the cloud's labels; an unknown
+      // region counts as the most restrictive (the head: no transient contact allowed).
+      const BodyRegion* region = nullptr;
+      for (const BodyRegion& r : cell.safety.body_regions) {
+        if (r.id == direct.region)
+          region = &r;
+      }
+      const double m_reflected =
+          reflected_mass(cell.robot, data, dyn, direct.link, direct.p_robot_B, u);
+      const double m_iso = iso_effective_mass(moving_mass_kg, cell.robot.payload_kg);
+      const double m_R =
+          cell.safety.pfl_robot_mass == PflRobotMass::kReflected ? m_reflected : m_iso;
+      const double v_rel_max = region != nullptr ? max_relative_speed(*region, m_R) : 0.0;
+      status.v_rel_max_m_per_s = v_rel_max;
+      status.effective_mass_kg = m_iso;
+      status.reflected_mass_kg = m_reflected;
       SsmInputs in;
       in.distance_m = D;
       in.v_R_nominal_m_per_s = v_nominal;
+      if (cell.safety.collaboration != Collaboration::kSsm)
+        in.v_allowed_m_per_s = v_rel_max;
       // Latency: the map is as old as the last cloud; add this cycle's own work.
       in.monitor_latency_s = static_cast<double>(start_ns - cloud_rx_ns) * 1e-9 +
                              static_cast<double>(steady_now_ns() - start_ns) * 1e-9;
-      const SsmVerdict v = ssm_scale(cell.safety.ssm, in);
+      SsmVerdict v = ssm_scale(cell.safety.ssm, in);
+      if (cell.safety.collaboration == Collaboration::kPfl) {
+        // PFL alone: no separation is kept; the speed at the closest point stays within
+        // v_rel,max of its body region.
+        v.alpha = v_nominal > 0.0 ? std::min(1.0, v_rel_max / v_nominal) : 1.0;
+        v.violated = v.alpha <= 0.0 && v_nominal > 0.0;
+        v.contact_speed_binding = true;
+      }
+      status.limiting_rule = v.contact_speed_binding ? "pfl" : "ssm";
       mi.alpha = v.alpha;
       mi.violated = v.violated;
       const double sp0 = protective_separation(cell.safety.ssm, 0.0, in).S_p();
