@@ -95,3 +95,26 @@ TEST(Scenario, RunJsonSummaryHasTheDocumentedFields) {
   ASSERT_EQ(j["expectations"].size(), 1u);
   EXPECT_EQ(j["expectations"][0]["kind"], "no_contact");
 }
+
+// ISO/TS 15066 combined with PFL lets close collaboration go faster (issue: "the task finishes
+// faster than under pure SSM"): the same hand in the path stops the robot under SSM and lets it
+// finish, touching the hand within its limit, under SSM with PFL.
+TEST(Scenario, PflFinishesTheTaskThatSsmCannot) {
+  const auto run = [](const char* name, int domain) {
+    const auto r = cg::test::run_command(
+        {cg::test::binary_path().string(), "run",
+         cg::test::source_path(std::string("scenarios/") + name + ".yaml").string(), "--json",
+         "--domain", std::to_string(domain)});
+    EXPECT_EQ(r.exit_code, 0) << name << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  const auto pfl = run("pfl_hand_reach", 147);
+  const auto ssm = run("ssm_hand_reach", 148);
+  ASSERT_FALSE(pfl["task_time_s"].is_null());
+  EXPECT_TRUE(ssm["task_time_s"].is_null());  // still stopped when the scenario ends
+  EXPECT_GT(pfl["mean_speed_scaling"].get<double>(), ssm["mean_speed_scaling"].get<double>());
+  EXPECT_GT(pfl["contacts"].size(), 0u);
+  for (const auto& c : pfl["contacts"]) {
+    EXPECT_LE(c["relative_speed_m_per_s"].get<double>(), 1.32);
+  }
+}

@@ -1,0 +1,30 @@
+# A person outside the sweep holds their right hand in the arm's path while the robot makes one
+# round trip (4 s nominal), in the cell with PFL combined with SSM, labels on. Physics: the hand
+# allows transient contact up to v_rel,max = 280 N / sqrt(mu k) with mu < m_H = 0.6 kg and
+# k = 75 N/mm, so at least 1.32 m/s, above what this slow sweep reaches: the robot may keep
+# going and touch the hand (the simulated hand does not yield), never faster than 1.32 m/s, and
+# finish its trip. Where the hand's voxels mix with the lower arm's (9), its limit applies:
+# 320 N / sqrt(mu 40 N/mm), mu < 2 kg, at least 1.13 m/s. (Under pure
+# SSM the same reach stops it: arm_reach.yaml; test_scenario compares the two task times.)
+name: pfl_hand_reach
+description: "PFL with SSM: contact with a hand at a permitted speed"
+cell: ../config/cells/collaborative.yaml
+duration_s: 6.0
+seed: 11
+sensor:
+  labels: true
+robot:
+  trajectory:
+    - {t_s: 0.0, q: [-1.2, -1.2, 1.5, -1.9, -1.57, 0.0]}
+    - {t_s: 2.0, q: [1.2, -1.2, 1.5, -1.9, -1.57, 0.0]}
+    - {t_s: 4.0, q: [-1.2, -1.2, 1.5, -1.9, -1.57, 0.0]}
+humans:
+  - id: reacher
+    height_m: 1.75
+    keyframes:
+      - {t_s: 0.0, xy_m: [-1.2, 0.0], yaw_deg: 0}
+    reach:
+      - {t_s: 0.0, target_m: [-0.55, 0.0, 1.25], hand: right}
+expect:
+  - {kind: contact_speed_at_most, body_region: 10, speed_m_per_s: 1.32}
+  - {kind: contact_speed_at_most, body_region: 9, speed_m_per_s: 1.13}
