@@ -59,210 +59,148 @@ KDL::Chain kdl_chain(const cg::RobotModel& m) {
   return chain;
 }
 
-void BM_ForwardKinematics(benchmark::State& state) {
+/// Times `call(q, data, dyn)` per call over the 256 configurations; `prepare` runs untimed
+/// before each call (forward kinematics where the timed call needs it).
+template <class Prepare, class Call>
+void over_configurations(benchmark::State& state, Prepare prepare, Call call) {
   const auto qs = configurations();
   cg::RobotData data;
+  cg::DynamicsData dyn;
   CallTimer timer;
   std::size_t k = 0;
   for (auto _ : state) {
-    const auto& q = qs[k++ % qs.size()];
-    timer.time([&] { cg::forward_kinematics(panda(), data, std::span(q.data(), 7)); });
-    benchmark::DoNotOptimize(data.X_BT);
+    const std::span<const double> q(qs[k++ % qs.size()].data(), 7);
+    prepare(q, data, dyn);
+    timer.time([&] { call(q, data, dyn); });
+    benchmark::ClobberMemory();
   }
   timer.report(state);
+}
+
+void nothing(std::span<const double>, cg::RobotData&, cg::DynamicsData&) {}
+void fk(std::span<const double> q, cg::RobotData& data, cg::DynamicsData&) {
+  cg::forward_kinematics(panda(), data, q);
+}
+
+void BM_ForwardKinematics(benchmark::State& state) {
+  over_configurations(state, nothing, [](auto q, auto& data, auto& dyn) {
+    fk(q, data, dyn);
+    benchmark::DoNotOptimize(data.X_BT);
+  });
 }
 
 void BM_PointJacobian(benchmark::State& state) {
-  const auto qs = configurations();
-  cg::RobotData data;
-  cg::DynamicsData dyn;
-  CallTimer timer;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const auto& q = qs[k++ % qs.size()];
-    cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
-    timer.time([&] { cg::point_jacobian(panda(), data, 7, data.X_BT.translation(), dyn.J); });
+  over_configurations(state, fk, [](auto, auto& data, auto& dyn) {
+    cg::point_jacobian(panda(), data, 7, data.X_BT.translation(), dyn.J);
     benchmark::DoNotOptimize(dyn.J.data());
-  }
-  timer.report(state);
+  });
 }
 
 void BM_InertiaMatrix(benchmark::State& state) {
-  const auto qs = configurations();
-  cg::RobotData data;
-  cg::DynamicsData dyn;
-  CallTimer timer;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const auto& q = qs[k++ % qs.size()];
-    cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
-    timer.time([&] { cg::inertia_matrix(panda(), data, dyn); });
+  over_configurations(state, fk, [](auto, auto& data, auto& dyn) {
+    cg::inertia_matrix(panda(), data, dyn);
     benchmark::DoNotOptimize(dyn.B.data());
-  }
-  timer.report(state);
+  });
 }
 
 void BM_GravityTorques(benchmark::State& state) {
-  const auto qs = configurations();
-  cg::RobotData data;
-  cg::DynamicsData dyn;
-  CallTimer timer;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const auto& q = qs[k++ % qs.size()];
-    cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
-    timer.time([&] { cg::gravity_torques(panda(), data, dyn); });
+  over_configurations(state, fk, [](auto, auto& data, auto& dyn) {
+    cg::gravity_torques(panda(), data, dyn);
     benchmark::DoNotOptimize(dyn.g.data());
-  }
-  timer.report(state);
+  });
 }
 
 void BM_InverseDynamics(benchmark::State& state) {
-  const auto qs = configurations();
-  cg::RobotData data;
-  cg::DynamicsData dyn;
   std::array<cg::LinkParams, cg::kMaxJoints> p{};
   cg::link_params(panda(), std::span(p.data(), 7));
   const std::array<double, 7> qd{0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7};
-  CallTimer timer;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const auto& q = qs[k++ % qs.size()];
-    cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
-    timer.time([&] {
-      cg::inverse_dynamics(panda(), data, dyn, std::span<const cg::LinkParams>(p.data(), 7), qd, qd,
-                           panda().g_B);
-    });
+  over_configurations(state, fk, [&](auto, auto& data, auto& dyn) {
+    cg::inverse_dynamics(panda(), data, dyn, std::span<const cg::LinkParams>(p.data(), 7), qd, qd,
+                         panda().g_B);
     benchmark::DoNotOptimize(dyn.tau.data());
-  }
-  timer.report(state);
+  });
 }
 
 void BM_RedundantIk(benchmark::State& state) {
-  const auto qs = configurations();
-  cg::RobotData data;
-  cg::DynamicsData dyn;
   const cg::Vector6 xd = (cg::Vector6() << 0.05, -0.02, 0.03, 0.1, 0.0, -0.1).finished();
   std::array<double, 7> qd{};
-  CallTimer timer;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const auto& q = qs[k++ % qs.size()];
-    timer.time([&] {
-      cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
-      const cg::IkResult r =
-          cg::redundant_ik(panda(), data, dyn, std::span(q.data(), 7), xd, {}, qd);
-      benchmark::DoNotOptimize(r);
-    });
+  over_configurations(state, nothing, [&](auto q, auto& data, auto& dyn) {
+    fk(q, data, dyn);
+    const cg::IkResult r = cg::redundant_ik(panda(), data, dyn, q, xd, {}, qd);
+    benchmark::DoNotOptimize(r);
     benchmark::DoNotOptimize(qd.data());
-  }
-  timer.report(state);
+  });
 }
 
 // ---- the same with forward kinematics inside the timed call, as KDL's solvers do
 void BM_FkAndJacobian(benchmark::State& state) {
-  const auto qs = configurations();
-  cg::RobotData data;
-  cg::DynamicsData dyn;
-  CallTimer timer;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const auto& q = qs[k++ % qs.size()];
-    timer.time([&] {
-      cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
-      cg::point_jacobian(panda(), data, 7, data.X_BL[7].translation(), dyn.J);
-    });
+  over_configurations(state, nothing, [](auto q, auto& data, auto& dyn) {
+    fk(q, data, dyn);
+    cg::point_jacobian(panda(), data, 7, data.X_BL[7].translation(), dyn.J);
     benchmark::DoNotOptimize(dyn.J.data());
-  }
-  timer.report(state);
+  });
 }
 
 void BM_FkAndInertiaMatrix(benchmark::State& state) {
-  const auto qs = configurations();
-  cg::RobotData data;
-  cg::DynamicsData dyn;
-  CallTimer timer;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const auto& q = qs[k++ % qs.size()];
-    timer.time([&] {
-      cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
-      cg::inertia_matrix(panda(), data, dyn);
-    });
+  over_configurations(state, nothing, [](auto q, auto& data, auto& dyn) {
+    fk(q, data, dyn);
+    cg::inertia_matrix(panda(), data, dyn);
     benchmark::DoNotOptimize(dyn.B.data());
-  }
-  timer.report(state);
+  });
 }
 
 void BM_FkAndGravityTorques(benchmark::State& state) {
-  const auto qs = configurations();
-  cg::RobotData data;
-  cg::DynamicsData dyn;
-  CallTimer timer;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const auto& q = qs[k++ % qs.size()];
-    timer.time([&] {
-      cg::forward_kinematics(panda(), data, std::span(q.data(), 7));
-      cg::gravity_torques(panda(), data, dyn);
-    });
+  over_configurations(state, nothing, [](auto q, auto& data, auto& dyn) {
+    fk(q, data, dyn);
+    cg::gravity_torques(panda(), data, dyn);
     benchmark::DoNotOptimize(dyn.g.data());
-  }
-  timer.report(state);
+  });
 }
 
 // ---- baseline: Orocos KDL 1.5 on the same chain (its solvers include forward kinematics)
+KDL::JntArray kdl_q(std::span<const double> q) {
+  KDL::JntArray out(7);
+  for (unsigned i = 0; i < 7; ++i)
+    out(i) = q[i];
+  return out;
+}
+
 void BM_Kdl_Jacobian(benchmark::State& state) {
-  const auto qs = configurations();
   const KDL::Chain chain = kdl_chain(panda());
   KDL::ChainJntToJacSolver solver(chain);
   KDL::JntArray q(7);
   KDL::Jacobian J(7);
-  CallTimer timer;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const auto& qq = qs[k++ % qs.size()];
-    for (unsigned i = 0; i < 7; ++i)
-      q(i) = qq[i];
-    timer.time([&] { solver.JntToJac(q, J); });
-    benchmark::DoNotOptimize(J.data.data());
-  }
-  timer.report(state);
+  over_configurations(
+      state, [&](auto qq, auto&, auto&) { q = kdl_q(qq); },
+      [&](auto, auto&, auto&) {
+        solver.JntToJac(q, J);
+        benchmark::DoNotOptimize(J.data.data());
+      });
 }
 
 void BM_Kdl_InertiaMatrix(benchmark::State& state) {
-  const auto qs = configurations();
   const KDL::Chain chain = kdl_chain(panda());
   KDL::ChainDynParam solver(chain, KDL::Vector(0, 0, -9.81));
   KDL::JntArray q(7);
   KDL::JntSpaceInertiaMatrix B(7);
-  CallTimer timer;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const auto& qq = qs[k++ % qs.size()];
-    for (unsigned i = 0; i < 7; ++i)
-      q(i) = qq[i];
-    timer.time([&] { solver.JntToMass(q, B); });
-    benchmark::DoNotOptimize(B.data.data());
-  }
-  timer.report(state);
+  over_configurations(
+      state, [&](auto qq, auto&, auto&) { q = kdl_q(qq); },
+      [&](auto, auto&, auto&) {
+        solver.JntToMass(q, B);
+        benchmark::DoNotOptimize(B.data.data());
+      });
 }
 
 void BM_Kdl_GravityTorques(benchmark::State& state) {
-  const auto qs = configurations();
   const KDL::Chain chain = kdl_chain(panda());
   KDL::ChainDynParam solver(chain, KDL::Vector(0, 0, -9.81));
   KDL::JntArray q(7), g(7);
-  CallTimer timer;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const auto& qq = qs[k++ % qs.size()];
-    for (unsigned i = 0; i < 7; ++i)
-      q(i) = qq[i];
-    timer.time([&] { solver.JntToGravity(q, g); });
-    benchmark::DoNotOptimize(g.data.data());
-  }
-  timer.report(state);
+  over_configurations(
+      state, [&](auto qq, auto&, auto&) { q = kdl_q(qq); },
+      [&](auto, auto&, auto&) {
+        solver.JntToGravity(q, g);
+        benchmark::DoNotOptimize(g.data.data());
+      });
 }
 
 }  // namespace
