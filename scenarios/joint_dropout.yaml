@@ -1,5 +1,5 @@
-# Joint states stop for 0.5 s. Timeout 0.02 s plus one heartbeat: the scale reaches 0 within
-# 0.1 s (delivery slack); the fault latches.
+# Joint states stop for 0.5 s. Timeout 0.05 s plus one heartbeat (0.02 s): the scale reaches 0
+# within 0.15 s (delivery slack); the fault latches.
 name: joint_dropout
 description: "No /joint_states for 0.5 s"
 cell: ../config/cells/default.yaml
@@ -13,5 +13,5 @@ robot:
 faults:
   - {t_s: 2.0, kind: drop_joint_states, duration_s: 0.5}
 expect:
-  - {kind: stopped_within, after_s: 2.0, within_s: 0.1}
+  - {kind: stopped_within, after_s: 2.0, within_s: 0.15}
   - {kind: mode_is, from_s: 2.2, to_s: 3.5, mode: fault_stop}

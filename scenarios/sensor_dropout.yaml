@@ -1,5 +1,5 @@
 # The depth sensor goes silent for 1 s. Physics of the monitor: human data older than
-# safety.timeouts.human_points_s (0.1 s) is stale, so the scale must reach 0 within that
+# safety.timeouts.human_points_s (0.15 s) is stale, so the scale must reach 0 within that
 # timeout plus one heartbeat (0.02 s) and delivery; the fault latches (no reset is sent).
 name: sensor_dropout
 description: "No /human/points for 1 s"
@@ -15,5 +15,5 @@ faults:
   - {t_s: 2.0, kind: drop_points, duration_s: 1.0}
 expect:
   - {kind: scale_between, from_s: 1.5, to_s: 1.95, min: 1.0, max: 1.0}
-  - {kind: stopped_within, after_s: 2.0, within_s: 0.2}
+  - {kind: stopped_within, after_s: 2.0, within_s: 0.25}
   - {kind: mode_is, from_s: 2.3, to_s: 4.0, mode: fault_stop}

@@ -47,7 +47,7 @@ TEST(Cli, CheckConfigPrintsResolvedCell) {
   EXPECT_EQ(j["robot"]["model"]["name"], "ur5e");
   EXPECT_EQ(j["safety"]["body_regions"].size(), 12u);
   EXPECT_EQ(j["safety"]["body_regions"][0]["transient_force_n"], "not_permitted");
-  EXPECT_EQ(j["safety"]["timeouts"]["joint_state_s"], 0.02);
+  EXPECT_EQ(j["safety"]["timeouts"]["joint_state_s"], 0.05);
 }
 
 TEST(Cli, CheckConfigBadFileExitsTwoWithTheMessage) {

@@ -63,6 +63,7 @@ scene:
 safety:
   collaboration: ssm        # ssm | ssm_pfl (PFL combined with SSM) | pfl (PFL alone)
   pfl_robot_mass: reflected # reflected (1 / u^T J B^-1 J^T u) | iso (M/2 + m_L)
+  unlabelled_region: most_restrictive  # or {height_bands: [{below_m, region}, ...]}
   timeouts:
     joint_state_s: 0.02
     human_points_s: 0.1
@@ -265,6 +266,32 @@ TEST(CellConfig, EachBadFieldIsNamed) {
     cg::test::write_temp(dir + "/robot.yaml", kRobot);
     expect_error(c, kCell, dir + "/cell.yaml", [](const auto& f) { (void)cg::load_cell(f); });
   }
+}
+
+TEST(CellConfig, UnlabelledRegionBands) {
+  cg::test::write_temp("cell_bands/robot.yaml", kRobot);
+  const std::string from = "unlabelled_region: most_restrictive";
+  const auto load = [&](const std::string& to) {
+    std::string text = kCell;
+    text.replace(text.find(from), from.size(), to);
+    const auto file = cg::test::write_temp("cell_bands/cell.yaml", text);
+    try {
+      const cg::CellConfig cell = cg::load_cell(file);
+      return std::string("ok ") + std::to_string(cell.safety.unlabelled.bands.size());
+    } catch (const cg::ConfigError& e) {
+      return std::string(e.what());
+    }
+  };
+  EXPECT_EQ(load("unlabelled_region: {height_bands: [{below_m: 0.5, region: 10}, {below_m: 1.0, "
+                 "region: 1}]}"),
+            "ok 2");
+  EXPECT_NE(load("unlabelled_region: {height_bands: [{below_m: 0.5, region: 4}]}")
+                .find("height band names region 4, which body_regions does not define"),
+            std::string::npos);
+  EXPECT_NE(load("unlabelled_region: {height_bands: [{below_m: 0.9, region: 10}, {below_m: 0.5, "
+                 "region: 1}]}")
+                .find("bands must rise from band to band"),
+            std::string::npos);
 }
 
 TEST(CellConfig, StoppingTableMustNotDecrease) {

@@ -111,3 +111,14 @@ TEST(ReflectedMass, SeedPrClosedForm) {
   EXPECT_TRUE(std::isinf(
       cg::reflected_mass(m, data, dyn, 2, data.X_BL[2].translation(), Eigen::Vector3d::UnitY())));
 }
+
+TEST(UnlabelledRegion, MostRestrictiveByDefaultOrByHeightBands) {
+  cg::UnlabelledRegionRule rule;
+  EXPECT_EQ(cg::unlabelled_region(rule, 1.0), 0);  // unknown: treated as the head
+  rule.bands = {{0.5, 12}, {0.9, 11}, {1.3, 7}};
+  EXPECT_EQ(cg::unlabelled_region(rule, 0.2), 12);
+  EXPECT_EQ(cg::unlabelled_region(rule, 0.5), 11);  // below_m is exclusive
+  EXPECT_EQ(cg::unlabelled_region(rule, 1.0), 7);
+  EXPECT_EQ(cg::unlabelled_region(rule, 1.6), 0);  // above every band
+  EXPECT_EQ(cg::unlabelled_region(rule, NAN), 0);
+}

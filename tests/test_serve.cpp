@@ -205,7 +205,7 @@ TEST_F(Serve, StaleJointStatesGiveScaleZero) {
   const auto detected = std::chrono::steady_clock::now() - stopped;
   EXPECT_EQ(s->speed_scaling, 0.0);
   EXPECT_EQ(s->mode, cg::Mode::kFaultStop);
-  // Timeout 20 ms + heartbeat 20 ms + delivery and polling slack.
+  // Timeout 50 ms + heartbeat 20 ms + delivery and polling slack.
   EXPECT_LT(detected, 500ms);
 }
 

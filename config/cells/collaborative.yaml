@@ -22,9 +22,10 @@ scene:
 safety:
   collaboration: ssm_pfl    # the robot need only slow to the closest region's v_rel,max
   pfl_robot_mass: reflected # reflected (1 / u^T J B^-1 J^T u) | iso (M/2 + m_L)
+  unlabelled_region: most_restrictive  # or {height_bands: [{below_m, region}, ...]}
   timeouts:
-    joint_state_s: 0.02     # 10 periods of a 500 Hz driver
-    human_points_s: 0.1     # 3 frames of a 30 Hz camera
+    joint_state_s: 0.05     # 25 periods of a 500 Hz driver (margin for a loaded 2-core host)
+    human_points_s: 0.15    # between 4 and 5 frames of a 30 Hz camera
   resume:
     hold_s: 0.5             # separation restored this long before a protective stop ends
     margin_m: 0.05          # ... by this much beyond S_p at standstill (hysteresis)

@@ -130,6 +130,16 @@ json to_json(const CellConfig& cell) {
            {{"collaboration", cell.safety.collaboration == Collaboration::kSsm      ? "ssm"
                               : cell.safety.collaboration == Collaboration::kSsmPfl ? "ssm_pfl"
                                                                                     : "pfl"},
+            {"unlabelled_region",
+             [&] {
+               if (cell.safety.unlabelled.bands.empty())
+                 return json("most_restrictive");
+               json bands = json::array();
+               for (const auto& b : cell.safety.unlabelled.bands) {
+                 bands.push_back({{"below_m", b.below_m}, {"region", b.region}});
+               }
+               return json{{"height_bands", bands}};
+             }()},
             {"pfl_robot_mass",
              cell.safety.pfl_robot_mass == PflRobotMass::kReflected ? "reflected" : "iso"},
             {"resume",

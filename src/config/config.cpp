@@ -184,6 +184,26 @@ SafetyParams read_safety(Map m) {
   } else {
     m.fail("collaboration", "expected ssm, ssm_pfl or pfl");
   }
+  const YAML::Node rule = m.raw("unlabelled_region");
+  if (rule.IsScalar() && rule.Scalar() == "most_restrictive") {
+    p.unlabelled.bands.clear();
+  } else {
+    Map r = m.map("unlabelled_region");
+    double last = 0.0;
+    for (Map b : r.list("height_bands")) {
+      UnlabelledRegionRule::Band band;
+      band.below_m = b.number("below_m", Range{0.0, 3.0, true, false});
+      if (!(band.below_m > last))
+        b.fail("below_m", "bands must rise from band to band");
+      last = band.below_m;
+      band.region = static_cast<std::uint8_t>(b.integer("region", 1, 255));
+      b.finish();
+      p.unlabelled.bands.push_back(band);
+    }
+    if (p.unlabelled.bands.empty())
+      r.fail("height_bands", "expected at least one band");
+    r.finish();
+  }
   const std::string mass = m.string("pfl_robot_mass");
   if (mass == "reflected") {
     p.pfl_robot_mass = PflRobotMass::kReflected;
@@ -220,6 +240,12 @@ SafetyParams read_safety(Map m) {
   }
   if (p.body_regions.empty())
     m.fail("body_regions", "expected at least one body region");
+  for (const UnlabelledRegionRule::Band& b : p.unlabelled.bands) {
+    if (!ids.count(b.region)) {
+      m.fail("unlabelled_region", "height band names region " + std::to_string(b.region) +
+                                      ", which body_regions does not define");
+    }
+  }
   m.finish();
   return p;
 }

@@ -42,4 +42,15 @@ double max_relative_speed_pressure(const BodyRegion& region, double robot_mass_k
   return pressure_max_n_per_m2 * area_m2 / std::sqrt(mu * k);
 }
 
+std::uint8_t unlabelled_region(const UnlabelledRegionRule& rule,
+                               double height_above_floor_m) noexcept {
+  if (!std::isfinite(height_above_floor_m))
+    return 0;
+  for (const UnlabelledRegionRule::Band& b : rule.bands) {
+    if (height_above_floor_m < b.below_m)
+      return b.region;
+  }
+  return 0;
+}
+
 }  // namespace cobot_guard

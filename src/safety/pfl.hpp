@@ -27,4 +27,9 @@ namespace cobot_guard {
                                                  double pressure_max_n_per_m2,
                                                  double area_m2) noexcept;
 
+/// Region id for an unlabelled point at `height_above_floor_m`: the rule's band, or 0 (unknown,
+/// treated as the most restrictive region) when there is none.
+[[nodiscard]] std::uint8_t unlabelled_region(const UnlabelledRegionRule& rule,
+                                             double height_above_floor_m) noexcept;
+
 }  // namespace cobot_guard

@@ -63,8 +63,21 @@ enum class Collaboration { kSsm, kSsmPfl, kPfl };
 /// Which robot mass enters v_rel,max.
 enum class PflRobotMass { kReflected, kIso };
 
+/// Body region of a point the cloud did not label.
+struct UnlabelledRegionRule {
+  /// Height band above the floor [m] and the region assumed below it.
+  struct Band {
+    double below_m = 0.0;
+    std::uint8_t region = 0;
+  };
+  /// Empty: the most restrictive region (no transient contact: the head). Otherwise the first
+  /// band whose `below_m` exceeds the point's height; above every band: most restrictive.
+  std::vector<Band> bands;
+};
+
 struct SafetyParams {
   Collaboration collaboration = Collaboration::kSsm;
+  UnlabelledRegionRule unlabelled;
   PflRobotMass pfl_robot_mass = PflRobotMass::kReflected;
   InputTimeouts timeouts;
   ResumeParams resume;
