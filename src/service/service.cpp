@@ -236,10 +236,18 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
                                    : v_bound;
       // PFL terms at the closest point: the body region from the cloud's labels; an unknown
       // region counts as the most restrictive (the head: no transient contact allowed).
+      // Unlabelled: the cell's rule (height bands) or, without one, the most restrictive.
+      std::uint8_t region_id = direct.region;
+      if (region_id == 0) {
+        const double z = (cell.X_WB * direct.p_human_B).z() - cell.floor_z_m;
+        region_id = unlabelled_region(cell.safety.unlabelled, z);
+      }
+      status.body_region_id = region_id;
       const BodyRegion* region = nullptr;
       for (const BodyRegion& r : cell.safety.body_regions) {
-        if (r.id == direct.region)
+        if (r.id == region_id) {
           region = &r;
+        }
       }
       const double m_reflected =
           reflected_mass(cell.robot, data, dyn, direct.link, direct.p_robot_B, u);
@@ -290,7 +298,9 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
   // moveit_servo's lesson inverted: the scale is decided here, then written once.
   status.speed_scaling = moving ? std::clamp(mi.alpha, 0.0, 1.0) : 0.0;
   if (status.mode == Mode::kReduced && status.fault_reason.empty()) {
-    status.fault_reason = "reduced by speed-and-separation monitoring";
+    status.fault_reason = status.limiting_rule == "pfl"
+                              ? "reduced to the body region's permitted contact speed (PFL)"
+                              : "reduced by speed-and-separation monitoring";
   }
 }
 
