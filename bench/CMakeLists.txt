@@ -10,7 +10,7 @@ target_include_directories(bench_model SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS}
 target_compile_definitions(bench_model PRIVATE COBOT_GUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_pipeline bench_pipeline.cpp)
-target_link_libraries(bench_pipeline PRIVATE cobot_guard::perception cobot_guard::safety cobot_guard::sim
+target_link_libraries(bench_pipeline PRIVATE cobot_guard::perception cobot_guard::safety cobot_guard::sim cobot_guard::model
                       cobot_guard::config benchmark::benchmark ${OCTOMAP_LIBRARIES})
 target_include_directories(bench_pipeline SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_compile_definitions(bench_pipeline PRIVATE COBOT_GUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -16,9 +16,11 @@
 #include <random>
 
 #include "config/config.hpp"
+#include "model/dynamics.hpp"
 #include "perception/cloud_decode.hpp"
 #include "perception/geometry.hpp"
 #include "perception/human_map.hpp"
+#include "safety/pfl.hpp"
 #include "safety/ssm.hpp"
 #include "sim/body.hpp"
 #include "sim/raycast.hpp"
@@ -168,6 +170,29 @@ void BM_FclChannelOnly(benchmark::State& state) {
   timer.report(state);
 }
 
+/// What PFL adds to the joint-state cycle: the reflected mass at the closest point (B(q), the
+/// point Jacobian, a Cholesky solve), v_rel,max of the region and the combined SSM+PFL law
+/// instead of the plain one.
+void BM_PflTerms(benchmark::State& state) {
+  const Scene& s = scene();
+  cg::DynamicsData dyn;
+  const cg::BodyRegion& hand = s.cell.safety.body_regions.at(9);
+  const Vector3d p_B = s.data.X_BL[7].translation();
+  const Vector3d u = Vector3d(1, 1, 0).normalized();
+  CallTimer timer;
+  for (auto _ : state) {
+    timer.time([&] {
+      const double m_R = cg::reflected_mass(s.cell.robot, s.data, dyn, 7, p_B, u);
+      cg::SsmInputs in;
+      in.distance_m = 0.4;
+      in.v_R_nominal_m_per_s = 0.5;
+      in.v_allowed_m_per_s = cg::max_relative_speed(hand, m_R);
+      benchmark::DoNotOptimize(cg::ssm_scale(s.cell.safety.ssm, in));
+    });
+  }
+  timer.report(state);
+}
+
 /// Lower bound: capsule axis to voxel centres, brute force, nothing else.
 void BM_LowerBound_CentreDistance(benchmark::State& state) {
   BuiltMap built(320, 240);
@@ -236,6 +261,7 @@ BENCHMARK(BM_Baseline_InsertPointCloud)
 BENCHMARK(BM_JointStateCycle)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DirectChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FclChannelOnly)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PflTerms)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LowerBound_CentreDistance)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();
