@@ -118,3 +118,25 @@ TEST(Scenario, PflFinishesTheTaskThatSsmCannot) {
     EXPECT_LE(c["relative_speed_m_per_s"].get<double>(), 1.32);
   }
 }
+
+// replay: the simulated cell against a separately running serve (another process).
+TEST(Scenario, ReplayAgainstARunningServe) {
+  cg::test::ChildProcess serve(
+      {cg::test::binary_path().string(), "serve", "--config",
+       cg::test::source_path("config/cells/default.yaml").string(), "--domain", "146"},
+      ::testing::TempDir() + "replay_serve.log");
+  const auto r =
+      cg::test::run_command({cg::test::binary_path().string(), "replay",
+                             cg::test::source_path("scenarios/standing_still.yaml").string(),
+                             "--json", "--domain", "146"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(r.out)["passed"].get<bool>());
+  EXPECT_EQ(serve.terminate(), 0);
+  // A monitor that replay did not start cannot be killed by it.
+  const auto killed = cg::test::run_command(
+      {cg::test::binary_path().string(), "replay",
+       cg::test::source_path("scenarios/monitor_killed.yaml").string(), "--domain", "146"});
+  EXPECT_EQ(killed.exit_code, 2);
+  EXPECT_NE(killed.err.find("kill_monitor needs `cobot-guard run`"), std::string::npos)
+      << killed.err;
+}

@@ -14,6 +14,9 @@ int cmd_identify(const std::string& robot_file, const std::string& log_file, int
 /// `run [SCENARIO.yaml...] [--json]`: exit 0 only if every expectation of every scenario holds.
 int cmd_run(const std::vector<std::string>& scenarios, bool json, int domain);
 
+/// `replay SCENARIO.yaml --domain N`: the simulated cell only, against a running `serve`.
+int cmd_replay(const std::string& scenario, bool json, int domain);
+
 int cmd_calibrate(const std::string& robot_file, const std::string& measurements_file,
                   const std::string& output_file, double threshold);
 

@@ -486,6 +486,21 @@ int main(int argc, char** argv) {
   run->add_option("--domain", run_domain, "DDS domain (default: a private one per process)")
       ->check(CLI::Range(0, 232));
 
+  std::string replay_file;
+  bool replay_json = false;
+  int replay_domain = 0;
+  auto* replay = app.add_subcommand(
+      "replay",
+      "Publish a scenario's simulated cell against a running `serve` and check its "
+      "expectations (real time)");
+  replay->add_option("SCENARIO", replay_file, "Scenario YAML")
+      ->required()
+      ->check(CLI::ExistingFile);
+  replay->add_flag("--json", replay_json, "One JSON summary object");
+  replay->add_option("--domain", replay_domain, "DDS domain of the running serve")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+
   DdsOptions reset_dds;
   double reset_timeout_s = 5.0;
   auto* reset =
@@ -544,6 +559,9 @@ int main(int argc, char** argv) {
     }
     if (run->parsed()) {
       return cg::app::cmd_run(run_files, run_json, run_domain);
+    }
+    if (replay->parsed()) {
+      return cg::app::cmd_replay(replay_file, replay_json, replay_domain);
     }
     if (reset->parsed()) {
       return cmd_reset(reset_dds, reset_timeout_s);

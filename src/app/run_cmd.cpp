@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "app/commands.hpp"
 #include "app/json_out.hpp"
@@ -14,63 +15,82 @@
 
 namespace cobot_guard::app {
 
+namespace {
+
+bool run_one(const std::string& f, const RunOptions& o, bool json) {
+  const Scenario sc = load_scenario(f);
+  RunResult r;
+  try {
+    r = run_scenario(sc, o);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(f + ": " + e.what());
+  }
+  nlohmann::json contacts = nlohmann::json::array();
+  for (const ContactEvent& c : r.contacts) {
+    contacts.push_back({{"t_s", c.t_s},
+                        {"body_region", c.body_region},
+                        {"relative_speed_m_per_s", c.relative_speed_m_per_s}});
+  }
+  nlohmann::json expectations = nlohmann::json::array();
+  for (const ExpectationResult& x : r.expectations) {
+    expectations.push_back({{"kind", x.kind},
+                            {"line", x.line},
+                            {"passed", x.passed},
+                            {"measured", number(x.measured)},
+                            {"detail", x.detail}});
+  }
+  const nlohmann::json out = {
+      {"scenario", r.scenario},
+      {"file", f},
+      {"passed", r.passed},
+      {"min_true_separation_m", number(r.min_true_separation_m)},
+      {"min_speed_scaling", r.min_speed_scaling},
+      {"mean_speed_scaling", r.mean_speed_scaling},
+      {"time_stopped_s", r.time_stopped_s},
+      {"task_time_s", r.task_time_s < 0 ? nlohmann::json(nullptr) : nlohmann::json(r.task_time_s)},
+      {"nominal_task_time_s", r.nominal_task_time_s},
+      {"contacts", contacts},
+      {"expectations", expectations},
+      {"max_cycle_latency_ms", r.max_cycle_latency_ms}};
+  if (json) {
+    std::cout << out.dump() << "\n" << std::flush;
+  } else {
+    std::cout << (r.passed ? "PASS " : "FAIL ") << r.scenario << " (" << f << ")\n";
+    for (const ExpectationResult& x : r.expectations) {
+      std::cout << "  " << (x.passed ? "ok   " : "FAIL ") << x.kind << " (line " << x.line
+                << "): measured " << x.measured << (x.detail.empty() ? "" : ", " + x.detail)
+                << "\n";
+    }
+    std::cout << "  min true separation " << r.min_true_separation_m << " m, mean scale "
+              << r.mean_speed_scaling << ", stopped " << r.time_stopped_s << " s, task "
+              << (r.task_time_s < 0 ? std::string("unfinished") : std::to_string(r.task_time_s))
+              << " s of nominal " << r.nominal_task_time_s << " s, " << r.contacts.size()
+              << " contact(s), max cycle " << r.max_cycle_latency_ms << " ms\n"
+              << std::flush;
+  }
+  return r.passed;
+}
+
+}  // namespace
+
 int cmd_run(const std::vector<std::string>& files, bool json, int domain) {
   std::vector<std::string> list = files;
   if (list.empty())
     list.push_back(std::string(COBOT_GUARD_SOURCE_DIR) + "/scenarios/demo.yaml");
+  RunOptions o;
+  // A private domain per process, so parallel runs do not meet.
+  o.domain = domain >= 0 ? domain : 100 + static_cast<int>(::getpid() % 120);
   bool all = true;
-  for (const std::string& f : list) {
-    const Scenario sc = load_scenario(f);
-    RunOptions o;
-    // A private domain per process, so parallel runs do not meet.
-    o.domain = domain >= 0 ? domain : 100 + static_cast<int>(::getpid() % 120);
-    const RunResult r = run_scenario(sc, o);
-    all = all && r.passed;
-    nlohmann::json contacts = nlohmann::json::array();
-    for (const ContactEvent& c : r.contacts) {
-      contacts.push_back({{"t_s", c.t_s},
-                          {"body_region", c.body_region},
-                          {"relative_speed_m_per_s", c.relative_speed_m_per_s}});
-    }
-    nlohmann::json expectations = nlohmann::json::array();
-    for (const ExpectationResult& x : r.expectations) {
-      expectations.push_back({{"kind", x.kind},
-                              {"line", x.line},
-                              {"passed", x.passed},
-                              {"measured", number(x.measured)},
-                              {"detail", x.detail}});
-    }
-    const nlohmann::json out = {{"scenario", r.scenario},
-                                {"file", f},
-                                {"passed", r.passed},
-                                {"min_true_separation_m", number(r.min_true_separation_m)},
-                                {"min_speed_scaling", r.min_speed_scaling},
-                                {"mean_speed_scaling", r.mean_speed_scaling},
-                                {"time_stopped_s", r.time_stopped_s},
-                                {"task_time_s", r.task_time_s < 0 ? nlohmann::json(nullptr)
-                                                                  : nlohmann::json(r.task_time_s)},
-                                {"nominal_task_time_s", r.nominal_task_time_s},
-                                {"contacts", contacts},
-                                {"expectations", expectations},
-                                {"max_cycle_latency_ms", r.max_cycle_latency_ms}};
-    if (json) {
-      std::cout << out.dump() << "\n" << std::flush;
-    } else {
-      std::cout << (r.passed ? "PASS " : "FAIL ") << r.scenario << " (" << f << ")\n";
-      for (const ExpectationResult& x : r.expectations) {
-        std::cout << "  " << (x.passed ? "ok   " : "FAIL ") << x.kind << " (line " << x.line
-                  << "): measured " << x.measured << (x.detail.empty() ? "" : ", " + x.detail)
-                  << "\n";
-      }
-      std::cout << "  min true separation " << r.min_true_separation_m << " m, mean scale "
-                << r.mean_speed_scaling << ", stopped " << r.time_stopped_s << " s, task "
-                << (r.task_time_s < 0 ? std::string("unfinished") : std::to_string(r.task_time_s))
-                << " s of nominal " << r.nominal_task_time_s << " s, " << r.contacts.size()
-                << " contact(s), max cycle " << r.max_cycle_latency_ms << " ms\n"
-                << std::flush;
-    }
-  }
+  for (const std::string& f : list)
+    all = run_one(f, o, json) && all;
   return all ? 0 : 1;
+}
+
+int cmd_replay(const std::string& scenario, bool json, int domain) {
+  RunOptions o;
+  o.domain = domain;
+  o.start_service = false;
+  return run_one(scenario, o, json) ? 0 : 1;
 }
 
 }  // namespace cobot_guard::app

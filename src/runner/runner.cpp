@@ -6,6 +6,7 @@
 #include <limits>
 #include <optional>
 #include <random>
+#include <stdexcept>
 #include <thread>
 
 #include "core/clock.hpp"
@@ -154,13 +155,26 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
   const std::size_t n = cell.robot.dof();
   const std::filesystem::path xml =
       !options.dds_config.empty() ? options.dds_config : cell.dds_config;
+  if (!options.start_service) {
+    for (const ScenarioFault& f : sc.faults) {
+      if (f.kind == "kill_monitor") {
+        throw std::invalid_argument(
+            "kill_monitor needs `cobot-guard run` (replay cannot stop "
+            "a monitor it did not start)");
+      }
+    }
+  }
   ServiceOptions so;
   so.domain = options.domain;
   so.dds_config = xml;
-  auto service = std::make_unique<Service>(cell, so);
+  std::unique_ptr<Service> service;
   std::atomic<bool> stop_monitor{false};
-  std::thread monitor([&] { service->run(stop_monitor); });
-  bool monitor_running = true;
+  std::thread monitor;
+  if (options.start_service) {
+    service = std::make_unique<Service>(cell, so);
+    monitor = std::thread([&] { service->run(stop_monitor); });
+  }
+  bool monitor_running = options.start_service;
 
   transport::Participant p(options.domain, xml);
   transport::Writer<JointStateSample> joints(p, "/joint_states", transport::qos::command_input());
@@ -175,6 +189,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
          (joints.matched_subscribers() == 0 || points.matched_subscribers() == 0 ||
           scaling.publishers().matched == 0)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (!options.start_service && scaling.publishers().matched == 0) {
+    throw std::invalid_argument("no monitor publishes /safety/speed_scaling on domain " +
+                                std::to_string(options.domain) + " (start cobot-guard serve)");
   }
 
   std::vector<sim::TrajectoryPoint> traj;
@@ -322,7 +340,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     s.speed_scaling = fresh ? received_scale : 0.0;
     s.measured_distance_m = have_status ? st.min_distance_m : kNaN;
     s.protective_distance_m = have_status ? st.protective_distance_m : kNaN;
-    s.mode = have_status && monitor_running ? mode_name(st.mode) : "none";
+    const bool monitor_alive = options.start_service ? monitor_running : fresh;
+    s.mode = have_status && monitor_alive ? mode_name(st.mode) : "none";
     if (have_status)
       r.max_cycle_latency_ms = std::max(r.max_cycle_latency_ms, st.cycle_latency_s * 1e3);
     r.min_speed_scaling = std::min(r.min_speed_scaling, s.speed_scaling);

@@ -16,6 +16,9 @@ struct RunOptions {
   int domain = 0;
   std::filesystem::path dds_config;  ///< empty: the cell's, else Cyclone defaults
   double robot_rate_hz = 500.0;
+  /// false: `replay` against a monitor already running on the domain (`cobot-guard serve`);
+  /// a kill_monitor fault cannot be applied then and is refused.
+  bool start_service = true;
 };
 
 struct ContactEvent {
@@ -57,7 +60,8 @@ struct RunResult {
   std::vector<RunSample> timeline;
 };
 
-/// Throws transport::DdsError when DDS cannot be set up.
+/// Throws transport::DdsError when DDS cannot be set up, std::invalid_argument when the
+/// scenario cannot be run this way (kill_monitor in replay) or no monitor answers in replay.
 [[nodiscard]] RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
 
 }  // namespace cobot_guard
