@@ -96,6 +96,29 @@ TEST(Scenario, RunJsonSummaryHasTheDocumentedFields) {
   EXPECT_EQ(j["expectations"][0]["kind"], "no_contact");
 }
 
+TEST(Scenario, RunWritesTheHtmlReport) {
+  const std::string cell = cg::test::source_path("config/cells/default.yaml").string();
+  const auto file = cg::test::write_temp("report_scenario.yaml", valid(cell));
+  const auto html = cg::test::write_temp("report.html", "");
+  const auto r = cg::test::run_command({cg::test::binary_path().string(), "run", file.string(),
+                                        "--report", html.string(), "--domain", "145"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::string text = cg::test::read_text(html);
+  const auto count = [&](const std::string& needle) {
+    std::size_t n = 0;
+    for (std::size_t at = text.find(needle); at != std::string::npos;
+         at = text.find(needle, at + 1)) {
+      ++n;
+    }
+    return n;
+  };
+  EXPECT_EQ(count("<svg"), 3u);  // distance plot, scale plot, top view
+  EXPECT_GE(count("<polyline"), 4u);
+  EXPECT_EQ(count("<h2>t "), 1u);
+  EXPECT_NE(text.find("<td>no_contact</td>"), std::string::npos);
+  EXPECT_EQ(text.find("<script"), std::string::npos);  // self-contained, nothing runs
+}
+
 // ISO/TS 15066 combined with PFL lets close collaboration go faster (issue: "the task finishes
 // faster than under pure SSM"): the same hand in the path stops the robot under SSM and lets it
 // finish, touching the hand within its limit, under SSM with PFL.

@@ -483,6 +483,9 @@ int main(int argc, char** argv) {
   run->add_option("SCENARIO", run_files, "Scenario YAML files (docs/formats.md)")
       ->check(CLI::ExistingFile);
   run->add_flag("--json", run_json, "One JSON summary object per scenario per line");
+  std::string run_report;
+  run->add_option("--report", run_report,
+                  "Write an HTML report: distance, S_p, scale and mode over time, top view");
   run->add_option("--domain", run_domain, "DDS domain (default: a private one per process)")
       ->check(CLI::Range(0, 232));
 
@@ -558,7 +561,7 @@ int main(int argc, char** argv) {
       return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz, feed_walk);
     }
     if (run->parsed()) {
-      return cg::app::cmd_run(run_files, run_json, run_domain);
+      return cg::app::cmd_run(run_files, run_json, run_domain, run_report);
     }
     if (replay->parsed()) {
       return cg::app::cmd_replay(replay_file, replay_json, replay_domain);

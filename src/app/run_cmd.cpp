@@ -4,12 +4,14 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "app/commands.hpp"
 #include "app/json_out.hpp"
+#include "app/report.hpp"
 #include "config/scenario.hpp"
 #include "runner/runner.hpp"
 
@@ -17,7 +19,8 @@ namespace cobot_guard::app {
 
 namespace {
 
-bool run_one(const std::string& f, const RunOptions& o, bool json) {
+bool run_one(const std::string& f, const RunOptions& o, bool json,
+             std::vector<ReportEntry>* report) {
   const Scenario sc = load_scenario(f);
   RunResult r;
   try {
@@ -68,12 +71,25 @@ bool run_one(const std::string& f, const RunOptions& o, bool json) {
               << " contact(s), max cycle " << r.max_cycle_latency_ms << " ms\n"
               << std::flush;
   }
-  return r.passed;
+  const bool passed = r.passed;
+  if (report != nullptr)
+    report->push_back({sc, std::move(r)});
+  return passed;
+}
+
+void write_report(const std::string& file, const std::vector<ReportEntry>& entries) {
+  if (file.empty())
+    return;
+  std::ofstream out(file);
+  out << html_report(entries);
+  if (!out)
+    throw std::runtime_error("cannot write the report " + file);
 }
 
 }  // namespace
 
-int cmd_run(const std::vector<std::string>& files, bool json, int domain) {
+int cmd_run(const std::vector<std::string>& files, bool json, int domain,
+            const std::string& report_file) {
   std::vector<std::string> list = files;
   if (list.empty())
     list.push_back(std::string(COBOT_GUARD_SOURCE_DIR) + "/scenarios/demo.yaml");
@@ -81,8 +97,11 @@ int cmd_run(const std::vector<std::string>& files, bool json, int domain) {
   // A private domain per process, so parallel runs do not meet.
   o.domain = domain >= 0 ? domain : 100 + static_cast<int>(::getpid() % 120);
   bool all = true;
-  for (const std::string& f : list)
-    all = run_one(f, o, json) && all;
+  std::vector<ReportEntry> report;
+  for (const std::string& f : list) {
+    all = run_one(f, o, json, report_file.empty() ? nullptr : &report) && all;
+  }
+  write_report(report_file, report);
   return all ? 0 : 1;
 }
 
@@ -90,7 +109,7 @@ int cmd_replay(const std::string& scenario, bool json, int domain) {
   RunOptions o;
   o.domain = domain;
   o.start_service = false;
-  return run_one(scenario, o, json) ? 0 : 1;
+  return run_one(scenario, o, json, nullptr) ? 0 : 1;
 }
 
 }  // namespace cobot_guard::app
