@@ -7,6 +7,7 @@ add_executable(bench_model bench_model.cpp)
 target_link_libraries(bench_model PRIVATE cobot_guard::model cobot_guard::config
                       benchmark::benchmark ${orocos_kdl_LIBRARIES})
 target_include_directories(bench_model SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_include_directories(bench_model PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/kdl_chain.hpp
 target_compile_definitions(bench_model PRIVATE COBOT_GUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_pipeline bench_pipeline.cpp)

@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include "call_timer.hpp"
+#include "support/kdl_chain.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -41,23 +42,6 @@ std::vector<std::array<double, cg::kMaxJoints>> configurations() {
 }
 
 using cobot_guard::bench::CallTimer;
-
-KDL::Chain kdl_chain(const cg::RobotModel& m) {
-  KDL::Chain chain;
-  for (std::size_t i = 0; i < m.dof(); ++i) {
-    const cg::JointModel& j = m.joints[i];
-    const cg::LinkInertia& li = m.links[i].inertia;
-    const Eigen::Matrix3d& I = li.I_Com_L;
-    const KDL::RigidBodyInertia inertia(
-        li.mass_kg, KDL::Vector(li.p_LCom.x(), li.p_LCom.y(), li.p_LCom.z()),
-        KDL::RotationalInertia(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)));
-    chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
-                                  KDL::Frame::DH_Craig1989(j.a_m, j.alpha_rad, 0.0, 0.0)));
-    chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ),
-                                  KDL::Frame::DH_Craig1989(0.0, 0.0, j.d_m, j.theta_rad), inertia));
-  }
-  return chain;
-}
 
 /// Times `call(q, data, dyn)` per call over the 256 configurations; `prepare` runs untimed
 /// before each call (forward kinematics where the timed call needs it).
@@ -166,7 +150,7 @@ KDL::JntArray kdl_q(std::span<const double> q) {
 }
 
 void BM_Kdl_Jacobian(benchmark::State& state) {
-  const KDL::Chain chain = kdl_chain(panda());
+  const KDL::Chain chain = cg::test::kdl_chain(panda());
   KDL::ChainJntToJacSolver solver(chain);
   KDL::JntArray q(7);
   KDL::Jacobian J(7);
@@ -179,7 +163,7 @@ void BM_Kdl_Jacobian(benchmark::State& state) {
 }
 
 void BM_Kdl_InertiaMatrix(benchmark::State& state) {
-  const KDL::Chain chain = kdl_chain(panda());
+  const KDL::Chain chain = cg::test::kdl_chain(panda());
   KDL::ChainDynParam solver(chain, KDL::Vector(0, 0, -9.81));
   KDL::JntArray q(7);
   KDL::JntSpaceInertiaMatrix B(7);
@@ -192,7 +176,7 @@ void BM_Kdl_InertiaMatrix(benchmark::State& state) {
 }
 
 void BM_Kdl_GravityTorques(benchmark::State& state) {
-  const KDL::Chain chain = kdl_chain(panda());
+  const KDL::Chain chain = cg::test::kdl_chain(panda());
   KDL::ChainDynParam solver(chain, KDL::Vector(0, 0, -9.81));
   KDL::JntArray q(7), g(7);
   over_configurations(

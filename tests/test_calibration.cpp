@@ -11,6 +11,7 @@
 
 #include "config/config.hpp"
 #include "model/calibration.hpp"
+#include "support/robot_helpers.hpp"
 #include "support/test_support.hpp"
 
 namespace cg = cobot_guard;
@@ -19,15 +20,6 @@ namespace {
 
 cg::RobotModel robot(const std::string& name) {
   return cg::load_robot_model(cg::test::source_path("config/robots/" + name + ".yaml"));
-}
-
-std::vector<double> random_q(const cg::RobotModel& m, std::mt19937& rng) {
-  std::vector<double> q(m.dof());
-  for (std::size_t i = 0; i < m.dof(); ++i) {
-    q[i] = std::uniform_real_distribution<double>(0.8 * m.joints[i].position_min,
-                                                  0.8 * m.joints[i].position_max)(rng);
-  }
-  return q;
 }
 
 Eigen::Isometry3d tool(const cg::RobotModel& m, const std::vector<double>& q) {
@@ -55,7 +47,7 @@ std::vector<cg::PoseMeasurement> measure(const cg::RobotModel& real, int count, 
   std::vector<cg::PoseMeasurement> out;
   for (int k = 0; k < count; ++k) {
     cg::PoseMeasurement m;
-    m.q = random_q(real, rng);
+    m.q = cg::test::random_q(real, rng, 0.8);
     m.X_BT = tool(real, m.q);
     m.X_BT.translation() += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
     const Eigen::Vector3d w(noise(rng), noise(rng), noise(rng));
@@ -78,7 +70,7 @@ TEST(CalibrationMatrix, FirstJointColumnsAreClosedForms) {
   const cg::RobotModel m = robot("ur5e");
   std::mt19937 rng(cg::test::test_seed());
   for (int k = 0; k < 10; ++k) {
-    const std::vector<double> q = random_q(m, rng);
+    const std::vector<double> q = cg::test::random_q(m, rng, 0.8);
     const Eigen::MatrixXd Phi = cg::calibration_matrix(m, q);
     ASSERT_EQ(Phi.rows(), 6);
     ASSERT_EQ(Phi.cols(), 24);
@@ -113,7 +105,7 @@ TEST_P(Calibrate, RecoversPerturbedDhFromNoisyMeasurements) {
   EXPECT_LT(r.orientation_rms_after_rad, 6e-5) << GetParam();
   // On poses not used for calibrating, the calibrated model predicts the real robot.
   for (int k = 0; k < 20; ++k) {
-    const std::vector<double> q = random_q(nominal, rng);
+    const std::vector<double> q = cg::test::random_q(nominal, rng, 0.8);
     const Eigen::Isometry3d real_pose = tool(real, q);
     const auto e = cg::pose_error(real_pose, tool(r.calibrated, q));
     EXPECT_LT(e.head<3>().norm(), 5e-5) << GetParam();
@@ -196,7 +188,7 @@ TEST(CalibrateCommand, WritesALoadableCorrectedModel) {
   EXPECT_LT(j["residual_after"]["position_rms_m"].get<double>(), 6e-5);
   const cg::RobotModel calibrated = cg::load_robot_model(yaml);
   for (int k = 0; k < 10; ++k) {
-    const std::vector<double> q = random_q(nominal, rng);
+    const std::vector<double> q = cg::test::random_q(nominal, rng, 0.8);
     EXPECT_LT((tool(calibrated, q).translation() - tool(real, q).translation()).norm(), 5e-5);
   }
   // Everything else of the model survives the round trip.

@@ -16,6 +16,8 @@
 #include "config/config.hpp"
 #include "model/dynamics.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/kdl_chain.hpp"
+#include "support/robot_helpers.hpp"
 #include "support/test_support.hpp"
 
 namespace cg = cobot_guard;
@@ -27,15 +29,6 @@ namespace {
 
 cg::RobotModel robot(const std::string& name) {
   return cg::load_robot_model(cg::test::source_path("config/robots/" + name + ".yaml"));
-}
-
-std::vector<double> random_q(const cg::RobotModel& m, std::mt19937& rng) {
-  std::vector<double> q(m.dof());
-  for (std::size_t i = 0; i < m.dof(); ++i) {
-    q[i] = std::uniform_real_distribution<double>(m.joints[i].position_min,
-                                                  m.joints[i].position_max)(rng);
-  }
-  return q;
 }
 
 std::vector<double> random_vec(std::size_t n, double scale, std::mt19937& rng) {
@@ -102,7 +95,7 @@ TEST(SeedPr, InertiaGravityAndRegressorMatchTheSeed) {
   const double m1 = 8.0, m2 = 3.0, l2 = 0.35, I2 = 0.12, g = 9.81;
   std::mt19937 rng(cg::test::test_seed());
   for (int trial = 0; trial < 100; ++trial) {
-    const std::vector<double> q = random_q(m, rng);
+    const std::vector<double> q = cg::test::random_q(m, rng);
     const double c2 = std::cos(q[1]);
     const Computed c = jacobian_path(m, q);
     // seed Ex.1.1
@@ -130,7 +123,7 @@ TEST_P(General, JacobianMatchesFiniteDifferencesOfKinematics) {
   cg::RobotData data, dp, dm;
   cg::DynamicsData dyn;
   for (int trial = 0; trial < 20; ++trial) {
-    const std::vector<double> q = random_q(model, rng);
+    const std::vector<double> q = cg::test::random_q(model, rng);
     cg::forward_kinematics(model, data, q);
     for (std::size_t link = 1; link <= n; ++link) {
       const Vector3d p_L(0.05, -0.03, 0.1);  // a point fixed on the link
@@ -158,7 +151,7 @@ TEST_P(General, JacobianMatchesFiniteDifferencesOfKinematics) {
 TEST_P(General, InertiaMatrixEqualsNewtonEulerWithUnitAccelerations) {
   const std::size_t n = model.dof();
   for (int trial = 0; trial < 20; ++trial) {
-    const std::vector<double> q = random_q(model, rng);
+    const std::vector<double> q = cg::test::random_q(model, rng);
     const Computed c = jacobian_path(model, q);
     for (std::size_t j = 0; j < n; ++j) {
       std::vector<double> e(n, 0.0);
@@ -176,7 +169,7 @@ TEST_P(General, InertiaMatrixEqualsNewtonEulerWithUnitAccelerations) {
 TEST_P(General, GravityIsTheGradientOfPotentialEnergyAndNewtonEulerAtRest) {
   const std::size_t n = model.dof();
   for (int trial = 0; trial < 20; ++trial) {
-    const std::vector<double> q = random_q(model, rng);
+    const std::vector<double> q = cg::test::random_q(model, rng);
     const Computed c = jacobian_path(model, q);
     const double h = 1e-6;
     for (std::size_t j = 0; j < n; ++j) {
@@ -196,7 +189,7 @@ TEST_P(General, KineticEnergyIsHalfQdBQd) {
   cg::RobotData data;
   cg::DynamicsData dyn;
   for (int trial = 0; trial < 20; ++trial) {
-    const std::vector<double> q = random_q(model, rng);
+    const std::vector<double> q = cg::test::random_q(model, rng);
     const std::vector<double> qd = random_vec(n, 2.0, rng);
     cg::forward_kinematics(model, data, q);
     const double T = cg::kinetic_energy(model, data, dyn, qd);
@@ -214,7 +207,7 @@ TEST_P(General, CoriolisMatchesChristoffelAndBdotMinus2CIsSkew) {
   cg::RobotData data;
   cg::DynamicsData dyn;
   for (int trial = 0; trial < 10; ++trial) {
-    const std::vector<double> q = random_q(model, rng);
+    const std::vector<double> q = cg::test::random_q(model, rng);
     const std::vector<double> qd = random_vec(n, 1.5, rng);
     std::vector<MatrixXd> dB(n);
     const double h = 1e-6;
@@ -251,7 +244,7 @@ TEST_P(General, FullModelIsTheSumOfItsTerms) {
   cg::RobotData data;
   cg::DynamicsData dyn;
   for (int trial = 0; trial < 20; ++trial) {
-    const std::vector<double> q = random_q(model, rng);
+    const std::vector<double> q = cg::test::random_q(model, rng);
     const std::vector<double> qd = random_vec(n, 1.5, rng);
     const std::vector<double> qdd = random_vec(n, 4.0, rng);
     const Computed c = jacobian_path(model, q);
@@ -289,46 +282,20 @@ TEST_P(General, NothingAllocates) {
 INSTANTIATE_TEST_SUITE_P(Robots, General, ::testing::Values("seed_pr", "ur5e", "panda"));
 
 // ---------------------------------------------------------------- Orocos KDL as an oracle
-namespace {
-
-KDL::Chain kdl_dynamic_chain(const cg::RobotModel& m) {
-  KDL::Chain chain;
-  for (std::size_t i = 0; i < m.dof(); ++i) {
-    const cg::JointModel& j = m.joints[i];
-    const cg::LinkInertia& li = m.links[i].inertia;
-    const Eigen::Matrix3d& I = li.I_Com_L;
-    const KDL::RigidBodyInertia inertia(
-        li.mass_kg, KDL::Vector(li.p_LCom.x(), li.p_LCom.y(), li.p_LCom.z()),
-        KDL::RotationalInertia(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)));
-    const KDL::Joint joint(j.type == cg::JointType::kRevolute ? KDL::Joint::RotZ
-                                                              : KDL::Joint::TransZ);
-    if (m.convention == cg::DhConvention::kStandard) {
-      chain.addSegment(
-          KDL::Segment(joint, KDL::Frame::DH(j.a_m, j.alpha_rad, j.d_m, j.theta_rad), inertia));
-    } else {
-      chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
-                                    KDL::Frame::DH_Craig1989(j.a_m, j.alpha_rad, 0.0, 0.0)));
-      chain.addSegment(
-          KDL::Segment(joint, KDL::Frame::DH_Craig1989(0.0, 0.0, j.d_m, j.theta_rad), inertia));
-    }
-  }
-  return chain;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 class AgainstKdl : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(AgainstKdl, InertiaCoriolisGravity) {
   const cg::RobotModel m = robot(GetParam());  // no payload: KDL's chain carries links only
-  const KDL::Chain chain = kdl_dynamic_chain(m);
+  const KDL::Chain chain = cg::test::kdl_chain(m);
   KDL::ChainDynParam kdl(chain, KDL::Vector(m.g_B.x(), m.g_B.y(), m.g_B.z()));
   std::mt19937 rng(cg::test::test_seed());
   const unsigned n = chain.getNrOfJoints();
   cg::RobotData data;
   cg::DynamicsData dyn;
   for (int trial = 0; trial < 50; ++trial) {
-    const std::vector<double> q = random_q(m, rng);
+    const std::vector<double> q = cg::test::random_q(m, rng);
     const std::vector<double> qd = random_vec(m.dof(), 1.5, rng);
     KDL::JntArray kq(n), kqd(n), kc(n), kg(n);
     for (unsigned i = 0; i < n; ++i) {

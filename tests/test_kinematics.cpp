@@ -15,6 +15,7 @@
 #include "config/config.hpp"
 #include "model/robot_model.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/kdl_chain.hpp"
 #include "support/test_support.hpp"
 
 namespace cg = cobot_guard;
@@ -23,30 +24,6 @@ namespace {
 
 cg::RobotModel robot(const std::string& name) {
   return cg::load_robot_model(cg::test::source_path("config/robots/" + name + ".yaml"));
-}
-
-/// KDL chain from the DH rows, built with KDL's own frame algebra.
-KDL::Chain kdl_chain(const cg::RobotModel& m) {
-  KDL::Chain chain;
-  const auto kdl_joint = [](const cg::JointModel& j) {
-    return KDL::Joint(j.type == cg::JointType::kRevolute ? KDL::Joint::RotZ : KDL::Joint::TransZ);
-  };
-  if (m.convention == cg::DhConvention::kStandard) {
-    // Segment = joint about z_{i-1}, then Frame::DH(a, alpha, d, theta0).
-    for (const cg::JointModel& j : m.joints) {
-      chain.addSegment(
-          KDL::Segment(kdl_joint(j), KDL::Frame::DH(j.a_m, j.alpha_rad, j.d_m, j.theta_rad)));
-    }
-  } else {
-    // Craig: Rx(alpha_{i-1}) Tx(a_{i-1}) then the joint about z_i, then Rz(theta0) Tz(d_i).
-    for (const cg::JointModel& j : m.joints) {
-      chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
-                                    KDL::Frame::DH_Craig1989(j.a_m, j.alpha_rad, 0.0, 0.0)));
-      chain.addSegment(
-          KDL::Segment(kdl_joint(j), KDL::Frame::DH_Craig1989(0.0, 0.0, j.d_m, j.theta_rad)));
-    }
-  }
-  return chain;
 }
 
 Eigen::Matrix4d to_eigen(const KDL::Frame& f) {
@@ -94,7 +71,7 @@ class AgainstKdl : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(AgainstKdl, RandomConfigurationsWithinLimits) {
   const cg::RobotModel m = robot(GetParam());
-  const KDL::Chain chain = kdl_chain(m);
+  const KDL::Chain chain = cg::test::kdl_chain(m);
   KDL::ChainFkSolverPos_recursive solver(chain);
   std::mt19937 rng(cg::test::test_seed());
   cg::RobotData data;
@@ -113,8 +90,7 @@ TEST_P(AgainstKdl, RandomConfigurationsWithinLimits) {
     EXPECT_LT(diff.cwiseAbs().maxCoeff(), 1e-12) << GetParam() << " trial " << trial;
     // Every intermediate frame too (KDL counts segments: 2 per joint for modified DH).
     for (std::size_t i = 1; i <= m.dof(); ++i) {
-      const int segment = m.convention == cg::DhConvention::kStandard ? static_cast<int>(i)
-                                                                      : static_cast<int>(2 * i);
+      const int segment = cg::test::kdl_segment_of_frame(m, i);
       ASSERT_GE(solver.JntToCart(qk, f, segment), 0);
       EXPECT_LT((data.X_BL[i].matrix() - to_eigen(f)).cwiseAbs().maxCoeff(), 1e-12)
           << GetParam() << " frame " << i;
