@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "config/config.hpp"
+#include "core/clock.hpp"
 #include "support/test_support.hpp"
 #include "transport/transport.hpp"
 
@@ -62,6 +63,16 @@ class Feeder {
     std::lock_guard<std::mutex> lock(mutex_);
     edit(sample_);
   }
+  /// From now on joint states carry a stamp from long ago.
+  void stamp_in_the_past() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fixed_stamp_ = 1;
+  }
+  /// From now on the same bytes are re-sent (a frozen sensor).
+  void freeze() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    frozen_ = true;
+  }
   /// Breaks the cloud: its data no longer matches row_step * height.
   void truncate_cloud() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -82,11 +93,21 @@ class Feeder {
       {
         std::lock_guard<std::mutex> lock(mutex_);
         if (send_joints) {
+          sample_.stamp_ns = fixed_stamp_ >= 0 ? fixed_stamp_ : cg::wall_now_ns();
           (void)joints_.write(sample_);
           last_joint_send_ = std::chrono::steady_clock::now();
         }
-        if (send_points)
+        if (send_points) {
+          // Like a real sensor, no two frames are bit-identical (the monitor treats a repeated
+          // frame as a frozen sensor): the first point wobbles by 0.1 mm.
+          if (!frozen_ && cloud_.data.size() >= 4) {
+            float x;
+            std::memcpy(&x, cloud_.data.data(), 4);
+            x += (++frame_ % 2 == 0 ? 1e-4f : -1e-4f);
+            std::memcpy(cloud_.data.data(), &x, 4);
+          }
           (void)points_.write(cloud_);
+        }
       }
       std::this_thread::sleep_for(5ms);
     }
@@ -98,6 +119,9 @@ class Feeder {
   cg::PointCloudSample cloud_;
   std::mutex mutex_;
   std::chrono::steady_clock::time_point last_joint_send_{};
+  std::uint64_t frame_ = 0;
+  bool frozen_ = false;
+  std::int64_t fixed_stamp_ = -1;
   std::atomic<bool> quit_{false};
   std::thread thread_;
 };
@@ -315,4 +339,29 @@ TEST_F(Serve, MalformedCloudGivesScaleZeroWithTheReason) {
   EXPECT_EQ(s->speed_scaling, 0.0);
   EXPECT_EQ(s->mode, cg::Mode::kFaultStop);
   EXPECT_TRUE(service->running());  // no crash
+}
+
+TEST_F(Serve, FrozenCloudGoesStale) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  feeder->set_person({{2.0, 2.0, 1.0}, {2.0, 2.1, 1.0}});
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  feeder->freeze();
+  const auto s = wait_status([](const auto& st) {
+    return st.fault_reason.rfind("human data stale (last received ", 0) == 0;
+  });
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->speed_scaling, 0.0);
+}
+
+TEST_F(Serve, OutOfOrderJointStampsStop) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  feeder->stamp_in_the_past();
+  const auto s = wait_status([](const auto& st) {
+    return st.fault_reason == "joint state stamp older than the previous one (out of order)";
+  });
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->speed_scaling, 0.0);
 }

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <cstring>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -377,6 +378,12 @@ int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk) 
       person_cloud(cell.sensors[0], cell.X_WB.translation().x() - x, cell.X_WB.translation().y(),
                    cloud);
       cloud.stamp_ns = s.stamp_ns;
+      // A real sensor never sends two bit-identical frames (range noise); the monitor takes
+      // identical frames for a frozen sensor. Wobble the first point by 0.1 mm.
+      float x0;
+      std::memcpy(&x0, cloud.data.data(), 4);
+      x0 += (next_cloud / cloud_period) % 2 == 0 ? 1e-4f : -1e-4f;
+      std::memcpy(cloud.data.data(), &x0, 4);
       (void)points.write(cloud);
       next_cloud += cloud_period;
     }

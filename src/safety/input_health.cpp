@@ -99,6 +99,9 @@ bool inputs_healthy(const RobotModel& model, const InputHealthLimits& limits,
       case JointStateFault::kOutOfLimits:
         add_joint(reason, "joint state outside position limits at ", joint);
         break;
+      case JointStateFault::kOutOfOrder:
+        add(reason, "joint state stamp older than the previous one (out of order)");
+        break;
     }
   }
   if (in.human_points_rx_ns < 0) {

@@ -18,6 +18,7 @@ enum class JointStateFault : std::uint8_t {
   kUnknownNames,  ///< names do not match the model's joint names
   kNonFinite,     ///< NaN or infinite position or velocity
   kOutOfLimits,   ///< a position beyond the model's limits (+ kLimitTolerance)
+  kOutOfOrder,    ///< its stamp is older than the previous sample's (replayed or reordered)
 };
 
 /// Tolerance on position limits before a sample counts as out of limits [rad or m]:

@@ -1,6 +1,7 @@
 #include "service/service.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "core/clock.hpp"
@@ -19,12 +20,25 @@ namespace cobot_guard {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Below this previous scale the measured speed says nothing about the nominal speed.
 constexpr double kMinScaleForNominal = 0.1;
 
 std::array<double, 3> arr(const Eigen::Vector3d& v) {
   return {v.x(), v.y(), v.z()};
+}
+
+/// 64-bit FNV-1a over 8-byte words (and the tail bytes): cheap enough for a 5 MB cloud.
+std::uint64_t fingerprint(const std::vector<std::uint8_t>& data) noexcept {
+  std::uint64_t h = 1469598103934665603ull;
+  std::size_t i = 0;
+  for (; i + 8 <= data.size(); i += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, data.data() + i, 8);
+    h = (h ^ w) * 1099511628211ull;
+  }
+  for (; i < data.size(); ++i)
+    h = (h ^ data[i]) * 1099511628211ull;
+  return h ^ data.size();
 }
 }  // namespace
 
@@ -88,6 +102,8 @@ struct Service::Impl {
   SceneW scene;
   std::vector<CapsuleB> capsules;
   std::int64_t cloud_rx_ns = -1;
+  std::uint64_t last_cloud_hash = 0;
+  std::int64_t last_joint_stamp_ns = std::numeric_limits<std::int64_t>::min();
   std::int64_t cloud_done_ns = -1;
   bool reset_requested = false;
   std::array<double, kMaxJoints> q{};
@@ -117,6 +133,12 @@ void Service::Impl::update_capsules() {
 }
 
 void Service::Impl::process_cloud(std::int64_t now) {
+  // A frozen sensor re-sends the same image with new stamps: identical bytes do not count as
+  // fresh data (a real depth image is never bit-identical to the previous one: range noise).
+  const std::uint64_t hash = fingerprint(cloud.data);
+  if (hash == last_cloud_hash && !cloud.data.empty())
+    return;
+  last_cloud_hash = hash;
   cloud_rx_ns = now;
   health.human_points_rx_ns = now;
   const CloudLayoutCheck layout = check_cloud_layout(cloud);
@@ -153,6 +175,11 @@ void Service::Impl::take_inputs(std::int64_t now, ServiceCounters& counters) {
     health.joint_state_rx_ns = now;
     health.joint_state = validate_joint_state(cell.robot, joint_state, std::span(q.data(), n),
                                               std::span(qd.data(), n));
+    if (health.joint_state.fault == JointStateFault::kNone &&
+        joint_state.stamp_ns < last_joint_stamp_ns) {
+      health.joint_state.fault = JointStateFault::kOutOfOrder;
+    }
+    last_joint_stamp_ns = std::max(last_joint_stamp_ns, joint_state.stamp_ns);
     if (health.joint_state.fault == JointStateFault::kNone)
       update_capsules();
     counters.joint_states.fetch_add(1, std::memory_order_relaxed);

@@ -1,0 +1,17 @@
+# Joint states arrive with stamps 1 s in the past for 0.2 s (replayed or reordered data): the
+# monitor must refuse them at once (a stop within one cycle plus delivery), latched.
+name: out_of_order_stamps
+description: "out_of_order_stamps on /joint_states"
+cell: ../config/cells/default.yaml
+duration_s: 3.5
+seed: 15
+robot:
+  trajectory:
+    - {t_s: 0.0, q: [-1.2, -1.2, 1.5, -1.9, -1.57, 0.0]}
+    - {t_s: 2.0, q: [1.2, -1.2, 1.5, -1.9, -1.57, 0.0]}
+  loop: true
+faults:
+  - {t_s: 2.0, kind: out_of_order_stamps, duration_s: 0.2}
+expect:
+  - {kind: stopped_within, after_s: 2.0, within_s: 0.05}
+  - {kind: mode_is, from_s: 2.1, to_s: 3.5, mode: fault_stop}
