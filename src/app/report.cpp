@@ -61,8 +61,9 @@ std::string series(const std::vector<RunSample>& tl, double t_max, double y_max,
     points += p.str();
   }
   flush();
-  svg << "<text x='" << kW - kPad - 220 << "' y='" << kPad + 14 + 14 * row << "' fill='" << colour
-      << "' font-size='12'>" << label << "</text>";
+  // Legend below the plot, one slot per series.
+  svg << "<text x='" << kPad + 190 * row << "' y='" << kH - 8 << "' fill='" << colour
+      << "' font-size='12'>&#9632; " << label << "</text>";
   return svg.str();
 }
 
@@ -72,8 +73,8 @@ std::string axes(double t_max, double y_max, const char* y_label) {
       << kH - 2 * kPad << "' fill='none' stroke='#999'/>";
   svg << "<text x='" << kPad << "' y='" << kPad - 8 << "' font-size='12'>" << y_label << " (0 to "
       << y_max << ")</text>";
-  svg << "<text x='" << kW - kPad - 60 << "' y='" << kH - 10 << "' font-size='12'>t [s], 0 to "
-      << t_max << "</text>";
+  svg << "<text x='" << kW - kPad - 90 << "' y='" << kH - kPad + 14
+      << "' font-size='12'>t [s], 0 to " << t_max << "</text>";
   return svg.str();
 }
 
@@ -108,8 +109,8 @@ std::string top_view(const ReportEntry& e) {
         << "<text x='" << last.x() + 6 << "' y='" << last.y() - 6 << "' font-size='11'>"
         << escape(h.id) << "</text>";
   }
-  svg << "<text x='6' y='14' font-size='11'>top view, 5.2 m across; grey: boxes; dot: robot "
-         "base; red: people</text></svg>";
+  svg << "<text x='6' y='14' font-size='11'>top view, 5.2 m across</text>"
+      << "<text x='6' y='28' font-size='11'>grey: boxes, dot: robot base, red: people</text></svg>";
   return svg.str();
 }
 
