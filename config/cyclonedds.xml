@@ -9,7 +9,8 @@
   - Socket receive buffer above the largest point cloud: with reliable delivery a cloud that
     does not fit the kernel buffer is retransmitted and latency spikes to seconds
     (../shared/reference/dependency-pitfalls.md). 8 MiB holds a 1 MiB cloud several times.
-    Root may exceed net.core.rmem_max; others must raise it (scripts/dds-sysctl.sh).
+    Root may exceed net.core.rmem_max; other users get at most rmem_max (4 MiB was seen here),
+    so raise it for them: sysctl -w net.core.rmem_max=8388608.
 -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain Id="any">
