@@ -66,14 +66,8 @@ LinkModel read_link(Map m, std::size_t index) {
 JointModel read_joint(Map& m) {
   JointModel j;
   j.name = m.string("name");
-  const std::string type = m.string("type");
-  if (type == "revolute") {
-    j.type = JointType::kRevolute;
-  } else if (type == "prismatic") {
-    j.type = JointType::kPrismatic;
-  } else {
-    m.fail("type", "expected revolute or prismatic");
-  }
+  j.type = m.choice("type", {"revolute", "prismatic"}) == 0 ? JointType::kRevolute
+                                                            : JointType::kPrismatic;
   j.a_m = m.number("a_m", Range::any());
   j.alpha_rad = m.number("alpha_deg", Range::closed(-360.0, 360.0)) * kDeg;
   j.d_m = m.number("d_m", Range::any());
@@ -96,14 +90,9 @@ RobotModel read_robot(Map& top) {
   RobotModel model;
   model.name = top.string("name");
   (void)top.optional_string("source");
-  const std::string conv = top.string("dh_convention");
-  if (conv == "standard") {
-    model.convention = DhConvention::kStandard;
-  } else if (conv == "modified") {
-    model.convention = DhConvention::kModified;
-  } else {
-    top.fail("dh_convention", "expected standard or modified");
-  }
+  model.convention = top.choice("dh_convention", {"standard", "modified"}) == 0
+                         ? DhConvention::kStandard
+                         : DhConvention::kModified;
   std::vector<Map> joints = top.list("joints");
   if (joints.empty() || joints.size() > kMaxJoints) {
     top.fail("joints", "expected 1 to " + std::to_string(kMaxJoints) + " joints");
@@ -142,12 +131,11 @@ BodyRegion read_region(Map m) {
 
 StoppingModel read_stopping(Map m) {
   StoppingModel s;
-  const std::string kind = m.string("model");
-  if (kind == "constant_deceleration") {
+  if (m.choice("model", {"constant_deceleration", "table"}) == 0) {
     s.kind = StoppingModel::Kind::kConstantDeceleration;
     s.deceleration_m_per_s2 = m.number("deceleration_m_per_s2", Range::positive());
     s.delay_s = m.number("delay_s", Range::non_negative());
-  } else if (kind == "table") {
+  } else {
     s.kind = StoppingModel::Kind::kTable;
     s.speed_m_per_s = m.numbers("speed_m_per_s", -1, Range::non_negative());
     s.stopping_time_s = m.numbers("stopping_time_s", static_cast<int>(s.speed_m_per_s.size()),
@@ -165,8 +153,6 @@ StoppingModel read_stopping(Map m) {
                "stops sooner)");
       }
     }
-  } else {
-    m.fail("model", "expected constant_deceleration or table");
   }
   m.finish();
   return s;
@@ -174,16 +160,9 @@ StoppingModel read_stopping(Map m) {
 
 SafetyParams read_safety(Map m) {
   SafetyParams p;
-  const std::string collab = m.string("collaboration");
-  if (collab == "ssm") {
-    p.collaboration = Collaboration::kSsm;
-  } else if (collab == "ssm_pfl") {
-    p.collaboration = Collaboration::kSsmPfl;
-  } else if (collab == "pfl") {
-    p.collaboration = Collaboration::kPfl;
-  } else {
-    m.fail("collaboration", "expected ssm, ssm_pfl or pfl");
-  }
+  constexpr Collaboration kCollaborations[] = {Collaboration::kSsm, Collaboration::kSsmPfl,
+                                               Collaboration::kPfl};
+  p.collaboration = kCollaborations[m.choice("collaboration", {"ssm", "ssm_pfl", "pfl"})];
   const YAML::Node rule = m.raw("unlabelled_region");
   if (rule.IsScalar() && rule.Scalar() == "most_restrictive") {
     p.unlabelled.bands.clear();
@@ -204,14 +183,9 @@ SafetyParams read_safety(Map m) {
       r.fail("height_bands", "expected at least one band");
     r.finish();
   }
-  const std::string mass = m.string("pfl_robot_mass");
-  if (mass == "reflected") {
-    p.pfl_robot_mass = PflRobotMass::kReflected;
-  } else if (mass == "iso") {
-    p.pfl_robot_mass = PflRobotMass::kIso;
-  } else {
-    m.fail("pfl_robot_mass", "expected reflected or iso");
-  }
+  p.pfl_robot_mass = m.choice("pfl_robot_mass", {"reflected", "iso"}) == 0
+                         ? PflRobotMass::kReflected
+                         : PflRobotMass::kIso;
   Map t = m.map("timeouts");
   p.timeouts.joint_state_s = t.number("joint_state_s", Range{0.0, 1.0, true, false});
   p.timeouts.human_points_s = t.number("human_points_s", Range{0.0, 1.0, true, false});
@@ -269,14 +243,10 @@ PerceptionParams read_perception(Map m) {
   p.max_non_finite_fraction = m.number("max_non_finite_fraction", Range{0.0, 1.0});
   p.max_points = static_cast<std::size_t>(m.integer("max_points", 1, 4'000'000));
   p.channel_tolerance_m = m.number("channel_tolerance_m", Range::positive());
-  const std::string occluded = m.string("occluded_space");
-  if (occluded == "free") {
-    p.occluded_behind_people_occupied = false;
-  } else if (occluded == "occupied_behind_people") {
-    p.occluded_behind_people_occupied = true;
+  p.occluded_behind_people_occupied =
+      m.choice("occluded_space", {"free", "occupied_behind_people"}) == 1;
+  if (p.occluded_behind_people_occupied) {
     p.occlusion_depth_m = m.number("occlusion_depth_m", Range{0.0, 5.0, true, false});
-  } else {
-    m.fail("occluded_space", "expected free or occupied_behind_people");
   }
   m.finish();
   return p;

@@ -93,10 +93,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
             const std::vector<double> t = r.numbers("target_m", 3, Range{-50, 50});
             reach.target_m = Eigen::Vector3d(t[0], t[1], t[2]);
           }
-          const std::string hand = r.string("hand");
-          if (hand != "left" && hand != "right")
-            r.fail("hand", "expected left or right");
-          reach.right_hand = hand == "right";
+          reach.right_hand = r.choice("hand", {"left", "right"}) == 1;
           r.finish();
           rt.push_back(reach.t_s);
           human.reach.push_back(reach);

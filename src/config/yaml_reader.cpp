@@ -176,6 +176,19 @@ bool Map::boolean(const std::string& key) {
   return v;
 }
 
+std::size_t Map::choice(const std::string& key, std::initializer_list<const char*> options) {
+  const std::string value = string(key);
+  std::size_t i = 0;
+  std::string expected;
+  for (const char* o : options) {
+    if (value == o)
+      return i;
+    expected += (i == 0 ? "" : i + 1 == options.size() ? " or " : ", ") + std::string(o);
+    ++i;
+  }
+  fail(key, "expected " + expected);
+}
+
 std::vector<double> Map::numbers(const std::string& key, int size, Range range) {
   const YAML::Node n = required(key);
   if (!n.IsSequence() || n.size() == 0 ||

@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <initializer_list>
 #include <limits>
 #include <optional>
 #include <set>
@@ -41,6 +42,9 @@ class Map {
   [[nodiscard]] std::string string(const std::string& key);
   [[nodiscard]] std::optional<std::string> optional_string(const std::string& key);
   [[nodiscard]] bool boolean(const std::string& key);
+  /// One of the listed words; returns its index. Otherwise fails with "expected a, b or c".
+  [[nodiscard]] std::size_t choice(const std::string& key,
+                                   std::initializer_list<const char*> options);
   /// A list of numbers; `size` < 0 accepts any non-empty length.
   [[nodiscard]] std::vector<double> numbers(const std::string& key, int size, Range range);
   [[nodiscard]] Map map(const std::string& key);

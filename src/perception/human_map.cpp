@@ -67,9 +67,6 @@ HumanMap::~HumanMap() = default;
 std::span<const Voxel> HumanMap::voxels() const noexcept {
   return impl_->voxels;
 }
-double HumanMap::voxel_size_m() const noexcept {
-  return impl_->params.voxel_size_m;
-}
 
 MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_WS,
                          const Eigen::Isometry3d& X_WB, const SceneW& scene,

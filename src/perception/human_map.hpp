@@ -96,7 +96,6 @@ class HumanMap {
                  std::span<const CapsuleB> robot) noexcept;
 
   [[nodiscard]] std::span<const Voxel> voxels() const noexcept;
-  [[nodiscard]] double voxel_size_m() const noexcept;
 
   /// Channel B: exact capsule-to-voxel distance, written in the project.
   [[nodiscard]] MapDistance distance_direct(std::span<const CapsuleB> robot) const noexcept;

@@ -278,15 +278,11 @@ PublisherStatus Reader<T>::publishers() const noexcept {
 }
 
 Waitset::Waitset(const Participant& participant)
-    : waitset_(check(dds_create_waitset(participant.handle()), "dds_create_waitset")),
-      guard_(check(dds_create_guardcondition(participant.handle()), "dds_create_guardcondition")) {
-  check(dds_waitset_attach(waitset_, guard_, guard_), "dds_waitset_attach");
-}
+    : waitset_(check(dds_create_waitset(participant.handle()), "dds_create_waitset")) {}
 
 Waitset::~Waitset() {
   for (dds_entity_t c : conditions_)
     dds_delete(c);
-  dds_delete(guard_);
   dds_delete(waitset_);
 }
 
@@ -297,14 +293,8 @@ void Waitset::attach(std::int32_t reader_handle) {
   check(dds_waitset_attach(waitset_, rc, rc), "dds_waitset_attach");
 }
 
-void Waitset::trigger() noexcept {
-  dds_set_guardcondition(guard_, true);
-}
-
 int Waitset::wait(std::int64_t timeout_ns) noexcept {
   const dds_return_t n = dds_waitset_wait(waitset_, nullptr, 0, timeout_ns);
-  bool triggered = false;
-  dds_take_guardcondition(guard_, &triggered);
   return n < 0 ? 0 : static_cast<int>(n);
 }
 

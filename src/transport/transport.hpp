@@ -155,14 +155,11 @@ class Waitset {
   Waitset& operator=(const Waitset&) = delete;
 
   void attach(std::int32_t reader_handle);
-  /// Wakes a wait() from another thread (e.g. a signal handler's helper).
-  void trigger() noexcept;
   /// Number of triggered conditions, 0 on timeout.
   int wait(std::int64_t timeout_ns) noexcept;
 
  private:
   std::int32_t waitset_;
-  std::int32_t guard_;
   std::vector<std::int32_t> conditions_;
 };
 
