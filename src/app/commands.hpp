@@ -12,9 +12,10 @@ int cmd_identify(const std::string& robot_file, const std::string& log_file, int
 /// `calibrate --robot R.yaml --measurements poses.csv --output out.yaml`; throws ConfigError on
 /// bad input; returns 1 when the iteration does not converge.
 /// `run [SCENARIO.yaml...] [--json]`: exit 0 only if every expectation of every scenario holds.
-/// `--report FILE` (empty: none) writes the HTML report.
+/// `--report FILE` (empty: none) writes the HTML report; `--timeline FILE` (empty: none) a CSV
+/// of every robot step (docs/formats.md).
 int cmd_run(const std::vector<std::string>& scenarios, bool json, int domain,
-            const std::string& report_file);
+            const std::string& report_file, const std::string& timeline_file);
 
 /// `replay SCENARIO.yaml --domain N`: the simulated cell only, against a running `serve`.
 int cmd_replay(const std::string& scenario, bool json, int domain);

@@ -493,6 +493,9 @@ int main(int argc, char** argv) {
   std::string run_report;
   run->add_option("--report", run_report,
                   "Write an HTML report: distance, S_p, scale and mode over time, top view");
+  std::string run_timeline;
+  run->add_option("--timeline", run_timeline,
+                  "Write a CSV of every robot step of every scenario (docs/formats.md)");
   run->add_option("--domain", run_domain, "DDS domain (default: a private one per process)")
       ->check(CLI::Range(0, 232));
 
@@ -568,7 +571,7 @@ int main(int argc, char** argv) {
       return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz, feed_walk);
     }
     if (run->parsed()) {
-      return cg::app::cmd_run(run_files, run_json, run_domain, run_report);
+      return cg::app::cmd_run(run_files, run_json, run_domain, run_report, run_timeline);
     }
     if (replay->parsed()) {
       return cg::app::cmd_replay(replay_file, replay_json, replay_domain);

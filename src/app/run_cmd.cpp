@@ -77,6 +77,25 @@ bool run_one(const std::string& f, const RunOptions& o, bool json,
   return passed;
 }
 
+void write_timeline(const std::string& file, const std::vector<ReportEntry>& entries) {
+  if (file.empty())
+    return;
+  std::ofstream out(file);
+  out << "scenario,t_s,true_separation_m,measured_distance_m,protective_distance_m,"
+         "speed_scaling,mode,tool_x_m,tool_y_m,tool_z_m,guiding_command_zero\n";
+  out.precision(9);
+  for (const ReportEntry& e : entries) {
+    for (const RunSample& s : e.result.timeline) {
+      out << e.result.scenario << ',' << s.t_s << ',' << s.true_separation_m << ','
+          << s.measured_distance_m << ',' << s.protective_distance_m << ',' << s.speed_scaling
+          << ',' << s.mode << ',' << s.tool_W[0] << ',' << s.tool_W[1] << ',' << s.tool_W[2] << ','
+          << (s.command_zero ? 1 : 0) << '\n';
+    }
+  }
+  if (!out)
+    throw std::runtime_error("cannot write the timeline " + file);
+}
+
 void write_report(const std::string& file, const std::vector<ReportEntry>& entries) {
   if (file.empty())
     return;
@@ -89,7 +108,7 @@ void write_report(const std::string& file, const std::vector<ReportEntry>& entri
 }  // namespace
 
 int cmd_run(const std::vector<std::string>& files, bool json, int domain,
-            const std::string& report_file) {
+            const std::string& report_file, const std::string& timeline_file) {
   std::vector<std::string> list = files;
   if (list.empty())
     list.push_back(std::string(COBOT_GUARD_SOURCE_DIR) + "/scenarios/demo.yaml");
@@ -99,9 +118,11 @@ int cmd_run(const std::vector<std::string>& files, bool json, int domain,
   bool all = true;
   std::vector<ReportEntry> report;
   for (const std::string& f : list) {
-    all = run_one(f, o, json, report_file.empty() ? nullptr : &report) && all;
+    const bool keep = !report_file.empty() || !timeline_file.empty();
+    all = run_one(f, o, json, keep ? &report : nullptr) && all;
   }
   write_report(report_file, report);
+  write_timeline(timeline_file, report);
   return all ? 0 : 1;
 }
 

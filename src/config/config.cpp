@@ -252,6 +252,70 @@ PerceptionParams read_perception(Map m) {
   return p;
 }
 
+/// `hand_guiding` (docs/formats.md). `period_s`: the robot's joint-state period, the step of
+/// the admittance and of the wrench filter.
+HandGuidingConfig read_hand_guiding(Map m) {
+  HandGuidingConfig g;
+  g.configured = true;
+  HandGuidingParams& p = g.params;
+  const double period = m.number("control_period_s", Range{1e-4, 0.1});
+  g.wrench_frame = m.string("wrench_frame");
+  p.wrench.X_NS = read_pose(m.map("sensor_pose_in_flange"));
+  Map tool = m.map("tool");
+  p.wrench.tool_mass_kg = tool.number("mass_kg", Range::non_negative());
+  p.wrench.p_SC = vec3(tool, "com_in_sensor_m");
+  tool.finish();
+  Map db = m.map("deadband");
+  p.wrench.deadband_force_n = db.number("force_n", Range::non_negative());
+  p.wrench.deadband_torque_n_m = db.number("torque_n_m", Range::non_negative());
+  db.finish();
+  // 0 turns the filter off; otherwise below the Nyquist frequency of the control period.
+  p.wrench.cutoff_hz = m.number("low_pass_cutoff_hz", Range{0.0, 0.5 / period});
+  Map pl = m.map("plausible");
+  p.wrench.max_force_n = pl.number("max_force_n", Range::positive());
+  p.wrench.max_torque_n_m = pl.number("max_torque_n_m", Range::positive());
+  pl.finish();
+  p.wrench.dt_s = period;
+  Map adm = m.map("admittance");
+  Map tr = adm.map("translation");
+  const AdmittanceAxis lin{tr.number("mass_kg", Range::positive()),
+                           tr.number("damping_n_s_per_m", Range::positive()),
+                           tr.number("stiffness_n_per_m", Range::non_negative()), true};
+  tr.finish();
+  Map rot = adm.map("rotation");
+  const AdmittanceAxis ang{rot.number("inertia_kg_m2", Range::positive()),
+                           rot.number("damping_n_m_s_per_rad", Range::positive()),
+                           rot.number("stiffness_n_m_per_rad", Range::non_negative()), true};
+  rot.finish();
+  const YAML::Node axes = adm.raw("axes");
+  static const char* const kAxes[6] = {"x", "y", "z", "rx", "ry", "rz"};
+  if (!axes.IsSequence() || axes.size() == 0)
+    adm.fail("axes", "expected a non-empty list of x, y, z, rx, ry, rz");
+  for (const YAML::Node& a : axes) {
+    const std::string name = a.IsScalar() ? a.as<std::string>() : "";
+    std::size_t i = 0;
+    while (i < 6 && name != kAxes[i])
+      ++i;
+    if (i == 6)
+      adm.fail("axes", "'" + name + "' is not one of x, y, z, rx, ry, rz");
+    if (p.admittance.axes[i].enabled)
+      adm.fail("axes", "'" + name + "' is listed twice");
+    p.admittance.axes[i] = i < 3 ? lin : ang;
+  }
+  adm.finish();
+  p.admittance.dt_s = period;
+  p.max_linear_speed_m_per_s = m.number("max_linear_speed_m_per_s", Range{0.0, 0.25, true, false});
+  p.max_angular_speed_rad_per_s = m.number("max_angular_speed_rad_per_s", Range{0.0, 3.0, true});
+  p.ik.dt_s = period;
+  Map to = m.map("timeouts");
+  g.enable_timeout_s = to.number("enable_s", Range{0.0, 1.0, true});
+  g.wrench_timeout_s = to.number("wrench_s", Range{0.0, 1.0, true});
+  to.finish();
+  g.operator_zone_radius_m = m.number("operator_zone_radius_m", Range{0.0, 1.0});
+  m.finish();
+  return g;
+}
+
 SensorConfig read_sensor(Map m) {
   SensorConfig s;
   s.name = m.string("name");
@@ -417,6 +481,12 @@ CellConfig load_cell(const std::filesystem::path& file) {
   scene.finish();
   cell.safety = read_safety(top.map("safety"));
   cell.perception = read_perception(top.map("perception"));
+  if (top.has("hand_guiding")) {
+    cell.hand_guiding = read_hand_guiding(top.map("hand_guiding"));
+    if (cell.robot.dof() < 6) {
+      top.fail("hand_guiding", "needs a robot with at least 6 joints (Cartesian guiding)");
+    }
+  }
   Map dds = top.map("dds");
   cell.dds_domain = dds.integer("domain", 0, 232);
   if (const auto xml = dds.optional_string("config")) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "config/config_error.hpp"
+#include "guiding/hand_guiding.hpp"
 #include "model/robot_model.hpp"
 #include "perception/human_map.hpp"
 #include "safety/safety_params.hpp"
@@ -38,6 +39,18 @@ struct BoxConfig {
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
 };
 
+/// Hand guiding of the cell (key `hand_guiding`, optional: without it the enable is refused).
+struct HandGuidingConfig {
+  bool configured = false;
+  std::string wrench_frame;       ///< frame_id the /ft_sensor/wrench samples must carry
+  HandGuidingParams params;       ///< admittance, wrench processing, speed limits, IK
+  double enable_timeout_s = 0.0;  ///< an enable older than this counts as released
+  double wrench_timeout_s = 0.0;  ///< a wrench older than this while guiding: fault stop
+  /// Points within this distance of the tool centre point are the operator's hands at the
+  /// handle: SSM leaves them out while guiding (and only then).
+  double operator_zone_radius_m = 0.0;
+};
+
 struct CellConfig {
   std::string name;
   std::filesystem::path file;        ///< where it was read from
@@ -49,6 +62,7 @@ struct CellConfig {
   std::vector<BoxConfig> boxes;
   SafetyParams safety;
   PerceptionParams perception;
+  HandGuidingConfig hand_guiding;
   int dds_domain = 0;
   std::filesystem::path dds_config;  ///< Cyclone XML, resolved; empty: the bundled default
 };

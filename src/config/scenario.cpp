@@ -13,7 +13,8 @@ namespace {
 
 const std::set<std::string> kFaults = {
     "drop_joint_states", "drop_points",         "freeze_points",    "nan_joint_state",
-    "wrong_joint_count", "out_of_order_stamps", "oversized_points", "kill_monitor"};
+    "wrong_joint_count", "out_of_order_stamps", "oversized_points", "kill_monitor",
+    "nan_wrench",        "drop_wrench"};
 const std::set<std::string> kModes = {"normal", "reduced", "protective_stop", "fault_stop",
                                       "hand_guiding"};
 
@@ -22,6 +23,14 @@ void check_increasing(Map& m, const std::string& key, const std::vector<double>&
     if (!(t[i] > t[i - 1]))
       m.fail(key, "t_s must increase strictly from entry to entry");
   }
+}
+
+/// `from_s` and `to_s` of an expectation: a window within the scenario.
+void read_window(Map& e, double duration_s, ScenarioExpectation& x) {
+  x.from_s = e.number("from_s", Range{0.0, duration_s});
+  x.to_s = e.number("to_s", Range{0.0, duration_s});
+  if (!(x.to_s > x.from_s))
+    e.fail("to_s", "must be greater than from_s");
 }
 
 }  // namespace
@@ -56,8 +65,10 @@ Scenario load_scenario(const std::filesystem::path& file) {
     sc.trajectory_q.push_back(std::move(q));
     p.finish();
   }
-  if (sc.trajectory_t_s.size() < 2)
-    robot.fail("trajectory", "expected at least two points");
+  // A hand-guided robot needs only its start; a programmed one a path.
+  if (sc.trajectory_t_s.size() < (top.has("hand_guiding") ? 1u : 2u))
+    robot.fail("trajectory", top.has("hand_guiding") ? "expected at least the start point"
+                                                     : "expected at least two points");
   check_increasing(robot, "trajectory", sc.trajectory_t_s);
   sc.loop = robot.has("loop") ? robot.boolean("loop") : false;
   robot.finish();
@@ -123,6 +134,47 @@ Scenario load_scenario(const std::filesystem::path& file) {
       sc.faults.push_back(fault);
     }
   }
+  if (top.has("hand_guiding")) {
+    Map g = top.map("hand_guiding");
+    ScenarioGuiding& sg = sc.guiding;
+    sg.present = true;
+    if (!sc.cell.hand_guiding.configured)
+      g.fail_here("the cell has no hand_guiding section");
+    if (const auto who = g.optional_string("operator")) {
+      sg.operator_id = *who;
+      bool found = false;
+      for (const ScenarioHuman& h : sc.humans)
+        found = found || h.id == *who;
+      if (!found)
+        g.fail("operator", "no human with this id");
+      sg.right_hand = g.choice("hand", {"left", "right"}) == 1;
+    }
+    sg.position_loop_bandwidth_hz =
+        g.number("position_loop_bandwidth_hz", Range{0.0, 1000.0, true});
+    sg.force_noise_n = g.number("force_noise_n", Range{0.0, 10.0});
+    std::vector<double> te, tp;
+    for (Map e : g.list("enable")) {
+      sg.enable.push_back({e.number("t_s", Range{0.0, sc.duration_s}), e.boolean("pressed")});
+      te.push_back(sg.enable.back().t_s);
+      e.finish();
+    }
+    check_increasing(g, "enable", te);
+    for (Map pm : g.list("push")) {
+      ScenarioGuiding::Push push;
+      push.t_s = pm.number("t_s", Range{0.0, sc.duration_s});
+      const std::vector<double> fv = pm.numbers("force_n", 3, Range{-500.0, 500.0});
+      push.force_n = Eigen::Vector3d(fv[0], fv[1], fv[2]);
+      if (pm.has("torque_n_m")) {
+        const std::vector<double> t = pm.numbers("torque_n_m", 3, Range{-50.0, 50.0});
+        push.torque_n_m = Eigen::Vector3d(t[0], t[1], t[2]);
+      }
+      pm.finish();
+      tp.push_back(push.t_s);
+      sg.push.push_back(push);
+    }
+    check_increasing(g, "push", tp);
+    g.finish();
+  }
   for (Map e : top.list("expect")) {
     ScenarioExpectation x;
     x.kind = e.string("kind");
@@ -131,25 +183,32 @@ Scenario load_scenario(const std::filesystem::path& file) {
     } else if (x.kind == "min_separation_at_least") {
       x.meters = e.number("meters", Range::non_negative());
     } else if (x.kind == "scale_between") {
-      x.from_s = e.number("from_s", Range{0.0, sc.duration_s});
-      x.to_s = e.number("to_s", Range{0.0, sc.duration_s});
-      if (!(x.to_s > x.from_s))
-        e.fail("to_s", "must be greater than from_s");
+      read_window(e, sc.duration_s, x);
       x.min = e.number("min", Range{0.0, 1.0});
       x.max = e.number("max", Range{0.0, 1.0});
       if (x.max < x.min)
         e.fail("max", "must be at least min");
+    } else if (x.kind == "scale_dips_below") {
+      read_window(e, sc.duration_s, x);
+      x.max = e.number("max", Range{0.0, 1.0});
     } else if (x.kind == "stopped_within" || x.kind == "resumes_within") {
       x.after_s = e.number("after_s", Range{0.0, sc.duration_s});
       x.within_s = e.number("within_s", Range::positive());
     } else if (x.kind == "mode_is") {
-      x.from_s = e.number("from_s", Range{0.0, sc.duration_s});
-      x.to_s = e.number("to_s", Range{0.0, sc.duration_s});
-      if (!(x.to_s > x.from_s))
-        e.fail("to_s", "must be greater than from_s");
+      read_window(e, sc.duration_s, x);
       x.mode = e.string("mode");
       if (kModes.count(x.mode) == 0)
         e.fail("mode", "unknown mode");
+    } else if (x.kind == "tool_moved") {
+      read_window(e, sc.duration_s, x);
+      const std::vector<double> d = e.numbers("displacement_m", 3, Range{-5.0, 5.0});
+      x.displacement_m = Eigen::Vector3d(d[0], d[1], d[2]);
+      x.tolerance_m = e.number("tolerance_m", Range::positive());
+    } else if (x.kind == "guiding_stops_within") {
+      if (!sc.guiding.present)
+        e.fail("kind", "needs a hand_guiding section in the scenario");
+      x.after_s = e.number("after_s", Range{0.0, sc.duration_s});
+      x.within_s = e.number("within_s", Range::positive());
     } else if (x.kind == "contact_speed_at_most") {
       x.body_region = e.integer("body_region", 1, 255);
       x.speed_m_per_s = e.number("speed_m_per_s", Range::non_negative());

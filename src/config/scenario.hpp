@@ -35,13 +35,37 @@ struct ScenarioHuman {
 struct ScenarioFault {
   double t_s = 0.0;
   std::string kind;  ///< drop_joint_states, drop_points, freeze_points, nan_joint_state,
-                     ///< wrong_joint_count, out_of_order_stamps, oversized_points, kill_monitor
+                     ///< wrong_joint_count, out_of_order_stamps, oversized_points, kill_monitor,
+                     ///< nan_wrench, drop_wrench (hand guiding)
   double duration_s = 0.0;
+};
+
+/// The hand-guiding operator of a scenario (key `hand_guiding`; the cell must configure it).
+struct ScenarioGuiding {
+  struct Enable {
+    double t_s = 0.0;
+    bool pressed = false;
+  };
+  /// A push on the handle, held until the next entry: force and torque about the tool centre
+  /// point, in the cell frame W.
+  struct Push {
+    double t_s = 0.0;
+    Eigen::Vector3d force_n = Eigen::Vector3d::Zero();
+    Eigen::Vector3d torque_n_m = Eigen::Vector3d::Zero();
+  };
+  bool present = false;
+  std::string operator_id;  ///< human whose hand holds the handle; empty: nobody drawn
+  bool right_hand = true;
+  double position_loop_bandwidth_hz = 0.0;
+  double force_noise_n = 0.0;  ///< standard deviation of the simulated sensor, per axis
+  std::vector<Enable> enable;  ///< increasing t_s; released before the first entry
+  std::vector<Push> push;      ///< increasing t_s; no push before the first entry
 };
 
 struct ScenarioExpectation {
   std::string kind;  ///< no_contact, min_separation_at_least, scale_between, stopped_within,
-                     ///< resumes_within, mode_is, contact_speed_at_most
+                     ///< resumes_within, mode_is, contact_speed_at_most, tool_moved,
+                     ///< guiding_stops_within, scale_dips_below
   double meters = 0.0;
   double from_s = 0.0, to_s = 0.0;
   double min = 0.0, max = 0.0;
@@ -49,7 +73,9 @@ struct ScenarioExpectation {
   std::string mode;
   int body_region = 0;
   double speed_m_per_s = 0.0;
-  int line = 0;  ///< where it was written, for reports
+  Eigen::Vector3d displacement_m = Eigen::Vector3d::Zero();  ///< tool_moved, in W
+  double tolerance_m = 0.0;                                  ///< tool_moved
+  int line = 0;                                              ///< where it was written, for reports
 };
 
 struct Scenario {
@@ -65,6 +91,7 @@ struct Scenario {
   std::vector<ScenarioHuman> humans;
   std::optional<bool> labels;  ///< sensor override
   std::vector<ScenarioFault> faults;
+  ScenarioGuiding guiding;
   std::vector<ScenarioExpectation> expect;
 };
 

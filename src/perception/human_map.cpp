@@ -70,7 +70,7 @@ std::span<const Voxel> HumanMap::voxels() const noexcept {
 
 MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_WS,
                          const Eigen::Isometry3d& X_WB, const SceneW& scene,
-                         std::span<const CapsuleB> robot) noexcept {
+                         std::span<const CapsuleB> robot, const ZoneB* excluded) noexcept {
   Impl& m = *impl_;
   const PerceptionParams& p = m.params;
   MapStats s;
@@ -114,6 +114,11 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
     }
     if (on_robot) {
       ++s.robot;
+      continue;
+    }
+    if (excluded != nullptr &&
+        (p_B - excluded->c_B).squaredNorm() <= excluded->radius_m * excluded->radius_m) {
+      ++s.zone;
       continue;
     }
     ++s.kept;

@@ -67,9 +67,16 @@ struct MapStats {
   std::size_t cropped = 0;  ///< outside the monitored volume
   std::size_t scene = 0;    ///< floor and boxes
   std::size_t robot = 0;    ///< the robot's own points
+  std::size_t zone = 0;     ///< inside the excluded zone (hand guiding)
   std::size_t kept = 0;     ///< human points
   std::size_t shadow = 0;   ///< occluded voxel samples added (conservative mode)
   std::size_t voxels = 0;
+};
+
+/// A sphere in B whose points the map leaves out (the hand-guiding operator's zone).
+struct ZoneB {
+  Eigen::Vector3d c_B = Eigen::Vector3d::Zero();
+  double radius_m = 0.0;
 };
 
 /// Minimum distance between the robot capsules and the map.
@@ -91,9 +98,11 @@ class HumanMap {
   HumanMap& operator=(const HumanMap&) = delete;
 
   /// Rebuilds the map from a decoded cloud. X_WS: sensor in the cell frame; X_WB: robot base.
+  /// Points inside `excluded` (when given) are left out: during hand guiding, the operator's
+  /// own hands at the handle.
   MapStats build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_WS,
                  const Eigen::Isometry3d& X_WB, const SceneW& scene,
-                 std::span<const CapsuleB> robot) noexcept;
+                 std::span<const CapsuleB> robot, const ZoneB* excluded = nullptr) noexcept;
 
   [[nodiscard]] std::span<const Voxel> voxels() const noexcept;
 

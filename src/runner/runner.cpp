@@ -1,5 +1,6 @@
 #include "runner/runner.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -16,6 +17,7 @@
 #include "sim/ground_truth.hpp"
 #include "sim/plant.hpp"
 #include "sim/raycast.hpp"
+#include "sim/velocity_plant.hpp"
 #include "transport/transport.hpp"
 
 namespace cobot_guard {
@@ -107,6 +109,14 @@ void evaluate(const Scenario& sc, RunResult& r) {
       x.measured = lo;
       x.passed = lo >= e.min - 1e-12 && hi <= e.max + 1e-12;
       x.detail = "scale in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    } else if (e.kind == "scale_dips_below") {
+      x.measured = 1.0;
+      for (const RunSample& s : r.timeline) {
+        if (s.t_s >= e.from_s && s.t_s <= e.to_s)
+          x.measured = std::min(x.measured, s.speed_scaling);
+      }
+      x.passed = x.measured <= e.max;
+      x.detail = "smallest scale in the window";
     } else if (e.kind == "stopped_within" || e.kind == "resumes_within") {
       const bool stop = e.kind == "stopped_within";
       x.measured = kNaN;
@@ -130,6 +140,30 @@ void evaluate(const Scenario& sc, RunResult& r) {
       }
       x.measured = bad;
       x.detail = "samples in another mode";
+    } else if (e.kind == "tool_moved") {
+      const auto at = [&](double t) {
+        const RunSample* best = &r.timeline.front();
+        for (const RunSample& s : r.timeline) {
+          if (std::abs(s.t_s - t) < std::abs(best->t_s - t))
+            best = &s;
+        }
+        return Eigen::Vector3d(best->tool_W.data());
+      };
+      const Eigen::Vector3d moved = at(e.to_s) - at(e.from_s);
+      x.measured = (moved - e.displacement_m).norm();
+      x.passed = x.measured <= e.tolerance_m;
+      x.detail = "moved [" + std::to_string(moved.x()) + ", " + std::to_string(moved.y()) + ", " +
+                 std::to_string(moved.z()) + "] m";
+    } else if (e.kind == "guiding_stops_within") {
+      x.measured = kNaN;
+      for (const RunSample& s : r.timeline) {
+        if (s.t_s >= e.after_s && s.command_zero) {
+          x.measured = s.t_s - e.after_s;
+          break;
+        }
+      }
+      x.passed = std::isfinite(x.measured) && x.measured <= e.within_s;
+      x.detail = "time to the first zero joint velocity command";
     } else if (e.kind == "contact_speed_at_most") {
       x.passed = true;
       x.measured = 0.0;
@@ -146,6 +180,56 @@ void evaluate(const Scenario& sc, RunResult& r) {
   r.passed = true;
   for (const ExpectationResult& x : r.expectations)
     r.passed = r.passed && x.passed;
+}
+
+/// The enabling device (on every change and at 100 Hz) and the wrist sensor (every step): the
+/// sensor reads the push at the tool centre point plus the tool's weight, a constant bias and
+/// noise, expressed in S with the torque about S, as a real sensor at the flange does.
+void write_guiding_inputs(const Scenario& sc, const RobotData& data, double t, std::mt19937& rng,
+                          transport::Writer<transport::BoolSample>& enable,
+                          transport::Writer<WrenchSample>& wrench, bool& enable_was, long step) {
+  const CellConfig& cell = sc.cell;
+  const ScenarioGuiding& g = sc.guiding;
+  bool pressed = false;
+  for (const ScenarioGuiding::Enable& e : g.enable) {
+    if (e.t_s <= t)
+      pressed = e.pressed;
+  }
+  if (pressed != enable_was || step % 5 == 0)
+    (void)enable.write(transport::BoolSample{pressed});
+  enable_was = pressed;
+  Eigen::Vector3d f_W = Eigen::Vector3d::Zero(), tau_W = Eigen::Vector3d::Zero();
+  for (const ScenarioGuiding::Push& p : g.push) {
+    if (p.t_s <= t) {
+      f_W = p.force_n;
+      tau_W = p.torque_n_m;
+    }
+  }
+  const WrenchParams& wp = cell.hand_guiding.params.wrench;
+  const Eigen::Matrix3d R_BW = cell.X_WB.linear().transpose();
+  const Eigen::Vector3d f_B = R_BW * f_W, tau_B = R_BW * tau_W;
+  const Eigen::Isometry3d X_BS = data.X_BL[cell.robot.dof()] * wp.X_NS;
+  const Eigen::Vector3d weight_B = wp.tool_mass_kg * cell.robot.g_B;
+  const Eigen::Vector3d p_BS = X_BS.translation();
+  const Eigen::Vector3d p_BC = X_BS * wp.p_SC;
+  const Eigen::Matrix3d R_SB = X_BS.linear().transpose();
+  std::normal_distribution<double> noise(0.0, g.force_noise_n);
+  const Eigen::Vector3d bias_f(1.5, -0.8, 2.0), bias_tau(0.05, -0.03, 0.02);
+  const Eigen::Vector3d f_S = R_SB * (f_B + weight_B) + bias_f;
+  const Eigen::Vector3d tau_S =
+      R_SB * ((data.X_BT.translation() - p_BS).cross(f_B) + tau_B + (p_BC - p_BS).cross(weight_B)) +
+      bias_tau;
+  WrenchSample w;
+  w.stamp_ns = wall_now_ns();
+  w.frame_id = cell.hand_guiding.wrench_frame;
+  for (int i = 0; i < 3; ++i) {
+    w.force_n[static_cast<std::size_t>(i)] = f_S[i] + noise(rng);
+    w.torque_n_m[static_cast<std::size_t>(i)] = tau_S[i] + 0.01 * noise(rng);
+  }
+  if (fault_active(sc, "nan_wrench", t))
+    w.force_n[0] = std::numeric_limits<double>::quiet_NaN();
+  if (!fault_active(sc, "drop_wrench", t))
+    (void)wrench.write(w);
 }
 
 }  // namespace
@@ -183,6 +267,13 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
                                                       transport::qos::safety_watch(0, 0));
   transport::Reader<SafetyStatusSample> status(p, "/safety/status",
                                                transport::qos::safety_watch(0, 0));
+  // Hand guiding: the enabling device, the wrist force/torque sensor and the velocity command.
+  const ScenarioGuiding& guiding = sc.guiding;
+  transport::Writer<transport::BoolSample> enable(p, "/hand_guiding/enable",
+                                                  transport::qos::command_input());
+  transport::Writer<WrenchSample> wrench(p, "/ft_sensor/wrench", transport::qos::command_input());
+  transport::Reader<transport::Float64ArraySample> command(p, "/hand_guiding/joint_velocity_cmd",
+                                                           transport::qos::command_input());
   // Wait until the monitor is matched both ways (discovery), at most 10 s.
   const std::int64_t match_deadline = steady_now_ns() + 10 * kNsPerS;
   while (steady_now_ns() < match_deadline &&
@@ -205,6 +296,15 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
   pp.scaling_timeout_s = 0.1;
   pp.loop = sc.loop;
   sim::RobotPlant plant(traj, pp);
+  // A hand-guided robot integrates the monitor's joint velocity commands instead.
+  sim::VelocityPlantParams vp;
+  vp.bandwidth_hz = guiding.position_loop_bandwidth_hz;
+  vp.command_timeout_s = 0.05;
+  sim::VelocityPlant guided(sc.trajectory_q.front(), vp);
+  const std::vector<double>& q_now = guiding.present ? guided.q() : plant.q();
+  const std::vector<double>& qd_now = guiding.present ? guided.qd() : plant.qd();
+  bool command_zero = true;
+  bool enable_was = false;
 
   const SensorConfig& sc0 = cell.sensors.at(0);
   sim::SensorModel sensor;
@@ -267,9 +367,19 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     }
     if (status.take_latest(st) > 0)
       have_status = true;
-    plant.step(t + dt, dt);
-    if (plant.finished() && r.task_time_s < 0)
-      r.task_time_s = t + dt;
+    if (guiding.present) {
+      transport::Float64ArraySample c;
+      if (command.take_latest(c) > 0) {
+        guided.on_command(t, c.data);
+        command_zero = std::all_of(c.data.begin(), c.data.end(), [](double v) { return v == 0.0; });
+      }
+      guided.step(t + dt, dt);
+    } else {
+      plant.step(t + dt, dt);
+      if (plant.finished() && r.task_time_s < 0)
+        r.task_time_s = t + dt;
+    }
+    forward_kinematics(cell.robot, data, q_now);
 
     // Joint states, with faults.
     JointStateSample js;
@@ -277,8 +387,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     js.name_count = js.position_count = js.velocity_count = n;
     for (std::size_t i = 0; i < n; ++i) {
       js.name[i] = cell.robot.joints[i].name;
-      js.position[i] = plant.q()[i];
-      js.velocity[i] = plant.qd()[i];
+      js.position[i] = q_now[i];
+      js.velocity[i] = qd_now[i];
     }
     if (fault_active(sc, "nan_joint_state", t))
       js.position[0] = kNaN;
@@ -289,12 +399,29 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     if (!fault_active(sc, "drop_joint_states", t))
       (void)joints.write(js);
 
-    // Scene geometry at t: people and the robot, in W.
-    forward_kinematics(cell.robot, data, plant.q());
-    std::vector<sim::LabeledCapsule> people, robot;
+    const Eigen::Vector3d p_WT = cell.X_WB * data.X_BT.translation();
+    if (guiding.present)
+      write_guiding_inputs(sc, data, t, rng, enable, wrench, enable_was, k);
+
+    // Scene geometry at t: people and the robot, in W. The operator's guiding hand holds the
+    // handle (the tool centre point); its forearm and hand touch the tool by intent and are
+    // left out of the contact ground truth.
+    std::vector<sim::LabeledCapsule> people, robot, touchable;
     for (const ScenarioHuman& h : sc.humans) {
-      const sim::Body body = sim::body_capsules(pose_at(h, t));
+      sim::BodyPose pose = pose_at(h, t);
+      const bool guides = guiding.present && h.id == guiding.operator_id;
+      if (guides) {
+        pose.reach_target_W = p_WT;
+        pose.reach_hand = guiding.right_hand ? sim::Hand::kRight : sim::Hand::kLeft;
+      }
+      const sim::Body body = sim::body_capsules(pose);
       people.insert(people.end(), body.begin(), body.end());
+      for (std::size_t c = 0; c < body.size(); ++c) {
+        const bool holds =
+            guides && (guiding.right_hand ? (c == 10 || c == 11) : (c == 13 || c == 14));
+        if (!holds)
+          touchable.push_back(body[c]);
+      }
     }
     for (std::size_t i = 0; i < n; ++i) {
       for (const Capsule& c : cell.robot.links[i].capsules) {
@@ -303,7 +430,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
       }
     }
     // Ground truth and contacts.
-    const sim::TrueSeparation truth = sim::true_separation(people, robot);
+    const sim::TrueSeparation truth = sim::true_separation(touchable, robot);
     r.min_true_separation_m = std::min(r.min_true_separation_m, truth.distance_m);
     if (truth.distance_m <= 0.0 && !in_contact) {
       const double speed =
@@ -334,6 +461,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     RunSample s;
     s.t_s = t;
     s.true_separation_m = truth.distance_m;
+    s.tool_W = {p_WT.x(), p_WT.y(), p_WT.z()};
+    s.command_zero = command_zero;
     // The scaling the robot obeys: the last one received while fresh, else 0 (its own
     // timeout, as when the monitor is gone).
     const bool fresh = last_scaling_t >= 0.0 && t - last_scaling_t <= pp.scaling_timeout_s;

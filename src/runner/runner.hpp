@@ -3,6 +3,7 @@
 /// private DDS domain in one process, paced in real time at the robot rate (500 Hz), with
 /// ground truth, faults on schedule and the scenario's expectations evaluated at the end.
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -43,6 +44,8 @@ struct RunSample {
   double protective_distance_m = 0.0;
   double speed_scaling = 0.0;  ///< the last one the robot received (0 before any)
   std::string mode;
+  std::array<double, 3> tool_W{};  ///< tool centre point in the cell frame [m]
+  bool command_zero = true;        ///< hand guiding: the last velocity command received was zero
 };
 
 struct RunResult {

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/clock.hpp"
+#include "guiding/hand_guiding.hpp"
 #include "model/dynamics.hpp"
 #include "model/robot_model.hpp"
 #include "perception/cloud_decode.hpp"
@@ -50,6 +51,10 @@ struct Service::Impl {
         joint_reader(participant, "/joint_states", transport::qos::sensor_input()),
         cloud_reader(participant, "/human/points", transport::qos::sensor_input()),
         reset_reader(participant, "/safety/reset", transport::qos::command_input()),
+        wrench_reader(participant, "/ft_sensor/wrench", transport::qos::sensor_input()),
+        enable_reader(participant, "/hand_guiding/enable", transport::qos::command_input()),
+        command_writer(participant, "/hand_guiding/joint_velocity_cmd",
+                       transport::qos::command_input()),
         scaling_writer(participant, "/safety/speed_scaling",
                        transport::qos::safety_output(2 * o.heartbeat_ns, 4 * o.heartbeat_ns)),
         status_writer(participant, "/safety/status",
@@ -60,6 +65,14 @@ struct Service::Impl {
     waitset.attach(joint_reader.handle());
     waitset.attach(cloud_reader.handle());
     waitset.attach(reset_reader.handle());
+    waitset.attach(enable_reader.handle());
+    if (c.hand_guiding.configured) {
+      guiding_model = make_hand_guiding(c.hand_guiding.params);
+      enable_timeout_ns = seconds_to_ns(c.hand_guiding.enable_timeout_s);
+      wrench_timeout_ns = seconds_to_ns(c.hand_guiding.wrench_timeout_s);
+    }
+    command.data.assign(c.robot.dof(), 0.0);
+    wrench_sample.frame_id.reserve(64);
     limits.joint_state_timeout_ns = seconds_to_ns(cell.safety.timeouts.joint_state_s);
     limits.human_points_timeout_ns = seconds_to_ns(cell.safety.timeouts.human_points_s);
     status.fault_reason.reserve(1024);
@@ -81,6 +94,8 @@ struct Service::Impl {
   void process_cloud(std::int64_t now);
   void update_capsules();
   void evaluate(std::int64_t now);
+  [[nodiscard]] bool check_guiding_inputs(std::int64_t now);
+  void guide(bool may_move);
   void cycle(ServiceCounters& counters);
 
   const CellConfig& cell;
@@ -89,6 +104,9 @@ struct Service::Impl {
   transport::Reader<JointStateSample> joint_reader;
   transport::Reader<PointCloudSample> cloud_reader;
   transport::Reader<transport::BoolSample> reset_reader;
+  transport::Reader<WrenchSample> wrench_reader;
+  transport::Reader<transport::BoolSample> enable_reader;
+  transport::Writer<transport::Float64ArraySample> command_writer;
   transport::Writer<transport::Float64Sample> scaling_writer;
   transport::Writer<SafetyStatusSample> status_writer;
   transport::Waitset waitset;
@@ -114,6 +132,20 @@ struct Service::Impl {
   double last_scale = 0.0;
   double moving_mass_kg = 0.0;  ///< M of ISO/TS 15066's m_R = M/2 + m_L
   SafetyStatusSample status;
+  // Hand guiding (docs/architecture.md, "Hand guiding").
+  HandGuidingModel guiding_model;
+  HandGuidingData guiding;
+  std::int64_t enable_timeout_ns = 0;
+  std::int64_t wrench_timeout_ns = 0;
+  WrenchSample wrench_sample;
+  std::int64_t wrench_rx_ns = -1;
+  bool enable_pressed = false;
+  std::int64_t enable_rx_ns = -1;
+  bool guiding_wanted = false;   ///< enable pressed, fresh, and the cell configures guiding
+  bool guiding_active = false;   ///< commanding motion
+  bool guiding_blocked = false;  ///< stopped while enabled: release the enable to re-arm
+  bool send_zero_command = false;
+  transport::Float64ArraySample command;
   std::int64_t last_publish_ns = std::numeric_limits<std::int64_t>::min() / 2;
 };
 
@@ -163,7 +195,10 @@ void Service::Impl::process_cloud(std::int64_t now) {
     return;
   }
   // The robot's own points are removed at the latest joint state (see docs/architecture.md).
-  map.build(decoded, sensor->X_WS, cell.X_WB, scene, capsules);
+  // While the enable is held the operator's hands at the handle are not a person to keep
+  // away from: points within operator_zone_radius_m of the tool centre point are left out.
+  const ZoneB zone{data.X_BT.translation(), cell.hand_guiding.operator_zone_radius_m};
+  map.build(decoded, sensor->X_WS, cell.X_WB, scene, capsules, guiding_wanted ? &zone : nullptr);
   health.human_points_valid = true;
   health.human_points_error = "";
   cloud_done_ns = steady_now_ns();
@@ -191,6 +226,17 @@ void Service::Impl::take_inputs(std::int64_t now, ServiceCounters& counters) {
   transport::BoolSample reset;
   if (reset_reader.take_latest(reset) > 0 && reset.data)
     reset_requested = true;
+  if (wrench_reader.take_latest(wrench_sample) > 0)
+    wrench_rx_ns = now;
+  transport::BoolSample enable;
+  if (enable_reader.take_latest(enable) > 0) {
+    enable_pressed = enable.data;
+    enable_rx_ns = now;
+  }
+  const bool fresh = enable_rx_ns >= 0 && now - enable_rx_ns <= enable_timeout_ns;
+  guiding_wanted = cell.hand_guiding.configured && enable_pressed && fresh;
+  if (!guiding_wanted)
+    guiding_blocked = false;  // a release (or a stale enable) re-arms
 }
 
 void Service::Impl::evaluate(std::int64_t start_ns) {
@@ -314,6 +360,10 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       }
     }
   }
+  if (guiding_wanted && !guiding_blocked && !check_guiding_inputs(start_ns)) {
+    mi.fault = true;  // a bad wrench while guiding is a fault (latched, reset needed)
+    guiding_blocked = true;
+  }
   status.mode = modes.update(mi);
   if (modes.latched() && status.fault_reason.empty()) {
     status.fault_reason = "fault latched: send a reset (cobot-guard reset) once inputs are valid";
@@ -329,6 +379,83 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
                               ? "reduced to the body region's permitted contact speed (PFL)"
                               : "reduced by speed-and-separation monitoring";
   }
+  if (enable_pressed && !cell.hand_guiding.configured && status.fault_reason.empty())
+    status.fault_reason = "hand guiding enable ignored: the cell has no hand_guiding section";
+  guide(moving);
+}
+
+bool Service::Impl::check_guiding_inputs(std::int64_t now) {
+  const char* why = nullptr;
+  Wrench raw;
+  if (wrench_rx_ns < 0 || now - wrench_rx_ns > wrench_timeout_ns) {
+    why = "hand guiding: no fresh /ft_sensor/wrench (older than timeouts.wrench_s)";
+  } else if (wrench_sample.frame_id != cell.hand_guiding.wrench_frame) {
+    why = "hand guiding: /ft_sensor/wrench frame_id is not the cell's wrench_frame";
+  } else {
+    raw.force = Eigen::Vector3d(wrench_sample.force_n.data());
+    raw.torque = Eigen::Vector3d(wrench_sample.torque_n_m.data());
+    const WrenchFault f = check_wrench(cell.hand_guiding.params.wrench, raw);
+    if (f == WrenchFault::kNonFinite)
+      why = "hand guiding: /ft_sensor/wrench has a non-finite value";
+    else if (f == WrenchFault::kImplausible)
+      why = "hand guiding: /ft_sensor/wrench beyond plausible.max_force_n or max_torque_n_m";
+  }
+  if (why == nullptr)
+    return true;
+  if (!status.fault_reason.empty())
+    status.fault_reason += "; ";
+  status.fault_reason += why;
+  return false;
+}
+
+void Service::Impl::guide(bool may_move) {
+  const std::size_t n = cell.robot.dof();
+  const bool guide_now = guiding_wanted && !guiding_blocked && may_move;
+  if (!guide_now) {
+    if (guiding_active) {
+      // Released, stale or stopped: zero at once; the admittance state goes with it, so the
+      // next guiding starts from rest (no jump). A stop while the enable is still held needs
+      // a release first, so the sensor is never tared while the operator pushes.
+      hand_guiding_stop(guiding);
+      guiding_active = false;
+      send_zero_command = true;
+      if (guiding_wanted)
+        guiding_blocked = true;
+    }
+    if (guiding_blocked && guiding_wanted &&
+        status.fault_reason.find("hand guiding") == std::string::npos) {
+      if (!status.fault_reason.empty())
+        status.fault_reason += "; ";
+      status.fault_reason += "hand guiding stopped: release the enabling device to re-arm";
+    }
+    return;
+  }
+  Wrench raw;
+  raw.force = Eigen::Vector3d(wrench_sample.force_n.data());
+  raw.torque = Eigen::Vector3d(wrench_sample.torque_n_m.data());
+  if (!guiding_active) {
+    hand_guiding_start(guiding_model, guiding, cell.robot, data, raw);
+    guiding_active = true;
+  }
+  const HandGuidingStep step =
+      hand_guiding_step(guiding_model, guiding, cell.robot, data, dyn,
+                        std::span<const double>(q.data(), n), raw, status.speed_scaling);
+  if (!step.ok) {
+    hand_guiding_stop(guiding);
+    guiding_active = false;
+    guiding_blocked = true;
+    send_zero_command = true;
+    status.speed_scaling = 0.0;
+    status.mode = Mode::kFaultStop;
+    if (!status.fault_reason.empty())
+      status.fault_reason += "; ";
+    status.fault_reason += "hand guiding: inverse kinematics failed (non-finite)";
+    return;
+  }
+  status.mode = Mode::kHandGuiding;
+  for (std::size_t i = 0; i < n; ++i)
+    command.data[i] = guiding.qd_cmd[i];
+  send_zero_command = false;
 }
 
 void Service::Impl::cycle(ServiceCounters& counters) {
@@ -345,7 +472,15 @@ void Service::Impl::cycle(ServiceCounters& counters) {
   status.cycle_latency_s = static_cast<double>(steady_now_ns() - start_ns) * 1e-9;
   const bool ok_scale = scaling_writer.write(scale);
   const bool ok_status = status_writer.write(status);
-  if (!ok_scale || !ok_status)
+  bool ok_command = true;
+  if (guiding_active) {
+    ok_command = command_writer.write(command);
+  } else if (send_zero_command) {
+    std::fill(command.data.begin(), command.data.end(), 0.0);
+    ok_command = command_writer.write(command);
+    send_zero_command = false;
+  }
+  if (!ok_scale || !ok_status || !ok_command)
     counters.publish_failures.fetch_add(1, std::memory_order_relaxed);
   last_scale = status.speed_scaling;
   last_publish_ns = start_ns;

@@ -1,0 +1,44 @@
+# While the operator guides the Panda (25 N along -y, about 0.23 m/s), a second person walks up
+# to the arm from the -y side, into the path of the tool, and stays there. The operator's hands are ignored (0.5 m zone around
+# the handle), the second person is not: speed-and-separation monitoring scales the guided motion
+# down (S_p at 0.23 m/s is about 0.47 m, at standstill about 0.25 m with v_H = 2.0 m/s, so a
+# person 0.3 to 0.45 m away leaves a scale between 0 and 1), and guiding goes on slower, without
+# a stop. (The scale is not smooth here: the nominal speed is the measured one over the last
+# scale, and the admittance's anti-windup lowers the measured one; see docs/architecture.md.)
+name: hand_guiding_second_person
+description: "A second person approaching during hand guiding scales the guided motion down"
+cell: ../config/cells/hand_guiding.yaml
+duration_s: 3.2
+seed: 23
+robot:
+  trajectory:
+    - {t_s: 0.0, q: [0.0, 0.1, 0.0, -2.0, 0.0, 2.1, 0.785]}
+humans:
+  - id: operator
+    height_m: 1.75
+    keyframes:
+      - {t_s: 0.0, xy_m: [1.25, 0.0], yaw_deg: 180}
+      - {t_s: 1.2, xy_m: [1.25, 0.0], yaw_deg: 180}
+      - {t_s: 2.4, xy_m: [1.25, -0.2], yaw_deg: 180}
+  - id: visitor
+    height_m: 1.8
+    keyframes:
+      - {t_s: 0.0, xy_m: [0.45, -2.2], yaw_deg: 90}
+      - {t_s: 1.3, xy_m: [0.45, -2.2], yaw_deg: 90}
+      - {t_s: 1.9, xy_m: [0.45, -0.72], yaw_deg: 90}
+hand_guiding:
+  operator: operator
+  hand: right
+  position_loop_bandwidth_hz: 30
+  force_noise_n: 0.05
+  enable:
+    - {t_s: 0.2, pressed: true}
+  push:
+    - {t_s: 1.2, force_n: [0.0, -25.0, 0.0]}
+    - {t_s: 2.6, force_n: [0.0, 0.0, 0.0]}
+expect:
+  - {kind: scale_between, from_s: 1.1, to_s: 1.5, min: 1.0, max: 1.0}
+  - {kind: scale_dips_below, from_s: 2.0, to_s: 2.6, max: 0.85}
+  - {kind: mode_is, from_s: 1.1, to_s: 3.1, mode: hand_guiding}
+  - {kind: no_contact}
+  - {kind: min_separation_at_least, meters: 0.2}
