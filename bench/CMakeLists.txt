@@ -4,7 +4,7 @@ find_package(benchmark REQUIRED)
 find_package(orocos_kdl REQUIRED)  # the baseline run side by side
 
 add_executable(bench_model bench_model.cpp)
-target_link_libraries(bench_model PRIVATE cobot_guard::model cobot_guard::config
+target_link_libraries(bench_model PRIVATE cobot_guard::model cobot_guard::config cobot_guard::guiding
                       benchmark::benchmark ${orocos_kdl_LIBRARIES})
 target_include_directories(bench_model SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_include_directories(bench_model PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/kdl_chain.hpp

@@ -16,8 +16,11 @@
 #include <random>
 
 #include "config/config.hpp"
+#include "guiding/hand_guiding.hpp"
 #include "model/dynamics.hpp"
 #include "model/inverse_kinematics.hpp"
+
+#include <Eigen/SVD>
 
 namespace cg = cobot_guard;
 
@@ -116,6 +119,64 @@ void BM_RedundantIk(benchmark::State& state) {
   });
 }
 
+// ---- hand guiding (issue 7): one cycle of the law, with the hand_guiding cell's parameters
+const cg::CellConfig& guiding_cell() {
+  static const cg::CellConfig c =
+      cg::load_cell(std::string(COBOT_GUARD_SOURCE_DIR) + "/config/cells/hand_guiding.yaml");
+  return c;
+}
+
+/// A wrench in S: a 15 N push with some torque plus the tool's weight (no bias).
+cg::Wrench guiding_wrench(const cg::RobotData& data) {
+  const cg::WrenchParams& wp = guiding_cell().hand_guiding.params.wrench;
+  const Eigen::Isometry3d X_BS = data.X_BL[7] * wp.X_NS;
+  cg::Wrench w;
+  w.force = X_BS.linear().transpose() *
+            (Eigen::Vector3d(10.0, -8.0, 6.0) + wp.tool_mass_kg * panda().g_B);
+  w.torque = Eigen::Vector3d(0.3, -0.2, 0.1);
+  return w;
+}
+
+/// FK, wrench processing (gravity, bias, transform, filter, deadband), admittance step,
+/// speed limits and the redundant IK with null space: all the service does per guided cycle.
+void BM_HandGuidingCycle(benchmark::State& state) {
+  const cg::HandGuidingModel model = cg::make_hand_guiding(guiding_cell().hand_guiding.params);
+  cg::HandGuidingData gd;
+  over_configurations(state, nothing, [&](auto q, auto& data, auto& dyn) {
+    fk(q, data, dyn);
+    const cg::HandGuidingStep s =
+        cg::hand_guiding_step(model, gd, panda(), data, dyn, q, guiding_wrench(data), 1.0);
+    benchmark::DoNotOptimize(s);
+    benchmark::DoNotOptimize(gd.qd_cmd.data());
+  });
+}
+
+/// Baseline: the same admittance and speed limit, with the IK written the way a first attempt
+/// would be: a dynamic-size SVD pseudoinverse every cycle (allocates), no null space.
+void BM_HandGuidingNaive(benchmark::State& state) {
+  const cg::HandGuidingModel model = cg::make_hand_guiding(guiding_cell().hand_guiding.params);
+  cg::HandGuidingData gd;
+  std::array<double, 7> qd{};
+  over_configurations(state, nothing, [&](auto q, auto& data, auto& dyn) {
+    fk(q, data, dyn);
+    const cg::Vector6d& f = cg::process_wrench(model.params.wrench, gd.wrench, guiding_wrench(data),
+                                               data.X_BL[7] * model.params.wrench.X_NS,
+                                               data.X_BT.translation(), panda().g_B);
+    cg::Vector6d twist = cg::admittance_step(model.admittance, gd.admittance, f);
+    const double v = twist.head<3>().norm();
+    if (v > 0.25)
+      twist.head<3>() *= 0.25 / v;
+    cg::point_jacobian(panda(), data, 7, data.X_BT.translation(), dyn.J);
+    const Eigen::MatrixXd J = dyn.J;
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const Eigen::VectorXd x = svd.solve(Eigen::VectorXd(twist));
+    for (std::size_t i = 0; i < 7; ++i)
+      qd[i] = x[static_cast<Eigen::Index>(i)];
+    gd.admittance.xd = twist;
+    benchmark::DoNotOptimize(qd.data());
+  });
+}
+
 // ---- the same with forward kinematics inside the timed call, as KDL's solvers do
 void BM_FkAndJacobian(benchmark::State& state) {
   over_configurations(state, nothing, [](auto q, auto& data, auto& dyn) {
@@ -195,6 +256,8 @@ BENCHMARK(BM_InertiaMatrix);
 BENCHMARK(BM_GravityTorques);
 BENCHMARK(BM_InverseDynamics);
 BENCHMARK(BM_RedundantIk);
+BENCHMARK(BM_HandGuidingCycle);
+BENCHMARK(BM_HandGuidingNaive);
 BENCHMARK(BM_FkAndJacobian);
 BENCHMARK(BM_FkAndInertiaMatrix);
 BENCHMARK(BM_FkAndGravityTorques);
