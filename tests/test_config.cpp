@@ -327,3 +327,48 @@ TEST(BundledConfig, EveryBundledFileLoads) {
   EXPECT_FALSE(cell.safety.body_regions[0].transient_force_n.has_value());
   EXPECT_FALSE(cell.safety.body_regions[1].transient_force_n.has_value());
 }
+
+TEST(HandGuidingConfig, EachBadFieldIsNamed) {
+  // The bundled hand-guiding cell with its relative paths made absolute, one line broken.
+  std::string base = cg::test::read_text(cg::test::source_path("config/cells/hand_guiding.yaml"));
+  base = replace_once(base, "model: ../robots/panda.yaml",
+                      "model: " + cg::test::source_path("config/robots/panda.yaml").string());
+  base = replace_once(base, "config: ../cyclonedds.xml",
+                      "config: " + cg::test::source_path("config/cyclonedds.xml").string());
+  const Case cases[] = {
+      {"faster than ISO 10218-1 reduced speed", "max_linear_speed_m_per_s: 0.25",
+       "max_linear_speed_m_per_s: 0.3",
+       "hand_guiding.max_linear_speed_m_per_s: '0.3': must be in (0, 0.25]"},
+      {"unknown axis", "axes: [x, y, z, rx, ry, rz]", "axes: [x, y, q]",
+       "hand_guiding.admittance.axes: a list: 'q' is not one of x, y, z, rx, ry, rz"},
+      {"axis twice", "axes: [x, y, z, rx, ry, rz]", "axes: [x, y, x]",
+       "hand_guiding.admittance.axes: a list: 'x' is listed twice"},
+      {"no damping", "damping_n_s_per_m: 100.0", "damping_n_s_per_m: 0",
+       "hand_guiding.admittance.translation.damping_n_s_per_m: '0': must be > 0"},
+      {"negative tool mass", "mass_kg: 0.9", "mass_kg: -0.9",
+       "hand_guiding.tool.mass_kg: '-0.9': must be >= 0"},
+      {"filter above Nyquist", "low_pass_cutoff_hz: 20", "low_pass_cutoff_hz: 300",
+       "hand_guiding.low_pass_cutoff_hz: '300': must be in [0, 250]"},
+      {"missing wrench timeout", "timeouts: {enable_s: 0.1, wrench_s: 0.02}",
+       "timeouts: {enable_s: 0.1, wrench: 0.02}",
+       "hand_guiding.timeouts.wrench_s: required key is missing"},
+  };
+  for (const Case& c : cases) {
+    const std::string dir = "guiding_bad_" + std::to_string(&c - cases);
+    expect_error(c, base, dir + "/cell.yaml", [](const auto& f) { (void)cg::load_cell(f); });
+  }
+}
+
+TEST(HandGuidingConfig, NeedsASixJointRobot) {
+  cg::test::write_temp("guiding_2dof/robot.yaml", kRobot);
+  std::string guiding =
+      cg::test::read_text(cg::test::source_path("config/cells/hand_guiding.yaml"));
+  guiding = guiding.substr(guiding.find("hand_guiding:\n"));
+  guiding = guiding.substr(0, guiding.find("dds:\n"));
+  const auto file = cg::test::write_temp("guiding_2dof/cell.yaml", std::string(kCell) + guiding);
+  EXPECT_NE(error_of([&] {
+              (void)cg::load_cell(file);
+            }).find("hand_guiding: a mapping: needs a robot with at least 6 joints"),
+            std::string::npos)
+      << error_of([&] { (void)cg::load_cell(file); });
+}
