@@ -90,6 +90,47 @@ json to_json(const RobotModel& model) {
           {"gravity_in_base_m_per_s2", vec(model.g_B)}};
 }
 
+namespace {
+/// The cell's hand-guiding section as read (null when the cell has none), keys as in the YAML.
+json hand_guiding(const HandGuidingConfig& g) {
+  if (!g.configured)
+    return nullptr;
+  const HandGuidingParams& p = g.params;
+  json axes = json::array();
+  json translation = nullptr, rotation = nullptr;
+  static const char* const kAxes[6] = {"x", "y", "z", "rx", "ry", "rz"};
+  for (std::size_t i = 0; i < 6; ++i) {
+    const AdmittanceAxis& a = p.admittance.axes[i];
+    if (!a.enabled)
+      continue;
+    axes.push_back(kAxes[i]);
+    if (i < 3) {
+      translation = {{"mass_kg", a.mass},
+                     {"damping_n_s_per_m", a.damping},
+                     {"stiffness_n_per_m", a.stiffness}};
+    } else {
+      rotation = {{"inertia_kg_m2", a.mass},
+                  {"damping_n_m_s_per_rad", a.damping},
+                  {"stiffness_n_m_per_rad", a.stiffness}};
+    }
+  }
+  return {{"control_period_s", p.admittance.dt_s},
+          {"wrench_frame", g.wrench_frame},
+          {"sensor_pose_in_flange", pose(p.wrench.X_NS)},
+          {"tool", {{"mass_kg", p.wrench.tool_mass_kg}, {"com_in_sensor_m", vec(p.wrench.p_SC)}}},
+          {"deadband",
+           {{"force_n", p.wrench.deadband_force_n}, {"torque_n_m", p.wrench.deadband_torque_n_m}}},
+          {"low_pass_cutoff_hz", p.wrench.cutoff_hz},
+          {"plausible",
+           {{"max_force_n", p.wrench.max_force_n}, {"max_torque_n_m", p.wrench.max_torque_n_m}}},
+          {"admittance", {{"translation", translation}, {"rotation", rotation}, {"axes", axes}}},
+          {"max_linear_speed_m_per_s", p.max_linear_speed_m_per_s},
+          {"max_angular_speed_rad_per_s", p.max_angular_speed_rad_per_s},
+          {"timeouts", {{"enable_s", g.enable_timeout_s}, {"wrench_s", g.wrench_timeout_s}}},
+          {"operator_zone_radius_m", g.operator_zone_radius_m}};
+}
+}  // namespace
+
 json to_json(const CellConfig& cell) {
   json sensors = json::array();
   for (const SensorConfig& s : cell.sensors) {
@@ -171,6 +212,7 @@ json to_json(const CellConfig& cell) {
             {"occluded_space",
              cell.perception.occluded_behind_people_occupied ? "occupied_behind_people" : "free"},
             {"occlusion_depth_m", cell.perception.occlusion_depth_m}}},
+          {"hand_guiding", hand_guiding(cell.hand_guiding)},
           {"dds",
            {{"domain", cell.dds_domain},
             {"config", cell.dds_config.empty() ? json(nullptr) : json(cell.dds_config.string())}}}};
