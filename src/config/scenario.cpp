@@ -14,7 +14,7 @@ namespace {
 const std::set<std::string> kFaults = {
     "drop_joint_states", "drop_points",         "freeze_points",    "nan_joint_state",
     "wrong_joint_count", "out_of_order_stamps", "oversized_points", "kill_monitor",
-    "nan_wrench",        "drop_wrench"};
+    "nan_wrench",        "drop_wrench",         "drop_enable"};
 const std::set<std::string> kModes = {"normal", "reduced", "protective_stop", "fault_stop",
                                       "hand_guiding"};
 

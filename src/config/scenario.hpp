@@ -36,7 +36,7 @@ struct ScenarioFault {
   double t_s = 0.0;
   std::string kind;  ///< drop_joint_states, drop_points, freeze_points, nan_joint_state,
                      ///< wrong_joint_count, out_of_order_stamps, oversized_points, kill_monitor,
-                     ///< nan_wrench, drop_wrench (hand guiding)
+                     ///< nan_wrench, drop_wrench, drop_enable (hand guiding)
   double duration_s = 0.0;
 };
 

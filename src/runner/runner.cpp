@@ -195,7 +195,7 @@ void write_guiding_inputs(const Scenario& sc, const RobotData& data, double t, s
     if (e.t_s <= t)
       pressed = e.pressed;
   }
-  if (pressed != enable_was || step % 5 == 0)
+  if ((pressed != enable_was || step % 5 == 0) && !fault_active(sc, "drop_enable", t))
     (void)enable.write(transport::BoolSample{pressed});
   enable_was = pressed;
   Eigen::Vector3d f_W = Eigen::Vector3d::Zero(), tau_W = Eigen::Vector3d::Zero();
