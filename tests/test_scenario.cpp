@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "config/scenario.hpp"
@@ -142,16 +144,60 @@ TEST(Scenario, PflFinishesTheTaskThatSsmCannot) {
   }
 }
 
-// replay: the simulated cell against a separately running serve (another process).
+/// A run's JSON summary without the one wall-clock figure (the cycle's measured duration).
+nlohmann::json summary_without_latency(const std::string& out) {
+  nlohmann::json j = nlohmann::json::parse(out);
+  j.erase("max_cycle_latency_ms");
+  j.erase("file");
+  return j;
+}
+
+// Lockstep: simulated time on /clock and an answer awaited for every input, so two runs give
+// the same timeline sample for sample, although the machine (two cores, the other ctest job
+// running) never times them alike.
+TEST(Scenario, LockstepRunsAreIdentical) {
+  const std::string scenario = cg::test::source_path("scenarios/two_people.yaml").string();
+  std::string timelines[2];
+  for (int i = 0; i < 2; ++i) {
+    const auto csv = cg::test::write_temp("lockstep_" + std::to_string(i) + ".csv", "");
+    const auto r = cg::test::run_command({cg::test::binary_path().string(), "run", scenario,
+                                          "--timeline", csv.string(), "--domain", "144"});
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    timelines[i] = cg::test::read_text(csv);
+  }
+  EXPECT_GT(std::count(timelines[0].begin(), timelines[0].end(), '\n'), 2000);  // 5 s at 500 Hz
+  EXPECT_TRUE(timelines[0] == timelines[1]) << "lockstep runs differ";
+}
+
+// replay: the simulated cell against a separately running serve (another process). In lockstep
+// (serve --sim-time) it gives exactly what `run` gives in one process; against a live serve it
+// needs --realtime and says so otherwise.
 TEST(Scenario, ReplayAgainstARunningServe) {
+  const std::string scenario = cg::test::source_path("scenarios/standing_still.yaml").string();
+  const auto in_process = cg::test::run_command(
+      {cg::test::binary_path().string(), "run", scenario, "--json", "--domain", "143"});
+  ASSERT_EQ(in_process.exit_code, 0) << in_process.err;
+  {
+    cg::test::ChildProcess serve(
+        {cg::test::binary_path().string(), "serve", "--sim-time", "--config",
+         cg::test::source_path("config/cells/default.yaml").string(), "--domain", "146"},
+        ::testing::TempDir() + "replay_sim_serve.log");
+    const auto r = cg::test::run_command(
+        {cg::test::binary_path().string(), "replay", scenario, "--json", "--domain", "146"});
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    EXPECT_EQ(summary_without_latency(r.out), summary_without_latency(in_process.out));
+    EXPECT_EQ(serve.terminate(), 0);
+  }
   cg::test::ChildProcess serve(
       {cg::test::binary_path().string(), "serve", "--config",
        cg::test::source_path("config/cells/default.yaml").string(), "--domain", "146"},
       ::testing::TempDir() + "replay_serve.log");
-  const auto r =
-      cg::test::run_command({cg::test::binary_path().string(), "replay",
-                             cg::test::source_path("scenarios/standing_still.yaml").string(),
-                             "--json", "--domain", "146"});
+  const auto live = cg::test::run_command(
+      {cg::test::binary_path().string(), "replay", scenario, "--domain", "146"});
+  EXPECT_EQ(live.exit_code, 2);
+  EXPECT_NE(live.err.find("serve --sim-time"), std::string::npos) << live.err;
+  const auto r = cg::test::run_command({cg::test::binary_path().string(), "replay", scenario,
+                                        "--json", "--realtime", "--domain", "146"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_TRUE(nlohmann::json::parse(r.out)["passed"].get<bool>());
   EXPECT_EQ(serve.terminate(), 0);

@@ -153,6 +153,7 @@ TEST(RoundTrip, SafetyStatus) {
   s.effective_mass_kg = 12.0;
   s.reflected_mass_kg = 3.4;
   s.cycle_latency_s = 0.00042;
+  s.inputs_taken = 0x1234'5678'9abcull;
   s.fault_reason = "none";
   const auto r = round_trip("/safety/status", s, t::qos::safety_output(40'000'000, 80'000'000),
                             t::qos::safety_watch(0, 0));
@@ -172,6 +173,7 @@ TEST(RoundTrip, SafetyStatus) {
   EXPECT_EQ(r.effective_mass_kg, 12.0);
   EXPECT_EQ(r.reflected_mass_kg, 3.4);
   EXPECT_EQ(r.cycle_latency_s, 0.00042);
+  EXPECT_EQ(r.inputs_taken, 0x1234'5678'9abcull);
   EXPECT_EQ(r.fault_reason, "none");
 }
 

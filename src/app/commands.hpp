@@ -14,11 +14,12 @@ int cmd_identify(const std::string& robot_file, const std::string& log_file, int
 /// `run [SCENARIO.yaml...] [--json]`: exit 0 only if every expectation of every scenario holds.
 /// `--report FILE` (empty: none) writes the HTML report; `--timeline FILE` (empty: none) a CSV
 /// of every robot step (docs/formats.md).
+/// `--realtime`: paced on the wall clock instead of lockstep in simulated time.
 int cmd_run(const std::vector<std::string>& scenarios, bool json, int domain,
-            const std::string& report_file, const std::string& timeline_file);
+            const std::string& report_file, const std::string& timeline_file, bool realtime);
 
 /// `replay SCENARIO.yaml --domain N`: the simulated cell only, against a running `serve`.
-int cmd_replay(const std::string& scenario, bool json, int domain);
+int cmd_replay(const std::string& scenario, bool json, int domain, bool realtime);
 
 int cmd_calibrate(const std::string& robot_file, const std::string& measurements_file,
                   const std::string& output_file, double threshold);

@@ -238,6 +238,7 @@ json to_json(const SafetyStatusSample& s) {
           {"effective_mass_kg", number(s.effective_mass_kg)},
           {"reflected_mass_kg", number(s.reflected_mass_kg)},
           {"cycle_latency_s", number(s.cycle_latency_s)},
+          {"inputs_taken", s.inputs_taken},
           {"fault_reason", s.fault_reason}};
 }
 

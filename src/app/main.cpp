@@ -290,15 +290,17 @@ int cmd_echo(const std::string& topic, const EchoOptions& e, const DdsOptions& o
                              "unknown topic " + topic + " (see docs/topics.md for the list)");
 }
 
-int cmd_serve(const DdsOptions& o) {
+int cmd_serve(const DdsOptions& o, bool sim_time) {
   const cg::CellConfig cell = cg::load_cell(o.cell_file);
   const DdsSetup dds = resolve_dds(o, &cell);
   cg::ServiceOptions options;
   options.domain = dds.domain;
   options.dds_config = dds.xml;
-  spdlog::info("serve: cell '{}', robot '{}' ({} joints), DDS domain {}, config {}", cell.name,
+  options.sim_time = sim_time;
+  spdlog::info("serve: cell '{}', robot '{}' ({} joints), DDS domain {}, config {}, {}", cell.name,
                cell.robot.name, cell.robot.dof(), dds.domain,
-               dds.xml.empty() ? std::string("(Cyclone defaults)") : dds.xml.string());
+               dds.xml.empty() ? std::string("(Cyclone defaults)") : dds.xml.string(),
+               sim_time ? "simulated time from /clock" : "CLOCK_MONOTONIC");
   cg::Service service(cell, options);
   install_signal_handlers();
   service.run(g_stop);
@@ -462,6 +464,10 @@ int main(int argc, char** argv) {
   DdsOptions serve_dds;
   auto* serve = app.add_subcommand("serve", "Run the monitor until SIGINT or SIGTERM");
   add_dds_options(serve, serve_dds, true);
+  bool serve_sim_time = false;
+  serve->add_flag("--sim-time", serve_sim_time,
+                  "Follow simulated time on /clock (for `replay` in lockstep): timeouts count "
+                  "it and every input is answered; never on a real cell");
 
   DdsOptions feed_dds;
   double feed_duration_s = 3.0, feed_rate_hz = 100.0;
@@ -490,6 +496,10 @@ int main(int argc, char** argv) {
   run->add_option("SCENARIO", run_files, "Scenario YAML files (docs/formats.md)")
       ->check(CLI::ExistingFile);
   run->add_flag("--json", run_json, "One JSON summary object per scenario per line");
+  bool run_realtime = false;
+  run->add_flag("--realtime", run_realtime,
+                "Pace on the wall clock, the monitor on its own clock, instead of lockstep in "
+                "simulated time");
   std::string run_report;
   run->add_option("--report", run_report,
                   "Write an HTML report: distance, S_p, scale and mode over time, top view");
@@ -505,11 +515,14 @@ int main(int argc, char** argv) {
   auto* replay = app.add_subcommand(
       "replay",
       "Publish a scenario's simulated cell against a running `serve` and check its "
-      "expectations (real time)");
+      "expectations (lockstep with `serve --sim-time`, or --realtime)");
   replay->add_option("SCENARIO", replay_file, "Scenario YAML")
       ->required()
       ->check(CLI::ExistingFile);
   replay->add_flag("--json", replay_json, "One JSON summary object");
+  bool replay_realtime = false;
+  replay->add_flag("--realtime", replay_realtime,
+                   "Pace on the wall clock against a live `serve` instead of lockstep");
   replay->add_option("--domain", replay_domain, "DDS domain of the running serve")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
@@ -565,16 +578,17 @@ int main(int argc, char** argv) {
       return cmd_echo(topic, echo_opts, echo_dds);
     }
     if (serve->parsed()) {
-      return cmd_serve(serve_dds);
+      return cmd_serve(serve_dds, serve_sim_time);
     }
     if (feed->parsed()) {
       return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz, feed_walk);
     }
     if (run->parsed()) {
-      return cg::app::cmd_run(run_files, run_json, run_domain, run_report, run_timeline);
+      return cg::app::cmd_run(run_files, run_json, run_domain, run_report, run_timeline,
+                              run_realtime);
     }
     if (replay->parsed()) {
-      return cg::app::cmd_replay(replay_file, replay_json, replay_domain);
+      return cg::app::cmd_replay(replay_file, replay_json, replay_domain, replay_realtime);
     }
     if (reset->parsed()) {
       return cmd_reset(reset_dds, reset_timeout_s);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -19,15 +20,31 @@ namespace cobot_guard::app {
 
 namespace {
 
-bool run_one(const std::string& f, const RunOptions& o, bool json,
-             std::vector<ReportEntry>* report) {
+/// A progress bar on a terminal (stderr), nothing when it is not one.
+std::function<void(double)> progress_bar(const std::string& name) {
+  if (::isatty(STDERR_FILENO) == 0)
+    return {};
+  return [name](double f) {
+    const int done = static_cast<int>(f * 30.0 + 0.5);
+    std::cerr << "\r" << name << " [" << std::string(static_cast<std::size_t>(done), '#')
+              << std::string(static_cast<std::size_t>(30 - done), ' ') << "] "
+              << static_cast<int>(f * 100.0 + 0.5) << " %" << (f >= 1.0 ? "\n" : "") << std::flush;
+  };
+}
+
+bool run_one(const std::string& f, RunOptions o, bool json, std::vector<ReportEntry>* report) {
   const Scenario sc = load_scenario(f);
   RunResult r;
+  o.progress = progress_bar(sc.name);
   try {
     r = run_scenario(sc, o);
   } catch (const std::invalid_argument& e) {
+    if (o.progress)
+      std::cerr << "\n";
     throw ConfigError(f + ": " + e.what());
   }
+  if (o.progress)
+    o.progress(1.0);
   nlohmann::json contacts = nlohmann::json::array();
   for (const ContactEvent& c : r.contacts) {
     contacts.push_back({{"t_s", c.t_s},
@@ -108,11 +125,12 @@ void write_report(const std::string& file, const std::vector<ReportEntry>& entri
 }  // namespace
 
 int cmd_run(const std::vector<std::string>& files, bool json, int domain,
-            const std::string& report_file, const std::string& timeline_file) {
+            const std::string& report_file, const std::string& timeline_file, bool realtime) {
   std::vector<std::string> list = files;
   if (list.empty())
     list.push_back(std::string(COBOT_GUARD_SOURCE_DIR) + "/scenarios/demo.yaml");
   RunOptions o;
+  o.lockstep = !realtime;
   // A private domain per process, so parallel runs do not meet.
   o.domain = domain >= 0 ? domain : 100 + static_cast<int>(::getpid() % 120);
   bool all = true;
@@ -126,10 +144,11 @@ int cmd_run(const std::vector<std::string>& files, bool json, int domain,
   return all ? 0 : 1;
 }
 
-int cmd_replay(const std::string& scenario, bool json, int domain) {
+int cmd_replay(const std::string& scenario, bool json, int domain, bool realtime) {
   RunOptions o;
   o.domain = domain;
   o.start_service = false;
+  o.lockstep = !realtime;
   return run_one(scenario, o, json, nullptr) ? 0 : 1;
 }
 

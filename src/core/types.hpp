@@ -100,6 +100,9 @@ struct SafetyStatusSample {
   double effective_mass_kg = 0.0;
   double reflected_mass_kg = 0.0;
   double cycle_latency_s = 0.0;
+  /// Input samples the monitor has taken so far (every topic): with simulated time a player
+  /// waits for this to count its last input before it sends the next (lockstep).
+  std::uint64_t inputs_taken = 0;
   std::string fault_reason;
 };
 

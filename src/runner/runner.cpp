@@ -184,20 +184,15 @@ void evaluate(const Scenario& sc, RunResult& r) {
 
 /// The enabling device (on every change and at 100 Hz) and the wrist sensor (every step): the
 /// sensor reads the push at the tool centre point plus the tool's weight, a constant bias and
-/// noise, expressed in S with the torque about S, as a real sensor at the flange does.
-void write_guiding_inputs(const Scenario& sc, const RobotData& data, double t, std::mt19937& rng,
+/// noise, expressed in S with the torque about S, as a real sensor at the flange does. The
+/// wrench goes first; `sent()` runs after each write (the lockstep answer).
+void write_guiding_inputs(const Scenario& sc, const RobotData& data, double t,
+                          std::int64_t stamp_ns, std::mt19937& rng,
                           transport::Writer<transport::BoolSample>& enable,
-                          transport::Writer<WrenchSample>& wrench, bool& enable_was, long step) {
+                          transport::Writer<WrenchSample>& wrench, bool& enable_was, long step,
+                          const std::function<void()>& sent) {
   const CellConfig& cell = sc.cell;
   const ScenarioGuiding& g = sc.guiding;
-  bool pressed = false;
-  for (const ScenarioGuiding::Enable& e : g.enable) {
-    if (e.t_s <= t)
-      pressed = e.pressed;
-  }
-  if ((pressed != enable_was || step % 5 == 0) && !fault_active(sc, "drop_enable", t))
-    (void)enable.write(transport::BoolSample{pressed});
-  enable_was = pressed;
   Eigen::Vector3d f_W = Eigen::Vector3d::Zero(), tau_W = Eigen::Vector3d::Zero();
   for (const ScenarioGuiding::Push& p : g.push) {
     if (p.t_s <= t) {
@@ -220,7 +215,7 @@ void write_guiding_inputs(const Scenario& sc, const RobotData& data, double t, s
       R_SB * ((data.X_BT.translation() - p_BS).cross(f_B) + tau_B + (p_BC - p_BS).cross(weight_B)) +
       bias_tau;
   WrenchSample w;
-  w.stamp_ns = wall_now_ns();
+  w.stamp_ns = stamp_ns;
   w.frame_id = cell.hand_guiding.wrench_frame;
   for (int i = 0; i < 3; ++i) {
     w.force_n[static_cast<std::size_t>(i)] = f_S[i] + noise(rng);
@@ -228,8 +223,20 @@ void write_guiding_inputs(const Scenario& sc, const RobotData& data, double t, s
   }
   if (fault_active(sc, "nan_wrench", t))
     w.force_n[0] = std::numeric_limits<double>::quiet_NaN();
-  if (!fault_active(sc, "drop_wrench", t))
+  if (!fault_active(sc, "drop_wrench", t)) {
     (void)wrench.write(w);
+    sent();
+  }
+  bool pressed = false;
+  for (const ScenarioGuiding::Enable& e : g.enable) {
+    if (e.t_s <= t)
+      pressed = e.pressed;
+  }
+  if ((pressed != enable_was || step % 5 == 0) && !fault_active(sc, "drop_enable", t)) {
+    (void)enable.write(transport::BoolSample{pressed});
+    sent();
+  }
+  enable_was = pressed;
 }
 
 }  // namespace
@@ -251,6 +258,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
   ServiceOptions so;
   so.domain = options.domain;
   so.dds_config = xml;
+  so.sim_time = options.lockstep;
   std::unique_ptr<Service> service;
   std::atomic<bool> stop_monitor{false};
   std::thread monitor;
@@ -274,16 +282,30 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
   transport::Writer<WrenchSample> wrench(p, "/ft_sensor/wrench", transport::qos::command_input());
   transport::Reader<transport::Float64ArraySample> command(p, "/hand_guiding/joint_velocity_cmd",
                                                            transport::qos::command_input());
+  transport::Writer<transport::ClockSample> clock(p, "/clock", transport::qos::command_input());
   // Wait until the monitor is matched both ways (discovery), at most 10 s.
   const std::int64_t match_deadline = steady_now_ns() + 10 * kNsPerS;
-  while (steady_now_ns() < match_deadline &&
-         (joints.matched_subscribers() == 0 || points.matched_subscribers() == 0 ||
-          scaling.publishers().matched == 0)) {
+  const auto matched = [&] {
+    return joints.matched_subscribers() > 0 && points.matched_subscribers() > 0 &&
+           scaling.publishers().matched > 0 && status.publishers().matched > 0 &&
+           (!guiding.present ||
+            (enable.matched_subscribers() > 0 && wrench.matched_subscribers() > 0));
+  };
+  while (steady_now_ns() < match_deadline && !matched())
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+  // A monitor on simulated time reads /clock; one found without it is live. Discovery of its
+  // clock reader takes no longer than that of the others, 2 s is a wide margin.
+  const std::int64_t clock_deadline = steady_now_ns() + 2 * kNsPerS;
+  while (options.lockstep && steady_now_ns() < clock_deadline && clock.matched_subscribers() == 0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   if (!options.start_service && scaling.publishers().matched == 0) {
     throw std::invalid_argument("no monitor publishes /safety/speed_scaling on domain " +
                                 std::to_string(options.domain) + " (start cobot-guard serve)");
+  }
+  if (options.lockstep && clock.matched_subscribers() == 0) {
+    throw std::invalid_argument(
+        "the monitor does not read /clock: start `cobot-guard serve --sim-time`, or replay with "
+        "--realtime");
   }
 
   std::vector<sim::TrajectoryPoint> traj;
@@ -344,20 +366,72 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
   bool have_last_cloud = false;
   SafetyStatusSample st;
   bool have_status = false;
+
+  // Lockstep: after each input, wait until the monitor's status counts it (inputs_taken).
+  transport::Waitset answers(p);
+  answers.attach(status.handle());
+  bool expect_answers = options.lockstep;
+  std::uint64_t answered = 0;  // inputs_taken of the last answer
+  bool have_count = false;
+  const auto await_answer = [&] {
+    if (!expect_answers)
+      return;
+    const std::int64_t deadline = steady_now_ns() + 5 * kNsPerS;
+    for (;;) {
+      if (status.take_latest(st) > 0) {
+        have_status = true;
+        if (!have_count || st.inputs_taken > answered) {
+          answered = st.inputs_taken;
+          have_count = true;
+          return;
+        }
+        continue;
+      }
+      const std::int64_t left = deadline - steady_now_ns();
+      if (left <= 0) {
+        throw std::invalid_argument(
+            "lockstep: the monitor did not answer an input within 5 s (it must run with "
+            "simulated time, `cobot-guard serve --sim-time`; or use --realtime)");
+      }
+      (void)answers.wait(std::min<std::int64_t>(left, 100'000'000));
+    }
+  };
+  if (options.lockstep) {
+    // A status from before the first input (the monitor's start-up heartbeat) is no answer.
+    const std::int64_t settle = steady_now_ns() + 100'000'000;
+    while (steady_now_ns() < settle) {
+      if (status.take_latest(st) > 0) {
+        answered = st.inputs_taken;
+        have_count = true;
+      }
+      (void)answers.wait(10'000'000);
+    }
+  }
+  // Samples carry simulated time in lockstep (as ROS's use_sim_time), the wall clock otherwise.
+  const auto stamp = [&](double t) { return options.lockstep ? seconds_to_ns(t) : wall_now_ns(); };
+
   const std::int64_t start = steady_now_ns();
   const auto steps = static_cast<long>(std::llround(sc.duration_s / dt));
   for (long k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * dt;
-    // Pace on the monotonic clock.
-    const std::int64_t due = start + seconds_to_ns(t);
-    while (steady_now_ns() < due)
-      std::this_thread::sleep_for(std::chrono::microseconds(100));
+    if (options.progress && k % 50 == 0)
+      options.progress(static_cast<double>(k) / static_cast<double>(steps));
+    if (options.lockstep) {
+      (void)clock.write(transport::ClockSample{seconds_to_ns(t)});
+      await_answer();
+    } else {
+      // Pace on the monotonic clock.
+      const std::int64_t due = start + seconds_to_ns(t);
+      while (steady_now_ns() < due)
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
+    }
 
     if (monitor_running && fault_started(sc, "kill_monitor", t)) {
       stop_monitor = true;
       monitor.join();
       service.reset();  // the participant goes: its writers' liveliness ends
       monitor_running = false;
+      expect_answers = false;
     }
     transport::Float64Sample sample;
     if (scaling.take_latest(sample) > 0) {
@@ -383,7 +457,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
 
     // Joint states, with faults.
     JointStateSample js;
-    js.stamp_ns = wall_now_ns();
+    js.stamp_ns = stamp(t);
     js.name_count = js.position_count = js.velocity_count = n;
     for (std::size_t i = 0; i < n; ++i) {
       js.name[i] = cell.robot.joints[i].name;
@@ -396,12 +470,14 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
       js.position_count = n - 1;
     if (fault_active(sc, "out_of_order_stamps", t))
       js.stamp_ns -= 1'000'000'000;
-    if (!fault_active(sc, "drop_joint_states", t))
+    if (!fault_active(sc, "drop_joint_states", t)) {
       (void)joints.write(js);
+      await_answer();
+    }
 
     const Eigen::Vector3d p_WT = cell.X_WB * data.X_BT.translation();
     if (guiding.present)
-      write_guiding_inputs(sc, data, t, rng, enable, wrench, enable_was, k);
+      write_guiding_inputs(sc, data, t, stamp(t), rng, enable, wrench, enable_was, k, await_answer);
 
     // Scene geometry at t: people and the robot, in W. The operator's guiding hand holds the
     // handle (the tool centre point); its forearm and hand touch the tool by intent and are
@@ -443,16 +519,18 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     if (t + 1e-12 >= next_cloud_t) {
       next_cloud_t += sensor_dt;
       if (fault_active(sc, "freeze_points", t) && have_last_cloud) {
-        last_cloud.stamp_ns = wall_now_ns();
+        last_cloud.stamp_ns = stamp(t);
         (void)points.write(last_cloud);
+        await_answer();
       } else if (!fault_active(sc, "drop_points", t)) {
         geometry.capsules = people;
         geometry.capsules.insert(geometry.capsules.end(), robot.begin(), robot.end());
-        sim::render_depth(sensor, geometry, rng, wall_now_ns(), cloud);
+        sim::render_depth(sensor, geometry, rng, stamp(t), cloud);
         if (fault_active(sc, "oversized_points", t)) {
           cloud.width += 1;  // sizes no longer add up
         }
         (void)points.write(cloud);
+        await_answer();
         last_cloud = cloud;
         have_last_cloud = true;
       }

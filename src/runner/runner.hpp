@@ -1,11 +1,18 @@
 #pragma once
 /// Runs a scenario end to end: the real monitor (Service) and the simulated cell (src/sim) on a
-/// private DDS domain in one process, paced in real time at the robot rate (500 Hz), with
+/// private DDS domain in one process, at the robot rate (500 Hz) in simulated time, with
 /// ground truth, faults on schedule and the scenario's expectations evaluated at the end.
+///
+/// Lockstep (default): the cell publishes simulated time on /clock, the monitor follows it
+/// (ServiceOptions::sim_time), and every input waits for the monitor's answer (a status whose
+/// inputs_taken counts it) before the next is sent, so a run gives the same result on a fast or
+/// a slow machine and takes as long as the work. Real time: paced on CLOCK_MONOTONIC, the
+/// monitor on its own clock, as with a real cell.
 
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,6 +27,9 @@ struct RunOptions {
   /// false: `replay` against a monitor already running on the domain (`cobot-guard serve`);
   /// a kill_monitor fault cannot be applied then and is refused.
   bool start_service = true;
+  bool lockstep = true;  ///< false: real time (`--realtime`)
+  /// Called now and then with the fraction of the scenario done (progress bars); may be empty.
+  std::function<void(double)> progress;
 };
 
 struct ContactEvent {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 
 #include "core/clock.hpp"
 #include "guiding/hand_guiding.hpp"
@@ -66,6 +67,13 @@ struct Service::Impl {
     waitset.attach(cloud_reader.handle());
     waitset.attach(reset_reader.handle());
     waitset.attach(enable_reader.handle());
+    if (o.sim_time) {
+      clock_reader.emplace(participant, "/clock", transport::qos::sensor_input());
+      // Every input is answered in simulated time, so every input wakes the loop. Live, the
+      // wrench (often 1 kHz) is read when a joint state comes, without waking it.
+      waitset.attach(clock_reader->handle());
+      waitset.attach(wrench_reader.handle());
+    }
     if (c.hand_guiding.configured) {
       guiding_model = make_hand_guiding(c.hand_guiding.params);
       enable_timeout_ns = seconds_to_ns(c.hand_guiding.enable_timeout_s);
@@ -95,7 +103,8 @@ struct Service::Impl {
   void update_capsules();
   void evaluate(std::int64_t now);
   [[nodiscard]] bool check_guiding_inputs(std::int64_t now);
-  void guide(bool may_move);
+  void guide(bool may_move, bool new_joint_state);
+  void publish(std::int64_t start_ns, std::int64_t wall_start_ns, ServiceCounters& counters);
   void cycle(ServiceCounters& counters);
 
   const CellConfig& cell;
@@ -107,6 +116,7 @@ struct Service::Impl {
   transport::Reader<WrenchSample> wrench_reader;
   transport::Reader<transport::BoolSample> enable_reader;
   transport::Writer<transport::Float64ArraySample> command_writer;
+  std::optional<transport::Reader<transport::ClockSample>> clock_reader;  ///< sim_time only
   transport::Writer<transport::Float64Sample> scaling_writer;
   transport::Writer<SafetyStatusSample> status_writer;
   transport::Waitset waitset;
@@ -124,6 +134,10 @@ struct Service::Impl {
   std::int64_t last_joint_stamp_ns = std::numeric_limits<std::int64_t>::min();
   std::int64_t cloud_done_ns = -1;
   bool reset_requested = false;
+  bool new_joint_state = false;  ///< this cycle took a valid-or-not joint state
+  bool new_enable = false;       ///< this cycle took an enable sample
+  std::int64_t sim_now_ns = 0;   ///< latest /clock (sim_time)
+  std::int64_t last_eval_ns = std::numeric_limits<std::int64_t>::min() / 2;
   std::array<double, kMaxJoints> q{};
   std::array<double, kMaxJoints> qd{};
   RobotData data;
@@ -206,7 +220,10 @@ void Service::Impl::process_cloud(std::int64_t now) {
 
 void Service::Impl::take_inputs(std::int64_t now, ServiceCounters& counters) {
   const std::size_t n = cell.robot.dof();
-  if (joint_reader.take_latest(joint_state) > 0) {
+  const int joints = joint_reader.take_latest(joint_state);
+  new_joint_state = joints > 0;
+  counters.inputs.fetch_add(static_cast<std::uint64_t>(joints), std::memory_order_relaxed);
+  if (joints > 0) {
     health.joint_state_rx_ns = now;
     health.joint_state = validate_joint_state(cell.robot, joint_state, std::span(q.data(), n),
                                               std::span(qd.data(), n));
@@ -219,20 +236,28 @@ void Service::Impl::take_inputs(std::int64_t now, ServiceCounters& counters) {
       update_capsules();
     counters.joint_states.fetch_add(1, std::memory_order_relaxed);
   }
-  if (cloud_reader.take_latest(cloud) > 0) {
+  const int clouds = cloud_reader.take_latest(cloud);
+  counters.inputs.fetch_add(static_cast<std::uint64_t>(clouds), std::memory_order_relaxed);
+  if (clouds > 0) {
     process_cloud(now);
     counters.clouds.fetch_add(1, std::memory_order_relaxed);
   }
   transport::BoolSample reset;
-  if (reset_reader.take_latest(reset) > 0 && reset.data)
+  const int resets = reset_reader.take_latest(reset);
+  if (resets > 0 && reset.data)
     reset_requested = true;
-  if (wrench_reader.take_latest(wrench_sample) > 0)
+  const int wrenches = wrench_reader.take_latest(wrench_sample);
+  if (wrenches > 0)
     wrench_rx_ns = now;
   transport::BoolSample enable;
-  if (enable_reader.take_latest(enable) > 0) {
+  const int enables = enable_reader.take_latest(enable);
+  new_enable = enables > 0;
+  if (enables > 0) {
     enable_pressed = enable.data;
     enable_rx_ns = now;
   }
+  counters.inputs.fetch_add(static_cast<std::uint64_t>(resets + wrenches + enables),
+                            std::memory_order_relaxed);
   const bool fresh = enable_rx_ns >= 0 && now - enable_rx_ns <= enable_timeout_ns;
   guiding_wanted = cell.hand_guiding.configured && enable_pressed && fresh;
   if (!guiding_wanted)
@@ -337,8 +362,10 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       if (cell.safety.collaboration != Collaboration::kSsm)
         in.v_allowed_m_per_s = v_rel_max;
       // Latency: the map is as old as the last cloud; add this cycle's own work.
-      in.monitor_latency_s = static_cast<double>(start_ns - cloud_rx_ns) * 1e-9 +
-                             static_cast<double>(steady_now_ns() - start_ns) * 1e-9;
+      // In simulated time the cell waits for the monitor: its own work takes no time there.
+      in.monitor_latency_s =
+          static_cast<double>(start_ns - cloud_rx_ns) * 1e-9 +
+          (options.sim_time ? 0.0 : static_cast<double>(steady_now_ns() - start_ns) * 1e-9);
       SsmVerdict v = ssm_scale(cell.safety.ssm, in);
       if (cell.safety.collaboration == Collaboration::kPfl) {
         // PFL alone: no separation is kept; the speed at the closest point stays within
@@ -381,7 +408,7 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
   }
   if (enable_pressed && !cell.hand_guiding.configured && status.fault_reason.empty())
     status.fault_reason = "hand guiding enable ignored: the cell has no hand_guiding section";
-  guide(moving);
+  guide(moving, new_joint_state);
 }
 
 bool Service::Impl::check_guiding_inputs(std::int64_t now) {
@@ -408,7 +435,7 @@ bool Service::Impl::check_guiding_inputs(std::int64_t now) {
   return false;
 }
 
-void Service::Impl::guide(bool may_move) {
+void Service::Impl::guide(bool may_move, bool joint_state_arrived) {
   const std::size_t n = cell.robot.dof();
   const bool guide_now = guiding_wanted && !guiding_blocked && may_move;
   if (!guide_now) {
@@ -428,6 +455,12 @@ void Service::Impl::guide(bool may_move) {
         status.fault_reason += "; ";
       status.fault_reason += "hand guiding stopped: release the enabling device to re-arm";
     }
+    return;
+  }
+  // The admittance steps once per joint state (its control period); a heartbeat cycle without
+  // one keeps the last command (the joint-state timeout stops it if they stay away).
+  if (guiding_active && !joint_state_arrived) {
+    status.mode = Mode::kHandGuiding;
     return;
   }
   Wrench raw;
@@ -459,17 +492,38 @@ void Service::Impl::guide(bool may_move) {
 }
 
 void Service::Impl::cycle(ServiceCounters& counters) {
-  const std::int64_t start_ns = steady_now_ns();
-  const std::uint64_t joint_states_before = counters.joint_states.load(std::memory_order_relaxed);
+  const std::int64_t wall_start_ns = steady_now_ns();
+  const std::uint64_t inputs_before = counters.inputs.load(std::memory_order_relaxed);
+  if (options.sim_time) {
+    transport::ClockSample c;
+    const int ticks = clock_reader->take_latest(c);
+    if (ticks > 0) {
+      sim_now_ns = std::max(sim_now_ns, c.clock_ns);  // simulated time never runs back
+      counters.inputs.fetch_add(static_cast<std::uint64_t>(ticks), std::memory_order_relaxed);
+    }
+  }
+  const std::int64_t start_ns = options.sim_time ? sim_now_ns : wall_start_ns;
   take_inputs(start_ns, counters);
-  const bool new_joint_state =
-      counters.joint_states.load(std::memory_order_relaxed) != joint_states_before;
-  if (!new_joint_state && start_ns - last_publish_ns < options.heartbeat_ns)
+  const bool heartbeat_due = start_ns - last_eval_ns >= options.heartbeat_ns;
+  // An enable sample is evaluated at once too: a release stops the guided motion in this cycle.
+  if (new_joint_state || new_enable || heartbeat_due) {
+    evaluate(start_ns);
+    last_eval_ns = start_ns;
+  } else if (!options.sim_time ||
+             counters.inputs.load(std::memory_order_relaxed) == inputs_before) {
     return;
-  evaluate(start_ns);
+  }
+  // Live: published after each evaluation. Simulated time: also after every other input, the
+  // last evaluation again with the new input count (the player's answer).
+  publish(start_ns, wall_start_ns, counters);
+}
+
+void Service::Impl::publish(std::int64_t start_ns, std::int64_t wall_start_ns,
+                            ServiceCounters& counters) {
   const transport::Float64Sample scale{status.speed_scaling};
-  status.stamp_ns = wall_now_ns();
-  status.cycle_latency_s = static_cast<double>(steady_now_ns() - start_ns) * 1e-9;
+  status.stamp_ns = options.sim_time ? sim_now_ns : wall_now_ns();
+  status.cycle_latency_s = static_cast<double>(steady_now_ns() - wall_start_ns) * 1e-9;
+  status.inputs_taken = counters.inputs.load(std::memory_order_relaxed);
   const bool ok_scale = scaling_writer.write(scale);
   const bool ok_status = status_writer.write(status);
   bool ok_command = true;
@@ -494,7 +548,9 @@ Service::~Service() = default;
 
 void Service::run(const std::atomic<bool>& stop) {
   while (!stop.load(std::memory_order_relaxed)) {
-    const std::int64_t since = steady_now_ns() - impl_->last_publish_ns;
+    // Simulated time: the heartbeat is counted in it, the waitset only wakes the loop.
+    const std::int64_t since =
+        impl_->options.sim_time ? 0 : steady_now_ns() - impl_->last_publish_ns;
     const std::int64_t wait_ns = std::clamp<std::int64_t>(impl_->options.heartbeat_ns - since, 0,
                                                           impl_->options.heartbeat_ns);
     (void)impl_->waitset.wait(wait_ns);

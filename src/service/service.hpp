@@ -18,6 +18,11 @@ struct ServiceOptions {
   /// Longest gap between two publications of the outputs [ns]; also the offered deadline is
   /// twice this, and the liveliness lease four times.
   std::int64_t heartbeat_ns = 20'000'000;
+  /// Follow simulated time on /clock (ROS's use_sim_time): every timeout and the heartbeat
+  /// count simulated time, stamps are simulated, and every input taken is answered with a
+  /// status whose `inputs_taken` counts it, so a player can run in lockstep. Off: every timeout
+  /// counts CLOCK_MONOTONIC.
+  bool sim_time = false;
 };
 
 /// Counters a test or the log can read while the service runs.
@@ -26,6 +31,7 @@ struct ServiceCounters {
   std::atomic<std::uint64_t> joint_states{0};
   std::atomic<std::uint64_t> clouds{0};
   std::atomic<std::uint64_t> publish_failures{0};
+  std::atomic<std::uint64_t> inputs{0};  ///< samples taken on every topic
 };
 
 class Service {

@@ -190,6 +190,7 @@ struct Wire<SafetyStatusSample> {
     w.effective_mass_kg = s.effective_mass_kg;
     w.reflected_mass_kg = s.reflected_mass_kg;
     w.cycle_latency_s = s.cycle_latency_s;
+    w.inputs_taken = s.inputs_taken;
     w.fault_reason = c_str(s.fault_reason);
   }
   static void from_wire(const Type& w, SafetyStatusSample& s) {
@@ -213,6 +214,7 @@ struct Wire<SafetyStatusSample> {
     s.effective_mass_kg = w.effective_mass_kg;
     s.reflected_mass_kg = w.reflected_mass_kg;
     s.cycle_latency_s = w.cycle_latency_s;
+    s.inputs_taken = w.inputs_taken;
     s.fault_reason = from_c(w.fault_reason);
   }
 };

@@ -21,4 +21,5 @@ float64 v_rel_max_m_per_s
 float64 effective_mass_kg
 float64 reflected_mass_kg
 float64 cycle_latency_s
+uint64 inputs_taken
 string fault_reason
