@@ -1,5 +1,5 @@
 # A person comes into the arm's sweep, stays 1 s, and walks away. Physics: the robot must be
-# stopped while they are in the sweep; once they are back beyond 2 m (separation over 1 m, far
+# stopped while they are in the sweep (no contact while it moves; they may touch it at rest); once they are back beyond 2 m (separation over 1 m, far
 # more than S_p at standstill plus the 0.05 m resume margin) it must resume by itself after the
 # 0.5 s resume hold, with no reset.
 name: approach_and_leave
@@ -23,6 +23,6 @@ humans:
       - {t_s: 3.0, xy_m: [-0.8, 0.0], yaw_deg: 180}
       - {t_s: 3.8, xy_m: [-2.4, 0.0], yaw_deg: 180}
 expect:
-  - {kind: no_contact}
+  - {kind: no_moving_contact}
   - {kind: mode_is, from_s: 2.3, to_s: 3.0, mode: protective_stop}
   - {kind: resumes_within, after_s: 3.8, within_s: 1.2}

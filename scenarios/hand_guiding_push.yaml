@@ -7,7 +7,7 @@
 # limit), and the tool stays where it was left (no spring). The weight of the 0.9 kg tool is
 # compensated, so the push up is the operator's alone. The filter and the position loop delay
 # the motion but do not change where it ends. The operator's hand and forearm are inside the
-# 0.5 m zone the monitor ignores while the enable is held.
+# 0.6 m zone the monitor ignores while the enable is held.
 name: hand_guiding_push
 description: "Hand guiding a Panda by pushing along an L-shaped path; it stays where it is left"
 cell: ../config/cells/hand_guiding.yaml

@@ -1,5 +1,5 @@
 # While the operator guides the Panda (25 N along -y, about 0.23 m/s), a second person walks up
-# to the arm from the -y side, into the path of the tool, and stays there. The operator's hands are ignored (0.5 m zone around
+# to the arm from the -y side, into the path of the tool, and stays there. The operator's hands are ignored (0.6 m zone around
 # the handle), the second person is not: speed-and-separation monitoring scales the guided motion
 # down (S_p at 0.23 m/s is about 0.47 m, at standstill about 0.25 m with v_H = 2.0 m/s, so a
 # person 0.3 to 0.45 m away leaves a scale between 0 and 1), and guiding goes on slower, without

@@ -1,7 +1,9 @@
-# A person stands still 1.6 m from the base next to the moving robot. Physics: the tool stays
-# within 0.7 m of the base, so the separation is at least 0.9 m minus the body's radius
-# (about 0.75 m), while S_p at the tool's top speed (about 0.4 m/s) is about 0.6 m: the robot
-# never needs to slow down once the start-up hold has passed.
+# A person stands still 1.8 m from the base next to the moving robot. Physics: the tool stays
+# within 0.7 m of the base, so the separation is at least 1.1 m minus the body's radius
+# (about 0.95 m), while S_p at full speed is about 0.82 m: v_H = 1.6 m/s over T_r (0.05 s plus
+# up to 0.05 s of map age) and T_s = 0.02 s + 0.72 m/s / 2.5 m/s^2 (the stop is the whole
+# robot's, from the tool's 0.72 m/s), plus S_r, S_s (about 0.1 m at 0.4 m/s towards the person)
+# and Z = 0.05 m: the robot never needs to slow down once the start-up hold has passed.
 name: standing_still
 description: "A person stands next to the working robot"
 cell: ../config/cells/default.yaml
@@ -17,7 +19,7 @@ humans:
   - id: bystander
     height_m: 1.75
     keyframes:
-      - {t_s: 0.0, xy_m: [-1.6, 0.0], yaw_deg: 0}
+      - {t_s: 0.0, xy_m: [-1.8, 0.0], yaw_deg: 0}
 expect:
   - {kind: no_contact}
   - {kind: scale_between, from_s: 1.5, to_s: 4.0, min: 1.0, max: 1.0}

@@ -72,6 +72,7 @@ safety:
     margin_m: 0.05
   ssm:
     human_speed_m_per_s: 1.6
+    human_speed_source: iso_13855
     human_speed_close_m_per_s: 2.0
     close_distance_m: 0.5
     human_speed_floor_m_per_s: 0.8
@@ -79,6 +80,7 @@ safety:
     intrusion_distance_m: 0.0
     human_uncertainty_m: 0.04
     robot_uncertainty_m: 0.01
+    max_tool_speed_m_per_s: 2.0
     stopping:
       model: constant_deceleration
       deceleration_m_per_s2: 2.5
@@ -260,6 +262,15 @@ TEST(CellConfig, EachBadFieldIsNamed) {
        "safety.resume.hold_s: required key is missing", "hold: 0.5"},
       {"fractional resolution", "resolution_px: [64, 48]", "resolution_px: [64.5, 48]",
        "sensors[0].resolution_px: a list: expected two whole numbers"},
+      {"unknown human speed source", "human_speed_source: iso_13855", "human_speed_source: guess",
+       "safety.ssm.human_speed_source: 'guess': expected iso_13855 or measured"},
+      {"measured without tracking", "human_speed_source: iso_13855", "human_speed_source: measured",
+       "safety.ssm.human_speed_tracking: required key is missing", "human_speed_m_per_s: 1.6"},
+      {"window of two frames", "human_speed_source: iso_13855",
+       "human_speed_source: measured\n    human_speed_tracking: {window_frames: 2, "
+       "confidence_k: 2, max_gap_s: 0.2}",
+       "safety.ssm.human_speed_tracking.window_frames: '2': must be an integer in [3, 64]",
+       "human_speed_tracking"},
   };
   for (const Case& c : cases) {
     const std::string dir = "cell_bad_" + std::to_string(&c - cases);

@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -208,4 +211,68 @@ TEST(Scenario, ReplayAgainstARunningServe) {
   EXPECT_EQ(killed.exit_code, 2);
   EXPECT_NE(killed.err.find("kill_monitor needs `cobot-guard run`"), std::string::npos)
       << killed.err;
+}
+
+namespace {
+/// Column `name` of a timeline CSV written by `run --timeline`, as numbers (NaN kept).
+std::vector<double> timeline_column(const std::filesystem::path& csv, const std::string& name) {
+  std::istringstream lines(cg::test::read_text(csv));
+  std::string header;
+  std::getline(lines, header);
+  std::size_t column = 0;
+  {
+    std::istringstream h(header);
+    std::string cell;
+    while (std::getline(h, cell, ',') && cell != name)
+      ++column;
+  }
+  std::vector<double> out;
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream l(line);
+    std::string cell;
+    for (std::size_t i = 0; i <= column; ++i)
+      std::getline(l, cell, ',');
+    out.push_back(std::strtod(cell.c_str(), nullptr));
+  }
+  return out;
+}
+}  // namespace
+
+// Measured human speed (ISO/TS 15066 5.5.4 allows it): a slow walker who stops outside the sweep
+// costs less speed than under the ISO 13855 constants, with the same safety; a runner at
+// 2.2 m/s, faster than the constant assumes, is measured at least that fast while running.
+TEST(Scenario, MeasuredHumanSpeedIsFasterForSlowWalkersAndCoversARunner) {
+  const auto run = [](const char* name, int domain) {
+    const auto csv = cg::test::write_temp(std::string(name) + ".csv", "");
+    const auto r = cg::test::run_command(
+        {cg::test::binary_path().string(), "run",
+         cg::test::source_path(std::string("scenarios/") + name + ".yaml").string(), "--json",
+         "--timeline", csv.string(), "--domain", std::to_string(domain)});
+    EXPECT_EQ(r.exit_code, 0) << name << r.out << r.err;
+    return std::make_pair(nlohmann::json::parse(r.out), csv);
+  };
+  const auto [iso, iso_csv] = run("slow_approach_iso", 142);
+  const auto [measured, measured_csv] = run("slow_approach_measured", 141);
+  EXPECT_GT(measured["mean_speed_scaling"].get<double>(),
+            iso["mean_speed_scaling"].get<double>() + 0.2);
+  EXPECT_TRUE(iso["contacts"].empty());
+  EXPECT_TRUE(measured["contacts"].empty());
+  // While the slow walker stands (3.5 s on), the measured v_H is the floor, 0.8 m/s.
+  const std::vector<double> t = timeline_column(measured_csv, "t_s");
+  const std::vector<double> vh = timeline_column(measured_csv, "human_speed_m_per_s");
+  double standing_max = 0.0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] > 3.8 && std::isfinite(vh[i]))
+      standing_max = std::max(standing_max, vh[i]);
+  }
+  EXPECT_NEAR(standing_max, 0.8, 1e-9);
+  const auto [runner, runner_csv] = run("fast_approach_measured", 140);
+  const std::vector<double> rt = timeline_column(runner_csv, "t_s");
+  const std::vector<double> rv = timeline_column(runner_csv, "human_speed_m_per_s");
+  double running_min = 10.0;
+  for (std::size_t i = 0; i < rt.size(); ++i) {
+    if (rt[i] > 1.2 && rt[i] < 1.6)  // running at 2.2 m/s from 1.0 s to 1.75 s
+      running_min = std::min(running_min, rv[i]);
+  }
+  EXPECT_GE(running_min, 2.0) << "the measured v_H fell under the runner's speed";
 }

@@ -52,6 +52,33 @@ TEST(Separation, WorkedExampleWalkingSpeed) {
   EXPECT_NEAR(t.S_p(), 0.682, 1e-12);
 }
 
+// The whole robot stops, not only its closest point: an arm sweeping past the person (v_R = 0
+// towards them) with its tool at 1.0 m/s takes T_s = 0.02 + 1.0/2.5 = 0.42 s to stop, while the
+// person walks in: S_h = 1.6 (0.1 + 0.42) = 0.832, S_r = S_s = 0, S_p = 0.832 + 0.06 = 0.892 m.
+// (Taking T_s at v_R, 0.02 s, gave 0.252 m: a 2.2 m/s runner was hit by the moving arm in the
+// fast_approach_measured scenario that way.)
+TEST(Separation, WorkedExampleStoppingTimeAtTheToolSpeed) {
+  const cg::SeparationTerms t =
+      cg::protective_separation(params(), 0.0, inputs(1.0, 0.0), /*v_T=*/1.0);
+  EXPECT_NEAR(t.T_s, 0.42, 1e-12);
+  EXPECT_DOUBLE_EQ(t.v_H, 1.6);
+  EXPECT_NEAR(t.S_h, 0.832, 1e-12);
+  EXPECT_NEAR(t.S_s, 0.0, 1e-12);
+  EXPECT_NEAR(t.S_p(), 0.892, 1e-12);
+  // v_R = 0.5 towards the person, tool at 1.0: every point slows in proportion over the
+  // 0.4 s of braking: S_s = 0.5 * 0.02 + 0.5 * 0.4 / 2 = 0.11 m (0.06 with the tool at 0.5).
+  EXPECT_NEAR(cg::protective_separation(params(), 0.5, inputs(1.0, 0.5), 1.0).S_s, 0.11, 1e-12);
+  // A tool slower than the closest point's approach is impossible: taken as v_R (old case).
+  EXPECT_NEAR(cg::protective_separation(params(), 0.5, inputs(1.0, 0.5), 0.1).S_p(), 0.682, 1e-12);
+  // Through the scale law: at D = 0.8 a robot sweeping past at full tool speed 1.0 m/s must
+  // slow although it does not move towards the person; at D = 0.95 it need not.
+  cg::SsmInputs in = inputs(0.8, 0.0);
+  in.v_tool_nominal_m_per_s = 1.0;
+  EXPECT_LT(cg::ssm_scale(params(), in).alpha, 1.0);
+  in.distance_m = 0.95;
+  EXPECT_DOUBLE_EQ(cg::ssm_scale(params(), in).alpha, 1.0);
+}
+
 // A robot at standstill with a short reaction: v_H = 2.0 gives 2.0 * 0.12 + 0.06 = 0.30 m < 0.5,
 // so the close speed applies and S_p = 0.30 m.
 TEST(Separation, WorkedExampleCloseSpeed) {

@@ -30,6 +30,7 @@ safety:
     hold_s: 0.5             # separation restored this long before a protective stop ends
     margin_m: 0.05          # ... by this much beyond S_p at standstill (hysteresis)
   ssm:
+    human_speed_source: iso_13855   # or measured (tracked points, with human_speed_tracking)
     human_speed_m_per_s: 1.6        # ISO 13855 walking speed
     human_speed_close_m_per_s: 2.0  # ISO 13855, when S_p < 0.5 m
     close_distance_m: 0.5
@@ -38,6 +39,7 @@ safety:
     intrusion_distance_m: 0.0       # C: reach over a 3-D sensed body is not beyond the points
     human_uncertainty_m: 0.04       # Z_d: sensor range noise and voxel size
     robot_uncertainty_m: 0.01       # Z_r: joint encoders and model
+    max_tool_speed_m_per_s: 2.0     # the robot's tool speed limit: T_s at it when unmeasured
     stopping:
       model: constant_deceleration  # ISO 10218-1 Annex B data may replace this (model: table)
       deceleration_m_per_s2: 2.5

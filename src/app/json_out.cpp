@@ -189,7 +189,14 @@ json to_json(const CellConfig& cell) {
              {{"joint_state_s", cell.safety.timeouts.joint_state_s},
               {"human_points_s", cell.safety.timeouts.human_points_s}}},
             {"ssm",
-             {{"human_speed_m_per_s", s.human_speed_m_per_s},
+             {{"human_speed_source",
+               s.human_speed_source == HumanSpeedSource::kMeasured ? "measured" : "iso_13855"},
+              {"human_speed_tracking", s.human_speed_source == HumanSpeedSource::kMeasured
+                                           ? json{{"window_frames", s.tracking.window_frames},
+                                                  {"confidence_k", s.tracking.confidence_k},
+                                                  {"max_gap_s", s.tracking.max_gap_s}}
+                                           : json(nullptr)},
+              {"human_speed_m_per_s", s.human_speed_m_per_s},
               {"human_speed_close_m_per_s", s.human_speed_close_m_per_s},
               {"close_distance_m", s.close_distance_m},
               {"human_speed_floor_m_per_s", s.human_speed_floor_m_per_s},
@@ -197,6 +204,7 @@ json to_json(const CellConfig& cell) {
               {"intrusion_distance_m", s.intrusion_distance_m},
               {"human_uncertainty_m", s.human_uncertainty_m},
               {"robot_uncertainty_m", s.robot_uncertainty_m},
+              {"max_tool_speed_m_per_s", s.max_tool_speed_m_per_s},
               {"stopping", stopping(s.stopping)}}},
             {"body_regions", regions}}},
           {"perception",

@@ -49,7 +49,8 @@ bool run_one(const std::string& f, RunOptions o, bool json, std::vector<ReportEn
   for (const ContactEvent& c : r.contacts) {
     contacts.push_back({{"t_s", c.t_s},
                         {"body_region", c.body_region},
-                        {"relative_speed_m_per_s", c.relative_speed_m_per_s}});
+                        {"relative_speed_m_per_s", c.relative_speed_m_per_s},
+                        {"robot_speed_m_per_s", c.robot_speed_m_per_s}});
   }
   nlohmann::json expectations = nlohmann::json::array();
   for (const ExpectationResult& x : r.expectations) {
@@ -99,14 +100,14 @@ void write_timeline(const std::string& file, const std::vector<ReportEntry>& ent
     return;
   std::ofstream out(file);
   out << "scenario,t_s,true_separation_m,measured_distance_m,protective_distance_m,"
-         "speed_scaling,mode,tool_x_m,tool_y_m,tool_z_m,guiding_command_zero\n";
+         "speed_scaling,mode,tool_x_m,tool_y_m,tool_z_m,guiding_command_zero,human_speed_m_per_s\n";
   out.precision(9);
   for (const ReportEntry& e : entries) {
     for (const RunSample& s : e.result.timeline) {
       out << e.result.scenario << ',' << s.t_s << ',' << s.true_separation_m << ','
           << s.measured_distance_m << ',' << s.protective_distance_m << ',' << s.speed_scaling
           << ',' << s.mode << ',' << s.tool_W[0] << ',' << s.tool_W[1] << ',' << s.tool_W[2] << ','
-          << (s.command_zero ? 1 : 0) << '\n';
+          << (s.command_zero ? 1 : 0) << ',' << s.human_speed_m_per_s << '\n';
     }
   }
   if (!out)

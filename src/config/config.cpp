@@ -195,6 +195,16 @@ SafetyParams read_safety(Map m) {
   p.resume.margin_m = res.number("margin_m", Range::non_negative());
   res.finish();
   Map s = m.map("ssm");
+  p.ssm.human_speed_source = s.choice("human_speed_source", {"iso_13855", "measured"}) == 1
+                                 ? HumanSpeedSource::kMeasured
+                                 : HumanSpeedSource::kIso13855;
+  if (p.ssm.human_speed_source == HumanSpeedSource::kMeasured) {
+    Map tr = s.map("human_speed_tracking");
+    p.ssm.tracking.window_frames = static_cast<std::size_t>(tr.integer("window_frames", 3, 64));
+    p.ssm.tracking.confidence_k = tr.number("confidence_k", Range::non_negative());
+    p.ssm.tracking.max_gap_s = tr.number("max_gap_s", Range::positive());
+    tr.finish();
+  }
   p.ssm.human_speed_m_per_s = s.number("human_speed_m_per_s", Range::positive());
   p.ssm.human_speed_close_m_per_s = s.number("human_speed_close_m_per_s", Range::positive());
   p.ssm.close_distance_m = s.number("close_distance_m", Range::non_negative());
@@ -203,6 +213,7 @@ SafetyParams read_safety(Map m) {
   p.ssm.intrusion_distance_m = s.number("intrusion_distance_m", Range::non_negative());
   p.ssm.human_uncertainty_m = s.number("human_uncertainty_m", Range::non_negative());
   p.ssm.robot_uncertainty_m = s.number("robot_uncertainty_m", Range::non_negative());
+  p.ssm.max_tool_speed_m_per_s = s.number("max_tool_speed_m_per_s", Range::positive());
   p.ssm.stopping = read_stopping(s.map("stopping"));
   s.finish();
   std::set<int> ids;

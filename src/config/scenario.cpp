@@ -179,7 +179,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
     ScenarioExpectation x;
     x.kind = e.string("kind");
     x.line = yaml::line_of(e.raw("kind"));
-    if (x.kind == "no_contact") {
+    if (x.kind == "no_contact" || x.kind == "no_moving_contact") {
     } else if (x.kind == "min_separation_at_least") {
       x.meters = e.number("meters", Range::non_negative());
     } else if (x.kind == "scale_between") {

@@ -12,6 +12,7 @@
 
 #include "core/clock.hpp"
 #include "model/robot_model.hpp"
+#include "safety/ssm.hpp"
 #include "service/service.hpp"
 #include "sim/body.hpp"
 #include "sim/ground_truth.hpp"
@@ -71,6 +72,28 @@ sim::BodyPose pose_at(const ScenarioHuman& h, double t) {
   return p;
 }
 
+/// Fastest tool speed along a trajectory at nominal speed [m/s] (FK every 1/100 of a segment).
+double max_tool_speed(const RobotModel& robot, const std::vector<sim::TrajectoryPoint>& traj) {
+  RobotData data;
+  double best = 0.0;
+  for (std::size_t i = 1; i < traj.size(); ++i) {
+    const double dt = (traj[i].t_s - traj[i - 1].t_s) / 100.0;
+    std::vector<double> q(traj[i].q.size());
+    Eigen::Vector3d prev = Eigen::Vector3d::Zero();
+    for (int k = 0; k <= 100; ++k) {
+      const double f = k / 100.0;
+      for (std::size_t j = 0; j < q.size(); ++j)
+        q[j] = traj[i - 1].q[j] + f * (traj[i].q[j] - traj[i - 1].q[j]);
+      forward_kinematics(robot, data, q);
+      const Eigen::Vector3d p = data.X_BT.translation();
+      if (k > 0 && dt > 0.0)
+        best = std::max(best, (p - prev).norm() / dt);
+      prev = p;
+    }
+  }
+  return best;
+}
+
 bool fault_active(const Scenario& s, const char* kind, double t) {
   for (const ScenarioFault& f : s.faults) {
     if (f.kind == kind && t >= f.t_s && t < f.t_s + f.duration_s)
@@ -95,6 +118,15 @@ void evaluate(const Scenario& sc, RunResult& r) {
     if (e.kind == "no_contact") {
       x.measured = static_cast<double>(r.contacts.size());
       x.passed = r.contacts.empty();
+    } else if (e.kind == "no_moving_contact") {
+      // ISO/TS 15066 SSM: the robot has stopped before any contact (a person may walk into a
+      // robot at rest). At rest: no capsule end point faster than 1 cm/s.
+      x.measured = 0.0;
+      for (const ContactEvent& c : r.contacts)
+        x.measured = std::max(x.measured, c.robot_speed_m_per_s);
+      x.passed = x.measured < 0.01;
+      x.detail = "fastest robot point at a contact [m/s] (" + std::to_string(r.contacts.size()) +
+                 " contact(s))";
     } else if (e.kind == "min_separation_at_least") {
       x.measured = r.min_true_separation_m;
       x.passed = r.min_true_separation_m >= e.meters;
@@ -313,7 +345,29 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     traj.push_back({sc.trajectory_t_s[i], sc.trajectory_q[i]});
   }
   sim::PlantParams pp;
-  pp.scale_decel_per_s = 2.0;
+  // The simulated robot stops at least as well as the cell's stopping model says (the monitor's
+  // data are the robot's datasheet, honoured without its delay): its path-consistent stop
+  // brakes the fastest tool speed along the trajectory at no less than the model's
+  // deceleration (or within the table's stopping time at that speed), and never takes more
+  // than 0.5 s from full speed.
+  const double v_tool_max = max_tool_speed(cell.robot, traj);
+  const StoppingModel& stop_model = cell.safety.ssm.stopping;
+  if (!guiding.present && v_tool_max > cell.safety.ssm.max_tool_speed_m_per_s) {
+    throw std::invalid_argument("robot.trajectory: the tool reaches " + std::to_string(v_tool_max) +
+                                " m/s, over the cell's safety.ssm.max_tool_speed_m_per_s (" +
+                                std::to_string(cell.safety.ssm.max_tool_speed_m_per_s) + ")");
+  }
+  pp.scale_decel_per_s = 2.0;  // at least: a stop from full speed within 0.5 s
+  if (v_tool_max > 0.0) {
+    if (stop_model.kind == StoppingModel::Kind::kConstantDeceleration) {
+      pp.scale_decel_per_s =
+          std::max(pp.scale_decel_per_s, stop_model.deceleration_m_per_s2 / v_tool_max);
+    } else {
+      const Stopping s = stopping_at(stop_model, v_tool_max);
+      if (s.known && s.time_s > 0.0)
+        pp.scale_decel_per_s = std::max(pp.scale_decel_per_s, 1.0 / s.time_s);
+    }
+  }
   pp.scale_accel_per_s = 2.0;
   pp.scaling_timeout_s = 0.1;
   pp.loop = sc.loop;
@@ -361,6 +415,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
   double sum_scale = 0.0;
   bool in_contact = false;
   double prev_sep = kNaN;
+  std::vector<sim::LabeledCapsule> prev_robot;
   RobotData data;
   PointCloudSample cloud, last_cloud;
   bool have_last_cloud = false;
@@ -508,10 +563,16 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     // Ground truth and contacts.
     const sim::TrueSeparation truth = sim::true_separation(touchable, robot);
     r.min_true_separation_m = std::min(r.min_true_separation_m, truth.distance_m);
+    double robot_speed = 0.0;
+    for (std::size_t c = 0; c < robot.size() && c < prev_robot.size(); ++c) {
+      robot_speed = std::max({robot_speed, (robot[c].a - prev_robot[c].a).norm() / dt,
+                              (robot[c].b - prev_robot[c].b).norm() / dt});
+    }
+    prev_robot = robot;
     if (truth.distance_m <= 0.0 && !in_contact) {
       const double speed =
           std::isfinite(prev_sep) ? std::max(0.0, (prev_sep - truth.distance_m) / dt) : 0.0;
-      r.contacts.push_back({t, truth.region, speed});
+      r.contacts.push_back({t, truth.region, speed, robot_speed});
     }
     in_contact = truth.distance_m <= 0.0;
     prev_sep = truth.distance_m;
@@ -547,6 +608,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     s.speed_scaling = fresh ? received_scale : 0.0;
     s.measured_distance_m = have_status ? st.min_distance_m : kNaN;
     s.protective_distance_m = have_status ? st.protective_distance_m : kNaN;
+    s.human_speed_m_per_s = have_status ? st.human_speed_m_per_s : kNaN;
     const bool monitor_alive = options.start_service ? monitor_running : fresh;
     s.mode = have_status && monitor_alive ? mode_name(st.mode) : "none";
     if (have_status)

@@ -36,6 +36,8 @@ struct ContactEvent {
   double t_s = 0.0;
   int body_region = 0;
   double relative_speed_m_per_s = 0.0;
+  /// Fastest robot capsule end point at that step: 0 when the person touched a robot at rest.
+  double robot_speed_m_per_s = 0.0;
 };
 
 struct ExpectationResult {
@@ -53,6 +55,7 @@ struct RunSample {
   double measured_distance_m = 0.0;  ///< NaN when not reported
   double protective_distance_m = 0.0;
   double speed_scaling = 0.0;  ///< the last one the robot received (0 before any)
+  double human_speed_m_per_s = 0.0;  ///< v_H the monitor used (NaN when not reported)
   std::string mode;
   std::array<double, 3> tool_W{};  ///< tool centre point in the cell frame [m]
   bool command_zero = true;        ///< hand guiding: the last velocity command received was zero

@@ -31,8 +31,22 @@ struct StoppingModel {
   std::vector<double> stopping_distance_m;  ///< kTable: S_s at each speed
 };
 
+/// Where v_H comes from: the ISO 13855 constants, or measured by tracking the human points
+/// (perception/human_speed.hpp), never below human_speed_floor_m_per_s, with the constants
+/// whenever the measurement is unknown.
+enum class HumanSpeedSource { kIso13855, kMeasured };
+
+/// Tracking settings (perception/human_speed.hpp), used with HumanSpeedSource::kMeasured.
+struct HumanSpeedTracking {
+  std::size_t window_frames = 0;  ///< frames in the least-squares fit, [3, 64]
+  double confidence_k = 0.0;      ///< standard errors added to the fitted speed
+  double max_gap_s = 0.0;         ///< frames further apart end the estimate
+};
+
 /// ISO/TS 15066 5.5.4 speed-and-separation terms.
 struct SsmParams {
+  HumanSpeedSource human_speed_source = HumanSpeedSource::kIso13855;
+  HumanSpeedTracking tracking;
   double human_speed_m_per_s = 0.0;        ///< v_H far (ISO 13855: 1.6)
   double human_speed_close_m_per_s = 0.0;  ///< v_H when S_p < close_distance_m (ISO 13855: 2.0)
   double close_distance_m = 0.0;           ///< threshold for the close speed (ISO 13855: 0.5)
@@ -41,6 +55,9 @@ struct SsmParams {
   double intrusion_distance_m = 0.0;       ///< C
   double human_uncertainty_m = 0.0;        ///< Z_d
   double robot_uncertainty_m = 0.0;        ///< Z_r
+  /// The robot's (safety-rated) tool speed limit: the stopping time is taken at this speed
+  /// whenever the tool's nominal speed cannot be measured (robot at or near standstill).
+  double max_tool_speed_m_per_s = 0.0;
   StoppingModel stopping;
 };
 

@@ -57,20 +57,30 @@ SeparationTerms terms_with(const SsmParams& p, double v_R, double v_H, double T_
 
 }  // namespace
 
-SeparationTerms protective_separation(const SsmParams& p, double v_R,
-                                      const SsmInputs& in) noexcept {
+SeparationTerms protective_separation(const SsmParams& p, double v_R, const SsmInputs& in,
+                                      double v_T) noexcept {
   const double v = std::max(0.0, v_R);  // moving away never earns distance
+  // The tool is at least as fast as the closest point's approach would need (v_T >= v_R keeps
+  // the old, point-at-the-tool case exact and never makes the stop shorter).
+  const double vt = std::max(v, std::isfinite(v_T) ? v_T : v);
   const double T_r = p.reaction_time_s + std::max(0.0, in.monitor_latency_s);
-  Stopping stop = stopping_at(p.stopping, v);
-  if (in.v_allowed_m_per_s > 0.0 && stop.known &&
-      p.stopping.kind == StoppingModel::Kind::kConstantDeceleration) {
-    // Slowing to v_allowed only: the delay at full speed, then braking from v to v_allowed:
-    // T = delay + (v - v_a) / a, S = v delay + (v^2 - v_a^2) / (2 a). (With stopping-table
-    // data the full stop is kept: the table does not say how the speed falls.)
-    const double va = std::min(v, in.v_allowed_m_per_s);
+  Stopping stop = stopping_at(p.stopping, vt);
+  const double share = vt > 0.0 ? v / vt : 1.0;  // the closest point's part of the tool speed
+  if (stop.known && p.stopping.kind == StoppingModel::Kind::kConstantDeceleration) {
     const double a = p.stopping.deceleration_m_per_s2;
-    stop.time_s = p.stopping.delay_s + (v - va) / a;
-    stop.distance_m = v * p.stopping.delay_s + (v * v - va * va) / (2.0 * a);
+    const double delay = p.stopping.delay_s;
+    // Slowing to v_allowed at the closest point only (PFL), else to a stop: the tool brakes at
+    // a from v_T to v_T v_a / v_R after the delay, every point in proportion:
+    // T = delay + v_T (1 - v_a / v_R) / a, S = v_R delay + (v_R + v_a) / 2 (T - delay).
+    // With v_T = v_R: T = delay + (v - v_a) / a, S = v delay + (v^2 - v_a^2) / (2 a).
+    const double va = in.v_allowed_m_per_s > 0.0 ? std::min(v, in.v_allowed_m_per_s) : 0.0;
+    const double brake = v > 0.0 ? vt * (1.0 - va / v) / a : vt / a;
+    stop.time_s = delay + brake;
+    stop.distance_m = v * delay + 0.5 * (v + va) * brake;
+  } else if (stop.known) {
+    // Table data (measured at the tool): the full stop, the distance in the closest point's
+    // share. The table does not say how the speed falls, so PFL keeps the full stop.
+    stop.distance_m *= share;
   }
   if (in.v_H_m_per_s >= 0.0) {
     // Measured human speed, never below the configured floor.
@@ -96,17 +106,21 @@ SsmVerdict ssm_scale(const SsmParams& p, const SsmInputs& in) noexcept {
   const double alpha_contact = !finite || in.v_allowed_m_per_s <= 0.0 ? 0.0
                                : vR > 0.0 ? std::min(1.0, in.v_allowed_m_per_s / vR)
                                           : 1.0;
-  v.at_alpha = protective_separation(p, 0.0, in);
-  if (!finite || !v.at_alpha.known || in.distance_m < v.at_alpha.S_p()) {
+  const double vT = in.v_tool_nominal_m_per_s;
+  const auto tool_at = [&](double alpha) { return vT >= 0.0 ? alpha * vT : -1.0; };
+  v.at_alpha = protective_separation(p, 0.0, in, 0.0);
+  if (!finite || !std::isfinite(vT) || !v.at_alpha.known || in.distance_m < v.at_alpha.S_p()) {
     v.alpha = alpha_contact;
-    v.violated = alpha_contact <= 0.0;
+    v.violated = alpha_contact <= 0.0 || !std::isfinite(vT);
     v.contact_speed_binding = !v.violated;
-    if (!v.violated)
-      v.at_alpha = protective_separation(p, v.alpha * vR, in);
+    if (v.violated)
+      v.alpha = 0.0;
+    else
+      v.at_alpha = protective_separation(p, v.alpha * vR, in, tool_at(v.alpha));
     return v;
   }
   const auto ok = [&](double alpha) {
-    const SeparationTerms t = protective_separation(p, alpha * vR, in);
+    const SeparationTerms t = protective_separation(p, alpha * vR, in, tool_at(alpha));
     return t.known && in.distance_m >= t.S_p();
   };
   if (ok(1.0)) {
@@ -121,7 +135,7 @@ SsmVerdict ssm_scale(const SsmParams& p, const SsmInputs& in) noexcept {
   }
   v.contact_speed_binding = alpha_contact > v.alpha;
   v.alpha = std::max(v.alpha, alpha_contact);
-  v.at_alpha = protective_separation(p, v.alpha * vR, in);
+  v.at_alpha = protective_separation(p, v.alpha * vR, in, tool_at(v.alpha));
   return v;
 }
 

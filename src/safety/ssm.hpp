@@ -3,7 +3,15 @@
 /// form D(t0) - v_R (T_r + T_B) - v_H (T_r + T_B) >= S). Pure: no DDS, no geometry library.
 ///
 ///   S_p(t0) = S_h + S_r + S_s + C + Z_d + Z_r
-///   S_h = v_H (T_r + T_s),  S_r = v_R T_r,  S_s, T_s from the stopping model at speed v_R.
+///   S_h = v_H (T_r + T_s),  S_r = v_R T_r,  T_s the time the robot takes to stop, S_s the
+///   distance its closest point travels towards the human meanwhile.
+///
+/// T_s belongs to the whole robot: the stopping model gives it at the tool speed v_T (its
+/// data are measured at the tool), not at v_R, the component of the closest point's velocity
+/// towards the human, which is 0 for an arm sweeping past a person who still walks in for the
+/// whole stop. Under a path-consistent stop every point slows in proportion, so the closest
+/// point covers S_s = v_R delay + v_R (T_s - delay) / 2 (constant deceleration), or the
+/// table's distance scaled by v_R / v_T.
 ///
 /// The speed scaling alpha is the largest value in [0, 1] such that the robot moving at
 /// alpha times its nominal speed keeps D >= S_p.
@@ -42,6 +50,9 @@ struct SeparationTerms {
 struct SsmInputs {
   double distance_m = 0.0;           ///< D: minimum human-robot distance
   double v_R_nominal_m_per_s = 0.0;  ///< robot speed towards the human at full scale (>= 0)
+  /// Speed of the tool at full scale, for the stopping time; < 0: take v_R (a robot whose
+  /// closest point is its tool moving straight at the human) [m/s].
+  double v_tool_nominal_m_per_s = -1.0;
   double v_H_m_per_s = -1.0;  ///< measured human speed towards the robot; < 0: ISO 13855 constants
   double monitor_latency_s = 0.0;  ///< added to T_r
   /// Power-and-force limiting combined with SSM (Lucci et al., RA-L 2020): the robot need only
@@ -49,12 +60,14 @@ struct SsmInputs {
   double v_allowed_m_per_s = 0.0;
 };
 
-/// S_p for the robot moving at v_R [m/s] towards the human. Without a measured human speed,
+/// S_p for the robot moving at v_R [m/s] towards the human with its tool at v_T [m/s] (< 0: v_R;
+/// never below v_R). Without a measured human speed,
 /// the ISO 13855 rule: v_H = human_speed_close when the result is at most close_distance, else
 /// human_speed with S_p at least close_distance. A measured v_H is used, but never below
 /// human_speed_floor.
 [[nodiscard]] SeparationTerms protective_separation(const SsmParams& p, double v_R_m_per_s,
-                                                    const SsmInputs& in) noexcept;
+                                                    const SsmInputs& in,
+                                                    double v_T_m_per_s = -1.0) noexcept;
 
 /// Result of the law.
 struct SsmVerdict {

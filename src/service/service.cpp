@@ -12,6 +12,7 @@
 #include "perception/cloud_decode.hpp"
 #include "perception/cloud_layout.hpp"
 #include "perception/human_map.hpp"
+#include "perception/human_speed.hpp"
 #include "safety/input_health.hpp"
 #include "safety/modes.hpp"
 #include "safety/pfl.hpp"
@@ -22,6 +23,9 @@ namespace cobot_guard {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// Voxels per frame the human-speed tracker keeps (a person is some 500 to 2000 at 4 cm); a
+/// fuller map makes the estimate unknown, so the ISO 13855 constants apply.
+constexpr std::size_t kMaxTrackedVoxels = 20000;
 /// Below this previous scale the measured speed says nothing about the nominal speed.
 constexpr double kMinScaleForNominal = 0.1;
 
@@ -62,6 +66,10 @@ struct Service::Impl {
                       transport::qos::safety_output(2 * o.heartbeat_ns, 4 * o.heartbeat_ns)),
         waitset(participant),
         map(c.perception),
+        tracker(
+            HumanSpeedParams{c.safety.ssm.tracking.window_frames,
+                             c.safety.ssm.tracking.confidence_k, c.safety.ssm.tracking.max_gap_s},
+            kMaxTrackedVoxels),
         modes(ModeParams{seconds_to_ns(c.safety.resume.hold_s), c.safety.resume.margin_m}) {
     waitset.attach(joint_reader.handle());
     waitset.attach(cloud_reader.handle());
@@ -127,6 +135,8 @@ struct Service::Impl {
   PointCloudSample cloud;
   DecodedCloud decoded;
   HumanMap map;
+  HumanSpeedTracker tracker;
+  HumanSpeedEstimate human_speed;  ///< of the latest map
   SceneW scene;
   std::vector<CapsuleB> capsules;
   std::int64_t cloud_rx_ns = -1;
@@ -189,7 +199,9 @@ void Service::Impl::process_cloud(std::int64_t now) {
   health.human_points_rx_ns = now;
   const CloudLayoutCheck layout = check_cloud_layout(cloud);
   health.human_points_valid = false;
+  human_speed = HumanSpeedEstimate{};
   if (!layout.ok) {
+    tracker.clear();
     health.human_points_error = layout.error;
     return;
   }
@@ -199,12 +211,14 @@ void Service::Impl::process_cloud(std::int64_t now) {
       sensor = &s;
   }
   if (sensor == nullptr) {
+    tracker.clear();
     health.human_points_error = "frame_id names no sensor of the cell";
     return;
   }
   const CloudDecodeCheck d =
       decode_cloud(cloud, layout.layout, cell.perception.max_non_finite_fraction, decoded);
   if (!d.ok) {
+    tracker.clear();
     health.human_points_error = d.error;
     return;
   }
@@ -213,6 +227,10 @@ void Service::Impl::process_cloud(std::int64_t now) {
   // away from: points within operator_zone_radius_m of the tool centre point are left out.
   const ZoneB zone{data.X_BT.translation(), cell.hand_guiding.operator_zone_radius_m};
   map.build(decoded, sensor->X_WS, cell.X_WB, scene, capsules, guiding_wanted ? &zone : nullptr);
+  if (cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured) {
+    tracker.add_frame(now, map.voxels());
+    human_speed = tracker.estimate(capsules);
+  }
   health.human_points_valid = true;
   health.human_points_error = "";
   cloud_done_ns = steady_now_ns();
@@ -329,9 +347,28 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       // The nominal speed while the robot runs scaled: the measured speed divided by the
       // scale it runs at; when that scale is small or velocities are not published, the
       // bound from the joint velocity limits (conservative). docs/architecture.md.
-      const double v_nominal = health.joint_state.has_velocity && last_scale >= kMinScaleForNominal
-                                   ? std::max(0.0, v_measured) / last_scale
-                                   : v_bound;
+      const bool measured_nominal =
+          health.joint_state.has_velocity && last_scale >= kMinScaleForNominal;
+      const double v_nominal = measured_nominal ? std::max(0.0, v_measured) / last_scale : v_bound;
+      // The tool's speed sets the stopping time (the stopping data are the tool's), the same
+      // way: measured over the scale, or bounded by sum |J_P,j| qd_max,j.
+      point_jacobian(cell.robot, data, n, data.X_BT.translation(), dyn.J);
+      Eigen::Vector3d v_tool = Eigen::Vector3d::Zero();
+      double v_tool_bound = 0.0;
+      for (std::size_t j = 0; j < n; ++j) {
+        const auto col = dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(j));
+        v_tool += col * qd[j];
+        v_tool_bound += col.norm() * cell.robot.joints[j].velocity_max;
+      }
+      // Unmeasured: the cell's tool speed limit (the joint-limit bound would stop a robot at
+      // rest from ever gathering speed); hand guiding caps the tool at its own limit.
+      double v_tool_nominal = measured_nominal
+                                  ? v_tool.norm() / last_scale
+                                  : std::min(v_tool_bound, cell.safety.ssm.max_tool_speed_m_per_s);
+      if (guiding_active || guiding_wanted) {
+        v_tool_nominal =
+            std::min(v_tool_nominal, cell.hand_guiding.params.max_linear_speed_m_per_s);
+      }
       // PFL terms at the closest point: the body region from the cloud's labels; an unknown
       // region counts as the most restrictive (the head: no transient contact allowed).
       // Unlabelled: the cell's rule (height bands) or, without one, the most restrictive.
@@ -359,6 +396,11 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       SsmInputs in;
       in.distance_m = D;
       in.v_R_nominal_m_per_s = v_nominal;
+      in.v_tool_nominal_m_per_s = v_tool_nominal;
+      // Measured v_H when the cell asks for it and the tracker knows it (the law keeps it at
+      // or above the floor); otherwise the ISO 13855 constants.
+      if (human_speed.known)
+        in.v_H_m_per_s = std::max(0.0, human_speed.upper_m_per_s);
       if (cell.safety.collaboration != Collaboration::kSsm)
         in.v_allowed_m_per_s = v_rel_max;
       // Latency: the map is as old as the last cloud; add this cycle's own work.

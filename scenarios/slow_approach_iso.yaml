@@ -1,0 +1,27 @@
+# A person walks slowly (0.5 m/s) towards the swinging UR5e and stands 1.2 m from its base, just
+# outside the arm's sweep (0.65 m reach plus capsules; the chest is 0.16 m deep), with the human
+# speed from the ISO 13855 constants (1.6 m/s, 2.0 m/s under 0.5 m) in the default cell.
+# Physics: the person never enters the sweep, so no contact either way; the monitor must keep
+# S_p with the v_H it uses. The same motion is in slow_approach_measured.yaml; test_scenario
+# checks that measuring lets the robot run faster (higher mean scale) with the same safety.
+name: slow_approach_iso
+description: "A slow walker stops outside the sweep; human speed from ISO 13855"
+cell: ../config/cells/default.yaml
+duration_s: 6.0
+seed: 5
+robot:
+  trajectory:
+    - {t_s: 0.0, q: [-1.2, -1.2, 1.5, -1.9, -1.57, 0.0]}
+    - {t_s: 2.0, q: [1.2, -1.2, 1.5, -1.9, -1.57, 0.0]}
+    - {t_s: 4.0, q: [-1.2, -1.2, 1.5, -1.9, -1.57, 0.0]}
+  loop: true
+humans:
+  - id: walker
+    height_m: 1.75
+    keyframes:
+      - {t_s: 0.0, xy_m: [-2.4, 0.0], yaw_deg: 0}
+      - {t_s: 1.0, xy_m: [-2.4, 0.0], yaw_deg: 0}
+      - {t_s: 3.4, xy_m: [-1.2, 0.0], yaw_deg: 0}
+expect:
+  - {kind: no_contact}
+  - {kind: min_separation_at_least, meters: 0.2}
