@@ -1,7 +1,8 @@
 # A person walks past 2 m from the robot base. Physics: the arm's tool stays within 0.7 m of
-# the base, so the separation is at least 1.1 m, while S_p at the tool's top speed
-# (about 0.4 m/s) is about 0.6 m: the robot never needs to slow down. Full speed is expected
-# once the start-up hold (0.5 s) has passed.
+# the base, so the separation is at least 1.1 m, while S_p at full speed is about 0.82 m (see
+# standing_still.yaml): the robot never needs to slow down. Full speed is expected once the
+# start-up hold (0.5 s) has passed. A fixed-distance rule (worst-case S_p, 2.38 m) would stop it
+# for most of the walk (test_scenario, WalkByIsFasterThanAFixedDistanceRule).
 name: walk_by
 description: "A person passes at 2 m; the robot keeps full speed"
 cell: ../config/cells/default.yaml

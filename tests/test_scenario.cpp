@@ -276,3 +276,66 @@ TEST(Scenario, MeasuredHumanSpeedIsFasterForSlowWalkersAndCoversARunner) {
   }
   EXPECT_GE(running_min, 2.0) << "the measured v_H fell under the runner's speed";
 }
+
+// Speed and separation against a fixed-distance rule (the issue's "walk-by keeps the robot faster
+// than a fixed-distance rule would"). The fixed rule stops the robot whenever anyone is closer
+// than the worst-case S_p of the default cell: the robot's tool speed limit 2.0 m/s towards the
+// person, v_H = 1.6 m/s, T_r = 0.05 s, T_s = 0.02 + 2.0 / 2.5 = 0.82 s:
+// S = 1.6 (0.05 + 0.82) + 2.0 * 0.05 + (2.0 * 0.02 + 2.0 * 0.8 / 2) + 0.04 + 0.01 = 2.382 m.
+// Applied along the same run (the true separation at each step), it would leave the robot
+// stopped for much of the walk-by that SSM drives at full speed.
+TEST(Scenario, WalkByIsFasterThanAFixedDistanceRule) {
+  const auto csv = cg::test::write_temp("walk_by.csv", "");
+  const auto r = cg::test::run_command({cg::test::binary_path().string(), "run",
+                                        cg::test::source_path("scenarios/walk_by.yaml").string(),
+                                        "--timeline", csv.string(), "--domain", "139"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const double fixed_distance = 1.6 * (0.05 + 0.82) + 2.0 * 0.05 + (2.0 * 0.02 + 0.8) + 0.05;
+  ASSERT_NEAR(fixed_distance, 2.382, 1e-12);
+  const std::vector<double> t = timeline_column(csv, "t_s");
+  const std::vector<double> sep = timeline_column(csv, "true_separation_m");
+  const std::vector<double> scale = timeline_column(csv, "speed_scaling");
+  double ssm = 0.0, fixed = 0.0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] < 0.6)  // the start-up hold, the same for both
+      continue;
+    ssm += scale[i];
+    fixed += sep[i] >= fixed_distance ? 1.0 : 0.0;
+    ++count;
+  }
+  ASSERT_GT(count, 2000u);
+  ssm /= static_cast<double>(count);
+  fixed /= static_cast<double>(count);
+  EXPECT_DOUBLE_EQ(ssm, 1.0);
+  EXPECT_LT(fixed, 0.5) << "the fixed rule would have kept the robot going: a weak comparison";
+}
+
+// The simulated robot's /joint_states carry efforts from the model's dynamics (Newton-Euler in
+// the runner): at rest before guiding starts they equal g(q), which `model` computes from the
+// link Jacobians (seed Ex.1.2), an independent formulation.
+TEST(Scenario, SimulatedJointStatesCarryDynamicEfforts) {
+  cg::test::ChildProcess run({cg::test::binary_path().string(), "run",
+                              cg::test::source_path("scenarios/hand_guiding_push.yaml").string(),
+                              "--realtime", "--domain", "138"},
+                             ::testing::TempDir() + "effort_run.log");
+  const auto echo =
+      cg::test::run_command({cg::test::binary_path().string(), "echo", "/joint_states", "--count",
+                             "1", "--timeout", "10", "--domain", "138"});
+  ASSERT_EQ(echo.exit_code, 0) << echo.err;
+  const auto js = nlohmann::json::parse(echo.out);
+  std::string q;
+  for (const auto& v : js["position"])
+    q += (q.empty() ? "" : ",") + std::to_string(v.get<double>());
+  const auto model =
+      cg::test::run_command({cg::test::binary_path().string(), "model",
+                             cg::test::source_path("config/robots/panda.yaml").string(), "--q", q});
+  ASSERT_EQ(model.exit_code, 0) << model.err;
+  const auto g = nlohmann::json::parse(model.out)["gravity_torques"];
+  ASSERT_EQ(js["effort"].size(), 7u);
+  for (std::size_t i = 0; i < 7; ++i) {
+    EXPECT_DOUBLE_EQ(js["velocity"][i].get<double>(), 0.0);
+    EXPECT_NEAR(js["effort"][i].get<double>(), g[i].get<double>(), 1e-6) << "joint " << i + 1;
+  }
+  EXPECT_GT(std::abs(js["effort"][1].get<double>()), 1.0);  // gravity loads the shoulder
+}

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "core/clock.hpp"
+#include "model/dynamics.hpp"
 #include "model/robot_model.hpp"
 #include "safety/ssm.hpp"
 #include "service/service.hpp"
@@ -415,6 +416,11 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
   double sum_scale = 0.0;
   bool in_contact = false;
   double prev_sep = kNaN;
+  DynamicsData dyn;
+  std::vector<LinkParams> link_parameters(n);
+  link_params(cell.robot, link_parameters);
+  std::vector<double> qd_prev(n, 0.0), qdd_now(n, 0.0);
+  bool monitor_was_alive = false;
   std::vector<sim::LabeledCapsule> prev_robot;
   RobotData data;
   PointCloudSample cloud, last_cloud;
@@ -494,6 +500,12 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
       last_scaling_t = t;
       plant.on_scaling(t, sample.data);
     }
+    // The monitor's liveliness ends (its 80 ms lease, MANUAL_BY_TOPIC): stop at once, as a
+    // controller subscribed with liveliness would, without waiting for the scaling timeout.
+    const bool liveliness_ok = scaling.publishers().alive > 0;
+    if (monitor_was_alive && !liveliness_ok)
+      plant.on_scaling(t, 0.0);
+    monitor_was_alive = liveliness_ok;
     if (status.take_latest(st) > 0)
       have_status = true;
     if (guiding.present) {
@@ -513,11 +525,18 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     // Joint states, with faults.
     JointStateSample js;
     js.stamp_ns = stamp(t);
-    js.name_count = js.position_count = js.velocity_count = n;
+    js.name_count = js.position_count = js.velocity_count = js.effort_count = n;
+    // Efforts from the model's inverse dynamics, tau = B qdd + C qd + g, with qdd from the
+    // plant's velocity change over the step (what a torque-sensing driver would report).
+    for (std::size_t i = 0; i < n; ++i)
+      qdd_now[i] = (qd_now[i] - qd_prev[i]) / dt;
+    qd_prev = qd_now;
+    inverse_dynamics(cell.robot, data, dyn, link_parameters, qd_now, qdd_now, cell.robot.g_B);
     for (std::size_t i = 0; i < n; ++i) {
       js.name[i] = cell.robot.joints[i].name;
       js.position[i] = q_now[i];
       js.velocity[i] = qd_now[i];
+      js.effort[i] = dyn.tau[static_cast<Eigen::Index>(i)];
     }
     if (fault_active(sc, "nan_joint_state", t))
       js.position[0] = kNaN;
