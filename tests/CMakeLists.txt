@@ -75,3 +75,5 @@ cobot_guard_test(test_guiding LIBS cobot_guard::guiding cobot_guard::config cobo
 target_link_libraries(test_guiding PRIVATE cobot_guard_allocation_counter)
 cobot_guard_test(test_human_speed LIBS cobot_guard::perception)
 target_link_libraries(test_human_speed PRIVATE cobot_guard_allocation_counter)
+cobot_guard_test(test_joint_history LIBS cobot_guard::model)
+target_link_libraries(test_joint_history PRIVATE cobot_guard_allocation_counter)

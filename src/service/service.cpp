@@ -8,6 +8,7 @@
 #include "core/clock.hpp"
 #include "guiding/hand_guiding.hpp"
 #include "model/dynamics.hpp"
+#include "model/joint_history.hpp"
 #include "model/robot_model.hpp"
 #include "perception/cloud_decode.hpp"
 #include "perception/cloud_layout.hpp"
@@ -104,11 +105,14 @@ struct Service::Impl {
     for (const LinkModel& l : c.robot.links)
       count += l.capsules.size();
     capsules.reserve(count);
+    cloud_capsules.reserve(count);
   }
 
   void take_inputs(std::int64_t now, ServiceCounters& counters);
   void process_cloud(std::int64_t now);
   void update_capsules();
+  /// The robot's capsules in B at joint positions q (forward kinematics into `fk`).
+  void place_capsules(std::span<const double> q_at, RobotData& fk, std::vector<CapsuleB>& out);
   void evaluate(std::int64_t now);
   [[nodiscard]] bool check_guiding_inputs(std::int64_t now);
   void guide(bool may_move, bool new_joint_state);
@@ -138,7 +142,11 @@ struct Service::Impl {
   HumanSpeedTracker tracker;
   HumanSpeedEstimate human_speed;  ///< of the latest map
   SceneW scene;
-  std::vector<CapsuleB> capsules;
+  std::vector<CapsuleB> capsules;        ///< at the newest joint state (distance)
+  JointHistory history;                  ///< recent joint states with their stamps
+  std::vector<CapsuleB> cloud_capsules;  ///< at the cloud's stamp (self-filter)
+  RobotData cloud_data;
+  std::array<double, kMaxJoints> q_cloud{};
   std::int64_t cloud_rx_ns = -1;
   std::uint64_t last_cloud_hash = 0;
   std::int64_t last_joint_stamp_ns = std::numeric_limits<std::int64_t>::min();
@@ -173,19 +181,24 @@ struct Service::Impl {
   std::int64_t last_publish_ns = std::numeric_limits<std::int64_t>::min() / 2;
 };
 
-void Service::Impl::update_capsules() {
-  forward_kinematics(cell.robot, data, std::span<const double>(q.data(), cell.robot.dof()));
-  capsules.clear();
+void Service::Impl::place_capsules(std::span<const double> q_at, RobotData& fk,
+                                   std::vector<CapsuleB>& out) {
+  forward_kinematics(cell.robot, fk, q_at);
+  out.clear();
   for (std::size_t i = 0; i < cell.robot.dof(); ++i) {
     for (const Capsule& c : cell.robot.links[i].capsules) {
       CapsuleB b;
-      b.a = data.X_BL[i + 1] * c.p_LA;
-      b.b = data.X_BL[i + 1] * c.p_LB;
+      b.a = fk.X_BL[i + 1] * c.p_LA;
+      b.b = fk.X_BL[i + 1] * c.p_LB;
       b.radius_m = c.radius_m;
       b.link = static_cast<std::uint16_t>(i + 1);
-      capsules.push_back(b);
+      out.push_back(b);
     }
   }
+}
+
+void Service::Impl::update_capsules() {
+  place_capsules(std::span<const double>(q.data(), cell.robot.dof()), data, capsules);
 }
 
 void Service::Impl::process_cloud(std::int64_t now) {
@@ -222,11 +235,18 @@ void Service::Impl::process_cloud(std::int64_t now) {
     health.human_points_error = d.error;
     return;
   }
-  // The robot's own points are removed at the latest joint state (see docs/architecture.md).
+  // The robot's own points are removed where the robot was when the frame was taken: the
+  // joint states around the cloud's stamp, interpolated (docs/architecture.md).
+  const std::span<double> qc(q_cloud.data(), cell.robot.dof());
+  const bool placed = history.at(cloud.stamp_ns, qc);
+  if (placed)
+    place_capsules(qc, cloud_data, cloud_capsules);
+  const std::vector<CapsuleB>& robot_then = placed ? cloud_capsules : capsules;
   // While the enable is held the operator's hands at the handle are not a person to keep
   // away from: points within operator_zone_radius_m of the tool centre point are left out.
-  const ZoneB zone{data.X_BT.translation(), cell.hand_guiding.operator_zone_radius_m};
-  map.build(decoded, sensor->X_WS, cell.X_WB, scene, capsules, guiding_wanted ? &zone : nullptr);
+  const ZoneB zone{(placed ? cloud_data : data).X_BT.translation(),
+                   cell.hand_guiding.operator_zone_radius_m};
+  map.build(decoded, sensor->X_WS, cell.X_WB, scene, robot_then, guiding_wanted ? &zone : nullptr);
   if (cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured) {
     tracker.add_frame(now, map.voxels());
     human_speed = tracker.estimate(capsules);
@@ -250,8 +270,10 @@ void Service::Impl::take_inputs(std::int64_t now, ServiceCounters& counters) {
       health.joint_state.fault = JointStateFault::kOutOfOrder;
     }
     last_joint_stamp_ns = std::max(last_joint_stamp_ns, joint_state.stamp_ns);
-    if (health.joint_state.fault == JointStateFault::kNone)
+    if (health.joint_state.fault == JointStateFault::kNone) {
       update_capsules();
+      history.push(joint_state.stamp_ns, std::span<const double>(q.data(), n));
+    }
     counters.joint_states.fetch_add(1, std::memory_order_relaxed);
   }
   const int clouds = cloud_reader.take_latest(cloud);
