@@ -262,6 +262,11 @@ TEST(CellConfig, EachBadFieldIsNamed) {
        "safety.resume.hold_s: required key is missing", "hold: 0.5"},
       {"fractional resolution", "resolution_px: [64, 48]", "resolution_px: [64.5, 48]",
        "sensors[0].resolution_px: a list: expected two whole numbers"},
+      {"pressure limit on the head", "transient_force_n: not_permitted, effective_mass_kg: 4.4,",
+       "transient_force_n: not_permitted, transient_pressure_n_per_cm2: 100, "
+       "effective_mass_kg: 4.4,",
+       "safety.body_regions[0].transient_pressure_n_per_cm2: '100': a region without transient "
+       "contact has no limit"},
       {"unknown human speed source", "human_speed_source: iso_13855", "human_speed_source: guess",
        "safety.ssm.human_speed_source: 'guess': expected iso_13855 or measured"},
       {"measured without tracking", "human_speed_source: iso_13855", "human_speed_source: measured",
@@ -382,4 +387,20 @@ TEST(HandGuidingConfig, NeedsASixJointRobot) {
             }).find("hand_guiding: a mapping: needs a robot with at least 6 joints"),
             std::string::npos)
       << error_of([&] { (void)cg::load_cell(file); });
+}
+
+TEST(CellConfig, PressureLimitAndContactAreaInSi) {
+  cg::test::write_temp("cell_pressure/robot.yaml", kRobot);
+  std::string text = replace_once(kCell, "pfl_robot_mass: reflected",
+                                  "pfl_robot_mass: reflected\n  tool_contact_area_cm2: 1.5");
+  text = replace_once(text, "transient_force_n: 280,",
+                      "transient_force_n: 280, transient_pressure_n_per_cm2: 190,");
+  const auto file = cg::test::write_temp("cell_pressure/cell.yaml", text);
+  const cg::CellConfig cell = cg::load_cell(file);
+  ASSERT_TRUE(cell.safety.tool_contact_area_m2.has_value());
+  EXPECT_DOUBLE_EQ(*cell.safety.tool_contact_area_m2, 1.5e-4);
+  const cg::BodyRegion& hand = cell.safety.body_regions.at(1);
+  ASSERT_TRUE(hand.transient_pressure_n_per_m2.has_value());
+  EXPECT_DOUBLE_EQ(*hand.transient_pressure_n_per_m2, 190e4);
+  EXPECT_FALSE(cell.safety.body_regions.at(0).transient_pressure_n_per_m2.has_value());
 }

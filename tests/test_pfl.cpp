@@ -81,6 +81,40 @@ TEST(Pfl, PressureForm) {
               200.0 / std::sqrt(mu * 25000.0), 1e-12);
 }
 
+// The cell's v_rel,max: the force form, or with a region pressure limit and a tool contact area
+// the smaller of the two. Hand (280 N, 0.6 kg, 75 N/mm) against m_R = 20 kg:
+// mu = (1/0.6 + 1/20)^-1 = 0.58252..., sqrt(mu k) = 209.02; force form 280 / 209.02 = 1.3396.
+// 190 N/cm^2 over 1 cm^2 = 190 N: 0.9090 m/s, the binding one; over 2 cm^2, 380 N: the force
+// form binds again.
+TEST(Pfl, PermittedContactSpeedTakesTheSmallerForm) {
+  cg::BodyRegion hand;
+  hand.id = 10;
+  hand.transient_force_n = 280.0;
+  hand.effective_mass_kg = 0.6;
+  hand.spring_constant_n_per_m = 75e3;
+  const double root = std::sqrt(1.0 / (1.0 / 0.6 + 1.0 / 20.0) * 75e3);
+  EXPECT_NEAR(cg::permitted_contact_speed(hand, 20.0, std::nullopt), 280.0 / root, 1e-12);
+  EXPECT_NEAR(cg::permitted_contact_speed(hand, 20.0, 1e-4), 280.0 / root, 1e-12)
+      << "no pressure limit: the area alone changes nothing";
+  hand.transient_pressure_n_per_m2 = 190e4;
+  EXPECT_NEAR(cg::permitted_contact_speed(hand, 20.0, std::nullopt), 280.0 / root, 1e-12);
+  EXPECT_NEAR(cg::permitted_contact_speed(hand, 20.0, 1e-4), 190.0 / root, 1e-12);
+  EXPECT_NEAR(190.0 / root, 0.9090, 1e-4);
+  EXPECT_NEAR(cg::permitted_contact_speed(hand, 20.0, 2e-4), 280.0 / root, 1e-12);
+  cg::BodyRegion head = hand;
+  head.transient_force_n.reset();
+  EXPECT_EQ(cg::permitted_contact_speed(head, 20.0, 1e-4), 0.0);
+}
+
+// Lucci et al.: the robot may bring v_rel,max less the human's measured approach speed.
+TEST(Pfl, AllowedRobotSpeedSubtractsTheMeasuredHumanSpeed) {
+  EXPECT_DOUBLE_EQ(cg::allowed_robot_speed(1.34, 0.5), 0.84);
+  EXPECT_DOUBLE_EQ(cg::allowed_robot_speed(1.34, 2.0), 0.0);    // never negative
+  EXPECT_DOUBLE_EQ(cg::allowed_robot_speed(1.34, -1.0), 1.34);  // not measured
+  EXPECT_DOUBLE_EQ(cg::allowed_robot_speed(1.34, std::nan("")), 1.34);
+  EXPECT_DOUBLE_EQ(cg::allowed_robot_speed(0.0, 0.3), 0.0);  // the head stays at zero
+}
+
 // seed_pr: B = [[m1 + m2, -m2 l2 c2], [-m2 l2 c2, I2 + m2 l2^2]], flange Jacobian J_P =
 // [[0, -0.6 s2], [0, 0], [1, -0.6 c2]]; m_u = 1 / (x^T B^-1 x) with x = J_P^T u.
 TEST(ReflectedMass, SeedPrClosedForm) {

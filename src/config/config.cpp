@@ -125,6 +125,11 @@ BodyRegion read_region(Map m) {
   }
   r.effective_mass_kg = m.number("effective_mass_kg", Range::positive());
   r.spring_constant_n_per_m = m.number("spring_constant_n_per_mm", Range::positive()) * 1000.0;
+  if (const auto p = m.optional_number("transient_pressure_n_per_cm2", Range::positive())) {
+    if (!r.transient_force_n)
+      m.fail("transient_pressure_n_per_cm2", "a region without transient contact has no limit");
+    r.transient_pressure_n_per_m2 = *p * 1e4;
+  }
   m.finish();
   return r;
 }
@@ -186,6 +191,8 @@ SafetyParams read_safety(Map m) {
   p.pfl_robot_mass = m.choice("pfl_robot_mass", {"reflected", "iso"}) == 0
                          ? PflRobotMass::kReflected
                          : PflRobotMass::kIso;
+  if (const auto a = m.optional_number("tool_contact_area_cm2", Range::positive()))
+    p.tool_contact_area_m2 = *a * 1e-4;
   Map t = m.map("timeouts");
   p.timeouts.joint_state_s = t.number("joint_state_s", Range{0.0, 1.0, true, false});
   p.timeouts.human_points_s = t.number("human_points_s", Range{0.0, 1.0, true, false});

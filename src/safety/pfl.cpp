@@ -1,5 +1,6 @@
 #include "safety/pfl.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace cobot_guard {
@@ -40,6 +41,22 @@ double max_relative_speed_pressure(const BodyRegion& region, double robot_mass_k
     return 0.0;
   }
   return pressure_max_n_per_m2 * area_m2 / std::sqrt(mu * k);
+}
+
+double permitted_contact_speed(const BodyRegion& region, double robot_mass_kg,
+                               const std::optional<double>& contact_area_m2) noexcept {
+  const double by_force = max_relative_speed(region, robot_mass_kg);
+  if (!region.transient_pressure_n_per_m2 || !contact_area_m2)
+    return by_force;
+  return std::min(
+      by_force, max_relative_speed_pressure(region, robot_mass_kg,
+                                            *region.transient_pressure_n_per_m2, *contact_area_m2));
+}
+
+double allowed_robot_speed(double v_rel_max, double v_H) noexcept {
+  if (!(v_H >= 0.0))
+    return v_rel_max;
+  return std::max(0.0, v_rel_max - v_H);
 }
 
 std::uint8_t unlabelled_region(const UnlabelledRegionRule& rule,

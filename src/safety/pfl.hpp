@@ -8,6 +8,8 @@
 ///
 /// A region where transient contact is not permitted (the head) allows v_rel,max = 0.
 
+#include <optional>
+
 #include "safety/safety_params.hpp"
 
 namespace cobot_guard {
@@ -26,6 +28,17 @@ namespace cobot_guard {
 [[nodiscard]] double max_relative_speed_pressure(const BodyRegion& region, double robot_mass_kg,
                                                  double pressure_max_n_per_m2,
                                                  double area_m2) noexcept;
+
+/// v_rel,max of a region for the cell: the force form, and where both the region has a pressure
+/// limit and the cell a tool contact area, the smaller of it and the pressure form [m/s].
+[[nodiscard]] double permitted_contact_speed(const BodyRegion& region, double robot_mass_kg,
+                                             const std::optional<double>& contact_area_m2) noexcept;
+
+/// Lucci et al.: the robot's own speed at contact may be v_rel,max less the human's measured
+/// speed towards it (when measured; a person moving away earns nothing):
+/// max(0, v_rel,max - max(0, v_H)) [m/s]. v_H < 0 or NaN: not measured, v_rel,max.
+[[nodiscard]] double allowed_robot_speed(double v_rel_max_m_per_s,
+                                         double v_H_measured_m_per_s) noexcept;
 
 /// Region id for an unlabelled point at `height_above_floor_m`: the rule's band, or 0 (unknown,
 /// treated as the most restrictive region) when there is none.

@@ -18,6 +18,8 @@ struct BodyRegion {
   std::optional<double> transient_force_n;  ///< empty: transient contact not permitted (head)
   double effective_mass_kg = 0.0;           ///< m_H
   double spring_constant_n_per_m = 0.0;     ///< k (the YAML gives N/mm)
+  /// Transient pressure limit [N/m^2] (the YAML gives N/cm^2); empty: force limit only.
+  std::optional<double> transient_pressure_n_per_m2;
 };
 
 /// Robot stopping behaviour, ISO 10218-1 Annex B style.
@@ -94,6 +96,9 @@ struct UnlabelledRegionRule {
 
 struct SafetyParams {
   Collaboration collaboration = Collaboration::kSsm;
+  /// Contact area of the tool's most exposed edge [m^2] (YAML: cm^2); with a region's pressure
+  /// limit, v_rel,max is the smaller of the force and the pressure forms. Empty: force only.
+  std::optional<double> tool_contact_area_m2;
   UnlabelledRegionRule unlabelled;
   PflRobotMass pfl_robot_mass = PflRobotMass::kReflected;
   InputTimeouts timeouts;

@@ -411,7 +411,10 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       const double m_iso = iso_effective_mass(moving_mass_kg, cell.robot.payload_kg);
       const double m_R =
           cell.safety.pfl_robot_mass == PflRobotMass::kReflected ? m_reflected : m_iso;
-      const double v_rel_max = region != nullptr ? max_relative_speed(*region, m_R) : 0.0;
+      const double v_rel_max =
+          region != nullptr
+              ? permitted_contact_speed(*region, m_R, cell.safety.tool_contact_area_m2)
+              : 0.0;
       status.v_rel_max_m_per_s = v_rel_max;
       status.effective_mass_kg = m_iso;
       status.reflected_mass_kg = m_reflected;
@@ -423,8 +426,12 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       // or above the floor); otherwise the ISO 13855 constants.
       if (human_speed.known)
         in.v_H_m_per_s = std::max(0.0, human_speed.upper_m_per_s);
+      // The robot's own share of the permitted contact speed: v_rel,max less the human's
+      // measured speed towards it, its upper bound (a faster human leaves the robot less).
+      const double v_robot_allowed =
+          allowed_robot_speed(v_rel_max, human_speed.known ? human_speed.upper_m_per_s : -1.0);
       if (cell.safety.collaboration != Collaboration::kSsm)
-        in.v_allowed_m_per_s = v_rel_max;
+        in.v_allowed_m_per_s = v_robot_allowed;
       // Latency: the map is as old as the last cloud; add this cycle's own work.
       // In simulated time the cell waits for the monitor: its own work takes no time there.
       in.monitor_latency_s =
@@ -434,7 +441,7 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       if (cell.safety.collaboration == Collaboration::kPfl) {
         // PFL alone: no separation is kept; the speed at the closest point stays within
         // v_rel,max of its body region.
-        v.alpha = v_nominal > 0.0 ? std::min(1.0, v_rel_max / v_nominal) : 1.0;
+        v.alpha = v_nominal > 0.0 ? std::min(1.0, v_robot_allowed / v_nominal) : 1.0;
         v.violated = v.alpha <= 0.0 && v_nominal > 0.0;
         v.contact_speed_binding = true;
       }
