@@ -135,3 +135,18 @@ TEST(Cli, EchoTimesOutWithExitOne) {
   EXPECT_NE(r.err.find("0 sample(s) of /safety/speed_scaling within 0.5 s"), std::string::npos)
       << r.err;
 }
+
+// `run` draws a progress bar on a terminal and none when piped. The terminal is a real pseudo
+// terminal from util-linux's `script` (Debian's essential bsdutils).
+TEST(Cli, ProgressBarOnATerminalOnly) {
+  const std::string scenario = src("scenarios/nan_joint.yaml");
+  const auto piped = run_command({bin(), "run", scenario, "--domain", "137"});
+  ASSERT_EQ(piped.exit_code, 0) << piped.err;
+  EXPECT_EQ(piped.err, "") << "a progress bar went into a pipe";
+  const auto tty = run_command(
+      {"/usr/bin/script", "-qec", bin() + " run " + scenario + " --domain 137", "/dev/null"});
+  ASSERT_EQ(tty.exit_code, 0) << tty.out << tty.err;
+  EXPECT_NE(tty.out.find("nan_joint ["), std::string::npos) << tty.out;
+  EXPECT_NE(tty.out.find("] 100 %"), std::string::npos) << tty.out;
+  EXPECT_NE(tty.out.find("PASS nan_joint"), std::string::npos) << tty.out;
+}
