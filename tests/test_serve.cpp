@@ -128,8 +128,12 @@ class Feeder {
 
 class Serve : public ::testing::Test {
  protected:
+  /// The cell serve runs with (the bundled default unless a test fixture says otherwise).
+  virtual std::filesystem::path cell_path() {
+    return cg::test::source_path("config/cells/default.yaml");
+  }
   void SetUp() override {
-    cell_file = cg::test::source_path("config/cells/default.yaml");
+    cell_file = cell_path();
     cell = cg::load_cell(cell_file);
     participant =
         std::make_unique<t::Participant>(kDomain, cg::test::source_path("config/cyclonedds.xml"));
@@ -291,6 +295,52 @@ TEST_F(Serve, PersonCloseStopsAndLeavingResumes) {
   s = wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; });
   ASSERT_TRUE(s);
   EXPECT_EQ(s->speed_scaling, 1.0);
+}
+
+// The height-band rule for unlabelled points, through serve: a cell whose bands say lower leg
+// (12) below 0.5 m and pelvis (7) below 1.0 m above the floor, most restrictive (0) above.
+class ServeHeightBands : public Serve {
+ protected:
+  std::filesystem::path cell_path() override {
+    std::string text = cg::test::read_text(cg::test::source_path("config/cells/default.yaml"));
+    const auto replace = [&](const std::string& from, const std::string& to) {
+      const std::size_t at = text.find(from);
+      ASSERT_NE(at, std::string::npos) << from;
+      text.replace(at, from.size(), to);
+    };
+    replace("unlabelled_region: most_restrictive",
+            "unlabelled_region: {height_bands: [{below_m: 0.5, region: 12}, "
+            "{below_m: 1.0, region: 7}]}");
+    replace("model: ../robots/ur5e.yaml",
+            "model: " + cg::test::source_path("config/robots/ur5e.yaml").string());
+    replace("config: ../cyclonedds.xml",
+            "config: " + cg::test::source_path("config/cyclonedds.xml").string());
+    return cg::test::write_temp("height_bands/cell.yaml", text);
+  }
+};
+
+TEST_F(ServeHeightBands, UnlabelledPointsTakeTheirBandsRegion) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  // A small cluster beside the table (its edge is at x = -0.6), at three heights.
+  const auto cluster_at = [&](double z) {
+    std::vector<Eigen::Vector3d> p;
+    for (double dy = -0.04; dy <= 0.04; dy += 0.02)
+      p.emplace_back(-0.9, dy, z);
+    feeder->set_person(p);
+  };
+  cluster_at(0.3);
+  auto s = wait_status([](const auto& st) { return st.body_region_id == 12; });
+  ASSERT_TRUE(s);
+  EXPECT_TRUE(std::isfinite(s->min_distance_m));
+  cluster_at(0.8);
+  s = wait_status([](const auto& st) { return st.body_region_id == 7; });
+  ASSERT_TRUE(s);
+  cluster_at(1.5);
+  s = wait_status(
+      [](const auto& st) { return st.body_region_id == 0 && std::isfinite(st.min_distance_m); });
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->v_rel_max_m_per_s, 0.0);  // unknown: the most restrictive, no contact allowed
 }
 
 // A fault latches: after stale joint states come back, the stop stays until a reset.
