@@ -140,6 +140,28 @@ TEST(ReflectedMass, SeedPrClosedForm) {
     // The direction's sign does not matter.
     EXPECT_NEAR(cg::reflected_mass(m, data, dyn, 2, data.X_BL[2].translation(), -u), m_u, 1e-9);
   }
+  // Invariant to the base pose: the same robot mounted anywhere (its gravity in B follows the
+  // mounting) with the contact direction given in the cell and taken into B gives the same mass.
+  for (int k = 0; k < 20; ++k) {
+    Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+    X_WB.rotate(
+        Eigen::AngleAxisd(ang(rng), Eigen::Vector3d(th(rng), th(rng), th(rng)).normalized()));
+    X_WB.translation() = Eigen::Vector3d(th(rng), th(rng), th(rng));
+    cg::RobotModel mounted = m;
+    mounted.g_B = X_WB.linear().transpose() * Eigen::Vector3d(0.0, 0.0, -9.81);
+    const std::array<double, 2> q{0.9, th(rng)};
+    const double phi = ang(rng);
+    const Eigen::Vector3d u_B(std::cos(phi), 0.0, std::sin(phi));
+    const Eigen::Vector3d u_W = X_WB.linear() * u_B;
+    cg::forward_kinematics(m, data, q);
+    const double here = cg::reflected_mass(m, data, dyn, 2, data.X_BL[2].translation(), u_B);
+    cg::RobotData mounted_data;
+    cg::forward_kinematics(mounted, mounted_data, q);
+    const double there =
+        cg::reflected_mass(mounted, mounted_data, dyn, 2, mounted_data.X_BL[2].translation(),
+                           X_WB.linear().transpose() * u_W);
+    EXPECT_NEAR(there, here, 1e-9 * here);
+  }
   // Across the arm's plane (y) the flange cannot move: infinite reflected mass.
   cg::forward_kinematics(m, data, std::array<double, 2>{0.7, 0.3});
   EXPECT_TRUE(std::isinf(
