@@ -20,6 +20,7 @@
 #include "perception/cloud_decode.hpp"
 #include "perception/geometry.hpp"
 #include "perception/human_map.hpp"
+#include "perception/human_speed.hpp"
 #include "safety/pfl.hpp"
 #include "safety/ssm.hpp"
 #include "sim/body.hpp"
@@ -211,6 +212,24 @@ void BM_LowerBound_CentreDistance(benchmark::State& state) {
   timer.report(state);
 }
 
+/// Measured human speed (cells with human_speed_source: measured), once per cloud: a frame
+/// added and the fit over 6 frames of the 320 x 240 person's map against panda's capsules.
+void BM_HumanSpeedPerCloud(benchmark::State& state) {
+  BuiltMap built(320, 240);
+  cg::HumanSpeedTracker tracker({6, 2.0, 0.2}, 20000);
+  std::int64_t t = 0;
+  for (int k = 0; k < 6; ++k)
+    tracker.add_frame(t += 33'333'333, built.map->voxels());
+  CallTimer timer;
+  for (auto _ : state) {
+    timer.time([&] {
+      tracker.add_frame(t += 33'333'333, built.map->voxels());
+      benchmark::DoNotOptimize(tracker.estimate(scene().capsules));
+    });
+  }
+  timer.report(state);
+}
+
 /// The cell simulator's depth sensor: two people, the robot's capsules, the table, the floor.
 void BM_SimRenderDepth(benchmark::State& state) {
   const Scene& s = scene();
@@ -262,6 +281,7 @@ BENCHMARK(BM_JointStateCycle)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DirectChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FclChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PflTerms)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_HumanSpeedPerCloud)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LowerBound_CentreDistance)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();
