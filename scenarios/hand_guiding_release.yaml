@@ -1,7 +1,7 @@
 # The operator pushes the Panda's handle 20 N along +y and releases the enabling device in the
 # middle of the motion (t = 1.8 s) while still pushing. The monitor must answer the release with
-# a zero joint velocity command in its next cycle: the runner sees it within 3 robot periods
-# (one for the monitor's cycle, one for the way back, one of margin on a loaded 2-core host).
+# a zero joint velocity command in the cycle that takes it: in lockstep the robot has it at its
+# next step, one robot period (2 ms) later (within_s 0.0021: one period and rounding).
 # The position loop (30 Hz) then holds the robot within v / (2 pi 30 Hz) = 1 mm of where the
 # command stopped, so from 0.1 s after the release the tool does not move. Released, the
 # operator's hand at the handle is a person touching the robot again: protective stop.
@@ -32,6 +32,6 @@ hand_guiding:
     - {t_s: 1.2, force_n: [0.0, 20.0, 0.0]}
 expect:
   - {kind: mode_is, from_s: 1.1, to_s: 1.79, mode: hand_guiding}
-  - {kind: guiding_stops_within, after_s: 1.8, within_s: 0.006}
+  - {kind: guiding_stops_within, after_s: 1.8, within_s: 0.0021}
   - {kind: tool_moved, from_s: 1.9, to_s: 2.95, displacement_m: [0.0, 0.0, 0.0], tolerance_m: 0.0005}
   - {kind: mode_is, from_s: 2.0, to_s: 2.95, mode: protective_stop}

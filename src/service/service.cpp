@@ -248,7 +248,9 @@ void Service::Impl::process_cloud(std::int64_t now) {
                    cell.hand_guiding.operator_zone_radius_m};
   map.build(decoded, sensor->X_WS, cell.X_WB, scene, robot_then, guiding_wanted ? &zone : nullptr);
   if (cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured) {
-    tracker.add_frame(now, map.voxels());
+    // The frame's own stamp (acquisition), not its reception: the fit needs the times the
+    // frames were taken; bogus stamps (all equal) make the estimate unknown.
+    tracker.add_frame(cloud.stamp_ns, map.voxels());
     human_speed = tracker.estimate(capsules);
   }
   health.human_points_valid = true;
@@ -528,10 +530,12 @@ void Service::Impl::guide(bool may_move, bool joint_state_arrived) {
     }
     return;
   }
-  // The admittance steps once per joint state (its control period); a heartbeat cycle without
-  // one keeps the last command (the joint-state timeout stops it if they stay away).
-  if (guiding_active && !joint_state_arrived) {
-    status.mode = Mode::kHandGuiding;
+  // The admittance steps once per joint state (its control period), and guiding starts on
+  // one; an enable or heartbeat cycle in between keeps the last command (the joint-state
+  // timeout stops it if they stay away).
+  if (!joint_state_arrived) {
+    if (guiding_active)
+      status.mode = Mode::kHandGuiding;
     return;
   }
   Wrench raw;
