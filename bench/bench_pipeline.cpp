@@ -12,6 +12,7 @@
 #include <octomap/OcTree.h>
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 
@@ -46,6 +47,12 @@ const Scene& scene() {
     x.cell = cg::load_cell(std::string(COBOT_GUARD_SOURCE_DIR) + "/config/cells/default.yaml");
     x.cell.robot =
         cg::load_robot_model(std::string(COBOT_GUARD_SOURCE_DIR) + "/config/robots/panda.yaml");
+    // COBOT_GUARD_BENCH_OCCLUSION=1: the conservative occlusion mode (hidden space behind each
+    // human point, 0.4 m deep, counts as occupied).
+    if (const char* o = std::getenv("COBOT_GUARD_BENCH_OCCLUSION"); o != nullptr && o[0] == '1') {
+      x.cell.perception.occluded_behind_people_occupied = true;
+      x.cell.perception.occlusion_depth_m = 0.4;
+    }
     const std::vector<double> q = {0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8};
     cg::forward_kinematics(x.cell.robot, x.data, q);
     for (std::size_t i = 0; i < 7; ++i) {

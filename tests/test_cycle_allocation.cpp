@@ -1,6 +1,6 @@
-// The per-joint-state cycle allocates nothing in the project's code: the direct distance
-// channel and the SSM law, on a built map. (FCL's distance call is measured and reported, not
-// required: FCL 0.7 allocates its traversal nodes internally.)
+// The per-joint-state cycle allocates nothing: the direct distance channel, FCL's distance over
+// the OctoMap (with FCL's own GJK, GST_INDEP: the libccd solver allocates two GJK objects per
+// octree leaf it visits) and the SSM law, on a built map.
 
 #include <gtest/gtest.h>
 
@@ -53,10 +53,9 @@ TEST(Cycle, DirectChannelAndSsmDoNotAllocate) {
   EXPECT_EQ(cg::test::allocation_count() - before, 0);
   EXPECT_TRUE(direct.valid);
   EXPECT_GT(v.alpha, 0.0);
-  // FCL 0.7 allocates inside fcl::distance (traversal nodes, results): reported, and a known
-  // deviation from "the cycle allocates nothing" (docs/architecture.md).
   const long before_fcl = cg::test::allocation_count();
-  (void)map.distance_fcl(robot);
-  std::printf("[ info     ] FCL distance call: %ld allocations\n",
-              cg::test::allocation_count() - before_fcl);
+  const cg::MapDistance fcl = map.distance_fcl(robot);
+  EXPECT_EQ(cg::test::allocation_count() - before_fcl, 0) << "FCL's distance call allocated";
+  EXPECT_TRUE(fcl.valid);
+  EXPECT_NEAR(fcl.distance_m, direct.distance_m, 1e-4);
 }

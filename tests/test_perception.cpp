@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -255,6 +257,43 @@ TEST_F(Distance, ContactIsZeroAndEmptyIsInfinite) {
   build(map, {centre(Vector3d(0.03, 0.01, 0.25))}, Eigen::Isometry3d::Identity());
   EXPECT_EQ(map.distance_direct(robot).distance_m, 0.0);
   EXPECT_EQ(map.distance_fcl(robot).distance_m, 0.0);
+}
+
+// FCL runs with its own GJK (GST_INDEP, which allocates nothing; libccd allocates two GJK objects
+// per leaf). Unsigned distance only (the pitfall: signed distance with GST_INDEP can abort on a
+// penetration). Random capsules against random single voxels, a third of them penetrating: FCL
+// agrees with the exact capsule-to-box distance, and every penetration is 0, never an abort.
+TEST_F(Distance, FclIndependentGjkAgreesWithTheExactDistanceIncludingPenetration) {
+  std::mt19937 rng(cg::test::test_seed());
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  std::uniform_real_distribution<double> r(0.03, 0.1);
+  int penetrating = 0;
+  double worst = 0.0;
+  for (int trial = 0; trial < 300; ++trial) {
+    cg::CapsuleB c;
+    c.a = Vector3d(u(rng), u(rng), u(rng));
+    c.b = c.a + Vector3d(u(rng), u(rng), u(rng));
+    c.radius_m = r(rng);
+    c.link = 1;
+    // A voxel near the capsule: on the axis segment, pushed out by up to 0.25 m.
+    const double f = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    const Vector3d p = c.a + f * (c.b - c.a) + 0.4 * Vector3d(u(rng), u(rng), u(rng));
+    cg::HumanMap map(params(kRes));
+    build(map, {centre(p)}, Eigen::Isometry3d::Identity());
+    const std::array<cg::CapsuleB, 1> robot{c};
+    const cg::MapDistance direct = map.distance_direct(robot);
+    const cg::MapDistance fcl = map.distance_fcl(robot);
+    ASSERT_TRUE(direct.valid && fcl.valid) << "trial " << trial;
+    if (direct.distance_m == 0.0) {
+      ++penetrating;
+      EXPECT_EQ(fcl.distance_m, 0.0) << "trial " << trial;
+    }
+    worst = std::max(worst, std::abs(fcl.distance_m - direct.distance_m));
+  }
+  std::printf("[ info     ] %d of 300 penetrating, largest FCL - exact difference %.2g m\n",
+              penetrating, worst);
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_GT(penetrating, 30) << "too few penetrations to test the unsigned-distance rule";
 }
 
 TEST(Filter, RemovesRobotFloorBoxesAndOutsidePoints) {

@@ -245,6 +245,9 @@ MapDistance HumanMap::distance_fcl(std::span<const CapsuleB> robot) noexcept {
       obj.setTransform(X);
       obj.computeAABB();
       fcl::DistanceRequest<double> request;  // unsigned distance (pitfall: signed can abort)
+      // FCL's own GJK: allocation-free (libccd's creates two GJK objects per octree leaf it
+      // visits) and exact to ~1e-5 m for capsule-box; safe with unsigned distance only.
+      request.gjk_solver_type = fcl::GST_INDEP;
       fcl::DistanceResult<double> result;
       fcl::distance(&obj, &m.fcl_tree_object, request, result);
       // A penetration is reported as a negative or zero distance: contact.
