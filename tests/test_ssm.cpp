@@ -176,6 +176,8 @@ TEST(Scale, Properties) {
     if (U(rng) < 0.5)
       in.v_H_m_per_s = 2.5 * U(rng);
     in.monitor_latency_s = 0.01 * U(rng);
+    if (U(rng) < 0.5)  // the tool sweeping faster than the closest point approaches
+      in.v_tool_nominal_m_per_s = in.v_R_nominal_m_per_s + 2.0 * U(rng);
     const cg::SsmVerdict v = cg::ssm_scale(p, in);
     ASSERT_GE(v.alpha, 0.0);
     ASSERT_LE(v.alpha, 1.0);
@@ -197,6 +199,11 @@ TEST(Scale, Properties) {
     weaker.stopping.deceleration_m_per_s2 *= 0.5 + 0.5 * U(rng);
     weaker.stopping.delay_s += 0.05 * U(rng);
     ASSERT_LE(cg::ssm_scale(weaker, in).alpha, v.alpha + 1e-9) << "trial " << trial;
+    // A faster tool (a longer stop of the whole robot) never raises alpha.
+    cg::SsmInputs sweeping = in;
+    sweeping.v_tool_nominal_m_per_s =
+        std::max(in.v_tool_nominal_m_per_s, in.v_R_nominal_m_per_s) + U(rng);
+    ASSERT_LE(cg::ssm_scale(p, sweeping).alpha, v.alpha + 1e-9) << "trial " << trial;
     // Less distance never raises alpha.
     cg::SsmInputs closer = in;
     closer.distance_m *= U(rng);
