@@ -160,6 +160,42 @@ void BM_JointStateCycle(benchmark::State& state) {
   state.counters["voxels"] = static_cast<double>(built.map->voxels().size());
 }
 
+/// The cycle as the service runs it since the law is taken at every link: both channels, each
+/// capsule's own closest pair (channel B per capsule), and at each pair the point Jacobian, the
+/// reflected mass, v_rel,max and the combined SSM+PFL law.
+void BM_JointStateCycleEveryLink(benchmark::State& state) {
+  BuiltMap built(320, 240);
+  const Scene& s = scene();
+  cg::RobotData data = s.data;
+  cg::DynamicsData dyn;
+  std::vector<cg::MapDistance> pairs(s.capsules.size());
+  const cg::BodyRegion& hand = s.cell.safety.body_regions.at(9);
+  CallTimer timer;
+  for (auto _ : state) {
+    timer.time([&] {
+      const cg::MapDistance a = built.map->distance_direct(s.capsules);
+      const cg::MapDistance b = built.map->distance_fcl(s.capsules);
+      built.map->distance_direct_each(s.capsules, pairs);
+      double alpha = 1.0;
+      for (const cg::MapDistance& pr : pairs) {
+        const Eigen::Vector3d gap = pr.p_human_B - pr.p_robot_B;
+        const Eigen::Vector3d u = gap.normalized();
+        cg::point_jacobian(s.cell.robot, data, pr.link, pr.p_robot_B, dyn.J);
+        const double m_R = cg::reflected_mass(s.cell.robot, data, dyn, pr.link, pr.p_robot_B, u);
+        cg::SsmInputs in;
+        in.distance_m = std::min(pr.distance_m, std::min(a.distance_m, b.distance_m) + 1.0);
+        in.v_R_nominal_m_per_s = 0.5;
+        in.v_tool_nominal_m_per_s = 1.0;
+        in.v_allowed_m_per_s = cg::permitted_contact_speed(hand, m_R, std::nullopt);
+        alpha = std::min(alpha, cg::ssm_scale(s.cell.safety.ssm, in).alpha);
+      }
+      benchmark::DoNotOptimize(alpha);
+    });
+  }
+  timer.report(state);
+  state.counters["voxels"] = static_cast<double>(built.map->voxels().size());
+}
+
 void BM_DirectChannelOnly(benchmark::State& state) {
   BuiltMap built(320, 240);
   CallTimer timer;
@@ -285,6 +321,7 @@ BENCHMARK(BM_Baseline_InsertPointCloud)
     ->Args({640, 480})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_JointStateCycle)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_JointStateCycleEveryLink)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DirectChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FclChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PflTerms)->Unit(benchmark::kMicrosecond);

@@ -296,6 +296,30 @@ TEST_F(Distance, FclIndependentGjkAgreesWithTheExactDistanceIncludingPenetration
   EXPECT_GT(penetrating, 30) << "too few penetrations to test the unsigned-distance rule";
 }
 
+// Each capsule's own closest pair (the law runs at every link): two capsules at known distances
+// from one voxel, each reported with its own distance, link and points; the smallest of them
+// is distance_direct's.
+TEST_F(Distance, EachCapsuleGetsItsOwnClosestPair) {
+  cg::HumanMap map(params(kRes));
+  // Voxel [0.50, 0.52] x [0, 0.02] x [0.24, 0.26].
+  build(map, {centre(Vector3d(0.51, 0.01, 0.25))}, Eigen::Isometry3d::Identity());
+  cg::CapsuleB near = capsule_B();  // the z axis, r 0.05: 0.50 - 0.05 = 0.45
+  cg::CapsuleB far = near;          // x = -0.3: 0.80 - 0.05 = 0.75
+  far.a.x() = far.b.x() = -0.3;
+  far.link = 5;
+  const std::array<cg::CapsuleB, 2> robot{far, near};
+  std::array<cg::MapDistance, 2> each{};
+  map.distance_direct_each(robot, each);
+  EXPECT_NEAR(each[0].distance_m, 0.75, 2e-6);
+  EXPECT_EQ(each[0].link, 5);
+  EXPECT_NEAR(each[1].distance_m, 0.45, 2e-6);
+  EXPECT_EQ(each[1].link, 3);
+  EXPECT_NEAR(each[0].p_robot_B.x(), -0.25, 1e-6);  // on the far capsule's surface
+  const cg::MapDistance all = map.distance_direct(robot);
+  EXPECT_EQ(all.distance_m, std::min(each[0].distance_m, each[1].distance_m));
+  EXPECT_EQ(all.link, 3);
+}
+
 TEST(Filter, RemovesRobotFloorBoxesAndOutsidePoints) {
   cg::PerceptionParams p = params(0.05);
   p.monitored_min_W = Vector3d(-2, -2, -1);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "config/config.hpp"
@@ -104,6 +105,21 @@ TEST(Pfl, PermittedContactSpeedTakesTheSmallerForm) {
   cg::BodyRegion head = hand;
   head.transient_force_n.reset();
   EXPECT_EQ(cg::permitted_contact_speed(head, 20.0, 1e-4), 0.0);
+}
+
+// A robot point that cannot move along the approach (infinite reflected mass, e.g. on the axis
+// of the base joint) is an immovable body to the person: mu = m_H, v_rel,max = F / sqrt(m_H k)
+// (hand: 280 / sqrt(0.6 * 75000) = 1.320 m/s), not zero.
+TEST(Pfl, ImmovableRobotPointGivesTheHumanMassAlone) {
+  EXPECT_DOUBLE_EQ(cg::reduced_mass(0.6, std::numeric_limits<double>::infinity()), 0.6);
+  EXPECT_EQ(cg::reduced_mass(0.6, std::nan("")), 0.0);
+  EXPECT_EQ(cg::reduced_mass(0.6, 0.0), 0.0);
+  cg::BodyRegion hand;
+  hand.transient_force_n = 280.0;
+  hand.effective_mass_kg = 0.6;
+  hand.spring_constant_n_per_m = 75e3;
+  EXPECT_NEAR(cg::max_relative_speed(hand, std::numeric_limits<double>::infinity()),
+              280.0 / std::sqrt(0.6 * 75e3), 1e-12);
 }
 
 // Lucci et al.: the robot may bring v_rel,max less the human's measured approach speed.

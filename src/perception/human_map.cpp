@@ -171,6 +171,12 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
   return s;
 }
 
+void HumanMap::distance_direct_each(std::span<const CapsuleB> robot,
+                                    std::span<MapDistance> out) const noexcept {
+  for (std::size_t i = 0; i < robot.size() && i < out.size(); ++i)
+    out[i] = distance_direct(robot.subspan(i, 1));
+}
+
 MapDistance HumanMap::distance_direct(std::span<const CapsuleB> robot) const noexcept {
   const Impl& m = *impl_;
   MapDistance d;

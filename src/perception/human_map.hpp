@@ -108,6 +108,11 @@ class HumanMap {
 
   /// Channel B: exact capsule-to-voxel distance, written in the project.
   [[nodiscard]] MapDistance distance_direct(std::span<const CapsuleB> robot) const noexcept;
+  /// Channel B for each capsule on its own (out[i] for robot[i]; out.size() >= robot.size()):
+  /// the law is evaluated for every link, not only for the closest one. The smallest of them
+  /// is distance_direct's result.
+  void distance_direct_each(std::span<const CapsuleB> robot,
+                            std::span<MapDistance> out) const noexcept;
   /// Channel A: FCL over the OctoMap.
   [[nodiscard]] MapDistance distance_fcl(std::span<const CapsuleB> robot) noexcept;
 

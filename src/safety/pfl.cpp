@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace cobot_guard {
 
@@ -16,6 +17,10 @@ double iso_effective_mass(double moving_mass_kg, double payload_kg) noexcept {
 }
 
 double reduced_mass(double human_kg, double robot_kg) noexcept {
+  // A robot point that cannot move along the contact direction has infinite reflected mass:
+  // the person meets an immovable body, mu = m_H.
+  if (positive(human_kg) && robot_kg == std::numeric_limits<double>::infinity())
+    return human_kg;
   if (!positive(human_kg) || !positive(robot_kg))
     return 0.0;
   return 1.0 / (1.0 / human_kg + 1.0 / robot_kg);

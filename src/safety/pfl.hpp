@@ -17,7 +17,8 @@ namespace cobot_guard {
 /// ISO/TS 15066 A.3: m_R = M/2 + m_L [kg] (M: mass of the moving parts, m_L: payload).
 [[nodiscard]] double iso_effective_mass(double moving_mass_kg, double payload_kg) noexcept;
 
-/// mu = (1/m_H + 1/m_R)^-1 [kg].
+/// mu = (1/m_H + 1/m_R)^-1 [kg]; m_H for m_R = +inf (a robot point that cannot move along the
+/// contact direction); 0 for other non-positive or non-finite inputs.
 [[nodiscard]] double reduced_mass(double human_kg, double robot_kg) noexcept;
 
 /// v_rel,max [m/s] for a transient contact of a robot of effective mass m_R with `region`;

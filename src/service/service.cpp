@@ -106,11 +106,25 @@ struct Service::Impl {
       count += l.capsules.size();
     capsules.reserve(count);
     cloud_capsules.reserve(count);
+    pairs.resize(count);
   }
 
   void take_inputs(std::int64_t now, ServiceCounters& counters);
   void process_cloud(std::int64_t now);
   void update_capsules();
+  /// The law at one robot-human pair (one link's closest point).
+  struct PairJudgement {
+    SsmVerdict v;
+    SsmInputs in;
+    double v_measured = 0.0;  ///< towards the human, measured
+    double v_rel_max = 0.0;
+    double m_iso = 0.0;
+    double m_reflected = 0.0;
+    std::uint8_t region = 0;
+    std::uint16_t link = 0;
+  };
+  PairJudgement judge_pair(const MapDistance& pair, double D_pair, bool measured_nominal,
+                           double v_tool_nominal, std::int64_t start_ns);
   /// The robot's capsules in B at joint positions q (forward kinematics into `fk`).
   void place_capsules(std::span<const double> q_at, RobotData& fk, std::vector<CapsuleB>& out);
   void evaluate(std::int64_t now);
@@ -143,6 +157,7 @@ struct Service::Impl {
   HumanSpeedEstimate human_speed;  ///< of the latest map
   SceneW scene;
   std::vector<CapsuleB> capsules;        ///< at the newest joint state (distance)
+  std::vector<MapDistance> pairs;        ///< each capsule's closest pair (sized at start-up)
   JointHistory history;                  ///< recent joint states with their stamps
   std::vector<CapsuleB> cloud_capsules;  ///< at the cloud's stamp (self-filter)
   RobotData cloud_data;
@@ -258,6 +273,76 @@ void Service::Impl::process_cloud(std::int64_t now) {
   cloud_done_ns = steady_now_ns();
 }
 
+Service::Impl::PairJudgement Service::Impl::judge_pair(const MapDistance& pair, double D_pair,
+                                                       bool measured_nominal, double v_tool_nominal,
+                                                       std::int64_t start_ns) {
+  const std::size_t n = cell.robot.dof();
+  PairJudgement j;
+  j.link = pair.link;
+  // v_R: speed of the pair's robot point towards its human point, from the Jacobian there.
+  point_jacobian(cell.robot, data, pair.link, pair.p_robot_B, dyn.J);
+  const Eigen::Vector3d gap = pair.p_human_B - pair.p_robot_B;
+  const double gap_norm = gap.norm();
+  const Eigen::Vector3d u =
+      gap_norm > 1e-9 ? Eigen::Vector3d(gap / gap_norm) : Eigen::Vector3d::UnitX();
+  double v_bound = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double along = u.dot(dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(k)));
+    j.v_measured += along * qd[k];
+    v_bound += std::abs(along) * cell.robot.joints[k].velocity_max;
+  }
+  if (gap_norm <= 1e-9)
+    j.v_measured = std::abs(j.v_measured);  // in contact: any direction
+  const double v_nominal = measured_nominal ? std::max(0.0, j.v_measured) / last_scale : v_bound;
+  // PFL terms: the body region from the cloud's labels; unlabelled, the cell's rule (height
+  // bands) or, without one, the most restrictive (the head: no transient contact allowed).
+  j.region = pair.region;
+  if (j.region == 0) {
+    const double z = (cell.X_WB * pair.p_human_B).z() - cell.floor_z_m;
+    j.region = unlabelled_region(cell.safety.unlabelled, z);
+  }
+  const BodyRegion* region = nullptr;
+  for (const BodyRegion& r : cell.safety.body_regions) {
+    if (r.id == j.region)
+      region = &r;
+  }
+  j.m_reflected = reflected_mass(cell.robot, data, dyn, pair.link, pair.p_robot_B, u);
+  j.m_iso = iso_effective_mass(moving_mass_kg, cell.robot.payload_kg);
+  const double m_R =
+      cell.safety.pfl_robot_mass == PflRobotMass::kReflected ? j.m_reflected : j.m_iso;
+  j.v_rel_max = region != nullptr
+                    ? permitted_contact_speed(*region, m_R, cell.safety.tool_contact_area_m2)
+                    : 0.0;
+  SsmInputs& in = j.in;
+  in.distance_m = D_pair;
+  in.v_R_nominal_m_per_s = v_nominal;
+  in.v_tool_nominal_m_per_s = v_tool_nominal;
+  // Measured v_H when the cell asks for it and the tracker knows it (the law keeps it at or
+  // above the floor); otherwise the ISO 13855 constants.
+  if (human_speed.known)
+    in.v_H_m_per_s = std::max(0.0, human_speed.upper_m_per_s);
+  // The robot's own share of the permitted contact speed: v_rel,max less the human's measured
+  // speed towards it, its upper bound (a faster human leaves the robot less).
+  const double v_robot_allowed =
+      allowed_robot_speed(j.v_rel_max, human_speed.known ? human_speed.upper_m_per_s : -1.0);
+  if (cell.safety.collaboration != Collaboration::kSsm)
+    in.v_allowed_m_per_s = v_robot_allowed;
+  // Latency: the map is as old as the last cloud; add this cycle's own work. In simulated
+  // time the cell waits for the monitor: its own work takes no time there.
+  in.monitor_latency_s =
+      static_cast<double>(start_ns - cloud_rx_ns) * 1e-9 +
+      (options.sim_time ? 0.0 : static_cast<double>(steady_now_ns() - start_ns) * 1e-9);
+  j.v = ssm_scale(cell.safety.ssm, in);
+  if (cell.safety.collaboration == Collaboration::kPfl) {
+    // PFL alone: no separation is kept; the speed at the pair stays within v_rel,max of its
+    // body region.
+    j.v.alpha = v_nominal > 0.0 ? std::min(1.0, v_robot_allowed / v_nominal) : 1.0;
+    j.v.violated = j.v.alpha <= 0.0 && v_nominal > 0.0;
+    j.v.contact_speed_binding = true;
+  }
+  return j;
+}
+
 void Service::Impl::take_inputs(std::int64_t now, ServiceCounters& counters) {
   const std::size_t n = cell.robot.dof();
   const int joints = joint_reader.take_latest(joint_state);
@@ -351,31 +436,15 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
     } else {
       status.closest_point_robot_m = arr(direct.p_robot_B);
       status.closest_point_human_m = arr(direct.p_human_B);
-      status.body_region_id = direct.region;
-      if (direct.link >= 1)
-        status.limiting_link = cell.robot.links[direct.link - 1].name;
-      // v_R: speed of the closest robot point towards the human, from the Jacobian there.
-      point_jacobian(cell.robot, data, direct.link, direct.p_robot_B, dyn.J);
-      const Eigen::Vector3d gap = direct.p_human_B - direct.p_robot_B;
-      const double gap_norm = gap.norm();
-      const Eigen::Vector3d u =
-          gap_norm > 1e-9 ? Eigen::Vector3d(gap / gap_norm) : Eigen::Vector3d::UnitX();
-      double v_measured = 0.0, v_bound = 0.0;
-      for (std::size_t j = 0; j < n; ++j) {
-        const double along = u.dot(dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(j)));
-        v_measured += along * qd[j];
-        v_bound += std::abs(along) * cell.robot.joints[j].velocity_max;
-      }
-      if (gap_norm <= 1e-9)
-        v_measured = std::abs(v_measured);  // in contact: any direction
       // The nominal speed while the robot runs scaled: the measured speed divided by the
-      // scale it runs at; when that scale is small or velocities are not published, the
-      // bound from the joint velocity limits (conservative). docs/architecture.md.
+      // scale it runs at; when that scale is small or velocities are not published, a bound
+      // (conservative). docs/architecture.md.
       const bool measured_nominal =
           health.joint_state.has_velocity && last_scale >= kMinScaleForNominal;
-      const double v_nominal = measured_nominal ? std::max(0.0, v_measured) / last_scale : v_bound;
-      // The tool's speed sets the stopping time (the stopping data are the tool's), the same
-      // way: measured over the scale, or bounded by sum |J_P,j| qd_max,j.
+      // The tool's speed sets the stopping time (the stopping data are the tool's): measured
+      // over the scale, or bounded by sum |J_P,j| qd_max,j and the cell's tool speed limit
+      // (the joint-limit bound alone would stop a robot at rest from ever gathering speed);
+      // hand guiding caps the tool at its own limit.
       point_jacobian(cell.robot, data, n, data.X_BT.translation(), dyn.J);
       Eigen::Vector3d v_tool = Eigen::Vector3d::Zero();
       double v_tool_bound = 0.0;
@@ -384,8 +453,6 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
         v_tool += col * qd[j];
         v_tool_bound += col.norm() * cell.robot.joints[j].velocity_max;
       }
-      // Unmeasured: the cell's tool speed limit (the joint-limit bound would stop a robot at
-      // rest from ever gathering speed); hand guiding caps the tool at its own limit.
       double v_tool_nominal = measured_nominal
                                   ? v_tool.norm() / last_scale
                                   : std::min(v_tool_bound, cell.safety.ssm.max_tool_speed_m_per_s);
@@ -393,69 +460,45 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
         v_tool_nominal =
             std::min(v_tool_nominal, cell.hand_guiding.params.max_linear_speed_m_per_s);
       }
-      // PFL terms at the closest point: the body region from the cloud's labels; an unknown
-      // region counts as the most restrictive (the head: no transient contact allowed).
-      // Unlabelled: the cell's rule (height bands) or, without one, the most restrictive.
-      std::uint8_t region_id = direct.region;
-      if (region_id == 0) {
-        const double z = (cell.X_WB * direct.p_human_B).z() - cell.floor_z_m;
-        region_id = unlabelled_region(cell.safety.unlabelled, z);
-      }
-      status.body_region_id = region_id;
-      const BodyRegion* region = nullptr;
-      for (const BodyRegion& r : cell.safety.body_regions) {
-        if (r.id == region_id) {
-          region = &r;
+      // Every link is its own constraint (a fast link a little farther away can bind before
+      // the closest one): the law at each link's closest pair, the smallest alpha wins.
+      map.distance_direct_each(capsules, pairs);
+      PairJudgement limiting;
+      double limiting_alpha = 2.0, limiting_D = 0.0;
+      bool any_violated = false;
+      for (std::size_t i = 0; i < capsules.size(); ++i) {
+        const MapDistance& pair = pairs[i];
+        if (!pair.valid || !std::isfinite(pair.distance_m))
+          continue;
+        // The closest pair takes the smaller of both channels, as D does.
+        const double D_pair =
+            pair.distance_m <= direct.distance_m ? std::min(pair.distance_m, D) : pair.distance_m;
+        const PairJudgement j =
+            judge_pair(pair, D_pair, measured_nominal, v_tool_nominal, start_ns);
+        const double alpha = j.v.violated ? 0.0 : j.v.alpha;
+        any_violated = any_violated || j.v.violated;
+        if (alpha < limiting_alpha || (alpha == limiting_alpha && D_pair < limiting_D)) {
+          limiting = j;
+          limiting_alpha = alpha;
+          limiting_D = D_pair;
         }
       }
-      const double m_reflected =
-          reflected_mass(cell.robot, data, dyn, direct.link, direct.p_robot_B, u);
-      const double m_iso = iso_effective_mass(moving_mass_kg, cell.robot.payload_kg);
-      const double m_R =
-          cell.safety.pfl_robot_mass == PflRobotMass::kReflected ? m_reflected : m_iso;
-      const double v_rel_max =
-          region != nullptr
-              ? permitted_contact_speed(*region, m_R, cell.safety.tool_contact_area_m2)
-              : 0.0;
-      status.v_rel_max_m_per_s = v_rel_max;
-      status.effective_mass_kg = m_iso;
-      status.reflected_mass_kg = m_reflected;
-      SsmInputs in;
-      in.distance_m = D;
-      in.v_R_nominal_m_per_s = v_nominal;
-      in.v_tool_nominal_m_per_s = v_tool_nominal;
-      // Measured v_H when the cell asks for it and the tracker knows it (the law keeps it at
-      // or above the floor); otherwise the ISO 13855 constants.
-      if (human_speed.known)
-        in.v_H_m_per_s = std::max(0.0, human_speed.upper_m_per_s);
-      // The robot's own share of the permitted contact speed: v_rel,max less the human's
-      // measured speed towards it, its upper bound (a faster human leaves the robot less).
-      const double v_robot_allowed =
-          allowed_robot_speed(v_rel_max, human_speed.known ? human_speed.upper_m_per_s : -1.0);
-      if (cell.safety.collaboration != Collaboration::kSsm)
-        in.v_allowed_m_per_s = v_robot_allowed;
-      // Latency: the map is as old as the last cloud; add this cycle's own work.
-      // In simulated time the cell waits for the monitor: its own work takes no time there.
-      in.monitor_latency_s =
-          static_cast<double>(start_ns - cloud_rx_ns) * 1e-9 +
-          (options.sim_time ? 0.0 : static_cast<double>(steady_now_ns() - start_ns) * 1e-9);
-      SsmVerdict v = ssm_scale(cell.safety.ssm, in);
-      if (cell.safety.collaboration == Collaboration::kPfl) {
-        // PFL alone: no separation is kept; the speed at the closest point stays within
-        // v_rel,max of its body region.
-        v.alpha = v_nominal > 0.0 ? std::min(1.0, v_robot_allowed / v_nominal) : 1.0;
-        v.violated = v.alpha <= 0.0 && v_nominal > 0.0;
-        v.contact_speed_binding = true;
-      }
+      const SsmVerdict& v = limiting.v;
+      status.body_region_id = limiting.region;
+      if (limiting.link >= 1)
+        status.limiting_link = cell.robot.links[limiting.link - 1].name;
+      status.v_rel_max_m_per_s = limiting.v_rel_max;
+      status.effective_mass_kg = limiting.m_iso;
+      status.reflected_mass_kg = limiting.m_reflected;
       status.limiting_rule = v.contact_speed_binding ? "pfl" : "ssm";
-      mi.alpha = v.alpha;
-      mi.violated = v.violated;
-      const double sp0 = protective_separation(cell.safety.ssm, 0.0, in).S_p();
+      mi.alpha = limiting_alpha <= 1.0 ? limiting_alpha : 0.0;
+      mi.violated = any_violated || limiting_alpha > 1.0;
+      const double sp0 = protective_separation(cell.safety.ssm, 0.0, limiting.in).S_p();
       mi.restored = D >= sp0 + cell.safety.resume.margin_m;
       status.protective_distance_m = v.at_alpha.S_p();
       status.human_speed_m_per_s = v.at_alpha.v_H;
-      status.robot_speed_m_per_s = std::max(0.0, v_measured);
-      if (v.violated && status.fault_reason.empty()) {
+      status.robot_speed_m_per_s = std::max(0.0, limiting.v_measured);
+      if (mi.violated && status.fault_reason.empty()) {
         status.fault_reason = "separation violated: distance below S_p at standstill";
       }
     }
