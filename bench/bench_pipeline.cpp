@@ -11,6 +11,7 @@
 
 #include <octomap/OcTree.h>
 #include <algorithm>
+#include <bitset>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -160,15 +161,21 @@ void BM_JointStateCycle(benchmark::State& state) {
   state.counters["voxels"] = static_cast<double>(built.map->voxels().size());
 }
 
-/// The cycle as the service runs it since the law is taken at every link: both channels, each
-/// capsule's own closest pair (channel B per capsule), and at each pair the point Jacobian, the
-/// reflected mass, v_rel,max and the combined SSM+PFL law.
+/// The cycle as the service runs it since the law is taken at every link, in a PFL cell: both
+/// channels, each capsule's own closest pair and its closest no-contact-region pair (channel B
+/// per capsule, twice), and at each pair the point Jacobian, the reflected mass, v_rel,max and
+/// the combined SSM+PFL law.
 void BM_JointStateCycleEveryLink(benchmark::State& state) {
   BuiltMap built(320, 240);
   const Scene& s = scene();
   cg::RobotData data = s.data;
   cg::DynamicsData dyn;
-  std::vector<cg::MapDistance> pairs(s.capsules.size());
+  std::vector<cg::MapDistance> pairs(s.capsules.size()), no_contact_pairs(s.capsules.size());
+  std::bitset<256> no_contact;
+  no_contact.set(0);
+  no_contact.set(1);
+  no_contact.set(2);
+  no_contact.set(5);  // the synthetic person is labelled 5: all its voxels pass (worst case)
   const cg::BodyRegion& hand = s.cell.safety.body_regions.at(9);
   CallTimer timer;
   for (auto _ : state) {
@@ -176,19 +183,25 @@ void BM_JointStateCycleEveryLink(benchmark::State& state) {
       const cg::MapDistance a = built.map->distance_direct(s.capsules);
       const cg::MapDistance b = built.map->distance_fcl(s.capsules);
       built.map->distance_direct_each(s.capsules, pairs);
+      // PFL cells: the no-contact regions' own pairs too (here the filter keeps every voxel,
+      // the worst case).
+      built.map->distance_direct_each(s.capsules, no_contact_pairs, &no_contact);
       double alpha = 1.0;
-      for (const cg::MapDistance& pr : pairs) {
-        const Eigen::Vector3d gap = pr.p_human_B - pr.p_robot_B;
-        const Eigen::Vector3d u = gap.normalized();
-        cg::point_jacobian(s.cell.robot, data, pr.link, pr.p_robot_B, dyn.J);
-        const double m_R = cg::reflected_mass(s.cell.robot, data, dyn, pr.link, pr.p_robot_B, u);
-        cg::SsmInputs in;
-        in.distance_m = std::min(pr.distance_m, std::min(a.distance_m, b.distance_m) + 1.0);
-        in.v_R_nominal_m_per_s = 0.5;
-        in.v_tool_nominal_m_per_s = 1.0;
-        in.v_allowed_m_per_s = cg::permitted_contact_speed(hand, m_R, std::nullopt);
-        alpha = std::min(alpha, cg::ssm_scale(s.cell.safety.ssm, in).alpha);
-      }
+      const auto judge = [&](const std::vector<cg::MapDistance>& list) {
+        for (const cg::MapDistance& pr : list) {
+          const Eigen::Vector3d u = (pr.p_human_B - pr.p_robot_B).normalized();
+          cg::point_jacobian(s.cell.robot, data, pr.link, pr.p_robot_B, dyn.J);
+          const double m_R = cg::reflected_mass(s.cell.robot, data, dyn, pr.link, pr.p_robot_B, u);
+          cg::SsmInputs in;
+          in.distance_m = std::min(pr.distance_m, std::min(a.distance_m, b.distance_m) + 1.0);
+          in.v_R_nominal_m_per_s = 0.5;
+          in.v_tool_nominal_m_per_s = 1.0;
+          in.v_allowed_m_per_s = cg::permitted_contact_speed(hand, m_R, std::nullopt);
+          alpha = std::min(alpha, cg::ssm_scale(s.cell.safety.ssm, in).alpha);
+        }
+      };
+      judge(pairs);
+      judge(no_contact_pairs);
       benchmark::DoNotOptimize(alpha);
     });
   }

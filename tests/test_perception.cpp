@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <bitset>
 #include <cstdio>
 
 #include <cmath>
@@ -151,14 +152,15 @@ class Distance : public ::testing::Test {
   }
   /// Decodes points given in B into a map built with the base at X_WB (sensor at the origin
   /// of W), the way the service would.
-  void build(cg::HumanMap& map, const std::vector<Vector3d>& pts_B, const Eigen::Isometry3d& X_WB) {
+  void build(cg::HumanMap& map, const std::vector<Vector3d>& pts_B, const Eigen::Isometry3d& X_WB,
+             const std::vector<std::uint8_t>& labels = {}) {
     std::vector<Eigen::Vector3f> pts_W;
     for (const Vector3d& p : pts_B)
       pts_W.push_back((X_WB * p).cast<float>());
     cg::DecodedCloud d = buffers(pts_W.size());
-    for (const auto& p : pts_W) {
-      d.p_S.push_back(p);
-      d.label.push_back(9);
+    for (std::size_t i = 0; i < pts_W.size(); ++i) {
+      d.p_S.push_back(pts_W[i]);
+      d.label.push_back(labels.empty() ? 9 : labels[i]);
     }
     cg::SceneW scene;
     scene.floor_z_m = -100;  // no floor here
@@ -318,6 +320,33 @@ TEST_F(Distance, EachCapsuleGetsItsOwnClosestPair) {
   const cg::MapDistance all = map.distance_direct(robot);
   EXPECT_EQ(all.distance_m, std::min(each[0].distance_m, each[1].distance_m));
   EXPECT_EQ(all.link, 3);
+}
+
+// A head behind a hand: the hand (10) is 0.45 m from the capsule, the head (1) 0.75 m. Over all
+// regions the pair is the hand; restricted to the no-contact regions it is the head, so the
+// law can hold it to SSM while PFL allows contact with the hand.
+TEST_F(Distance, NoContactRegionsGetTheirOwnPair) {
+  cg::HumanMap map(params(kRes));
+  build(map, {centre(Vector3d(0.51, 0.01, 0.25)), centre(Vector3d(0.81, 0.01, 0.25))},
+        Eigen::Isometry3d::Identity(), {10, 1});
+  const std::array<cg::CapsuleB, 1> robot{capsule_B()};
+  std::array<cg::MapDistance, 1> all{}, head{};
+  map.distance_direct_each(robot, all);
+  std::bitset<256> no_contact;
+  no_contact.set(0);
+  no_contact.set(1);
+  no_contact.set(2);
+  map.distance_direct_each(robot, head, &no_contact);
+  EXPECT_NEAR(all[0].distance_m, 0.45, 2e-6);
+  EXPECT_EQ(all[0].region, 10);
+  EXPECT_NEAR(head[0].distance_m, 0.75, 2e-6);
+  EXPECT_EQ(head[0].region, 1);
+  // Nobody of those regions: no pair (not valid, infinitely far), and not a fault.
+  std::bitset<256> none;
+  none.set(7);
+  map.distance_direct_each(robot, head, &none);
+  EXPECT_FALSE(head[0].valid);
+  EXPECT_TRUE(std::isinf(head[0].distance_m));
 }
 
 TEST(Filter, RemovesRobotFloorBoxesAndOutsidePoints) {

@@ -171,13 +171,14 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
   return s;
 }
 
-void HumanMap::distance_direct_each(std::span<const CapsuleB> robot,
-                                    std::span<MapDistance> out) const noexcept {
+void HumanMap::distance_direct_each(std::span<const CapsuleB> robot, std::span<MapDistance> out,
+                                    const std::bitset<256>* regions) const noexcept {
   for (std::size_t i = 0; i < robot.size() && i < out.size(); ++i)
-    out[i] = distance_direct(robot.subspan(i, 1));
+    out[i] = distance_direct(robot.subspan(i, 1), regions);
 }
 
-MapDistance HumanMap::distance_direct(std::span<const CapsuleB> robot) const noexcept {
+MapDistance HumanMap::distance_direct(std::span<const CapsuleB> robot,
+                                      const std::bitset<256>* regions) const noexcept {
   const Impl& m = *impl_;
   MapDistance d;
   d.valid = true;
@@ -193,12 +194,16 @@ MapDistance HumanMap::distance_direct(std::span<const CapsuleB> robot) const noe
     // Pass 1: centre distance bounds the box distance within half a diagonal.
     double ub = std::numeric_limits<double>::infinity();
     for (const Voxel& v : m.voxels) {
+      if (regions != nullptr && !regions->test(v.region))
+        continue;
       ub = std::min(ub, (v.c_B - closest_on_segment(c.a, c.b, v.c_B)).norm());
     }
     if (ub - half_diag - c.radius_m >= best)
       continue;
     // Pass 2: exact segment-box distance for the voxels that can still win.
     for (const Voxel& v : m.voxels) {
+      if (regions != nullptr && !regions->test(v.region))
+        continue;
       const double centre = (v.c_B - closest_on_segment(c.a, c.b, v.c_B)).norm();
       if (centre - half_diag > ub || centre - half_diag - c.radius_m >= best)
         continue;

@@ -16,6 +16,7 @@
 /// FCL, OctoMap headers stay in the .cpp. Buffers are sized at construction.
 
 #include <Eigen/Geometry>
+#include <bitset>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -107,12 +108,16 @@ class HumanMap {
   [[nodiscard]] std::span<const Voxel> voxels() const noexcept;
 
   /// Channel B: exact capsule-to-voxel distance, written in the project.
-  [[nodiscard]] MapDistance distance_direct(std::span<const CapsuleB> robot) const noexcept;
+  /// With `regions`, only voxels whose region id is in the set count.
+  [[nodiscard]] MapDistance distance_direct(
+      std::span<const CapsuleB> robot, const std::bitset<256>* regions = nullptr) const noexcept;
   /// Channel B for each capsule on its own (out[i] for robot[i]; out.size() >= robot.size()):
   /// the law is evaluated for every link, not only for the closest one. The smallest of them
-  /// is distance_direct's result.
-  void distance_direct_each(std::span<const CapsuleB> robot,
-                            std::span<MapDistance> out) const noexcept;
+  /// is distance_direct's result. With `regions`, only voxels of those regions count (the
+  /// body regions where no contact is allowed get their own pairs, so a head behind a hand is
+  /// its own constraint).
+  void distance_direct_each(std::span<const CapsuleB> robot, std::span<MapDistance> out,
+                            const std::bitset<256>* regions = nullptr) const noexcept;
   /// Channel A: FCL over the OctoMap.
   [[nodiscard]] MapDistance distance_fcl(std::span<const CapsuleB> robot) noexcept;
 

@@ -1,5 +1,6 @@
 #include "service/service.hpp"
 
+#include <bitset>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -107,6 +108,12 @@ struct Service::Impl {
     capsules.reserve(count);
     cloud_capsules.reserve(count);
     pairs.resize(count);
+    no_contact_pairs.resize(count);
+    no_contact_regions.set(0);  // unlabelled: resolved per pair, may be the most restrictive
+    for (const BodyRegion& r : c.safety.body_regions) {
+      if (!r.transient_force_n)
+        no_contact_regions.set(r.id);
+    }
   }
 
   void take_inputs(std::int64_t now, ServiceCounters& counters);
@@ -156,10 +163,12 @@ struct Service::Impl {
   HumanSpeedTracker tracker;
   HumanSpeedEstimate human_speed;  ///< of the latest map
   SceneW scene;
-  std::vector<CapsuleB> capsules;        ///< at the newest joint state (distance)
-  std::vector<MapDistance> pairs;        ///< each capsule's closest pair (sized at start-up)
-  JointHistory history;                  ///< recent joint states with their stamps
-  std::vector<CapsuleB> cloud_capsules;  ///< at the cloud's stamp (self-filter)
+  std::vector<CapsuleB> capsules;             ///< at the newest joint state (distance)
+  std::vector<MapDistance> pairs;             ///< each capsule's closest pair (sized at start-up)
+  std::vector<MapDistance> no_contact_pairs;  ///< the same among no-contact regions (PFL)
+  std::bitset<256> no_contact_regions;        ///< regions without transient contact, and 0
+  JointHistory history;                       ///< recent joint states with their stamps
+  std::vector<CapsuleB> cloud_capsules;       ///< at the cloud's stamp (self-filter)
   RobotData cloud_data;
   std::array<double, kMaxJoints> q_cloud{};
   std::int64_t cloud_rx_ns = -1;
@@ -462,27 +471,37 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       }
       // Every link is its own constraint (a fast link a little farther away can bind before
       // the closest one): the law at each link's closest pair, the smallest alpha wins.
+      // With PFL, the regions where no contact is allowed (the head; unknown points) get their
+      // own pair per link too: a head just behind a hand the link is nearer to still binds.
       map.distance_direct_each(capsules, pairs);
+      const bool pfl = cell.safety.collaboration != Collaboration::kSsm;
+      if (pfl)
+        map.distance_direct_each(capsules, no_contact_pairs, &no_contact_regions);
       PairJudgement limiting;
       double limiting_alpha = 2.0, limiting_D = 0.0;
       bool any_violated = false;
-      for (std::size_t i = 0; i < capsules.size(); ++i) {
-        const MapDistance& pair = pairs[i];
-        if (!pair.valid || !std::isfinite(pair.distance_m))
-          continue;
-        // The closest pair takes the smaller of both channels, as D does.
-        const double D_pair =
-            pair.distance_m <= direct.distance_m ? std::min(pair.distance_m, D) : pair.distance_m;
-        const PairJudgement j =
-            judge_pair(pair, D_pair, measured_nominal, v_tool_nominal, start_ns);
-        const double alpha = j.v.violated ? 0.0 : j.v.alpha;
-        any_violated = any_violated || j.v.violated;
-        if (alpha < limiting_alpha || (alpha == limiting_alpha && D_pair < limiting_D)) {
-          limiting = j;
-          limiting_alpha = alpha;
-          limiting_D = D_pair;
+      const auto judge_all = [&](const std::vector<MapDistance>& list) {
+        for (std::size_t i = 0; i < capsules.size(); ++i) {
+          const MapDistance& pair = list[i];
+          if (!pair.valid || !std::isfinite(pair.distance_m))
+            continue;
+          // The closest pair takes the smaller of both channels, as D does.
+          const double D_pair =
+              pair.distance_m <= direct.distance_m ? std::min(pair.distance_m, D) : pair.distance_m;
+          const PairJudgement j =
+              judge_pair(pair, D_pair, measured_nominal, v_tool_nominal, start_ns);
+          const double alpha = j.v.violated ? 0.0 : j.v.alpha;
+          any_violated = any_violated || j.v.violated;
+          if (alpha < limiting_alpha || (alpha == limiting_alpha && D_pair < limiting_D)) {
+            limiting = j;
+            limiting_alpha = alpha;
+            limiting_D = D_pair;
+          }
         }
-      }
+      };
+      judge_all(pairs);
+      if (pfl)
+        judge_all(no_contact_pairs);
       const SsmVerdict& v = limiting.v;
       status.body_region_id = limiting.region;
       if (limiting.link >= 1)
