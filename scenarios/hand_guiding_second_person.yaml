@@ -3,8 +3,9 @@
 # the handle), the second person is not: speed-and-separation monitoring scales the guided motion
 # down (S_p at 0.23 m/s is about 0.47 m, at standstill about 0.25 m with v_H = 2.0 m/s, so a
 # person 0.3 to 0.45 m away leaves a scale between 0 and 1), and guiding goes on slower, without
-# a stop. (The scale is not smooth here: the nominal speed is the measured one over the last
-# scale, and the admittance's anti-windup lowers the measured one; see docs/architecture.md.)
+# a stop. (Guiding starts after the start-up protective stop, and the scale ramps up at 2 per
+# second, so full scale is reached by 1.3 s. The dips are shallow but each one also resets the
+# admittance's velocity state (anti-windup), so the tool slows more than the scale says.)
 name: hand_guiding_second_person
 description: "A second person approaching during hand guiding scales the guided motion down"
 cell: ../config/cells/hand_guiding.yaml
@@ -37,8 +38,8 @@ hand_guiding:
     - {t_s: 1.2, force_n: [0.0, -25.0, 0.0]}
     - {t_s: 2.6, force_n: [0.0, 0.0, 0.0]}
 expect:
-  - {kind: scale_between, from_s: 1.1, to_s: 1.5, min: 1.0, max: 1.0}
-  - {kind: scale_dips_below, from_s: 2.0, to_s: 2.6, max: 0.85}
+  - {kind: scale_between, from_s: 1.3, to_s: 1.8, min: 1.0, max: 1.0}
+  - {kind: scale_dips_below, from_s: 1.9, to_s: 2.6, max: 0.95}
   - {kind: mode_is, from_s: 1.1, to_s: 3.1, mode: hand_guiding}
   - {kind: no_contact}
   - {kind: min_separation_at_least, meters: 0.2}

@@ -298,13 +298,13 @@ TEST(Scenario, WalkByIsFasterThanAFixedDistanceRule) {
   double ssm = 0.0, fixed = 0.0;
   std::size_t count = 0;
   for (std::size_t i = 0; i < t.size(); ++i) {
-    if (t[i] < 0.6)  // the start-up hold, the same for both
+    if (t[i] < 1.2)  // the start-up hold and the scale's ramp to full (2 per second)
       continue;
     ssm += scale[i];
     fixed += sep[i] >= fixed_distance ? 1.0 : 0.0;
     ++count;
   }
-  ASSERT_GT(count, 2000u);
+  ASSERT_GT(count, 1800u);  // 3.8 s at 500 Hz
   ssm /= static_cast<double>(count);
   fixed /= static_cast<double>(count);
   EXPECT_DOUBLE_EQ(ssm, 1.0);
@@ -338,4 +338,36 @@ TEST(Scenario, SimulatedJointStatesCarryDynamicEfforts) {
     EXPECT_NEAR(js["effort"][i].get<double>(), g[i].get<double>(), 1e-6) << "joint " << i + 1;
   }
   EXPECT_GT(std::abs(js["effort"][1].get<double>()), 1.0);  // gravity loads the shoulder
+}
+
+// The scale does not oscillate in closed loop with the simulated robot (rate-limited, path
+// scaled): while the returning arm creeps towards the person in frontal_approach.yaml, the scale
+// never turns from falling to rising (or back) by steps over 0.05. Without the rise limit of the
+// published scale it swung between 0.16 and 1.0 with about 115 such reversals.
+TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
+  const auto csv = cg::test::write_temp("frontal.csv", "");
+  const auto r =
+      cg::test::run_command({cg::test::binary_path().string(), "run",
+                             cg::test::source_path("scenarios/frontal_approach.yaml").string(),
+                             "--timeline", csv.string(), "--domain", "136"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::vector<double> t = timeline_column(csv, "t_s");
+  const std::vector<double> scale = timeline_column(csv, "speed_scaling");
+  int reversals = 0, trend = 0;
+  double lo = 1.0, hi = 0.0;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    if (t[i] < 2.2 || t[i] > 6.0)
+      continue;
+    lo = std::min(lo, scale[i]);
+    hi = std::max(hi, scale[i]);
+    const double d = scale[i] - scale[i - 1];
+    if (std::abs(d) > 0.05) {
+      const int now = d > 0 ? 1 : -1;
+      reversals += trend != 0 && now != trend ? 1 : 0;
+      trend = now;
+    }
+  }
+  EXPECT_EQ(reversals, 0);
+  EXPECT_LT(hi - lo, 0.2) << "scale in [" << lo << ", " << hi << "]";
+  EXPECT_GT(lo, 0.0);  // slowed, not stopped: the arm is still creeping in
 }

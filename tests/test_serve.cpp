@@ -274,7 +274,10 @@ TEST_F(Serve, WrongSizeAndNonFiniteJointStates) {
 TEST_F(Serve, PersonCloseStopsAndLeavingResumes) {
   feeder->send_joints = true;
   feeder->send_points = true;
-  auto s = wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; });
+  auto s = wait_status([](const auto& st) {
+    // Normal, and the scale ramped up to full (it rises at 2 per second).
+    return st.mode == cg::Mode::kNormal && st.speed_scaling == 1.0;
+  });
   ASSERT_TRUE(s);
   EXPECT_EQ(s->speed_scaling, 1.0);
   EXPECT_EQ(s->fault_reason, "");
@@ -292,7 +295,10 @@ TEST_F(Serve, PersonCloseStopsAndLeavingResumes) {
   EXPECT_EQ(s->limiting_rule, "ssm");
   EXPECT_EQ(s->fault_reason, "separation violated: distance below S_p at standstill");
   feeder->set_person({});
-  s = wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; });
+  s = wait_status([](const auto& st) {
+    // Normal, and the scale ramped up to full (it rises at 2 per second).
+    return st.mode == cg::Mode::kNormal && st.speed_scaling == 1.0;
+  });
   ASSERT_TRUE(s);
   EXPECT_EQ(s->speed_scaling, 1.0);
 }
@@ -360,7 +366,10 @@ TEST_F(Serve, FaultLatchesUntilReset) {
   const auto r = cg::test::run_command({cg::test::binary_path().string(), "reset", "--domain",
                                         std::to_string(kDomain), "--timeout", "10"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  s = wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; });
+  s = wait_status([](const auto& st) {
+    // Normal, and the scale ramped up to full (it rises at 2 per second).
+    return st.mode == cg::Mode::kNormal && st.speed_scaling == 1.0;
+  });
   ASSERT_TRUE(s);
   EXPECT_EQ(s->speed_scaling, 1.0);
 }

@@ -28,6 +28,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Voxels per frame the human-speed tracker keeps (a person is some 500 to 2000 at 4 cm); a
 /// fuller map makes the estimate unknown, so the ISO 13855 constants apply.
 constexpr std::size_t kMaxTrackedVoxels = 20000;
+/// Fastest rise of the published scale [1/s] (0 to 1 in 0.5 s).
+constexpr double kScaleRisePerS = 2.0;
 /// Below this previous scale the measured speed says nothing about the nominal speed.
 constexpr double kMinScaleForNominal = 0.1;
 
@@ -535,7 +537,13 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
   }
   const bool moving = status.mode == Mode::kNormal || status.mode == Mode::kReduced;
   // moveit_servo's lesson inverted: the scale is decided here, then written once.
-  status.speed_scaling = moving ? std::clamp(mi.alpha, 0.0, 1.0) : 0.0;
+  // The scale falls at once but rises no faster than kScaleRisePerS: a robot follows a rising
+  // scale with its own acceleration limit, and a command it cannot follow yet would make the
+  // measured speed over the commanded scale underestimate the nominal speed (and the scale
+  // overshoot, then fall back: oscillation). Lower is never less safe.
+  const double dt_s = std::max(0.0, static_cast<double>(start_ns - last_eval_ns) * 1e-9);
+  const double rise_cap = last_scale + kScaleRisePerS * std::min(dt_s, 0.1);
+  status.speed_scaling = moving ? std::min(std::clamp(mi.alpha, 0.0, 1.0), rise_cap) : 0.0;
   if (status.mode == Mode::kReduced && status.fault_reason.empty()) {
     status.fault_reason = status.limiting_rule == "pfl"
                               ? "reduced to the body region's permitted contact speed (PFL)"
