@@ -544,6 +544,9 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
   const double dt_s = std::max(0.0, static_cast<double>(start_ns - last_eval_ns) * 1e-9);
   const double rise_cap = last_scale + kScaleRisePerS * std::min(dt_s, 0.1);
   status.speed_scaling = moving ? std::min(std::clamp(mi.alpha, 0.0, 1.0), rise_cap) : 0.0;
+  if (moving && status.speed_scaling < std::clamp(mi.alpha, 0.0, 1.0) &&
+      status.fault_reason.empty())
+    status.fault_reason = "scale ramping up (at most 2 per second)";
   if (status.mode == Mode::kReduced && status.fault_reason.empty()) {
     status.fault_reason = status.limiting_rule == "pfl"
                               ? "reduced to the body region's permitted contact speed (PFL)"
