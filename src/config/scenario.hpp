@@ -63,9 +63,9 @@ struct ScenarioGuiding {
 };
 
 struct ScenarioExpectation {
-  std::string kind;  ///< no_contact, no_moving_contact, min_separation_at_least, scale_between, stopped_within,
-                     ///< resumes_within, mode_is, contact_speed_at_most, tool_moved,
-                     ///< guiding_stops_within, scale_dips_below
+  std::string kind;  ///< no_contact, no_moving_contact, min_separation_at_least, scale_between,
+                     ///< stopped_within, resumes_within, mode_is, contact_speed_at_most,
+                     ///< tool_moved, guiding_stops_within, scale_dips_below
   double meters = 0.0;
   double from_s = 0.0, to_s = 0.0;
   double min = 0.0, max = 0.0;

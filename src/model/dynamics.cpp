@@ -223,10 +223,14 @@ double reflected_mass(const RobotModel& model, const RobotData& data, DynamicsDa
                       const Eigen::Vector3d& u_B) noexcept {
   inertia_matrix(model, data, dyn);
   point_jacobian(model, data, link, p_BP, dyn.J);
-  const VectorXn Jt_u = dyn.J.topRows<3>().transpose() * u_B;
-  const Eigen::LLT<MatrixXn> llt(dyn.B);
+  return reflected_mass(Eigen::LLT<MatrixXn>(dyn.B), dyn.J, u_B);
+}
+
+double reflected_mass(const Eigen::LLT<MatrixXn>& llt, const Matrix6Xn& J,
+                      const Eigen::Vector3d& u_B) noexcept {
   if (llt.info() != Eigen::Success)
     return 0.0;
+  const VectorXn Jt_u = J.topRows<3>().transpose() * u_B;
   const double inverse_mass = Jt_u.dot(llt.solve(Jt_u));
   if (!std::isfinite(inverse_mass))
     return 0.0;

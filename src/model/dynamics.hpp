@@ -3,6 +3,7 @@
 /// (seed Ex.1). Every function writes into preallocated RobotData / fixed-capacity Eigen types
 /// and allocates nothing. Call forward_kinematics(model, data, q) first where noted.
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <span>
 
@@ -95,6 +96,11 @@ void coriolis_torques(const RobotModel& model, const RobotData& data, DynamicsDa
 [[nodiscard]] double reflected_mass(const RobotModel& model, const RobotData& data,
                                     DynamicsData& dyn, std::size_t link,
                                     const Eigen::Vector3d& p_BP,
+                                    const Eigen::Vector3d& u_B) noexcept;
+
+/// The same from B(q) already factored (`B_llt`) and the Jacobian J of the point already
+/// computed: for several points at one configuration, B is built and factored once.
+[[nodiscard]] double reflected_mass(const Eigen::LLT<MatrixXn>& B_llt, const Matrix6Xn& J,
                                     const Eigen::Vector3d& u_B) noexcept;
 
 /// Kinetic energy sum_i 1/2 m_i |v_Ci|^2 + 1/2 w_i^T I_i w_i from the link velocities

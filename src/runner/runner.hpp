@@ -54,7 +54,7 @@ struct RunSample {
   double true_separation_m = 0.0;
   double measured_distance_m = 0.0;  ///< NaN when not reported
   double protective_distance_m = 0.0;
-  double speed_scaling = 0.0;  ///< the last one the robot received (0 before any)
+  double speed_scaling = 0.0;        ///< the last one the robot received (0 before any)
   double human_speed_m_per_s = 0.0;  ///< v_H the monitor used (NaN when not reported)
   std::string mode;
   std::array<double, 3> tool_W{};  ///< tool centre point in the cell frame [m]

@@ -138,6 +138,11 @@ struct Service::Impl {
   void place_capsules(std::span<const double> q_at, RobotData& fk, std::vector<CapsuleB>& out);
   void evaluate(std::int64_t now);
   [[nodiscard]] bool check_guiding_inputs(std::int64_t now);
+  /// The latest /ft_sensor/wrench sample as a Wrench in S.
+  [[nodiscard]] Wrench raw_wrench() const noexcept {
+    return {Eigen::Vector3d(wrench_sample.force_n.data()),
+            Eigen::Vector3d(wrench_sample.torque_n_m.data())};
+  }
   void guide(bool may_move, bool new_joint_state);
   void publish(std::int64_t start_ns, std::int64_t wall_start_ns, ServiceCounters& counters);
   void cycle(ServiceCounters& counters);
@@ -165,8 +170,9 @@ struct Service::Impl {
   HumanSpeedTracker tracker;
   HumanSpeedEstimate human_speed;  ///< of the latest map
   SceneW scene;
-  std::vector<CapsuleB> capsules;             ///< at the newest joint state (distance)
-  std::vector<MapDistance> pairs;             ///< each capsule's closest pair (sized at start-up)
+  std::vector<CapsuleB> capsules;  ///< at the newest joint state (distance)
+  std::vector<MapDistance> pairs;  ///< each capsule's closest pair (sized at start-up)
+  Eigen::LLT<MatrixXn> B_llt{MatrixXn::Identity(kMaxJoints, kMaxJoints)};  ///< this cycle's B
   std::vector<MapDistance> no_contact_pairs;  ///< the same among no-contact regions (PFL)
   std::bitset<256> no_contact_regions;        ///< regions without transient contact, and 0
   JointHistory history;                       ///< recent joint states with their stamps
@@ -176,7 +182,6 @@ struct Service::Impl {
   std::int64_t cloud_rx_ns = -1;
   std::uint64_t last_cloud_hash = 0;
   std::int64_t last_joint_stamp_ns = std::numeric_limits<std::int64_t>::min();
-  std::int64_t cloud_done_ns = -1;
   bool reset_requested = false;
   bool new_joint_state = false;  ///< this cycle took a valid-or-not joint state
   bool new_enable = false;       ///< this cycle took an enable sample
@@ -281,7 +286,6 @@ void Service::Impl::process_cloud(std::int64_t now) {
   }
   health.human_points_valid = true;
   health.human_points_error = "";
-  cloud_done_ns = steady_now_ns();
 }
 
 Service::Impl::PairJudgement Service::Impl::judge_pair(const MapDistance& pair, double D_pair,
@@ -317,7 +321,8 @@ Service::Impl::PairJudgement Service::Impl::judge_pair(const MapDistance& pair, 
     if (r.id == j.region)
       region = &r;
   }
-  j.m_reflected = reflected_mass(cell.robot, data, dyn, pair.link, pair.p_robot_B, u);
+  // dyn.J is still this pair's Jacobian; B(q) was factored once for the cycle.
+  j.m_reflected = reflected_mass(B_llt, dyn.J, u);
   j.m_iso = iso_effective_mass(moving_mass_kg, cell.robot.payload_kg);
   const double m_R =
       cell.safety.pfl_robot_mass == PflRobotMass::kReflected ? j.m_reflected : j.m_iso;
@@ -425,7 +430,16 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
   status.body_region_id = 0;
   status.limiting_rule = "input_health";
   if (inputs_ok) {
-    const MapDistance direct = map.distance_direct(capsules);
+    // Channel B per capsule (the law runs at every link); its minimum is the channel's result,
+    // valid only if every capsule's is.
+    map.distance_direct_each(capsules, pairs);
+    MapDistance direct = capsules.empty() ? map.distance_direct(capsules) : pairs.front();
+    for (std::size_t i = 1; i < capsules.size(); ++i) {
+      const bool valid = direct.valid && pairs[i].valid;
+      if (pairs[i].distance_m < direct.distance_m)
+        direct = pairs[i];
+      direct.valid = valid;
+    }
     const MapDistance fcl = map.distance_fcl(capsules);
     if (!direct.valid || !fcl.valid) {
       mi.fault = true;
@@ -475,7 +489,9 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       // the closest one): the law at each link's closest pair, the smallest alpha wins.
       // With PFL, the regions where no contact is allowed (the head; unknown points) get their
       // own pair per link too: a head just behind a hand the link is nearer to still binds.
-      map.distance_direct_each(capsules, pairs);
+      // B(q) built and factored once for every pair's reflected mass.
+      inertia_matrix(cell.robot, data, dyn);
+      B_llt.compute(dyn.B);
       const bool pfl = cell.safety.collaboration != Collaboration::kSsm;
       if (pfl)
         map.distance_direct_each(capsules, no_contact_pairs, &no_contact_regions);
@@ -559,15 +575,12 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
 
 bool Service::Impl::check_guiding_inputs(std::int64_t now) {
   const char* why = nullptr;
-  Wrench raw;
   if (wrench_rx_ns < 0 || now - wrench_rx_ns > wrench_timeout_ns) {
     why = "hand guiding: no fresh /ft_sensor/wrench (older than timeouts.wrench_s)";
   } else if (wrench_sample.frame_id != cell.hand_guiding.wrench_frame) {
     why = "hand guiding: /ft_sensor/wrench frame_id is not the cell's wrench_frame";
   } else {
-    raw.force = Eigen::Vector3d(wrench_sample.force_n.data());
-    raw.torque = Eigen::Vector3d(wrench_sample.torque_n_m.data());
-    const WrenchFault f = check_wrench(cell.hand_guiding.params.wrench, raw);
+    const WrenchFault f = check_wrench(cell.hand_guiding.params.wrench, raw_wrench());
     if (f == WrenchFault::kNonFinite)
       why = "hand guiding: /ft_sensor/wrench has a non-finite value";
     else if (f == WrenchFault::kImplausible)
@@ -611,9 +624,7 @@ void Service::Impl::guide(bool may_move, bool joint_state_arrived) {
       status.mode = Mode::kHandGuiding;
     return;
   }
-  Wrench raw;
-  raw.force = Eigen::Vector3d(wrench_sample.force_n.data());
-  raw.torque = Eigen::Vector3d(wrench_sample.torque_n_m.data());
+  const Wrench raw = raw_wrench();
   if (!guiding_active) {
     hand_guiding_start(guiding_model, guiding, cell.robot, data, raw);
     guiding_active = true;
