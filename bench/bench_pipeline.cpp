@@ -11,10 +11,11 @@
 
 #include <octomap/OcTree.h>
 #include <algorithm>
-#include <bitset>
+#include <array>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <random>
 
 #include "config/config.hpp"
@@ -127,7 +128,9 @@ void BM_Baseline_InsertPointCloud(benchmark::State& state) {
 
 struct BuiltMap {
   std::unique_ptr<cg::HumanMap> map;
-  BuiltMap(int w, int h) {
+  /// `round_robin_labels`: the person's points labelled 0, 1, ..., 12, 0, ... in turn, so every
+  /// body region (and the unknown) is present near every link.
+  BuiltMap(int w, int h, bool round_robin_labels = false) {
     const Scene& s = scene();
     map = std::make_unique<cg::HumanMap>(s.cell.perception);
     const cg::PointCloudSample cloud =
@@ -136,6 +139,10 @@ struct BuiltMap {
     decoded.p_S.reserve(s.cell.perception.max_points);
     decoded.label.reserve(s.cell.perception.max_points);
     (void)cg::decode_cloud(cloud, cg::check_cloud_layout(cloud).layout, 1.0, decoded);
+    if (round_robin_labels) {
+      for (std::size_t i = 0; i < decoded.label.size(); ++i)
+        decoded.label[i] = static_cast<std::uint8_t>(i % 13);
+    }
     cg::SceneW sw;
     sw.floor_z_m = s.cell.floor_z_m;
     map->build(decoded, s.cell.sensors[0].X_WS, s.cell.X_WB, sw, s.capsules);
@@ -161,52 +168,74 @@ void BM_JointStateCycle(benchmark::State& state) {
   state.counters["voxels"] = static_cast<double>(built.map->voxels().size());
 }
 
-/// The cycle as the service runs it since the law is taken at every link, in a PFL cell: both
-/// channels, each capsule's own closest pair and its closest no-contact-region pair (channel B
-/// per capsule, twice), and at each pair the point Jacobian, the reflected mass, v_rel,max and
-/// the combined SSM+PFL law.
+/// The per-joint-state cycle as the service runs it: both channels, channel B per capsule and
+/// region slot, B(q) factored once, and at every pair the point Jacobian, v_R's bound, the
+/// reflected mass, v_rel,max of the pair's body region and the law. Arg 0: pure SSM (one slot,
+/// no contact speed); arg 1: SSM+PFL with every region present near every link (voxels
+/// labelled round robin over the 12 regions and the unknown: 13 pairs per capsule, the worst
+/// case). Their difference is what PFL adds to the cycle.
 void BM_JointStateCycleEveryLink(benchmark::State& state) {
-  BuiltMap built(320, 240);
+  const bool pfl = state.range(0) == 1;
+  BuiltMap built(320, 240, pfl);
   const Scene& s = scene();
   cg::RobotData data = s.data;
   cg::DynamicsData dyn;
-  std::vector<cg::MapDistance> pairs(s.capsules.size()), no_contact_pairs(s.capsules.size());
-  std::bitset<256> no_contact;
-  no_contact.set(0);
-  no_contact.set(1);
-  no_contact.set(2);
-  no_contact.set(5);  // the synthetic person is labelled 5: all its voxels pass (worst case)
-  const cg::BodyRegion& hand = s.cell.safety.body_regions.at(9);
+  Eigen::LLT<cg::MatrixXn> llt(cg::MatrixXn::Identity(cg::kMaxJoints, cg::kMaxJoints));
+  std::array<std::uint8_t, 256> slot{};
+  std::size_t slots = 1;
+  if (pfl) {
+    for (const cg::BodyRegion& r : s.cell.safety.body_regions)
+      slot[r.id] = static_cast<std::uint8_t>(slots++);
+  }
+  std::vector<cg::MapDistance> pairs(s.capsules.size() * slots);
+  const std::size_t n = s.cell.robot.dof();
   CallTimer timer;
   for (auto _ : state) {
     timer.time([&] {
-      const cg::MapDistance a = built.map->distance_direct(s.capsules);
-      const cg::MapDistance b = built.map->distance_fcl(s.capsules);
-      built.map->distance_direct_each(s.capsules, pairs);
-      // PFL cells: the no-contact regions' own pairs too (here the filter keeps every voxel,
-      // the worst case).
-      built.map->distance_direct_each(s.capsules, no_contact_pairs, &no_contact);
+      const cg::MapDistance a = built.map->distance_fcl(s.capsules);
+      built.map->distance_direct_by_region(s.capsules, slot, slots, pairs);
+      double direct = std::numeric_limits<double>::infinity();
+      for (const cg::MapDistance& pr : pairs) {
+        if (pr.valid)
+          direct = std::min(direct, pr.distance_m);
+      }
+      cg::inertia_matrix(s.cell.robot, data, dyn);
+      llt.compute(dyn.B);
       double alpha = 1.0;
-      const auto judge = [&](const std::vector<cg::MapDistance>& list) {
-        for (const cg::MapDistance& pr : list) {
-          const Eigen::Vector3d u = (pr.p_human_B - pr.p_robot_B).normalized();
-          cg::point_jacobian(s.cell.robot, data, pr.link, pr.p_robot_B, dyn.J);
-          const double m_R = cg::reflected_mass(s.cell.robot, data, dyn, pr.link, pr.p_robot_B, u);
-          cg::SsmInputs in;
-          in.distance_m = std::min(pr.distance_m, std::min(a.distance_m, b.distance_m) + 1.0);
-          in.v_R_nominal_m_per_s = 0.5;
-          in.v_tool_nominal_m_per_s = 1.0;
-          in.v_allowed_m_per_s = cg::permitted_contact_speed(hand, m_R, std::nullopt);
-          alpha = std::min(alpha, cg::ssm_scale(s.cell.safety.ssm, in).alpha);
+      for (const cg::MapDistance& pr : pairs) {
+        if (!pr.valid)
+          continue;
+        cg::point_jacobian(s.cell.robot, data, pr.link, pr.p_robot_B, dyn.J);
+        const Vector3d u = (pr.p_human_B - pr.p_robot_B).normalized();
+        double v_bound = 0.0;
+        for (std::size_t k = 0; k < n; ++k) {
+          v_bound += std::abs(u.dot(dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(k)))) *
+                     s.cell.robot.joints[k].velocity_max;
         }
-      };
-      judge(pairs);
-      judge(no_contact_pairs);
+        cg::SsmInputs in;
+        in.distance_m =
+            pr.distance_m <= direct ? std::min(pr.distance_m, a.distance_m) : pr.distance_m;
+        in.v_R_nominal_m_per_s = v_bound;
+        in.v_tool_nominal_m_per_s = 1.0;
+        const double m_R = cg::reflected_mass(llt, dyn.J, u);
+        const cg::BodyRegion* region = nullptr;
+        for (const cg::BodyRegion& r : s.cell.safety.body_regions) {
+          if (r.id == pr.region)
+            region = &r;
+        }
+        if (pfl) {
+          in.v_allowed_m_per_s =
+              region != nullptr ? cg::permitted_contact_speed(*region, m_R, std::nullopt) : 0.0;
+        }
+        alpha = std::min(alpha, cg::ssm_scale(s.cell.safety.ssm, in).alpha);
+      }
       benchmark::DoNotOptimize(alpha);
     });
   }
   timer.report(state);
   state.counters["voxels"] = static_cast<double>(built.map->voxels().size());
+  state.counters["pairs"] = static_cast<double>(
+      std::count_if(pairs.begin(), pairs.end(), [](const cg::MapDistance& p) { return p.valid; }));
 }
 
 void BM_DirectChannelOnly(benchmark::State& state) {
@@ -334,7 +363,7 @@ BENCHMARK(BM_Baseline_InsertPointCloud)
     ->Args({640, 480})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_JointStateCycle)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_JointStateCycleEveryLink)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_JointStateCycleEveryLink)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DirectChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FclChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PflTerms)->Unit(benchmark::kMicrosecond);

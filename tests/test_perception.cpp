@@ -3,7 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include <bitset>
 #include <cstdio>
 
 #include <cmath>
@@ -311,7 +310,8 @@ TEST_F(Distance, EachCapsuleGetsItsOwnClosestPair) {
   far.link = 5;
   const std::array<cg::CapsuleB, 2> robot{far, near};
   std::array<cg::MapDistance, 2> each{};
-  map.distance_direct_each(robot, each);
+  const std::array<std::uint8_t, 256> one_slot{};  // every region in slot 0
+  map.distance_direct_by_region(robot, one_slot, 1, each);
   EXPECT_NEAR(each[0].distance_m, 0.75, 2e-6);
   EXPECT_EQ(each[0].link, 5);
   EXPECT_NEAR(each[1].distance_m, 0.45, 2e-6);
@@ -322,31 +322,116 @@ TEST_F(Distance, EachCapsuleGetsItsOwnClosestPair) {
   EXPECT_EQ(all.link, 3);
 }
 
-// A head behind a hand: the hand (10) is 0.45 m from the capsule, the head (1) 0.75 m. Over all
-// regions the pair is the hand; restricted to the no-contact regions it is the head, so the
-// law can hold it to SSM while PFL allows contact with the hand.
-TEST_F(Distance, NoContactRegionsGetTheirOwnPair) {
+// A hand (10) 0.45 m from the capsule, a chest (5) 0.61 m, a head (1) 0.75 m: each
+// region slot has its own pair, so the law can hold the chest to its stricter limit and the head
+// to SSM while PFL allows contact with the hand. A region no voxel has gives no pair (not
+// valid, infinitely far: not a fault); a region mapped past the slots is left out.
+TEST_F(Distance, EachBodyRegionGetsItsOwnPair) {
   cg::HumanMap map(params(kRes));
-  build(map, {centre(Vector3d(0.51, 0.01, 0.25)), centre(Vector3d(0.81, 0.01, 0.25))},
-        Eigen::Isometry3d::Identity(), {10, 1});
+  build(map,
+        {centre(Vector3d(0.51, 0.01, 0.25)), centre(Vector3d(0.66, 0.01, 0.25)),
+         centre(Vector3d(0.81, 0.01, 0.25))},
+        Eigen::Isometry3d::Identity(), {10, 5, 1});
   const std::array<cg::CapsuleB, 1> robot{capsule_B()};
-  std::array<cg::MapDistance, 1> all{}, head{};
-  map.distance_direct_each(robot, all);
-  std::bitset<256> no_contact;
-  no_contact.set(0);
-  no_contact.set(1);
-  no_contact.set(2);
-  map.distance_direct_each(robot, head, &no_contact);
-  EXPECT_NEAR(all[0].distance_m, 0.45, 2e-6);
-  EXPECT_EQ(all[0].region, 10);
-  EXPECT_NEAR(head[0].distance_m, 0.75, 2e-6);
-  EXPECT_EQ(head[0].region, 1);
-  // Nobody of those regions: no pair (not valid, infinitely far), and not a fault.
-  std::bitset<256> none;
-  none.set(7);
-  map.distance_direct_each(robot, head, &none);
-  EXPECT_FALSE(head[0].valid);
-  EXPECT_TRUE(std::isinf(head[0].distance_m));
+  std::array<std::uint8_t, 256> slot{};
+  slot.fill(200);  // left out
+  slot[0] = 0;
+  slot[1] = 1;
+  slot[5] = 2;
+  slot[10] = 3;
+  std::array<cg::MapDistance, 4> per{};
+  map.distance_direct_by_region(robot, slot, 4, per);
+  EXPECT_FALSE(per[0].valid);  // nobody unlabelled
+  EXPECT_TRUE(std::isinf(per[0].distance_m));
+  EXPECT_FALSE(per[0].empty);
+  EXPECT_NEAR(per[1].distance_m, 0.75, 2e-6);
+  EXPECT_EQ(per[1].region, 1);
+  EXPECT_NEAR(per[2].distance_m, 0.61, 2e-6);
+  EXPECT_EQ(per[2].region, 5);
+  EXPECT_NEAR(per[3].distance_m, 0.45, 2e-6);
+  EXPECT_EQ(per[3].region, 10);
+  slot[10] = 200;  // the hand left out: its slot finds nobody
+  map.distance_direct_by_region(robot, slot, 4, per);
+  EXPECT_FALSE(per[3].valid);
+  EXPECT_NEAR(per[2].distance_m, 0.61, 2e-6);
+  // An empty map: every slot empty, valid, infinitely far.
+  build(map, {}, Eigen::Isometry3d::Identity());
+  map.distance_direct_by_region(robot, slot, 4, per);
+  for (const cg::MapDistance& d : per)
+    EXPECT_TRUE(d.empty && d.valid && std::isinf(d.distance_m));
+}
+
+// The per-region search prunes by each slot's centre bound; against brute force (every voxel's
+// exact box distance, per slot) on random people of random labels and random capsules.
+TEST_F(Distance, PerRegionPairsMatchBruteForce) {
+  std::mt19937 rng(cg::test::test_seed());
+  std::uniform_real_distribution<double> u(-0.6, 0.6);
+  std::uniform_int_distribution<int> label(0, 12);
+  std::array<std::uint8_t, 256> slot{};
+  for (int r = 0; r <= 12; ++r)
+    slot[static_cast<std::size_t>(r)] = static_cast<std::uint8_t>(r % 5);  // 5 slots, shared
+  constexpr std::size_t kSlots = 5;
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<Vector3d> pts;
+    std::vector<std::uint8_t> labels;
+    for (int k = 0; k < 60; ++k) {
+      pts.push_back(centre(Vector3d(u(rng), u(rng), u(rng))));
+      labels.push_back(static_cast<std::uint8_t>(label(rng)));
+    }
+    cg::HumanMap map(params(kRes));
+    build(map, pts, Eigen::Isometry3d::Identity(), labels);
+    std::array<cg::CapsuleB, 3> robot{};
+    for (std::size_t c = 0; c < robot.size(); ++c) {
+      robot[c].a = 0.5 * Vector3d(u(rng), u(rng), u(rng));
+      robot[c].b = robot[c].a + 0.5 * Vector3d(u(rng), u(rng), u(rng));
+      robot[c].radius_m = 0.04;
+      robot[c].link = static_cast<std::uint16_t>(c + 1);
+    }
+    std::array<cg::MapDistance, 3 * kSlots> per{};
+    map.distance_direct_by_region(robot, slot, kSlots, per);
+    for (std::size_t c = 0; c < robot.size(); ++c) {
+      std::array<double, kSlots> brute;
+      brute.fill(std::numeric_limits<double>::infinity());
+      for (const cg::Voxel& v : map.voxels()) {
+        const Vector3d h = Vector3d::Constant(kRes / 2);
+        const double dist =
+            cg::segment_box_distance(robot[c].a, robot[c].b, v.c_B - h, v.c_B + h).distance -
+            robot[c].radius_m;
+        double& b = brute[slot[v.region]];
+        b = std::min(b, std::max(0.0, dist));
+      }
+      for (std::size_t k = 0; k < kSlots; ++k) {
+        const cg::MapDistance& d = per[c * kSlots + k];
+        EXPECT_EQ(d.valid, std::isfinite(brute[k])) << "trial " << trial;
+        if (d.valid) {
+          EXPECT_NEAR(d.distance_m, brute[k], 1e-12) << "trial " << trial << " slot " << k;
+          EXPECT_EQ(slot[d.region], k);
+          EXPECT_EQ(d.link, c + 1);
+        }
+      }
+    }
+  }
+}
+
+// The cell's rule for unlabelled points reaches the map: unlabelled voxels take the region the
+// rule gives for their centre; labelled ones keep theirs.
+TEST_F(Distance, UnlabelledVoxelsTakeTheRulesRegion) {
+  cg::HumanMap map(params(kRes));
+  build(
+      map,
+      {centre(Vector3d(0.5, 0, 0.3)), centre(Vector3d(0.5, 0, 1.3)), centre(Vector3d(0.9, 0, 0.3))},
+      Eigen::Isometry3d::Identity(), {0, 0, 10});
+  double seen_half = 0.0;
+  map.label_unlabelled([&](const Vector3d& c_B, double half_m) {
+    seen_half = half_m;
+    return static_cast<std::uint8_t>(c_B.z() < 1.0 ? 12 : 0);
+  });
+  EXPECT_EQ(seen_half, kRes / 2);
+  ASSERT_EQ(map.voxels().size(), 3u);
+  for (const cg::Voxel& v : map.voxels()) {
+    const int expected = v.c_B.x() > 0.7 ? 10 : v.c_B.z() < 1.0 ? 12 : 0;
+    EXPECT_EQ(v.region, expected) << v.c_B.transpose();
+  }
 }
 
 TEST(Filter, RemovesRobotFloorBoxesAndOutsidePoints) {

@@ -194,3 +194,19 @@ TEST(UnlabelledRegion, MostRestrictiveByDefaultOrByHeightBands) {
   EXPECT_EQ(cg::unlabelled_region(rule, 1.6), 0);  // above every band
   EXPECT_EQ(cg::unlabelled_region(rule, NAN), 0);
 }
+
+// A voxel spans heights: it takes a band's region only if every band it touches names that
+// region; across a boundary between different regions, or above the bands, it is unknown.
+TEST(UnlabelledRegion, AVoxelAcrossABandBoundaryIsUnknown) {
+  cg::UnlabelledRegionRule rule;
+  EXPECT_EQ(cg::unlabelled_region(rule, 0.2, 0.24), 0);
+  rule.bands = {{0.5, 12}, {0.9, 11}, {1.1, 11}, {1.3, 7}};
+  EXPECT_EQ(cg::unlabelled_region(rule, 0.2, 0.24), 12);
+  EXPECT_EQ(cg::unlabelled_region(rule, 0.48, 0.52), 0);   // 12 below, 11 above
+  EXPECT_EQ(cg::unlabelled_region(rule, 0.88, 0.92), 11);  // two bands, both 11
+  EXPECT_EQ(cg::unlabelled_region(rule, 0.4, 1.0), 0);     // from 12 into 11
+  EXPECT_EQ(cg::unlabelled_region(rule, 1.28, 1.32), 0);   // 7 into the unknown above
+  EXPECT_EQ(cg::unlabelled_region(rule, 1.2, 1.25), 7);
+  EXPECT_EQ(cg::unlabelled_region(rule, 0.3, 0.2), 0);  // an empty interval
+  EXPECT_EQ(cg::unlabelled_region(rule, NAN, 0.2), 0);
+}

@@ -10,6 +10,7 @@
 
 #include "config/config.hpp"
 #include "core/clock.hpp"
+#include "model/robot_model.hpp"
 #include "support/test_support.hpp"
 #include "transport/transport.hpp"
 
@@ -36,20 +37,27 @@ class Feeder {
     }
     cloud_.frame_id = cell.sensors.at(0).name;
     cloud_.height = 1;
-    cloud_.point_step = 12;
-    cloud_.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}};
     set_person({});
     thread_ = std::thread([this] { loop(); });
   }
-  /// The cloud shows these points, given in the cell frame W (empty: nobody).
-  void set_person(const std::vector<Eigen::Vector3d>& points_W) {
+  /// The cloud shows these points, given in the cell frame W (empty: nobody); with `labels`
+  /// (one per point), the cloud carries a label field.
+  void set_person(const std::vector<Eigen::Vector3d>& points_W,
+                  const std::vector<std::uint8_t>& labels = {}) {
     std::lock_guard<std::mutex> lock(mutex_);
+    const std::uint32_t step = labels.empty() ? 12 : 16;
+    cloud_.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}};
+    if (!labels.empty())
+      cloud_.fields.push_back({"label", 12, 2, 1});
+    cloud_.point_step = step;
     cloud_.width = static_cast<std::uint32_t>(points_W.size());
-    cloud_.row_step = cloud_.width * 12;
+    cloud_.row_step = cloud_.width * step;
     cloud_.data.assign(cloud_.row_step, 0);
     for (std::size_t i = 0; i < points_W.size(); ++i) {
       const Eigen::Vector3f p_S = (X_SW_ * points_W[i]).cast<float>();
-      std::memcpy(cloud_.data.data() + 12 * i, p_S.data(), 12);
+      std::memcpy(cloud_.data.data() + step * i, p_S.data(), 12);
+      if (!labels.empty())
+        cloud_.data[step * i + 12] = labels.at(i);
     }
   }
   ~Feeder() {
@@ -305,23 +313,31 @@ TEST_F(Serve, PersonCloseStopsAndLeavingResumes) {
 
 // The height-band rule for unlabelled points, through serve: a cell whose bands say lower leg
 // (12) below 0.5 m and pelvis (7) below 1.0 m above the floor, most restrictive (0) above.
+/// A bundled cell with some of its text replaced, written where a test can use it (the
+/// relative paths made absolute).
+std::filesystem::path edited_cell(const std::string& bundled, const std::string& name,
+                                  std::vector<std::pair<std::string, std::string>> edits) {
+  std::string text = cg::test::read_text(cg::test::source_path("config/cells/" + bundled));
+  edits.emplace_back("model: ../robots/ur5e.yaml",
+                     "model: " + cg::test::source_path("config/robots/ur5e.yaml").string());
+  edits.emplace_back("config: ../cyclonedds.xml",
+                     "config: " + cg::test::source_path("config/cyclonedds.xml").string());
+  for (const auto& [from, to] : edits) {
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos)
+      text.replace(at, from.size(), to);
+  }
+  return cg::test::write_temp(name + "/cell.yaml", text);
+}
+
 class ServeHeightBands : public Serve {
  protected:
   std::filesystem::path cell_path() override {
-    std::string text = cg::test::read_text(cg::test::source_path("config/cells/default.yaml"));
-    const auto replace = [&](const std::string& from, const std::string& to) {
-      const std::size_t at = text.find(from);
-      ASSERT_NE(at, std::string::npos) << from;
-      text.replace(at, from.size(), to);
-    };
-    replace("unlabelled_region: most_restrictive",
-            "unlabelled_region: {height_bands: [{below_m: 0.5, region: 12}, "
-            "{below_m: 1.0, region: 7}]}");
-    replace("model: ../robots/ur5e.yaml",
-            "model: " + cg::test::source_path("config/robots/ur5e.yaml").string());
-    replace("config: ../cyclonedds.xml",
-            "config: " + cg::test::source_path("config/cyclonedds.xml").string());
-    return cg::test::write_temp("height_bands/cell.yaml", text);
+    return edited_cell("default.yaml", "height_bands",
+                       {{"unlabelled_region: most_restrictive",
+                         "unlabelled_region: {height_bands: [{below_m: 0.5, region: 12}, "
+                         "{below_m: 1.0, region: 7}]}"}});
   }
 };
 
@@ -347,6 +363,135 @@ TEST_F(ServeHeightBands, UnlabelledPointsTakeTheirBandsRegion) {
       [](const auto& st) { return st.body_region_id == 0 && std::isfinite(st.min_distance_m); });
   ASSERT_TRUE(s);
   EXPECT_EQ(s->v_rel_max_m_per_s, 0.0);  // unknown: the most restrictive, no contact allowed
+}
+
+// Power-and-force limiting at every body region (issue 6): the collaborative cell, the robot
+// at rest at q = 0.1 (no velocities published: the law takes every joint at its limit), small
+// labelled clusters straight out beyond its farthest point, horizontally from the base towards
+// the tool, at the tool's height.
+class ServePfl : public Serve {
+ protected:
+  std::filesystem::path cell_path() override {
+    return edited_cell("collaborative.yaml", "pfl_regions", edits());
+  }
+  virtual std::vector<std::pair<std::string, std::string>> edits() { return {}; }
+  void SetUp() override {
+    Serve::SetUp();
+    feeder->set([](cg::JointStateSample& js) { js.velocity_count = 0; });
+    cg::RobotData data;
+    const std::vector<double> q(cell.robot.dof(), 0.1);
+    cg::forward_kinematics(cell.robot, data, q);
+    const Eigen::Vector3d p_tool_W = cell.X_WB * data.X_BT.translation();
+    out_W = p_tool_W - cell.X_WB.translation();
+    out_W.z() = 0.0;
+    out_W.normalize();
+    for (std::size_t i = 0; i < cell.robot.links.size(); ++i) {
+      for (const cg::Capsule& c : cell.robot.links[i].capsules) {
+        for (const Eigen::Vector3d& p_L : {c.p_LA, c.p_LB}) {
+          const Eigen::Vector3d p_W = cell.X_WB * (data.X_BL[i + 1] * p_L);
+          front_m = std::max(front_m, out_W.dot(p_W - p_tool_W) + c.radius_m);
+        }
+      }
+    }
+    front_W = p_tool_W + front_m * out_W;
+  }
+  /// A 3 x 3 cluster, 2 cm apart, across the line out of the robot, `ahead_m` beyond its front.
+  std::vector<Eigen::Vector3d> cluster(double ahead_m) const {
+    const Eigen::Vector3d side = Eigen::Vector3d::UnitZ().cross(out_W);
+    std::vector<Eigen::Vector3d> p;
+    for (int i = -1; i <= 1; ++i) {
+      for (int k = -1; k <= 1; ++k)
+        p.push_back(front_W + ahead_m * out_W + 0.02 * i * side +
+                    0.02 * k * Eigen::Vector3d::UnitZ());
+    }
+    return p;
+  }
+  /// v_rel,max = F / sqrt(mu k) of a region of the cell for a robot mass m_R (closed form).
+  double v_rel_max(std::uint8_t id, double force_n, double m_R) const {
+    for (const cg::BodyRegion& r : cell.safety.body_regions) {
+      if (r.id == id) {
+        const double mu = 1.0 / (1.0 / r.effective_mass_kg + 1.0 / m_R);
+        return force_n / std::sqrt(mu * r.spring_constant_n_per_m);
+      }
+    }
+    ADD_FAILURE() << "no region " << int{id};
+    return 0.0;
+  }
+  Eigen::Vector3d out_W = Eigen::Vector3d::UnitX();   ///< horizontal, base towards tool
+  double front_m = 0.0;                               ///< farthest robot point, from the tool
+  Eigen::Vector3d front_W = Eigen::Vector3d::Zero();  ///< that front, on the tool's line
+};
+
+// A hand (10: 280 N, 75 N/mm, 0.6 kg) 8 cm ahead of the robot and a chest (5: 280 N, 25 N/mm,
+// 40 kg) 10 cm behind it on the same line: every robot point is nearer the hand, both are
+// inside S_p at standstill (about 0.19 m here), so only contact at a permitted speed is left.
+// The chest allows a lower contact speed: it is its own constraint at every link and binds (a
+// law judging each link at its closest point only would keep the hand's limit and scale).
+TEST_F(ServePfl, AStricterRegionBehindTheHandBinds) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  // From normal operation (a monitor that starts with someone close stays stopped until the
+  // separation is restored).
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  const std::vector<Eigen::Vector3d> hand = cluster(0.08);
+  feeder->set_person(hand, std::vector<std::uint8_t>(hand.size(), 10));
+  // Steady: reduced to the contact speed, the scale no longer ramping up.
+  const auto pfl_steady = [](std::uint8_t region) {
+    return [region](const cg::SafetyStatusSample& st) {
+      return st.body_region_id == region &&
+             st.fault_reason == "reduced to the body region's permitted contact speed (PFL)";
+    };
+  };
+  auto alone = wait_status(pfl_steady(10));
+  ASSERT_TRUE(alone);
+  EXPECT_NEAR(alone->v_rel_max_m_per_s, v_rel_max(10, 280.0, alone->reflected_mass_kg), 1e-9);
+  std::vector<Eigen::Vector3d> both = hand;
+  std::vector<std::uint8_t> labels(hand.size(), 10);
+  for (const Eigen::Vector3d& p : cluster(0.18)) {
+    both.push_back(p);
+    labels.push_back(5);
+  }
+  feeder->set_person(both, labels);
+  auto with_chest = wait_status(pfl_steady(5));
+  ASSERT_TRUE(with_chest);
+  EXPECT_EQ(with_chest->limiting_rule, "pfl");
+  EXPECT_NEAR(with_chest->v_rel_max_m_per_s, v_rel_max(5, 280.0, with_chest->reflected_mass_kg),
+              1e-9);
+  EXPECT_LT(with_chest->v_rel_max_m_per_s, alone->v_rel_max_m_per_s);
+  EXPECT_LE(with_chest->min_distance_m, 0.08);  // the hand is still the closest point
+  EXPECT_LT(with_chest->speed_scaling, alone->speed_scaling);
+  EXPECT_GT(with_chest->speed_scaling, 0.0);  // contact speed, not a stop
+}
+
+// The pressure form (test values, not the standard's: the reference gives no pressure limits):
+// the hand with p_T = 100 N/cm^2 and a tool contact area of 1.5 cm^2 allows 150 N at contact,
+// less than its 280 N force limit: v_rel,max = p_T A / sqrt(mu k).
+class ServePflPressure : public ServePfl {
+ protected:
+  std::vector<std::pair<std::string, std::string>> edits() override {
+    return {{"effective_mass_kg: 0.6, spring_constant_n_per_mm: 75}",
+             "effective_mass_kg: 0.6, spring_constant_n_per_mm: 75, "
+             "transient_pressure_n_per_cm2: 100}"},
+            {"  pfl_robot_mass: reflected",
+             "  tool_contact_area_cm2: 1.5\n  pfl_robot_mass: reflected"}};
+  }
+};
+
+TEST_F(ServePflPressure, TheSmallerOfForceAndPressureBinds) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  // From normal operation (a monitor that starts with someone close stays stopped until the
+  // separation is restored).
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  const std::vector<Eigen::Vector3d> hand = cluster(0.08);
+  feeder->set_person(hand, std::vector<std::uint8_t>(hand.size(), 10));
+  auto s = wait_status([](const auto& st) {
+    return st.body_region_id == 10 &&
+           st.fault_reason == "reduced to the body region's permitted contact speed (PFL)";
+  });
+  ASSERT_TRUE(s);
+  EXPECT_NEAR(s->v_rel_max_m_per_s, v_rel_max(10, 100e4 * 1.5e-4, s->reflected_mass_kg), 1e-9);
+  EXPECT_LT(s->v_rel_max_m_per_s, v_rel_max(10, 280.0, s->reflected_mass_kg));
 }
 
 // A fault latches: after stale joint states come back, the stop stays until a reset.

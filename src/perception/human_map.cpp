@@ -30,6 +30,18 @@ bool inside_capsule(const Eigen::Vector3d& p, const CapsuleB& c, double margin) 
   return (p - closest_on_segment(c.a, c.b, p)).squaredNorm() <= r * r;
 }
 
+/// The pair's link, region and witness points: on the capsule's surface and on the voxel's box.
+void set_witness(MapDistance& d, const CapsuleB& c, const Voxel& v,
+                 const SegmentBoxDistance& sb) noexcept {
+  d.link = c.link;
+  d.region = v.region;
+  d.p_human_B = sb.on_box;
+  const Eigen::Vector3d dir = sb.on_box - sb.on_segment;
+  const double n = dir.norm();
+  d.p_robot_B = n > 0 ? Eigen::Vector3d(sb.on_segment + dir / n * std::min(c.radius_m, n))
+                      : Eigen::Vector3d(sb.on_segment);
+}
+
 }  // namespace
 
 struct HumanMap::Impl {
@@ -171,14 +183,15 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
   return s;
 }
 
-void HumanMap::distance_direct_each(std::span<const CapsuleB> robot, std::span<MapDistance> out,
-                                    const std::bitset<256>* regions) const noexcept {
-  for (std::size_t i = 0; i < robot.size() && i < out.size(); ++i)
-    out[i] = distance_direct(robot.subspan(i, 1), regions);
+std::span<Voxel> HumanMap::mutable_voxels() noexcept {
+  return impl_->voxels;
 }
 
-MapDistance HumanMap::distance_direct(std::span<const CapsuleB> robot,
-                                      const std::bitset<256>* regions) const noexcept {
+double HumanMap::voxel_size_m() const noexcept {
+  return impl_->params.voxel_size_m;
+}
+
+MapDistance HumanMap::distance_direct(std::span<const CapsuleB> robot) const noexcept {
   const Impl& m = *impl_;
   MapDistance d;
   d.valid = true;
@@ -189,42 +202,77 @@ MapDistance HumanMap::distance_direct(std::span<const CapsuleB> robot,
   }
   const double half = 0.5 * m.params.voxel_size_m;
   const double half_diag = half * std::sqrt(3.0);
+  const Eigen::Vector3d h = Eigen::Vector3d::Constant(half);
   double best = std::numeric_limits<double>::infinity();
   for (const CapsuleB& c : robot) {
     // Pass 1: centre distance bounds the box distance within half a diagonal.
     double ub = std::numeric_limits<double>::infinity();
-    for (const Voxel& v : m.voxels) {
-      if (regions != nullptr && !regions->test(v.region))
-        continue;
+    for (const Voxel& v : m.voxels)
       ub = std::min(ub, (v.c_B - closest_on_segment(c.a, c.b, v.c_B)).norm());
-    }
     if (ub - half_diag - c.radius_m >= best)
       continue;
     // Pass 2: exact segment-box distance for the voxels that can still win.
     for (const Voxel& v : m.voxels) {
-      if (regions != nullptr && !regions->test(v.region))
-        continue;
       const double centre = (v.c_B - closest_on_segment(c.a, c.b, v.c_B)).norm();
       if (centre - half_diag > ub || centre - half_diag - c.radius_m >= best)
         continue;
-      const Eigen::Vector3d h = Eigen::Vector3d::Constant(half);
       const SegmentBoxDistance sb = segment_box_distance(c.a, c.b, v.c_B - h, v.c_B + h);
       const double dist = std::max(0.0, sb.distance - c.radius_m);
       if (dist < best) {
         best = dist;
-        d.link = c.link;
-        d.region = v.region;
-        d.p_human_B = sb.on_box;
-        const Eigen::Vector3d dir = sb.on_box - sb.on_segment;
-        const double n = dir.norm();
-        d.p_robot_B = n > 0 ? Eigen::Vector3d(sb.on_segment + dir / n * std::min(c.radius_m, n))
-                            : Eigen::Vector3d(sb.on_segment);
+        set_witness(d, c, v, sb);
       }
     }
   }
   d.distance_m = best;
   d.valid = std::isfinite(best);
   return d;
+}
+
+void HumanMap::distance_direct_by_region(std::span<const CapsuleB> robot,
+                                         std::span<const std::uint8_t, 256> slot_of,
+                                         std::size_t slots,
+                                         std::span<MapDistance> out) const noexcept {
+  const Impl& m = *impl_;
+  slots = std::min(slots, kMaxRegionSlots);
+  const double inf = std::numeric_limits<double>::infinity();
+  const double half = 0.5 * m.params.voxel_size_m;
+  const double half_diag = half * std::sqrt(3.0);
+  const Eigen::Vector3d h = Eigen::Vector3d::Constant(half);
+  std::array<double, kMaxRegionSlots> ub{};
+  for (std::size_t i = 0; i < robot.size() && (i + 1) * slots <= out.size(); ++i) {
+    const CapsuleB& c = robot[i];
+    MapDistance* o = out.data() + i * slots;
+    for (std::size_t s = 0; s < slots; ++s) {
+      o[s] = MapDistance{};
+      o[s].empty = m.voxels.empty();
+      o[s].valid = o[s].empty;
+      o[s].distance_m = inf;
+      ub[s] = inf;
+    }
+    // Pass 1, per slot: the centre distance bounds the box distance within half a diagonal.
+    for (const Voxel& v : m.voxels) {
+      const std::size_t s = slot_of[v.region];
+      if (s < slots)
+        ub[s] = std::min(ub[s], (v.c_B - closest_on_segment(c.a, c.b, v.c_B)).norm());
+    }
+    // Pass 2: exact segment-box distance for the voxels that can still win their slot.
+    for (const Voxel& v : m.voxels) {
+      const std::size_t s = slot_of[v.region];
+      if (s >= slots)
+        continue;
+      const double centre = (v.c_B - closest_on_segment(c.a, c.b, v.c_B)).norm();
+      if (centre - half_diag > ub[s] || centre - half_diag - c.radius_m >= o[s].distance_m)
+        continue;
+      const SegmentBoxDistance sb = segment_box_distance(c.a, c.b, v.c_B - h, v.c_B + h);
+      const double dist = std::max(0.0, sb.distance - c.radius_m);
+      if (dist < o[s].distance_m) {
+        o[s].distance_m = dist;
+        o[s].valid = true;
+        set_witness(o[s], c, v, sb);
+      }
+    }
+  }
 }
 
 MapDistance HumanMap::distance_fcl(std::span<const CapsuleB> robot) noexcept {

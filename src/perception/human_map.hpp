@@ -16,7 +16,6 @@
 /// FCL, OctoMap headers stay in the .cpp. Buffers are sized at construction.
 
 #include <Eigen/Geometry>
-#include <bitset>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -25,6 +24,9 @@
 #include "perception/cloud_decode.hpp"
 
 namespace cobot_guard {
+
+/// Most groups of body regions HumanMap::distance_direct_by_region tells apart.
+inline constexpr std::size_t kMaxRegionSlots = 256;
 
 /// Perception settings of the cell (config key `perception`).
 struct PerceptionParams {
@@ -108,20 +110,33 @@ class HumanMap {
   [[nodiscard]] std::span<const Voxel> voxels() const noexcept;
 
   /// Channel B: exact capsule-to-voxel distance, written in the project.
-  /// With `regions`, only voxels whose region id is in the set count.
-  [[nodiscard]] MapDistance distance_direct(
-      std::span<const CapsuleB> robot, const std::bitset<256>* regions = nullptr) const noexcept;
-  /// Channel B for each capsule on its own (out[i] for robot[i]; out.size() >= robot.size()):
-  /// the law is evaluated for every link, not only for the closest one. The smallest of them
-  /// is distance_direct's result. With `regions`, only voxels of those regions count (the
-  /// body regions where no contact is allowed get their own pairs, so a head behind a hand is
-  /// its own constraint).
-  void distance_direct_each(std::span<const CapsuleB> robot, std::span<MapDistance> out,
-                            const std::bitset<256>* regions = nullptr) const noexcept;
+  [[nodiscard]] MapDistance distance_direct(std::span<const CapsuleB> robot) const noexcept;
+  /// Channel B for each capsule and each group of body regions (the law runs at every link and
+  /// every body region: a chest behind a hand, a head behind it, are constraints of their own).
+  /// out[i * slots + s] is robot[i]'s closest pair among the voxels whose region r has
+  /// slot_of[r] == s; slot_of[r] >= slots leaves those voxels out. A slot without voxels gives
+  /// valid = false and distance +inf (nobody of those regions: not a failure); an empty map
+  /// gives empty = true, valid = true, +inf everywhere. The smallest over a capsule's slots is
+  /// its closest pair. Requires slots <= kMaxRegionSlots, out.size() >= robot.size() * slots.
+  void distance_direct_by_region(std::span<const CapsuleB> robot,
+                                 std::span<const std::uint8_t, 256> slot_of, std::size_t slots,
+                                 std::span<MapDistance> out) const noexcept;
+  /// Gives every unlabelled voxel (region 0) the region `region_of(c_B, half_size_m)` returns
+  /// (0: stays unknown). Call after build; for a cell's rule for unlabelled points.
+  template <class RegionOf>
+  void label_unlabelled(RegionOf&& region_of) noexcept {
+    const double half = 0.5 * voxel_size_m();
+    for (Voxel& v : mutable_voxels()) {
+      if (v.region == 0)
+        v.region = region_of(static_cast<const Eigen::Vector3d&>(v.c_B), half);
+    }
+  }
   /// Channel A: FCL over the OctoMap.
   [[nodiscard]] MapDistance distance_fcl(std::span<const CapsuleB> robot) noexcept;
 
  private:
+  [[nodiscard]] std::span<Voxel> mutable_voxels() noexcept;
+  [[nodiscard]] double voxel_size_m() const noexcept;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -75,4 +75,21 @@ std::uint8_t unlabelled_region(const UnlabelledRegionRule& rule,
   return 0;
 }
 
+std::uint8_t unlabelled_region(const UnlabelledRegionRule& rule, double low_m,
+                               double high_m) noexcept {
+  if (!(low_m <= high_m))
+    return 0;  // NaN, or an empty interval
+  const std::uint8_t r = unlabelled_region(rule, low_m);
+  if (r == 0 || high_m >= rule.bands.back().below_m)
+    return 0;
+  double from_m = -std::numeric_limits<double>::infinity();
+  for (const UnlabelledRegionRule::Band& b : rule.bands) {
+    // Band [from_m, b.below_m) touched by [low_m, high_m] and naming another region: unknown.
+    if (low_m < b.below_m && high_m >= from_m && b.region != r)
+      return 0;
+    from_m = b.below_m;
+  }
+  return r;
+}
+
 }  // namespace cobot_guard

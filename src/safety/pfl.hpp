@@ -46,4 +46,10 @@ namespace cobot_guard {
 [[nodiscard]] std::uint8_t unlabelled_region(const UnlabelledRegionRule& rule,
                                              double height_above_floor_m) noexcept;
 
+/// Region id for unlabelled points spanning heights [low_m, high_m] above the floor (a voxel):
+/// the region of the bands that interval touches if they all name the same one, else 0 (a
+/// voxel across a band boundary may hold either: unknown, the most restrictive).
+[[nodiscard]] std::uint8_t unlabelled_region(const UnlabelledRegionRule& rule, double low_m,
+                                             double high_m) noexcept;
+
 }  // namespace cobot_guard

@@ -1,6 +1,6 @@
 #include "service/service.hpp"
 
-#include <bitset>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -109,13 +109,17 @@ struct Service::Impl {
       count += l.capsules.size();
     capsules.reserve(count);
     cloud_capsules.reserve(count);
-    pairs.resize(count);
-    no_contact_pairs.resize(count);
-    no_contact_regions.set(0);  // unlabelled: resolved per pair, may be the most restrictive
-    for (const BodyRegion& r : c.safety.body_regions) {
-      if (!r.transient_force_n)
-        no_contact_regions.set(r.id);
+    // With PFL, every body region is its own constraint at every link: one slot per configured
+    // region; slot 0 holds the unknown (unlabelled, or a label the cell does not define: the
+    // most restrictive). Pure SSM: one slot for everybody.
+    region_slot.fill(0);
+    if (c.safety.collaboration != Collaboration::kSsm) {
+      for (const BodyRegion& r : c.safety.body_regions) {
+        if (r.id != 0 && region_slots < kMaxRegionSlots)
+          region_slot[r.id] = static_cast<std::uint8_t>(region_slots++);
+      }
     }
+    region_pairs.resize(count * region_slots);
   }
 
   void take_inputs(std::int64_t now, ServiceCounters& counters);
@@ -171,12 +175,13 @@ struct Service::Impl {
   HumanSpeedEstimate human_speed;  ///< of the latest map
   SceneW scene;
   std::vector<CapsuleB> capsules;  ///< at the newest joint state (distance)
-  std::vector<MapDistance> pairs;  ///< each capsule's closest pair (sized at start-up)
+  /// Each capsule's closest pair per region slot: [capsule * region_slots + slot].
+  std::vector<MapDistance> region_pairs;
+  std::array<std::uint8_t, 256> region_slot{};  ///< slot of each region id
+  std::size_t region_slots = 1;
   Eigen::LLT<MatrixXn> B_llt{MatrixXn::Identity(kMaxJoints, kMaxJoints)};  ///< this cycle's B
-  std::vector<MapDistance> no_contact_pairs;  ///< the same among no-contact regions (PFL)
-  std::bitset<256> no_contact_regions;        ///< regions without transient contact, and 0
-  JointHistory history;                       ///< recent joint states with their stamps
-  std::vector<CapsuleB> cloud_capsules;       ///< at the cloud's stamp (self-filter)
+  JointHistory history;                  ///< recent joint states with their stamps
+  std::vector<CapsuleB> cloud_capsules;  ///< at the cloud's stamp (self-filter)
   RobotData cloud_data;
   std::array<double, kMaxJoints> q_cloud{};
   std::int64_t cloud_rx_ns = -1;
@@ -278,6 +283,16 @@ void Service::Impl::process_cloud(std::int64_t now) {
   const ZoneB zone{(placed ? cloud_data : data).X_BT.translation(),
                    cell.hand_guiding.operator_zone_radius_m};
   map.build(decoded, sensor->X_WS, cell.X_WB, scene, robot_then, guiding_wanted ? &zone : nullptr);
+  if (!cell.safety.unlabelled.bands.empty()) {
+    // The cell's rule for unlabelled points: the band of the voxel's whole height range above
+    // the floor (a voxel across a band boundary stays unknown, the most restrictive).
+    const double extent_per_half = cell.X_WB.linear().row(2).cwiseAbs().sum();
+    map.label_unlabelled([&](const Eigen::Vector3d& c_B, double half_m) {
+      const double z = (cell.X_WB * c_B).z() - cell.floor_z_m;
+      const double e = half_m * extent_per_half;
+      return unlabelled_region(cell.safety.unlabelled, z - e, z + e);
+    });
+  }
   if (cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured) {
     // The frame's own stamp (acquisition), not its reception: the fit needs the times the
     // frames were taken; bogus stamps (all equal) make the estimate unknown.
@@ -309,13 +324,10 @@ Service::Impl::PairJudgement Service::Impl::judge_pair(const MapDistance& pair, 
   if (gap_norm <= 1e-9)
     j.v_measured = std::abs(j.v_measured);  // in contact: any direction
   const double v_nominal = measured_nominal ? std::max(0.0, j.v_measured) / last_scale : v_bound;
-  // PFL terms: the body region from the cloud's labels; unlabelled, the cell's rule (height
-  // bands) or, without one, the most restrictive (the head: no transient contact allowed).
+  // PFL terms: the body region from the cloud's labels or the cell's rule for unlabelled
+  // points (applied to the map); unknown (0, or a label the cell does not define): the most
+  // restrictive, no transient contact allowed.
   j.region = pair.region;
-  if (j.region == 0) {
-    const double z = (cell.X_WB * pair.p_human_B).z() - cell.floor_z_m;
-    j.region = unlabelled_region(cell.safety.unlabelled, z);
-  }
   const BodyRegion* region = nullptr;
   for (const BodyRegion& r : cell.safety.body_regions) {
     if (r.id == j.region)
@@ -430,16 +442,24 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
   status.body_region_id = 0;
   status.limiting_rule = "input_health";
   if (inputs_ok) {
-    // Channel B per capsule (the law runs at every link); its minimum is the channel's result,
-    // valid only if every capsule's is.
-    map.distance_direct_each(capsules, pairs);
-    MapDistance direct = capsules.empty() ? map.distance_direct(capsules) : pairs.front();
-    for (std::size_t i = 1; i < capsules.size(); ++i) {
-      const bool valid = direct.valid && pairs[i].valid;
-      if (pairs[i].distance_m < direct.distance_m)
-        direct = pairs[i];
-      direct.valid = valid;
+    // Channel B per capsule and region slot (the law runs at every link and, with PFL, every
+    // body region); its minimum is the channel's result, valid only if every capsule has a pair.
+    map.distance_direct_by_region(capsules, region_slot, region_slots, region_pairs);
+    MapDistance direct;
+    direct.empty = map.voxels().empty();
+    direct.distance_m = std::numeric_limits<double>::infinity();
+    bool direct_valid = true;
+    for (std::size_t i = 0; i < capsules.size(); ++i) {
+      bool capsule_valid = false;
+      for (std::size_t k = 0; k < region_slots; ++k) {
+        const MapDistance& pair = region_pairs[i * region_slots + k];
+        capsule_valid = capsule_valid || pair.valid;
+        if (pair.valid && pair.distance_m < direct.distance_m)
+          direct = pair;
+      }
+      direct_valid = direct_valid && capsule_valid;
     }
+    direct.valid = direct_valid;
     const MapDistance fcl = map.distance_fcl(capsules);
     if (!direct.valid || !fcl.valid) {
       mi.fault = true;
@@ -487,39 +507,31 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       }
       // Every link is its own constraint (a fast link a little farther away can bind before
       // the closest one): the law at each link's closest pair, the smallest alpha wins.
-      // With PFL, the regions where no contact is allowed (the head; unknown points) get their
-      // own pair per link too: a head just behind a hand the link is nearer to still binds.
+      // With PFL, every body region at every link: a chest (stricter) or a head (no contact)
+      // just behind a hand the link is nearer to still binds.
       // B(q) built and factored once for every pair's reflected mass.
       inertia_matrix(cell.robot, data, dyn);
       B_llt.compute(dyn.B);
-      const bool pfl = cell.safety.collaboration != Collaboration::kSsm;
-      if (pfl)
-        map.distance_direct_each(capsules, no_contact_pairs, &no_contact_regions);
       PairJudgement limiting;
       double limiting_alpha = 2.0, limiting_D = 0.0;
       bool any_violated = false;
-      const auto judge_all = [&](const std::vector<MapDistance>& list) {
-        for (std::size_t i = 0; i < capsules.size(); ++i) {
-          const MapDistance& pair = list[i];
-          if (!pair.valid || !std::isfinite(pair.distance_m))
-            continue;
-          // The closest pair takes the smaller of both channels, as D does.
-          const double D_pair =
-              pair.distance_m <= direct.distance_m ? std::min(pair.distance_m, D) : pair.distance_m;
-          const PairJudgement j =
-              judge_pair(pair, D_pair, measured_nominal, v_tool_nominal, start_ns);
-          const double alpha = j.v.violated ? 0.0 : j.v.alpha;
-          any_violated = any_violated || j.v.violated;
-          if (alpha < limiting_alpha || (alpha == limiting_alpha && D_pair < limiting_D)) {
-            limiting = j;
-            limiting_alpha = alpha;
-            limiting_D = D_pair;
-          }
+      for (std::size_t i = 0; i < capsules.size() * region_slots; ++i) {
+        const MapDistance& pair = region_pairs[i];
+        if (!pair.valid || !std::isfinite(pair.distance_m))
+          continue;
+        // The closest pair takes the smaller of both channels, as D does.
+        const double D_pair =
+            pair.distance_m <= direct.distance_m ? std::min(pair.distance_m, D) : pair.distance_m;
+        const PairJudgement j =
+            judge_pair(pair, D_pair, measured_nominal, v_tool_nominal, start_ns);
+        const double alpha = j.v.violated ? 0.0 : j.v.alpha;
+        any_violated = any_violated || j.v.violated;
+        if (alpha < limiting_alpha || (alpha == limiting_alpha && D_pair < limiting_D)) {
+          limiting = j;
+          limiting_alpha = alpha;
+          limiting_D = D_pair;
         }
-      };
-      judge_all(pairs);
-      if (pfl)
-        judge_all(no_contact_pairs);
+      }
       const SsmVerdict& v = limiting.v;
       status.body_region_id = limiting.region;
       if (limiting.link >= 1)
