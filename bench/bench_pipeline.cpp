@@ -201,10 +201,12 @@ void BM_JointStateCycleEveryLink(benchmark::State& state) {
       }
       cg::inertia_matrix(s.cell.robot, data, dyn);
       llt.compute(dyn.B);
-      double alpha = 1.0;
-      for (const cg::MapDistance& pr : pairs) {
+      // As the service: each capsule's nearest pair first, then the others; a pair that
+      // allows the smallest alpha so far is dismissed with one S_p (ssm_permits).
+      double alpha = 2.0, alpha_D = 0.0;
+      const auto judge = [&](const cg::MapDistance& pr) {
         if (!pr.valid)
-          continue;
+          return;
         cg::point_jacobian(s.cell.robot, data, pr.link, pr.p_robot_B, dyn.J);
         const Vector3d u = (pr.p_human_B - pr.p_robot_B).normalized();
         double v_bound = 0.0;
@@ -227,7 +229,23 @@ void BM_JointStateCycleEveryLink(benchmark::State& state) {
           in.v_allowed_m_per_s =
               region != nullptr ? cg::permitted_contact_speed(*region, m_R, std::nullopt) : 0.0;
         }
-        alpha = std::min(alpha, cg::ssm_scale(s.cell.safety.ssm, in).alpha);
+        const double beat = alpha >= 1.0 && in.distance_m < alpha_D ? 2.0 : alpha;
+        if (beat <= 1.0 && cg::ssm_permits(s.cell.safety.ssm, in, beat))
+          return;
+        const cg::SsmVerdict v = cg::ssm_scale(s.cell.safety.ssm, in);
+        if (v.alpha < alpha) {
+          alpha = v.alpha;
+          alpha_D = in.distance_m;
+        }
+      };
+      for (std::size_t i = 0; i < s.capsules.size(); ++i) {
+        const std::span<const cg::MapDistance> row(pairs.data() + i * slots, slots);
+        const std::size_t nearest = cg::nearest_slot(row);
+        judge(row[nearest]);
+        for (std::size_t k = 0; k < slots; ++k) {
+          if (k != nearest)
+            judge(row[k]);
+        }
       }
       benchmark::DoNotOptimize(alpha);
     });

@@ -294,3 +294,35 @@ TEST(Combined, NeverSlowerThanSsmAndNeverAboveTheContactSpeedWhenTooClose) {
     ASSERT_TRUE(separated || harmless) << trial;
   }
 }
+
+// ssm_permits (one S_p, used to dismiss pairs that cannot lower the smallest alpha) agrees with
+// the full verdict: it says yes exactly when ssm_scale gives at least that alpha without a
+// violation (up to the bisection's resolution), over random inputs with and without PFL,
+// measured and ISO human speeds, and a tool faster than the closest point.
+TEST(Combined, PermitsAgreesWithTheFullVerdict) {
+  std::mt19937 rng(cg::test::test_seed());
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  int yes = 0, no = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    cg::SsmInputs in = inputs(1.5 * U(rng), 2.5 * U(rng));
+    in.v_tool_nominal_m_per_s = in.v_R_nominal_m_per_s * (1.0 + U(rng));
+    in.v_allowed_m_per_s = U(rng) < 0.5 ? 0.0 : 1.5 * U(rng);
+    in.v_H_m_per_s = U(rng) < 0.5 ? -1.0 : 2.0 * U(rng);
+    in.monitor_latency_s = 0.02 * U(rng);
+    const double alpha = U(rng);
+    const cg::SsmVerdict v = cg::ssm_scale(params(), in);
+    const bool permits = cg::ssm_permits(params(), in, alpha);
+    const double full = v.violated ? 0.0 : v.alpha;
+    if (std::abs(full - alpha) < 1e-9)
+      continue;  // at the bisection's resolution
+    ASSERT_EQ(permits, full >= alpha) << "trial " << trial << " alpha " << alpha << " full " << full;
+    (permits ? yes : no) += 1;
+  }
+  EXPECT_GT(yes, 2000);
+  EXPECT_GT(no, 2000);
+  // Never for alpha 0 (a possible violation needs the full verdict) or non-finite inputs.
+  cg::SsmInputs far = inputs(5.0, 0.1);
+  EXPECT_FALSE(cg::ssm_permits(params(), far, 0.0));
+  far.distance_m = NAN;
+  EXPECT_FALSE(cg::ssm_permits(params(), far, 0.5));
+}

@@ -73,6 +73,15 @@ struct HumanMap::Impl {
   std::array<std::unique_ptr<fcl::CollisionObject<double>>, kMaxCapsules> capsule_objects;
 };
 
+std::size_t nearest_slot(std::span<const MapDistance> row) noexcept {
+  std::size_t nearest = 0;
+  for (std::size_t k = 1; k < row.size(); ++k) {
+    if (row[k].valid && (!row[nearest].valid || row[k].distance_m < row[nearest].distance_m))
+      nearest = k;
+  }
+  return nearest;
+}
+
 HumanMap::HumanMap(const PerceptionParams& params) : impl_(std::make_unique<Impl>(params)) {}
 HumanMap::~HumanMap() = default;
 

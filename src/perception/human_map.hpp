@@ -93,6 +93,10 @@ struct MapDistance {
   std::uint8_t region = 0;
 };
 
+/// Index of the nearest valid pair in one capsule's row of distance_direct_by_region (0 when
+/// none is valid).
+[[nodiscard]] std::size_t nearest_slot(std::span<const MapDistance> row) noexcept;
+
 class HumanMap {
  public:
   explicit HumanMap(const PerceptionParams& params);

@@ -96,18 +96,54 @@ SeparationTerms protective_separation(const SsmParams& p, double v_R, const SsmI
   return walk;
 }
 
+namespace {
+
+bool finite_inputs(const SsmInputs& in) noexcept {
+  return std::isfinite(in.distance_m) && std::isfinite(in.v_R_nominal_m_per_s) &&
+         std::isfinite(in.v_H_m_per_s) && std::isfinite(in.monitor_latency_s) &&
+         std::isfinite(in.v_allowed_m_per_s);
+}
+
+/// PFL: a speed at or below v_allowed is harmless at contact: the scale that keeps the pair's
+/// speed there.
+double contact_alpha(const SsmInputs& in, bool finite) noexcept {
+  const double vR = std::max(0.0, in.v_R_nominal_m_per_s);
+  return !finite || in.v_allowed_m_per_s <= 0.0 ? 0.0
+         : vR > 0.0                             ? std::min(1.0, in.v_allowed_m_per_s / vR)
+                                                : 1.0;
+}
+
+double tool_at(const SsmInputs& in, double alpha) noexcept {
+  return in.v_tool_nominal_m_per_s >= 0.0 ? alpha * in.v_tool_nominal_m_per_s : -1.0;
+}
+
+/// The separation holds at scale alpha.
+bool holds_at(const SsmParams& p, const SsmInputs& in, double alpha) noexcept {
+  const double vR = std::max(0.0, in.v_R_nominal_m_per_s);
+  const SeparationTerms t = protective_separation(p, alpha * vR, in, tool_at(in, alpha));
+  return t.known && in.distance_m >= t.S_p();
+}
+
+}  // namespace
+
+bool ssm_permits(const SsmParams& p, const SsmInputs& in, double alpha) noexcept {
+  const bool finite = finite_inputs(in);
+  if (!(alpha > 0.0) || !finite || !std::isfinite(in.v_tool_nominal_m_per_s))
+    return false;
+  if (contact_alpha(in, finite) >= alpha)
+    return true;
+  const SeparationTerms at_rest = protective_separation(p, 0.0, in, 0.0);
+  if (!at_rest.known || in.distance_m < at_rest.S_p())
+    return false;  // ssm_scale gives the contact alpha alone there, below alpha
+  return holds_at(p, in, std::min(alpha, 1.0));
+}
+
 SsmVerdict ssm_scale(const SsmParams& p, const SsmInputs& in) noexcept {
   SsmVerdict v;
-  const bool finite = std::isfinite(in.distance_m) && std::isfinite(in.v_R_nominal_m_per_s) &&
-                      std::isfinite(in.v_H_m_per_s) && std::isfinite(in.monitor_latency_s) &&
-                      std::isfinite(in.v_allowed_m_per_s);
+  const bool finite = finite_inputs(in);
   const double vR = std::max(0.0, in.v_R_nominal_m_per_s);
-  // PFL: a speed at or below v_allowed is harmless at contact.
-  const double alpha_contact = !finite || in.v_allowed_m_per_s <= 0.0 ? 0.0
-                               : vR > 0.0 ? std::min(1.0, in.v_allowed_m_per_s / vR)
-                                          : 1.0;
+  const double alpha_contact = contact_alpha(in, finite);
   const double vT = in.v_tool_nominal_m_per_s;
-  const auto tool_at = [&](double alpha) { return vT >= 0.0 ? alpha * vT : -1.0; };
   v.at_alpha = protective_separation(p, 0.0, in, 0.0);
   if (!finite || !std::isfinite(vT) || !v.at_alpha.known || in.distance_m < v.at_alpha.S_p()) {
     v.alpha = alpha_contact;
@@ -116,13 +152,10 @@ SsmVerdict ssm_scale(const SsmParams& p, const SsmInputs& in) noexcept {
     if (v.violated)
       v.alpha = 0.0;
     else
-      v.at_alpha = protective_separation(p, v.alpha * vR, in, tool_at(v.alpha));
+      v.at_alpha = protective_separation(p, v.alpha * vR, in, tool_at(in, v.alpha));
     return v;
   }
-  const auto ok = [&](double alpha) {
-    const SeparationTerms t = protective_separation(p, alpha * vR, in, tool_at(alpha));
-    return t.known && in.distance_m >= t.S_p();
-  };
+  const auto ok = [&](double alpha) { return holds_at(p, in, alpha); };
   if (ok(1.0)) {
     v.alpha = 1.0;
   } else {
@@ -135,7 +168,7 @@ SsmVerdict ssm_scale(const SsmParams& p, const SsmInputs& in) noexcept {
   }
   v.contact_speed_binding = alpha_contact > v.alpha;
   v.alpha = std::max(v.alpha, alpha_contact);
-  v.at_alpha = protective_separation(p, v.alpha * vR, in, tool_at(v.alpha));
+  v.at_alpha = protective_separation(p, v.alpha * vR, in, tool_at(in, v.alpha));
   return v;
 }
 

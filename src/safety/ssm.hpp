@@ -87,4 +87,10 @@ struct SsmVerdict {
 /// only when v_allowed is 0.
 [[nodiscard]] SsmVerdict ssm_scale(const SsmParams& p, const SsmInputs& in) noexcept;
 
+/// Whether ssm_scale(p, in) would give at least `alpha` > 0 without violation, at the cost of
+/// one S_p evaluation instead of a bisection: the law over many robot-human pairs needs the full
+/// verdict only for a pair that may lower the smallest alpha so far. False for alpha <= 0 or
+/// non-finite inputs (judge those in full).
+[[nodiscard]] bool ssm_permits(const SsmParams& p, const SsmInputs& in, double alpha) noexcept;
+
 }  // namespace cobot_guard

@@ -135,9 +135,12 @@ struct Service::Impl {
     double m_reflected = 0.0;
     std::uint8_t region = 0;
     std::uint16_t link = 0;
+    bool cannot_bind = false;  ///< allows the alpha to beat: no verdict computed
   };
+  /// `beat`: the smallest alpha so far (> 1: none); a pair that allows it is only marked
+  /// cannot_bind.
   PairJudgement judge_pair(const MapDistance& pair, double D_pair, bool measured_nominal,
-                           double v_tool_nominal, std::int64_t start_ns);
+                           double v_tool_nominal, std::int64_t start_ns, double beat);
   /// The robot's capsules in B at joint positions q (forward kinematics into `fk`).
   void place_capsules(std::span<const double> q_at, RobotData& fk, std::vector<CapsuleB>& out);
   void evaluate(std::int64_t now);
@@ -179,6 +182,10 @@ struct Service::Impl {
   std::vector<MapDistance> region_pairs;
   std::array<std::uint8_t, 256> region_slot{};  ///< slot of each region id
   std::size_t region_slots = 1;
+  /// Capsule i's pairs, one per region slot.
+  [[nodiscard]] std::span<const MapDistance> row_of(std::size_t i) const noexcept {
+    return {region_pairs.data() + i * region_slots, region_slots};
+  }
   Eigen::LLT<MatrixXn> B_llt{MatrixXn::Identity(kMaxJoints, kMaxJoints)};  ///< this cycle's B
   JointHistory history;                  ///< recent joint states with their stamps
   std::vector<CapsuleB> cloud_capsules;  ///< at the cloud's stamp (self-filter)
@@ -305,7 +312,7 @@ void Service::Impl::process_cloud(std::int64_t now) {
 
 Service::Impl::PairJudgement Service::Impl::judge_pair(const MapDistance& pair, double D_pair,
                                                        bool measured_nominal, double v_tool_nominal,
-                                                       std::int64_t start_ns) {
+                                                       std::int64_t start_ns, double beat) {
   const std::size_t n = cell.robot.dof();
   PairJudgement j;
   j.link = pair.link;
@@ -360,6 +367,11 @@ Service::Impl::PairJudgement Service::Impl::judge_pair(const MapDistance& pair, 
   in.monitor_latency_s =
       static_cast<double>(start_ns - cloud_rx_ns) * 1e-9 +
       (options.sim_time ? 0.0 : static_cast<double>(steady_now_ns() - start_ns) * 1e-9);
+  if (cell.safety.collaboration != Collaboration::kPfl && beat <= 1.0 &&
+      ssm_permits(cell.safety.ssm, in, beat)) {
+    j.cannot_bind = true;
+    return j;
+  }
   j.v = ssm_scale(cell.safety.ssm, in);
   if (cell.safety.collaboration == Collaboration::kPfl) {
     // PFL alone: no separation is kept; the speed at the pair stays within v_rel,max of its
@@ -450,14 +462,10 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
     direct.distance_m = std::numeric_limits<double>::infinity();
     bool direct_valid = true;
     for (std::size_t i = 0; i < capsules.size(); ++i) {
-      bool capsule_valid = false;
-      for (std::size_t k = 0; k < region_slots; ++k) {
-        const MapDistance& pair = region_pairs[i * region_slots + k];
-        capsule_valid = capsule_valid || pair.valid;
-        if (pair.valid && pair.distance_m < direct.distance_m)
-          direct = pair;
-      }
-      direct_valid = direct_valid && capsule_valid;
+      const MapDistance& pair = region_pairs[i * region_slots + nearest_slot(row_of(i))];
+      direct_valid = direct_valid && pair.valid;
+      if (pair.valid && pair.distance_m < direct.distance_m)
+        direct = pair;
     }
     direct.valid = direct_valid;
     const MapDistance fcl = map.distance_fcl(capsules);
@@ -515,21 +523,36 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       PairJudgement limiting;
       double limiting_alpha = 2.0, limiting_D = 0.0;
       bool any_violated = false;
-      for (std::size_t i = 0; i < capsules.size() * region_slots; ++i) {
-        const MapDistance& pair = region_pairs[i];
+      const auto judge = [&](const MapDistance& pair) {
         if (!pair.valid || !std::isfinite(pair.distance_m))
-          continue;
+          return;
         // The closest pair takes the smaller of both channels, as D does.
         const double D_pair =
             pair.distance_m <= direct.distance_m ? std::min(pair.distance_m, D) : pair.distance_m;
+        // A pair that allows the smallest alpha so far cannot lower it: its full verdict is not
+        // needed (at alpha 1, a nearer pair is still judged: the status names the nearest).
+        const double beat = limiting_alpha >= 1.0 && D_pair < limiting_D ? 2.0 : limiting_alpha;
         const PairJudgement j =
-            judge_pair(pair, D_pair, measured_nominal, v_tool_nominal, start_ns);
+            judge_pair(pair, D_pair, measured_nominal, v_tool_nominal, start_ns, beat);
+        if (j.cannot_bind)
+          return;
         const double alpha = j.v.violated ? 0.0 : j.v.alpha;
         any_violated = any_violated || j.v.violated;
         if (alpha < limiting_alpha || (alpha == limiting_alpha && D_pair < limiting_D)) {
           limiting = j;
           limiting_alpha = alpha;
           limiting_D = D_pair;
+        }
+      };
+      // Each capsule's nearest pair first (the likeliest to bind, so that most of the other
+      // regions' pairs are dismissed at the cost of one S_p), then the others.
+      for (std::size_t i = 0; i < capsules.size(); ++i) {
+        const std::span<const MapDistance> row = row_of(i);
+        const std::size_t nearest = nearest_slot(row);
+        judge(row[nearest]);
+        for (std::size_t k = 0; k < row.size(); ++k) {
+          if (k != nearest)
+            judge(row[k]);
         }
       }
       const SsmVerdict& v = limiting.v;
