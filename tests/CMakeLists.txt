@@ -55,7 +55,7 @@ cobot_guard_test(test_scenario LIBS cobot_guard::config nlohmann_json::nlohmann_
 cobot_guard_test(test_cycle_allocation LIBS cobot_guard::perception cobot_guard::safety)
 target_link_libraries(test_cycle_allocation PRIVATE cobot_guard_allocation_counter)
 cobot_guard_test(test_transport LIBS cobot_guard::transport)
-cobot_guard_test(test_serve LIBS cobot_guard::transport cobot_guard::config)
+cobot_guard_test(test_serve LIBS cobot_guard::transport cobot_guard::config cobot_guard::perception)
 cobot_guard_test(test_cli LIBS cobot_guard::core)
 target_link_libraries(test_kinematics PRIVATE cobot_guard_allocation_counter)
 target_link_libraries(test_dynamics PRIVATE cobot_guard_allocation_counter)

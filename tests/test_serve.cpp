@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -10,7 +11,9 @@
 
 #include "config/config.hpp"
 #include "core/clock.hpp"
+#include "model/dynamics.hpp"
 #include "model/robot_model.hpp"
+#include "perception/geometry.hpp"
 #include "support/test_support.hpp"
 #include "transport/transport.hpp"
 
@@ -492,6 +495,96 @@ TEST_F(ServePflPressure, TheSmallerOfForceAndPressureBinds) {
   ASSERT_TRUE(s);
   EXPECT_NEAR(s->v_rel_max_m_per_s, v_rel_max(10, 100e4 * 1.5e-4, s->reflected_mass_kg), 1e-9);
   EXPECT_LT(s->v_rel_max_m_per_s, v_rel_max(10, 280.0, s->reflected_mass_kg));
+}
+
+// PFL alone (`collaboration: pfl`): no separation is kept; the speed at every link's closest
+// point stays within that region's v_rel,max. Computed here independently of the service's
+// code path: the cloud's points voxelized as the map does (4 cm grid in B), each capsule's
+// exact distance to the voxel boxes, and at each capsule's closest point the speed bound
+// sum_j |u^T J_P,j| qd_max,j (no velocities published) and v_rel,max = F / sqrt(mu k) with the
+// reflected mass there; the scale is the smallest v_rel,max / bound. A head allows no contact.
+class ServePflAlone : public ServePfl {
+ protected:
+  std::vector<std::pair<std::string, std::string>> edits() override {
+    return {{"collaboration: ssm_pfl", "collaboration: pfl"}};
+  }
+  /// The scale the law must give for these points (all of region `region`, force `force_n`).
+  double expected_scale(const std::vector<Eigen::Vector3d>& points_W, std::uint8_t region,
+                        double force_n) const {
+    const double voxel = cell.perception.voxel_size_m;
+    const Eigen::Isometry3d X_WS = cell.sensors.at(0).X_WS;
+    const Eigen::Isometry3d X_BS = cell.X_WB.inverse() * X_WS;
+    std::vector<Eigen::Vector3d> centres_B;
+    for (const Eigen::Vector3d& p_W : points_W) {
+      // The points travel as float in the sensor frame, as the Feeder sends them.
+      const Eigen::Vector3d p_B = X_BS * (X_WS.inverse() * p_W).cast<float>().cast<double>();
+      const Eigen::Vector3d c = ((p_B / voxel).array().floor() + 0.5).matrix() * voxel;
+      if (std::none_of(centres_B.begin(), centres_B.end(),
+                       [&](const Eigen::Vector3d& o) { return (o - c).norm() < 1e-9; }))
+        centres_B.push_back(c);
+    }
+    cg::RobotData data;
+    cg::DynamicsData dyn;
+    const std::vector<double> q(cell.robot.dof(), 0.1);
+    cg::forward_kinematics(cell.robot, data, q);
+    const Eigen::Vector3d h = Eigen::Vector3d::Constant(voxel / 2);
+    double scale = 1.0;
+    for (std::size_t i = 0; i < cell.robot.dof(); ++i) {
+      for (const cg::Capsule& cap : cell.robot.links[i].capsules) {
+        const Eigen::Vector3d a = data.X_BL[i + 1] * cap.p_LA, b = data.X_BL[i + 1] * cap.p_LB;
+        double best = std::numeric_limits<double>::infinity();
+        Eigen::Vector3d p_R, p_H;
+        for (const Eigen::Vector3d& c : centres_B) {
+          const cg::SegmentBoxDistance sb = cg::segment_box_distance(a, b, c - h, c + h);
+          if (sb.distance - cap.radius_m < best) {
+            best = sb.distance - cap.radius_m;
+            p_H = sb.on_box;
+            p_R = sb.on_segment + (sb.on_box - sb.on_segment).normalized() * cap.radius_m;
+          }
+        }
+        const Eigen::Vector3d u = (p_H - p_R).normalized();
+        cg::point_jacobian(cell.robot, data, i + 1, p_R, dyn.J);
+        double bound = 0.0;
+        for (std::size_t j = 0; j < cell.robot.dof(); ++j) {
+          bound += std::abs(u.dot(dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(j)))) *
+                   cell.robot.joints[j].velocity_max;
+        }
+        const double m_R = cg::reflected_mass(cell.robot, data, dyn, i + 1, p_R, u);
+        scale = std::min(scale, v_rel_max(region, force_n, m_R) / bound);
+      }
+    }
+    return scale;
+  }
+};
+
+TEST_F(ServePflAlone, ScaleIsTheContactSpeedAtEveryLinkAndTheHeadStops) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  const auto steady_at = [](std::uint8_t region) {
+    return [region](const cg::SafetyStatusSample& st) {
+      return st.body_region_id == region &&
+             st.fault_reason == "reduced to the body region's permitted contact speed (PFL)";
+    };
+  };
+  for (const double ahead : {0.08, 0.6}) {
+    const std::vector<Eigen::Vector3d> hand = cluster(ahead);
+    feeder->set_person(hand, std::vector<std::uint8_t>(hand.size(), 10));
+    const auto s = wait_status(steady_at(10));
+    ASSERT_TRUE(s) << ahead;
+    EXPECT_EQ(s->limiting_rule, "pfl");
+    EXPECT_NEAR(s->min_distance_m, ahead, 0.05);
+    EXPECT_NEAR(s->v_rel_max_m_per_s, v_rel_max(10, 280.0, s->reflected_mass_kg), 1e-9);
+    EXPECT_NEAR(s->speed_scaling, expected_scale(hand, 10, 280.0), 1e-9) << ahead;
+    EXPECT_LT(s->speed_scaling, 1.0);
+  }
+  const std::vector<Eigen::Vector3d> head = cluster(0.6);
+  feeder->set_person(head, std::vector<std::uint8_t>(head.size(), 1));
+  const auto s = wait_status([](const auto& st) { return st.mode == cg::Mode::kProtectiveStop; });
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->speed_scaling, 0.0);
+  EXPECT_EQ(s->body_region_id, 1);
+  EXPECT_EQ(s->v_rel_max_m_per_s, 0.0);
 }
 
 // A fault latches: after stale joint states come back, the stop stays until a reset.
