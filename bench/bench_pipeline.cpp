@@ -173,9 +173,11 @@ void BM_JointStateCycle(benchmark::State& state) {
 /// reflected mass, v_rel,max of the pair's body region and the law. Arg 0: pure SSM (one slot,
 /// no contact speed); arg 1: SSM+PFL with every region present near every link (voxels
 /// labelled round robin over the 12 regions and the unknown: 13 pairs per capsule, the worst
-/// case). Their difference is what PFL adds to the cycle.
+/// case). Their difference is what PFL adds to the cycle. Arg 2, the baseline: arg 1 with every
+/// pair's verdict computed in full (no dismissal by ssm_permits).
 void BM_JointStateCycleEveryLink(benchmark::State& state) {
-  const bool pfl = state.range(0) == 1;
+  const bool pfl = state.range(0) >= 1;
+  const bool dismiss = state.range(0) != 2;
   BuiltMap built(320, 240, pfl);
   const Scene& s = scene();
   cg::RobotData data = s.data;
@@ -230,7 +232,7 @@ void BM_JointStateCycleEveryLink(benchmark::State& state) {
               region != nullptr ? cg::permitted_contact_speed(*region, m_R, std::nullopt) : 0.0;
         }
         const double beat = alpha >= 1.0 && in.distance_m < alpha_D ? 2.0 : alpha;
-        if (beat <= 1.0 && cg::ssm_permits(s.cell.safety.ssm, in, beat))
+        if (dismiss && beat <= 1.0 && cg::ssm_permits(s.cell.safety.ssm, in, beat))
           return;
         const cg::SsmVerdict v = cg::ssm_scale(s.cell.safety.ssm, in);
         if (v.alpha < alpha) {
@@ -381,7 +383,7 @@ BENCHMARK(BM_Baseline_InsertPointCloud)
     ->Args({640, 480})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_JointStateCycle)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_JointStateCycleEveryLink)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_JointStateCycleEveryLink)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DirectChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FclChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PflTerms)->Unit(benchmark::kMicrosecond);
