@@ -24,6 +24,7 @@
 #include "perception/geometry.hpp"
 #include "perception/human_map.hpp"
 #include "perception/human_speed.hpp"
+#include "runner/cell_sim.hpp"
 #include "safety/pfl.hpp"
 #include "safety/ssm.hpp"
 #include "sim/body.hpp"
@@ -338,23 +339,10 @@ void BM_HumanSpeedPerCloud(benchmark::State& state) {
 /// The cell simulator's depth sensor: two people, the robot's capsules, the table, the floor.
 void BM_SimRenderDepth(benchmark::State& state) {
   const Scene& s = scene();
-  cg::sim::SensorModel sensor;
-  const cg::SensorConfig& c = s.cell.sensors.at(0);
-  sensor.name = c.name;
-  sensor.X_WS = c.X_WS;
+  cg::sim::SensorModel sensor = cg::simulated_sensor(s.cell.sensors.at(0), true);
   sensor.width_px = static_cast<int>(state.range(0));
   sensor.height_px = static_cast<int>(state.range(1));
-  sensor.fov_horizontal_deg = c.fov_horizontal_deg;
-  sensor.fov_vertical_deg = c.fov_vertical_deg;
-  sensor.range_min_m = c.range_min_m;
-  sensor.range_max_m = c.range_max_m;
-  sensor.range_noise_m = c.range_noise_m;
-  sensor.dropout = c.dropout;
-  sensor.labels = true;
-  cg::sim::SceneGeometry geometry;
-  geometry.floor_z_m = s.cell.floor_z_m;
-  for (const auto& b : s.cell.boxes)
-    geometry.boxes.emplace_back(b.center_m - b.size_m / 2, b.center_m + b.size_m / 2);
+  cg::sim::SceneGeometry geometry = cg::simulated_scene(s.cell);
   for (const Vector3d xy : {Vector3d(0.9, 0.3, 0), Vector3d(-0.8, -0.9, 0)}) {
     cg::sim::BodyPose pose;
     pose.xy_m = xy.head<2>();

@@ -1,5 +1,7 @@
 #include "runner/runner.hpp"
 
+#include "runner/cell_sim.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -383,24 +385,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
   bool command_zero = true;
   bool enable_was = false;
 
-  const SensorConfig& sc0 = cell.sensors.at(0);
-  sim::SensorModel sensor;
-  sensor.name = sc0.name;
-  sensor.X_WS = sc0.X_WS;
-  sensor.width_px = sc0.width_px;
-  sensor.height_px = sc0.height_px;
-  sensor.fov_horizontal_deg = sc0.fov_horizontal_deg;
-  sensor.fov_vertical_deg = sc0.fov_vertical_deg;
-  sensor.range_min_m = sc0.range_min_m;
-  sensor.range_max_m = sc0.range_max_m;
-  sensor.range_noise_m = sc0.range_noise_m;
-  sensor.dropout = sc0.dropout;
-  sensor.labels = sc.labels.value_or(false);
-  sim::SceneGeometry geometry;
-  geometry.floor_z_m = cell.floor_z_m;
-  for (const BoxConfig& b : cell.boxes) {
-    geometry.boxes.emplace_back(b.center_m - 0.5 * b.size_m, b.center_m + 0.5 * b.size_m);
-  }
+  const sim::SensorModel sensor = simulated_sensor(cell.sensors.at(0), sc.labels.value_or(false));
+  sim::SceneGeometry geometry = simulated_scene(cell);
   std::mt19937 rng(sc.seed);
 
   RunResult r;
@@ -409,7 +395,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
   r.min_true_separation_m = std::numeric_limits<double>::infinity();
   r.min_speed_scaling = 1.0;
   const double dt = 1.0 / options.robot_rate_hz;
-  const double sensor_dt = 1.0 / sc0.rate_hz;
+  const double sensor_dt = 1.0 / cell.sensors.at(0).rate_hz;
   double next_cloud_t = 0.0;
   double received_scale = 0.0;
   double last_scaling_t = -1.0;
