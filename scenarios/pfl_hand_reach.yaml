@@ -4,8 +4,9 @@
 # k = 75 N/mm, so at least 1.32 m/s, above what this slow sweep reaches: the robot may keep
 # going and touch the hand (the simulated hand does not yield), never faster than 1.32 m/s, and
 # finish its trip, though slower than nominal (4 s): the reacher's head stays about 0.8 m from the
-# sweeping arm and allows no contact, so it keeps its own SSM constraint (each link's nearest
-# head voxel is judged too). Where the hand's voxels mix with the lower arm's (9), its limit applies:
+# sweeping arm and allows no contact, so it keeps its own SSM constraint (every body region is
+# judged at every link: the head, and the lower and upper arm behind the hand, with their own
+# limits). Where the hand's voxels mix with the lower arm's (9), its limit applies:
 # 320 N / sqrt(mu 40 N/mm), mu < 2 kg, at least 1.13 m/s. (Under pure
 # SSM the same reach stops it: arm_reach.yaml; test_scenario compares the two task times.)
 name: pfl_hand_reach
