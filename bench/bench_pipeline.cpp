@@ -191,17 +191,19 @@ void BM_JointStateCycleEveryLink(benchmark::State& state) {
       slot[r.id] = static_cast<std::uint8_t>(slots++);
   }
   std::vector<cg::MapDistance> pairs(s.capsules.size() * slots);
+  std::vector<double> bounds(s.capsules.size());
   const std::size_t n = s.cell.robot.dof();
   CallTimer timer;
   for (auto _ : state) {
     timer.time([&] {
-      const cg::MapDistance a = built.map->distance_fcl(s.capsules);
       built.map->distance_direct_by_region(s.capsules, slot, slots, pairs);
       double direct = std::numeric_limits<double>::infinity();
-      for (const cg::MapDistance& pr : pairs) {
-        if (pr.valid)
-          direct = std::min(direct, pr.distance_m);
+      for (std::size_t i = 0; i < s.capsules.size(); ++i) {
+        const cg::MapDistance& pr = pairs[i * slots + cg::nearest_slot({&pairs[i * slots], slots})];
+        direct = std::min(direct, pr.distance_m);
+        bounds[i] = pr.distance_m + 2.0 * s.cell.perception.channel_tolerance_m;
       }
+      const cg::MapDistance a = built.map->distance_fcl(s.capsules, bounds);
       cg::inertia_matrix(s.cell.robot, data, dyn);
       llt.compute(dyn.B);
       // As the service: each capsule's nearest pair first, then the others; a pair that

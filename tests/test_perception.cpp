@@ -297,6 +297,26 @@ TEST_F(Distance, FclIndependentGjkAgreesWithTheExactDistanceIncludingPenetration
   EXPECT_GT(penetrating, 30) << "too few penetrations to test the unsigned-distance rule";
 }
 
+// FCL's search below a bound per capsule (channel B's distance plus a margin): with a true
+// bound the result is the unbounded one; with a bound below the truth (channel B too near) it
+// reports the bound; with channel B too far, the nearer voxel is still found.
+TEST_F(Distance, FclSearchBelowABoundKeepsTheCrossCheck) {
+  cg::HumanMap map(params(kRes));
+  build(map, {centre(Vector3d(0.51, 0.01, 0.25)), centre(Vector3d(1.51, 0.01, 0.25))},
+        Eigen::Isometry3d::Identity());
+  const std::array<cg::CapsuleB, 1> robot{capsule_B()};
+  const double unbounded = map.distance_fcl(robot).distance_m;
+  EXPECT_NEAR(unbounded, 0.45, 5e-5);
+  const std::array<double, 1> true_bound{0.45 + 0.02};
+  EXPECT_EQ(map.distance_fcl(robot, true_bound).distance_m, unbounded);
+  const std::array<double, 1> too_near{0.30};
+  EXPECT_EQ(map.distance_fcl(robot, too_near).distance_m, 0.30);
+  const std::array<double, 1> too_far{1.45 + 0.02};  // as if channel B had missed the near voxel
+  EXPECT_EQ(map.distance_fcl(robot, too_far).distance_m, unbounded);
+  const std::array<double, 1> none{std::numeric_limits<double>::infinity()};
+  EXPECT_EQ(map.distance_fcl(robot, none).distance_m, unbounded);
+}
+
 // Each capsule's own closest pair (the law runs at every link): two capsules at known distances
 // from one voxel, each reported with its own distance, link and points; the smallest of them
 // is distance_direct's.

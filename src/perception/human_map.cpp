@@ -284,7 +284,8 @@ void HumanMap::distance_direct_by_region(std::span<const CapsuleB> robot,
   }
 }
 
-MapDistance HumanMap::distance_fcl(std::span<const CapsuleB> robot) noexcept {
+MapDistance HumanMap::distance_fcl(std::span<const CapsuleB> robot,
+                                   std::span<const double> search_below_m) noexcept {
   Impl& m = *impl_;
   MapDistance d;
   d.empty = m.voxels.empty();
@@ -317,6 +318,9 @@ MapDistance HumanMap::distance_fcl(std::span<const CapsuleB> robot) noexcept {
       // visits) and exact to ~1e-5 m for capsule-box; safe with unsigned distance only.
       request.gjk_solver_type = fcl::GST_INDEP;
       fcl::DistanceResult<double> result;
+      // FCL updates the result only below its min_distance and does not reset it.
+      if (i < search_below_m.size() && std::isfinite(search_below_m[i]))
+        result.min_distance = search_below_m[i];
       fcl::distance(&obj, &m.fcl_tree_object, request, result);
       // A penetration is reported as a negative or zero distance: contact.
       const double dist = std::max(0.0, result.min_distance);

@@ -135,8 +135,14 @@ class HumanMap {
         v.region = region_of(static_cast<const Eigen::Vector3d&>(v.c_B), half);
     }
   }
-  /// Channel A: FCL over the OctoMap.
-  [[nodiscard]] MapDistance distance_fcl(std::span<const CapsuleB> robot) noexcept;
+  /// Channel A: FCL over the OctoMap. With `search_below_m` (one per capsule), capsule i's
+  /// search starts from that bound instead of infinity (FCL prunes every octree node farther
+  /// than its best so far, so a good bound saves most of the traversal): a capsule with no voxel
+  /// nearer reports the bound itself, a lower bound of its distance. A channel B result plus
+  /// more than the channels' tolerance keeps the check: a channel B that is too far is still
+  /// found out (the nearer voxel lies below the bound), one too near disagrees by the margin.
+  [[nodiscard]] MapDistance distance_fcl(std::span<const CapsuleB> robot,
+                                         std::span<const double> search_below_m = {}) noexcept;
 
  private:
   [[nodiscard]] std::span<Voxel> mutable_voxels() noexcept;

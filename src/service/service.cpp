@@ -120,6 +120,7 @@ struct Service::Impl {
       }
     }
     region_pairs.resize(count * region_slots);
+    fcl_bounds.resize(count);
   }
 
   void take_inputs(std::int64_t now, ServiceCounters& counters);
@@ -182,6 +183,7 @@ struct Service::Impl {
   std::vector<MapDistance> region_pairs;
   std::array<std::uint8_t, 256> region_slot{};  ///< slot of each region id
   std::size_t region_slots = 1;
+  std::vector<double> fcl_bounds;  ///< FCL's search bound per capsule (from channel B)
   /// Capsule i's pairs, one per region slot.
   [[nodiscard]] std::span<const MapDistance> row_of(std::size_t i) const noexcept {
     return {region_pairs.data() + i * region_slots, region_slots};
@@ -466,9 +468,13 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       direct_valid = direct_valid && pair.valid;
       if (pair.valid && pair.distance_m < direct.distance_m)
         direct = pair;
+      // FCL searches each capsule below channel B's distance plus twice the tolerance: a voxel
+      // channel B missed is still found, and a channel B too near disagrees by the margin.
+      fcl_bounds[i] = pair.valid ? pair.distance_m + 2.0 * cell.perception.channel_tolerance_m
+                                 : std::numeric_limits<double>::infinity();
     }
     direct.valid = direct_valid;
-    const MapDistance fcl = map.distance_fcl(capsules);
+    const MapDistance fcl = map.distance_fcl(capsules, fcl_bounds);
     if (!direct.valid || !fcl.valid) {
       mi.fault = true;
       status.fault_reason =
