@@ -68,8 +68,9 @@ perception:
   max_points: 400000               # 640 x 480 with margin; buffers are sized to it
   channel_tolerance_m: 0.01        # FCL and the direct channel must agree to this
   # Hidden space counts as free here. `occupied_behind_people` (with occlusion_depth_m: 0.4)
-  # assumes a hand behind every body point; it triples the voxels and takes the per-joint-state
-  # cycle to about 1.0 ms p99 (bench/README.md), over the 1 ms budget on this machine.
+  # assumes a hand behind every body point; it triples the voxels: the per-joint-state cycle
+  # then takes about 0.67 ms p99 (within its 1 ms budget since FCL searches below channel B's
+  # bound), a cloud about 4 times as long, a lockstep scenario 2.5 times (bench/README.md).
   occluded_space: free
 dds:
   domain: 0
