@@ -561,19 +561,19 @@ TEST_F(ServePflAlone, ScaleIsTheContactSpeedAtEveryLinkAndTheHeadStops) {
   feeder->send_joints = true;
   feeder->send_points = true;
   ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
-  const auto steady_at = [](std::uint8_t region) {
-    return [region](const cg::SafetyStatusSample& st) {
-      return st.body_region_id == region &&
+  // Steady at the contact speed, and computed from the cloud just sent (not the one before).
+  const auto steady_at = [](std::uint8_t region, double ahead_m) {
+    return [region, ahead_m](const cg::SafetyStatusSample& st) {
+      return st.body_region_id == region && std::abs(st.min_distance_m - ahead_m) < 0.05 &&
              st.fault_reason == "reduced to the body region's permitted contact speed (PFL)";
     };
   };
   for (const double ahead : {0.08, 0.6}) {
     const std::vector<Eigen::Vector3d> hand = cluster(ahead);
     feeder->set_person(hand, std::vector<std::uint8_t>(hand.size(), 10));
-    const auto s = wait_status(steady_at(10));
+    const auto s = wait_status(steady_at(10, ahead));
     ASSERT_TRUE(s) << ahead;
     EXPECT_EQ(s->limiting_rule, "pfl");
-    EXPECT_NEAR(s->min_distance_m, ahead, 0.05);
     EXPECT_NEAR(s->v_rel_max_m_per_s, v_rel_max(10, 280.0, s->reflected_mass_kg), 1e-9);
     EXPECT_NEAR(s->speed_scaling, expected_scale(hand, 10, 280.0), 1e-9) << ahead;
     EXPECT_LT(s->speed_scaling, 1.0);
