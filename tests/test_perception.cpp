@@ -317,6 +317,29 @@ TEST_F(Distance, FclSearchBelowABoundKeepsTheCrossCheck) {
   EXPECT_EQ(map.distance_fcl(robot, none).distance_m, unbounded);
 }
 
+// FCL's result per capsule, for the link-by-link comparison: each capsule's own distance, or its
+// bound where nothing lies below it.
+TEST_F(Distance, FclGivesEachCapsulesDistance) {
+  cg::HumanMap map(params(kRes));
+  build(map, {centre(Vector3d(0.51, 0.01, 0.25))}, Eigen::Isometry3d::Identity());
+  cg::CapsuleB near = capsule_B();  // 0.45 from the voxel
+  cg::CapsuleB far = near;          // 0.75
+  far.a.x() = far.b.x() = -0.3;
+  const std::array<cg::CapsuleB, 2> robot{near, far};
+  std::array<double, 2> each{};
+  const cg::MapDistance all = map.distance_fcl(robot, {}, each);
+  EXPECT_NEAR(each[0], 0.45, 5e-5);
+  EXPECT_NEAR(each[1], 0.75, 5e-5);
+  EXPECT_EQ(all.distance_m, each[0]);
+  const std::array<double, 2> bounds{0.47, 0.60};  // the far capsule's bound is below its truth
+  (void)map.distance_fcl(robot, bounds, each);
+  EXPECT_NEAR(each[0], 0.45, 5e-5);
+  EXPECT_EQ(each[1], 0.60);
+  build(map, {}, Eigen::Isometry3d::Identity());
+  (void)map.distance_fcl(robot, {}, each);
+  EXPECT_TRUE(std::isinf(each[0]) && std::isinf(each[1]));
+}
+
 // Each capsule's own closest pair (the law runs at every link): two capsules at known distances
 // from one voxel, each reported with its own distance, link and points; the smallest of them
 // is distance_direct's.

@@ -285,13 +285,18 @@ void HumanMap::distance_direct_by_region(std::span<const CapsuleB> robot,
 }
 
 MapDistance HumanMap::distance_fcl(std::span<const CapsuleB> robot,
-                                   std::span<const double> search_below_m) noexcept {
+                                   std::span<const double> search_below_m,
+                                   std::span<double> each_m) noexcept {
   Impl& m = *impl_;
   MapDistance d;
   d.empty = m.voxels.empty();
+  for (double& e : each_m)
+    e = std::numeric_limits<double>::quiet_NaN();
   if (d.empty || robot.empty()) {
     d.valid = true;
     d.distance_m = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < robot.size() && i < each_m.size(); ++i)
+      each_m[i] = d.distance_m;
     return d;
   }
   if (robot.size() > Impl::kMaxCapsules)
@@ -324,6 +329,8 @@ MapDistance HumanMap::distance_fcl(std::span<const CapsuleB> robot,
       fcl::distance(&obj, &m.fcl_tree_object, request, result);
       // A penetration is reported as a negative or zero distance: contact.
       const double dist = std::max(0.0, result.min_distance);
+      if (i < each_m.size())
+        each_m[i] = dist;
       if (dist < best) {
         best = dist;
         d.link = c.link;
@@ -331,6 +338,8 @@ MapDistance HumanMap::distance_fcl(std::span<const CapsuleB> robot,
     }
   } catch (...) {  // FCL may throw (EPA); never let it escape the cycle
     d.valid = false;
+    for (double& e : each_m)
+      e = std::numeric_limits<double>::quiet_NaN();
     return d;
   }
   d.distance_m = best;

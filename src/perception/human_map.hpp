@@ -141,8 +141,11 @@ class HumanMap {
   /// nearer reports the bound itself, a lower bound of its distance. A channel B result plus
   /// more than the channels' tolerance keeps the check: a channel B that is too far is still
   /// found out (the nearer voxel lies below the bound), one too near disagrees by the margin.
+  /// `each_m` (when given) receives each capsule's result (NaN where FCL failed), so the
+  /// channels can be compared link by link.
   [[nodiscard]] MapDistance distance_fcl(std::span<const CapsuleB> robot,
-                                         std::span<const double> search_below_m = {}) noexcept;
+                                         std::span<const double> search_below_m = {},
+                                         std::span<double> each_m = {}) noexcept;
 
  private:
   [[nodiscard]] std::span<Voxel> mutable_voxels() noexcept;

@@ -121,6 +121,8 @@ struct Service::Impl {
     }
     region_pairs.resize(count * region_slots);
     fcl_bounds.resize(count);
+    fcl_each.resize(count);
+    direct_each.resize(count);
   }
 
   void take_inputs(std::int64_t now, ServiceCounters& counters);
@@ -183,7 +185,9 @@ struct Service::Impl {
   std::vector<MapDistance> region_pairs;
   std::array<std::uint8_t, 256> region_slot{};  ///< slot of each region id
   std::size_t region_slots = 1;
-  std::vector<double> fcl_bounds;  ///< FCL's search bound per capsule (from channel B)
+  std::vector<double> fcl_bounds;   ///< FCL's search bound per capsule (from channel B)
+  std::vector<double> fcl_each;     ///< FCL's distance per capsule
+  std::vector<double> direct_each;  ///< channel B's distance per capsule
   /// Capsule i's pairs, one per region slot.
   [[nodiscard]] std::span<const MapDistance> row_of(std::size_t i) const noexcept {
     return {region_pairs.data() + i * region_slots, region_slots};
@@ -470,17 +474,24 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
         direct = pair;
       // FCL searches each capsule below channel B's distance plus twice the tolerance: a voxel
       // channel B missed is still found, and a channel B too near disagrees by the margin.
+      direct_each[i] = pair.valid ? pair.distance_m : kNaN;
       fcl_bounds[i] = pair.valid ? pair.distance_m + 2.0 * cell.perception.channel_tolerance_m
                                  : std::numeric_limits<double>::infinity();
     }
     direct.valid = direct_valid;
-    const MapDistance fcl = map.distance_fcl(capsules, fcl_bounds);
+    const MapDistance fcl = map.distance_fcl(capsules, fcl_bounds, fcl_each);
+    // The law runs at every link on channel B's pair: the channels are compared link by link.
+    bool agree = true;
+    for (std::size_t i = 0; i < capsules.size(); ++i) {
+      const double b = direct_each[i], a = fcl_each[i];
+      agree = agree && ((std::isinf(a) && std::isinf(b)) ||
+                        std::abs(a - b) <= cell.perception.channel_tolerance_m);
+    }
     if (!direct.valid || !fcl.valid) {
       mi.fault = true;
       status.fault_reason =
           !fcl.valid ? "distance channel FCL failed" : "direct distance channel failed";
-    } else if (std::abs(direct.distance_m - fcl.distance_m) > cell.perception.channel_tolerance_m &&
-               !(std::isinf(direct.distance_m) && std::isinf(fcl.distance_m))) {
+    } else if (!agree) {
       mi.fault = true;
       status.fault_reason = "distance channels disagree beyond channel_tolerance_m";
     }
