@@ -191,25 +191,30 @@ void BM_JointStateCycleEveryLink(benchmark::State& state) {
       slot[r.id] = static_cast<std::uint8_t>(slots++);
   }
   std::vector<cg::MapDistance> pairs(s.capsules.size() * slots);
-  std::vector<double> bounds(s.capsules.size());
+  std::vector<double> bounds(s.capsules.size()), fcl_each(s.capsules.size()),
+      direct_each(s.capsules.size());
   const std::size_t n = s.cell.robot.dof();
   CallTimer timer;
   for (auto _ : state) {
     timer.time([&] {
       built.map->distance_direct_by_region(s.capsules, slot, slots, pairs);
-      double direct = std::numeric_limits<double>::infinity();
       for (std::size_t i = 0; i < s.capsules.size(); ++i) {
         const cg::MapDistance& pr = pairs[i * slots + cg::nearest_slot({&pairs[i * slots], slots})];
-        direct = std::min(direct, pr.distance_m);
+        direct_each[i] = pr.distance_m;
         bounds[i] = pr.distance_m + 2.0 * s.cell.perception.channel_tolerance_m;
       }
-      const cg::MapDistance a = built.map->distance_fcl(s.capsules, bounds);
+      const cg::MapDistance a = built.map->distance_fcl(s.capsules, bounds, fcl_each);
+      bool agree = a.valid;  // the channels compared link by link, as the service does
+      for (std::size_t i = 0; i < s.capsules.size(); ++i)
+        agree = agree &&
+                std::abs(fcl_each[i] - direct_each[i]) <= s.cell.perception.channel_tolerance_m;
+      benchmark::DoNotOptimize(agree);
       cg::inertia_matrix(s.cell.robot, data, dyn);
       llt.compute(dyn.B);
       // As the service: each capsule's nearest pair first, then the others; a pair that
       // allows the smallest alpha so far is dismissed with one S_p (ssm_permits).
       double alpha = 2.0, alpha_D = 0.0;
-      const auto judge = [&](const cg::MapDistance& pr) {
+      const auto judge = [&](const cg::MapDistance& pr, double fcl_m) {
         if (!pr.valid)
           return;
         cg::point_jacobian(s.cell.robot, data, pr.link, pr.p_robot_B, dyn.J);
@@ -220,8 +225,7 @@ void BM_JointStateCycleEveryLink(benchmark::State& state) {
                      s.cell.robot.joints[k].velocity_max;
         }
         cg::SsmInputs in;
-        in.distance_m =
-            pr.distance_m <= direct ? std::min(pr.distance_m, a.distance_m) : pr.distance_m;
+        in.distance_m = std::min(pr.distance_m, fcl_m);
         in.v_R_nominal_m_per_s = v_bound;
         in.v_tool_nominal_m_per_s = 1.0;
         const double m_R = cg::reflected_mass(llt, dyn.J, u);
@@ -246,10 +250,10 @@ void BM_JointStateCycleEveryLink(benchmark::State& state) {
       for (std::size_t i = 0; i < s.capsules.size(); ++i) {
         const std::span<const cg::MapDistance> row(pairs.data() + i * slots, slots);
         const std::size_t nearest = cg::nearest_slot(row);
-        judge(row[nearest]);
+        judge(row[nearest], fcl_each[i]);
         for (std::size_t k = 0; k < slots; ++k) {
           if (k != nearest)
-            judge(row[k]);
+            judge(row[k], std::numeric_limits<double>::infinity());
         }
       }
       benchmark::DoNotOptimize(alpha);

@@ -540,12 +540,13 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       PairJudgement limiting;
       double limiting_alpha = 2.0, limiting_D = 0.0;
       bool any_violated = false;
-      const auto judge = [&](const MapDistance& pair) {
+      // `fcl_m`: channel A's distance for this pair's capsule when the pair is the capsule's
+      // nearest (+inf for its other regions' pairs, which channel A does not see apart).
+      const auto judge = [&](const MapDistance& pair, double fcl_m) {
         if (!pair.valid || !std::isfinite(pair.distance_m))
           return;
-        // The closest pair takes the smaller of both channels, as D does.
-        const double D_pair =
-            pair.distance_m <= direct.distance_m ? std::min(pair.distance_m, D) : pair.distance_m;
+        // Each link's nearest pair takes the smaller of both channels, as D does.
+        const double D_pair = std::min(pair.distance_m, fcl_m);
         // A pair that allows the smallest alpha so far cannot lower it: its full verdict is not
         // needed (at alpha 1, a nearer pair is still judged: the status names the nearest).
         const double beat = limiting_alpha >= 1.0 && D_pair < limiting_D ? 2.0 : limiting_alpha;
@@ -566,10 +567,10 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       for (std::size_t i = 0; i < capsules.size(); ++i) {
         const std::span<const MapDistance> row = row_of(i);
         const std::size_t nearest = nearest_slot(row);
-        judge(row[nearest]);
+        judge(row[nearest], fcl_each[i]);
         for (std::size_t k = 0; k < row.size(); ++k) {
           if (k != nearest)
-            judge(row[k]);
+            judge(row[k], std::numeric_limits<double>::infinity());
         }
       }
       const SsmVerdict& v = limiting.v;
