@@ -191,23 +191,23 @@ void BM_JointStateCycleEveryLink(benchmark::State& state) {
       slot[r.id] = static_cast<std::uint8_t>(slots++);
   }
   std::vector<cg::MapDistance> pairs(s.capsules.size() * slots);
-  std::vector<double> bounds(s.capsules.size()), fcl_each(s.capsules.size()),
-      direct_each(s.capsules.size());
+  std::vector<double> bounds(s.capsules.size()), fcl_each(s.capsules.size());
+  std::vector<std::size_t> nearest(s.capsules.size());
   const std::size_t n = s.cell.robot.dof();
   CallTimer timer;
   for (auto _ : state) {
     timer.time([&] {
       built.map->distance_direct_by_region(s.capsules, slot, slots, pairs);
       for (std::size_t i = 0; i < s.capsules.size(); ++i) {
-        const cg::MapDistance& pr = pairs[i * slots + cg::nearest_slot({&pairs[i * slots], slots})];
-        direct_each[i] = pr.distance_m;
+        nearest[i] = cg::nearest_slot({&pairs[i * slots], slots});
+        const cg::MapDistance& pr = pairs[i * slots + nearest[i]];
         bounds[i] = pr.distance_m + 2.0 * s.cell.perception.channel_tolerance_m;
       }
       const cg::MapDistance a = built.map->distance_fcl(s.capsules, bounds, fcl_each);
       bool agree = a.valid;  // the channels compared link by link, as the service does
       for (std::size_t i = 0; i < s.capsules.size(); ++i)
-        agree = agree &&
-                std::abs(fcl_each[i] - direct_each[i]) <= s.cell.perception.channel_tolerance_m;
+        agree = agree && std::abs(fcl_each[i] - pairs[i * slots + nearest[i]].distance_m) <=
+                             s.cell.perception.channel_tolerance_m;
       benchmark::DoNotOptimize(agree);
       cg::inertia_matrix(s.cell.robot, data, dyn);
       llt.compute(dyn.B);
@@ -249,10 +249,9 @@ void BM_JointStateCycleEveryLink(benchmark::State& state) {
       };
       for (std::size_t i = 0; i < s.capsules.size(); ++i) {
         const std::span<const cg::MapDistance> row(pairs.data() + i * slots, slots);
-        const std::size_t nearest = cg::nearest_slot(row);
-        judge(row[nearest], fcl_each[i]);
+        judge(row[nearest[i]], fcl_each[i]);
         for (std::size_t k = 0; k < slots; ++k) {
-          if (k != nearest)
+          if (k != nearest[i])
             judge(row[k], std::numeric_limits<double>::infinity());
         }
       }

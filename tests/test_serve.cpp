@@ -409,6 +409,27 @@ class ServePfl : public Serve {
     }
     return p;
   }
+  /// Both inputs flowing and the monitor in normal operation (one that starts with someone
+  /// close stays stopped until the separation is restored).
+  void start_normal() {
+    feeder->send_joints = true;
+    feeder->send_points = true;
+    ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  }
+  /// Shows one labelled cluster `ahead_m` beyond the robot's front.
+  void show(double ahead_m, std::uint8_t region) {
+    const std::vector<Eigen::Vector3d> p = cluster(ahead_m);
+    feeder->set_person(p, std::vector<std::uint8_t>(p.size(), region));
+  }
+  /// Steady at the contact speed of `region` (the scale no longer ramping up), computed from a
+  /// cloud whose nearest point is about `ahead_m` away (not the cloud before).
+  static std::function<bool(const cg::SafetyStatusSample&)> pfl_steady(std::uint8_t region,
+                                                                       double ahead_m) {
+    return [region, ahead_m](const cg::SafetyStatusSample& st) {
+      return st.body_region_id == region && std::abs(st.min_distance_m - ahead_m) < 0.05 &&
+             st.fault_reason == "reduced to the body region's permitted contact speed (PFL)";
+    };
+  }
   /// v_rel,max = F / sqrt(mu k) of a region of the cell for a robot mass m_R (closed form).
   double v_rel_max(std::uint8_t id, double force_n, double m_R) const {
     for (const cg::BodyRegion& r : cell.safety.body_regions) {
@@ -431,31 +452,19 @@ class ServePfl : public Serve {
 // The chest allows a lower contact speed: it is its own constraint at every link and binds (a
 // law judging each link at its closest point only would keep the hand's limit and scale).
 TEST_F(ServePfl, AStricterRegionBehindTheHandBinds) {
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  // From normal operation (a monitor that starts with someone close stays stopped until the
-  // separation is restored).
-  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
-  const std::vector<Eigen::Vector3d> hand = cluster(0.08);
-  feeder->set_person(hand, std::vector<std::uint8_t>(hand.size(), 10));
-  // Steady: reduced to the contact speed, the scale no longer ramping up.
-  const auto pfl_steady = [](std::uint8_t region) {
-    return [region](const cg::SafetyStatusSample& st) {
-      return st.body_region_id == region &&
-             st.fault_reason == "reduced to the body region's permitted contact speed (PFL)";
-    };
-  };
-  auto alone = wait_status(pfl_steady(10));
+  start_normal();
+  show(0.08, 10);
+  auto alone = wait_status(pfl_steady(10, 0.08));
   ASSERT_TRUE(alone);
   EXPECT_NEAR(alone->v_rel_max_m_per_s, v_rel_max(10, 280.0, alone->reflected_mass_kg), 1e-9);
-  std::vector<Eigen::Vector3d> both = hand;
-  std::vector<std::uint8_t> labels(hand.size(), 10);
+  std::vector<Eigen::Vector3d> both = cluster(0.08);
+  std::vector<std::uint8_t> labels(both.size(), 10);
   for (const Eigen::Vector3d& p : cluster(0.18)) {
     both.push_back(p);
     labels.push_back(5);
   }
   feeder->set_person(both, labels);
-  auto with_chest = wait_status(pfl_steady(5));
+  auto with_chest = wait_status(pfl_steady(5, 0.08));
   ASSERT_TRUE(with_chest);
   EXPECT_EQ(with_chest->limiting_rule, "pfl");
   EXPECT_NEAR(with_chest->v_rel_max_m_per_s, v_rel_max(5, 280.0, with_chest->reflected_mass_kg),
@@ -481,17 +490,9 @@ class ServePflPressure : public ServePfl {
 };
 
 TEST_F(ServePflPressure, TheSmallerOfForceAndPressureBinds) {
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  // From normal operation (a monitor that starts with someone close stays stopped until the
-  // separation is restored).
-  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
-  const std::vector<Eigen::Vector3d> hand = cluster(0.08);
-  feeder->set_person(hand, std::vector<std::uint8_t>(hand.size(), 10));
-  auto s = wait_status([](const auto& st) {
-    return st.body_region_id == 10 &&
-           st.fault_reason == "reduced to the body region's permitted contact speed (PFL)";
-  });
+  start_normal();
+  show(0.08, 10);
+  auto s = wait_status(pfl_steady(10, 0.08));
   ASSERT_TRUE(s);
   EXPECT_NEAR(s->v_rel_max_m_per_s, v_rel_max(10, 100e4 * 1.5e-4, s->reflected_mass_kg), 1e-9);
   EXPECT_LT(s->v_rel_max_m_per_s, v_rel_max(10, 280.0, s->reflected_mass_kg));
@@ -558,28 +559,17 @@ class ServePflAlone : public ServePfl {
 };
 
 TEST_F(ServePflAlone, ScaleIsTheContactSpeedAtEveryLinkAndTheHeadStops) {
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
-  // Steady at the contact speed, and computed from the cloud just sent (not the one before).
-  const auto steady_at = [](std::uint8_t region, double ahead_m) {
-    return [region, ahead_m](const cg::SafetyStatusSample& st) {
-      return st.body_region_id == region && std::abs(st.min_distance_m - ahead_m) < 0.05 &&
-             st.fault_reason == "reduced to the body region's permitted contact speed (PFL)";
-    };
-  };
+  start_normal();
   for (const double ahead : {0.08, 0.6}) {
-    const std::vector<Eigen::Vector3d> hand = cluster(ahead);
-    feeder->set_person(hand, std::vector<std::uint8_t>(hand.size(), 10));
-    const auto s = wait_status(steady_at(10, ahead));
+    show(ahead, 10);
+    const auto s = wait_status(pfl_steady(10, ahead));
     ASSERT_TRUE(s) << ahead;
     EXPECT_EQ(s->limiting_rule, "pfl");
     EXPECT_NEAR(s->v_rel_max_m_per_s, v_rel_max(10, 280.0, s->reflected_mass_kg), 1e-9);
-    EXPECT_NEAR(s->speed_scaling, expected_scale(hand, 10, 280.0), 1e-9) << ahead;
+    EXPECT_NEAR(s->speed_scaling, expected_scale(cluster(ahead), 10, 280.0), 1e-9) << ahead;
     EXPECT_LT(s->speed_scaling, 1.0);
   }
-  const std::vector<Eigen::Vector3d> head = cluster(0.6);
-  feeder->set_person(head, std::vector<std::uint8_t>(head.size(), 1));
+  show(0.6, 1);
   const auto s = wait_status([](const auto& st) { return st.mode == cg::Mode::kProtectiveStop; });
   ASSERT_TRUE(s);
   EXPECT_EQ(s->speed_scaling, 0.0);

@@ -315,7 +315,8 @@ TEST(Combined, PermitsAgreesWithTheFullVerdict) {
     const double full = v.violated ? 0.0 : v.alpha;
     if (std::abs(full - alpha) < 1e-9)
       continue;  // at the bisection's resolution
-    ASSERT_EQ(permits, full >= alpha) << "trial " << trial << " alpha " << alpha << " full " << full;
+    ASSERT_EQ(permits, full >= alpha)
+        << "trial " << trial << " alpha " << alpha << " full " << full;
     (permits ? yes : no) += 1;
   }
   EXPECT_GT(yes, 2000);

@@ -13,18 +13,6 @@ Eigen::Vector3d deadband(const Eigen::Vector3d& v, double width) noexcept {
 }
 }  // namespace
 
-const char* to_string(WrenchFault f) noexcept {
-  switch (f) {
-    case WrenchFault::kNone:
-      return "ok";
-    case WrenchFault::kNonFinite:
-      return "wrench has a non-finite value";
-    case WrenchFault::kImplausible:
-      return "wrench beyond max_force_n or max_torque_n_m";
-  }
-  return "?";
-}
-
 Wrench tool_gravity_S(const WrenchParams& params, const Eigen::Matrix3d& R_BS,
                       const Eigen::Vector3d& g_B) noexcept {
   Wrench w;

@@ -41,8 +41,6 @@ struct Wrench {
 
 enum class WrenchFault { kNone, kNonFinite, kImplausible };
 
-const char* to_string(WrenchFault f) noexcept;
-
 /// Filter and bias state.
 struct WrenchData {
   Wrench bias_S;                           ///< tared offset in S

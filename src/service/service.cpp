@@ -122,7 +122,7 @@ struct Service::Impl {
     region_pairs.resize(count * region_slots);
     fcl_bounds.resize(count);
     fcl_each.resize(count);
-    direct_each.resize(count);
+    nearest.resize(count);
   }
 
   void take_inputs(std::int64_t now, ServiceCounters& counters);
@@ -148,6 +148,12 @@ struct Service::Impl {
   void place_capsules(std::span<const double> q_at, RobotData& fk, std::vector<CapsuleB>& out);
   void evaluate(std::int64_t now);
   [[nodiscard]] bool check_guiding_inputs(std::int64_t now);
+  /// Appends a reason to the status's, `; ` between reasons (the buffer is reserved).
+  void add_reason(const char* why) {
+    if (!status.fault_reason.empty())
+      status.fault_reason += "; ";
+    status.fault_reason += why;
+  }
   /// The latest /ft_sensor/wrench sample as a Wrench in S.
   [[nodiscard]] Wrench raw_wrench() const noexcept {
     return {Eigen::Vector3d(wrench_sample.force_n.data()),
@@ -185,9 +191,9 @@ struct Service::Impl {
   std::vector<MapDistance> region_pairs;
   std::array<std::uint8_t, 256> region_slot{};  ///< slot of each region id
   std::size_t region_slots = 1;
-  std::vector<double> fcl_bounds;   ///< FCL's search bound per capsule (from channel B)
-  std::vector<double> fcl_each;     ///< FCL's distance per capsule
-  std::vector<double> direct_each;  ///< channel B's distance per capsule
+  std::vector<double> fcl_bounds;    ///< FCL's search bound per capsule (from channel B)
+  std::vector<double> fcl_each;      ///< FCL's distance per capsule
+  std::vector<std::size_t> nearest;  ///< each capsule's nearest region slot this cycle
   /// Capsule i's pairs, one per region slot.
   [[nodiscard]] std::span<const MapDistance> row_of(std::size_t i) const noexcept {
     return {region_pairs.data() + i * region_slots, region_slots};
@@ -468,13 +474,13 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
     direct.distance_m = std::numeric_limits<double>::infinity();
     bool direct_valid = true;
     for (std::size_t i = 0; i < capsules.size(); ++i) {
-      const MapDistance& pair = region_pairs[i * region_slots + nearest_slot(row_of(i))];
+      nearest[i] = nearest_slot(row_of(i));
+      const MapDistance& pair = row_of(i)[nearest[i]];
       direct_valid = direct_valid && pair.valid;
       if (pair.valid && pair.distance_m < direct.distance_m)
         direct = pair;
       // FCL searches each capsule below channel B's distance plus twice the tolerance: a voxel
       // channel B missed is still found, and a channel B too near disagrees by the margin.
-      direct_each[i] = pair.valid ? pair.distance_m : kNaN;
       fcl_bounds[i] = pair.valid ? pair.distance_m + 2.0 * cell.perception.channel_tolerance_m
                                  : std::numeric_limits<double>::infinity();
     }
@@ -483,7 +489,8 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
     // The law runs at every link on channel B's pair: the channels are compared link by link.
     bool agree = true;
     for (std::size_t i = 0; i < capsules.size(); ++i) {
-      const double b = direct_each[i], a = fcl_each[i];
+      const MapDistance& pair = row_of(i)[nearest[i]];
+      const double b = pair.valid ? pair.distance_m : kNaN, a = fcl_each[i];
       agree = agree && ((std::isinf(a) && std::isinf(b)) ||
                         std::abs(a - b) <= cell.perception.channel_tolerance_m);
     }
@@ -566,10 +573,9 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
       // regions' pairs are dismissed at the cost of one S_p), then the others.
       for (std::size_t i = 0; i < capsules.size(); ++i) {
         const std::span<const MapDistance> row = row_of(i);
-        const std::size_t nearest = nearest_slot(row);
-        judge(row[nearest], fcl_each[i]);
+        judge(row[nearest[i]], fcl_each[i]);
         for (std::size_t k = 0; k < row.size(); ++k) {
-          if (k != nearest)
+          if (k != nearest[i])
             judge(row[k], std::numeric_limits<double>::infinity());
         }
       }
@@ -612,9 +618,9 @@ void Service::Impl::evaluate(std::int64_t start_ns) {
   // overshoot, then fall back: oscillation). Lower is never less safe.
   const double dt_s = std::max(0.0, static_cast<double>(start_ns - last_eval_ns) * 1e-9);
   const double rise_cap = last_scale + kScaleRisePerS * std::min(dt_s, 0.1);
-  status.speed_scaling = moving ? std::min(std::clamp(mi.alpha, 0.0, 1.0), rise_cap) : 0.0;
-  if (moving && status.speed_scaling < std::clamp(mi.alpha, 0.0, 1.0) &&
-      status.fault_reason.empty())
+  const double allowed = std::clamp(mi.alpha, 0.0, 1.0);
+  status.speed_scaling = moving ? std::min(allowed, rise_cap) : 0.0;
+  if (moving && status.speed_scaling < allowed && status.fault_reason.empty())
     status.fault_reason = "scale ramping up (at most 2 per second)";
   if (status.mode == Mode::kReduced && status.fault_reason.empty()) {
     status.fault_reason = status.limiting_rule == "pfl"
@@ -641,9 +647,7 @@ bool Service::Impl::check_guiding_inputs(std::int64_t now) {
   }
   if (why == nullptr)
     return true;
-  if (!status.fault_reason.empty())
-    status.fault_reason += "; ";
-  status.fault_reason += why;
+  add_reason(why);
   return false;
 }
 
@@ -663,9 +667,7 @@ void Service::Impl::guide(bool may_move, bool joint_state_arrived) {
     }
     if (guiding_blocked && guiding_wanted &&
         status.fault_reason.find("hand guiding") == std::string::npos) {
-      if (!status.fault_reason.empty())
-        status.fault_reason += "; ";
-      status.fault_reason += "hand guiding stopped: release the enabling device to re-arm";
+      add_reason("hand guiding stopped: release the enabling device to re-arm");
     }
     return;
   }
@@ -692,9 +694,7 @@ void Service::Impl::guide(bool may_move, bool joint_state_arrived) {
     send_zero_command = true;
     status.speed_scaling = 0.0;
     status.mode = Mode::kFaultStop;
-    if (!status.fault_reason.empty())
-      status.fault_reason += "; ";
-    status.fault_reason += "hand guiding: inverse kinematics failed (non-finite)";
+    add_reason("hand guiding: inverse kinematics failed (non-finite)");
     return;
   }
   status.mode = Mode::kHandGuiding;
