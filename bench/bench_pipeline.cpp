@@ -29,7 +29,7 @@
 #include "safety/ssm.hpp"
 #include "sim/body.hpp"
 #include "sim/raycast.hpp"
-#include "synthetic_cloud.hpp"
+#include "support/synthetic_cloud.hpp"
 
 namespace cg = cobot_guard;
 using Eigen::Vector3d;

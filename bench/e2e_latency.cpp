@@ -16,7 +16,7 @@
 #include "config/config.hpp"
 #include "core/clock.hpp"
 #include "service/service.hpp"
-#include "synthetic_cloud.hpp"
+#include "support/synthetic_cloud.hpp"
 #include "transport/transport.hpp"
 
 namespace cg = cobot_guard;

@@ -52,7 +52,7 @@ cobot_guard_test(test_pfl LIBS cobot_guard::safety cobot_guard::model cobot_guar
 cobot_guard_test(test_perception LIBS cobot_guard::perception)
 cobot_guard_test(test_sim LIBS cobot_guard::sim cobot_guard::perception)
 cobot_guard_test(test_scenario LIBS cobot_guard::config nlohmann_json::nlohmann_json)
-cobot_guard_test(test_cycle_allocation LIBS cobot_guard::perception cobot_guard::safety)
+cobot_guard_test(test_cycle_allocation LIBS cobot_guard::monitor)
 target_link_libraries(test_cycle_allocation PRIVATE cobot_guard_allocation_counter)
 cobot_guard_test(test_transport LIBS cobot_guard::transport)
 cobot_guard_test(test_serve LIBS cobot_guard::transport cobot_guard::config cobot_guard::perception)

@@ -1,61 +1,170 @@
-// The per-joint-state cycle allocates nothing: the direct distance channel, FCL's distance over
-// the OctoMap (with FCL's own GJK, GST_INDEP: the libccd solver allocates two GJK objects per
-// octree leaf it visits) and the SSM law, on a built map.
+// The per-joint-state cycle allocates nothing: exactly what `serve` runs for each joint state
+// (monitor_take_joint_state, monitor_refresh, monitor_evaluate with both distance channels,
+// FCL with its own GJK, the law at every link and body region, the modes, the hand-guiding
+// step, monitor_command), on the bundled cells, counted at operator new and malloc (Eigen
+// allocates through malloc). In the sanitizer build (EIGEN_RUNTIME_NO_MALLOC, assertions on),
+// the same cycles also run under Eigen::internal::set_is_malloc_allowed(false).
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include <cmath>
+#include <string>
+#include <vector>
 
-#include "perception/human_map.hpp"
-#include "safety/ssm.hpp"
+#include "monitor/monitor.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/synthetic_cloud.hpp"
+#include "support/test_support.hpp"
 
 namespace cg = cobot_guard;
 
-TEST(Cycle, DirectChannelAndSsmDoNotAllocate) {
-  cg::PerceptionParams p;
-  p.voxel_size_m = 0.04;
-  p.monitored_min_W = Eigen::Vector3d(-3, -3, -3);
-  p.monitored_max_W = Eigen::Vector3d(3, 3, 3);
-  p.max_non_finite_fraction = 1.0;
-  p.max_points = 10000;
-  p.channel_tolerance_m = 0.01;
-  cg::HumanMap map(p);
-  cg::DecodedCloud d;
-  d.p_S.reserve(1000);
-  d.label.reserve(1000);
-  for (int k = 0; k < 500; ++k) {
-    d.p_S.emplace_back(1.0f + 0.01f * static_cast<float>(k % 20),
-                       0.02f * static_cast<float>(k / 20), 1.0f);
-    d.label.push_back(5);
-  }
-  cg::SceneW scene;
-  scene.floor_z_m = -10;
-  const std::array<cg::CapsuleB, 2> robot{
-      cg::CapsuleB{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 0.5), 0.05, 1},
-      cg::CapsuleB{Eigen::Vector3d(0, 0, 0.5), Eigen::Vector3d(0.4, 0, 0.5), 0.04, 2}};
-  map.build(d, Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity(), scene, robot);
-  cg::SsmParams ssm;
-  ssm.human_speed_m_per_s = 1.6;
-  ssm.human_speed_close_m_per_s = 2.0;
-  ssm.close_distance_m = 0.5;
-  ssm.human_speed_floor_m_per_s = 0.8;
-  ssm.reaction_time_s = 0.1;
-  ssm.stopping.deceleration_m_per_s2 = 2.5;
-  const long before = cg::test::allocation_count();
-  const cg::MapDistance direct = map.distance_direct(robot);
-  cg::SsmInputs in;
-  in.distance_m = direct.distance_m;
-  in.v_R_nominal_m_per_s = 0.5;
-  const cg::SsmVerdict v = cg::ssm_scale(ssm, in);
-  EXPECT_EQ(cg::test::allocation_count() - before, 0);
-  EXPECT_TRUE(direct.valid);
-  EXPECT_GT(v.alpha, 0.0);
-  const long before_fcl = cg::test::allocation_count();
-  const cg::MapDistance fcl = map.distance_fcl(robot);
-  EXPECT_EQ(cg::test::allocation_count() - before_fcl, 0) << "FCL's distance call allocated";
-  EXPECT_TRUE(fcl.valid);
-  EXPECT_NEAR(fcl.distance_m, direct.distance_m, 1e-4);
+namespace {
+
+constexpr std::int64_t kT0 = 5'000'000'000;
+constexpr std::int64_t kPeriod = 2'000'000;  // 500 Hz driver
+
+/// The monitor's own clock in these cycles: the cycle's start plus 0.1 ms of work.
+std::int64_t g_cycle_start_ns = 0;
+std::int64_t test_clock_ns() noexcept {
+  return g_cycle_start_ns + 100'000;
 }
+
+cg::JointStateSample joint_state(const cg::RobotModel& robot, const std::vector<double>& q,
+                                 double qd1, std::int64_t stamp_ns) {
+  cg::JointStateSample s;
+  s.stamp_ns = stamp_ns;
+  s.name_count = s.position_count = s.velocity_count = robot.dof();
+  for (std::size_t i = 0; i < robot.dof(); ++i) {
+    s.name[i] = robot.joints[i].name;
+    s.position[i] = q[i];
+    s.velocity[i] = i == 0 ? qd1 : 0.0;
+  }
+  return s;
+}
+
+struct Fixture {
+  explicit Fixture(const std::string& cell_file)
+      : model(cg::load_cell(cg::test::source_path(cell_file))), data(model) {}
+  cg::MonitorModel model;
+  cg::MonitorData data;
+};
+
+/// Runs `cycles` joint-state cycles after a warm-up and returns the allocations they made;
+/// every one of them must take the law's whole path (a person in view, distances computed).
+long count_cycles(Fixture& f, const std::vector<double>& q0, int cycles, bool guiding,
+                  double person_x_m = 0.85, double qd1 = 0.2) {
+  const cg::CellConfig& cell = f.model.cell;
+  cg::WrenchSample wrench;
+  wrench.frame_id = cell.hand_guiding.wrench_frame;
+  std::int64_t t = kT0;
+  std::vector<double> q = q0;
+  // Warm-up: 0.7 s of joint states at 500 Hz and clouds at 30 Hz, long enough for the start-up
+  // protective stop to end (resume hold 0.5 s). A person (1.75 m cylinder) stands beyond the
+  // table's edge (x 0.6 m) in the camera's view, moving 1 mm per frame (a frame identical to
+  // the previous is a frozen camera).
+  int frame = 0;
+  for (std::int64_t k = 0; k <= 350; ++k, t += kPeriod) {
+    cg::monitor_take_joint_state(f.model, f.data, joint_state(cell.robot, q, 0.0, t), t);
+    if (k % 17 == 0) {
+      const Eigen::Vector3d person(person_x_m + 0.001 * frame++, 0.0, 0.0);
+      cg::monitor_take_cloud(f.model, f.data,
+                             cg::bench::depth_cloud(cell.sensors.at(0), 160, 120, person), t);
+    }
+    if (guiding) {
+      cg::monitor_take_enable(f.data, true, t);
+      cg::monitor_take_wrench(f.model, f.data, wrench, t);
+    }
+    cg::monitor_refresh(f.model, f.data, t);
+    (void)cg::monitor_evaluate(f.model, f.data, {t, nullptr});
+    (void)cg::monitor_command(f.model, f.data);
+  }
+  EXPECT_TRUE(std::isfinite(f.data.status.min_distance_m)) << f.data.status.fault_reason;
+  // The samples of the counted cycles, made beforehand (the driver's, not the monitor's).
+  std::vector<cg::JointStateSample> samples;
+  for (int k = 1; k <= cycles; ++k) {
+    q[0] += qd1 * 0.002;
+    samples.push_back(joint_state(cell.robot, q, qd1, t + (k - 1) * kPeriod));
+  }
+  int law_cycles = 0;
+  const long before = cg::test::allocation_count();
+  for (const cg::JointStateSample& s : samples) {
+    t = s.stamp_ns;
+    cg::monitor_take_joint_state(f.model, f.data, s, t);
+    if (guiding)
+      cg::monitor_take_wrench(f.model, f.data, wrench, t);
+    cg::monitor_refresh(f.model, f.data, t);
+    g_cycle_start_ns = t;
+    const cg::MonitorOutput out = cg::monitor_evaluate(f.model, f.data, {t, &test_clock_ns});
+    (void)cg::monitor_command(f.model, f.data);
+    law_cycles += std::isfinite(f.data.status.min_distance_m) && out.mode != cg::Mode::kFaultStop;
+  }
+  const long allocations = cg::test::allocation_count() - before;
+  EXPECT_EQ(law_cycles, cycles) << "a cycle left the law's path: " << f.data.status.fault_reason;
+  return allocations;
+}
+
+const std::vector<double> kUr5eQ{0.0, -1.2, 1.5, -1.9, -1.57, 0.0};
+
+}  // namespace
+
+TEST(Cycle, CountsMallocOutsideAsan) {
+  // The counter itself: a malloc is counted wherever it claims to count them.
+  const long before = cg::test::allocation_count();
+  void* volatile p = std::malloc(64);
+  std::free(p);
+  const long seen = cg::test::allocation_count() - before;
+  EXPECT_EQ(seen, cg::test::counts_malloc() ? 1 : 0);
+  const long before_new = cg::test::allocation_count();
+  int* volatile p_int = new int(3);
+  delete p_int;
+  EXPECT_EQ(cg::test::allocation_count() - before_new, 1);
+}
+
+TEST(Cycle, SsmCellJointStateCycleDoesNotAllocate) {
+  Fixture f("config/cells/default.yaml");
+  EXPECT_EQ(count_cycles(f, kUr5eQ, 40, false), 0);
+  EXPECT_EQ(f.data.status.limiting_rule, "ssm");
+}
+
+TEST(Cycle, SsmPflCellJointStateCycleDoesNotAllocate) {
+  // Every body region a slot of its own at every link: the per-region pass and reflected masses.
+  Fixture f("config/cells/collaborative.yaml");
+  ASSERT_GT(f.model.region_slots, 1u);
+  EXPECT_EQ(count_cycles(f, kUr5eQ, 40, false), 0);
+}
+
+TEST(Cycle, HandGuidingCycleDoesNotAllocate) {
+  Fixture f("config/cells/hand_guiding.yaml");
+  ASSERT_TRUE(f.model.cell.hand_guiding.configured);
+  const std::vector<double> panda_q{0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8};
+  // The person farther off and the robot at rest (nobody pushes): the guided motion is allowed
+  // (a stop would skip the guiding step).
+  EXPECT_EQ(count_cycles(f, panda_q, 40, true, 1.6, 0.0), 0);
+  EXPECT_EQ(f.data.status.mode, cg::Mode::kHandGuiding)
+      << f.data.status.fault_reason << " D " << f.data.status.min_distance_m << " S_p "
+      << f.data.status.protective_distance_m;
+}
+
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+TEST(Cycle, EigenMallocForbiddenInTheCycle) {
+  // Eigen asserts (aborts) on any heap allocation while forbidden.
+  Fixture ssm("config/cells/collaborative.yaml");
+  Fixture hg("config/cells/hand_guiding.yaml");
+  const std::vector<double> panda_q{0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8};
+  // Warm-ups run inside count_cycles before the counted cycles; forbid from the first
+  // counted cycle on by running a first batch allowed, then a second batch forbidden.
+  (void)count_cycles(ssm, kUr5eQ, 2, false);
+  (void)count_cycles(hg, panda_q, 2, true, 1.6, 0.0);
+  Eigen::internal::set_is_malloc_allowed(false);
+  const std::int64_t t = ssm.data.last_eval_ns + kPeriod;
+  cg::monitor_take_joint_state(ssm.model, ssm.data,
+                               joint_state(ssm.model.cell.robot, kUr5eQ, 0.2, t), t);
+  (void)cg::monitor_evaluate(ssm.model, ssm.data, {t, nullptr});
+  const std::int64_t th = hg.data.last_eval_ns + kPeriod;
+  cg::monitor_take_joint_state(hg.model, hg.data,
+                               joint_state(hg.model.cell.robot, panda_q, 0.2, th), th);
+  (void)cg::monitor_evaluate(hg.model, hg.data, {th, nullptr});
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_TRUE(std::isfinite(ssm.data.status.min_distance_m)) << ssm.data.status.fault_reason;
+}
+#endif

@@ -91,7 +91,7 @@ std::span<const Voxel> HumanMap::voxels() const noexcept {
 
 MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_WS,
                          const Eigen::Isometry3d& X_WB, const SceneW& scene,
-                         std::span<const CapsuleB> robot, const ZoneB* excluded) noexcept {
+                         std::span<const CapsuleB> robot, const ZoneB* excluded) {
   Impl& m = *impl_;
   const PerceptionParams& p = m.params;
   MapStats s;

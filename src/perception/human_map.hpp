@@ -106,10 +106,10 @@ class HumanMap {
 
   /// Rebuilds the map from a decoded cloud. X_WS: sensor in the cell frame; X_WB: robot base.
   /// Points inside `excluded` (when given) are left out: during hand guiding, the operator's
-  /// own hands at the handle.
+  /// own hands at the handle. OctoMap allocates its nodes here and may throw (std::bad_alloc).
   MapStats build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_WS,
                  const Eigen::Isometry3d& X_WB, const SceneW& scene,
-                 std::span<const CapsuleB> robot, const ZoneB* excluded = nullptr) noexcept;
+                 std::span<const CapsuleB> robot, const ZoneB* excluded = nullptr);
 
   [[nodiscard]] std::span<const Voxel> voxels() const noexcept;
 

@@ -57,7 +57,7 @@ void add(std::string& reason, const char* text) noexcept {
   reason += text;
 }
 
-void add_joint(std::string& reason, const char* text, const std::string& joint) noexcept {
+void add_joint(std::string& reason, const char* text, const char* joint) noexcept {
   add(reason, text);
   reason += joint;
 }
@@ -82,8 +82,10 @@ bool inputs_healthy(const RobotModel& model, const InputHealthLimits& limits,
   } else if (in.now_ns - in.joint_state_rx_ns > limits.joint_state_timeout_ns) {
     add_age(reason, "joint states stale (last received ", in.now_ns - in.joint_state_rx_ns);
   } else {
-    const std::string& joint =
-        in.joint_state.joint < model.dof() ? model.joints[in.joint_state.joint].name : "";
+    // The name is referred to, never copied (a ternary with "" would make a std::string
+    // temporary on every healthy cycle).
+    const char* joint =
+        in.joint_state.joint < model.dof() ? model.joints[in.joint_state.joint].name.c_str() : "";
     switch (in.joint_state.fault) {
       case JointStateFault::kNone:
         break;

@@ -1,7 +1,8 @@
 #pragma once
-/// The monitor service: reads /joint_states and /human/points, evaluates the safety laws and
-/// publishes /safety/speed_scaling and /safety/status. Plumbing only: the laws live in
-/// safety/, perception/ and model/.
+/// The monitor service: takes /joint_states, /human/points, /safety/reset, /ft_sensor/wrench
+/// and /hand_guiding/enable off DDS, runs the monitor law (src/monitor) and publishes
+/// /safety/speed_scaling, /safety/status and /hand_guiding/joint_velocity_cmd. Plumbing only:
+/// DDS, the waitset and the clock.
 
 #include <atomic>
 #include <cstdint>
@@ -17,7 +18,7 @@ struct ServiceOptions {
   std::filesystem::path dds_config;  ///< Cyclone XML; empty: Cyclone defaults
   /// Longest gap between two publications of the outputs [ns]; also the offered deadline is
   /// twice this, and the liveliness lease four times.
-  std::int64_t heartbeat_ns = 20'000'000;
+  std::int64_t heartbeat_ns = 20'000'000;  // topics::kDefaultHeartbeatNs
   /// Follow simulated time on /clock (ROS's use_sim_time): every timeout and the heartbeat
   /// count simulated time, stamps are simulated, and every input taken is answered with a
   /// status whose `inputs_taken` counts it, so a player can run in lockstep. Off: every timeout
@@ -36,8 +37,9 @@ struct ServiceCounters {
 
 class Service {
  public:
-  /// Creates every DDS entity; throws transport::DdsError when that fails.
-  Service(const CellConfig& cell, const ServiceOptions& options);
+  /// Takes its own copy of the cell and creates every DDS entity; throws transport::DdsError
+  /// when that fails.
+  Service(CellConfig cell, const ServiceOptions& options);
   ~Service();
   Service(const Service&) = delete;
   Service& operator=(const Service&) = delete;

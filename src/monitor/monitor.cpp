@@ -1,0 +1,635 @@
+#include "monitor/monitor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "core/clock.hpp"
+#include "perception/cloud_layout.hpp"
+#include "safety/pfl.hpp"
+
+namespace cobot_guard {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::array<double, 3> arr(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+
+/// 64-bit FNV-1a over 8-byte words (and the tail bytes): cheap enough for a 5 MB cloud.
+std::uint64_t fingerprint(const std::vector<std::uint8_t>& data) noexcept {
+  std::uint64_t h = 1469598103934665603ull;
+  std::size_t i = 0;
+  for (; i + 8 <= data.size(); i += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, data.data() + i, 8);
+    h = (h ^ w) * 1099511628211ull;
+  }
+  for (; i < data.size(); ++i)
+    h = (h ^ data[i]) * 1099511628211ull;
+  return h ^ data.size();
+}
+
+/// Appends a reason to the status's, `; ` between reasons (the buffer is reserved).
+void add_reason(SafetyStatusSample& status, const char* why) noexcept {
+  if (!status.fault_reason.empty())
+    status.fault_reason += "; ";
+  status.fault_reason += why;
+}
+
+/// The robot's capsules in B at joint positions q (forward kinematics into `fk`).
+void place_capsules(const RobotModel& robot, std::span<const double> q_at, RobotData& fk,
+                    std::vector<CapsuleB>& out) noexcept {
+  forward_kinematics(robot, fk, q_at);
+  out.clear();  // capacity reserved for every capsule: no allocation
+  for (std::size_t i = 0; i < robot.dof(); ++i) {
+    for (const Capsule& c : robot.links[i].capsules) {
+      CapsuleB b;
+      b.a = fk.X_BL[i + 1] * c.p_LA;
+      b.b = fk.X_BL[i + 1] * c.p_LB;
+      b.radius_m = c.radius_m;
+      b.link = static_cast<std::uint16_t>(i + 1);
+      out.push_back(b);
+    }
+  }
+}
+
+/// Capsule i's pairs, one per region slot.
+std::span<const MapDistance> row_of(const MonitorModel& model, const MonitorData& data,
+                                    std::size_t i) noexcept {
+  return {data.region_pairs.data() + i * model.region_slots, model.region_slots};
+}
+
+void build_map(const MonitorModel& model, MonitorData& data, const PointCloudSample& cloud,
+               const SensorConfig& sensor) {
+  const CellConfig& cell = model.cell;
+  // The robot's own points are removed where the robot was when the frame was taken: the
+  // joint states around the cloud's stamp, interpolated (docs/architecture.md).
+  const std::span<double> qc(data.q_cloud.data(), cell.robot.dof());
+  const bool placed = data.history.at(cloud.stamp_ns, qc);
+  if (placed)
+    place_capsules(cell.robot, qc, data.cloud_robot, data.cloud_capsules);
+  const std::vector<CapsuleB>& robot_then = placed ? data.cloud_capsules : data.capsules;
+  // While the enable is held the operator's hands at the handle are not a person to keep
+  // away from: points within operator_zone_radius_m of the tool centre point are left out.
+  const ZoneB zone{(placed ? data.cloud_robot : data.robot).X_BT.translation(),
+                   cell.hand_guiding.operator_zone_radius_m};
+  data.map.build(data.decoded, sensor.X_WS, cell.X_WB, model.scene, robot_then,
+                 data.guiding_wanted ? &zone : nullptr);
+  if (!cell.safety.unlabelled.bands.empty()) {
+    // The cell's rule for unlabelled points: the band of the voxel's whole height range above
+    // the floor (a voxel across a band boundary stays unknown, the most restrictive).
+    const double extent_per_half = cell.X_WB.linear().row(2).cwiseAbs().sum();
+    data.map.label_unlabelled([&](const Eigen::Vector3d& c_B, double half_m) {
+      const double z = (cell.X_WB * c_B).z() - cell.floor_z_m;
+      const double e = half_m * extent_per_half;
+      return unlabelled_region(cell.safety.unlabelled, z - e, z + e);
+    });
+  }
+  if (cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured) {
+    // The frame's own stamp (acquisition), not its reception: the fit needs the times the
+    // frames were taken; bogus stamps (all equal) make the estimate unknown.
+    data.tracker.add_frame(cloud.stamp_ns, data.map.voxels());
+    data.human_speed = data.tracker.estimate(data.capsules);
+  }
+}
+
+bool check_guiding_inputs(const MonitorModel& model, MonitorData& data, std::int64_t now) noexcept {
+  const char* why = nullptr;
+  if (data.wrench_rx_ns < 0 || now - data.wrench_rx_ns > model.wrench_timeout_ns) {
+    why = "hand guiding: no fresh /ft_sensor/wrench (older than timeouts.wrench_s)";
+  } else if (!data.wrench_frame_ok) {
+    why = "hand guiding: /ft_sensor/wrench frame_id is not the cell's wrench_frame";
+  } else {
+    const WrenchFault f = check_wrench(model.cell.hand_guiding.params.wrench, data.wrench_S);
+    if (f == WrenchFault::kNonFinite)
+      why = "hand guiding: /ft_sensor/wrench has a non-finite value";
+    else if (f == WrenchFault::kImplausible)
+      why = "hand guiding: /ft_sensor/wrench beyond plausible.max_force_n or max_torque_n_m";
+  }
+  if (why == nullptr)
+    return true;
+  add_reason(data.status, why);
+  return false;
+}
+
+/// The hand-guiding step after the mode is decided. `stop_reason_given`: the status already
+/// names a hand-guiding problem.
+void guide(const MonitorModel& model, MonitorData& data, bool may_move,
+           bool stop_reason_given) noexcept {
+  const CellConfig& cell = model.cell;
+  const std::size_t n = cell.robot.dof();
+  const bool guide_now = data.guiding_wanted && !data.guiding_blocked && may_move;
+  if (!guide_now) {
+    if (data.guiding_active) {
+      // Released, stale or stopped: zero at once; the admittance state goes with it, so the
+      // next guiding starts from rest (no jump). A stop while the enable is still held needs
+      // a release first, so the sensor is never tared while the operator pushes.
+      hand_guiding_stop(data.guiding);
+      data.guiding_active = false;
+      data.send_zero_command = true;
+      if (data.guiding_wanted)
+        data.guiding_blocked = true;
+    }
+    if (data.guiding_blocked && data.guiding_wanted && !stop_reason_given)
+      add_reason(data.status, "hand guiding stopped: release the enabling device to re-arm");
+    return;
+  }
+  // The admittance steps once per joint state (its control period), and guiding starts on
+  // one; an enable or heartbeat cycle in between keeps the last command (the joint-state
+  // timeout stops it if they stay away).
+  if (!data.new_joint_state) {
+    if (data.guiding_active)
+      data.status.mode = Mode::kHandGuiding;
+    return;
+  }
+  if (!data.guiding_active) {
+    hand_guiding_start(model.guiding, data.guiding, cell.robot, data.robot, data.wrench_S);
+    data.guiding_active = true;
+  }
+  const HandGuidingStep step = hand_guiding_step(
+      model.guiding, data.guiding, cell.robot, data.robot, data.dyn,
+      std::span<const double>(data.q.data(), n), data.wrench_S, data.status.speed_scaling);
+  if (!step.ok) {
+    hand_guiding_stop(data.guiding);
+    data.guiding_active = false;
+    data.guiding_blocked = true;
+    data.send_zero_command = true;
+    data.status.speed_scaling = 0.0;
+    data.status.mode = Mode::kFaultStop;
+    add_reason(data.status, "hand guiding: inverse kinematics failed (non-finite)");
+    return;
+  }
+  data.status.mode = Mode::kHandGuiding;
+  for (std::size_t i = 0; i < n; ++i)
+    data.command[i] = data.guiding.qd_cmd[i];
+  data.send_zero_command = false;
+}
+
+}  // namespace
+
+const char* limiting_rule_name(LimitingRule rule) noexcept {
+  switch (rule) {
+    case LimitingRule::kInputHealth:
+      return "input_health";
+    case LimitingRule::kSsm:
+      return "ssm";
+    case LimitingRule::kPfl:
+      return "pfl";
+  }
+  return "input_health";
+}
+
+MonitorModel::MonitorModel(CellConfig cell_config) : cell(std::move(cell_config)) {
+  limits.joint_state_timeout_ns = seconds_to_ns(cell.safety.timeouts.joint_state_s);
+  limits.human_points_timeout_ns = seconds_to_ns(cell.safety.timeouts.human_points_s);
+  modes = ModeParams{seconds_to_ns(cell.safety.resume.hold_s), cell.safety.resume.margin_m};
+  scene.floor_z_m = cell.floor_z_m;
+  for (const BoxConfig& b : cell.boxes)
+    scene.boxes.emplace_back(b.center_m - 0.5 * b.size_m, b.center_m + 0.5 * b.size_m);
+  for (const LinkModel& l : cell.robot.links) {
+    capsule_count += l.capsules.size();
+    moving_mass_kg += l.inertia.mass_kg;
+  }
+  region_slot.fill(0);
+  if (cell.safety.collaboration != Collaboration::kSsm) {
+    for (const BodyRegion& r : cell.safety.body_regions) {
+      if (r.id != 0 && region_slots < 256)
+        region_slot[r.id] = static_cast<std::uint8_t>(region_slots++);
+    }
+  }
+  region_index.fill(-1);
+  for (std::size_t k = 0; k < cell.safety.body_regions.size(); ++k)
+    region_index[cell.safety.body_regions[k].id] = static_cast<std::int16_t>(k);
+  if (cell.hand_guiding.configured) {
+    guiding = make_hand_guiding(cell.hand_guiding.params);
+    enable_timeout_ns = seconds_to_ns(cell.hand_guiding.enable_timeout_s);
+    wrench_timeout_ns = seconds_to_ns(cell.hand_guiding.wrench_timeout_s);
+  }
+}
+
+MonitorData::MonitorData(const MonitorModel& model)
+    : map(model.cell.perception),
+      tracker(HumanSpeedParams{model.cell.safety.ssm.tracking.window_frames,
+                               model.cell.safety.ssm.tracking.confidence_k,
+                               model.cell.safety.ssm.tracking.max_gap_s},
+              kMaxTrackedVoxels),
+      modes(model.modes) {
+  const std::size_t count = model.capsule_count;
+  capsules.reserve(count);
+  cloud_capsules.reserve(count);
+  region_pairs.resize(count * model.region_slots);
+  fcl_bounds.resize(count);
+  fcl_each.resize(count);
+  nearest.resize(count);
+  decoded.p_S.reserve(model.cell.perception.max_points);
+  decoded.label.reserve(model.cell.perception.max_points);
+  status.fault_reason.reserve(1024);
+  status.limiting_link.reserve(64);
+  status.limiting_rule.reserve(32);
+}
+
+double nominal_speed(double measured_m_per_s, double last_scale, bool measured,
+                     double bound_m_per_s) noexcept {
+  return measured && last_scale >= kMinScaleForNominal
+             ? std::max(0.0, measured_m_per_s) / last_scale
+             : bound_m_per_s;
+}
+
+double limited_scale(double allowed, double last_scale, double dt_s, bool moving) noexcept {
+  if (!moving)
+    return 0.0;
+  const double rise_cap = last_scale + kScaleRisePerS * std::clamp(dt_s, 0.0, 0.1);
+  return std::min(std::clamp(allowed, 0.0, 1.0), rise_cap);
+}
+
+void monitor_take_joint_state(const MonitorModel& model, MonitorData& data,
+                              const JointStateSample& sample, std::int64_t now_ns) noexcept {
+  const std::size_t n = model.cell.robot.dof();
+  data.new_joint_state = true;
+  data.health.joint_state_rx_ns = now_ns;
+  data.health.joint_state = validate_joint_state(
+      model.cell.robot, sample, std::span(data.q.data(), n), std::span(data.qd.data(), n));
+  if (data.health.joint_state.fault == JointStateFault::kNone &&
+      sample.stamp_ns < data.last_joint_stamp_ns) {
+    data.health.joint_state.fault = JointStateFault::kOutOfOrder;
+  }
+  data.last_joint_stamp_ns = std::max(data.last_joint_stamp_ns, sample.stamp_ns);
+  if (data.health.joint_state.fault == JointStateFault::kNone) {
+    place_capsules(model.cell.robot, std::span<const double>(data.q.data(), n), data.robot,
+                   data.capsules);
+    data.history.push(sample.stamp_ns, std::span<const double>(data.q.data(), n));
+  }
+}
+
+void monitor_take_cloud(const MonitorModel& model, MonitorData& data, const PointCloudSample& cloud,
+                        std::int64_t now_ns) noexcept {
+  // A frozen sensor re-sends the same image with new stamps: identical bytes do not count as
+  // fresh data (a real depth image is never bit-identical to the previous one: range noise).
+  const std::uint64_t hash = fingerprint(cloud.data);
+  if (hash == data.last_cloud_hash && !cloud.data.empty())
+    return;
+  data.last_cloud_hash = hash;
+  data.cloud_rx_ns = now_ns;
+  data.health.human_points_rx_ns = now_ns;
+  data.health.human_points_valid = false;
+  data.human_speed = HumanSpeedEstimate{};
+  const CloudLayoutCheck layout = check_cloud_layout(cloud);
+  if (!layout.ok) {
+    data.tracker.clear();
+    data.health.human_points_error = layout.error;
+    return;
+  }
+  const SensorConfig* sensor = nullptr;
+  for (const SensorConfig& s : model.cell.sensors) {
+    if (s.name == cloud.frame_id)
+      sensor = &s;
+  }
+  if (sensor == nullptr) {
+    data.tracker.clear();
+    data.health.human_points_error = "frame_id names no sensor of the cell";
+    return;
+  }
+  const CloudDecodeCheck d = decode_cloud(
+      cloud, layout.layout, model.cell.perception.max_non_finite_fraction, data.decoded);
+  if (!d.ok) {
+    data.tracker.clear();
+    data.health.human_points_error = d.error;
+    return;
+  }
+  try {
+    build_map(model, data, cloud, *sensor);
+  } catch (...) {
+    // OctoMap allocates its nodes: out of memory (or any error there) is no map, so a stop.
+    data.tracker.clear();
+    data.health.human_points_error = "internal error while building the map";
+    return;
+  }
+  data.health.human_points_valid = true;
+  data.health.human_points_error = "";
+}
+
+void monitor_take_reset(MonitorData& data, bool reset) noexcept {
+  if (reset)
+    data.reset_requested = true;
+}
+
+void monitor_take_wrench(const MonitorModel& model, MonitorData& data, const WrenchSample& sample,
+                         std::int64_t now_ns) noexcept {
+  data.wrench_S = {Eigen::Vector3d(sample.force_n.data()),
+                   Eigen::Vector3d(sample.torque_n_m.data())};
+  data.wrench_frame_ok = sample.frame_id == model.cell.hand_guiding.wrench_frame;
+  data.wrench_rx_ns = now_ns;
+}
+
+void monitor_take_enable(MonitorData& data, bool pressed, std::int64_t now_ns) noexcept {
+  data.new_enable = true;
+  data.enable_pressed = pressed;
+  data.enable_rx_ns = now_ns;
+}
+
+void monitor_refresh(const MonitorModel& model, MonitorData& data, std::int64_t now_ns) noexcept {
+  const bool fresh =
+      data.enable_rx_ns >= 0 && now_ns - data.enable_rx_ns <= model.enable_timeout_ns;
+  data.guiding_wanted = model.cell.hand_guiding.configured && data.enable_pressed && fresh;
+  if (!data.guiding_wanted)
+    data.guiding_blocked = false;  // a release (or a stale enable) re-arms
+}
+
+PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
+                                 const MapDistance& pair, double D_pair, bool measured_nominal,
+                                 double v_tool_nominal, double monitor_latency_s,
+                                 double beat) noexcept {
+  const CellConfig& cell = model.cell;
+  const std::size_t n = cell.robot.dof();
+  PairJudgement j;
+  j.link = pair.link;
+  // v_R: speed of the pair's robot point towards its human point, from the Jacobian there.
+  point_jacobian(cell.robot, data.robot, pair.link, pair.p_robot_B, data.dyn.J);
+  const Eigen::Vector3d gap = pair.p_human_B - pair.p_robot_B;
+  const double gap_norm = gap.norm();
+  const Eigen::Vector3d u =
+      gap_norm > 1e-9 ? Eigen::Vector3d(gap / gap_norm) : Eigen::Vector3d::UnitX();
+  double v_bound = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double along = u.dot(data.dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(k)));
+    j.v_measured += along * data.qd[k];
+    v_bound += std::abs(along) * cell.robot.joints[k].velocity_max;
+  }
+  if (gap_norm <= 1e-9)
+    j.v_measured = std::abs(j.v_measured);  // in contact: any direction
+  const double v_nominal = nominal_speed(j.v_measured, data.last_scale, measured_nominal, v_bound);
+  // PFL terms: the body region from the cloud's labels or the cell's rule for unlabelled
+  // points (applied to the map); unknown (0, or a label the cell does not define): the most
+  // restrictive, no transient contact allowed.
+  j.region = pair.region;
+  const std::int16_t k_region = model.region_index[j.region];
+  const BodyRegion* region =
+      k_region >= 0 ? &cell.safety.body_regions[static_cast<std::size_t>(k_region)] : nullptr;
+  // data.dyn.J is still this pair's Jacobian; B(q) was factored once for the cycle.
+  j.m_reflected = reflected_mass(data.B_llt, data.dyn.J, u);
+  j.m_iso = iso_effective_mass(model.moving_mass_kg, cell.robot.payload_kg);
+  const double m_R =
+      cell.safety.pfl_robot_mass == PflRobotMass::kReflected ? j.m_reflected : j.m_iso;
+  j.v_rel_max = region != nullptr
+                    ? permitted_contact_speed(*region, m_R, cell.safety.tool_contact_area_m2)
+                    : 0.0;
+  SsmInputs& in = j.in;
+  in.distance_m = D_pair;
+  in.v_R_nominal_m_per_s = v_nominal;
+  in.v_tool_nominal_m_per_s = v_tool_nominal;
+  // Measured v_H when the cell asks for it and the tracker knows it (the law keeps it at or
+  // above the floor); otherwise the ISO 13855 constants.
+  const HumanSpeedEstimate& h = data.human_speed;
+  if (h.known)
+    in.v_H_m_per_s = std::max(0.0, h.upper_m_per_s);
+  // The robot's own share of the permitted contact speed: v_rel,max less the human's measured
+  // speed towards it, its upper bound (a faster human leaves the robot less).
+  const double v_robot_allowed = allowed_robot_speed(j.v_rel_max, h.known ? h.upper_m_per_s : -1.0);
+  if (cell.safety.collaboration != Collaboration::kSsm)
+    in.v_allowed_m_per_s = v_robot_allowed;
+  in.monitor_latency_s = monitor_latency_s;
+  if (cell.safety.collaboration != Collaboration::kPfl && beat <= 1.0 &&
+      ssm_permits(cell.safety.ssm, in, beat)) {
+    j.cannot_bind = true;
+    return j;
+  }
+  j.v = ssm_scale(cell.safety.ssm, in);
+  if (cell.safety.collaboration == Collaboration::kPfl) {
+    // PFL alone: no separation is kept; the speed at the pair stays within v_rel,max of its
+    // body region.
+    j.v.alpha = v_nominal > 0.0 ? std::min(1.0, v_robot_allowed / v_nominal) : 1.0;
+    j.v.violated = j.v.alpha <= 0.0 && v_nominal > 0.0;
+    j.v.contact_speed_binding = true;
+  }
+  return j;
+}
+
+namespace {
+
+/// Both distance channels, the law at every pair, the verdict into `mi` and the status.
+void evaluate_separation(const MonitorModel& model, MonitorData& data, const MonitorClock& clock,
+                         ModeInputs& mi) noexcept {
+  const CellConfig& cell = model.cell;
+  const std::size_t n = cell.robot.dof();
+  SafetyStatusSample& status = data.status;
+  const double tol = cell.perception.channel_tolerance_m;
+  // Channel B per capsule and region slot (the law runs at every link and, with PFL, every
+  // body region); its minimum is the channel's result, valid only if every capsule has a pair.
+  data.map.distance_direct_by_region(data.capsules, model.region_slot, model.region_slots,
+                                     data.region_pairs);
+  MapDistance direct;
+  direct.empty = data.map.voxels().empty();
+  direct.distance_m = kInf;
+  bool direct_valid = true;
+  for (std::size_t i = 0; i < data.capsules.size(); ++i) {
+    data.nearest[i] = nearest_slot(row_of(model, data, i));
+    const MapDistance& pair = row_of(model, data, i)[data.nearest[i]];
+    direct_valid = direct_valid && pair.valid;
+    if (pair.valid && pair.distance_m < direct.distance_m)
+      direct = pair;
+    // FCL searches each capsule below channel B's distance plus twice the tolerance: a voxel
+    // channel B missed is still found, and a channel B too near disagrees by the margin.
+    data.fcl_bounds[i] = pair.valid ? pair.distance_m + 2.0 * tol : kInf;
+  }
+  direct.valid = direct_valid;
+  const MapDistance fcl = data.map.distance_fcl(data.capsules, data.fcl_bounds, data.fcl_each);
+  // The law runs at every link on channel B's pair: the channels are compared link by link.
+  bool agree = true;
+  for (std::size_t i = 0; i < data.capsules.size(); ++i) {
+    const MapDistance& pair = row_of(model, data, i)[data.nearest[i]];
+    const double b = pair.valid ? pair.distance_m : kNaN, a = data.fcl_each[i];
+    agree = agree && ((std::isinf(a) && std::isinf(b)) || std::abs(a - b) <= tol);
+  }
+  if (!direct.valid || !fcl.valid) {
+    mi.fault = true;
+    status.fault_reason =
+        !fcl.valid ? "distance channel FCL failed" : "direct distance channel failed";
+  } else if (!agree) {
+    mi.fault = true;
+    status.fault_reason = "distance channels disagree beyond channel_tolerance_m";
+  }
+  const double D = std::min(direct.distance_m, fcl.distance_m);  // the smaller, always
+  status.min_distance_m = D;
+  data.rule = LimitingRule::kSsm;
+  if (direct.empty) {
+    // Nobody in the monitored volume: separation is unbounded.
+    mi.alpha = 1.0;
+    mi.restored = true;
+    status.protective_distance_m = kNaN;
+    return;
+  }
+  status.closest_point_robot_m = arr(direct.p_robot_B);
+  status.closest_point_human_m = arr(direct.p_human_B);
+  // The nominal speed while the robot runs scaled: the measured speed divided by the scale it
+  // runs at; when that scale is small or velocities are not published, a bound
+  // (conservative). docs/architecture.md.
+  const bool measured = data.health.joint_state.has_velocity;
+  const bool measured_nominal = measured && data.last_scale >= kMinScaleForNominal;
+  // The tool's speed sets the stopping time (the stopping data are the tool's): measured over
+  // the scale, or bounded by sum |J_P,j| qd_max,j and the cell's tool speed limit (the
+  // joint-limit bound alone would stop a robot at rest from ever gathering speed); hand
+  // guiding caps the tool at its own limit.
+  point_jacobian(cell.robot, data.robot, n, data.robot.X_BT.translation(), data.dyn.J);
+  Eigen::Vector3d v_tool = Eigen::Vector3d::Zero();
+  double v_tool_bound = 0.0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto col = data.dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(j));
+    v_tool += col * data.qd[j];
+    v_tool_bound += col.norm() * cell.robot.joints[j].velocity_max;
+  }
+  double v_tool_nominal =
+      nominal_speed(v_tool.norm(), data.last_scale, measured,
+                    std::min(v_tool_bound, cell.safety.ssm.max_tool_speed_m_per_s));
+  if (data.guiding_active || data.guiding_wanted)
+    v_tool_nominal = std::min(v_tool_nominal, cell.hand_guiding.params.max_linear_speed_m_per_s);
+  // Latency: the map is as old as the last cloud; add this cycle's own work (none in
+  // simulated time, where the cell waits for the monitor).
+  const double map_age_s = static_cast<double>(clock.now_ns - data.cloud_rx_ns) * 1e-9;
+  // Every link is its own constraint (a fast link a little farther away can bind before the
+  // closest one): the law at each link's closest pair, the smallest alpha wins. With PFL,
+  // every body region at every link: a chest (stricter) or a head (no contact) just behind a
+  // hand the link is nearer to still binds. B(q) built and factored once for every pair's
+  // reflected mass.
+  inertia_matrix(cell.robot, data.robot, data.dyn);
+  data.B_llt.compute(data.dyn.B);
+  PairJudgement limiting;
+  double limiting_alpha = 2.0, limiting_D = 0.0;
+  bool any_violated = false;
+  // `fcl_m`: channel A's distance for this pair's capsule when the pair is the capsule's
+  // nearest (+inf for its other regions' pairs, which channel A does not see apart).
+  const auto judge = [&](const MapDistance& pair, double fcl_m) {
+    if (!pair.valid || !std::isfinite(pair.distance_m))
+      return;
+    // Each link's nearest pair takes the smaller of both channels, as D does.
+    const double D_pair = std::min(pair.distance_m, fcl_m);
+    // A pair that allows the smallest alpha so far cannot lower it: its full verdict is not
+    // needed (at alpha 1, a nearer pair is still judged: the status names the nearest).
+    const double beat = limiting_alpha >= 1.0 && D_pair < limiting_D ? 2.0 : limiting_alpha;
+    const std::int64_t work_ns =
+        clock.read_ns != nullptr ? std::max<std::int64_t>(0, clock.read_ns() - clock.now_ns) : 0;
+    const double latency_s = map_age_s + static_cast<double>(work_ns) * 1e-9;
+    const PairJudgement j = monitor_judge_pair(model, data, pair, D_pair, measured_nominal,
+                                               v_tool_nominal, latency_s, beat);
+    if (j.cannot_bind)
+      return;
+    const double alpha = j.v.violated ? 0.0 : j.v.alpha;
+    any_violated = any_violated || j.v.violated;
+    if (alpha < limiting_alpha || (alpha == limiting_alpha && D_pair < limiting_D)) {
+      limiting = j;
+      limiting_alpha = alpha;
+      limiting_D = D_pair;
+    }
+  };
+  // Each capsule's nearest pair first (the likeliest to bind, so that most of the other
+  // regions' pairs are dismissed at the cost of one S_p), then the others.
+  for (std::size_t i = 0; i < data.capsules.size(); ++i) {
+    const std::span<const MapDistance> row = row_of(model, data, i);
+    judge(row[data.nearest[i]], data.fcl_each[i]);
+    for (std::size_t k = 0; k < row.size(); ++k) {
+      if (k != data.nearest[i])
+        judge(row[k], kInf);
+    }
+  }
+  const SsmVerdict& v = limiting.v;
+  status.body_region_id = limiting.region;
+  if (limiting.link >= 1)
+    status.limiting_link = cell.robot.links[limiting.link - 1].name;
+  status.v_rel_max_m_per_s = limiting.v_rel_max;
+  status.effective_mass_kg = limiting.m_iso;
+  status.reflected_mass_kg = limiting.m_reflected;
+  data.rule = v.contact_speed_binding ? LimitingRule::kPfl : LimitingRule::kSsm;
+  mi.alpha = limiting_alpha <= 1.0 ? limiting_alpha : 0.0;
+  mi.violated = any_violated || limiting_alpha > 1.0;
+  const double sp0 = protective_separation(cell.safety.ssm, 0.0, limiting.in).S_p();
+  mi.restored = D >= sp0 + cell.safety.resume.margin_m;
+  status.protective_distance_m = v.at_alpha.S_p();
+  status.human_speed_m_per_s = v.at_alpha.v_H;
+  status.robot_speed_m_per_s = std::max(0.0, limiting.v_measured);
+  if (mi.violated && status.fault_reason.empty())
+    status.fault_reason = "separation violated: distance below S_p at standstill";
+}
+
+}  // namespace
+
+MonitorOutput monitor_evaluate(const MonitorModel& model, MonitorData& data,
+                               const MonitorClock& clock) noexcept {
+  const CellConfig& cell = model.cell;
+  SafetyStatusSample& status = data.status;
+  const std::int64_t now = clock.now_ns;
+  data.health.now_ns = now;
+  status.fault_reason.clear();
+  status.limiting_link.clear();
+  const bool inputs_ok = inputs_healthy(cell.robot, model.limits, data.health, status.fault_reason);
+  ModeInputs mi;
+  mi.now_ns = now;
+  mi.inputs_valid = inputs_ok;
+  mi.reset_requested = data.reset_requested;
+  data.reset_requested = false;
+  status.min_distance_m = kNaN;
+  status.protective_distance_m = kNaN;
+  status.closest_point_robot_m = {kNaN, kNaN, kNaN};
+  status.closest_point_human_m = {kNaN, kNaN, kNaN};
+  status.human_speed_m_per_s = kNaN;
+  status.robot_speed_m_per_s = kNaN;
+  status.v_rel_max_m_per_s = kNaN;
+  status.effective_mass_kg = kNaN;
+  status.reflected_mass_kg = kNaN;
+  status.body_region_id = 0;
+  data.rule = LimitingRule::kInputHealth;
+  if (inputs_ok)
+    evaluate_separation(model, data, clock, mi);
+  bool guiding_reason = false;
+  if (data.guiding_wanted && !data.guiding_blocked && !check_guiding_inputs(model, data, now)) {
+    mi.fault = true;  // a bad wrench while guiding is a fault (latched, reset needed)
+    data.guiding_blocked = true;
+    guiding_reason = true;
+  }
+  status.mode = data.modes.update(mi);
+  if (data.modes.latched() && status.fault_reason.empty())
+    status.fault_reason = "fault latched: send a reset (cobot-guard reset) once inputs are valid";
+  if (status.mode == Mode::kProtectiveStop && status.fault_reason.empty())
+    status.fault_reason = "protective stop: waiting for the separation to be restored";
+  const bool moving = status.mode == Mode::kNormal || status.mode == Mode::kReduced;
+  // moveit_servo's lesson inverted: the scale is decided here, then written once. The scale
+  // falls at once but rises no faster than kScaleRisePerS: a robot follows a rising scale with
+  // its own acceleration limit, and a command it cannot follow yet would make the measured
+  // speed over the commanded scale underestimate the nominal speed (and the scale overshoot,
+  // then fall back: oscillation). Lower is never less safe.
+  const double dt_s = static_cast<double>(now - data.last_eval_ns) * 1e-9;
+  const double allowed = std::clamp(mi.alpha, 0.0, 1.0);
+  status.speed_scaling = limited_scale(mi.alpha, data.last_scale, dt_s, moving);
+  if (moving && status.speed_scaling < allowed && status.fault_reason.empty())
+    status.fault_reason = "scale ramping up (at most 2 per second)";
+  if (status.mode == Mode::kReduced && status.fault_reason.empty()) {
+    status.fault_reason = data.rule == LimitingRule::kPfl
+                              ? "reduced to the body region's permitted contact speed (PFL)"
+                              : "reduced by speed-and-separation monitoring";
+  }
+  if (data.enable_pressed && !cell.hand_guiding.configured && status.fault_reason.empty())
+    status.fault_reason = "hand guiding enable ignored: the cell has no hand_guiding section";
+  guide(model, data, moving, guiding_reason);
+  status.limiting_rule = limiting_rule_name(data.rule);
+  data.last_scale = status.speed_scaling;
+  data.last_eval_ns = now;
+  data.new_joint_state = false;
+  data.new_enable = false;
+  return {status.speed_scaling, status.mode};
+}
+
+std::span<const double> monitor_command(const MonitorModel& model, MonitorData& data) noexcept {
+  const std::size_t n = model.cell.robot.dof();
+  if (data.guiding_active)
+    return {data.command.data(), n};
+  if (data.send_zero_command) {
+    std::fill(data.command.begin(), data.command.end(), 0.0);
+    data.send_zero_command = false;
+    return {data.command.data(), n};
+  }
+  return {};
+}
+
+}  // namespace cobot_guard

@@ -1,0 +1,217 @@
+#pragma once
+/// The monitor law: everything `serve` decides, as a Model/Data pair (Pinocchio's split) and
+/// noexcept steps. No DDS, no threads, no clock of its own: the caller passes every input and
+/// the time. The service (src/service) only takes samples off DDS, calls these steps and
+/// publishes what they return; tests and benchmarks call the very same functions.
+///
+/// One cycle, as the service runs it:
+///   monitor_take_joint_state / monitor_take_cloud / monitor_take_reset / monitor_take_wrench /
+///   monitor_take_enable for each sample that arrived, then monitor_refresh, then (on a joint
+///   state, an enable sample or the heartbeat) monitor_evaluate, then monitor_command for the
+///   hand-guiding output.
+
+#include <Eigen/Cholesky>
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "config/config.hpp"
+#include "core/types.hpp"
+#include "guiding/hand_guiding.hpp"
+#include "model/dynamics.hpp"
+#include "model/joint_history.hpp"
+#include "model/robot_model.hpp"
+#include "perception/cloud_decode.hpp"
+#include "perception/human_map.hpp"
+#include "perception/human_speed.hpp"
+#include "safety/input_health.hpp"
+#include "safety/modes.hpp"
+#include "safety/ssm.hpp"
+
+namespace cobot_guard {
+
+/// Fastest rise of the published scale [1/s] (0 to 1 in 0.5 s).
+inline constexpr double kScaleRisePerS = 2.0;
+/// Below this previous scale the measured speed says nothing about the nominal speed.
+inline constexpr double kMinScaleForNominal = 0.1;
+/// Voxels per frame the human-speed tracker keeps (a person is some 500 to 2000 at 4 cm); a
+/// fuller map makes the estimate unknown, so the ISO 13855 constants apply.
+inline constexpr std::size_t kMaxTrackedVoxels = 20000;
+
+/// What bounds the scale this cycle (the status's `limiting_rule`).
+enum class LimitingRule : std::uint8_t {
+  kInputHealth,  ///< nothing computed: an input is missing, stale or invalid
+  kSsm,          ///< speed and separation
+  kPfl,          ///< the body region's permitted contact speed
+};
+
+/// The name written in the status: "input_health", "ssm", "pfl".
+[[nodiscard]] const char* limiting_rule_name(LimitingRule rule) noexcept;
+
+/// Constant description of the monitor, built once from the cell (it owns its copy).
+struct MonitorModel {
+  /// Throws std::invalid_argument when the hand-guiding parameters are rejected.
+  explicit MonitorModel(CellConfig cell_config);
+
+  CellConfig cell;
+  InputHealthLimits limits;
+  ModeParams modes;
+  SceneW scene;  ///< floor and boxes as the map's filters take them
+  std::size_t capsule_count = 0;
+  /// With PFL every body region is its own constraint at every link: one slot per configured
+  /// region, slot 0 for the unknown (unlabelled, or a label the cell does not define: the most
+  /// restrictive). Pure SSM: one slot for everybody.
+  std::array<std::uint8_t, 256> region_slot{};
+  std::size_t region_slots = 1;
+  /// Index into cell.safety.body_regions of each region id, -1 undefined.
+  std::array<std::int16_t, 256> region_index{};
+  /// M of ISO/TS 15066 A.3's m_R = M/2 + m_L: the total mass of the robot's moving links [kg].
+  double moving_mass_kg = 0.0;
+  HandGuidingModel guiding;
+  std::int64_t enable_timeout_ns = 0;
+  std::int64_t wrench_timeout_ns = 0;
+};
+
+/// The limiting robot-human pair of one cycle (the law at one link's closest point of a region).
+struct PairJudgement {
+  SsmVerdict v;
+  SsmInputs in;
+  double v_measured = 0.0;   ///< towards the human, measured [m/s]
+  double v_rel_max = 0.0;    ///< permitted relative contact speed of the region [m/s]
+  double m_iso = 0.0;        ///< ISO/TS 15066 M/2 + m_L [kg]
+  double m_reflected = 0.0;  ///< 1 / (u^T J_P B^-1 J_P^T u) [kg]
+  std::uint8_t region = 0;
+  std::uint16_t link = 0;
+  bool cannot_bind = false;  ///< allows the alpha to beat: no verdict computed
+};
+
+/// Every buffer and every state the law keeps between cycles, sized from the model.
+struct MonitorData {
+  explicit MonitorData(const MonitorModel& model);
+
+  // Inputs as last taken.
+  InputHealthInputs health;
+  std::array<double, kMaxJoints> q{};
+  std::array<double, kMaxJoints> qd{};
+  std::int64_t last_joint_stamp_ns = std::numeric_limits<std::int64_t>::min();
+  JointHistory history;  ///< recent joint states with their stamps
+  DecodedCloud decoded;
+  std::uint64_t last_cloud_hash = 0;
+  std::int64_t cloud_rx_ns = -1;
+  bool reset_requested = false;
+  bool new_joint_state = false;  ///< since the last evaluation
+
+  // Kinematics, dynamics, the map and the distance channels.
+  RobotData robot;  ///< at the newest valid joint state
+  DynamicsData dyn;
+  Eigen::LLT<MatrixXn> B_llt{MatrixXn::Identity(kMaxJoints, kMaxJoints)};  ///< this cycle's B
+  std::vector<CapsuleB> capsules;        ///< at the newest joint state (distance)
+  std::vector<CapsuleB> cloud_capsules;  ///< at the cloud's stamp (self-filter)
+  RobotData cloud_robot;
+  std::array<double, kMaxJoints> q_cloud{};
+  HumanMap map;
+  HumanSpeedTracker tracker;
+  HumanSpeedEstimate human_speed;  ///< of the latest map
+  /// Each capsule's closest pair per region slot: [capsule * region_slots + slot].
+  std::vector<MapDistance> region_pairs;
+  std::vector<double> fcl_bounds;    ///< FCL's search bound per capsule (from channel B)
+  std::vector<double> fcl_each;      ///< FCL's distance per capsule
+  std::vector<std::size_t> nearest;  ///< each capsule's nearest region slot this cycle
+
+  // Modes and the output.
+  ModeMachine modes;
+  double last_scale = 0.0;  ///< the scale of the last evaluation (the one published)
+  std::int64_t last_eval_ns = std::numeric_limits<std::int64_t>::min() / 2;
+  LimitingRule rule = LimitingRule::kInputHealth;
+  /// Everything but stamp_ns, cycle_latency_s and inputs_taken (the service's).
+  SafetyStatusSample status;
+
+  // Hand guiding (docs/architecture.md, "Hand guiding").
+  HandGuidingData guiding;
+  Wrench wrench_S;               ///< the latest /ft_sensor/wrench sample
+  bool wrench_frame_ok = false;  ///< its frame_id is the cell's wrench_frame
+  std::int64_t wrench_rx_ns = -1;
+  bool enable_pressed = false;
+  std::int64_t enable_rx_ns = -1;
+  bool new_enable = false;       ///< since the last evaluation
+  bool guiding_wanted = false;   ///< enable pressed, fresh, and the cell configures guiding
+  bool guiding_active = false;   ///< commanding motion
+  bool guiding_blocked = false;  ///< stopped while enabled: release the enable to re-arm
+  bool send_zero_command = false;
+  std::array<double, kMaxJoints> command{};
+};
+
+/// The time of a step. `now_ns` is on the caller's clock (CLOCK_MONOTONIC live, /clock in
+/// simulated time). `read_ns`, when given, reads that clock again: the law then adds its own
+/// work since `now_ns` to the reaction time. Null in simulated time (the cell waits for the
+/// monitor: its work takes no simulated time).
+struct MonitorClock {
+  std::int64_t now_ns = 0;
+  std::int64_t (*read_ns)() noexcept = nullptr;
+};
+
+/// What an evaluation decided.
+struct MonitorOutput {
+  double speed_scaling = 0.0;  ///< [0, 1]
+  Mode mode = Mode::kFaultStop;
+};
+
+/// Takes a /joint_states sample received at `now_ns`: validates it (size, names, finiteness,
+/// limits, order) and, if valid, places the capsules and records it for the self-filter.
+void monitor_take_joint_state(const MonitorModel& model, MonitorData& data,
+                              const JointStateSample& sample, std::int64_t now_ns) noexcept;
+
+/// Takes a /human/points sample received at `now_ns`: a frozen (bit-identical) frame is
+/// ignored; otherwise layout, sensor, decoding, filters and the map. Any failure makes the
+/// human data invalid with its reason (an internal error included: the map is OctoMap's, which
+/// allocates and may throw).
+void monitor_take_cloud(const MonitorModel& model, MonitorData& data,
+                        const PointCloudSample& sample, std::int64_t now_ns) noexcept;
+
+/// A /safety/reset sample: a true asks to clear a latched fault at the next evaluation.
+void monitor_take_reset(MonitorData& data, bool reset) noexcept;
+
+/// A /ft_sensor/wrench sample received at `now_ns`.
+void monitor_take_wrench(const MonitorModel& model, MonitorData& data, const WrenchSample& sample,
+                         std::int64_t now_ns) noexcept;
+
+/// A /hand_guiding/enable sample received at `now_ns`.
+void monitor_take_enable(MonitorData& data, bool pressed, std::int64_t now_ns) noexcept;
+
+/// After the samples of a cycle are taken: ages the enabling device (stale counts as
+/// released; a release re-arms guiding after a stop).
+void monitor_refresh(const MonitorModel& model, MonitorData& data, std::int64_t now_ns) noexcept;
+
+/// Evaluates the law: input health, both distance channels compared link by link, the SSM
+/// (and PFL) law at every link and body region, the mode, the scale's rise limit, and the
+/// hand-guiding step. Writes data.status; allocates nothing.
+[[nodiscard]] MonitorOutput monitor_evaluate(const MonitorModel& model, MonitorData& data,
+                                             const MonitorClock& clock) noexcept;
+
+/// The hand-guiding command to publish after an evaluation: the guided joint velocities while
+/// guiding, one zero command after guiding ends (taken once), else empty.
+[[nodiscard]] std::span<const double> monitor_command(const MonitorModel& model,
+                                                      MonitorData& data) noexcept;
+
+/// The law at one pair (one link's closest point of one region): v_R from the Jacobian at the
+/// robot point, the nominal speed, the region's masses and v_rel,max, and the SSM (or PFL)
+/// verdict. `beat`: the smallest alpha so far (> 1: none); a pair that allows it is only marked
+/// cannot_bind. Needs forward kinematics and data.B_llt of this cycle.
+[[nodiscard]] PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
+                                               const MapDistance& pair, double D_pair,
+                                               bool measured_nominal, double v_tool_nominal,
+                                               double monitor_latency_s, double beat) noexcept;
+
+/// The nominal speed while the robot runs scaled (docs/architecture.md): the measured speed
+/// over the last published scale when that scale is at least kMinScaleForNominal and the
+/// measurement exists, else `bound` (the joint-limit bound: conservative).
+[[nodiscard]] double nominal_speed(double measured_m_per_s, double last_scale, bool measured,
+                                   double bound_m_per_s) noexcept;
+
+/// The published scale: falls at once, rises by at most kScaleRisePerS per second of `dt_s`
+/// (clamped to 0.1 s) above the last one; 0 when not moving.
+[[nodiscard]] double limited_scale(double allowed, double last_scale, double dt_s,
+                                   bool moving) noexcept;
+
+}  // namespace cobot_guard
