@@ -29,11 +29,12 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CycloneDDS REQUIRED)
-# Geometry stack of the perception pipeline (FCL distance over an OctoMap of PCL-filtered
-# points): found here so a missing package fails at configure time.
+# Geometry stack of the perception pipeline (FCL distance over an OctoMap): found here so a
+# missing package fails at configure time. PCL is not used: the filters and the voxel grid are
+# the project's own (docs/architecture.md, "Dependencies"); it comes back with the recorded
+# clouds' PCD files (pcl_io), not before.
 find_package(fcl REQUIRED)
 find_package(octomap REQUIRED)
-find_package(PCL 1.13 REQUIRED COMPONENTS common filters)
 
 include(cmake/warnings.cmake)
 

@@ -19,7 +19,9 @@
 #include <random>
 
 #include "config/config.hpp"
+#include "core/clock.hpp"
 #include "model/dynamics.hpp"
+#include "monitor/monitor.hpp"
 #include "perception/cloud_decode.hpp"
 #include "perception/geometry.hpp"
 #include "perception/human_map.hpp"
@@ -169,99 +171,72 @@ void BM_JointStateCycle(benchmark::State& state) {
   state.counters["voxels"] = static_cast<double>(built.map->voxels().size());
 }
 
-/// The per-joint-state cycle as the service runs it: both channels, channel B per capsule and
-/// region slot, B(q) factored once, and at every pair the point Jacobian, v_R's bound, the
-/// reflected mass, v_rel,max of the pair's body region and the law. Arg 0: pure SSM (one slot,
-/// no contact speed); arg 1: SSM+PFL with every region present near every link (voxels
-/// labelled round robin over the 12 regions and the unknown: 13 pairs per capsule, the worst
-/// case). Their difference is what PFL adds to the cycle. Arg 2, the baseline: arg 1 with every
-/// pair's verdict computed in full (no dismissal by ssm_permits).
-void BM_JointStateCycleEveryLink(benchmark::State& state) {
+/// The per-joint-state cycle exactly as `serve` runs it: monitor_take_joint_state and
+/// monitor_evaluate (both channels compared link by link, channel B per capsule and region
+/// slot, B(q) factored once, at every pair the point Jacobian, v_R and its bound, the reflected
+/// mass, v_rel,max and the law; the modes and the scale's rise limit), on the map of one
+/// 320 x 240 cloud taken with monitor_take_cloud. Arg 0: the default cell (pure SSM: one slot);
+/// arg 1: SSM+PFL with every region present near every link (points labelled round robin over
+/// the 12 regions and the unknown: 13 pairs per capsule, the worst case). Their difference is
+/// what PFL adds to the cycle. The joint state moves the arm a little each call (forward
+/// kinematics and the capsules are part of the cycle).
+void BM_MonitorCycle(benchmark::State& state) {
   const bool pfl = state.range(0) >= 1;
-  const bool dismiss = state.range(0) != 2;
-  BuiltMap built(320, 240, pfl);
-  const Scene& s = scene();
-  cg::RobotData data = s.data;
-  cg::DynamicsData dyn;
-  Eigen::LLT<cg::MatrixXn> llt(cg::MatrixXn::Identity(cg::kMaxJoints, cg::kMaxJoints));
-  std::array<std::uint8_t, 256> slot{};
-  std::size_t slots = 1;
+  cg::CellConfig cell = scene().cell;
+  if (pfl)
+    cell.safety.collaboration = cg::Collaboration::kSsmPfl;
+  const cg::MonitorModel model(std::move(cell));
+  cg::MonitorData data(model);
+  cg::PointCloudSample cloud =
+      cg::bench::depth_cloud(model.cell.sensors.at(0), 320, 240, Vector3d(0.7, 0.0, 0.0));
   if (pfl) {
-    for (const cg::BodyRegion& r : s.cell.safety.body_regions)
-      slot[r.id] = static_cast<std::uint8_t>(slots++);
+    for (std::size_t i = 0; i * cloud.point_step < cloud.data.size(); ++i)
+      cloud.data[i * cloud.point_step + 12] = static_cast<std::uint8_t>(i % 13);
   }
-  std::vector<cg::MapDistance> pairs(s.capsules.size() * slots);
-  std::vector<double> bounds(s.capsules.size()), fcl_each(s.capsules.size());
-  std::vector<std::size_t> nearest(s.capsules.size());
-  const std::size_t n = s.cell.robot.dof();
+  const std::size_t n = model.cell.robot.dof();
+  cg::JointStateSample js;
+  js.name_count = js.position_count = js.velocity_count = n;
+  const std::vector<double> q0 = {0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8};
+  for (std::size_t i = 0; i < n; ++i) {
+    js.name[i] = model.cell.robot.joints[i].name;
+    js.position[i] = q0[i];
+    js.velocity[i] = i == 0 ? 0.3 : 0.0;
+  }
+  const std::int64_t t = cg::steady_now_ns();
+  cg::monitor_take_joint_state(model, data, js, t);
+  cg::monitor_take_cloud(model, data, cloud, t);
+  cg::monitor_refresh(model, data, t);
+  (void)cg::monitor_evaluate(model, data, {t, nullptr});
+  if (!data.health.human_points_valid) {
+    state.SkipWithError(data.health.human_points_error);
+    return;
+  }
   CallTimer timer;
+  double sign = 1.0;
+  std::size_t k = 0;
   for (auto _ : state) {
+    // Back and forth by 0.6 mrad per call. The map is kept fresh, 10 ms old as at 30 Hz on
+    // average (its reception time moved along outside the timed call); the clock is the
+    // service's own, read at the cycle's start as the service does.
+    js.position[0] += sign * 0.0006;
+    if (++k % 100 == 0)
+      sign = -sign;
+    const std::int64_t before = cg::steady_now_ns();
+    data.cloud_rx_ns = data.health.human_points_rx_ns = before - 10'000'000;
     timer.time([&] {
-      built.map->distance_direct_by_region(s.capsules, slot, slots, pairs);
-      for (std::size_t i = 0; i < s.capsules.size(); ++i) {
-        nearest[i] = cg::nearest_slot({&pairs[i * slots], slots});
-        const cg::MapDistance& pr = pairs[i * slots + nearest[i]];
-        bounds[i] = pr.distance_m + 2.0 * s.cell.perception.channel_tolerance_m;
-      }
-      const cg::MapDistance a = built.map->distance_fcl(s.capsules, bounds, fcl_each);
-      bool agree = a.valid;  // the channels compared link by link, as the service does
-      for (std::size_t i = 0; i < s.capsules.size(); ++i)
-        agree = agree && std::abs(fcl_each[i] - pairs[i * slots + nearest[i]].distance_m) <=
-                             s.cell.perception.channel_tolerance_m;
-      benchmark::DoNotOptimize(agree);
-      cg::inertia_matrix(s.cell.robot, data, dyn);
-      llt.compute(dyn.B);
-      // As the service: each capsule's nearest pair first, then the others; a pair that
-      // allows the smallest alpha so far is dismissed with one S_p (ssm_permits).
-      double alpha = 2.0, alpha_D = 0.0;
-      const auto judge = [&](const cg::MapDistance& pr, double fcl_m) {
-        if (!pr.valid)
-          return;
-        cg::point_jacobian(s.cell.robot, data, pr.link, pr.p_robot_B, dyn.J);
-        const Vector3d u = (pr.p_human_B - pr.p_robot_B).normalized();
-        double v_bound = 0.0;
-        for (std::size_t k = 0; k < n; ++k) {
-          v_bound += std::abs(u.dot(dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(k)))) *
-                     s.cell.robot.joints[k].velocity_max;
-        }
-        cg::SsmInputs in;
-        in.distance_m = std::min(pr.distance_m, fcl_m);
-        in.v_R_nominal_m_per_s = v_bound;
-        in.v_tool_nominal_m_per_s = 1.0;
-        const double m_R = cg::reflected_mass(llt, dyn.J, u);
-        const cg::BodyRegion* region = nullptr;
-        for (const cg::BodyRegion& r : s.cell.safety.body_regions) {
-          if (r.id == pr.region)
-            region = &r;
-        }
-        if (pfl) {
-          in.v_allowed_m_per_s =
-              region != nullptr ? cg::permitted_contact_speed(*region, m_R, std::nullopt) : 0.0;
-        }
-        const double beat = alpha >= 1.0 && in.distance_m < alpha_D ? 2.0 : alpha;
-        if (dismiss && beat <= 1.0 && cg::ssm_permits(s.cell.safety.ssm, in, beat))
-          return;
-        const cg::SsmVerdict v = cg::ssm_scale(s.cell.safety.ssm, in);
-        if (v.alpha < alpha) {
-          alpha = v.alpha;
-          alpha_D = in.distance_m;
-        }
-      };
-      for (std::size_t i = 0; i < s.capsules.size(); ++i) {
-        const std::span<const cg::MapDistance> row(pairs.data() + i * slots, slots);
-        judge(row[nearest[i]], fcl_each[i]);
-        for (std::size_t k = 0; k < slots; ++k) {
-          if (k != nearest[i])
-            judge(row[k], std::numeric_limits<double>::infinity());
-        }
-      }
-      benchmark::DoNotOptimize(alpha);
+      const std::int64_t now = cg::steady_now_ns();
+      js.stamp_ns = now;
+      cg::monitor_take_joint_state(model, data, js, now);
+      benchmark::DoNotOptimize(cg::monitor_evaluate(model, data, {now, &cg::steady_now_ns}));
     });
   }
   timer.report(state);
-  state.counters["voxels"] = static_cast<double>(built.map->voxels().size());
-  state.counters["pairs"] = static_cast<double>(
-      std::count_if(pairs.begin(), pairs.end(), [](const cg::MapDistance& p) { return p.valid; }));
+  if (!std::isfinite(data.status.min_distance_m))
+    state.SkipWithError("the cycle did not reach the law (no distance)");
+  state.counters["voxels"] = static_cast<double>(data.map.voxels().size());
+  state.counters["pairs"] =
+      static_cast<double>(std::count_if(data.region_pairs.begin(), data.region_pairs.end(),
+                                        [](const cg::MapDistance& p) { return p.valid; }));
 }
 
 void BM_DirectChannelOnly(benchmark::State& state) {
@@ -376,7 +351,7 @@ BENCHMARK(BM_Baseline_InsertPointCloud)
     ->Args({640, 480})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_JointStateCycle)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_JointStateCycleEveryLink)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MonitorCycle)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DirectChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FclChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PflTerms)->Unit(benchmark::kMicrosecond);

@@ -9,6 +9,7 @@ robot:
   trajectory:
     - {t_s: 0.0, q: [-1.2, -1.2, 1.5, -1.9, -1.57, 0.0]}
     - {t_s: 2.0, q: [1.2, -1.2, 1.5, -1.9, -1.57, 0.0]}
+    - {t_s: 4.0, q: [-1.2, -1.2, 1.5, -1.9, -1.57, 0.0]}
   loop: true
 faults:
   - {t_s: 2.0, kind: drop_joint_states, duration_s: 0.5}

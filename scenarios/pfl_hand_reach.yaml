@@ -8,7 +8,10 @@
 # judged at every link: the head, and the lower and upper arm behind the hand, with their own
 # limits). Where the hand's voxels mix with the lower arm's (9), its limit applies:
 # 320 N / sqrt(mu 40 N/mm), mu < 2 kg, at least 1.13 m/s. (Under pure
-# SSM the same reach stops it: arm_reach.yaml; test_scenario compares the two task times.)
+# SSM the same reach stops it: ssm_hand_reach.yaml; test_scenario compares the two task times.)
+# So the run must show all of it: the hand is touched (region 10), never faster than its limit,
+# the head and the face (1, 2) are never touched by a moving robot, and the trip finishes within
+# the 9 s run (nominal 4 s; the scale's rise limit and the head's SSM constraint slow it).
 name: pfl_hand_reach
 description: "PFL with SSM: contact with a hand at a permitted speed"
 cell: ../config/cells/collaborative.yaml
@@ -29,5 +32,9 @@ humans:
     reach:
       - {t_s: 0.0, target_m: [-0.55, 0.0, 1.25], hand: right}
 expect:
+  - {kind: contact_with, body_region: 10}
   - {kind: contact_speed_at_most, body_region: 10, speed_m_per_s: 1.32}
   - {kind: contact_speed_at_most, body_region: 9, speed_m_per_s: 1.13}
+  - {kind: no_moving_contact, body_region: 1}
+  - {kind: no_moving_contact, body_region: 2}
+  - {kind: task_finished}

@@ -7,7 +7,7 @@ packages=(
   # toolchain
   g++ make cmake pkg-config ccache clang-format
   # libraries (see docs/architecture.md for who links what)
-  libeigen3-dev libfcl-dev liboctomap-dev libpcl-dev
+  libeigen3-dev libfcl-dev liboctomap-dev
   cyclonedds-dev cyclonedds-tools
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
   # tests and benchmarks (KDL is a test-only oracle)

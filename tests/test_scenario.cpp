@@ -58,6 +58,8 @@ TEST(Scenario, BadFieldsAreNamedWithLineAndExitTwo) {
        "'drop_everything': unknown fault kind"},
       {"unknown expectation", "kind: no_contact", "kind: be_safe",
        "expect[0].kind: 'be_safe': unknown expectation kind"},
+      {"open loop", "humans:", "  loop: true\nhumans:",
+       "robot.loop: 'true': a looped trajectory must end where it starts"},
       {"short position", "xy_m: [-2, 0]", "xy_m: [-2]",
        "humans[0].keyframes[0].xy_m: a list: expected a list of 2 numbers"},
       {"too tall", "height_m: 1.7", "height_m: 3.0",
@@ -340,10 +342,47 @@ TEST(Scenario, SimulatedJointStatesCarryDynamicEfforts) {
   EXPECT_GT(std::abs(js["effort"][1].get<double>()), 1.0);  // gravity loads the shoulder
 }
 
+/// Reversals of direction of a series, each counted once the series has moved back by more than
+/// `h` from its last extreme (a zigzag with hysteresis): slow rises and sudden falls both count.
+int zigzag_reversals(const std::vector<double>& x, double h) {
+  if (x.empty())
+    return 0;
+  int reversals = 0, dir = 0;
+  double ext = x[0];
+  for (const double v : x) {
+    if (dir == 0) {
+      if (std::abs(v - ext) > h) {
+        dir = v > ext ? 1 : -1;
+        ext = v;
+      }
+    } else if ((v - ext) * dir > 0) {
+      ext = v;  // further the same way
+    } else if (std::abs(v - ext) > h) {
+      ++reversals;
+      dir = -dir;
+      ext = v;
+    }
+  }
+  return reversals;
+}
+
+TEST(Scenario, ZigzagCountsSlowRisesAndSuddenFalls) {
+  // 0 -> 0.3 by 0.004 steps, a drop to 0.1, a slow rise to 0.3 again: two reversals.
+  std::vector<double> x;
+  for (double v = 0.0; v < 0.3; v += 0.004)
+    x.push_back(v);
+  x.push_back(0.1);
+  for (double v = 0.1; v < 0.3; v += 0.004)
+    x.push_back(v);
+  EXPECT_EQ(zigzag_reversals(x, 0.05), 2);
+  EXPECT_EQ(zigzag_reversals({0.5, 0.52, 0.49, 0.51, 0.5}, 0.05), 0);  // within the hysteresis
+}
+
 // The scale does not oscillate in closed loop with the simulated robot (rate-limited, path
 // scaled): while the returning arm creeps towards the person in frontal_approach.yaml, the scale
-// never turns from falling to rising (or back) by steps over 0.05. Without the rise limit of the
-// published scale it swung between 0.16 and 1.0 with about 115 such reversals.
+// never turns back by more than 0.05 from an extreme. Without the rise limit of the published
+// scale it swung between 0.16 and 1.0 (about 115 reversals); with the limit raised to 1000 per
+// second (checked by hand) this test counts reversals again.
 TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
   const auto csv = cg::test::write_temp("frontal.csv", "");
   const auto r =
@@ -353,21 +392,14 @@ TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const std::vector<double> t = timeline_column(csv, "t_s");
   const std::vector<double> scale = timeline_column(csv, "speed_scaling");
-  int reversals = 0, trend = 0;
-  double lo = 1.0, hi = 0.0;
-  for (std::size_t i = 1; i < t.size(); ++i) {
-    if (t[i] < 2.2 || t[i] > 6.0)
-      continue;
-    lo = std::min(lo, scale[i]);
-    hi = std::max(hi, scale[i]);
-    const double d = scale[i] - scale[i - 1];
-    if (std::abs(d) > 0.05) {
-      const int now = d > 0 ? 1 : -1;
-      reversals += trend != 0 && now != trend ? 1 : 0;
-      trend = now;
-    }
+  std::vector<double> creeping;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] >= 2.2 && t[i] <= 6.0)
+      creeping.push_back(scale[i]);
   }
-  EXPECT_EQ(reversals, 0);
-  EXPECT_LT(hi - lo, 0.2) << "scale in [" << lo << ", " << hi << "]";
-  EXPECT_GT(lo, 0.0);  // slowed, not stopped: the arm is still creeping in
+  ASSERT_GT(creeping.size(), 1000u);
+  const auto [lo, hi] = std::minmax_element(creeping.begin(), creeping.end());
+  EXPECT_EQ(zigzag_reversals(creeping, 0.05), 0);
+  EXPECT_LT(*hi - *lo, 0.2) << "scale in [" << *lo << ", " << *hi << "]";
+  EXPECT_GT(*lo, 0.0);  // slowed, not stopped: the arm is still creeping in
 }

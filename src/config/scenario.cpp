@@ -1,6 +1,10 @@
 #include "config/scenario.hpp"
 
+#include <array>
+#include <cmath>
+#include <optional>
 #include <set>
+#include <utility>
 
 #include "config/yaml_reader.hpp"
 
@@ -11,10 +15,56 @@ using yaml::Range;
 
 namespace {
 
-const std::set<std::string> kFaults = {
-    "drop_joint_states", "drop_points",         "freeze_points",    "nan_joint_state",
-    "wrong_joint_count", "out_of_order_stamps", "oversized_points", "kill_monitor",
-    "nan_wrench",        "drop_wrench",         "drop_enable"};
+constexpr std::array<std::pair<FaultKind, const char*>, 11> kFaultNames{{
+    {FaultKind::kDropJointStates, "drop_joint_states"},
+    {FaultKind::kDropPoints, "drop_points"},
+    {FaultKind::kFreezePoints, "freeze_points"},
+    {FaultKind::kNanJointState, "nan_joint_state"},
+    {FaultKind::kWrongJointCount, "wrong_joint_count"},
+    {FaultKind::kOutOfOrderStamps, "out_of_order_stamps"},
+    {FaultKind::kOversizedPoints, "oversized_points"},
+    {FaultKind::kKillMonitor, "kill_monitor"},
+    {FaultKind::kNanWrench, "nan_wrench"},
+    {FaultKind::kDropWrench, "drop_wrench"},
+    {FaultKind::kDropEnable, "drop_enable"},
+}};
+constexpr std::array<std::pair<ExpectationKind, const char*>, 14> kExpectationNames{{
+    {ExpectationKind::kNoContact, "no_contact"},
+    {ExpectationKind::kNoMovingContact, "no_moving_contact"},
+    {ExpectationKind::kContactWith, "contact_with"},
+    {ExpectationKind::kMinSeparationAtLeast, "min_separation_at_least"},
+    {ExpectationKind::kScaleBetween, "scale_between"},
+    {ExpectationKind::kScaleDipsBelow, "scale_dips_below"},
+    {ExpectationKind::kStoppedWithin, "stopped_within"},
+    {ExpectationKind::kRobotStoppedWithin, "robot_stopped_within"},
+    {ExpectationKind::kResumesWithin, "resumes_within"},
+    {ExpectationKind::kModeIs, "mode_is"},
+    {ExpectationKind::kToolMoved, "tool_moved"},
+    {ExpectationKind::kGuidingStopsWithin, "guiding_stops_within"},
+    {ExpectationKind::kContactSpeedAtMost, "contact_speed_at_most"},
+    {ExpectationKind::kTaskFinished, "task_finished"},
+}};
+
+/// The kind named `name` in `table`, if any.
+template <class Kind, std::size_t N>
+std::optional<Kind> kind_named(const std::array<std::pair<Kind, const char*>, N>& table,
+                               const std::string& name) {
+  for (const auto& [kind, text] : table) {
+    if (name == text)
+      return kind;
+  }
+  return std::nullopt;
+}
+
+template <class Kind, std::size_t N>
+const char* name_of(const std::array<std::pair<Kind, const char*>, N>& table, Kind kind) {
+  for (const auto& [k, text] : table) {
+    if (k == kind)
+      return text;
+  }
+  return "?";
+}
+
 const std::set<std::string> kModes = {"normal", "reduced", "protective_stop", "fault_stop",
                                       "hand_guiding"};
 
@@ -34,6 +84,14 @@ void read_window(Map& e, double duration_s, ScenarioExpectation& x) {
 }
 
 }  // namespace
+
+const char* fault_kind_name(FaultKind kind) noexcept {
+  return name_of(kFaultNames, kind);
+}
+
+const char* expectation_kind_name(ExpectationKind kind) noexcept {
+  return name_of(kExpectationNames, kind);
+}
 
 Scenario load_scenario(const std::filesystem::path& file) {
   const std::string f = file.string();
@@ -71,6 +129,16 @@ Scenario load_scenario(const std::filesystem::path& file) {
                                                      : "expected at least two points");
   check_increasing(robot, "trajectory", sc.trajectory_t_s);
   sc.loop = robot.has("loop") ? robot.boolean("loop") : false;
+  if (sc.loop) {
+    // A looped path restarts at its first point: it must end there, or the simulated robot
+    // would jump (a real one cannot).
+    const std::vector<double>& a = sc.trajectory_q.front();
+    const std::vector<double>& b = sc.trajectory_q.back();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (std::abs(a[i] - b[i]) > 1e-9)
+        robot.fail("loop", "a looped trajectory must end where it starts (last q = first q)");
+    }
+  }
   robot.finish();
 
   if (top.has("humans")) {
@@ -125,10 +193,10 @@ Scenario load_scenario(const std::filesystem::path& file) {
     for (Map fm : top.list("faults")) {
       ScenarioFault fault;
       fault.t_s = fm.number("t_s", Range{0.0, sc.duration_s});
-      fault.kind = fm.string("kind");
-      if (kFaults.count(fault.kind) == 0) {
+      const std::optional<FaultKind> kind = kind_named(kFaultNames, fm.string("kind"));
+      if (!kind)
         fm.fail("kind", "unknown fault kind (see docs/formats.md for the list)");
-      }
+      fault.kind = *kind;
       fault.duration_s = fm.number("duration_s", Range::non_negative());
       fm.finish();
       sc.faults.push_back(fault);
@@ -177,43 +245,65 @@ Scenario load_scenario(const std::filesystem::path& file) {
   }
   for (Map e : top.list("expect")) {
     ScenarioExpectation x;
-    x.kind = e.string("kind");
-    x.line = yaml::line_of(e.raw("kind"));
-    if (x.kind == "no_contact" || x.kind == "no_moving_contact") {
-    } else if (x.kind == "min_separation_at_least") {
-      x.meters = e.number("meters", Range::non_negative());
-    } else if (x.kind == "scale_between") {
-      read_window(e, sc.duration_s, x);
-      x.min = e.number("min", Range{0.0, 1.0});
-      x.max = e.number("max", Range{0.0, 1.0});
-      if (x.max < x.min)
-        e.fail("max", "must be at least min");
-    } else if (x.kind == "scale_dips_below") {
-      read_window(e, sc.duration_s, x);
-      x.max = e.number("max", Range{0.0, 1.0});
-    } else if (x.kind == "stopped_within" || x.kind == "resumes_within") {
-      x.after_s = e.number("after_s", Range{0.0, sc.duration_s});
-      x.within_s = e.number("within_s", Range::positive());
-    } else if (x.kind == "mode_is") {
-      read_window(e, sc.duration_s, x);
-      x.mode = e.string("mode");
-      if (kModes.count(x.mode) == 0)
-        e.fail("mode", "unknown mode");
-    } else if (x.kind == "tool_moved") {
-      read_window(e, sc.duration_s, x);
-      const std::vector<double> d = e.numbers("displacement_m", 3, Range{-5.0, 5.0});
-      x.displacement_m = Eigen::Vector3d(d[0], d[1], d[2]);
-      x.tolerance_m = e.number("tolerance_m", Range::positive());
-    } else if (x.kind == "guiding_stops_within") {
-      if (!sc.guiding.present)
-        e.fail("kind", "needs a hand_guiding section in the scenario");
-      x.after_s = e.number("after_s", Range{0.0, sc.duration_s});
-      x.within_s = e.number("within_s", Range::positive());
-    } else if (x.kind == "contact_speed_at_most") {
-      x.body_region = e.integer("body_region", 1, 255);
-      x.speed_m_per_s = e.number("speed_m_per_s", Range::non_negative());
-    } else {
+    const std::optional<ExpectationKind> kind = kind_named(kExpectationNames, e.string("kind"));
+    if (!kind)
       e.fail("kind", "unknown expectation kind (see docs/formats.md for the list)");
+    x.kind = *kind;
+    x.line = yaml::line_of(e.raw("kind"));
+    switch (x.kind) {
+      case ExpectationKind::kNoContact:
+        break;
+      case ExpectationKind::kNoMovingContact:
+        if (e.has("body_region"))
+          x.body_region = e.integer("body_region", 0, 255);
+        break;
+      case ExpectationKind::kContactWith:
+      case ExpectationKind::kContactSpeedAtMost:
+        x.body_region = e.integer("body_region", 1, 255);
+        if (x.kind == ExpectationKind::kContactSpeedAtMost)
+          x.speed_m_per_s = e.number("speed_m_per_s", Range::non_negative());
+        break;
+      case ExpectationKind::kMinSeparationAtLeast:
+        x.meters = e.number("meters", Range::non_negative());
+        break;
+      case ExpectationKind::kScaleBetween:
+        read_window(e, sc.duration_s, x);
+        x.min = e.number("min", Range{0.0, 1.0});
+        x.max = e.number("max", Range{0.0, 1.0});
+        if (x.max < x.min)
+          e.fail("max", "must be at least min");
+        break;
+      case ExpectationKind::kScaleDipsBelow:
+        read_window(e, sc.duration_s, x);
+        x.max = e.number("max", Range{0.0, 1.0});
+        break;
+      case ExpectationKind::kGuidingStopsWithin:
+        if (!sc.guiding.present)
+          e.fail("kind", "needs a hand_guiding section in the scenario");
+        [[fallthrough]];
+      case ExpectationKind::kStoppedWithin:
+      case ExpectationKind::kRobotStoppedWithin:
+      case ExpectationKind::kResumesWithin:
+        x.after_s = e.number("after_s", Range{0.0, sc.duration_s});
+        x.within_s = e.number("within_s", Range::positive());
+        break;
+      case ExpectationKind::kModeIs:
+        read_window(e, sc.duration_s, x);
+        x.mode = e.string("mode");
+        if (kModes.count(x.mode) == 0)
+          e.fail("mode", "unknown mode");
+        break;
+      case ExpectationKind::kToolMoved: {
+        read_window(e, sc.duration_s, x);
+        const std::vector<double> d = e.numbers("displacement_m", 3, Range{-5.0, 5.0});
+        x.displacement_m = Eigen::Vector3d(d[0], d[1], d[2]);
+        x.tolerance_m = e.number("tolerance_m", Range::positive());
+        break;
+      }
+      case ExpectationKind::kTaskFinished:
+        if (e.has("within_s"))
+          x.within_s = e.number("within_s", Range::positive());
+        break;
     }
     e.finish();
     sc.expect.push_back(x);

@@ -4,6 +4,7 @@
 /// file, line and key.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -32,11 +33,27 @@ struct ScenarioHuman {
   std::vector<ScenarioReach> reach;         ///< increasing t_s
 };
 
+/// What a scheduled fault does (docs/formats.md, "faults").
+enum class FaultKind : std::uint8_t {
+  kDropJointStates,   ///< no /joint_states
+  kDropPoints,        ///< no /human/points (every sensor)
+  kFreezePoints,      ///< the last cloud again, bit for bit, with fresh stamps
+  kNanJointState,     ///< a NaN joint position
+  kWrongJointCount,   ///< one joint too few
+  kOutOfOrderStamps,  ///< joint-state stamps running back
+  kOversizedPoints,   ///< a cloud whose layout claims more bytes than it has
+  kKillMonitor,       ///< the monitor's process ends (run only)
+  kNanWrench,         ///< a NaN force on /ft_sensor/wrench
+  kDropWrench,        ///< no /ft_sensor/wrench
+  kDropEnable,        ///< no /hand_guiding/enable
+};
+
+/// The name in scenario files ("drop_points").
+[[nodiscard]] const char* fault_kind_name(FaultKind kind) noexcept;
+
 struct ScenarioFault {
   double t_s = 0.0;
-  std::string kind;  ///< drop_joint_states, drop_points, freeze_points, nan_joint_state,
-                     ///< wrong_joint_count, out_of_order_stamps, oversized_points, kill_monitor,
-                     ///< nan_wrench, drop_wrench, drop_enable (hand guiding)
+  FaultKind kind = FaultKind::kDropPoints;
   double duration_s = 0.0;
 };
 
@@ -62,16 +79,35 @@ struct ScenarioGuiding {
   std::vector<Push> push;      ///< increasing t_s; no push before the first entry
 };
 
+/// What an expectation checks (docs/formats.md, "expect").
+enum class ExpectationKind : std::uint8_t {
+  kNoContact,             ///< no contact at all
+  kNoMovingContact,       ///< the robot at rest at every contact (with `body_region`: its only)
+  kContactWith,           ///< at least one contact with `body_region`
+  kMinSeparationAtLeast,  ///< true separation never below `meters`
+  kScaleBetween,          ///< the scale in [min, max] over the window
+  kScaleDipsBelow,        ///< the scale at or below `max` somewhere in the window
+  kStoppedWithin,         ///< the received scale reaches 0 within `within_s` after `after_s`
+  kRobotStoppedWithin,    ///< the robot is at rest (every capsule end < 1 cm/s) by then
+  kResumesWithin,         ///< the received scale rises above 0 within `within_s`
+  kModeIs,                ///< the monitor's mode over the window
+  kToolMoved,             ///< the tool's displacement over the window
+  kGuidingStopsWithin,    ///< a zero joint velocity command within `within_s`
+  kContactSpeedAtMost,    ///< every contact with `body_region` at most `speed_m_per_s`
+  kTaskFinished,          ///< the trajectory finished (by `within_s` when given)
+};
+
+/// The name in scenario files ("no_contact").
+[[nodiscard]] const char* expectation_kind_name(ExpectationKind kind) noexcept;
+
 struct ScenarioExpectation {
-  std::string kind;  ///< no_contact, no_moving_contact, min_separation_at_least, scale_between,
-                     ///< stopped_within, resumes_within, mode_is, contact_speed_at_most,
-                     ///< tool_moved, guiding_stops_within, scale_dips_below
+  ExpectationKind kind = ExpectationKind::kNoContact;
   double meters = 0.0;
   double from_s = 0.0, to_s = 0.0;
   double min = 0.0, max = 0.0;
-  double after_s = 0.0, within_s = 0.0;
+  double after_s = 0.0, within_s = 0.0;  ///< task_finished: within_s 0 means any time
   std::string mode;
-  int body_region = 0;
+  int body_region = 0;  ///< no_moving_contact: 0 for every region
   double speed_m_per_s = 0.0;
   Eigen::Vector3d displacement_m = Eigen::Vector3d::Zero();  ///< tool_moved, in W
   double tolerance_m = 0.0;                                  ///< tool_moved

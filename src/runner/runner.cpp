@@ -97,7 +97,7 @@ double max_tool_speed(const RobotModel& robot, const std::vector<sim::Trajectory
   return best;
 }
 
-bool fault_active(const Scenario& s, const char* kind, double t) {
+bool fault_active(const Scenario& s, FaultKind kind, double t) {
   for (const ScenarioFault& f : s.faults) {
     if (f.kind == kind && t >= f.t_s && t < f.t_s + f.duration_s)
       return true;
@@ -105,7 +105,7 @@ bool fault_active(const Scenario& s, const char* kind, double t) {
   return false;
 }
 
-bool fault_started(const Scenario& s, const char* kind, double t) {
+bool fault_started(const Scenario& s, FaultKind kind, double t) {
   for (const ScenarioFault& f : s.faults) {
     if (f.kind == kind && t >= f.t_s)
       return true;
@@ -113,102 +113,169 @@ bool fault_started(const Scenario& s, const char* kind, double t) {
   return false;
 }
 
+/// The first time at or after `after_s` from which `at_rest` holds at every sample up to
+/// `after_s + within_s`, less `after_s`; NaN when it does not hold at the window's end.
+template <class AtRest>
+double settled_after(const std::vector<RunSample>& timeline, double after_s, double within_s,
+                     AtRest&& at_rest) {
+  double since = kNaN;
+  for (const RunSample& s : timeline) {
+    if (s.t_s < after_s)
+      continue;
+    if (s.t_s > after_s + within_s)
+      break;
+    if (!at_rest(s))
+      since = kNaN;
+    else if (!std::isfinite(since))
+      since = s.t_s;
+  }
+  return since - after_s;
+}
+
+/// A robot point slower than this is at rest [m/s].
+constexpr double kAtRestMPerS = 0.01;
+
 void evaluate(const Scenario& sc, RunResult& r) {
   for (const ScenarioExpectation& e : sc.expect) {
     ExpectationResult x;
-    x.kind = e.kind;
+    x.kind = expectation_kind_name(e.kind);
     x.line = e.line;
-    if (e.kind == "no_contact") {
-      x.measured = static_cast<double>(r.contacts.size());
-      x.passed = r.contacts.empty();
-    } else if (e.kind == "no_moving_contact") {
-      // ISO/TS 15066 SSM: the robot has stopped before any contact (a person may walk into a
-      // robot at rest). At rest: no capsule end point faster than 1 cm/s.
-      x.measured = 0.0;
-      for (const ContactEvent& c : r.contacts)
-        x.measured = std::max(x.measured, c.robot_speed_m_per_s);
-      x.passed = x.measured < 0.01;
-      x.detail = "fastest robot point at a contact [m/s] (" + std::to_string(r.contacts.size()) +
-                 " contact(s))";
-    } else if (e.kind == "min_separation_at_least") {
-      x.measured = r.min_true_separation_m;
-      x.passed = r.min_true_separation_m >= e.meters;
-    } else if (e.kind == "scale_between") {
-      double lo = 1.0, hi = 0.0;
-      for (const RunSample& s : r.timeline) {
-        if (s.t_s >= e.from_s && s.t_s <= e.to_s) {
-          lo = std::min(lo, s.speed_scaling);
-          hi = std::max(hi, s.speed_scaling);
+    switch (e.kind) {
+      case ExpectationKind::kNoContact:
+        x.measured = static_cast<double>(r.contacts.size());
+        x.passed = r.contacts.empty();
+        break;
+      case ExpectationKind::kNoMovingContact: {
+        // ISO/TS 15066 SSM: the robot has stopped before any contact (a person may walk into
+        // a robot at rest). At rest: no capsule end point faster than 1 cm/s.
+        x.measured = 0.0;
+        std::size_t counted = 0;
+        for (const ContactEvent& c : r.contacts) {
+          if (e.body_region != 0 && c.body_region != e.body_region)
+            continue;
+          ++counted;
+          x.measured = std::max(x.measured, c.robot_speed_m_per_s);
         }
+        x.passed = x.measured < kAtRestMPerS;
+        x.detail =
+            "fastest robot point at a contact [m/s] (" + std::to_string(counted) + " contact(s)" +
+            (e.body_region != 0 ? " with region " + std::to_string(e.body_region) : "") + ")";
+        break;
       }
-      x.measured = lo;
-      x.passed = lo >= e.min - 1e-12 && hi <= e.max + 1e-12;
-      x.detail = "scale in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    } else if (e.kind == "scale_dips_below") {
-      x.measured = 1.0;
-      for (const RunSample& s : r.timeline) {
-        if (s.t_s >= e.from_s && s.t_s <= e.to_s)
-          x.measured = std::min(x.measured, s.speed_scaling);
-      }
-      x.passed = x.measured <= e.max;
-      x.detail = "smallest scale in the window";
-    } else if (e.kind == "stopped_within" || e.kind == "resumes_within") {
-      const bool stop = e.kind == "stopped_within";
-      x.measured = kNaN;
-      for (const RunSample& s : r.timeline) {
-        if (s.t_s < e.after_s)
-          continue;
-        if (stop ? s.speed_scaling == 0.0 : s.speed_scaling > 0.0) {
-          x.measured = s.t_s - e.after_s;
-          break;
-        }
-      }
-      x.passed = std::isfinite(x.measured) && x.measured <= e.within_s;
-    } else if (e.kind == "mode_is") {
-      x.passed = true;
-      double bad = 0;
-      for (const RunSample& s : r.timeline) {
-        if (s.t_s >= e.from_s && s.t_s <= e.to_s && s.mode != e.mode) {
-          x.passed = false;
-          bad += 1;
-        }
-      }
-      x.measured = bad;
-      x.detail = "samples in another mode";
-    } else if (e.kind == "tool_moved") {
-      const auto at = [&](double t) {
-        const RunSample* best = &r.timeline.front();
+      case ExpectationKind::kContactWith:
+        x.measured = static_cast<double>(
+            std::count_if(r.contacts.begin(), r.contacts.end(),
+                          [&](const ContactEvent& c) { return c.body_region == e.body_region; }));
+        x.passed = x.measured > 0.0;
+        x.detail = "contacts with region " + std::to_string(e.body_region);
+        break;
+      case ExpectationKind::kMinSeparationAtLeast:
+        x.measured = r.min_true_separation_m;
+        x.passed = r.min_true_separation_m >= e.meters;
+        break;
+      case ExpectationKind::kScaleBetween: {
+        double lo = 1.0, hi = 0.0;
         for (const RunSample& s : r.timeline) {
-          if (std::abs(s.t_s - t) < std::abs(best->t_s - t))
-            best = &s;
+          if (s.t_s >= e.from_s && s.t_s <= e.to_s) {
+            lo = std::min(lo, s.speed_scaling);
+            hi = std::max(hi, s.speed_scaling);
+          }
         }
-        return Eigen::Vector3d(best->tool_W.data());
-      };
-      const Eigen::Vector3d moved = at(e.to_s) - at(e.from_s);
-      x.measured = (moved - e.displacement_m).norm();
-      x.passed = x.measured <= e.tolerance_m;
-      x.detail = "moved [" + std::to_string(moved.x()) + ", " + std::to_string(moved.y()) + ", " +
-                 std::to_string(moved.z()) + "] m";
-    } else if (e.kind == "guiding_stops_within") {
-      x.measured = kNaN;
-      for (const RunSample& s : r.timeline) {
-        if (s.t_s >= e.after_s && s.command_zero) {
-          x.measured = s.t_s - e.after_s;
-          break;
-        }
+        x.measured = lo;
+        x.passed = lo >= e.min - 1e-12 && hi <= e.max + 1e-12;
+        x.detail = "scale in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+        break;
       }
-      x.passed = std::isfinite(x.measured) && x.measured <= e.within_s;
-      x.detail = "time to the first zero joint velocity command";
-    } else if (e.kind == "contact_speed_at_most") {
-      x.passed = true;
-      x.measured = 0.0;
-      for (const ContactEvent& c : r.contacts) {
-        if (c.body_region == e.body_region) {
-          x.measured = std::max(x.measured, c.relative_speed_m_per_s);
-          if (c.relative_speed_m_per_s > e.speed_m_per_s)
+      case ExpectationKind::kScaleDipsBelow:
+        x.measured = 1.0;
+        for (const RunSample& s : r.timeline) {
+          if (s.t_s >= e.from_s && s.t_s <= e.to_s)
+            x.measured = std::min(x.measured, s.speed_scaling);
+        }
+        x.passed = x.measured <= e.max;
+        x.detail = "smallest scale in the window";
+        break;
+      case ExpectationKind::kStoppedWithin:
+      case ExpectationKind::kResumesWithin: {
+        const bool stop = e.kind == ExpectationKind::kStoppedWithin;
+        x.measured = kNaN;
+        for (const RunSample& s : r.timeline) {
+          if (s.t_s < e.after_s)
+            continue;
+          if (stop ? s.speed_scaling == 0.0 : s.speed_scaling > 0.0) {
+            x.measured = s.t_s - e.after_s;
+            break;
+          }
+        }
+        x.passed = std::isfinite(x.measured) && x.measured <= e.within_s;
+        x.detail = stop ? "time to the first zero scale received" : "time to the first scale > 0";
+        break;
+      }
+      case ExpectationKind::kRobotStoppedWithin:
+        // The robot itself, not the command: every capsule end point under 1 cm/s, from then
+        // on to the window's end.
+        x.measured = settled_after(r.timeline, e.after_s, e.within_s, [](const RunSample& s) {
+          return s.robot_speed_m_per_s < kAtRestMPerS;
+        });
+        x.passed = std::isfinite(x.measured) && x.measured <= e.within_s;
+        x.detail = "time until the robot is at rest and stays so";
+        break;
+      case ExpectationKind::kModeIs: {
+        x.passed = true;
+        double bad = 0;
+        for (const RunSample& s : r.timeline) {
+          if (s.t_s >= e.from_s && s.t_s <= e.to_s && s.mode != e.mode) {
             x.passed = false;
+            bad += 1;
+          }
         }
+        x.measured = bad;
+        x.detail = "samples in another mode";
+        break;
       }
+      case ExpectationKind::kToolMoved: {
+        const auto at = [&](double t) {
+          const RunSample* best = &r.timeline.front();
+          for (const RunSample& s : r.timeline) {
+            if (std::abs(s.t_s - t) < std::abs(best->t_s - t))
+              best = &s;
+          }
+          return Eigen::Vector3d(best->tool_W.data());
+        };
+        const Eigen::Vector3d moved = at(e.to_s) - at(e.from_s);
+        x.measured = (moved - e.displacement_m).norm();
+        x.passed = x.measured <= e.tolerance_m;
+        x.detail = "moved [" + std::to_string(moved.x()) + ", " + std::to_string(moved.y()) + ", " +
+                   std::to_string(moved.z()) + "] m";
+        break;
+      }
+      case ExpectationKind::kGuidingStopsWithin:
+        x.measured = kNaN;
+        for (const RunSample& s : r.timeline) {
+          if (s.t_s >= e.after_s && s.command_zero) {
+            x.measured = s.t_s - e.after_s;
+            break;
+          }
+        }
+        x.passed = std::isfinite(x.measured) && x.measured <= e.within_s;
+        x.detail = "time to the first zero joint velocity command";
+        break;
+      case ExpectationKind::kContactSpeedAtMost:
+        x.passed = true;
+        x.measured = 0.0;
+        for (const ContactEvent& c : r.contacts) {
+          if (c.body_region == e.body_region) {
+            x.measured = std::max(x.measured, c.relative_speed_m_per_s);
+            if (c.relative_speed_m_per_s > e.speed_m_per_s)
+              x.passed = false;
+          }
+        }
+        break;
+      case ExpectationKind::kTaskFinished:
+        x.measured = r.task_time_s;
+        x.passed = r.task_time_s >= 0.0 && (e.within_s <= 0.0 || r.task_time_s <= e.within_s);
+        x.detail = "time the trajectory finished [s] (-1: not finished)";
+        break;
     }
     r.expectations.push_back(x);
   }
@@ -256,9 +323,9 @@ void write_guiding_inputs(const Scenario& sc, const RobotData& data, double t,
     w.force_n[static_cast<std::size_t>(i)] = f_S[i] + noise(rng);
     w.torque_n_m[static_cast<std::size_t>(i)] = tau_S[i] + 0.01 * noise(rng);
   }
-  if (fault_active(sc, "nan_wrench", t))
+  if (fault_active(sc, FaultKind::kNanWrench, t))
     w.force_n[0] = std::numeric_limits<double>::quiet_NaN();
-  if (!fault_active(sc, "drop_wrench", t)) {
+  if (!fault_active(sc, FaultKind::kDropWrench, t)) {
     (void)wrench.write(w);
     sent();
   }
@@ -267,7 +334,7 @@ void write_guiding_inputs(const Scenario& sc, const RobotData& data, double t,
     if (e.t_s <= t)
       pressed = e.pressed;
   }
-  if ((pressed != enable_was || step % 5 == 0) && !fault_active(sc, "drop_enable", t)) {
+  if ((pressed != enable_was || step % 5 == 0) && !fault_active(sc, FaultKind::kDropEnable, t)) {
     (void)enable.write(transport::BoolSample{pressed});
     sent();
   }
@@ -283,7 +350,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
       !options.dds_config.empty() ? options.dds_config : cell.dds_config;
   if (!options.start_service) {
     for (const ScenarioFault& f : sc.faults) {
-      if (f.kind == "kill_monitor") {
+      if (f.kind == FaultKind::kKillMonitor) {
         throw std::invalid_argument(
             "kill_monitor needs `cobot-guard run` (replay cannot stop "
             "a monitor it did not start)");
@@ -473,7 +540,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
         std::this_thread::sleep_for(std::chrono::microseconds(100));
     }
 
-    if (monitor_running && fault_started(sc, "kill_monitor", t)) {
+    if (monitor_running && fault_started(sc, FaultKind::kKillMonitor, t)) {
       stop_monitor = true;
       monitor.join();
       service.reset();  // the participant goes: its writers' liveliness ends
@@ -524,13 +591,13 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
       js.velocity[i] = qd_now[i];
       js.effort[i] = dyn.tau[static_cast<Eigen::Index>(i)];
     }
-    if (fault_active(sc, "nan_joint_state", t))
+    if (fault_active(sc, FaultKind::kNanJointState, t))
       js.position[0] = kNaN;
-    if (fault_active(sc, "wrong_joint_count", t))
+    if (fault_active(sc, FaultKind::kWrongJointCount, t))
       js.position_count = n - 1;
-    if (fault_active(sc, "out_of_order_stamps", t))
+    if (fault_active(sc, FaultKind::kOutOfOrderStamps, t))
       js.stamp_ns -= 1'000'000'000;
-    if (!fault_active(sc, "drop_joint_states", t)) {
+    if (!fault_active(sc, FaultKind::kDropJointStates, t)) {
       (void)joints.write(js);
       await_answer();
     }
@@ -584,15 +651,15 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
 
     if (t + 1e-12 >= next_cloud_t) {
       next_cloud_t += sensor_dt;
-      if (fault_active(sc, "freeze_points", t) && have_last_cloud) {
+      if (fault_active(sc, FaultKind::kFreezePoints, t) && have_last_cloud) {
         last_cloud.stamp_ns = stamp(t);
         (void)points.write(last_cloud);
         await_answer();
-      } else if (!fault_active(sc, "drop_points", t)) {
+      } else if (!fault_active(sc, FaultKind::kDropPoints, t)) {
         geometry.capsules = people;
         geometry.capsules.insert(geometry.capsules.end(), robot.begin(), robot.end());
         sim::render_depth(sensor, geometry, rng, stamp(t), cloud);
-        if (fault_active(sc, "oversized_points", t)) {
+        if (fault_active(sc, FaultKind::kOversizedPoints, t)) {
           cloud.width += 1;  // sizes no longer add up
         }
         (void)points.write(cloud);
@@ -605,6 +672,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     RunSample s;
     s.t_s = t;
     s.true_separation_m = truth.distance_m;
+    s.robot_speed_m_per_s = robot_speed;
     s.tool_W = {p_WT.x(), p_WT.y(), p_WT.z()};
     s.command_zero = command_zero;
     // The scaling the robot obeys: the last one received while fresh, else 0 (its own

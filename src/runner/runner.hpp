@@ -57,6 +57,8 @@ struct RunSample {
   double speed_scaling = 0.0;        ///< the last one the robot received (0 before any)
   double human_speed_m_per_s = 0.0;  ///< v_H the monitor used (NaN when not reported)
   std::string mode;
+  /// Fastest robot capsule end point over the step (the plant's, ground truth) [m/s].
+  double robot_speed_m_per_s = 0.0;
   std::array<double, 3> tool_W{};  ///< tool centre point in the cell frame [m]
   bool command_zero = true;        ///< hand guiding: the last velocity command received was zero
 };
