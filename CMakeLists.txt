@@ -18,8 +18,12 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 if(COBOT_GUARD_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen's run-time allocation check (set_is_malloc_allowed): the allocation test forbids heap
+  # use in the cycle; with assertions on (no NDEBUG), Eigen aborts on any allocation then.
+  add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
 endif()
 
 # Every dependency comes from Debian 12 packages (scripts/deps.sh); nothing is downloaded.

@@ -17,6 +17,7 @@
 #include "core/clock.hpp"
 #include "service/service.hpp"
 #include "support/synthetic_cloud.hpp"
+#include "transport/topics.hpp"
 #include "transport/transport.hpp"
 
 namespace cg = cobot_guard;
@@ -37,9 +38,12 @@ int main(int argc, char** argv) {
   std::thread monitor([&] { service.run(stop); });
 
   t::Participant p(options.domain, options.dds_config);
-  t::Writer<cg::JointStateSample> joints(p, "/joint_states", t::qos::command_input());
-  t::Writer<cg::PointCloudSample> points(p, "/human/points", t::qos::command_input());
-  t::Reader<cg::SafetyStatusSample> status(p, "/safety/status", t::qos::safety_watch(0, 0));
+  namespace topics = cg::topics;
+  t::Writer<cg::JointStateSample> joints(p, topics::kJointStates.name,
+                                         topics::kJointStates.writer_qos());
+  t::Writer<cg::PointCloudSample> points(p, topics::kHumanPoints.name,
+                                         topics::kHumanPoints.writer_qos());
+  t::Reader<cg::SafetyStatusSample> status(p, topics::kStatus.name, topics::kStatus.reader_qos());
   std::atomic<bool> feeding{true};
   std::thread feeder([&] {
     cg::JointStateSample js;

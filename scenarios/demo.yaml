@@ -4,7 +4,7 @@
 # without a stop the robot would hit them; a correct monitor stops it first. Where the arm
 # comes to rest depends on when it stops, so the person may then walk into the stopped arm:
 # the promise of SSM, checked here, is that no contact happens while the robot moves.
-name: frontal_approach
+name: demo
 description: "UR5e swinging over the table; a person walks up at 1.6 m/s and stands in its way"
 cell: ../config/cells/default.yaml
 duration_s: 5.0

@@ -8,7 +8,7 @@
 # creeps towards rest just outside S_p at standstill (about 0.25 m with v_H = 2.0 m/s over T_r and
 # the stopping delay, plus Z): the true separation stays above 0.2 m, and from 8 s the scale is
 # under 0.1.
-name: frontal_approach_no_contact
+name: frontal_approach
 description: "Head-on walk at 1.6 m/s into the sweep; the returning arm stops short"
 cell: ../config/cells/default.yaml
 duration_s: 10.0

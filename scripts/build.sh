@@ -3,6 +3,7 @@
 # Usage: scripts/build.sh [extra cmake -D options]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/ccache_env.sh
 werror=OFF
 [[ "${CI:-}" == "true" ]] && werror=ON
 cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOBOT_GUARD_WERROR="$werror" "$@" >/dev/null

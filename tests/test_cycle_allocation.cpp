@@ -13,6 +13,7 @@
 
 #include "monitor/monitor.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/robot_helpers.hpp"
 #include "support/synthetic_cloud.hpp"
 #include "support/test_support.hpp"
 
@@ -29,18 +30,7 @@ std::int64_t test_clock_ns() noexcept {
   return g_cycle_start_ns + 100'000;
 }
 
-cg::JointStateSample joint_state(const cg::RobotModel& robot, const std::vector<double>& q,
-                                 double qd1, std::int64_t stamp_ns) {
-  cg::JointStateSample s;
-  s.stamp_ns = stamp_ns;
-  s.name_count = s.position_count = s.velocity_count = robot.dof();
-  for (std::size_t i = 0; i < robot.dof(); ++i) {
-    s.name[i] = robot.joints[i].name;
-    s.position[i] = q[i];
-    s.velocity[i] = i == 0 ? qd1 : 0.0;
-  }
-  return s;
-}
+using cg::test::joint_state;
 
 struct Fixture {
   explicit Fixture(const std::string& cell_file)

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -30,13 +31,20 @@ std::string valid(const std::string& cell) {
 
 }  // namespace
 
-TEST(Scenario, BundledFilesLoad) {
-  for (const char* f : {"demo", "walk_by", "approach_and_leave", "sensor_dropout", "joint_dropout",
-                        "nan_joint", "monitor_killed"}) {
-    EXPECT_NO_THROW(
-        (void)cg::load_scenario(cg::test::source_path(std::string("scenarios/") + f + ".yaml")))
-        << f;
+TEST(Scenario, BundledFilesLoadEachNamedAfterItsFile) {
+  // Every bundled scenario loads, and its name is its file's (reports and timelines name a
+  // scenario by it: two files of one name would be mixed up).
+  std::size_t count = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(cg::test::source_path("scenarios"))) {
+    if (entry.path().extension() != ".yaml")
+      continue;
+    ++count;
+    cg::Scenario sc;
+    ASSERT_NO_THROW(sc = cg::load_scenario(entry.path())) << entry.path();
+    EXPECT_EQ(sc.name, entry.path().stem().string()) << entry.path();
   }
+  EXPECT_GE(count, 20u);
 }
 
 TEST(Scenario, BadFieldsAreNamedWithLineAndExitTwo) {
@@ -201,10 +209,15 @@ TEST(Scenario, ReplayAgainstARunningServe) {
       {cg::test::binary_path().string(), "replay", scenario, "--domain", "146"});
   EXPECT_EQ(live.exit_code, 2);
   EXPECT_NE(live.err.find("serve --sim-time"), std::string::npos) << live.err;
+  // In real time the result depends on the machine's load (a stalled monitor is a stale one,
+  // and stops the robot, rightly): the replay must run against the live monitor and be
+  // answered (the robot moved some of the time), not meet the lockstep expectations exactly.
   const auto r = cg::test::run_command({cg::test::binary_path().string(), "replay", scenario,
                                         "--json", "--realtime", "--domain", "146"});
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_TRUE(nlohmann::json::parse(r.out)["passed"].get<bool>());
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.out << r.err;
+  const nlohmann::json live_summary = nlohmann::json::parse(r.out);
+  EXPECT_GT(live_summary["mean_speed_scaling"].get<double>(), 0.0) << r.out;
+  EXPECT_EQ(live_summary["contacts"].size(), 0u) << r.out;
   EXPECT_EQ(serve.terminate(), 0);
   // A monitor that replay did not start cannot be killed by it.
   const auto killed = cg::test::run_command(

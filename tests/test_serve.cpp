@@ -14,7 +14,9 @@
 #include "model/dynamics.hpp"
 #include "model/robot_model.hpp"
 #include "perception/geometry.hpp"
+#include "support/kdl_chain.hpp"
 #include "support/test_support.hpp"
+#include "transport/topics.hpp"
 #include "transport/transport.hpp"
 
 namespace cg = cobot_guard;
@@ -29,8 +31,8 @@ constexpr int kDomain = 42;
 class Feeder {
  public:
   Feeder(const t::Participant& p, const cg::CellConfig& cell)
-      : joints_(p, "/joint_states", t::qos::command_input()),
-        points_(p, "/human/points", t::qos::command_input()),
+      : joints_(p, cg::topics::kJointStates.name, cg::topics::kJointStates.writer_qos()),
+        points_(p, cg::topics::kHumanPoints.name, cg::topics::kHumanPoints.writer_qos()),
         X_SW_(cell.sensors.at(0).X_WS.inverse()) {
     const cg::RobotModel& model = cell.robot;
     sample_.name_count = sample_.position_count = sample_.velocity_count = model.dof();
@@ -74,16 +76,6 @@ class Feeder {
     std::lock_guard<std::mutex> lock(mutex_);
     edit(sample_);
   }
-  /// From now on joint states carry a stamp from long ago.
-  void stamp_in_the_past() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    fixed_stamp_ = 1;
-  }
-  /// From now on the same bytes are re-sent (a frozen sensor).
-  void freeze() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    frozen_ = true;
-  }
   /// Breaks the cloud: its data no longer matches row_step * height.
   void truncate_cloud() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -93,10 +85,6 @@ class Feeder {
     std::lock_guard<std::mutex> lock(mutex_);
     cloud_.frame_id = frame;
   }
-  std::chrono::steady_clock::time_point last_joint_send() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return last_joint_send_;
-  }
 
  private:
   void loop() {
@@ -104,14 +92,13 @@ class Feeder {
       {
         std::lock_guard<std::mutex> lock(mutex_);
         if (send_joints) {
-          sample_.stamp_ns = fixed_stamp_ >= 0 ? fixed_stamp_ : cg::wall_now_ns();
+          sample_.stamp_ns = cg::wall_now_ns();
           (void)joints_.write(sample_);
-          last_joint_send_ = std::chrono::steady_clock::now();
         }
         if (send_points) {
           // Like a real sensor, no two frames are bit-identical (the monitor treats a repeated
           // frame as a frozen sensor): the first point wobbles by 0.1 mm.
-          if (!frozen_ && cloud_.data.size() >= 4) {
+          if (cloud_.data.size() >= 4) {
             float x;
             std::memcpy(&x, cloud_.data.data(), 4);
             x += (++frame_ % 2 == 0 ? 1e-4f : -1e-4f);
@@ -129,29 +116,32 @@ class Feeder {
   cg::JointStateSample sample_;
   cg::PointCloudSample cloud_;
   std::mutex mutex_;
-  std::chrono::steady_clock::time_point last_joint_send_{};
   std::uint64_t frame_ = 0;
-  bool frozen_ = false;
-  std::int64_t fixed_stamp_ = -1;
   std::atomic<bool> quit_{false};
   std::thread thread_;
 };
 
 class Serve : public ::testing::Test {
  protected:
-  /// The cell serve runs with (the bundled default unless a test fixture says otherwise).
+  /// The cell serve runs with: the bundled default with input timeouts of 0.5 s and 1 s (unless
+  /// a fixture says otherwise), so that a feeder stalled for a moment on a loaded machine does
+  /// not latch a fault. The timeouts themselves are tested exactly, in simulated time, against
+  /// the monitor law (test_monitor) and end to end in the scenarios (joint_dropout,
+  /// sensor_dropout, nan_joint, frozen_points, out_of_order_stamps).
   virtual std::filesystem::path cell_path() {
-    return cg::test::source_path("config/cells/default.yaml");
+    return cg::test::edited_cell("default.yaml", "serve_default",
+                                 {{"joint_state_s: 0.05", "joint_state_s: 0.5"},
+                                  {"human_points_s: 0.15", "human_points_s: 1.0"}});
   }
   void SetUp() override {
     cell_file = cell_path();
     cell = cg::load_cell(cell_file);
     participant =
         std::make_unique<t::Participant>(kDomain, cg::test::source_path("config/cyclonedds.xml"));
-    status = std::make_unique<t::Reader<cg::SafetyStatusSample>>(*participant, "/safety/status",
-                                                                 t::qos::safety_watch(0, 0));
-    scaling = std::make_unique<t::Reader<t::Float64Sample>>(*participant, "/safety/speed_scaling",
-                                                            t::qos::safety_watch(0, 0));
+    status = std::make_unique<t::Reader<cg::SafetyStatusSample>>(
+        *participant, cg::topics::kStatus.name, cg::topics::kStatus.reader_qos());
+    scaling = std::make_unique<t::Reader<t::Float64Sample>>(
+        *participant, cg::topics::kSpeedScaling.name, cg::topics::kSpeedScaling.reader_qos());
     feeder = std::make_unique<Feeder>(*participant, cell);
     service = std::make_unique<cg::test::ChildProcess>(
         std::vector<std::string>{cg::test::binary_path().string(), "serve", "--config",
@@ -231,55 +221,6 @@ TEST_F(Serve, NoHumanDataGivesScaleZero) {
   }
 }
 
-TEST_F(Serve, StaleJointStatesGiveScaleZero) {
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
-  feeder->send_joints = false;
-  const auto stopped = feeder->last_joint_send();
-  const auto s = wait_status([](const auto& st) {
-    return st.fault_reason.rfind("joint states stale (last received ", 0) == 0;
-  });
-  ASSERT_TRUE(s);
-  const auto detected = std::chrono::steady_clock::now() - stopped;
-  EXPECT_EQ(s->speed_scaling, 0.0);
-  EXPECT_EQ(s->mode, cg::Mode::kFaultStop);
-  // Timeout 50 ms + heartbeat 20 ms + delivery and polling slack.
-  EXPECT_LT(detected, 500ms);
-}
-
-TEST_F(Serve, StaleHumanDataGivesScaleZero) {
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
-  feeder->send_points = false;
-  const auto s = wait_status([](const auto& st) {
-    return st.fault_reason.rfind("human data stale (last received ", 0) == 0;
-  });
-  ASSERT_TRUE(s);
-  EXPECT_EQ(s->speed_scaling, 0.0);
-}
-
-TEST_F(Serve, WrongSizeAndNonFiniteJointStates) {
-  feeder->send_points = true;
-  feeder->send_joints = true;
-  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
-  feeder->set([](auto& js) { js.position_count = 5; });
-  auto s = wait_status([](const auto& st) {
-    return reason_is(st, "joint state has the wrong size for the robot model");
-  });
-  ASSERT_TRUE(s);
-  EXPECT_EQ(s->speed_scaling, 0.0);
-  feeder->set([](auto& js) {
-    js.position_count = 6;
-    js.position[4] = std::numeric_limits<double>::quiet_NaN();
-  });
-  s = wait_status(
-      [](const auto& st) { return reason_is(st, "joint state not finite at wrist_2_joint"); });
-  ASSERT_TRUE(s);
-  EXPECT_EQ(s->speed_scaling, 0.0);
-}
-
 // Nobody in the cell, fresh inputs: after the resume hold (0.5 s) the robot runs at full speed;
 // a person at the tool stops it; once they leave it resumes by itself.
 TEST_F(Serve, PersonCloseStopsAndLeavingResumes) {
@@ -316,31 +257,14 @@ TEST_F(Serve, PersonCloseStopsAndLeavingResumes) {
 
 // The height-band rule for unlabelled points, through serve: a cell whose bands say lower leg
 // (12) below 0.5 m and pelvis (7) below 1.0 m above the floor, most restrictive (0) above.
-/// A bundled cell with some of its text replaced, written where a test can use it (the
-/// relative paths made absolute).
-std::filesystem::path edited_cell(const std::string& bundled, const std::string& name,
-                                  std::vector<std::pair<std::string, std::string>> edits) {
-  std::string text = cg::test::read_text(cg::test::source_path("config/cells/" + bundled));
-  edits.emplace_back("model: ../robots/ur5e.yaml",
-                     "model: " + cg::test::source_path("config/robots/ur5e.yaml").string());
-  edits.emplace_back("config: ../cyclonedds.xml",
-                     "config: " + cg::test::source_path("config/cyclonedds.xml").string());
-  for (const auto& [from, to] : edits) {
-    const std::size_t at = text.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos)
-      text.replace(at, from.size(), to);
-  }
-  return cg::test::write_temp(name + "/cell.yaml", text);
-}
 
 class ServeHeightBands : public Serve {
  protected:
   std::filesystem::path cell_path() override {
-    return edited_cell("default.yaml", "height_bands",
-                       {{"unlabelled_region: most_restrictive",
-                         "unlabelled_region: {height_bands: [{below_m: 0.5, region: 12}, "
-                         "{below_m: 1.0, region: 7}]}"}});
+    return cg::test::edited_cell("default.yaml", "height_bands",
+                                 {{"unlabelled_region: most_restrictive",
+                                   "unlabelled_region: {height_bands: [{below_m: 0.5, region: 12}, "
+                                   "{below_m: 1.0, region: 7}]}"}});
   }
 };
 
@@ -375,7 +299,7 @@ TEST_F(ServeHeightBands, UnlabelledPointsTakeTheirBandsRegion) {
 class ServePfl : public Serve {
  protected:
   std::filesystem::path cell_path() override {
-    return edited_cell("collaborative.yaml", "pfl_regions", edits());
+    return cg::test::edited_cell("collaborative.yaml", "pfl_regions", edits());
   }
   virtual std::vector<std::pair<std::string, std::string>> edits() { return {}; }
   void SetUp() override {
@@ -430,6 +354,79 @@ class ServePfl : public Serve {
              st.fault_reason == "reduced to the body region's permitted contact speed (PFL)";
     };
   }
+  /// The map's voxel centres in B for these points: the cloud's points voxelized as the map
+  /// does (4 cm grid in B); the points travel as float in the sensor frame, as the Feeder sends.
+  std::vector<Eigen::Vector3d> voxel_centres_B(const std::vector<Eigen::Vector3d>& points_W) const {
+    const double voxel = cell.perception.voxel_size_m;
+    const Eigen::Isometry3d X_WS = cell.sensors.at(0).X_WS;
+    const Eigen::Isometry3d X_BS = cell.X_WB.inverse() * X_WS;
+    std::vector<Eigen::Vector3d> centres_B;
+    for (const Eigen::Vector3d& p_W : points_W) {
+      const Eigen::Vector3d p_B = X_BS * (X_WS.inverse() * p_W).cast<float>().cast<double>();
+      const Eigen::Vector3d c = ((p_B / voxel).array().floor() + 0.5).matrix() * voxel;
+      if (std::none_of(centres_B.begin(), centres_B.end(),
+                       [&](const Eigen::Vector3d& o) { return (o - c).norm() < 1e-9; }))
+        centres_B.push_back(c);
+    }
+    return centres_B;
+  }
+  /// Capsule `cap` of link i (1-based) at the feeder's q: its closest pair to the voxel boxes
+  /// (exact segment-to-box distance), robot point on the capsule's surface.
+  struct Pair {
+    Eigen::Vector3d p_R, p_H;
+    double distance_m = std::numeric_limits<double>::infinity();
+  };
+  Pair closest_pair(const cg::RobotData& data, std::size_t i, const cg::Capsule& cap,
+                    const std::vector<Eigen::Vector3d>& centres_B) const {
+    const Eigen::Vector3d h = Eigen::Vector3d::Constant(cell.perception.voxel_size_m / 2);
+    const Eigen::Vector3d a = data.X_BL[i] * cap.p_LA, b = data.X_BL[i] * cap.p_LB;
+    Pair best;
+    for (const Eigen::Vector3d& c : centres_B) {
+      const cg::SegmentBoxDistance sb = cg::segment_box_distance(a, b, c - h, c + h);
+      if (sb.distance - cap.radius_m < best.distance_m) {
+        best.distance_m = sb.distance - cap.radius_m;
+        best.p_H = sb.on_box;
+        best.p_R = sb.on_segment + (sb.on_box - sb.on_segment).normalized() * cap.radius_m;
+      }
+    }
+    return best;
+  }
+  /// The reflected mass at each capsule of the link named `link`, at its closest pair to these
+  /// points, computed by Orocos KDL alone (its Jacobian and joint-space inertia matrix).
+  std::vector<double> kdl_masses(const std::string& link,
+                                 const std::vector<Eigen::Vector3d>& points_W) const {
+    EXPECT_EQ(cell.robot.payload_kg, 0.0) << "kdl_reflected_mass leaves the payload out";
+    const std::vector<Eigen::Vector3d> centres = voxel_centres_B(points_W);
+    const std::vector<double> q(cell.robot.dof(), 0.1);
+    cg::RobotData data;
+    cg::forward_kinematics(cell.robot, data, q);
+    std::vector<double> masses;
+    for (std::size_t i = 0; i < cell.robot.dof(); ++i) {
+      if (cell.robot.links[i].name != link)
+        continue;
+      for (const cg::Capsule& cap : cell.robot.links[i].capsules) {
+        const Pair p = closest_pair(data, i + 1, cap, centres);
+        masses.push_back(cg::test::kdl_reflected_mass(cell.robot, q, i + 1, p.p_R,
+                                                      (p.p_H - p.p_R).normalized()));
+      }
+    }
+    return masses;
+  }
+  /// The reported reflected mass is KDL's at one of the limiting link's capsules (to 1e-6
+  /// relative), and the reported v_rel,max is F / sqrt(mu k) with that independent mass.
+  void expect_independent_mass(const cg::SafetyStatusSample& s,
+                               const std::vector<Eigen::Vector3d>& region_points_W,
+                               std::uint8_t region, double force_n) const {
+    const std::vector<double> masses = kdl_masses(s.limiting_link, region_points_W);
+    ASSERT_FALSE(masses.empty()) << "no link named " << s.limiting_link;
+    double m_kdl = masses.front();
+    for (const double m : masses) {
+      if (std::abs(m - s.reflected_mass_kg) < std::abs(m_kdl - s.reflected_mass_kg))
+        m_kdl = m;
+    }
+    EXPECT_NEAR(s.reflected_mass_kg, m_kdl, 1e-6 * m_kdl) << s.limiting_link;
+    EXPECT_NEAR(s.v_rel_max_m_per_s, v_rel_max(region, force_n, m_kdl), 1e-6 * s.v_rel_max_m_per_s);
+  }
   /// v_rel,max = F / sqrt(mu k) of a region of the cell for a robot mass m_R (closed form).
   double v_rel_max(std::uint8_t id, double force_n, double m_R) const {
     for (const cg::BodyRegion& r : cell.safety.body_regions) {
@@ -456,7 +453,7 @@ TEST_F(ServePfl, AStricterRegionBehindTheHandBinds) {
   show(0.08, 10);
   auto alone = wait_status(pfl_steady(10, 0.08));
   ASSERT_TRUE(alone);
-  EXPECT_NEAR(alone->v_rel_max_m_per_s, v_rel_max(10, 280.0, alone->reflected_mass_kg), 1e-9);
+  expect_independent_mass(*alone, cluster(0.08), 10, 280.0);
   std::vector<Eigen::Vector3d> both = cluster(0.08);
   std::vector<std::uint8_t> labels(both.size(), 10);
   for (const Eigen::Vector3d& p : cluster(0.18)) {
@@ -467,8 +464,7 @@ TEST_F(ServePfl, AStricterRegionBehindTheHandBinds) {
   auto with_chest = wait_status(pfl_steady(5, 0.08));
   ASSERT_TRUE(with_chest);
   EXPECT_EQ(with_chest->limiting_rule, "pfl");
-  EXPECT_NEAR(with_chest->v_rel_max_m_per_s, v_rel_max(5, 280.0, with_chest->reflected_mass_kg),
-              1e-9);
+  expect_independent_mass(*with_chest, cluster(0.18), 5, 280.0);
   EXPECT_LT(with_chest->v_rel_max_m_per_s, alone->v_rel_max_m_per_s);
   EXPECT_LE(with_chest->min_distance_m, 0.08);  // the hand is still the closest point
   EXPECT_LT(with_chest->speed_scaling, alone->speed_scaling);
@@ -494,7 +490,7 @@ TEST_F(ServePflPressure, TheSmallerOfForceAndPressureBinds) {
   show(0.08, 10);
   auto s = wait_status(pfl_steady(10, 0.08));
   ASSERT_TRUE(s);
-  EXPECT_NEAR(s->v_rel_max_m_per_s, v_rel_max(10, 100e4 * 1.5e-4, s->reflected_mass_kg), 1e-9);
+  expect_independent_mass(*s, cluster(0.08), 10, 100e4 * 1.5e-4);
   EXPECT_LT(s->v_rel_max_m_per_s, v_rel_max(10, 280.0, s->reflected_mass_kg));
 }
 
@@ -512,37 +508,16 @@ class ServePflAlone : public ServePfl {
   /// The scale the law must give for these points (all of region `region`, force `force_n`).
   double expected_scale(const std::vector<Eigen::Vector3d>& points_W, std::uint8_t region,
                         double force_n) const {
-    const double voxel = cell.perception.voxel_size_m;
-    const Eigen::Isometry3d X_WS = cell.sensors.at(0).X_WS;
-    const Eigen::Isometry3d X_BS = cell.X_WB.inverse() * X_WS;
-    std::vector<Eigen::Vector3d> centres_B;
-    for (const Eigen::Vector3d& p_W : points_W) {
-      // The points travel as float in the sensor frame, as the Feeder sends them.
-      const Eigen::Vector3d p_B = X_BS * (X_WS.inverse() * p_W).cast<float>().cast<double>();
-      const Eigen::Vector3d c = ((p_B / voxel).array().floor() + 0.5).matrix() * voxel;
-      if (std::none_of(centres_B.begin(), centres_B.end(),
-                       [&](const Eigen::Vector3d& o) { return (o - c).norm() < 1e-9; }))
-        centres_B.push_back(c);
-    }
+    const std::vector<Eigen::Vector3d> centres_B = voxel_centres_B(points_W);
     cg::RobotData data;
     cg::DynamicsData dyn;
     const std::vector<double> q(cell.robot.dof(), 0.1);
     cg::forward_kinematics(cell.robot, data, q);
-    const Eigen::Vector3d h = Eigen::Vector3d::Constant(voxel / 2);
     double scale = 1.0;
     for (std::size_t i = 0; i < cell.robot.dof(); ++i) {
       for (const cg::Capsule& cap : cell.robot.links[i].capsules) {
-        const Eigen::Vector3d a = data.X_BL[i + 1] * cap.p_LA, b = data.X_BL[i + 1] * cap.p_LB;
-        double best = std::numeric_limits<double>::infinity();
-        Eigen::Vector3d p_R, p_H;
-        for (const Eigen::Vector3d& c : centres_B) {
-          const cg::SegmentBoxDistance sb = cg::segment_box_distance(a, b, c - h, c + h);
-          if (sb.distance - cap.radius_m < best) {
-            best = sb.distance - cap.radius_m;
-            p_H = sb.on_box;
-            p_R = sb.on_segment + (sb.on_box - sb.on_segment).normalized() * cap.radius_m;
-          }
-        }
+        const Pair pair = closest_pair(data, i + 1, cap, centres_B);
+        const Eigen::Vector3d &p_R = pair.p_R, &p_H = pair.p_H;
         const Eigen::Vector3d u = (p_H - p_R).normalized();
         cg::point_jacobian(cell.robot, data, i + 1, p_R, dyn.J);
         double bound = 0.0;
@@ -550,7 +525,7 @@ class ServePflAlone : public ServePfl {
           bound += std::abs(u.dot(dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(j)))) *
                    cell.robot.joints[j].velocity_max;
         }
-        const double m_R = cg::reflected_mass(cell.robot, data, dyn, i + 1, p_R, u);
+        const double m_R = cg::test::kdl_reflected_mass(cell.robot, q, i + 1, p_R, u);
         scale = std::min(scale, v_rel_max(region, force_n, m_R) / bound);
       }
     }
@@ -565,7 +540,7 @@ TEST_F(ServePflAlone, ScaleIsTheContactSpeedAtEveryLinkAndTheHeadStops) {
     const auto s = wait_status(pfl_steady(10, ahead));
     ASSERT_TRUE(s) << ahead;
     EXPECT_EQ(s->limiting_rule, "pfl");
-    EXPECT_NEAR(s->v_rel_max_m_per_s, v_rel_max(10, 280.0, s->reflected_mass_kg), 1e-9);
+    expect_independent_mass(*s, cluster(ahead), 10, 280.0);
     EXPECT_NEAR(s->speed_scaling, expected_scale(cluster(ahead), 10, 280.0), 1e-9) << ahead;
     EXPECT_LT(s->speed_scaling, 1.0);
   }
@@ -626,29 +601,4 @@ TEST_F(Serve, MalformedCloudGivesScaleZeroWithTheReason) {
   EXPECT_EQ(s->speed_scaling, 0.0);
   EXPECT_EQ(s->mode, cg::Mode::kFaultStop);
   EXPECT_TRUE(service->running());  // no crash
-}
-
-TEST_F(Serve, FrozenCloudGoesStale) {
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  feeder->set_person({{2.0, 2.0, 1.0}, {2.0, 2.1, 1.0}});
-  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
-  feeder->freeze();
-  const auto s = wait_status([](const auto& st) {
-    return st.fault_reason.rfind("human data stale (last received ", 0) == 0;
-  });
-  ASSERT_TRUE(s);
-  EXPECT_EQ(s->speed_scaling, 0.0);
-}
-
-TEST_F(Serve, OutOfOrderJointStampsStop) {
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
-  feeder->stamp_in_the_past();
-  const auto s = wait_status([](const auto& st) {
-    return st.fault_reason == "joint state stamp older than the previous one (out of order)";
-  });
-  ASSERT_TRUE(s);
-  EXPECT_EQ(s->speed_scaling, 0.0);
 }

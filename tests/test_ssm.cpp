@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "monitor/monitor.hpp"
 #include "safety/ssm.hpp"
 #include "support/test_support.hpp"
 
@@ -211,10 +212,12 @@ TEST(Scale, Properties) {
   }
 }
 
-// Closed loop (the documented nominal-speed rule): a robot point drives straight at a standing
-// person at 1.0 m/s nominal, path-scaled by alpha each 2 ms cycle, its speed changing no faster
-// than 2.5 m/s^2. The monitor estimates the nominal speed as measured speed / last scale (when
-// the last scale is at least 0.1, else it assumes the full 1.0 m/s). alpha must not oscillate:
+// Closed loop with the monitor's own rules (monitor/monitor.hpp: nominal_speed, limited_scale):
+// a robot point drives straight at a standing person at 1.0 m/s nominal, path-scaled by the
+// published scale each 2 ms cycle, its speed changing no faster than 2.5 m/s^2. The monitor
+// estimates the nominal speed as measured speed / last published scale (when that scale is at
+// least 0.1, else it assumes the full 1.0 m/s) and publishes alpha rising at most 2 per
+// second. alpha must not oscillate:
 // once it starts falling it never rises again while the person stands, and D >= S_p holds at
 // the scale the robot actually runs, within the measured gap below.
 TEST(Scale, ClosedLoopApproachDoesNotOscillate) {
@@ -225,7 +228,7 @@ TEST(Scale, ClosedLoopApproachDoesNotOscillate) {
   int rises_after_falling = 0;
   double worst = -1e9;
   for (int k = 0; k < 5000 && D > 0; ++k) {
-    const double v_est = last_scale >= 0.1 ? v / last_scale : v_nominal;
+    const double v_est = cg::nominal_speed(v, last_scale, true, v_nominal);
     cg::SsmInputs in = inputs(D, v_est);
     in.monitor_latency_s = dt;
     const cg::SsmVerdict verdict = cg::ssm_scale(p, in);
@@ -235,11 +238,11 @@ TEST(Scale, ClosedLoopApproachDoesNotOscillate) {
       falling = true;
     if (falling && alpha > prev_alpha + 1e-6)
       ++rises_after_falling;
-    // Robot controller: speed follows alpha v_nominal within its deceleration.
-    const double target = alpha * v_nominal;
+    // The published scale; the robot controller's speed follows it within its deceleration.
+    last_scale = cg::limited_scale(alpha, last_scale, dt, true);
+    const double target = last_scale * v_nominal;
     v = target < v ? std::max(target, v - accel * dt) : std::min(target, v + accel * dt);
     D -= v * dt;
-    last_scale = v / v_nominal;
     prev_alpha = alpha;
   }
   EXPECT_EQ(rises_after_falling, 0);

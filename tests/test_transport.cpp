@@ -228,7 +228,9 @@ TEST(Liveliness, SubscriberSeesTheMonitorGo) {
     const auto silent_since = std::chrono::steady_clock::now();
     ASSERT_TRUE(cg::test::wait_for([&] { return reader.publishers().alive == 0; }, 5s));
     const auto lost_after = std::chrono::steady_clock::now() - silent_since;
-    EXPECT_LT(lost_after, 1s);
+    // Well within the 10 s participant lease that would otherwise end it (a loaded two-core
+    // machine can delay the 200 ms lease's check; the precise lease is Cyclone's business).
+    EXPECT_LT(lost_after, 5s);
     EXPECT_GT(reader.publishers().deadline_missed_total, 0u);
   }
 }

@@ -21,6 +21,7 @@
 #include "model/dynamics.hpp"
 #include "model/robot_model.hpp"
 #include "service/service.hpp"
+#include "transport/topics.hpp"
 #include "transport/transport.hpp"
 
 namespace cg = cobot_guard;
@@ -248,41 +249,47 @@ int cmd_echo(const std::string& topic, const EchoOptions& e, const DdsOptions& o
   const DdsSetup dds = resolve_dds(o, cell ? &*cell : nullptr);
   cg::transport::Participant p(dds.domain, dds.xml);
   namespace t = cg::transport;
-  const t::Qos watch = t::qos::safety_watch(0, 0);
-  const t::Qos sensor = t::qos::sensor_input();
-  if (topic == "/safety/speed_scaling") {
-    return echo_loop<t::Float64Sample>(p, topic, watch, e, [](const auto& s) {
+  namespace topics = cg::topics;
+  const topics::Topic* known = topics::find(topic);
+  if (known == nullptr) {
+    throw CLI::ValidationError("TOPIC",
+                               "unknown topic " + topic + " (see docs/topics.md for the list)");
+  }
+  // Subscribed as the topic's subscribers are (transport/topics.hpp).
+  const t::Qos qos = known->reader_qos();
+  if (known == &topics::kSpeedScaling) {
+    return echo_loop<t::Float64Sample>(p, topic, qos, e, [](const auto& s) {
       return json{{"data", cg::app::number(s.data)}};
     });
   }
-  if (topic == "/safety/status") {
-    return echo_loop<cg::SafetyStatusSample>(p, topic, watch, e,
+  if (known == &topics::kStatus) {
+    return echo_loop<cg::SafetyStatusSample>(p, topic, qos, e,
                                              [](const auto& s) { return cg::app::to_json(s); });
   }
-  if (topic == "/joint_states") {
-    return echo_loop<cg::JointStateSample>(p, topic, sensor, e,
+  if (known == &topics::kJointStates) {
+    return echo_loop<cg::JointStateSample>(p, topic, qos, e,
                                            [](const auto& s) { return cg::app::to_json(s); });
   }
-  if (topic == "/human/points") {
-    return echo_loop<cg::PointCloudSample>(p, topic, sensor, e,
+  if (known == &topics::kHumanPoints) {
+    return echo_loop<cg::PointCloudSample>(p, topic, qos, e,
                                            [](const auto& s) { return cg::app::to_json(s); });
   }
-  if (topic == "/ft_sensor/wrench") {
-    return echo_loop<cg::WrenchSample>(p, topic, sensor, e,
+  if (known == &topics::kWrench) {
+    return echo_loop<cg::WrenchSample>(p, topic, qos, e,
                                        [](const auto& s) { return cg::app::to_json(s); });
   }
-  if (topic == "/hand_guiding/enable") {
-    return echo_loop<t::BoolSample>(p, topic, watch, e, [](const auto& s) {
+  if (known == &topics::kGuidingEnable || known == &topics::kReset) {
+    return echo_loop<t::BoolSample>(p, topic, qos, e, [](const auto& s) {
       return json{{"data", s.data}};
     });
   }
-  if (topic == "/clock") {
-    return echo_loop<t::ClockSample>(p, topic, sensor, e, [](const auto& s) {
+  if (known == &topics::kClock) {
+    return echo_loop<t::ClockSample>(p, topic, qos, e, [](const auto& s) {
       return json{{"clock_ns", s.clock_ns}};
     });
   }
-  if (topic == "/hand_guiding/joint_velocity_cmd") {
-    return echo_loop<t::Float64ArraySample>(p, topic, watch, e, [](const auto& s) {
+  if (known == &topics::kGuidingCommand) {
+    return echo_loop<t::Float64ArraySample>(p, topic, qos, e, [](const auto& s) {
       return json{{"data", s.data}};
     });
   }
@@ -336,10 +343,11 @@ int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk) 
   const cg::CellConfig cell = cg::load_cell(o.cell_file);
   const DdsSetup dds = resolve_dds(o, &cell);
   cg::transport::Participant p(dds.domain, dds.xml);
-  cg::transport::Writer<cg::JointStateSample> writer(p, "/joint_states",
-                                                     cg::transport::qos::command_input());
-  cg::transport::Writer<cg::PointCloudSample> points(p, "/human/points",
-                                                     cg::transport::qos::command_input());
+  namespace topics = cg::topics;
+  cg::transport::Writer<cg::JointStateSample> writer(p, topics::kJointStates.name,
+                                                     topics::kJointStates.writer_qos());
+  cg::transport::Writer<cg::PointCloudSample> points(p, topics::kHumanPoints.name,
+                                                     topics::kHumanPoints.writer_qos());
   if (walk && cell.sensors.empty()) {
     throw cg::ConfigError(o.cell_file + ": feed --walk needs a sensor in the cell");
   }
@@ -401,8 +409,8 @@ int cmd_reset(const DdsOptions& o, double timeout_s) {
     cell = cg::load_cell(o.cell_file);
   const DdsSetup dds = resolve_dds(o, cell ? &*cell : nullptr);
   cg::transport::Participant p(dds.domain, dds.xml);
-  cg::transport::Writer<cg::transport::BoolSample> writer(p, "/safety/reset",
-                                                          cg::transport::qos::command_input());
+  cg::transport::Writer<cg::transport::BoolSample> writer(p, cg::topics::kReset.name,
+                                                          cg::topics::kReset.writer_qos());
   const std::int64_t start = cg::steady_now_ns();
   while (writer.matched_subscribers() == 0) {
     if (cg::steady_now_ns() - start > cg::seconds_to_ns(timeout_s)) {
@@ -448,7 +456,7 @@ int main(int argc, char** argv) {
   model->add_option("--qd", qd_text, "Joint velocities [rad/s or m/s] (default 0)");
   model->add_option("--qdd", qdd_text, "Joint accelerations [rad/s^2 or m/s^2] (default 0)");
 
-  std::string topic = "/safety/speed_scaling";
+  std::string topic(cg::topics::kSpeedScaling.name);
   EchoOptions echo_opts;
   DdsOptions echo_dds;
   auto* echo = app.add_subcommand("echo", "Print each sample of a topic as one JSON line");

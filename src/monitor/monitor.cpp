@@ -234,8 +234,12 @@ MonitorData::MonitorData(const MonitorModel& model)
 
 double nominal_speed(double measured_m_per_s, double last_scale, bool measured,
                      double bound_m_per_s) noexcept {
+  // Never above the bound: a robot that lags a falling scale (it brakes within its own
+  // limits) moves faster than the scale says, and measured / scale would read a nominal speed
+  // it cannot have; the closed loop then swung back up when the scale fell below the threshold
+  // (Scale.ClosedLoopApproachDoesNotOscillate).
   return measured && last_scale >= kMinScaleForNominal
-             ? std::max(0.0, measured_m_per_s) / last_scale
+             ? std::min(bound_m_per_s, std::max(0.0, measured_m_per_s) / last_scale)
              : bound_m_per_s;
 }
 

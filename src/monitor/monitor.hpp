@@ -204,8 +204,9 @@ void monitor_refresh(const MonitorModel& model, MonitorData& data, std::int64_t 
                                                double monitor_latency_s, double beat) noexcept;
 
 /// The nominal speed while the robot runs scaled (docs/architecture.md): the measured speed
-/// over the last published scale when that scale is at least kMinScaleForNominal and the
-/// measurement exists, else `bound` (the joint-limit bound: conservative).
+/// over the last published scale, at most `bound`, when that scale is at least
+/// kMinScaleForNominal and the measurement exists; else `bound` (an upper bound of any speed
+/// the robot can have there: the joint-limit bound, the tool's speed limit).
 [[nodiscard]] double nominal_speed(double measured_m_per_s, double last_scale, bool measured,
                                    double bound_m_per_s) noexcept;
 

@@ -22,6 +22,7 @@
 #include "sim/plant.hpp"
 #include "sim/raycast.hpp"
 #include "sim/velocity_plant.hpp"
+#include "transport/topics.hpp"
 #include "transport/transport.hpp"
 
 namespace cobot_guard {
@@ -371,20 +372,24 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
   bool monitor_running = options.start_service;
 
   transport::Participant p(options.domain, xml);
-  transport::Writer<JointStateSample> joints(p, "/joint_states", transport::qos::command_input());
-  transport::Writer<PointCloudSample> points(p, "/human/points", transport::qos::command_input());
-  transport::Reader<transport::Float64Sample> scaling(p, "/safety/speed_scaling",
-                                                      transport::qos::safety_watch(0, 0));
-  transport::Reader<SafetyStatusSample> status(p, "/safety/status",
-                                               transport::qos::safety_watch(0, 0));
+  // The simulated cell's side of every topic (transport/topics.hpp).
+  transport::Writer<JointStateSample> joints(p, topics::kJointStates.name,
+                                             topics::kJointStates.writer_qos());
+  transport::Writer<PointCloudSample> points(p, topics::kHumanPoints.name,
+                                             topics::kHumanPoints.writer_qos());
+  transport::Reader<transport::Float64Sample> scaling(p, topics::kSpeedScaling.name,
+                                                      topics::kSpeedScaling.reader_qos());
+  transport::Reader<SafetyStatusSample> status(p, topics::kStatus.name,
+                                               topics::kStatus.reader_qos());
   // Hand guiding: the enabling device, the wrist force/torque sensor and the velocity command.
   const ScenarioGuiding& guiding = sc.guiding;
-  transport::Writer<transport::BoolSample> enable(p, "/hand_guiding/enable",
-                                                  transport::qos::command_input());
-  transport::Writer<WrenchSample> wrench(p, "/ft_sensor/wrench", transport::qos::command_input());
-  transport::Reader<transport::Float64ArraySample> command(p, "/hand_guiding/joint_velocity_cmd",
-                                                           transport::qos::command_input());
-  transport::Writer<transport::ClockSample> clock(p, "/clock", transport::qos::command_input());
+  transport::Writer<transport::BoolSample> enable(p, topics::kGuidingEnable.name,
+                                                  topics::kGuidingEnable.writer_qos());
+  transport::Writer<WrenchSample> wrench(p, topics::kWrench.name, topics::kWrench.writer_qos());
+  transport::Reader<transport::Float64ArraySample> command(p, topics::kGuidingCommand.name,
+                                                           topics::kGuidingCommand.reader_qos());
+  transport::Writer<transport::ClockSample> clock(p, topics::kClock.name,
+                                                  topics::kClock.writer_qos());
   // Wait until the monitor is matched both ways (discovery), at most 10 s.
   const std::int64_t match_deadline = steady_now_ns() + 10 * kNsPerS;
   const auto matched = [&] {

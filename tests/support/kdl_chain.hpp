@@ -42,3 +42,43 @@ inline int kdl_segment_of_frame(const RobotModel& m, std::size_t i) {
 }
 
 }  // namespace cobot_guard::test
+
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+#include <kdl/jntspaceinertiamatrix.hpp>
+
+#include <Eigen/Cholesky>
+#include <vector>
+
+namespace cobot_guard::test {
+
+/// The robot's mass reflected at point p_B of DH frame `link` (1-based) along the unit vector
+/// u_B, from KDL alone: 1 / (u^T J_P B^-1 J_P^T u), J_P the point's linear Jacobian
+/// (ChainJntToJacSolver, reference point moved to p) and B KDL's joint-space inertia matrix
+/// (ChainDynParam::JntToMass). Payload and tool are not in the chain (add them to the last
+/// link's inertia before building it if a model has any).
+inline double kdl_reflected_mass(const RobotModel& m, const std::vector<double>& q,
+                                 std::size_t link, const Eigen::Vector3d& p_B,
+                                 const Eigen::Vector3d& u_B) {
+  const KDL::Chain chain = kdl_chain(m);
+  KDL::JntArray jq(static_cast<unsigned>(m.dof()));
+  for (std::size_t i = 0; i < m.dof(); ++i)
+    jq(static_cast<unsigned>(i)) = q[i];
+  KDL::ChainJntToJacSolver jac_solver(chain);
+  KDL::Jacobian J(static_cast<unsigned>(m.dof()));
+  jac_solver.JntToJac(jq, J, kdl_segment_of_frame(m, link));
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  KDL::Frame tip;
+  fk.JntToCart(jq, tip, kdl_segment_of_frame(m, link));
+  J.changeRefPoint(KDL::Vector(p_B.x(), p_B.y(), p_B.z()) - tip.p);
+  KDL::ChainDynParam dyn(chain, KDL::Vector(m.g_B.x(), m.g_B.y(), m.g_B.z()));
+  KDL::JntSpaceInertiaMatrix B(static_cast<unsigned>(m.dof()));
+  dyn.JntToMass(jq, B);
+  const Eigen::MatrixXd JP = J.data.topRows(3);
+  const Eigen::MatrixXd Bm = B.data;
+  const double inv = u_B.dot(JP * Bm.llt().solve(JP.transpose() * u_B));
+  return 1.0 / inv;
+}
+
+}  // namespace cobot_guard::test

@@ -1,9 +1,11 @@
 #pragma once
-/// Random joint configurations for the property tests (header-only).
+/// Random joint configurations for the property tests, joint-state samples (header-only).
 
+#include <cstdint>
 #include <random>
 #include <vector>
 
+#include "core/types.hpp"
 #include "model/robot_model.hpp"
 
 namespace cobot_guard::test {
@@ -18,6 +20,21 @@ inline std::vector<double> random_q(const RobotModel& m, std::mt19937& rng, doub
     q[i] = std::uniform_real_distribution<double>(mid - half, mid + half)(rng);
   }
   return q;
+}
+
+/// A /joint_states sample as a driver sends it: every joint by name, positions q, velocity
+/// `qd1` [rad/s] at the first joint and 0 elsewhere.
+inline JointStateSample joint_state(const RobotModel& robot, const std::vector<double>& q,
+                                    double qd1, std::int64_t stamp_ns) {
+  JointStateSample s;
+  s.stamp_ns = stamp_ns;
+  s.name_count = s.position_count = s.velocity_count = robot.dof();
+  for (std::size_t i = 0; i < robot.dof(); ++i) {
+    s.name[i] = robot.joints[i].name;
+    s.position[i] = q[i];
+    s.velocity[i] = i == 0 ? qd1 : 0.0;
+  }
+  return s;
 }
 
 }  // namespace cobot_guard::test

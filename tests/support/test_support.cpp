@@ -1,6 +1,7 @@
 #include "support/test_support.hpp"
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -148,6 +149,25 @@ int ChildProcess::terminate(std::chrono::milliseconds grace) {
 
 ChildProcess::~ChildProcess() {
   terminate();
+}
+
+std::filesystem::path edited_cell(const std::string& bundled, const std::string& name,
+                                  std::vector<std::pair<std::string, std::string>> edits) {
+  std::string text = read_text(source_path("config/cells/" + bundled));
+  edits.emplace_back("model: ../robots/ur5e.yaml",
+                     "model: " + source_path("config/robots/ur5e.yaml").string());
+  edits.emplace_back("model: ../robots/panda.yaml",
+                     "model: " + source_path("config/robots/panda.yaml").string());
+  edits.emplace_back("config: ../cyclonedds.xml",
+                     "config: " + source_path("config/cyclonedds.xml").string());
+  for (const auto& [from, to] : edits) {
+    const std::size_t at = text.find(from);
+    if (at != std::string::npos)
+      text.replace(at, from.size(), to);
+    else if (from.rfind("model: ../robots/", 0) != 0)
+      ADD_FAILURE() << "edited_cell: '" << from << "' is not in " << bundled;
+  }
+  return write_temp(name + "/cell.yaml", text);
 }
 
 }  // namespace cobot_guard::test

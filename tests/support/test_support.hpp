@@ -8,6 +8,7 @@
 #include <functional>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace cobot_guard::test {
@@ -53,6 +54,12 @@ class ChildProcess {
 
 /// Writes text to a fresh file under the test's temporary folder; returns its path.
 std::filesystem::path write_temp(const std::string& name, const std::string& text);
+
+/// A bundled cell (config/cells/BUNDLED) with each `from` text replaced by its `to`, and the
+/// robot model and Cyclone XML paths made absolute, written to NAME/cell.yaml under the test's
+/// temporary folder; returns its path.
+std::filesystem::path edited_cell(const std::string& bundled, const std::string& name,
+                                  std::vector<std::pair<std::string, std::string>> edits);
 
 /// Reads a whole file.
 std::string read_text(const std::filesystem::path& file);

@@ -1,0 +1,264 @@
+// The monitor law without DDS (monitor/monitor.hpp): the steps the service calls, on the bundled
+// cells, with the time passed in. Expected numbers from closed forms and the cell's own
+// parameters, never from the law's output.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "monitor/monitor.hpp"
+#include "safety/pfl.hpp"
+#include "support/robot_helpers.hpp"
+#include "support/synthetic_cloud.hpp"
+#include "support/test_support.hpp"
+
+namespace cg = cobot_guard;
+
+namespace {
+
+constexpr std::int64_t kPeriod = 2'000'000;
+
+/// A joint state at rest.
+cg::JointStateSample joint_state(const cg::RobotModel& robot, const std::vector<double>& q,
+                                 std::int64_t stamp_ns) {
+  return cg::test::joint_state(robot, q, 0.0, stamp_ns);
+}
+
+/// The frame `k`: like a real sensor's, never bit-identical to the previous one (the monitor
+/// treats a repeated frame as a frozen camera): its first finite point wobbles by 0.1 mm.
+cg::PointCloudSample fresh_frame(cg::PointCloudSample cloud, int k) {
+  for (std::size_t i = 0; i + 4 <= cloud.data.size(); i += cloud.point_step) {
+    float x;
+    std::memcpy(&x, cloud.data.data() + i, 4);
+    if (std::isfinite(x)) {
+      x += k % 2 == 0 ? 1e-4f : -1e-4f;
+      std::memcpy(cloud.data.data() + i, &x, 4);
+      break;
+    }
+  }
+  return cloud;
+}
+
+/// Runs the monitor at rest with a person standing at x `person_x_m` for `seconds`, a joint
+/// state every 2 ms and a cloud every 34 ms. Returns the last output.
+cg::MonitorOutput run_at_rest(const cg::MonitorModel& model, cg::MonitorData& data,
+                              const std::vector<double>& q, double person_x_m, double seconds) {
+  cg::MonitorOutput out;
+  std::int64_t t = 1'000'000'000;
+  const cg::PointCloudSample cloud = cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120,
+                                                            Eigen::Vector3d(person_x_m, 0.0, 0.0));
+  for (int k = 0; k * kPeriod <= static_cast<std::int64_t>(seconds * 1e9); ++k, t += kPeriod) {
+    cg::monitor_take_joint_state(model, data, joint_state(model.cell.robot, q, t), t);
+    if (k % 17 == 0)
+      cg::monitor_take_cloud(model, data, fresh_frame(cloud, k / 17), t);
+    cg::monitor_refresh(model, data, t);
+    out = cg::monitor_evaluate(model, data, {t, nullptr});
+  }
+  return out;
+}
+
+const std::vector<double> kUr5eQ{0.0, -1.2, 1.5, -1.9, -1.57, 0.0};
+
+}  // namespace
+
+TEST(MonitorRules, PublishedScaleFallsAtOnceAndRisesTwoPerSecond) {
+  EXPECT_DOUBLE_EQ(cg::limited_scale(1.0, 0.0, 0.002, true), 0.004);
+  EXPECT_DOUBLE_EQ(cg::limited_scale(0.2, 0.9, 0.002, true), 0.2);  // falls at once
+  EXPECT_DOUBLE_EQ(cg::limited_scale(1.0, 0.5, 5.0, true), 0.7);    // a gap counts as 0.1 s
+  EXPECT_DOUBLE_EQ(cg::limited_scale(1.0, 0.5, -1.0, true), 0.5);   // time running back: none
+  EXPECT_DOUBLE_EQ(cg::limited_scale(1.0, 1.0, 0.002, false), 0.0);
+  EXPECT_DOUBLE_EQ(cg::limited_scale(1.7, 1.0, 0.002, true), 1.0);
+}
+
+TEST(MonitorRules, NominalSpeedIsTheMeasuredOverTheScaleOrTheBound) {
+  EXPECT_DOUBLE_EQ(cg::nominal_speed(0.3, 0.5, true, 2.0), 0.6);
+  EXPECT_DOUBLE_EQ(cg::nominal_speed(-0.3, 0.5, true, 2.0), 0.0);   // moving away
+  EXPECT_DOUBLE_EQ(cg::nominal_speed(0.3, 0.099, true, 2.0), 2.0);  // scale too small to tell
+  EXPECT_DOUBLE_EQ(cg::nominal_speed(0.3, 0.5, false, 2.0), 2.0);   // no velocities published
+  // A robot lagging a falling scale: 0.3 m/s at scale 0.1 reads 3 m/s, more than it can have.
+  EXPECT_DOUBLE_EQ(cg::nominal_speed(0.3, 0.1, true, 2.0), 2.0);
+}
+
+// ISO/TS 15066 A.3: m_R = M/2 + m_L with M the mass of the robot's moving parts. The law used
+// M = 0 (its moving mass was never set): a cell choosing `pfl_robot_mass: iso` got m_R = m_L,
+// here 0 kg, so mu = 0 and v_rel,max = 0 for every region.
+TEST(Monitor, IsoEffectiveMassIsHalfTheMovingMassPlusThePayload) {
+  const cg::MonitorModel model(cg::load_cell(cg::test::edited_cell(
+      "collaborative.yaml", "iso_mass", {{"pfl_robot_mass: reflected", "pfl_robot_mass: iso"}})));
+  double M = 0.0;
+  for (const cg::LinkModel& l : model.cell.robot.links)
+    M += l.inertia.mass_kg;
+  ASSERT_GT(M, 10.0);  // the UR5e's links: some 18 kg
+  cg::MonitorData data(model);
+  (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);
+  const cg::SafetyStatusSample& s = data.status;
+  ASSERT_TRUE(std::isfinite(s.min_distance_m)) << s.fault_reason;
+  const double m_R = 0.5 * M + model.cell.robot.payload_kg;
+  EXPECT_NEAR(s.effective_mass_kg, m_R, 1e-12);
+  // The limiting region's v_rel,max from that mass (280 N / sqrt(mu k), chest 40 kg, 25 N/mm).
+  const cg::BodyRegion* region = nullptr;
+  for (const cg::BodyRegion& r : model.cell.safety.body_regions) {
+    if (r.id == s.body_region_id)
+      region = &r;
+  }
+  ASSERT_NE(region, nullptr) << int{s.body_region_id};
+  ASSERT_TRUE(region->transient_force_n.has_value());
+  const double mu = 1.0 / (1.0 / region->effective_mass_kg + 1.0 / m_R);
+  EXPECT_NEAR(s.v_rel_max_m_per_s,
+              *region->transient_force_n / std::sqrt(mu * region->spring_constant_n_per_m), 1e-9);
+}
+
+// The law's own time is an input: with a reader of the clock the cycle's work is added to T_r
+// (a later reading means a longer S_p), without one (simulated time) nothing is.
+TEST(Monitor, OwnWorkEntersTheReactionTime) {
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  cg::MonitorData data(model);
+  (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);
+  const std::int64_t t = data.last_eval_ns + kPeriod;
+  cg::monitor_take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
+  (void)cg::monitor_evaluate(model, data, {t, nullptr});
+  const double sp_sim = data.status.protective_distance_m;
+  static std::int64_t s_now = 0;
+  s_now = t + 50'000'000;  // the cycle took 50 ms
+  const std::int64_t t2 = t + kPeriod;
+  s_now = t2 + 50'000'000;
+  cg::monitor_take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t2), t2);
+  (void)cg::monitor_evaluate(model, data, {t2, []() noexcept { return s_now; }});
+  const double sp_live = data.status.protective_distance_m;
+  // At rest: S_p = v_H (T_r + T_s) + C + Z_d + Z_r; 50 ms more T_r (and the 2 ms older map)
+  // adds v_H * 0.052 with v_H = 1.6 or 2.0 m/s.
+  const double added = sp_live - sp_sim;
+  EXPECT_GE(added, 1.6 * 0.052 - 1e-9) << sp_sim << " " << sp_live;
+  EXPECT_LE(added, 2.0 * 0.052 + 1e-9) << sp_sim << " " << sp_live;
+}
+
+// A camera that resends its last frame bit for bit (frozen) is no fresh data: the human data go
+// stale after the cell's timeout and the monitor stops, though frames keep arriving.
+TEST(Monitor, AFrozenCameraGoesStale) {
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  cg::MonitorData data(model);
+  const cg::PointCloudSample frame =
+      cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, Eigen::Vector3d(0.85, 0, 0));
+  const auto timeout_ns =
+      static_cast<std::int64_t>(model.cell.safety.timeouts.human_points_s * 1e9);
+  std::int64_t t = 1'000'000'000;
+  cg::MonitorOutput out;
+  for (int k = 0; k * kPeriod <= timeout_ns + 10 * kPeriod; ++k, t += kPeriod) {
+    cg::monitor_take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
+    if (k % 17 == 0)
+      cg::monitor_take_cloud(model, data, frame, t);  // the same bytes every time
+    cg::monitor_refresh(model, data, t);
+    out = cg::monitor_evaluate(model, data, {t, nullptr});
+  }
+  EXPECT_EQ(out.mode, cg::Mode::kFaultStop);
+  EXPECT_EQ(out.speed_scaling, 0.0);
+  EXPECT_NE(data.status.fault_reason.find("human data stale"), std::string::npos)
+      << data.status.fault_reason;
+}
+
+namespace {
+
+/// A monitor on the default cell in normal operation at rest, nobody in view, at time `t`.
+struct Running {
+  Running()
+      : model(cg::load_cell(cg::test::source_path("config/cells/default.yaml"))), data(model) {
+    // Nobody in view (the person far outside the monitored volume): the scale may be 1.
+    (void)run_at_rest(model, data, kUr5eQ, 40.0, 0.8);
+    t = data.last_eval_ns;
+    EXPECT_EQ(data.status.mode, cg::Mode::kNormal) << data.status.fault_reason;
+  }
+  cg::MonitorOutput evaluate_at(std::int64_t when) {
+    cg::monitor_refresh(model, data, when);
+    return cg::monitor_evaluate(model, data, {when, nullptr});
+  }
+  cg::MonitorModel model;
+  cg::MonitorData data;
+  std::int64_t t = 0;
+};
+
+}  // namespace
+
+// Input timeouts to the nanosecond: at the timeout the input still counts, one heartbeat past it
+// (the next evaluation) the monitor stops, saying how old the input is.
+TEST(Monitor, StaleJointStatesStopRightAfterTheirTimeout) {
+  Running m;
+  const auto timeout = static_cast<std::int64_t>(m.model.cell.safety.timeouts.joint_state_s * 1e9);
+  ASSERT_EQ(timeout, 50'000'000);
+  const std::int64_t last = m.data.health.joint_state_rx_ns;
+  EXPECT_NE(m.evaluate_at(last + timeout).mode, cg::Mode::kFaultStop) << m.data.status.fault_reason;
+  const cg::MonitorOutput out = m.evaluate_at(last + timeout + 20'000'000);
+  EXPECT_EQ(out.mode, cg::Mode::kFaultStop);
+  EXPECT_EQ(out.speed_scaling, 0.0);
+  EXPECT_EQ(m.data.status.fault_reason, "joint states stale (last received 70 ms ago)");
+}
+
+TEST(Monitor, StaleHumanDataStopRightAfterTheirTimeout) {
+  Running m;
+  const auto timeout = static_cast<std::int64_t>(m.model.cell.safety.timeouts.human_points_s * 1e9);
+  const std::int64_t last = m.data.health.human_points_rx_ns;
+  // Joint states keep coming.
+  std::int64_t t = m.t;
+  for (; t + kPeriod <= last + timeout; t += kPeriod) {
+    cg::monitor_take_joint_state(m.model, m.data,
+                                 joint_state(m.model.cell.robot, kUr5eQ, t + kPeriod), t + kPeriod);
+  }
+  EXPECT_NE(m.evaluate_at(last + timeout).mode, cg::Mode::kFaultStop) << m.data.status.fault_reason;
+  cg::monitor_take_joint_state(m.model, m.data,
+                               joint_state(m.model.cell.robot, kUr5eQ, last + timeout + kPeriod),
+                               last + timeout + kPeriod);
+  const cg::MonitorOutput out = m.evaluate_at(last + timeout + kPeriod);
+  EXPECT_EQ(out.mode, cg::Mode::kFaultStop);
+  EXPECT_NE(m.data.status.fault_reason.find("human data stale (last received 15"),
+            std::string::npos)
+      << m.data.status.fault_reason;
+}
+
+// Joint states the monitor cannot trust stop it at once, each with its reason; the fault then
+// latches (a reset is needed once they are valid again).
+TEST(Monitor, BadJointStatesStopAtOnceWithTheirReason) {
+  struct Case {
+    const char* name;
+    std::function<void(cg::JointStateSample&)> edit;
+    const char* reason;
+  };
+  const Case cases[] = {
+      {"wrong size", [](cg::JointStateSample& js) { js.position_count = 5; },
+       "joint state has the wrong size for the robot model"},
+      {"NaN", [](cg::JointStateSample& js) { js.position[4] = std::nan(""); },
+       "joint state not finite at wrist_2_joint"},
+      {"infinite velocity",
+       [](cg::JointStateSample& js) { js.velocity[0] = std::numeric_limits<double>::infinity(); },
+       "joint state not finite at shoulder_pan_joint"},
+      {"beyond a limit", [](cg::JointStateSample& js) { js.position[2] = 3.5; },
+       "joint state outside position limits at elbow_joint"},
+      {"unknown name", [](cg::JointStateSample& js) { js.name[1] = "shoulder"; },
+       "joint state lacks model joint shoulder_lift_joint"},
+      {"stamp running back", [](cg::JointStateSample& js) { js.stamp_ns -= 1'000'000'000; },
+       "joint state stamp older than the previous one (out of order)"},
+  };
+  for (const Case& c : cases) {
+    Running m;
+    const std::int64_t t = m.t + kPeriod;
+    cg::JointStateSample js = joint_state(m.model.cell.robot, kUr5eQ, t);
+    c.edit(js);
+    cg::monitor_take_joint_state(m.model, m.data, js, t);
+    const cg::MonitorOutput out = m.evaluate_at(t);
+    EXPECT_EQ(out.mode, cg::Mode::kFaultStop) << c.name;
+    EXPECT_EQ(out.speed_scaling, 0.0) << c.name;
+    EXPECT_EQ(m.data.status.fault_reason, c.reason) << c.name;
+    // Valid again: still stopped, latched.
+    const std::int64_t t2 = t + kPeriod;
+    cg::monitor_take_joint_state(m.model, m.data, joint_state(m.model.cell.robot, kUr5eQ, t2), t2);
+    EXPECT_EQ(m.evaluate_at(t2).mode, cg::Mode::kFaultStop) << c.name;
+    EXPECT_EQ(m.data.status.fault_reason,
+              "fault latched: send a reset (cobot-guard reset) once inputs are valid")
+        << c.name;
+  }
+}
