@@ -59,7 +59,9 @@ cobot_guard_test(test_serve LIBS cobot_guard::transport cobot_guard::config cobo
                  ${orocos_kdl_LIBRARIES})
 target_include_directories(test_serve SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 cobot_guard_test(test_monitor LIBS cobot_guard::monitor)
-cobot_guard_test(test_cli LIBS cobot_guard::core)
+cobot_guard_test(test_cli LIBS cobot_guard::core nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli PRIVATE COBOT_GUARD_BUILD_DIR="${PROJECT_BINARY_DIR}"
+                           COBOT_GUARD_CMAKE="${CMAKE_COMMAND}")
 target_link_libraries(test_kinematics PRIVATE cobot_guard_allocation_counter)
 target_link_libraries(test_dynamics PRIVATE cobot_guard_allocation_counter)
 

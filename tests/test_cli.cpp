@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "support/test_support.hpp"
@@ -22,7 +23,8 @@ std::string src(const char* p) {
 }  // namespace
 
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"check-config", "model", "echo", "serve", "feed"}) {
+  for (const char* sub : {"check-config", "model", "echo", "serve", "feed", "run", "replay",
+                          "reset", "identify", "calibrate"}) {
     const auto r = run_command({bin(), sub, "--help"});
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage:"), std::string::npos) << sub;
@@ -149,4 +151,30 @@ TEST(Cli, ProgressBarOnATerminalOnly) {
   EXPECT_NE(tty.out.find("nan_joint ["), std::string::npos) << tty.out;
   EXPECT_NE(tty.out.find("] 100 %"), std::string::npos) << tty.out;
   EXPECT_NE(tty.out.find("PASS nan_joint"), std::string::npos) << tty.out;
+}
+
+// No source-tree path is compiled in: installed with `cmake --install` into a prefix outside
+// the repository, the command finds the bundled demo and Cyclone XML under
+// <prefix>/share/cobot-guard; pointed at a folder without them, it says so (exit 2).
+TEST(Cli, InstalledCommandFindsItsBundledFiles) {
+  const std::filesystem::path prefix =
+      std::filesystem::path(::testing::TempDir()) / "cobot_guard_prefix";
+  std::filesystem::remove_all(prefix);
+  const auto install = run_command(
+      {COBOT_GUARD_CMAKE, "--install", COBOT_GUARD_BUILD_DIR, "--prefix", prefix.string()});
+  ASSERT_EQ(install.exit_code, 0) << install.out << install.err;
+  const std::string installed = (prefix / "bin" / "cobot-guard").string();
+  ASSERT_TRUE(std::filesystem::exists(prefix / "share/cobot-guard/scenarios/demo.yaml"));
+  const auto r = run_command({installed, "run", "--json", "--domain", "139"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["scenario"], "demo");
+  EXPECT_EQ(j["file"].get<std::string>().rfind((prefix / "share/cobot-guard").string(), 0), 0u)
+      << j["file"];
+  const auto none =
+      run_command({"/usr/bin/env", "COBOT_GUARD_DATA_DIR=/nonexistent", installed, "run"});
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_NE(none.err.find("bundled scenarios/demo.yaml was not found"), std::string::npos)
+      << none.err;
+  std::filesystem::remove_all(prefix);
 }

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "app/bundled.hpp"
 #include "app/commands.hpp"
 #include "app/json_out.hpp"
 #include "app/report.hpp"
@@ -130,8 +131,15 @@ void write_report(const std::string& file, const std::vector<ReportEntry>& entri
 int cmd_run(const std::vector<std::string>& files, bool json, int domain,
             const std::string& report_file, const std::string& timeline_file, bool realtime) {
   std::vector<std::string> list = files;
-  if (list.empty())
-    list.push_back(std::string(COBOT_GUARD_SOURCE_DIR) + "/scenarios/demo.yaml");
+  if (list.empty()) {
+    const std::filesystem::path demo = bundled_file("scenarios/demo.yaml");
+    if (demo.empty()) {
+      throw ConfigError(
+          "run: no scenario given and the bundled scenarios/demo.yaml was not found (set "
+          "COBOT_GUARD_DATA_DIR to the folder holding config/ and scenarios/)");
+    }
+    list.push_back(demo.string());
+  }
   RunOptions o;
   o.lockstep = !realtime;
   // A private domain per process, so parallel runs do not meet.

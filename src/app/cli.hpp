@@ -1,0 +1,72 @@
+#pragma once
+/// The command line's subcommands (src/app): one file each, sharing the exit codes, the stop
+/// flag and the DDS options declared here.
+
+#include <atomic>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config/config.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace cobot_guard::app {
+
+/// Exit codes: 0 success, 1 runtime failure (DDS, timeout), 2 bad configuration or usage.
+inline constexpr int kExitRuntime = 1;
+inline constexpr int kExitConfig = 2;
+
+/// Set by SIGINT or SIGTERM once install_signal_handlers() ran.
+std::atomic<bool>& stop_flag() noexcept;
+void install_signal_handlers();
+
+/// Options shared by every subcommand that touches DDS.
+struct DdsOptions {
+  std::optional<int> domain;
+  std::string dds_config;
+  std::string cell_file;
+};
+
+struct DdsSetup {
+  int domain = 0;
+  std::filesystem::path xml;
+};
+
+/// --config, --domain, --dds-config on a DDS subcommand.
+void add_dds_options(CLI::App* cmd, DdsOptions& o, bool cell_required);
+
+/// The bundled config/cyclonedds.xml (app/bundled.hpp), or empty: Cyclone's defaults.
+std::filesystem::path default_dds_config();
+
+/// The domain and Cyclone XML: the options', else the cell's, else 0 and the bundled file.
+DdsSetup resolve_dds(const DdsOptions& o, const CellConfig* cell);
+
+/// "1,2.5,3" as numbers; throws CLI::ValidationError naming `what` on anything else.
+std::vector<double> parse_list(const std::string& text, const char* what);
+
+/// What echo prints: every sample, or only the named top-level keys of each.
+struct EchoOptions {
+  long count = 0;
+  double timeout_s = 0.0;
+  std::vector<std::string> fields;
+};
+
+/// `check-config FILE`: a robot or cell YAML resolved, as JSON.
+int cmd_check_config(const std::string& file);
+/// `model ROBOT --q ... [--qd ...] [--qdd ...]`: kinematics and dynamics as JSON.
+int cmd_model(const std::string& file, const std::string& q_text, const std::string& qd_text,
+              const std::string& qdd_text);
+/// `echo [TOPIC]`: one JSON object per sample.
+int cmd_echo(const std::string& topic, const EchoOptions& e, const DdsOptions& o);
+/// `serve --config CELL [--sim-time]`: the monitor until SIGINT or SIGTERM.
+int cmd_serve(const DdsOptions& o, bool sim_time);
+/// `feed --config CELL`: a built-in joint-state feed, with `--walk` a walking person.
+int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk);
+/// `reset`: asks the monitor to clear a latched fault (/safety/reset).
+int cmd_reset(const DdsOptions& o, double timeout_s);
+
+}  // namespace cobot_guard::app

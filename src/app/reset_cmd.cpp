@@ -1,0 +1,45 @@
+// `reset`: asks the monitor to clear a latched fault stop.
+
+#include <spdlog/spdlog.h>
+
+#include <thread>
+
+#include "app/cli.hpp"
+#include "core/clock.hpp"
+#include "transport/topics.hpp"
+#include "transport/transport.hpp"
+
+namespace cobot_guard::app {
+
+namespace cg = cobot_guard;
+
+int cmd_reset(const DdsOptions& o, double timeout_s) {
+  std::optional<cg::CellConfig> cell;
+  if (!o.cell_file.empty())
+    cell = cg::load_cell(o.cell_file);
+  const DdsSetup dds = resolve_dds(o, cell ? &*cell : nullptr);
+  cg::transport::Participant p(dds.domain, dds.xml);
+  cg::transport::Writer<cg::transport::BoolSample> writer(p, cg::topics::kReset.name,
+                                                          cg::topics::kReset.writer_qos());
+  const std::int64_t start = cg::steady_now_ns();
+  while (writer.matched_subscribers() == 0) {
+    if (cg::steady_now_ns() - start > cg::seconds_to_ns(timeout_s)) {
+      spdlog::error("reset: no monitor subscribed to /safety/reset within {} s", timeout_s);
+      return kExitRuntime;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (!writer.write(cg::transport::BoolSample{true})) {
+    spdlog::error("reset: the write was refused");
+    return kExitRuntime;
+  }
+  // Reliable delivery: the sample must be acknowledged before the writer goes.
+  if (!writer.wait_for_acks(cg::seconds_to_ns(timeout_s))) {
+    spdlog::error("reset: the monitor did not acknowledge within {} s", timeout_s);
+    return kExitRuntime;
+  }
+  spdlog::info("reset: sent; a latched fault clears only if the inputs are valid again");
+  return 0;
+}
+
+}  // namespace cobot_guard::app
