@@ -24,11 +24,13 @@ for step in "${steps[@]}"; do
         -DCOBOT_GUARD_SANITIZE=ON -DCOBOT_GUARD_WERROR="$werror" >/dev/null
       cmake --build build-asan -j2
       # Leaks are reported at exit; a UBSan finding aborts the test (-fno-sanitize-recover).
-      # The bundled scenarios run in the main suite; here every other test.
+      # The bundled scenarios run in the main suite; here every other test, and of
+      # test_scenario (whose other cases run whole scenarios, minutes under ASan) the loader's.
+      export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+      export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
       (cd build-asan &&
-        ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
-          UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-          ctest --output-on-failure -j2 --timeout 600 -E '^scenario_')
+        ctest --output-on-failure -j2 --timeout 600 -E '^(scenario_.*|test_scenario)$' &&
+        tests/test_scenario --gtest_filter='Scenario.BundledFiles*:Scenario.BadFields*:Scenario.Zigzag*')
       ;;
     bench)
       echo "check: the benchmarks build (Release)" >&2

@@ -155,6 +155,13 @@ TEST(Stopping, TableInterpolatesAndRefusesSpeedsBeyondIt) {
   s = cg::stopping_at(m, 0.1);  // below the table: bounded by its first row
   EXPECT_NEAR(s.distance_m, 0.02, 1e-12);
   EXPECT_FALSE(cg::stopping_at(m, 1.01).known);
+  // At a row's speed exactly, that row; at the last one too (it read past the table before).
+  for (std::size_t i = 0; i < m.speed_m_per_s.size(); ++i) {
+    const cg::Stopping at = cg::stopping_at(m, m.speed_m_per_s[i]);
+    EXPECT_TRUE(at.known) << i;
+    EXPECT_DOUBLE_EQ(at.time_s, m.stopping_time_s[i]) << i;
+    EXPECT_DOUBLE_EQ(at.distance_m, m.stopping_distance_m[i]) << i;
+  }
   // The scale stays within the measured data: at most 1.0 / 2.0 of a 2 m/s nominal speed.
   cg::SsmParams p = params();
   p.stopping = m;

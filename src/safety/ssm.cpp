@@ -26,7 +26,9 @@ Stopping stopping_at(const StoppingModel& model, double v) noexcept {
     s.known = true;
     return s;
   }
-  const auto it = std::upper_bound(vs.begin(), vs.end(), v);
+  // The first row at or above v (lower_bound: at v == vs.back() upper_bound would point past
+  // the table, a read beyond it that ASan found).
+  const auto it = std::lower_bound(vs.begin(), vs.end(), v);
   const std::size_t k = static_cast<std::size_t>(it - vs.begin());  // vs[k-1] < v <= vs[k]
   const double f = (v - vs[k - 1]) / (vs[k] - vs[k - 1]);
   s.time_s =
