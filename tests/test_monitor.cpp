@@ -240,6 +240,9 @@ TEST(Monitor, BadJointStatesStopAtOnceWithTheirReason) {
        "joint state outside position limits at elbow_joint"},
       {"unknown name", [](cg::JointStateSample& js) { js.name[1] = "shoulder"; },
        "joint state lacks model joint shoulder_lift_joint"},
+      {"beyond a velocity limit",
+       [](cg::JointStateSample& js) { js.velocity[1] = 1.06 * 3.1415926535897931; },
+       "joint state faster than its velocity limit at shoulder_lift_joint"},
       {"stamp running back", [](cg::JointStateSample& js) { js.stamp_ns -= 1'000'000'000; },
        "joint state stamp older than the previous one (out of order)"},
   };
@@ -261,4 +264,33 @@ TEST(Monitor, BadJointStatesStopAtOnceWithTheirReason) {
               "fault latched: send a reset (cobot-guard reset) once inputs are valid")
         << c.name;
   }
+}
+
+// The cell's tool speed limit is the robot's safety-rated one: the law takes stopping times at
+// it when the speed cannot be measured, so a robot measured faster than it is a fault, not a
+// robot believed slower. Stretched UR5e, joint 1 at 3 rad/s (within its 3.14 rad/s limit):
+// the tool moves at 3 rad/s times its distance from the joint's axis, beyond 2.0 m/s + 5 %.
+TEST(Monitor, ToolFasterThanItsSafetyRatedLimitIsAFault) {
+  Running m;
+  // A person in view (the law runs only with someone there).
+  const cg::PointCloudSample cloud =
+      cg::bench::depth_cloud(m.model.cell.sensors.at(0), 160, 120, Eigen::Vector3d(0.85, 0, 0));
+  const std::vector<double> q{3.0, -0.3, 0.0, -1.57, 1.57, 0.0};  // reaching away from them
+  cg::RobotData fk;
+  cg::forward_kinematics(m.model.cell.robot, fk, q);
+  const Eigen::Vector3d p_BT = fk.X_BT.translation();
+  const double v_tool = 3.0 * std::hypot(p_BT.x(), p_BT.y());
+  ASSERT_GT(v_tool, 1.05 * m.model.cell.safety.ssm.max_tool_speed_m_per_s);
+  const std::int64_t t = m.t + kPeriod;
+  cg::monitor_take_joint_state(m.model, m.data,
+                               cg::test::joint_state(m.model.cell.robot, q, 3.0, t), t);
+  cg::monitor_take_cloud(m.model, m.data, fresh_frame(cloud, 1), t);
+  const cg::MonitorOutput out = m.evaluate_at(t);
+  ASSERT_TRUE(std::isfinite(m.data.status.min_distance_m))
+      << "nobody in view: " << m.data.health.human_points_error;
+  EXPECT_EQ(out.mode, cg::Mode::kFaultStop);
+  EXPECT_EQ(out.speed_scaling, 0.0);
+  EXPECT_NE(m.data.status.fault_reason.find("tool faster than safety.ssm.max_tool_speed_m_per_s"),
+            std::string::npos)
+      << m.data.status.fault_reason;
 }

@@ -209,15 +209,25 @@ TEST(Scenario, ReplayAgainstARunningServe) {
       {cg::test::binary_path().string(), "replay", scenario, "--domain", "146"});
   EXPECT_EQ(live.exit_code, 2);
   EXPECT_NE(live.err.find("serve --sim-time"), std::string::npos) << live.err;
-  // In real time the result depends on the machine's load (a stalled monitor is a stale one,
-  // and stops the robot, rightly): the replay must run against the live monitor and be
-  // answered (the robot moved some of the time), not meet the lockstep expectations exactly.
-  const auto r = cg::test::run_command({cg::test::binary_path().string(), "replay", scenario,
+  // In real time the timings depend on the machine's load (a stalled monitor is a stale one,
+  // and stops the robot, rightly), so not every expectation of a scenario holds exactly; what
+  // must hold is safety: arm_reach's hand reaching into the sweep is never touched, and the
+  // live monitor answered (the robot moved some of the time).
+  const auto r = cg::test::run_command({cg::test::binary_path().string(), "replay",
+                                        cg::test::source_path("scenarios/arm_reach.yaml").string(),
                                         "--json", "--realtime", "--domain", "146"});
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.out << r.err;
   const nlohmann::json live_summary = nlohmann::json::parse(r.out);
   EXPECT_GT(live_summary["mean_speed_scaling"].get<double>(), 0.0) << r.out;
   EXPECT_EQ(live_summary["contacts"].size(), 0u) << r.out;
+  bool no_contact_checked = false;
+  for (const auto& x : live_summary["expectations"]) {
+    if (x["kind"] == "no_contact") {
+      no_contact_checked = true;
+      EXPECT_TRUE(x["passed"].get<bool>()) << x.dump();
+    }
+  }
+  EXPECT_TRUE(no_contact_checked);
   EXPECT_EQ(serve.terminate(), 0);
   // A monitor that replay did not start cannot be killed by it.
   const auto killed = cg::test::run_command(

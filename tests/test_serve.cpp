@@ -221,8 +221,29 @@ TEST_F(Serve, NoHumanDataGivesScaleZero) {
   }
 }
 
-// Nobody in the cell, fresh inputs: after the resume hold (0.5 s) the robot runs at full speed;
-// a person at the tool stops it; once they leave it resumes by itself.
+// The live service's own heartbeat ends motion when joint states stop (nothing else wakes it):
+// the stop comes after the fixture's 0.5 s timeout, reported with the age, and well within
+// 2 s of the last joint state sent (timeout, one 20 ms heartbeat, delivery; generous for a
+// loaded machine, yet a heartbeat seconds late fails it). The exact timeout is test_monitor's.
+TEST_F(Serve, StaleJointStatesStopOnTheLiveHeartbeat) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  feeder->send_joints = false;
+  const auto stopped = std::chrono::steady_clock::now();
+  const auto s = wait_status([](const auto& st) {
+    return st.fault_reason.rfind("joint states stale (last received ", 0) == 0;
+  });
+  ASSERT_TRUE(s);
+  const auto detected = std::chrono::steady_clock::now() - stopped;
+  EXPECT_EQ(s->speed_scaling, 0.0);
+  EXPECT_EQ(s->mode, cg::Mode::kFaultStop);
+  const int age_ms =
+      std::stoi(s->fault_reason.substr(std::strlen("joint states stale (last received ")));
+  EXPECT_GT(age_ms, 500);
+  EXPECT_LT(detected, 2s);
+}
+
 TEST_F(Serve, PersonCloseStopsAndLeavingResumes) {
   feeder->send_joints = true;
   feeder->send_points = true;

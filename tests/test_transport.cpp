@@ -226,11 +226,11 @@ TEST(Liveliness, SubscriberSeesTheMonitorGo) {
         5s));
     // Writer silent (a hung monitor): liveliness is lost although the writer still exists.
     const auto silent_since = std::chrono::steady_clock::now();
-    ASSERT_TRUE(cg::test::wait_for([&] { return reader.publishers().alive == 0; }, 5s));
+    ASSERT_TRUE(cg::test::wait_for([&] { return reader.publishers().alive == 0; }, 8s));
     const auto lost_after = std::chrono::steady_clock::now() - silent_since;
-    // Well within the 10 s participant lease that would otherwise end it (a loaded two-core
-    // machine can delay the 200 ms lease's check; the precise lease is Cyclone's business).
-    EXPECT_LT(lost_after, 5s);
+    // The 200 ms lease plus up to 1.8 s for a loaded two-core machine: a lease ten times too
+    // long, or the 10 s participant lease, fails it.
+    EXPECT_LT(lost_after, 2s);
     EXPECT_GT(reader.publishers().deadline_missed_total, 0u);
   }
 }

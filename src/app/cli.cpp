@@ -57,6 +57,12 @@ DdsSetup resolve_dds(const DdsOptions& o, const cg::CellConfig* cell) {
     s.xml = cell->dds_config;
   } else {
     s.xml = default_dds_config();
+    if (s.xml.empty()) {
+      spdlog::warn(
+          "no Cyclone DDS XML given and the bundled config/cyclonedds.xml was not found "
+          "(COBOT_GUARD_DATA_DIR: the folder holding config/ and scenarios/): Cyclone's "
+          "defaults apply (multicast discovery on every interface)");
+    }
   }
   return s;
 }

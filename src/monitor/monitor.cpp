@@ -63,7 +63,8 @@ std::span<const MapDistance> row_of(const MonitorModel& model, const MonitorData
   return {data.region_pairs.data() + i * model.region_slots, model.region_slots};
 }
 
-void build_map(const MonitorModel& model, MonitorData& data, const PointCloudSample& cloud,
+/// False when the map could not hold every point seen (it would miss part of a person).
+bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSample& cloud,
                const SensorConfig& sensor) {
   const CellConfig& cell = model.cell;
   // The robot's own points are removed where the robot was when the frame was taken: the
@@ -77,8 +78,10 @@ void build_map(const MonitorModel& model, MonitorData& data, const PointCloudSam
   // away from: points within operator_zone_radius_m of the tool centre point are left out.
   const ZoneB zone{(placed ? data.cloud_robot : data.robot).X_BT.translation(),
                    cell.hand_guiding.operator_zone_radius_m};
-  data.map.build(data.decoded, sensor.X_WS, cell.X_WB, model.scene, robot_then,
-                 data.guiding_wanted ? &zone : nullptr);
+  const MapStats stats = data.map.build(data.decoded, sensor.X_WS, cell.X_WB, model.scene,
+                                        robot_then, data.guiding_wanted ? &zone : nullptr);
+  if (stats.dropped > 0)
+    return false;
   if (!cell.safety.unlabelled.bands.empty()) {
     // The cell's rule for unlabelled points: the band of the voxel's whole height range above
     // the floor (a voxel across a band boundary stays unknown, the most restrictive).
@@ -95,6 +98,7 @@ void build_map(const MonitorModel& model, MonitorData& data, const PointCloudSam
     data.tracker.add_frame(cloud.stamp_ns, data.map.voxels());
     data.human_speed = data.tracker.estimate(data.capsules);
   }
+  return true;
 }
 
 bool check_guiding_inputs(const MonitorModel& model, MonitorData& data, std::int64_t now) noexcept {
@@ -305,7 +309,12 @@ void monitor_take_cloud(const MonitorModel& model, MonitorData& data, const Poin
     return;
   }
   try {
-    build_map(model, data, cloud, *sensor);
+    if (!build_map(model, data, cloud, *sensor)) {
+      data.tracker.clear();
+      data.health.human_points_error =
+          "more points than the map holds (perception.max_points): part of the view left out";
+      return;
+    }
   } catch (...) {
     // OctoMap allocates its nodes: out of memory (or any error there) is no map, so a stop.
     data.tracker.clear();
@@ -485,11 +494,25 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     v_tool += col * data.qd[j];
     v_tool_bound += col.norm() * cell.robot.joints[j].velocity_max;
   }
-  double v_tool_nominal =
-      nominal_speed(v_tool.norm(), data.last_scale, measured,
-                    std::min(v_tool_bound, cell.safety.ssm.max_tool_speed_m_per_s));
-  if (data.guiding_active || data.guiding_wanted)
-    v_tool_nominal = std::min(v_tool_nominal, cell.hand_guiding.params.max_linear_speed_m_per_s);
+  // Measured, the estimate is capped at the joint-limit bound only (joint states beyond their
+  // velocity limits are refused by the input-health law), never at the cell's tool speed
+  // limit: a robot moving faster than that is a fault (below), not a robot to believe slower.
+  const double v_tool_measured = v_tool.norm();
+  double v_tool_nominal = measured && data.last_scale >= kMinScaleForNominal
+                              ? nominal_speed(v_tool_measured, data.last_scale, true, v_tool_bound)
+                              : std::min(v_tool_bound, cell.safety.ssm.max_tool_speed_m_per_s);
+  // Hand guiding caps the tool at its guiding limit, but never below the speed measured now
+  // (an enable pressed while a program still runs fast does not shorten T_s).
+  if (data.guiding_active || data.guiding_wanted) {
+    v_tool_nominal =
+        std::min(v_tool_nominal,
+                 std::max(cell.hand_guiding.params.max_linear_speed_m_per_s, v_tool_measured));
+  }
+  if (measured &&
+      v_tool_measured > cell.safety.ssm.max_tool_speed_m_per_s * (1.0 + kSpeedLimitTolerance)) {
+    mi.fault = true;
+    add_reason(status, "tool faster than safety.ssm.max_tool_speed_m_per_s");
+  }
   // Latency: the map is as old as the last cloud; add this cycle's own work (none in
   // simulated time, where the cell waits for the monitor).
   const double map_age_s = static_cast<double>(clock.now_ns - data.cloud_rx_ns) * 1e-9;

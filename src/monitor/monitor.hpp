@@ -35,6 +35,9 @@ namespace cobot_guard {
 inline constexpr double kScaleRisePerS = 2.0;
 /// Below this previous scale the measured speed says nothing about the nominal speed.
 inline constexpr double kMinScaleForNominal = 0.1;
+/// Relative tolerance on a speed limit before a measured speed counts as beyond it (encoder
+/// and differentiation noise).
+inline constexpr double kSpeedLimitTolerance = 0.05;
 /// Voxels per frame the human-speed tracker keeps (a person is some 500 to 2000 at 4 cm); a
 /// fuller map makes the estimate unknown, so the ISO 13855 constants apply.
 inline constexpr std::size_t kMaxTrackedVoxels = 20000;

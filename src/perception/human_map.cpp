@@ -145,14 +145,20 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
     ++s.kept;
     if (m.keyed.size() < m.keyed.capacity())
       m.keyed.emplace_back(key_of(p_B), cloud.label[i]);
+    else
+      ++s.dropped;
     if (p.occluded_behind_people_occupied) {
       // March away from the sensor behind the point, half a voxel per step.
       const Eigen::Vector3d dir_S = p_S.normalized();
       const double step = 0.5 * p.voxel_size_m;
       for (double t = step; t <= p.occlusion_depth_m; t += step) {
         const Eigen::Vector3d q_S = p_S + t * dir_S;
-        if (!in_volume(X_WS * q_S) || m.keyed.size() >= m.keyed.capacity())
+        if (!in_volume(X_WS * q_S))
           break;
+        if (m.keyed.size() >= m.keyed.capacity()) {
+          ++s.dropped;
+          break;
+        }
         m.keyed.emplace_back(key_of(X_BS * q_S), cloud.label[i]);
         ++s.shadow;
       }

@@ -73,6 +73,9 @@ struct MapStats {
   std::size_t zone = 0;     ///< inside the excluded zone (hand guiding)
   std::size_t kept = 0;     ///< human points
   std::size_t shadow = 0;   ///< occluded voxel samples added (conservative mode)
+  /// Human points or shadow samples left out because the map's buffer was full: the map then
+  /// misses part of what was seen (the monitor treats it as invalid human data).
+  std::size_t dropped = 0;
   std::size_t voxels = 0;
 };
 

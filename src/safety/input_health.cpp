@@ -45,6 +45,11 @@ JointStateCheck validate_joint_state(const RobotModel& model, const JointStateSa
       check.joint = i;
       return check;
     }
+    if (std::abs(qd[i]) > joint.velocity_max * (1.0 + kVelocityTolerance)) {
+      check.fault = JointStateFault::kOverspeed;
+      check.joint = i;
+      return check;
+    }
   }
   return check;
 }
@@ -100,6 +105,9 @@ bool inputs_healthy(const RobotModel& model, const InputHealthLimits& limits,
         break;
       case JointStateFault::kOutOfLimits:
         add_joint(reason, "joint state outside position limits at ", joint);
+        break;
+      case JointStateFault::kOverspeed:
+        add_joint(reason, "joint state faster than its velocity limit at ", joint);
         break;
       case JointStateFault::kOutOfOrder:
         add(reason, "joint state stamp older than the previous one (out of order)");

@@ -19,11 +19,17 @@ enum class JointStateFault : std::uint8_t {
   kNonFinite,     ///< NaN or infinite position or velocity
   kOutOfLimits,   ///< a position beyond the model's limits (+ kLimitTolerance)
   kOutOfOrder,    ///< its stamp is older than the previous sample's (replayed or reordered)
+  kOverspeed,     ///< a velocity beyond the model's limit (+ kVelocityTolerance): the law's
+                  ///< speed bounds come from these limits, so a robot beyond them is a fault
 };
 
 /// Tolerance on position limits before a sample counts as out of limits [rad or m]:
 /// encoders may read slightly past a limit the controller holds.
 inline constexpr double kLimitTolerance = 1e-3;
+
+/// Relative tolerance on velocity limits before a sample counts as too fast (encoder and
+/// differentiation noise).
+inline constexpr double kVelocityTolerance = 0.05;
 
 /// Result of validate_joint_state: q and qd in the model's joint order.
 struct JointStateCheck {
