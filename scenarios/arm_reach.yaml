@@ -1,7 +1,9 @@
 # A person stands 1.2 m from the base, outside the arm's sweep (the tool stays within 0.7 m),
 # and from 2 s reaches with the right hand (in 0.5 s) to a point the arm sweeps through
 # (0.55 m from the base, at tool height). Physics: without a stop the hand would be hit; the robot must be
-# stopped with no contact.
+# stopped with no contact. Unlike ssm_hand_reach.yaml (the same hand there from the start, to
+# compare task times with PFL), the hand here arrives suddenly while the arm is at speed: it is
+# the reaction to a reach that is tested.
 name: arm_reach
 description: "An arm reaches into the workspace"
 cell: ../config/cells/default.yaml

@@ -1,6 +1,8 @@
 # The same round trip and the same hand in the path as pfl_hand_reach.yaml, under pure SSM
 # (default cell). Physics: the hand is in the sweep, so the robot must stop before touching it
-# and cannot finish its trip while the hand stays there.
+# and cannot finish its trip while the hand stays there. Unlike arm_reach.yaml (a sudden reach
+# while the arm is at speed), the hand is there from the start: this file is the pure-SSM twin
+# of pfl_hand_reach.yaml, whose task time test_scenario compares with this one.
 name: ssm_hand_reach
 description: "Pure SSM: the same hand in the path stops the robot"
 cell: ../config/cells/default.yaml
