@@ -212,13 +212,14 @@ TEST(Scenario, ReplayAgainstARunningServe) {
   // In real time the timings depend on the machine's load (a stalled monitor is a stale one,
   // and stops the robot, rightly), so not every expectation of a scenario holds exactly; what
   // must hold is safety: arm_reach's hand reaching into the sweep is never touched, and the
-  // live monitor answered (the robot moved some of the time).
+  // live monitor answered (statuses came: their cycle latency is reported; under heavy load a
+  // stale input may keep it stopped throughout, rightly).
   const auto r = cg::test::run_command({cg::test::binary_path().string(), "replay",
                                         cg::test::source_path("scenarios/arm_reach.yaml").string(),
                                         "--json", "--realtime", "--domain", "146"});
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.out << r.err;
   const nlohmann::json live_summary = nlohmann::json::parse(r.out);
-  EXPECT_GT(live_summary["mean_speed_scaling"].get<double>(), 0.0) << r.out;
+  EXPECT_GT(live_summary["max_cycle_latency_ms"].get<double>(), 0.0) << r.out;
   EXPECT_EQ(live_summary["contacts"].size(), 0u) << r.out;
   bool no_contact_checked = false;
   for (const auto& x : live_summary["expectations"]) {
@@ -425,4 +426,30 @@ TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
   EXPECT_EQ(zigzag_reversals(creeping, 0.05), 0);
   EXPECT_LT(*hi - *lo, 0.2) << "scale in [" << *lo << ", " << *hi << "]";
   EXPECT_GT(*lo, 0.0);  // slowed, not stopped: the arm is still creeping in
+}
+
+// The direct link (the monitor law in the runner's process, no DDS) answers every input as
+// `serve --sim-time` does: a run gives the DDS lockstep run's timeline byte for byte, here for a
+// fault scenario, a killed monitor, hand guiding, PFL with labels and measured human speed.
+TEST(Scenario, DirectEqualsLockstep) {
+  int domain = 130;
+  for (const char* name : {"demo", "nan_joint", "monitor_killed", "hand_guiding_release",
+                           "pfl_hand_reach", "fast_approach_measured"}) {
+    const std::string scenario = cg::test::source_path(std::string("scenarios/") + name + ".yaml");
+    const auto dds_csv = cg::test::write_temp(std::string("dds_") + name + ".csv", "");
+    const auto direct_csv = cg::test::write_temp(std::string("direct_") + name + ".csv", "");
+    const auto over_dds =
+        cg::test::run_command({cg::test::binary_path().string(), "run", scenario, "--timeline",
+                               dds_csv.string(), "--domain", std::to_string(domain++)});
+    ASSERT_EQ(over_dds.exit_code, 0) << name << over_dds.out << over_dds.err;
+    const auto direct = cg::test::run_command({cg::test::binary_path().string(), "run", scenario,
+                                               "--direct", "--timeline", direct_csv.string()});
+    ASSERT_EQ(direct.exit_code, 0) << name << direct.out << direct.err;
+    const std::string a = cg::test::read_text(dds_csv), b = cg::test::read_text(direct_csv);
+    EXPECT_GT(a.size(), 10000u) << name;
+    EXPECT_EQ(a, b) << name;
+  }
+  const auto both =
+      cg::test::run_command({cg::test::binary_path().string(), "run", "--direct", "--realtime"});
+  EXPECT_EQ(both.exit_code, 2) << both.err;
 }

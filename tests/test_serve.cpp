@@ -121,6 +121,14 @@ class Feeder {
   std::thread thread_;
 };
 
+/// The bundled cells' input timeouts widened to 0.5 s and 1 s (edits for edited_cell).
+std::vector<std::pair<std::string, std::string>> loose_timeouts(
+    std::vector<std::pair<std::string, std::string>> more = {}) {
+  more.emplace_back("joint_state_s: 0.05", "joint_state_s: 0.5");
+  more.emplace_back("human_points_s: 0.15", "human_points_s: 1.0");
+  return more;
+}
+
 class Serve : public ::testing::Test {
  protected:
   /// The cell serve runs with: the bundled default with input timeouts of 0.5 s and 1 s (unless
@@ -129,9 +137,7 @@ class Serve : public ::testing::Test {
   /// the monitor law (test_monitor) and end to end in the scenarios (joint_dropout,
   /// sensor_dropout, nan_joint, frozen_points, out_of_order_stamps).
   virtual std::filesystem::path cell_path() {
-    return cg::test::edited_cell("default.yaml", "serve_default",
-                                 {{"joint_state_s: 0.05", "joint_state_s: 0.5"},
-                                  {"human_points_s: 0.15", "human_points_s: 1.0"}});
+    return cg::test::edited_cell("default.yaml", "serve_default", loose_timeouts());
   }
   void SetUp() override {
     cell_file = cell_path();
@@ -282,10 +288,11 @@ TEST_F(Serve, PersonCloseStopsAndLeavingResumes) {
 class ServeHeightBands : public Serve {
  protected:
   std::filesystem::path cell_path() override {
-    return cg::test::edited_cell("default.yaml", "height_bands",
-                                 {{"unlabelled_region: most_restrictive",
-                                   "unlabelled_region: {height_bands: [{below_m: 0.5, region: 12}, "
-                                   "{below_m: 1.0, region: 7}]}"}});
+    return cg::test::edited_cell(
+        "default.yaml", "height_bands",
+        loose_timeouts({{"unlabelled_region: most_restrictive",
+                         "unlabelled_region: {height_bands: [{below_m: 0.5, region: 12}, "
+                         "{below_m: 1.0, region: 7}]}"}}));
   }
 };
 
@@ -320,7 +327,7 @@ TEST_F(ServeHeightBands, UnlabelledPointsTakeTheirBandsRegion) {
 class ServePfl : public Serve {
  protected:
   std::filesystem::path cell_path() override {
-    return cg::test::edited_cell("collaborative.yaml", "pfl_regions", edits());
+    return cg::test::edited_cell("collaborative.yaml", "pfl_regions", loose_timeouts(edits()));
   }
   virtual std::vector<std::pair<std::string, std::string>> edits() { return {}; }
   void SetUp() override {

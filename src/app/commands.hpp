@@ -14,9 +14,11 @@ int cmd_identify(const std::string& robot_file, const std::string& log_file, int
 /// `run [SCENARIO.yaml...] [--json]`: exit 0 only if every expectation of every scenario holds.
 /// `--report FILE` (empty: none) writes the HTML report; `--timeline FILE` (empty: none) a CSV
 /// of every robot step (docs/formats.md).
-/// `--realtime`: paced on the wall clock instead of lockstep in simulated time.
+/// `--realtime`: paced on the wall clock instead of lockstep in simulated time; `--direct`: the
+/// monitor law called in this process without DDS (lockstep, the same timeline).
 int cmd_run(const std::vector<std::string>& scenarios, bool json, int domain,
-            const std::string& report_file, const std::string& timeline_file, bool realtime);
+            const std::string& report_file, const std::string& timeline_file, bool realtime,
+            bool direct);
 
 /// `replay SCENARIO.yaml --domain N`: the simulated cell only, against a running `serve`.
 int cmd_replay(const std::string& scenario, bool json, int domain, bool realtime);

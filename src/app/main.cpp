@@ -90,6 +90,10 @@ int main(int argc, char** argv) {
   run->add_flag("--realtime", run_realtime,
                 "Pace on the wall clock, the monitor on its own clock, instead of lockstep in "
                 "simulated time");
+  bool run_direct = false;
+  run->add_flag("--direct", run_direct,
+                "Call the monitor law in this process without DDS (lockstep: the same timeline "
+                "as over DDS, faster)");
   std::string run_report;
   run->add_option("--report", run_report,
                   "Write an HTML report: distance, S_p, scale and mode over time, top view");
@@ -175,7 +179,7 @@ int main(int argc, char** argv) {
     }
     if (run->parsed()) {
       return cg::app::cmd_run(run_files, run_json, run_domain, run_report, run_timeline,
-                              run_realtime);
+                              run_realtime, run_direct);
     }
     if (replay->parsed()) {
       return cg::app::cmd_replay(replay_file, replay_json, replay_domain, replay_realtime);

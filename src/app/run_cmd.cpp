@@ -129,7 +129,10 @@ void write_report(const std::string& file, const std::vector<ReportEntry>& entri
 }  // namespace
 
 int cmd_run(const std::vector<std::string>& files, bool json, int domain,
-            const std::string& report_file, const std::string& timeline_file, bool realtime) {
+            const std::string& report_file, const std::string& timeline_file, bool realtime,
+            bool direct) {
+  if (direct && realtime)
+    throw ConfigError("run: --direct runs in lockstep simulated time; it excludes --realtime");
   std::vector<std::string> list = files;
   if (list.empty()) {
     const std::filesystem::path demo = bundled_file("scenarios/demo.yaml");
@@ -142,6 +145,8 @@ int cmd_run(const std::vector<std::string>& files, bool json, int domain,
   }
   RunOptions o;
   o.lockstep = !realtime;
+  o.direct = direct;
+  o.direct = direct;
   // A private domain per process, so parallel runs do not meet.
   o.domain = domain >= 0 ? domain : 100 + static_cast<int>(::getpid() % 120);
   bool all = true;

@@ -582,6 +582,10 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
 
 }  // namespace
 
+bool monitor_due(const MonitorData& data, std::int64_t now_ns, std::int64_t heartbeat_ns) noexcept {
+  return data.new_joint_state || data.new_enable || now_ns - data.last_eval_ns >= heartbeat_ns;
+}
+
 MonitorOutput monitor_evaluate(const MonitorModel& model, MonitorData& data,
                                const MonitorClock& clock) noexcept {
   const CellConfig& cell = model.cell;

@@ -186,6 +186,13 @@ void monitor_take_enable(MonitorData& data, bool pressed, std::int64_t now_ns) n
 /// released; a release re-arms guiding after a stop).
 void monitor_refresh(const MonitorModel& model, MonitorData& data, std::int64_t now_ns) noexcept;
 
+/// Whether a cycle evaluates: on a joint state (the robot's control period), on an enable sample
+/// (a release stops the guided motion at once) and when `heartbeat_ns` has passed since the last
+/// evaluation (so stale inputs stop the robot although nothing arrives). The service's rule, live
+/// and in simulated time.
+[[nodiscard]] bool monitor_due(const MonitorData& data, std::int64_t now_ns,
+                               std::int64_t heartbeat_ns) noexcept;
+
 /// Evaluates the law: input health, both distance channels compared link by link, the SSM
 /// (and PFL) law at every link and body region, the mode, the scale's rise limit, and the
 /// hand-guiding step. Writes data.status; allocates nothing.

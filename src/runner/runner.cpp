@@ -1,6 +1,7 @@
 #include "runner/runner.hpp"
 
 #include "runner/cell_sim.hpp"
+#include "runner/monitor_link.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -16,14 +17,11 @@
 #include "model/dynamics.hpp"
 #include "model/robot_model.hpp"
 #include "safety/ssm.hpp"
-#include "service/service.hpp"
 #include "sim/body.hpp"
 #include "sim/ground_truth.hpp"
 #include "sim/plant.hpp"
 #include "sim/raycast.hpp"
 #include "sim/velocity_plant.hpp"
-#include "transport/topics.hpp"
-#include "transport/transport.hpp"
 
 namespace cobot_guard {
 
@@ -288,12 +286,10 @@ void evaluate(const Scenario& sc, RunResult& r) {
 /// The enabling device (on every change and at 100 Hz) and the wrist sensor (every step): the
 /// sensor reads the push at the tool centre point plus the tool's weight, a constant bias and
 /// noise, expressed in S with the torque about S, as a real sensor at the flange does. The
-/// wrench goes first; `sent()` runs after each write (the lockstep answer).
+/// wrench goes first.
 void write_guiding_inputs(const Scenario& sc, const RobotData& data, double t,
-                          std::int64_t stamp_ns, std::mt19937& rng,
-                          transport::Writer<transport::BoolSample>& enable,
-                          transport::Writer<WrenchSample>& wrench, bool& enable_was, long step,
-                          const std::function<void()>& sent) {
+                          std::int64_t stamp_ns, std::mt19937& rng, MonitorLink& link,
+                          bool& enable_was, long step) {
   const CellConfig& cell = sc.cell;
   const ScenarioGuiding& g = sc.guiding;
   Eigen::Vector3d f_W = Eigen::Vector3d::Zero(), tau_W = Eigen::Vector3d::Zero();
@@ -326,19 +322,15 @@ void write_guiding_inputs(const Scenario& sc, const RobotData& data, double t,
   }
   if (fault_active(sc, FaultKind::kNanWrench, t))
     w.force_n[0] = std::numeric_limits<double>::quiet_NaN();
-  if (!fault_active(sc, FaultKind::kDropWrench, t)) {
-    (void)wrench.write(w);
-    sent();
-  }
+  if (!fault_active(sc, FaultKind::kDropWrench, t))
+    link.wrench(w);
   bool pressed = false;
   for (const ScenarioGuiding::Enable& e : g.enable) {
     if (e.t_s <= t)
       pressed = e.pressed;
   }
-  if ((pressed != enable_was || step % 5 == 0) && !fault_active(sc, FaultKind::kDropEnable, t)) {
-    (void)enable.write(transport::BoolSample{pressed});
-    sent();
-  }
+  if ((pressed != enable_was || step % 5 == 0) && !fault_active(sc, FaultKind::kDropEnable, t))
+    link.enable(pressed);
   enable_was = pressed;
 }
 
@@ -347,8 +339,6 @@ void write_guiding_inputs(const Scenario& sc, const RobotData& data, double t,
 RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
   const CellConfig& cell = sc.cell;
   const std::size_t n = cell.robot.dof();
-  const std::filesystem::path xml =
-      !options.dds_config.empty() ? options.dds_config : cell.dds_config;
   if (!options.start_service) {
     for (const ScenarioFault& f : sc.faults) {
       if (f.kind == FaultKind::kKillMonitor) {
@@ -358,62 +348,12 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
       }
     }
   }
-  ServiceOptions so;
-  so.domain = options.domain;
-  so.dds_config = xml;
-  so.sim_time = options.lockstep;
-  std::unique_ptr<Service> service;
-  std::atomic<bool> stop_monitor{false};
-  std::thread monitor;
-  if (options.start_service) {
-    service = std::make_unique<Service>(cell, so);
-    monitor = std::thread([&] { service->run(stop_monitor); });
-  }
-  bool monitor_running = options.start_service;
-
-  transport::Participant p(options.domain, xml);
-  // The simulated cell's side of every topic (transport/topics.hpp).
-  transport::Writer<JointStateSample> joints(p, topics::kJointStates.name,
-                                             topics::kJointStates.writer_qos());
-  transport::Writer<PointCloudSample> points(p, topics::kHumanPoints.name,
-                                             topics::kHumanPoints.writer_qos());
-  transport::Reader<transport::Float64Sample> scaling(p, topics::kSpeedScaling.name,
-                                                      topics::kSpeedScaling.reader_qos());
-  transport::Reader<SafetyStatusSample> status(p, topics::kStatus.name,
-                                               topics::kStatus.reader_qos());
-  // Hand guiding: the enabling device, the wrist force/torque sensor and the velocity command.
+  if (options.direct && !(options.lockstep && options.start_service))
+    throw std::invalid_argument("the direct link runs the monitor in lockstep, in this process");
   const ScenarioGuiding& guiding = sc.guiding;
-  transport::Writer<transport::BoolSample> enable(p, topics::kGuidingEnable.name,
-                                                  topics::kGuidingEnable.writer_qos());
-  transport::Writer<WrenchSample> wrench(p, topics::kWrench.name, topics::kWrench.writer_qos());
-  transport::Reader<transport::Float64ArraySample> command(p, topics::kGuidingCommand.name,
-                                                           topics::kGuidingCommand.reader_qos());
-  transport::Writer<transport::ClockSample> clock(p, topics::kClock.name,
-                                                  topics::kClock.writer_qos());
-  // Wait until the monitor is matched both ways (discovery), at most 10 s.
-  const std::int64_t match_deadline = steady_now_ns() + 10 * kNsPerS;
-  const auto matched = [&] {
-    return joints.matched_subscribers() > 0 && points.matched_subscribers() > 0 &&
-           scaling.publishers().matched > 0 && status.publishers().matched > 0 &&
-           (!guiding.present ||
-            (enable.matched_subscribers() > 0 && wrench.matched_subscribers() > 0));
-  };
-  while (steady_now_ns() < match_deadline && !matched())
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  // A monitor on simulated time reads /clock; one found without it is live. Discovery of its
-  // clock reader takes no longer than that of the others, 2 s is a wide margin.
-  const std::int64_t clock_deadline = steady_now_ns() + 2 * kNsPerS;
-  while (options.lockstep && steady_now_ns() < clock_deadline && clock.matched_subscribers() == 0)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  if (!options.start_service && scaling.publishers().matched == 0) {
-    throw std::invalid_argument("no monitor publishes /safety/speed_scaling on domain " +
-                                std::to_string(options.domain) + " (start cobot-guard serve)");
-  }
-  if (options.lockstep && clock.matched_subscribers() == 0) {
-    throw std::invalid_argument(
-        "the monitor does not read /clock: start `cobot-guard serve --sim-time`, or replay with "
-        "--realtime");
-  }
+  const std::unique_ptr<MonitorLink> link =
+      options.direct ? make_direct_link(sc) : make_dds_link(sc, options);
+  bool monitor_running = options.start_service;
 
   std::vector<sim::TrajectoryPoint> traj;
   for (std::size_t i = 0; i < sc.trajectory_t_s.size(); ++i) {
@@ -486,46 +426,6 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
   SafetyStatusSample st;
   bool have_status = false;
 
-  // Lockstep: after each input, wait until the monitor's status counts it (inputs_taken).
-  transport::Waitset answers(p);
-  answers.attach(status.handle());
-  bool expect_answers = options.lockstep;
-  std::uint64_t answered = 0;  // inputs_taken of the last answer
-  bool have_count = false;
-  const auto await_answer = [&] {
-    if (!expect_answers)
-      return;
-    const std::int64_t deadline = steady_now_ns() + 5 * kNsPerS;
-    for (;;) {
-      if (status.take_latest(st) > 0) {
-        have_status = true;
-        if (!have_count || st.inputs_taken > answered) {
-          answered = st.inputs_taken;
-          have_count = true;
-          return;
-        }
-        continue;
-      }
-      const std::int64_t left = deadline - steady_now_ns();
-      if (left <= 0) {
-        throw std::invalid_argument(
-            "lockstep: the monitor did not answer an input within 5 s (it must run with "
-            "simulated time, `cobot-guard serve --sim-time`; or use --realtime)");
-      }
-      (void)answers.wait(std::min<std::int64_t>(left, 100'000'000));
-    }
-  };
-  if (options.lockstep) {
-    // A status from before the first input (the monitor's start-up heartbeat) is no answer.
-    const std::int64_t settle = steady_now_ns() + 100'000'000;
-    while (steady_now_ns() < settle) {
-      if (status.take_latest(st) > 0) {
-        answered = st.inputs_taken;
-        have_count = true;
-      }
-      (void)answers.wait(10'000'000);
-    }
-  }
   // Samples carry simulated time in lockstep (as ROS's use_sim_time), the wall clock otherwise.
   const auto stamp = [&](double t) { return options.lockstep ? seconds_to_ns(t) : wall_now_ns(); };
 
@@ -536,8 +436,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     if (options.progress && k % 50 == 0)
       options.progress(static_cast<double>(k) / static_cast<double>(steps));
     if (options.lockstep) {
-      (void)clock.write(transport::ClockSample{seconds_to_ns(t)});
-      await_answer();
+      link->clock(seconds_to_ns(t));
     } else {
       // Pace on the monotonic clock.
       const std::int64_t due = start + seconds_to_ns(t);
@@ -546,31 +445,24 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     }
 
     if (monitor_running && fault_started(sc, FaultKind::kKillMonitor, t)) {
-      stop_monitor = true;
-      monitor.join();
-      service.reset();  // the participant goes: its writers' liveliness ends
+      link->kill();  // the monitor goes: its outputs and their liveliness end
       monitor_running = false;
-      expect_answers = false;
     }
-    transport::Float64Sample sample;
-    if (scaling.take_latest(sample) > 0) {
-      received_scale = sample.data;
+    if (const std::optional<double> scale = link->take_scaling()) {
+      received_scale = *scale;
       last_scaling_t = t;
-      plant.on_scaling(t, sample.data);
+      plant.on_scaling(t, *scale);
     }
     // The monitor's liveliness ends (its 80 ms lease, MANUAL_BY_TOPIC): stop at once, as a
     // controller subscribed with liveliness would, without waiting for the scaling timeout.
-    const bool liveliness_ok = scaling.publishers().alive > 0;
+    const bool liveliness_ok = link->alive();
     if (monitor_was_alive && !liveliness_ok)
       plant.on_scaling(t, 0.0);
     monitor_was_alive = liveliness_ok;
-    if (status.take_latest(st) > 0)
-      have_status = true;
     if (guiding.present) {
-      transport::Float64ArraySample c;
-      if (command.take_latest(c) > 0) {
-        guided.on_command(t, c.data);
-        command_zero = std::all_of(c.data.begin(), c.data.end(), [](double v) { return v == 0.0; });
+      if (const std::optional<std::vector<double>> c = link->take_command()) {
+        guided.on_command(t, *c);
+        command_zero = std::all_of(c->begin(), c->end(), [](double v) { return v == 0.0; });
       }
       guided.step(t + dt, dt);
     } else {
@@ -602,14 +494,12 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
       js.position_count = n - 1;
     if (fault_active(sc, FaultKind::kOutOfOrderStamps, t))
       js.stamp_ns -= 1'000'000'000;
-    if (!fault_active(sc, FaultKind::kDropJointStates, t)) {
-      (void)joints.write(js);
-      await_answer();
-    }
+    if (!fault_active(sc, FaultKind::kDropJointStates, t))
+      link->joint_state(js);
 
     const Eigen::Vector3d p_WT = cell.X_WB * data.X_BT.translation();
     if (guiding.present)
-      write_guiding_inputs(sc, data, t, stamp(t), rng, enable, wrench, enable_was, k, await_answer);
+      write_guiding_inputs(sc, data, t, stamp(t), rng, *link, enable_was, k);
 
     // Scene geometry at t: people and the robot, in W. The operator's guiding hand holds the
     // handle (the tool centre point); its forearm and hand touch the tool by intent and are
@@ -658,8 +548,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
       next_cloud_t += sensor_dt;
       if (fault_active(sc, FaultKind::kFreezePoints, t) && have_last_cloud) {
         last_cloud.stamp_ns = stamp(t);
-        (void)points.write(last_cloud);
-        await_answer();
+        link->cloud(last_cloud);
       } else if (!fault_active(sc, FaultKind::kDropPoints, t)) {
         geometry.capsules = people;
         geometry.capsules.insert(geometry.capsules.end(), robot.begin(), robot.end());
@@ -667,13 +556,17 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
         if (fault_active(sc, FaultKind::kOversizedPoints, t)) {
           cloud.width += 1;  // sizes no longer add up
         }
-        (void)points.write(cloud);
-        await_answer();
+        link->cloud(cloud);
         last_cloud = cloud;
         have_last_cloud = true;
       }
     }
 
+    // The newest status the monitor published (its answers to this step's inputs included).
+    if (std::optional<SafetyStatusSample> latest = link->take_status()) {
+      st = std::move(*latest);
+      have_status = true;
+    }
     RunSample s;
     s.t_s = t;
     s.true_separation_m = truth.distance_m;
@@ -698,10 +591,6 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     r.timeline.push_back(s);
   }
   r.mean_speed_scaling = steps > 0 ? sum_scale / static_cast<double>(steps) : 0.0;
-  if (monitor_running) {
-    stop_monitor = true;
-    monitor.join();
-  }
   evaluate(sc, r);
   return r;
 }

@@ -28,6 +28,9 @@ struct RunOptions {
   /// a kill_monitor fault cannot be applied then and is refused.
   bool start_service = true;
   bool lockstep = true;  ///< false: real time (`--realtime`)
+  /// The monitor law called in this process without DDS (runner/monitor_link.hpp): the same
+  /// timeline as the DDS lockstep run, faster; needs lockstep and start_service.
+  bool direct = false;
   /// Called now and then with the fraction of the scenario done (progress bars); may be empty.
   std::function<void(double)> progress;
 };

@@ -115,9 +115,7 @@ void Service::Impl::cycle(ServiceCounters& counters) {
   }
   const std::int64_t start_ns = options.sim_time ? sim_now_ns : wall_start_ns;
   take_inputs(start_ns, counters);
-  const bool heartbeat_due = start_ns - data.last_eval_ns >= options.heartbeat_ns;
-  // An enable sample is evaluated at once too: a release stops the guided motion in this cycle.
-  if (data.new_joint_state || data.new_enable || heartbeat_due) {
+  if (monitor_due(data, start_ns, options.heartbeat_ns)) {
     const MonitorClock clock{start_ns, options.sim_time ? nullptr : &steady_now_ns};
     (void)monitor_evaluate(model, data, clock);
   } else if (!options.sim_time ||

@@ -1,0 +1,216 @@
+// The simulated cell's side of the monitor's topics over real DDS (runner/monitor_link.hpp).
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "core/clock.hpp"
+#include "runner/monitor_link.hpp"
+#include "service/service.hpp"
+#include "transport/topics.hpp"
+#include "transport/transport.hpp"
+
+namespace cobot_guard {
+
+namespace {
+
+class DdsLink final : public MonitorLink {
+ public:
+  DdsLink(const Scenario& sc, const RunOptions& options)
+      : lockstep_(options.lockstep),
+        xml_(!options.dds_config.empty() ? options.dds_config : sc.cell.dds_config),
+        p_(options.domain, xml_),
+        joints_(p_, topics::kJointStates.name, topics::kJointStates.writer_qos()),
+        points_(p_, topics::kHumanPoints.name, topics::kHumanPoints.writer_qos()),
+        scaling_(p_, topics::kSpeedScaling.name, topics::kSpeedScaling.reader_qos()),
+        status_(p_, topics::kStatus.name, topics::kStatus.reader_qos()),
+        enable_(p_, topics::kGuidingEnable.name, topics::kGuidingEnable.writer_qos()),
+        wrench_(p_, topics::kWrench.name, topics::kWrench.writer_qos()),
+        command_(p_, topics::kGuidingCommand.name, topics::kGuidingCommand.reader_qos()),
+        clock_(p_, topics::kClock.name, topics::kClock.writer_qos()),
+        answers_(p_) {
+    in_process_ = options.start_service;
+    if (options.start_service) {
+      ServiceOptions so;
+      so.domain = options.domain;
+      so.dds_config = xml_;
+      so.sim_time = options.lockstep;
+      service_ = std::make_unique<Service>(sc.cell, so);
+      monitor_ = std::thread([this] { service_->run(stop_monitor_); });
+    }
+    // Wait until the monitor is matched both ways (discovery), at most 10 s.
+    const bool guiding = sc.guiding.present;
+    const std::int64_t match_deadline = steady_now_ns() + 10 * kNsPerS;
+    const auto matched = [&] {
+      return joints_.matched_subscribers() > 0 && points_.matched_subscribers() > 0 &&
+             scaling_.publishers().matched > 0 && status_.publishers().matched > 0 &&
+             (!guiding || (enable_.matched_subscribers() > 0 && wrench_.matched_subscribers() > 0));
+    };
+    while (steady_now_ns() < match_deadline && !matched())
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    // A monitor on simulated time reads /clock; one found without it is live. Discovery of its
+    // clock reader takes no longer than that of the others, 2 s is a wide margin.
+    const std::int64_t clock_deadline = steady_now_ns() + 2 * kNsPerS;
+    while (lockstep_ && steady_now_ns() < clock_deadline && clock_.matched_subscribers() == 0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    if (!options.start_service && scaling_.publishers().matched == 0) {
+      stop();
+      throw std::invalid_argument("no monitor publishes /safety/speed_scaling on domain " +
+                                  std::to_string(options.domain) + " (start cobot-guard serve)");
+    }
+    if (lockstep_ && clock_.matched_subscribers() == 0) {
+      stop();
+      throw std::invalid_argument(
+          "the monitor does not read /clock: start `cobot-guard serve --sim-time`, or replay "
+          "with --realtime");
+    }
+    answers_.attach(status_.handle());
+    expect_answers_ = lockstep_;
+    if (lockstep_) {
+      // A status from before the first input (the monitor's start-up heartbeat) is no answer.
+      const std::int64_t settle = steady_now_ns() + 100'000'000;
+      SafetyStatusSample st;
+      while (steady_now_ns() < settle) {
+        if (status_.take_latest(st) > 0) {
+          answered_ = st.inputs_taken;
+          have_count_ = true;
+          keep(st);
+        }
+        (void)answers_.wait(10'000'000);
+      }
+    }
+  }
+  ~DdsLink() override { stop(); }
+
+  void clock(std::int64_t t_ns) override {
+    if (!lockstep_)
+      return;
+    (void)clock_.write(transport::ClockSample{t_ns});
+    await_answer();
+  }
+  void joint_state(const JointStateSample& s) override {
+    (void)joints_.write(s);
+    await_answer();
+  }
+  void cloud(const PointCloudSample& s) override {
+    (void)points_.write(s);
+    await_answer();
+  }
+  void wrench(const WrenchSample& s) override {
+    (void)wrench_.write(s);
+    await_answer();
+  }
+  void enable(bool pressed) override {
+    (void)enable_.write(transport::BoolSample{pressed});
+    await_answer();
+  }
+  std::optional<double> take_scaling() override {
+    transport::Float64Sample sample;
+    if (scaling_.take_latest(sample) > 0)
+      return sample.data;
+    return std::nullopt;
+  }
+  std::optional<SafetyStatusSample> take_status() override {
+    SafetyStatusSample st;
+    if (status_.take_latest(st) > 0)
+      keep(st);
+    if (!fresh_status_)
+      return std::nullopt;
+    fresh_status_ = false;
+    return last_status_;
+  }
+  std::optional<std::vector<double>> take_command() override {
+    transport::Float64ArraySample c;
+    if (command_.take_latest(c) > 0)
+      return std::move(c.data);
+    return std::nullopt;
+  }
+  /// Live: DDS liveliness (MANUAL_BY_TOPIC, 4 heartbeats), as a robot controller subscribed
+  /// with liveliness sees it. Lockstep: the lease runs on the wall clock, which a loaded
+  /// machine stretches while simulated time stands still, so it would stop the simulated robot
+  /// at random; there the monitor lives until it is killed (in-process) or its writer goes.
+  bool alive() override {
+    if (!lockstep_)
+      return scaling_.publishers().alive > 0;
+    return in_process_ ? !killed_ : scaling_.publishers().matched > 0;
+  }
+  void kill() override {
+    stop();
+    killed_ = true;
+    expect_answers_ = false;
+  }
+
+ private:
+  void keep(const SafetyStatusSample& st) {
+    last_status_ = st;
+    fresh_status_ = true;
+  }
+  /// Lockstep: after each input, wait until the monitor's status counts it (inputs_taken).
+  void await_answer() {
+    if (!expect_answers_)
+      return;
+    const std::int64_t deadline = steady_now_ns() + 5 * kNsPerS;
+    SafetyStatusSample st;
+    for (;;) {
+      if (status_.take_latest(st) > 0) {
+        keep(st);
+        if (!have_count_ || st.inputs_taken > answered_) {
+          answered_ = st.inputs_taken;
+          have_count_ = true;
+          return;
+        }
+        continue;
+      }
+      const std::int64_t left = deadline - steady_now_ns();
+      if (left <= 0) {
+        throw std::invalid_argument(
+            "lockstep: the monitor did not answer an input within 5 s (it must run with "
+            "simulated time, `cobot-guard serve --sim-time`; or use --realtime)");
+      }
+      (void)answers_.wait(std::min<std::int64_t>(left, 100'000'000));
+    }
+  }
+  /// Ends the in-process monitor, if any: its participant goes, and its writers' liveliness.
+  void stop() {
+    if (service_) {
+      stop_monitor_ = true;
+      if (monitor_.joinable())
+        monitor_.join();
+      service_.reset();
+    }
+  }
+
+  bool lockstep_;
+  std::filesystem::path xml_;
+  std::unique_ptr<Service> service_;
+  std::atomic<bool> stop_monitor_{false};
+  std::thread monitor_;
+  transport::Participant p_;
+  transport::Writer<JointStateSample> joints_;
+  transport::Writer<PointCloudSample> points_;
+  transport::Reader<transport::Float64Sample> scaling_;
+  transport::Reader<SafetyStatusSample> status_;
+  transport::Writer<transport::BoolSample> enable_;
+  transport::Writer<WrenchSample> wrench_;
+  transport::Reader<transport::Float64ArraySample> command_;
+  transport::Writer<transport::ClockSample> clock_;
+  transport::Waitset answers_;
+  bool in_process_ = false;  ///< the Service runs here (run), not in another process (replay)
+  bool killed_ = false;
+  bool expect_answers_ = false;
+  std::uint64_t answered_ = 0;  ///< inputs_taken of the last answer
+  bool have_count_ = false;
+  SafetyStatusSample last_status_;
+  bool fresh_status_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<MonitorLink> make_dds_link(const Scenario& sc, const RunOptions& options) {
+  return std::make_unique<DdsLink>(sc, options);
+}
+
+}  // namespace cobot_guard
