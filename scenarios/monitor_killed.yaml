@@ -8,8 +8,9 @@
 # v_tool,max = 0.774 m/s, so the rate falls at 3.23 per second and the robot is at rest
 # 1 / 3.23 = 0.31 s after the scaling is dropped: at the latest 0.1 + 0.31 = 0.41 s after the
 # kill; robot_stopped_within checks the robot itself (every capsule end below 1 cm/s) by 0.42 s.
-# (Here about 0.30 s: deleting the monitor's participant ends its liveliness at once, so the
-# plant brakes from the kill on; the bound covers a monitor that hangs without a word.)
+# (Here about 0.30 s: deleting the monitor's participant ends its DDS liveliness at once, which
+# the plant sees, so it brakes from the kill on; the bound covers a monitor that hangs without a
+# word. `run --direct` ends the monitor at the kill in the same way: the same timeline.)
 name: monitor_killed
 description: "kill_monitor at 2 s"
 cell: ../config/cells/default.yaml

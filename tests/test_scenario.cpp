@@ -201,10 +201,14 @@ TEST(Scenario, ReplayAgainstARunningServe) {
     EXPECT_EQ(summary_without_latency(r.out), summary_without_latency(in_process.out));
     EXPECT_EQ(serve.terminate(), 0);
   }
-  cg::test::ChildProcess serve(
-      {cg::test::binary_path().string(), "serve", "--config",
-       cg::test::source_path("config/cells/default.yaml").string(), "--domain", "146"},
-      ::testing::TempDir() + "replay_serve.log");
+  // The live serve with the input timeouts widened (0.5 s, 1 s), so that a replay stalled for a
+  // moment on a loaded machine does not latch a fault for the rest of the run.
+  const auto live_cell = cg::test::edited_cell("default.yaml", "replay_live",
+                                               {{"joint_state_s: 0.05", "joint_state_s: 0.5"},
+                                                {"human_points_s: 0.15", "human_points_s: 1.0"}});
+  cg::test::ChildProcess serve({cg::test::binary_path().string(), "serve", "--config",
+                                live_cell.string(), "--domain", "146"},
+                               ::testing::TempDir() + "replay_serve.log");
   const auto live = cg::test::run_command(
       {cg::test::binary_path().string(), "replay", scenario, "--domain", "146"});
   EXPECT_EQ(live.exit_code, 2);
@@ -212,14 +216,13 @@ TEST(Scenario, ReplayAgainstARunningServe) {
   // In real time the timings depend on the machine's load (a stalled monitor is a stale one,
   // and stops the robot, rightly), so not every expectation of a scenario holds exactly; what
   // must hold is safety: arm_reach's hand reaching into the sweep is never touched, and the
-  // live monitor answered (statuses came: their cycle latency is reported; under heavy load a
-  // stale input may keep it stopped throughout, rightly).
+  // live monitor answered and let the robot move some of the time.
   const auto r = cg::test::run_command({cg::test::binary_path().string(), "replay",
                                         cg::test::source_path("scenarios/arm_reach.yaml").string(),
                                         "--json", "--realtime", "--domain", "146"});
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.out << r.err;
   const nlohmann::json live_summary = nlohmann::json::parse(r.out);
-  EXPECT_GT(live_summary["max_cycle_latency_ms"].get<double>(), 0.0) << r.out;
+  EXPECT_GT(live_summary["mean_speed_scaling"].get<double>(), 0.0) << r.out;
   EXPECT_EQ(live_summary["contacts"].size(), 0u) << r.out;
   bool no_contact_checked = false;
   for (const auto& x : live_summary["expectations"]) {
@@ -429,12 +432,15 @@ TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
 }
 
 // The direct link (the monitor law in the runner's process, no DDS) answers every input as
-// `serve --sim-time` does: a run gives the DDS lockstep run's timeline byte for byte, here for a
-// fault scenario, a killed monitor, hand guiding, PFL with labels and measured human speed.
+// `serve --sim-time` does: a run gives the DDS lockstep run's timeline byte for byte, here for
+// faults (NaN, joint states dropped: heartbeat-only evaluations, a frozen camera), a killed
+// monitor (its end seen through DDS liveliness on one side), hand guiding with wrench faults,
+// PFL with labels and measured human speed.
 TEST(Scenario, DirectEqualsLockstep) {
   int domain = 130;
-  for (const char* name : {"demo", "nan_joint", "monitor_killed", "hand_guiding_release",
-                           "pfl_hand_reach", "fast_approach_measured"}) {
+  for (const char* name : {"demo", "nan_joint", "joint_dropout", "frozen_points", "monitor_killed",
+                           "hand_guiding_release", "hand_guiding_wrench_faults", "pfl_hand_reach",
+                           "fast_approach_measured"}) {
     const std::string scenario = cg::test::source_path(std::string("scenarios/") + name + ".yaml");
     const auto dds_csv = cg::test::write_temp(std::string("dds_") + name + ".csv", "");
     const auto direct_csv = cg::test::write_temp(std::string("direct_") + name + ".csv", "");

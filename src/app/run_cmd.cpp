@@ -146,7 +146,6 @@ int cmd_run(const std::vector<std::string>& files, bool json, int domain,
   RunOptions o;
   o.lockstep = !realtime;
   o.direct = direct;
-  o.direct = direct;
   // A private domain per process, so parallel runs do not meet.
   o.domain = domain >= 0 ? domain : 100 + static_cast<int>(::getpid() % 120);
   bool all = true;

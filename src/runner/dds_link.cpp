@@ -128,14 +128,15 @@ class DdsLink final : public MonitorLink {
       return std::move(c.data);
     return std::nullopt;
   }
-  /// Live: DDS liveliness (MANUAL_BY_TOPIC, 4 heartbeats), as a robot controller subscribed
-  /// with liveliness sees it. Lockstep: the lease runs on the wall clock, which a loaded
-  /// machine stretches while simulated time stands still, so it would stop the simulated robot
-  /// at random; there the monitor lives until it is killed (in-process) or its writer goes.
+  /// Live, and after kill_monitor: DDS liveliness (MANUAL_BY_TOPIC, 4 heartbeats), as a robot
+  /// controller subscribed with liveliness sees it. Lockstep, while the monitor runs: the lease
+  /// runs on the wall clock, which a loaded machine stretches while simulated time stands still,
+  /// so it would stop the simulated robot at random; the monitor counts as alive there (a
+  /// monitor that stops answering ends the run with an error instead).
   bool alive() override {
-    if (!lockstep_)
-      return scaling_.publishers().alive > 0;
-    return in_process_ ? !killed_ : scaling_.publishers().matched > 0;
+    if (!lockstep_ || killed_)
+      return scaling_.publishers().alive > 0;  // a killed monitor's end is seen through DDS
+    return in_process_ || scaling_.publishers().matched > 0;
   }
   void kill() override {
     stop();
@@ -166,6 +167,7 @@ class DdsLink final : public MonitorLink {
       }
       const std::int64_t left = deadline - steady_now_ns();
       if (left <= 0) {
+        hung_ = true;  // a monitor that does not answer may never return: not joined
         throw std::invalid_argument(
             "lockstep: the monitor did not answer an input within 5 s (it must run with "
             "simulated time, `cobot-guard serve --sim-time`; or use --realtime)");
@@ -177,6 +179,14 @@ class DdsLink final : public MonitorLink {
   void stop() {
     if (service_) {
       stop_monitor_ = true;
+      if (hung_) {
+        // It did not answer for 5 s: it may be stuck in a cycle and never see the flag, so it
+        // is left running (and its Service leaked) rather than waited for; the run ends with
+        // the error.
+        monitor_.detach();
+        (void)service_.release();
+        return;
+      }
       if (monitor_.joinable())
         monitor_.join();
       service_.reset();
@@ -200,6 +210,7 @@ class DdsLink final : public MonitorLink {
   transport::Waitset answers_;
   bool in_process_ = false;  ///< the Service runs here (run), not in another process (replay)
   bool killed_ = false;
+  bool hung_ = false;  ///< an answer did not come within 5 s
   bool expect_answers_ = false;
   std::uint64_t answered_ = 0;  ///< inputs_taken of the last answer
   bool have_count_ = false;

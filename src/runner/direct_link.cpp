@@ -22,30 +22,35 @@ class DirectLink final : public MonitorLink {
   void clock(std::int64_t t_ns) override {
     if (dead_)
       return;
+    wall_start_ = steady_now_ns();
     now_ns_ = std::max(now_ns_, t_ns);  // simulated time never runs back
     answer();
   }
   void joint_state(const JointStateSample& s) override {
     if (dead_)
       return;
+    wall_start_ = steady_now_ns();
     monitor_take_joint_state(model_, data_, s, now_ns_);
     answer();
   }
   void cloud(const PointCloudSample& s) override {
     if (dead_)
       return;
+    wall_start_ = steady_now_ns();
     monitor_take_cloud(model_, data_, s, now_ns_);
     answer();
   }
   void wrench(const WrenchSample& s) override {
     if (dead_)
       return;
+    wall_start_ = steady_now_ns();
     monitor_take_wrench(model_, data_, s, now_ns_);
     answer();
   }
   void enable(bool pressed) override {
     if (dead_)
       return;
+    wall_start_ = steady_now_ns();
     monitor_take_enable(data_, pressed, now_ns_);
     answer();
   }
@@ -67,13 +72,13 @@ class DirectLink final : public MonitorLink {
   /// was due: the lockstep answer).
   void answer() {
     ++inputs_;
-    const std::int64_t wall_start = steady_now_ns();
     monitor_refresh(model_, data_, now_ns_);
     if (monitor_due(data_, now_ns_, heartbeat_ns_))
       (void)monitor_evaluate(model_, data_, {now_ns_, nullptr});
     SafetyStatusSample& st = data_.status;
     st.stamp_ns = now_ns_;
-    st.cycle_latency_s = static_cast<double>(steady_now_ns() - wall_start) * 1e-9;
+    // From the input's arrival, its take included (as the service measures its cycle).
+    st.cycle_latency_s = static_cast<double>(steady_now_ns() - wall_start_) * 1e-9;
     st.inputs_taken = inputs_;
     scaling_ = st.speed_scaling;
     status_ = st;
@@ -87,6 +92,7 @@ class DirectLink final : public MonitorLink {
   std::int64_t heartbeat_ns_ = 0;
   std::int64_t now_ns_ = 0;
   std::uint64_t inputs_ = 0;
+  std::int64_t wall_start_ = 0;  ///< CLOCK_MONOTONIC when the input being answered arrived
   bool dead_ = false;
   std::optional<double> scaling_;
   std::optional<SafetyStatusSample> status_;

@@ -455,6 +455,11 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     }
     // The monitor's liveliness ends (its 80 ms lease, MANUAL_BY_TOPIC): stop at once, as a
     // controller subscribed with liveliness would, without waiting for the scaling timeout.
+    // The status as of the step's start; in lockstep also this step's answers (below).
+    if (std::optional<SafetyStatusSample> latest = link->take_status()) {
+      st = std::move(*latest);
+      have_status = true;
+    }
     const bool liveliness_ok = link->alive();
     if (monitor_was_alive && !liveliness_ok)
       plant.on_scaling(t, 0.0);
@@ -562,8 +567,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
       }
     }
 
-    // The newest status the monitor published (its answers to this step's inputs included).
-    if (std::optional<SafetyStatusSample> latest = link->take_status()) {
+    // Lockstep: the newest status the monitor published, its answers to this step's inputs
+    // included (live, the status read at the step's start goes with the scaling obeyed).
+    if (std::optional<SafetyStatusSample> latest =
+            options.lockstep ? link->take_status() : std::nullopt) {
       st = std::move(*latest);
       have_status = true;
     }
