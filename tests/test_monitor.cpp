@@ -268,29 +268,63 @@ TEST(Monitor, BadJointStatesStopAtOnceWithTheirReason) {
 
 // The cell's tool speed limit is the robot's safety-rated one: the law takes stopping times at
 // it when the speed cannot be measured, so a robot measured faster than it is a fault, not a
-// robot believed slower. Stretched UR5e, joint 1 at 3 rad/s (within its 3.14 rad/s limit):
-// the tool moves at 3 rad/s times its distance from the joint's axis, beyond 2.0 m/s + 5 %.
+// robot believed slower. Stretched UR5e turning joint 1 at 3 rad/s (within its 3.14 rad/s
+// limit, positions and velocities consistent): the tool moves at 3 rad/s times its distance
+// from the joint's axis, beyond 2.0 m/s + 5 %.
 TEST(Monitor, ToolFasterThanItsSafetyRatedLimitIsAFault) {
-  Running m;
-  // A person in view (the law runs only with someone there).
-  const cg::PointCloudSample cloud =
-      cg::bench::depth_cloud(m.model.cell.sensors.at(0), 160, 120, Eigen::Vector3d(0.85, 0, 0));
-  const std::vector<double> q{3.0, -0.3, 0.0, -1.57, 1.57, 0.0};  // reaching away from them
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  cg::MonitorData data(model);
+  std::vector<double> q{3.0, -0.3, 0.0, -1.57, 1.57, 0.0};  // reaching away from the person
   cg::RobotData fk;
-  cg::forward_kinematics(m.model.cell.robot, fk, q);
+  cg::forward_kinematics(model.cell.robot, fk, q);
   const Eigen::Vector3d p_BT = fk.X_BT.translation();
   const double v_tool = 3.0 * std::hypot(p_BT.x(), p_BT.y());
-  ASSERT_GT(v_tool, 1.05 * m.model.cell.safety.ssm.max_tool_speed_m_per_s);
-  const std::int64_t t = m.t + kPeriod;
-  cg::monitor_take_joint_state(m.model, m.data,
-                               cg::test::joint_state(m.model.cell.robot, q, 3.0, t), t);
-  cg::monitor_take_cloud(m.model, m.data, fresh_frame(cloud, 1), t);
-  const cg::MonitorOutput out = m.evaluate_at(t);
-  ASSERT_TRUE(std::isfinite(m.data.status.min_distance_m))
-      << "nobody in view: " << m.data.health.human_points_error;
+  ASSERT_GT(v_tool, 1.05 * model.cell.safety.ssm.max_tool_speed_m_per_s);
+  (void)run_at_rest(model, data, q, 0.85, 0.8);  // a person in view: the law runs
+  ASSERT_TRUE(std::isfinite(data.status.min_distance_m)) << data.status.fault_reason;
+  std::int64_t t = data.last_eval_ns;
+  cg::MonitorOutput out;
+  for (int k = 0; k < 3; ++k) {
+    t += kPeriod;
+    q[0] -= 3.0 * 0.002;
+    cg::monitor_take_joint_state(model, data, cg::test::joint_state(model.cell.robot, q, -3.0, t),
+                                 t);
+    cg::monitor_refresh(model, data, t);
+    out = cg::monitor_evaluate(model, data, {t, nullptr});
+  }
   EXPECT_EQ(out.mode, cg::Mode::kFaultStop);
   EXPECT_EQ(out.speed_scaling, 0.0);
-  EXPECT_NE(m.data.status.fault_reason.find("tool faster than safety.ssm.max_tool_speed_m_per_s"),
+  EXPECT_NE(data.status.fault_reason.find("tool faster than safety.ssm.max_tool_speed_m_per_s"),
             std::string::npos)
-      << m.data.status.fault_reason;
+      << data.status.fault_reason;
+}
+
+// The law takes v_R and the tool's speed from the reported velocities: a driver reporting zeros
+// while the robot moves would read as a robot at rest. Positions advancing at 1 rad/s with
+// velocities 0: a fault at once; with velocities 1 rad/s: none.
+TEST(Monitor, VelocitiesThatDisagreeWithThePositionsStop) {
+  for (const double reported : {0.0, 1.0}) {
+    Running m;
+    std::vector<double> q = kUr5eQ;
+    std::int64_t t = m.t;
+    cg::MonitorOutput out;
+    for (int k = 0; k < 3; ++k) {
+      t += kPeriod;
+      q[0] += 1.0 * 0.002;
+      cg::monitor_take_joint_state(m.model, m.data,
+                                   cg::test::joint_state(m.model.cell.robot, q, reported, t), t);
+      out = m.evaluate_at(t);
+    }
+    if (reported == 0.0) {
+      EXPECT_EQ(out.mode, cg::Mode::kFaultStop);
+      EXPECT_EQ(m.data.status.fault_reason.rfind(
+                    "joint state velocity disagrees with its position change at "
+                    "shoulder_pan_joint",
+                    0),
+                0u)
+          << m.data.status.fault_reason;
+    } else {
+      EXPECT_NE(out.mode, cg::Mode::kFaultStop) << m.data.status.fault_reason;
+    }
+  }
 }

@@ -266,7 +266,29 @@ void monitor_take_joint_state(const MonitorModel& model, MonitorData& data,
     data.health.joint_state.fault = JointStateFault::kOutOfOrder;
   }
   data.last_joint_stamp_ns = std::max(data.last_joint_stamp_ns, sample.stamp_ns);
+  // Velocities must agree with the positions' change since the previous valid sample: the law
+  // takes v_R and the tool's speed from them, so a driver reporting zeros (or commanded
+  // values) while the robot moves would read as a robot at rest.
+  JointStateCheck& check = data.health.joint_state;
+  if (check.fault == JointStateFault::kNone && check.has_velocity && data.have_q_prev &&
+      sample.stamp_ns > data.q_prev_stamp_ns &&
+      sample.stamp_ns - data.q_prev_stamp_ns <= kVelocityCheckMaxGapNs) {
+    const double dt = static_cast<double>(sample.stamp_ns - data.q_prev_stamp_ns) * 1e-9;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double fd = (data.q[i] - data.q_prev[i]) / dt;
+      const double larger = std::max(std::abs(fd), std::abs(data.qd[i]));
+      if (std::abs(fd - data.qd[i]) >
+          kVelocityMismatchAbsolute + kVelocityMismatchRelative * larger) {
+        check.fault = JointStateFault::kVelocityMismatch;
+        check.joint = i;
+        break;
+      }
+    }
+  }
   if (data.health.joint_state.fault == JointStateFault::kNone) {
+    std::copy_n(data.q.begin(), n, data.q_prev.begin());
+    data.q_prev_stamp_ns = sample.stamp_ns;
+    data.have_q_prev = true;
     place_capsules(model.cell.robot, std::span<const double>(data.q.data(), n), data.robot,
                    data.capsules);
     data.history.push(sample.stamp_ns, std::span<const double>(data.q.data(), n));

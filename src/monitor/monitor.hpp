@@ -98,6 +98,9 @@ struct MonitorData {
   std::array<double, kMaxJoints> q{};
   std::array<double, kMaxJoints> qd{};
   std::int64_t last_joint_stamp_ns = std::numeric_limits<std::int64_t>::min();
+  std::array<double, kMaxJoints> q_prev{};  ///< positions of the last valid joint state
+  std::int64_t q_prev_stamp_ns = 0;
+  bool have_q_prev = false;
   JointHistory history;  ///< recent joint states with their stamps
   DecodedCloud decoded;
   std::uint64_t last_cloud_hash = 0;

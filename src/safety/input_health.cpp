@@ -109,6 +109,9 @@ bool inputs_healthy(const RobotModel& model, const InputHealthLimits& limits,
       case JointStateFault::kOverspeed:
         add_joint(reason, "joint state faster than its velocity limit at ", joint);
         break;
+      case JointStateFault::kVelocityMismatch:
+        add_joint(reason, "joint state velocity disagrees with its position change at ", joint);
+        break;
       case JointStateFault::kOutOfOrder:
         add(reason, "joint state stamp older than the previous one (out of order)");
         break;

@@ -14,13 +14,15 @@ namespace cobot_guard {
 /// Why a joint-state sample was rejected.
 enum class JointStateFault : std::uint8_t {
   kNone,
-  kWrongSize,     ///< position count (or names, velocities) != model dof
-  kUnknownNames,  ///< names do not match the model's joint names
-  kNonFinite,     ///< NaN or infinite position or velocity
-  kOutOfLimits,   ///< a position beyond the model's limits (+ kLimitTolerance)
-  kOutOfOrder,    ///< its stamp is older than the previous sample's (replayed or reordered)
-  kOverspeed,     ///< a velocity beyond the model's limit (+ kVelocityTolerance): the law's
-                  ///< speed bounds come from these limits, so a robot beyond them is a fault
+  kWrongSize,         ///< position count (or names, velocities) != model dof
+  kUnknownNames,      ///< names do not match the model's joint names
+  kNonFinite,         ///< NaN or infinite position or velocity
+  kOutOfLimits,       ///< a position beyond the model's limits (+ kLimitTolerance)
+  kOutOfOrder,        ///< its stamp is older than the previous sample's (replayed or reordered)
+  kOverspeed,         ///< a velocity beyond the model's limit (+ kVelocityTolerance): the law's
+                      ///< speed bounds come from these limits, so a robot beyond them is a fault
+  kVelocityMismatch,  ///< velocities that disagree with the positions' change since the
+                      ///< previous sample (a driver reporting zeros while the robot moves)
 };
 
 /// Tolerance on position limits before a sample counts as out of limits [rad or m]:
@@ -30,6 +32,16 @@ inline constexpr double kLimitTolerance = 1e-3;
 /// Relative tolerance on velocity limits before a sample counts as too fast (encoder and
 /// differentiation noise).
 inline constexpr double kVelocityTolerance = 0.05;
+
+/// Reported velocity against the positions' finite difference over the previous sample's
+/// interval: they may differ by this [rad/s or m/s] plus kVelocityMismatchRelative of the larger.
+/// A robot accelerating at a [rad/s^2] makes them differ by about a dt / 2 (10 rad/s^2 at 500 Hz:
+/// 0.01 rad/s), encoder quantisation q_res / dt (a 20-bit encoder at 500 Hz: 0.003 rad/s).
+inline constexpr double kVelocityMismatchAbsolute = 0.1;
+inline constexpr double kVelocityMismatchRelative = 0.2;
+/// Only samples closer than this [ns] are compared (farther apart the difference averages over
+/// too much motion; the joint-state timeout stops the robot long before).
+inline constexpr std::int64_t kVelocityCheckMaxGapNs = 50'000'000;
 
 /// Result of validate_joint_state: q and qd in the model's joint order.
 struct JointStateCheck {
