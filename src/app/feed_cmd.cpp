@@ -60,6 +60,7 @@ int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk) 
     s.name[i] = m.joints[i].name;
   const std::int64_t period = cg::seconds_to_ns(1.0 / rate_hz);
   const std::int64_t start = cg::steady_now_ns();
+  const std::int64_t wall_start = cg::wall_now_ns();
   long sent = 0;
   for (std::int64_t next = start; !stop_flag().load(); next += period) {
     const double t = static_cast<double>(next - start) * 1e-9;
@@ -75,7 +76,9 @@ int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk) 
       s.position[i] = mid + amp * std::sin(1.5 * t);
       s.velocity[i] = 1.5 * amp * std::cos(1.5 * t);
     }
-    s.stamp_ns = cg::wall_now_ns();
+    // Stamped at the instant the positions are computed for (not when the thread got to send
+    // them): positions, velocities and stamps stay consistent, as a driver's are.
+    s.stamp_ns = wall_start + (next - start);
     if (writer.write(s)) {
       ++sent;
     }
