@@ -145,16 +145,21 @@ TEST(Cycle, EigenMallocForbiddenInTheCycle) {
   // counted cycle on by running a first batch allowed, then a second batch forbidden.
   (void)count_cycles(ssm, kUr5eQ, 2, false);
   (void)count_cycles(hg, panda_q, 2, true, 1.6, 0.0);
-  Eigen::internal::set_is_malloc_allowed(false);
+  // The next joint states continue the motion (positions, velocities and stamps consistent).
   const std::int64_t t = ssm.data.last_eval_ns + kPeriod;
-  cg::monitor_take_joint_state(ssm.model, ssm.data,
-                               joint_state(ssm.model.cell.robot, kUr5eQ, 0.2, t), t);
-  (void)cg::monitor_evaluate(ssm.model, ssm.data, {t, nullptr});
+  std::vector<double> q_ssm(ssm.data.q.begin(),
+                            ssm.data.q.begin() + static_cast<long>(ssm.model.cell.robot.dof()));
+  q_ssm[0] += 0.2 * 0.002;
+  const cg::JointStateSample js_ssm = joint_state(ssm.model.cell.robot, q_ssm, 0.2, t);
   const std::int64_t th = hg.data.last_eval_ns + kPeriod;
-  cg::monitor_take_joint_state(hg.model, hg.data,
-                               joint_state(hg.model.cell.robot, panda_q, 0.2, th), th);
+  const cg::JointStateSample js_hg = joint_state(hg.model.cell.robot, panda_q, 0.0, th);
+  Eigen::internal::set_is_malloc_allowed(false);
+  cg::monitor_take_joint_state(ssm.model, ssm.data, js_ssm, t);
+  (void)cg::monitor_evaluate(ssm.model, ssm.data, {t, nullptr});
+  cg::monitor_take_joint_state(hg.model, hg.data, js_hg, th);
   (void)cg::monitor_evaluate(hg.model, hg.data, {th, nullptr});
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_TRUE(std::isfinite(ssm.data.status.min_distance_m)) << ssm.data.status.fault_reason;
+  EXPECT_EQ(hg.data.status.mode, cg::Mode::kHandGuiding) << hg.data.status.fault_reason;
 }
 #endif
