@@ -299,6 +299,28 @@ TEST(Monitor, ToolFasterThanItsSafetyRatedLimitIsAFault) {
       << data.status.fault_reason;
 }
 
+// A driver repeating one stamp would keep the velocity check from ever comparing: positions
+// that moved under the same stamp stop the robot; an identical duplicate does not.
+TEST(Monitor, PositionsThatMoveUnderARepeatedStampStop) {
+  for (const double step_rad : {0.0, 0.002}) {
+    Running m;
+    std::vector<double> q = kUr5eQ;
+    const std::int64_t stamp = m.t;  // Running's last joint state carried this stamp
+    q[0] += step_rad;
+    const std::int64_t now = m.t + kPeriod;
+    cg::monitor_take_joint_state(m.model, m.data,
+                                 cg::test::joint_state(m.model.cell.robot, q, 0.0, stamp), now);
+    const cg::MonitorOutput out = m.evaluate_at(now);
+    if (step_rad > 0.0) {
+      EXPECT_EQ(out.mode, cg::Mode::kFaultStop);
+      EXPECT_EQ(m.data.status.fault_reason,
+                "joint state velocity disagrees with its position change at shoulder_pan_joint");
+    } else {
+      EXPECT_NE(out.mode, cg::Mode::kFaultStop) << m.data.status.fault_reason;
+    }
+  }
+}
+
 // The law takes v_R and the tool's speed from the reported velocities: a driver reporting zeros
 // while the robot moves would read as a robot at rest. Positions advancing at 1 rad/s with
 // velocities 0: a fault at once; with velocities 1 rad/s: none.

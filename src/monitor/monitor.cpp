@@ -237,14 +237,19 @@ MonitorData::MonitorData(const MonitorModel& model)
 }
 
 double nominal_speed(double measured_m_per_s, double last_scale, bool measured,
-                     double bound_m_per_s) noexcept {
+                     double bound_m_per_s, double unmeasured_m_per_s) noexcept {
   // Never above the bound: a robot that lags a falling scale (it brakes within its own
   // limits) moves faster than the scale says, and measured / scale would read a nominal speed
   // it cannot have; the closed loop then swung back up when the scale fell below the threshold
   // (Scale.ClosedLoopApproachDoesNotOscillate).
   return measured && last_scale >= kMinScaleForNominal
              ? std::min(bound_m_per_s, std::max(0.0, measured_m_per_s) / last_scale)
-             : bound_m_per_s;
+             : unmeasured_m_per_s;
+}
+
+double nominal_speed(double measured_m_per_s, double last_scale, bool measured,
+                     double bound_m_per_s) noexcept {
+  return nominal_speed(measured_m_per_s, last_scale, measured, bound_m_per_s, bound_m_per_s);
 }
 
 double limited_scale(double allowed, double last_scale, double dt_s, bool moving) noexcept {
@@ -270,6 +275,18 @@ void monitor_take_joint_state(const MonitorModel& model, MonitorData& data,
   // takes v_R and the tool's speed from them, so a driver reporting zeros (or commanded
   // values) while the robot moves would read as a robot at rest.
   JointStateCheck& check = data.health.joint_state;
+  if (check.fault == JointStateFault::kNone && data.have_q_prev &&
+      sample.stamp_ns == data.q_prev_stamp_ns) {
+    // The same stamp again: a duplicate is harmless, but positions that moved in no time are
+    // a stamp that lies (it would also keep the velocity check below from ever running).
+    for (std::size_t i = 0; i < n; ++i) {
+      if (data.q[i] != data.q_prev[i]) {
+        check.fault = JointStateFault::kVelocityMismatch;
+        check.joint = i;
+        break;
+      }
+    }
+  }
   if (check.fault == JointStateFault::kNone && check.has_velocity && data.have_q_prev &&
       sample.stamp_ns > data.q_prev_stamp_ns &&
       sample.stamp_ns - data.q_prev_stamp_ns <= kVelocityCheckMaxGapNs) {
@@ -375,7 +392,7 @@ void monitor_refresh(const MonitorModel& model, MonitorData& data, std::int64_t 
 }
 
 PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
-                                 const MapDistance& pair, double D_pair, bool measured_nominal,
+                                 const MapDistance& pair, double D_pair, bool measured,
                                  double v_tool_nominal, double monitor_latency_s,
                                  double beat) noexcept {
   const CellConfig& cell = model.cell;
@@ -396,7 +413,7 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   }
   if (gap_norm <= 1e-9)
     j.v_measured = std::abs(j.v_measured);  // in contact: any direction
-  const double v_nominal = nominal_speed(j.v_measured, data.last_scale, measured_nominal, v_bound);
+  const double v_nominal = nominal_speed(j.v_measured, data.last_scale, measured, v_bound);
   // PFL terms: the body region from the cloud's labels or the cell's rule for unlabelled
   // points (applied to the map); unknown (0, or a label the cell does not define): the most
   // restrictive, no transient contact allowed.
@@ -503,7 +520,6 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   // runs at; when that scale is small or velocities are not published, a bound
   // (conservative). docs/architecture.md.
   const bool measured = data.health.joint_state.has_velocity;
-  const bool measured_nominal = measured && data.last_scale >= kMinScaleForNominal;
   // The tool's speed sets the stopping time (the stopping data are the tool's): measured over
   // the scale, or bounded by sum |J_P,j| qd_max,j and the cell's tool speed limit (the
   // joint-limit bound alone would stop a robot at rest from ever gathering speed); hand
@@ -520,9 +536,9 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   // velocity limits are refused by the input-health law), never at the cell's tool speed
   // limit: a robot moving faster than that is a fault (below), not a robot to believe slower.
   const double v_tool_measured = v_tool.norm();
-  double v_tool_nominal = measured && data.last_scale >= kMinScaleForNominal
-                              ? nominal_speed(v_tool_measured, data.last_scale, true, v_tool_bound)
-                              : std::min(v_tool_bound, cell.safety.ssm.max_tool_speed_m_per_s);
+  double v_tool_nominal =
+      nominal_speed(v_tool_measured, data.last_scale, measured, v_tool_bound,
+                    std::min(v_tool_bound, cell.safety.ssm.max_tool_speed_m_per_s));
   // Hand guiding caps the tool at its guiding limit, but never below the speed measured now
   // (an enable pressed while a program still runs fast does not shorten T_s).
   if (data.guiding_active || data.guiding_wanted) {
@@ -561,8 +577,8 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     const std::int64_t work_ns =
         clock.read_ns != nullptr ? std::max<std::int64_t>(0, clock.read_ns() - clock.now_ns) : 0;
     const double latency_s = map_age_s + static_cast<double>(work_ns) * 1e-9;
-    const PairJudgement j = monitor_judge_pair(model, data, pair, D_pair, measured_nominal,
-                                               v_tool_nominal, latency_s, beat);
+    const PairJudgement j =
+        monitor_judge_pair(model, data, pair, D_pair, measured, v_tool_nominal, latency_s, beat);
     if (j.cannot_bind)
       return;
     const double alpha = j.v.violated ? 0.0 : j.v.alpha;

@@ -213,7 +213,7 @@ void monitor_refresh(const MonitorModel& model, MonitorData& data, std::int64_t 
 /// cannot_bind. Needs forward kinematics and data.B_llt of this cycle.
 [[nodiscard]] PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
                                                const MapDistance& pair, double D_pair,
-                                               bool measured_nominal, double v_tool_nominal,
+                                               bool measured, double v_tool_nominal,
                                                double monitor_latency_s, double beat) noexcept;
 
 /// The nominal speed while the robot runs scaled (docs/architecture.md): the measured speed
@@ -222,6 +222,12 @@ void monitor_refresh(const MonitorModel& model, MonitorData& data, std::int64_t 
 /// the robot can have there: the joint-limit bound, the tool's speed limit).
 [[nodiscard]] double nominal_speed(double measured_m_per_s, double last_scale, bool measured,
                                    double bound_m_per_s) noexcept;
+
+/// The same with a separate `unmeasured_m_per_s` for when the speed cannot be measured (the
+/// tool: the smaller of the joint-limit bound and the cell's tool speed limit); measured, the
+/// estimate is still capped at `bound_m_per_s` only.
+[[nodiscard]] double nominal_speed(double measured_m_per_s, double last_scale, bool measured,
+                                   double bound_m_per_s, double unmeasured_m_per_s) noexcept;
 
 /// The published scale: falls at once, rises by at most kScaleRisePerS per second of `dt_s`
 /// (clamped to 0.1 s) above the last one; 0 when not moving.

@@ -20,39 +20,19 @@ class DirectLink final : public MonitorLink {
   }
 
   void clock(std::int64_t t_ns) override {
-    if (dead_)
-      return;
-    wall_start_ = steady_now_ns();
-    now_ns_ = std::max(now_ns_, t_ns);  // simulated time never runs back
-    answer();
+    input([&] { now_ns_ = std::max(now_ns_, t_ns); });  // simulated time never runs back
   }
   void joint_state(const JointStateSample& s) override {
-    if (dead_)
-      return;
-    wall_start_ = steady_now_ns();
-    monitor_take_joint_state(model_, data_, s, now_ns_);
-    answer();
+    input([&] { monitor_take_joint_state(model_, data_, s, now_ns_); });
   }
   void cloud(const PointCloudSample& s) override {
-    if (dead_)
-      return;
-    wall_start_ = steady_now_ns();
-    monitor_take_cloud(model_, data_, s, now_ns_);
-    answer();
+    input([&] { monitor_take_cloud(model_, data_, s, now_ns_); });
   }
   void wrench(const WrenchSample& s) override {
-    if (dead_)
-      return;
-    wall_start_ = steady_now_ns();
-    monitor_take_wrench(model_, data_, s, now_ns_);
-    answer();
+    input([&] { monitor_take_wrench(model_, data_, s, now_ns_); });
   }
   void enable(bool pressed) override {
-    if (dead_)
-      return;
-    wall_start_ = steady_now_ns();
-    monitor_take_enable(data_, pressed, now_ns_);
-    answer();
+    input([&] { monitor_take_enable(data_, pressed, now_ns_); });
   }
   std::optional<double> take_scaling() override { return take(scaling_); }
   std::optional<SafetyStatusSample> take_status() override { return take(status_); }
@@ -67,18 +47,22 @@ class DirectLink final : public MonitorLink {
     slot.reset();
     return out;
   }
-  /// The service's cycle on one input in simulated time: refresh, evaluate when due (a joint
-  /// state, an enable sample, the heartbeat), and publish (the last evaluation again when none
-  /// was due: the lockstep answer).
-  void answer() {
+  /// One input, as the service's cycle takes it in simulated time: `take` it, refresh, evaluate
+  /// when due (a joint state, an enable sample, the heartbeat), and publish (the last
+  /// evaluation again when none was due: the lockstep answer). A dead monitor takes nothing.
+  template <class Take>
+  void input(Take&& take) {
+    if (dead_)
+      return;
+    const std::int64_t wall_start = steady_now_ns();  // the service times its cycle so
+    take();
     ++inputs_;
     monitor_refresh(model_, data_, now_ns_);
     if (monitor_due(data_, now_ns_, heartbeat_ns_))
       (void)monitor_evaluate(model_, data_, {now_ns_, nullptr});
     SafetyStatusSample& st = data_.status;
     st.stamp_ns = now_ns_;
-    // From the input's arrival, its take included (as the service measures its cycle).
-    st.cycle_latency_s = static_cast<double>(steady_now_ns() - wall_start_) * 1e-9;
+    st.cycle_latency_s = static_cast<double>(steady_now_ns() - wall_start) * 1e-9;
     st.inputs_taken = inputs_;
     scaling_ = st.speed_scaling;
     status_ = st;
@@ -92,7 +76,6 @@ class DirectLink final : public MonitorLink {
   std::int64_t heartbeat_ns_ = 0;
   std::int64_t now_ns_ = 0;
   std::uint64_t inputs_ = 0;
-  std::int64_t wall_start_ = 0;  ///< CLOCK_MONOTONIC when the input being answered arrived
   bool dead_ = false;
   std::optional<double> scaling_;
   std::optional<SafetyStatusSample> status_;
