@@ -1,7 +1,15 @@
-# A person comes into the arm's sweep, stays 1 s, and walks away. Physics: the robot must be
-# stopped while they are in the sweep (no contact while it moves; they may touch it at rest); once they are back beyond 2 m (separation over 1 m, far
-# more than S_p at standstill plus the 0.05 m resume margin) it must resume by itself after the
-# 0.5 s resume hold, with no reset.
+# A person comes into the arm's sweep, stays 1 s, and walks away. Physics: no contact while the
+# robot moves (they may touch it at rest), and the scale is 0 whenever they are within 0.15 m
+# (stops_when_too_close: S_p at standstill from the cell's constants, see demo.yaml).
+# Resume: they turn at 3.0 s and walk out at 2.0 m/s, passing 1.2 m from the base at 3.2 s.
+# From there every pose of the arm's path (q1 in [-1.2, 1.2] rad, wherever it stopped) is at
+# least 0.358 m from them (ground truth of the simulated cell, poses 0.1 rad apart). That is
+# more than S_p at standstill (at most 2.0 m/s x (0.05 + 0.02 + a frame's age 0.033) s + Z
+# 0.05 m = 0.256 m) + the 0.05 m resume margin + the map's error towards the robot (under a
+# 0.04 m voxel, plus 0.005 m range noise): 0.351 m. So the separation is restored, as the
+# monitor measures it, by 3.2 s + one frame (0.033 s); the 0.5 s hold follows, then the scale
+# rises at 2 per second to its first non-zero value (0.1, 0.05 s): the scale is above 0 by
+# 3.78 s, before 3.8 s, with no reset.
 name: approach_and_leave
 description: "Protective stop, then automatic resume"
 cell: ../config/cells/default.yaml
@@ -23,6 +31,6 @@ humans:
       - {t_s: 3.0, xy_m: [-0.8, 0.0], yaw_deg: 180}
       - {t_s: 3.8, xy_m: [-2.4, 0.0], yaw_deg: 180}
 expect:
+  - {kind: stops_when_too_close}
   - {kind: no_moving_contact}
-  - {kind: mode_is, from_s: 2.3, to_s: 3.0, mode: protective_stop}
-  - {kind: resumes_within, after_s: 3.8, within_s: 1.2}
+  - {kind: resumes_within, after_s: 3.2, within_s: 0.6}

@@ -3,7 +3,9 @@
 # (0.55 m from the base, at tool height). Physics: without a stop the hand would be hit; the robot must be
 # stopped with no contact. Unlike ssm_hand_reach.yaml (the same hand there from the start, to
 # compare task times with PFL), the hand here arrives suddenly while the arm is at speed: it is
-# the reaction to a reach that is tested.
+# the reaction to a reach that is tested: no contact, and the scale is 0 whenever the hand is
+# within 0.15 m of the arm (stops_when_too_close: S_p at standstill from the cell's constants,
+# see demo.yaml), wherever the arm is when the hand arrives.
 name: arm_reach
 description: "An arm reaches into the workspace"
 cell: ../config/cells/default.yaml
@@ -25,5 +27,5 @@ humans:
     reach:
       - {t_s: 2.0, target_m: [-0.55, 0.0, 1.25], hand: right}
 expect:
+  - {kind: stops_when_too_close}
   - {kind: no_contact}
-  - {kind: stopped_within, after_s: 2.0, within_s: 0.6}

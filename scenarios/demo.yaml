@@ -4,6 +4,13 @@
 # without a stop the robot would hit them; a correct monitor stops it first. Where the arm
 # comes to rest depends on when it stops, so the person may then walk into the stopped arm:
 # the promise of SSM, checked here, is that no contact happens while the robot moves.
+# stops_when_too_close: whenever the walker is closer than 0.15 m to the arm (S_p at standstill
+# from the cell's constants alone: v_H 2.0 m/s x (T_r 0.05 s + stopping delay 0.02 s) + Z_r
+# 0.01 m; without Z_d and the monitor's latency, so a correct monitor's S_p is larger), the scale
+# is 0 within two camera frames and a robot step (0.069 s). When the stop comes depends on where
+# the slowed arm is as the walker arrives (at q1 = 1.2 rad the arm is 0.51 m from where they
+# stand, at q1 = -0.2 rad it is in them), so no fixed stop time is asserted: these two
+# expectations hold for every arm position.
 name: demo
 description: "UR5e swinging over the table; a person walks up at 1.6 m/s and stands in its way"
 cell: ../config/cells/default.yaml
@@ -23,6 +30,5 @@ humans:
       - {t_s: 1.0, xy_m: [-2.4, 0.0], yaw_deg: 0}
       - {t_s: 2.03, xy_m: [-0.75, 0.0], yaw_deg: 0}
 expect:
+  - {kind: stops_when_too_close}
   - {kind: no_moving_contact}
-  - {kind: stopped_within, after_s: 1.0, within_s: 1.1}
-  - {kind: mode_is, from_s: 2.6, to_s: 5.0, mode: protective_stop}

@@ -4,7 +4,9 @@
 # (they may then run into the stopped arm: no contact while the robot moves);
 # the measured v_H (fitted speed + 2 standard errors, never below 0.8 m/s) must cover the true
 # 2.2 m/s while they run, where the constant would have assumed 1.6 (test_scenario reads the
-# v_H used from the timeline).
+# v_H used from the timeline). stops_when_too_close: the scale is 0 whenever they are within
+# 0.066 m of the arm (S_p at standstill from the cell's constants with the lowest v_H a
+# measured speed may give: 0.8 m/s x (0.05 + 0.02) s + 0.01 m), whatever the fit says.
 name: fast_approach_measured
 description: "A runner at 2.2 m/s, human speed measured: stopped before contact"
 cell: ../config/cells/tracking.yaml
@@ -24,6 +26,5 @@ humans:
       - {t_s: 1.0, xy_m: [-2.4, 0.0], yaw_deg: 0}
       - {t_s: 1.75, xy_m: [-0.75, 0.0], yaw_deg: 0}
 expect:
+  - {kind: stops_when_too_close}
   - {kind: no_moving_contact}
-  - {kind: stopped_within, after_s: 1.0, within_s: 0.8}
-  - {kind: mode_is, from_s: 2.4, to_s: 4.0, mode: protective_stop}

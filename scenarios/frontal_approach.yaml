@@ -5,9 +5,11 @@
 # hit them. They stand still once there, so nothing but the robot can close the gap: SSM must
 # stop it short of them, with no contact at all (unlike demo.yaml, where the person keeps walking
 # into an arm that has already stopped). The returning arm slows as the separation nears S_p and
-# creeps towards rest just outside S_p at standstill (about 0.25 m with v_H = 2.0 m/s over T_r and
-# the stopping delay, plus Z): the true separation stays above 0.2 m, and from 8 s the scale is
-# under 0.1.
+# creeps towards rest just outside S_p at standstill: while it moves the law keeps the measured
+# distance at or above S_p(0) >= 2.0 m/s x (0.05 + 0.02) s + Z_d 0.04 m + Z_r 0.01 m = 0.19 m;
+# Z_d is the allowance for the measured distance exceeding the true one (pixels that miss the
+# nearest surface, range noise), so the true separation stays at or above 0.19 - 0.04 = 0.15 m,
+# and within 0.15 m the scale must be 0 (stops_when_too_close, see demo.yaml).
 name: frontal_approach
 description: "Head-on walk at 1.6 m/s into the sweep; the returning arm stops short"
 cell: ../config/cells/default.yaml
@@ -27,6 +29,6 @@ humans:
       - {t_s: 0.8, xy_m: [-1.42, 2.18], yaw_deg: -57}
       - {t_s: 1.97, xy_m: [-0.41, 0.63], yaw_deg: -57}
 expect:
+  - {kind: stops_when_too_close}
   - {kind: no_contact}
-  - {kind: min_separation_at_least, meters: 0.2}
-  - {kind: scale_between, from_s: 8.0, to_s: 10.0, min: 0.0, max: 0.1}
+  - {kind: min_separation_at_least, meters: 0.15}

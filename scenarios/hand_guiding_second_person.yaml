@@ -1,9 +1,15 @@
 # While the operator guides the Panda (25 N along -y, about 0.23 m/s), a second person walks up
 # to the arm from the -y side, into the path of the tool, and stays there. The operator's hands are ignored (0.6 m zone around
 # the handle), the second person is not: speed-and-separation monitoring scales the guided motion
-# down (S_p at 0.23 m/s is about 0.47 m, at standstill about 0.25 m with v_H = 2.0 m/s, so a
-# person 0.3 to 0.45 m away leaves a scale between 0 and 1), and guiding goes on slower, without
-# a stop. (Guiding starts after the start-up protective stop, and the scale ramps up at 2 per
+# down, and guiding goes on slower, without a stop. The 0.95: the guided tool moves at
+# (25 - 2 N deadband) / 100 N s/m = 0.23 m/s; standing at (0.45, -0.72) the visitor's nearest
+# points are 0.41 to 0.46 m from the arm's upper links, which the tool's motion along -y hardly
+# changes (ground truth at the start pose: 0.49 m true, 0.455 m measured through 0.04 m voxels).
+# S_p at 0.95 x 0.23 = 0.22 m/s: v_H 2.0 x (T_r 0.05 + T_s 0.02 + 0.22/2.5 = 0.107 s) = 0.315 m,
+# + v T_r 0.011 m + S_s 0.014 m + Z 0.05 m = 0.39 m, + v_H x the map's age (up to a frame,
+# 0.033 s: 0.066 m) = 0.46 m, more than the 0.45 m: at least with the map a frame old, the law
+# must take the scale below 0.95. S_p at standstill is 0.19 to 0.26 m by the same terms, under
+# the 0.41 m: no stop. (Guiding starts after the start-up protective stop, and the scale ramps up at 2 per
 # second, so full scale is reached by 1.3 s. The dips are shallow but each one also resets the
 # admittance's velocity state (anti-windup), so the tool slows more than the scale says.)
 name: hand_guiding_second_person

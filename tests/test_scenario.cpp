@@ -89,6 +89,19 @@ TEST(Scenario, BadFieldsAreNamedWithLineAndExitTwo) {
     EXPECT_EQ(r.exit_code, 2) << c.name;
     EXPECT_NE(r.err.find(c.expected), std::string::npos) << c.name << ": " << r.err;
   }
+  // stops_when_too_close holds only under pure SSM: PFL allows contact at a limited speed.
+  std::string pfl = valid(cg::test::source_path("config/cells/collaborative.yaml").string());
+  pfl.replace(pfl.find("kind: no_contact"), 16, "kind: stops_when_too_close");
+  std::string msg;
+  try {
+    (void)cg::load_scenario(cg::test::write_temp("pfl_scenario.yaml", pfl));
+  } catch (const cg::ConfigError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(
+      msg.find("expect[0].kind: 'stops_when_too_close': needs a cell with collaboration: ssm"),
+      std::string::npos)
+      << msg;
 }
 
 TEST(Scenario, RunJsonSummaryHasTheDocumentedFields) {
@@ -240,6 +253,37 @@ TEST(Scenario, ReplayAgainstARunningServe) {
   EXPECT_EQ(killed.exit_code, 2);
   EXPECT_NE(killed.err.find("kill_monitor needs `cobot-guard run`"), std::string::npos)
       << killed.err;
+}
+
+// stops_when_too_close can fail: replayed against a monitor whose cell assumes a person 10
+// times slower (0.2 m/s close), T_r of 1 ms and no sensing margin, demo's arm keeps moving
+// with the walker closer than the bound the scenario's own (correct) cell gives, 0.15 m =
+// 2.0 m/s x (0.05 + 0.02) s + 0.01 m, for far longer than the two frames allowed. The lax
+// monitor commits no moving contact here, so no_moving_contact alone would not see it.
+TEST(Scenario, StopsWhenTooCloseFailsAgainstALaxMonitor) {
+  const auto lax =
+      cg::test::edited_cell("default.yaml", "lax_ssm",
+                            {{"human_speed_close_m_per_s: 2.0", "human_speed_close_m_per_s: 0.2"},
+                             {"reaction_time_s: 0.05 ", "reaction_time_s: 0.001"},
+                             {"human_uncertainty_m: 0.04", "human_uncertainty_m: 0.0"}});
+  cg::test::ChildProcess serve({cg::test::binary_path().string(), "serve", "--sim-time", "--config",
+                                lax.string(), "--domain", "147"},
+                               ::testing::TempDir() + "lax_serve.log");
+  const auto r = cg::test::run_command({cg::test::binary_path().string(), "replay",
+                                        cg::test::source_path("scenarios/demo.yaml").string(),
+                                        "--json", "--domain", "147"});
+  ASSERT_EQ(r.exit_code, 1) << r.out << r.err;
+  const nlohmann::json summary = nlohmann::json::parse(r.out);
+  bool checked = false;
+  for (const auto& x : summary["expectations"]) {
+    if (x["kind"] == "stops_when_too_close") {
+      checked = true;
+      EXPECT_FALSE(x["passed"].get<bool>()) << x.dump();
+      EXPECT_GT(x["measured"].get<double>(), 0.5) << x.dump();
+    }
+  }
+  EXPECT_TRUE(checked) << r.out;
+  EXPECT_EQ(serve.terminate(), 0);
 }
 
 namespace {

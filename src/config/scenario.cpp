@@ -28,7 +28,7 @@ constexpr std::array<std::pair<FaultKind, const char*>, 11> kFaultNames{{
     {FaultKind::kDropWrench, "drop_wrench"},
     {FaultKind::kDropEnable, "drop_enable"},
 }};
-constexpr std::array<std::pair<ExpectationKind, const char*>, 14> kExpectationNames{{
+constexpr std::array<std::pair<ExpectationKind, const char*>, 15> kExpectationNames{{
     {ExpectationKind::kNoContact, "no_contact"},
     {ExpectationKind::kNoMovingContact, "no_moving_contact"},
     {ExpectationKind::kContactWith, "contact_with"},
@@ -43,6 +43,7 @@ constexpr std::array<std::pair<ExpectationKind, const char*>, 14> kExpectationNa
     {ExpectationKind::kGuidingStopsWithin, "guiding_stops_within"},
     {ExpectationKind::kContactSpeedAtMost, "contact_speed_at_most"},
     {ExpectationKind::kTaskFinished, "task_finished"},
+    {ExpectationKind::kStopsWhenTooClose, "stops_when_too_close"},
 }};
 
 /// The kind named `name` in `table`, if any.
@@ -300,6 +301,14 @@ Scenario load_scenario(const std::filesystem::path& file) {
         x.tolerance_m = e.number("tolerance_m", Range::positive());
         break;
       }
+      case ExpectationKind::kStopsWhenTooClose:
+        // Pure SSM only: PFL allows contact at a limited speed, and the operator's hands are
+        // inside the separation while guiding.
+        if (sc.cell.safety.collaboration != Collaboration::kSsm)
+          e.fail("kind", "needs a cell with collaboration: ssm (PFL allows contact)");
+        if (sc.guiding.present)
+          e.fail("kind", "not with hand_guiding (the operator's hands are close by design)");
+        break;
       case ExpectationKind::kTaskFinished:
         if (e.has("within_s"))
           x.within_s = e.number("within_s", Range::positive());

@@ -95,6 +95,9 @@ enum class ExpectationKind : std::uint8_t {
   kGuidingStopsWithin,    ///< a zero joint velocity command within `within_s`
   kContactSpeedAtMost,    ///< every contact with `body_region` at most `speed_m_per_s`
   kTaskFinished,          ///< the trajectory finished (by `within_s` when given)
+  /// ISO/TS 15066 SSM at standstill: while the true separation stays below the protective
+  /// separation at standstill (from the cell's constants), the scale is 0 after two frames.
+  kStopsWhenTooClose,
 };
 
 /// The name in scenario files ("no_contact").

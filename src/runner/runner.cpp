@@ -134,6 +134,36 @@ double settled_after(const std::vector<RunSample>& timeline, double after_s, dou
 /// A robot point slower than this is at rest [m/s].
 constexpr double kAtRestMPerS = 0.01;
 
+/// ISO/TS 15066 5.5.4 at v_R = 0, from the cell's constants alone, as a lower bound of any
+/// S_p a correct monitor uses: v_H (the close speed under ISO 13855; the floor of a measured
+/// speed) over T_r and the stopping delay, plus C and Z_r. Without Z_d (the allowance for
+/// sensing errors, which the true separation has none of) and without the monitor's own latency.
+double standstill_separation_lower_bound(const SafetyParams& p) {
+  const SsmParams& s = p.ssm;
+  const double v_H = s.human_speed_source == HumanSpeedSource::kIso13855
+                         ? s.human_speed_close_m_per_s
+                         : s.human_speed_floor_m_per_s;
+  const double delay_s =
+      s.stopping.kind == StoppingModel::Kind::kConstantDeceleration ? s.stopping.delay_s : 0.0;
+  return v_H * (s.reaction_time_s + delay_s) + s.intrusion_distance_m + s.robot_uncertainty_m;
+}
+
+/// The longest stretch [s] during which the true separation stayed below `limit_m` while the
+/// scale the robot received was above 0.
+double longest_moving_while_closer_than(const std::vector<RunSample>& timeline, double limit_m) {
+  double longest = 0.0, since = kNaN;
+  for (const RunSample& s : timeline) {
+    if (s.true_separation_m < limit_m && s.speed_scaling > 0.0) {
+      if (!std::isfinite(since))
+        since = s.t_s;
+      longest = std::max(longest, s.t_s - since);
+    } else {
+      since = kNaN;
+    }
+  }
+  return longest;
+}
+
 void evaluate(const Scenario& sc, RunResult& r) {
   for (const ScenarioExpectation& e : sc.expect) {
     ExpectationResult x;
@@ -270,6 +300,22 @@ void evaluate(const Scenario& sc, RunResult& r) {
           }
         }
         break;
+      case ExpectationKind::kStopsWhenTooClose: {
+        // Grace: a frame of the slowest camera to see the person, a second for its delivery
+        // and processing, one robot step for the scale to arrive.
+        double slowest_hz = 0.0;
+        for (const SensorConfig& c : sc.cell.sensors)
+          slowest_hz = slowest_hz == 0.0 ? c.rate_hz : std::min(slowest_hz, c.rate_hz);
+        const double step_s = r.timeline.size() > 1 ? r.timeline[1].t_s - r.timeline[0].t_s : 0.0;
+        const double grace_s = 2.0 / slowest_hz + step_s;
+        const double limit_m = standstill_separation_lower_bound(sc.cell.safety);
+        x.measured = longest_moving_while_closer_than(r.timeline, limit_m);
+        x.passed = x.measured <= grace_s + 1e-9;
+        x.detail = "longest time [s] with a scale above 0 while the true separation was under " +
+                   std::to_string(limit_m) + " m (S_p at standstill; allowed " +
+                   std::to_string(grace_s) + " s)";
+        break;
+      }
       case ExpectationKind::kTaskFinished:
         x.measured = r.task_time_s;
         x.passed = r.task_time_s >= 0.0 && (e.within_s <= 0.0 || r.task_time_s <= e.within_s);
