@@ -52,7 +52,7 @@ add_subdirectory(src/transport)
 add_subdirectory(src/sim)
 add_subdirectory(src/monitor)
 add_subdirectory(src/service)
-add_subdirectory(src/runner)
+add_subdirectory(src/scenario)
 add_subdirectory(src/app)
 
 if(COBOT_GUARD_TESTS)

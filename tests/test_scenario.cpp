@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "config/scenario.hpp"
+#include "scenario/scenario.hpp"
 #include "support/test_support.hpp"
 
 namespace cg = cobot_guard;

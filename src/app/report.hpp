@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "config/scenario.hpp"
-#include "runner/runner.hpp"
+#include "scenario/runner.hpp"
+#include "scenario/scenario.hpp"
 
 namespace cobot_guard::app {
 

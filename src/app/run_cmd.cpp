@@ -14,8 +14,8 @@
 #include "app/commands.hpp"
 #include "app/json_out.hpp"
 #include "app/report.hpp"
-#include "config/scenario.hpp"
-#include "runner/runner.hpp"
+#include "scenario/runner.hpp"
+#include "scenario/scenario.hpp"
 
 namespace cobot_guard::app {
 

@@ -1,4 +1,4 @@
-#include "config/scenario.hpp"
+#include "scenario/scenario.hpp"
 
 #include <array>
 #include <cmath>

@@ -13,9 +13,9 @@
 #include <optional>
 #include <vector>
 
-#include "config/scenario.hpp"
 #include "core/types.hpp"
-#include "runner/runner.hpp"
+#include "scenario/runner.hpp"
+#include "scenario/scenario.hpp"
 
 namespace cobot_guard {
 

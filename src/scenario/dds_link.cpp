@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "core/clock.hpp"
-#include "runner/monitor_link.hpp"
+#include "scenario/monitor_link.hpp"
 #include "service/service.hpp"
 #include "transport/topics.hpp"
 #include "transport/transport.hpp"

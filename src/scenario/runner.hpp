@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "config/scenario.hpp"
+#include "scenario/scenario.hpp"
 
 namespace cobot_guard {
 

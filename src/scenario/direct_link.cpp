@@ -6,7 +6,7 @@
 
 #include "core/clock.hpp"
 #include "monitor/monitor.hpp"
-#include "runner/monitor_link.hpp"
+#include "scenario/monitor_link.hpp"
 #include "service/service.hpp"
 
 namespace cobot_guard {

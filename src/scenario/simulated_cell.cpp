@@ -1,0 +1,380 @@
+#include "scenario/simulated_cell.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "core/clock.hpp"
+#include "model/dynamics.hpp"
+#include "model/robot_model.hpp"
+#include "safety/ssm.hpp"
+#include "scenario/cell_sim.hpp"
+#include "scenario/monitor_link.hpp"
+#include "sim/body.hpp"
+#include "sim/ground_truth.hpp"
+#include "sim/plant.hpp"
+#include "sim/raycast.hpp"
+#include "sim/velocity_plant.hpp"
+
+namespace cobot_guard {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+sim::BodyPose pose_at(const ScenarioHuman& h, double t) {
+  sim::BodyPose p;
+  p.height_m = h.height_m;
+  const auto& k = h.keyframes;
+  if (t <= k.front().t_s) {
+    p.xy_m = k.front().xy_m;
+    p.yaw_rad = k.front().yaw_deg * M_PI / 180.0;
+  } else if (t >= k.back().t_s) {
+    p.xy_m = k.back().xy_m;
+    p.yaw_rad = k.back().yaw_deg * M_PI / 180.0;
+  } else {
+    std::size_t i = 1;
+    while (k[i].t_s < t)
+      ++i;
+    const double f = (t - k[i - 1].t_s) / (k[i].t_s - k[i - 1].t_s);
+    p.xy_m = k[i - 1].xy_m + f * (k[i].xy_m - k[i - 1].xy_m);
+    p.yaw_rad = (k[i - 1].yaw_deg + f * (k[i].yaw_deg - k[i - 1].yaw_deg)) * M_PI / 180.0;
+  }
+  // The hand moves from where it was to the new target in kReachTime (a reach is a motion).
+  constexpr double kReachTime = 0.5;
+  const auto hand_tip = [](const sim::BodyPose& bp, sim::Hand hand) {
+    const sim::Body body = sim::body_capsules(bp);
+    const sim::LabeledCapsule& c = body[hand == sim::Hand::kRight ? 11 : 14];
+    return Eigen::Vector3d(c.b + (c.b - c.a).normalized() * c.radius_m);
+  };
+  std::optional<Eigen::Vector3d> previous;
+  for (const ScenarioReach& r : h.reach) {
+    if (r.t_s > t)
+      break;
+    const sim::Hand hand = r.right_hand ? sim::Hand::kRight : sim::Hand::kLeft;
+    sim::BodyPose from = p;
+    from.reach_target_W = previous;
+    from.reach_hand = hand;
+    const Eigen::Vector3d start = hand_tip(from, hand);
+    sim::BodyPose down = p;
+    down.reach_target_W.reset();
+    const Eigen::Vector3d goal = r.target_m ? *r.target_m : hand_tip(down, hand);
+    const double f = std::min(1.0, (t - r.t_s) / kReachTime);
+    p.reach_target_W = Eigen::Vector3d(start + f * (goal - start));
+    p.reach_hand = hand;
+    previous = r.target_m;
+  }
+  return p;
+}
+
+/// Fastest tool speed along a trajectory at nominal speed [m/s] (FK every 1/100 of a segment).
+double max_tool_speed(const RobotModel& robot, const std::vector<sim::TrajectoryPoint>& traj) {
+  RobotData data;
+  double best = 0.0;
+  for (std::size_t i = 1; i < traj.size(); ++i) {
+    const double dt = (traj[i].t_s - traj[i - 1].t_s) / 100.0;
+    std::vector<double> q(traj[i].q.size());
+    Eigen::Vector3d prev = Eigen::Vector3d::Zero();
+    for (int k = 0; k <= 100; ++k) {
+      const double f = k / 100.0;
+      for (std::size_t j = 0; j < q.size(); ++j)
+        q[j] = traj[i - 1].q[j] + f * (traj[i].q[j] - traj[i - 1].q[j]);
+      forward_kinematics(robot, data, q);
+      const Eigen::Vector3d p = data.X_BT.translation();
+      if (k > 0 && dt > 0.0)
+        best = std::max(best, (p - prev).norm() / dt);
+      prev = p;
+    }
+  }
+  return best;
+}
+
+bool fault_active(const Scenario& s, FaultKind kind, double t) {
+  for (const ScenarioFault& f : s.faults) {
+    if (f.kind == kind && t >= f.t_s && t < f.t_s + f.duration_s)
+      return true;
+  }
+  return false;
+}
+
+/// The enabling device (on every change and at 100 Hz) and the wrist sensor (every step): the
+/// sensor reads the push at the tool centre point plus the tool's weight, a constant bias and
+/// noise, expressed in S with the torque about S, as a real sensor at the flange does. The
+/// wrench goes first.
+void write_guiding_inputs(const Scenario& sc, const RobotData& data, double t,
+                          std::int64_t stamp_ns, std::mt19937& rng, MonitorLink& link,
+                          bool& enable_was, long step) {
+  const CellConfig& cell = sc.cell;
+  const ScenarioGuiding& g = sc.guiding;
+  Eigen::Vector3d f_W = Eigen::Vector3d::Zero(), tau_W = Eigen::Vector3d::Zero();
+  for (const ScenarioGuiding::Push& p : g.push) {
+    if (p.t_s <= t) {
+      f_W = p.force_n;
+      tau_W = p.torque_n_m;
+    }
+  }
+  const WrenchParams& wp = cell.hand_guiding.params.wrench;
+  const Eigen::Matrix3d R_BW = cell.X_WB.linear().transpose();
+  const Eigen::Vector3d f_B = R_BW * f_W, tau_B = R_BW * tau_W;
+  const Eigen::Isometry3d X_BS = data.X_BL[cell.robot.dof()] * wp.X_NS;
+  const Eigen::Vector3d weight_B = wp.tool_mass_kg * cell.robot.g_B;
+  const Eigen::Vector3d p_BS = X_BS.translation();
+  const Eigen::Vector3d p_BC = X_BS * wp.p_SC;
+  const Eigen::Matrix3d R_SB = X_BS.linear().transpose();
+  std::normal_distribution<double> noise(0.0, g.force_noise_n);
+  const Eigen::Vector3d bias_f(1.5, -0.8, 2.0), bias_tau(0.05, -0.03, 0.02);
+  const Eigen::Vector3d f_S = R_SB * (f_B + weight_B) + bias_f;
+  const Eigen::Vector3d tau_S =
+      R_SB * ((data.X_BT.translation() - p_BS).cross(f_B) + tau_B + (p_BC - p_BS).cross(weight_B)) +
+      bias_tau;
+  WrenchSample w;
+  w.stamp_ns = stamp_ns;
+  w.frame_id = cell.hand_guiding.wrench_frame;
+  for (int i = 0; i < 3; ++i) {
+    w.force_n[static_cast<std::size_t>(i)] = f_S[i] + noise(rng);
+    w.torque_n_m[static_cast<std::size_t>(i)] = tau_S[i] + 0.01 * noise(rng);
+  }
+  if (fault_active(sc, FaultKind::kNanWrench, t))
+    w.force_n[0] = std::numeric_limits<double>::quiet_NaN();
+  if (!fault_active(sc, FaultKind::kDropWrench, t))
+    link.wrench(w);
+  bool pressed = false;
+  for (const ScenarioGuiding::Enable& e : g.enable) {
+    if (e.t_s <= t)
+      pressed = e.pressed;
+  }
+  if ((pressed != enable_was || step % 5 == 0) && !fault_active(sc, FaultKind::kDropEnable, t))
+    link.enable(pressed);
+  enable_was = pressed;
+}
+
+std::vector<sim::TrajectoryPoint> trajectory_of(const Scenario& sc) {
+  std::vector<sim::TrajectoryPoint> traj;
+  for (std::size_t i = 0; i < sc.trajectory_t_s.size(); ++i)
+    traj.push_back({sc.trajectory_t_s[i], sc.trajectory_q[i]});
+  return traj;
+}
+
+/// The simulated robot stops at least as well as the cell's stopping model says (the monitor's
+/// data are the robot's datasheet, honoured without its delay): its path-consistent stop
+/// brakes the fastest tool speed along the trajectory at no less than the model's
+/// deceleration (or within the table's stopping time at that speed), and never takes more
+/// than 0.5 s from full speed.
+sim::PlantParams plant_params(const Scenario& sc, const std::vector<sim::TrajectoryPoint>& traj) {
+  const CellConfig& cell = sc.cell;
+  sim::PlantParams pp;
+  const double v_tool_max = max_tool_speed(cell.robot, traj);
+  const StoppingModel& stop_model = cell.safety.ssm.stopping;
+  if (!sc.guiding.present && v_tool_max > cell.safety.ssm.max_tool_speed_m_per_s) {
+    throw std::invalid_argument("robot.trajectory: the tool reaches " + std::to_string(v_tool_max) +
+                                " m/s, over the cell's safety.ssm.max_tool_speed_m_per_s (" +
+                                std::to_string(cell.safety.ssm.max_tool_speed_m_per_s) + ")");
+  }
+  pp.scale_decel_per_s = 2.0;  // at least: a stop from full speed within 0.5 s
+  if (v_tool_max > 0.0) {
+    if (stop_model.kind == StoppingModel::Kind::kConstantDeceleration) {
+      pp.scale_decel_per_s =
+          std::max(pp.scale_decel_per_s, stop_model.deceleration_m_per_s2 / v_tool_max);
+    } else {
+      const Stopping s = stopping_at(stop_model, v_tool_max);
+      if (s.known && s.time_s > 0.0)
+        pp.scale_decel_per_s = std::max(pp.scale_decel_per_s, 1.0 / s.time_s);
+    }
+  }
+  pp.scale_accel_per_s = 2.0;
+  pp.scaling_timeout_s = 0.1;
+  pp.loop = sc.loop;
+  return pp;
+}
+
+sim::VelocityPlantParams guided_params(const Scenario& sc) {
+  sim::VelocityPlantParams vp;
+  vp.bandwidth_hz = sc.guiding.position_loop_bandwidth_hz;
+  vp.command_timeout_s = 0.05;
+  return vp;
+}
+
+}  // namespace
+
+struct SimulatedCell::World {
+  World(const Scenario& s, double robot_rate_hz, bool simulated)
+      : sc(s),
+        n(s.cell.robot.dof()),
+        dt(1.0 / robot_rate_hz),
+        sensor_dt(1.0 / s.cell.sensors.at(0).rate_hz),
+        simulated_stamps(simulated),
+        pp(plant_params(s, trajectory_of(s))),
+        plant(trajectory_of(s), pp),
+        guided(s.trajectory_q.front(), guided_params(s)),
+        sensor(simulated_sensor(s.cell.sensors.at(0), s.labels.value_or(false))),
+        geometry(simulated_scene(s.cell)),
+        rng(s.seed),
+        link_parameters(n),
+        qd_prev(n, 0.0),
+        qdd_now(n, 0.0) {
+    link_params(s.cell.robot, link_parameters);
+  }
+
+  [[nodiscard]] std::int64_t stamp(double t) const {
+    return simulated_stamps ? seconds_to_ns(t) : wall_now_ns();
+  }
+
+  const Scenario& sc;
+  const std::size_t n;
+  const double dt, sensor_dt;
+  const bool simulated_stamps;
+  const sim::PlantParams pp;
+  sim::RobotPlant plant;
+  // A hand-guided robot integrates the monitor's joint velocity commands instead.
+  sim::VelocityPlant guided;
+  const sim::SensorModel sensor;
+  sim::SceneGeometry geometry;
+  std::mt19937 rng;
+  long steps = 0;
+  double next_cloud_t = 0.0;
+  bool in_contact = false;
+  double prev_sep = kNaN;
+  bool enable_was = false;
+  DynamicsData dyn;
+  std::vector<LinkParams> link_parameters;
+  std::vector<double> qd_prev, qdd_now;
+  std::vector<sim::LabeledCapsule> prev_robot;
+  RobotData data;
+  PointCloudSample cloud, last_cloud;
+  bool have_last_cloud = false;
+};
+
+SimulatedCell::SimulatedCell(const Scenario& sc, double robot_rate_hz, bool simulated_stamps)
+    : w_(std::make_unique<World>(sc, robot_rate_hz, simulated_stamps)) {}
+
+SimulatedCell::~SimulatedCell() = default;
+
+void SimulatedCell::on_scaling(double t, double scale) {
+  w_->plant.on_scaling(t, scale);
+}
+
+void SimulatedCell::on_command(double t, const std::vector<double>& qd) {
+  w_->guided.on_command(t, qd);
+}
+
+double SimulatedCell::scaling_timeout_s() const noexcept {
+  return w_->pp.scaling_timeout_s;
+}
+
+CellStep SimulatedCell::step(double t, MonitorLink& link) {
+  World& w = *w_;
+  const Scenario& sc = w.sc;
+  const CellConfig& cell = sc.cell;
+  const ScenarioGuiding& guiding = sc.guiding;
+  const std::size_t n = w.n;
+  const double dt = w.dt;
+  const long k = w.steps++;
+  CellStep out;
+  if (guiding.present) {
+    w.guided.step(t + dt, dt);
+  } else {
+    w.plant.step(t + dt, dt);
+    out.finished = w.plant.finished();
+  }
+  const std::vector<double>& q_now = guiding.present ? w.guided.q() : w.plant.q();
+  const std::vector<double>& qd_now = guiding.present ? w.guided.qd() : w.plant.qd();
+  forward_kinematics(cell.robot, w.data, q_now);
+
+  // Joint states, with faults.
+  JointStateSample js;
+  js.stamp_ns = w.stamp(t);
+  js.name_count = js.position_count = js.velocity_count = js.effort_count = n;
+  // Efforts from the model's inverse dynamics, tau = B qdd + C qd + g, with qdd from the
+  // plant's velocity change over the step (what a torque-sensing driver would report).
+  for (std::size_t i = 0; i < n; ++i)
+    w.qdd_now[i] = (qd_now[i] - w.qd_prev[i]) / dt;
+  w.qd_prev = qd_now;
+  inverse_dynamics(cell.robot, w.data, w.dyn, w.link_parameters, qd_now, w.qdd_now, cell.robot.g_B);
+  for (std::size_t i = 0; i < n; ++i) {
+    js.name[i] = cell.robot.joints[i].name;
+    js.position[i] = q_now[i];
+    js.velocity[i] = qd_now[i];
+    js.effort[i] = w.dyn.tau[static_cast<Eigen::Index>(i)];
+  }
+  if (fault_active(sc, FaultKind::kNanJointState, t))
+    js.position[0] = kNaN;
+  if (fault_active(sc, FaultKind::kWrongJointCount, t))
+    js.position_count = n - 1;
+  if (fault_active(sc, FaultKind::kOutOfOrderStamps, t))
+    js.stamp_ns -= 1'000'000'000;
+  if (!fault_active(sc, FaultKind::kDropJointStates, t))
+    link.joint_state(js);
+
+  const Eigen::Vector3d p_WT = cell.X_WB * w.data.X_BT.translation();
+  out.tool_W = {p_WT.x(), p_WT.y(), p_WT.z()};
+  if (guiding.present)
+    write_guiding_inputs(sc, w.data, t, w.stamp(t), w.rng, link, w.enable_was, k);
+
+  // Scene geometry at t: people and the robot, in W. The operator's guiding hand holds the
+  // handle (the tool centre point); its forearm and hand touch the tool by intent and are
+  // left out of the contact ground truth.
+  std::vector<sim::LabeledCapsule> people, robot, touchable;
+  for (const ScenarioHuman& h : sc.humans) {
+    sim::BodyPose pose = pose_at(h, t);
+    const bool guides = guiding.present && h.id == guiding.operator_id;
+    if (guides) {
+      pose.reach_target_W = p_WT;
+      pose.reach_hand = guiding.right_hand ? sim::Hand::kRight : sim::Hand::kLeft;
+    }
+    const sim::Body body = sim::body_capsules(pose);
+    people.insert(people.end(), body.begin(), body.end());
+    for (std::size_t c = 0; c < body.size(); ++c) {
+      const bool holds =
+          guides && (guiding.right_hand ? (c == 10 || c == 11) : (c == 13 || c == 14));
+      if (!holds)
+        touchable.push_back(body[c]);
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    for (const Capsule& c : cell.robot.links[i].capsules) {
+      robot.push_back({cell.X_WB * (w.data.X_BL[i + 1] * c.p_LA),
+                       cell.X_WB * (w.data.X_BL[i + 1] * c.p_LB), c.radius_m, 0});
+    }
+  }
+  // Ground truth and contacts.
+  const sim::TrueSeparation truth = sim::true_separation(touchable, robot);
+  out.true_separation_m = truth.distance_m;
+  double robot_speed = 0.0;
+  for (std::size_t c = 0; c < robot.size() && c < w.prev_robot.size(); ++c) {
+    robot_speed = std::max({robot_speed, (robot[c].a - w.prev_robot[c].a).norm() / dt,
+                            (robot[c].b - w.prev_robot[c].b).norm() / dt});
+  }
+  w.prev_robot = robot;
+  out.robot_speed_m_per_s = robot_speed;
+  if (truth.distance_m <= 0.0 && !w.in_contact) {
+    const double speed =
+        std::isfinite(w.prev_sep) ? std::max(0.0, (w.prev_sep - truth.distance_m) / dt) : 0.0;
+    out.contact = ContactEvent{t, truth.region, speed, robot_speed};
+  }
+  w.in_contact = truth.distance_m <= 0.0;
+  w.prev_sep = truth.distance_m;
+
+  if (t + 1e-12 >= w.next_cloud_t) {
+    w.next_cloud_t += w.sensor_dt;
+    if (fault_active(sc, FaultKind::kFreezePoints, t) && w.have_last_cloud) {
+      w.last_cloud.stamp_ns = w.stamp(t);
+      link.cloud(w.last_cloud);
+    } else if (!fault_active(sc, FaultKind::kDropPoints, t)) {
+      w.geometry.capsules = people;
+      w.geometry.capsules.insert(w.geometry.capsules.end(), robot.begin(), robot.end());
+      sim::render_depth(w.sensor, w.geometry, w.rng, w.stamp(t), w.cloud);
+      if (fault_active(sc, FaultKind::kOversizedPoints, t)) {
+        w.cloud.width += 1;  // sizes no longer add up
+      }
+      link.cloud(w.cloud);
+      w.last_cloud = w.cloud;
+      w.have_last_cloud = true;
+    }
+  }
+  return out;
+}
+
+}  // namespace cobot_guard
