@@ -174,21 +174,27 @@ void BM_JointStateCycle(benchmark::State& state) {
 /// The per-joint-state cycle exactly as `serve` runs it: monitor_take_joint_state and
 /// monitor_evaluate (both channels compared link by link, channel B per capsule and region
 /// slot, B(q) factored once, at every pair the point Jacobian, v_R and its bound, the reflected
-/// mass, v_rel,max and the law; the modes and the scale's rise limit), on the map of one
-/// 320 x 240 cloud taken with monitor_take_cloud. Arg 0: the default cell (pure SSM: one slot);
-/// arg 1: SSM+PFL with every region present near every link (points labelled round robin over
-/// the 12 regions and the unknown: 13 pairs per capsule, the worst case). Their difference is
-/// what PFL adds to the cycle. The joint state moves the arm a little each call (forward
-/// kinematics and the capsules are part of the cycle).
+/// mass, v_rel,max and the law; every other pair that can bind (issue 13); the modes and the
+/// scale's rise limit), on the map of one 320 x 240 cloud taken with monitor_take_cloud.
+/// Arg 0: the default cell (pure SSM: one slot) or 1: SSM+PFL with every region present near
+/// every link (points labelled round robin over the 12 regions and the unknown: 13 pairs per
+/// capsule, the worst case). Arg 1: the pairs judged, 0 every pair that can bind (production),
+/// 2 each capsule's nearest per slot only (the law before issue 13, side by side). Arg 2: one
+/// person (0.7 m ahead) or two (the second 0.9 m to the side). The arm turns joint 1 at 1 rad/s
+/// back and forth (stamps 2 ms apart, positions consistent), so forward kinematics, the
+/// capsules and the speed towards every voxel are part of the cycle.
 void BM_MonitorCycle(benchmark::State& state) {
   const bool pfl = state.range(0) >= 1;
   cg::CellConfig cell = scene().cell;
   if (pfl)
     cell.safety.collaboration = cg::Collaboration::kSsmPfl;
-  const cg::MonitorModel model(std::move(cell));
+  cg::MonitorModel model(std::move(cell));
+  model.pair_search = static_cast<cg::PairSearch>(state.range(1));
   cg::MonitorData data(model);
-  cg::PointCloudSample cloud =
-      cg::bench::depth_cloud(model.cell.sensors.at(0), 320, 240, Vector3d(0.7, 0.0, 0.0));
+  std::vector<Vector3d> people{Vector3d(0.7, 0.0, 0.0)};
+  if (state.range(2) >= 2)
+    people.emplace_back(0.1, -0.9, 0.0);
+  cg::PointCloudSample cloud = cg::bench::depth_cloud(model.cell.sensors.at(0), 320, 240, people);
   if (pfl) {
     for (std::size_t i = 0; i * cloud.point_step < cloud.data.size(); ++i)
       cloud.data[i * cloud.point_step + 12] = static_cast<std::uint8_t>(i % 13);
@@ -197,11 +203,15 @@ void BM_MonitorCycle(benchmark::State& state) {
   cg::JointStateSample js;
   js.name_count = js.position_count = js.velocity_count = n;
   const std::vector<double> q0 = {0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8};
+  constexpr double kQd1 = 1.0;               // rad/s
+  constexpr std::int64_t kStep = 2'000'000;  // ns between joint-state stamps
   for (std::size_t i = 0; i < n; ++i) {
     js.name[i] = model.cell.robot.joints[i].name;
     js.position[i] = q0[i];
-    js.velocity[i] = i == 0 ? 0.3 : 0.0;
+    js.velocity[i] = i == 0 ? kQd1 : 0.0;
   }
+  std::int64_t stamp = 1'000'000'000;
+  js.stamp_ns = stamp;
   const std::int64_t t = cg::steady_now_ns();
   cg::monitor_take_joint_state(model, data, js, t);
   cg::monitor_take_cloud(model, data, cloud, t);
@@ -211,32 +221,39 @@ void BM_MonitorCycle(benchmark::State& state) {
     state.SkipWithError(data.health.human_points_error);
     return;
   }
+  data.last_scale = 1.0;  // the arm at full speed: the pairs' nominal speed is the measured one
   CallTimer timer;
   double sign = 1.0;
-  std::size_t k = 0;
+  std::size_t k = 0, pairs_judged = 0;
   for (auto _ : state) {
-    // Back and forth by 0.6 mrad per call. The map is kept fresh, 10 ms old as at 30 Hz on
-    // average (its reception time moved along outside the timed call); the clock is the
+    // Back and forth by 2 mrad per 2 ms stamp. The map is kept fresh, 10 ms old as at 30 Hz
+    // on average (its reception time moved along outside the timed call); the clock is the
     // service's own, read at the cycle's start as the service does.
-    js.position[0] += sign * 0.0006;
     if (++k % 100 == 0)
       sign = -sign;
+    js.position[0] += sign * kQd1 * 2e-3;
+    js.velocity[0] = sign * kQd1;
+    stamp += kStep;
+    js.stamp_ns = stamp;
     const std::int64_t before = cg::steady_now_ns();
     data.cloud_rx_ns = data.health.human_points_rx_ns = before - 10'000'000;
     timer.time([&] {
       const std::int64_t now = cg::steady_now_ns();
-      js.stamp_ns = now;
       cg::monitor_take_joint_state(model, data, js, now);
       benchmark::DoNotOptimize(cg::monitor_evaluate(model, data, {now, &cg::steady_now_ns}));
     });
+    pairs_judged += data.pairs_judged;
+    data.last_scale = 1.0;  // keep judging the arm at full speed (the bench's worst case)
   }
   timer.report(state);
   if (!std::isfinite(data.status.min_distance_m))
-    state.SkipWithError("the cycle did not reach the law (no distance)");
+    state.SkipWithError(("the cycle did not reach the law: " + data.status.fault_reason).c_str());
   state.counters["voxels"] = static_cast<double>(data.map.voxels().size());
-  state.counters["pairs"] =
+  state.counters["nearest_pairs"] =
       static_cast<double>(std::count_if(data.region_pairs.begin(), data.region_pairs.end(),
                                         [](const cg::MapDistance& p) { return p.valid; }));
+  state.counters["farther_pairs_judged"] =
+      k > 0 ? static_cast<double>(pairs_judged) / static_cast<double>(k) : 0.0;
 }
 
 void BM_DirectChannelOnly(benchmark::State& state) {
@@ -351,7 +368,14 @@ BENCHMARK(BM_Baseline_InsertPointCloud)
     ->Args({640, 480})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_JointStateCycle)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_MonitorCycle)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MonitorCycle)
+    ->Args({0, 0, 1})
+    ->Args({0, 2, 1})
+    ->Args({0, 0, 2})
+    ->Args({0, 2, 2})
+    ->Args({1, 0, 2})
+    ->Args({1, 2, 2})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DirectChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FclChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PflTerms)->Unit(benchmark::kMicrosecond);

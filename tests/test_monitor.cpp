@@ -10,9 +10,11 @@
 #include <functional>
 #include <limits>
 #include <numeric>
+#include <random>
 #include <string>
 #include <vector>
 
+#include "model/dynamics.hpp"
 #include "monitor/monitor.hpp"
 #include "safety/pfl.hpp"
 #include "support/robot_helpers.hpp"
@@ -349,4 +351,165 @@ TEST(Monitor, VelocitiesThatDisagreeWithThePositionsStop) {
       EXPECT_NE(out.mode, cg::Mode::kFaultStop) << m.data.status.fault_reason;
     }
   }
+}
+
+namespace {
+
+/// A person's cylinder as depth_cloud draws it (radius 0.2 m, 1.75 m tall).
+constexpr double kPersonRadius = 0.2;
+
+struct MotionOutcome {
+  double published = 0.0;
+  std::size_t pairs_judged = 0;
+  cg::Mode mode = cg::Mode::kFaultStop;
+};
+
+/// The room empty and the arm at rest at q until the monitor runs at full scale; then the arm
+/// moves at qd (positions and velocities consistent) while `people` come into view; the
+/// published scale after 8 cycles (16 ms).
+MotionOutcome published_after_motion(const cg::MonitorModel& model, std::vector<double> q,
+                                     const std::vector<double>& qd,
+                                     const std::vector<Eigen::Vector3d>& people) {
+  cg::MonitorData data(model);
+  const cg::RobotModel& robot = model.cell.robot;
+  const cg::SensorConfig& cam = model.cell.sensors.at(0);
+  const cg::PointCloudSample empty =
+      cg::bench::depth_cloud(cam, 160, 120, std::vector<Eigen::Vector3d>{});
+  const cg::PointCloudSample seen = cg::bench::depth_cloud(cam, 160, 120, people);
+  std::int64_t t = 1'000'000'000;
+  int frame = 0;
+  for (int k = 0; k < 700; ++k, t += kPeriod) {
+    cg::monitor_take_joint_state(model, data, joint_state(robot, q, t), t);
+    if (k % 17 == 0)
+      cg::monitor_take_cloud(model, data, fresh_frame(empty, frame++), t);
+    cg::monitor_refresh(model, data, t);
+    (void)cg::monitor_evaluate(model, data, {t, nullptr});
+  }
+  EXPECT_EQ(data.status.speed_scaling, 1.0) << data.status.fault_reason;
+  MotionOutcome out;
+  for (int k = 0; k < 8; ++k, t += kPeriod) {
+    cg::JointStateSample js = joint_state(robot, q, t);
+    for (std::size_t j = 0; j < robot.dof(); ++j) {
+      q[j] += qd[j] * 2e-3;
+      js.position[j] = q[j];
+      js.velocity[j] = qd[j];
+    }
+    cg::monitor_take_joint_state(model, data, js, t);
+    if (k == 0)
+      cg::monitor_take_cloud(model, data, fresh_frame(seen, frame++), t);
+    cg::monitor_refresh(model, data, t);
+    out.published = cg::monitor_evaluate(model, data, {t, nullptr}).speed_scaling;
+    out.pairs_judged = data.pairs_judged;
+    out.mode = data.status.mode;
+  }
+  return out;
+}
+
+}  // namespace
+
+// Issue 13 item 1: every pair, not each capsule's nearest voxel. The UR5e stretched out
+// (q = (0, 0, 0, -pi/2, pi/2, 0)) turns joint 1 at 1.6 rad/s, its tool at about 1.5 m/s.
+// Person A stands behind the tool (the arm moves away from them), 1.30 m from it and nearer
+// than B to every capsule; person B stands ahead, 1.45 m from the tool, in its path. A
+// monitor judging only each capsule's nearest voxel judges only A, towards whom no point
+// moves, and keeps alpha 1 (checked: the law before this change published 1.0 here, and
+// PairSearch::kNearestOnly does). ISO/TS 15066 at the pair (tool, B): S_p(alpha) = v_H (T_r +
+// T_s) + alpha v_R T_r + S_s + Z, with T_s = delay + alpha v_T / a and S_s = alpha v_R (delay +
+// (T_s - delay) / 2); alpha must satisfy S_p(alpha) <= D. Solved here with T_r 0.05 s (the
+// monitor adds its latency: a longer T_r, a smaller alpha) and D 0.05 m longer than the
+// cylinder's true distance (the map sees B's near side through 4 cm voxels), both in the
+// monitor's favour.
+TEST(Monitor, AFartherPersonInThePathBindsBeforeANearerOneBehind) {
+  cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  const cg::CellConfig& cell = model.cell;
+  const cg::RobotModel& robot = cell.robot;
+  const std::size_t n = robot.dof();
+  const std::vector<double> q0{0.0, 0.0, 0.0, -M_PI / 2, M_PI / 2, 0.0};
+  std::vector<double> qd(n, 0.0);
+  qd[0] = 1.6;
+  // The tool's position and velocity in the cell, and the direction of its motion.
+  cg::RobotData rd;
+  cg::DynamicsData dyn;
+  cg::forward_kinematics(robot, rd, q0);
+  cg::point_jacobian(robot, rd, n, rd.X_BT.translation(), dyn.J);
+  const Eigen::Vector3d v_T = cell.X_WB.linear() * dyn.J.block<3, 1>(0, 0) * qd[0];
+  const Eigen::Vector3d p_T = cell.X_WB * rd.X_BT.translation();
+  Eigen::Vector3d w = v_T;
+  w.z() = 0.0;
+  w.normalize();
+  ASSERT_NEAR(v_T.norm(), 1.5, 0.1);
+  const double r_tool = robot.links[n - 1].capsules.front().radius_m;
+  const auto at = [&](double surface_m) {
+    Eigen::Vector3d c = p_T + w * (surface_m + kPersonRadius + r_tool);
+    c.z() = 0.0;
+    return c;
+  };
+  const Eigen::Vector3d A = at(-1.30 - 2 * (kPersonRadius + r_tool));  // 1.30 m gap, behind
+  const Eigen::Vector3d B = at(1.45);
+  const MotionOutcome every = published_after_motion(model, q0, qd, {A, B});
+  ASSERT_NE(every.mode, cg::Mode::kFaultStop);
+  // The closed form at the pair (tool, B), at the last pose (the arm turned 0.026 rad).
+  std::vector<double> q = q0;
+  q[0] += 8 * qd[0] * 2e-3;
+  cg::forward_kinematics(robot, rd, q);
+  cg::point_jacobian(robot, rd, n, rd.X_BT.translation(), dyn.J);
+  const Eigen::Vector3d p_T_now = cell.X_WB * rd.X_BT.translation();
+  const Eigen::Vector3d v_now = cell.X_WB.linear() * dyn.J.block<3, 1>(0, 0) * qd[0];
+  Eigen::Vector3d to_B = B - p_T_now;
+  to_B.z() = 0.0;
+  const double D = to_B.norm() - kPersonRadius - r_tool + 0.05;
+  const double v_R = v_now.dot(to_B.normalized()), v_Tn = v_now.norm();
+  const cg::SsmParams& s = cell.safety.ssm;
+  const double a = s.stopping.deceleration_m_per_s2, d = s.stopping.delay_s, T_r = 0.05;
+  const double v_H = s.human_speed_m_per_s;  // S_p > close_distance_m here
+  const double Z = s.human_uncertainty_m + s.robot_uncertainty_m + s.intrusion_distance_m;
+  const double c2 = v_R * v_Tn / (2 * a);
+  const double c1 = v_H * v_Tn / a + v_R * T_r + v_R * d;
+  const double c0 = v_H * (T_r + d) + Z - D;
+  const double alpha_iso = (-c1 + std::sqrt(c1 * c1 - 4 * c2 * c0)) / (2 * c2);
+  ASSERT_GT(v_R, 1.3);
+  ASSERT_LT(alpha_iso, 0.95);
+  ASSERT_GT(alpha_iso, 0.5);
+  EXPECT_LE(every.published, alpha_iso) << "D " << D;
+  EXPECT_GT(every.published, 0.0);  // A does not stop it: the arm moves away from A
+  // Each capsule's nearest pair alone (the law before) sees only A.
+  model.pair_search = cg::PairSearch::kNearestOnly;
+  EXPECT_EQ(published_after_motion(model, q0, qd, {A, B}).published, 1.0);
+}
+
+// The pruning of the pairs loses nothing: on 16 random arm poses and velocities with two
+// people at random places, the law judging every pair in full (PairSearch::kEveryPairUnpruned,
+// the reference) and the pruned law publish the same scale, the pruned one judging far fewer
+// pairs.
+TEST(Monitor, PruningThePairsLosesNothing) {
+  cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  const cg::RobotModel& robot = model.cell.robot;
+  std::mt19937 rng(20261215);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::size_t pruned_pairs = 0, all_pairs = 0;
+  int slowed = 0;
+  for (int c = 0; c < 16; ++c) {
+    std::vector<double> q(robot.dof()), qd(robot.dof(), 0.0);
+    for (std::size_t j = 0; j < robot.dof(); ++j)
+      q[j] = (2.0 * unit(rng) - 1.0) * std::min(2.5, robot.joints[j].position_max);
+    q[1] = -0.3 - unit(rng);  // the upper arm above the table
+    for (std::size_t j = 0; j < 3; ++j)
+      qd[j] = (2.0 * unit(rng) - 1.0) * 0.4 * robot.joints[j].velocity_max;
+    std::vector<Eigen::Vector3d> people;
+    for (int p = 0; p < 2; ++p) {
+      const double r = 0.8 + 1.0 * unit(rng), phi = 2.0 * M_PI * unit(rng);
+      people.emplace_back(r * std::cos(phi), r * std::sin(phi), 0.0);
+    }
+    model.pair_search = cg::PairSearch::kEveryPair;
+    const MotionOutcome pruned = published_after_motion(model, q, qd, people);
+    model.pair_search = cg::PairSearch::kEveryPairUnpruned;
+    const MotionOutcome all = published_after_motion(model, q, qd, people);
+    EXPECT_EQ(pruned.published, all.published) << "case " << c;
+    EXPECT_EQ(pruned.mode, all.mode) << "case " << c;
+    pruned_pairs += pruned.pairs_judged;
+    all_pairs += all.pairs_judged;
+    slowed += all.published > 0.0 && all.published < 1.0 ? 1 : 0;
+  }
+  EXPECT_GE(slowed, 3);  // the cases exercise the law, not only full speed or a stop
+  EXPECT_LT(pruned_pairs * 10, all_pairs) << pruned_pairs << " of " << all_pairs;
 }

@@ -398,29 +398,37 @@ class ServePfl : public Serve {
     }
     return centres_B;
   }
-  /// Capsule `cap` of link i (1-based) at the feeder's q: its closest pair to the voxel boxes
-  /// (exact segment-to-box distance), robot point on the capsule's surface.
+  /// Capsule `cap` of link i (1-based) at the feeder's q: its exact pair (segment to box) with
+  /// each voxel box, robot point on the capsule's surface.
   struct Pair {
     Eigen::Vector3d p_R, p_H;
     double distance_m = std::numeric_limits<double>::infinity();
   };
-  Pair closest_pair(const cg::RobotData& data, std::size_t i, const cg::Capsule& cap,
-                    const std::vector<Eigen::Vector3d>& centres_B) const {
+  std::vector<Pair> pairs(const cg::RobotData& data, std::size_t i, const cg::Capsule& cap,
+                          const std::vector<Eigen::Vector3d>& centres_B) const {
     const Eigen::Vector3d h = Eigen::Vector3d::Constant(cell.perception.voxel_size_m / 2);
     const Eigen::Vector3d a = data.X_BL[i] * cap.p_LA, b = data.X_BL[i] * cap.p_LB;
-    Pair best;
+    std::vector<Pair> out;
     for (const Eigen::Vector3d& c : centres_B) {
       const cg::SegmentBoxDistance sb = cg::segment_box_distance(a, b, c - h, c + h);
-      if (sb.distance - cap.radius_m < best.distance_m) {
-        best.distance_m = sb.distance - cap.radius_m;
-        best.p_H = sb.on_box;
-        best.p_R = sb.on_segment + (sb.on_box - sb.on_segment).normalized() * cap.radius_m;
-      }
+      const Eigen::Vector3d n = (sb.on_box - sb.on_segment).normalized();
+      out.push_back({sb.on_segment + n * cap.radius_m, sb.on_box, sb.distance - cap.radius_m});
+    }
+    return out;
+  }
+  /// The nearest of those pairs.
+  Pair closest_pair(const cg::RobotData& data, std::size_t i, const cg::Capsule& cap,
+                    const std::vector<Eigen::Vector3d>& centres_B) const {
+    Pair best;
+    for (const Pair& p : pairs(data, i, cap, centres_B)) {
+      if (p.distance_m < best.distance_m)
+        best = p;
     }
     return best;
   }
-  /// The reflected mass at each capsule of the link named `link`, at its closest pair to these
-  /// points, computed by Orocos KDL alone (its Jacobian and joint-space inertia matrix).
+  /// The reflected mass at every pair of the link named `link` with the voxels of these points
+  /// (the law judges every pair: any of them can bind), computed by Orocos KDL alone (its
+  /// Jacobian and joint-space inertia matrix).
   std::vector<double> kdl_masses(const std::string& link,
                                  const std::vector<Eigen::Vector3d>& points_W) const {
     EXPECT_EQ(cell.robot.payload_kg, 0.0) << "kdl_reflected_mass leaves the payload out";
@@ -433,15 +441,17 @@ class ServePfl : public Serve {
       if (cell.robot.links[i].name != link)
         continue;
       for (const cg::Capsule& cap : cell.robot.links[i].capsules) {
-        const Pair p = closest_pair(data, i + 1, cap, centres);
-        masses.push_back(cg::test::kdl_reflected_mass(cell.robot, q, i + 1, p.p_R,
-                                                      (p.p_H - p.p_R).normalized()));
+        for (const Pair& p : pairs(data, i + 1, cap, centres)) {
+          masses.push_back(cg::test::kdl_reflected_mass(cell.robot, q, i + 1, p.p_R,
+                                                        (p.p_H - p.p_R).normalized()));
+        }
       }
     }
     return masses;
   }
-  /// The reported reflected mass is KDL's at one of the limiting link's capsules (to 1e-6
-  /// relative), and the reported v_rel,max is F / sqrt(mu k) with that independent mass.
+  /// The reported reflected mass is KDL's at one of the limiting link's pairs with the region's
+  /// voxels (to 1e-6 relative), and the reported v_rel,max is F / sqrt(mu k) with that
+  /// independent mass.
   void expect_independent_mass(const cg::SafetyStatusSample& s,
                                const std::vector<Eigen::Vector3d>& region_points_W,
                                std::uint8_t region, double force_n) const {
@@ -489,9 +499,13 @@ TEST_F(ServePfl, AStricterRegionBehindTheHandBinds) {
     labels.push_back(5);
   }
   feeder->set_person(both, labels);
-  auto with_chest = wait_status(pfl_steady(5, 0.08));
+  // The chest binds, at its contact speed or (a chest voxel just beyond S_p at standstill) by
+  // slowing to it before contact: either way its region, its mass, its limit.
+  auto with_chest = wait_status([](const cg::SafetyStatusSample& st) {
+    return st.body_region_id == 5 && std::abs(st.min_distance_m - 0.08) < 0.05 &&
+           st.mode == cg::Mode::kReduced;
+  });
   ASSERT_TRUE(with_chest);
-  EXPECT_EQ(with_chest->limiting_rule, "pfl");
   expect_independent_mass(*with_chest, cluster(0.18), 5, 280.0);
   EXPECT_LT(with_chest->v_rel_max_m_per_s, alone->v_rel_max_m_per_s);
   EXPECT_LE(with_chest->min_distance_m, 0.08);  // the hand is still the closest point

@@ -7,6 +7,7 @@
 
 #include "core/clock.hpp"
 #include "perception/cloud_layout.hpp"
+#include "perception/geometry.hpp"
 #include "safety/pfl.hpp"
 
 namespace cobot_guard {
@@ -469,6 +470,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   const std::size_t n = cell.robot.dof();
   SafetyStatusSample& status = data.status;
   const double tol = cell.perception.channel_tolerance_m;
+  data.pairs_judged = 0;
   // Channel B per capsule and region slot (the law runs at every link and, with PFL, every
   // body region); its minimum is the channel's result, valid only if every capsule has a pair.
   data.map.distance_direct_by_region(data.capsules, model.region_slot, model.region_slots,
@@ -566,7 +568,9 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   bool any_violated = false;
   // `fcl_m`: channel A's distance for this pair's capsule when the pair is the capsule's
   // nearest (+inf for its other regions' pairs, which channel A does not see apart).
-  const auto judge = [&](const MapDistance& pair, double fcl_m) {
+  // `strictly_lower`: the pair replaces the limiting one only by a smaller alpha (the pairs
+  // beyond each capsule's nearest: the status keeps naming the nearest at equal alpha).
+  const auto judge = [&](const MapDistance& pair, double fcl_m, bool strictly_lower = false) {
     if (!pair.valid || !std::isfinite(pair.distance_m))
       return;
     // Each link's nearest pair takes the smaller of both channels, as D does.
@@ -583,7 +587,8 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
       return;
     const double alpha = j.v.violated ? 0.0 : j.v.alpha;
     any_violated = any_violated || j.v.violated;
-    if (alpha < limiting_alpha || (alpha == limiting_alpha && D_pair < limiting_D)) {
+    if (alpha < limiting_alpha ||
+        (!strictly_lower && alpha == limiting_alpha && D_pair < limiting_D)) {
       limiting = j;
       limiting_alpha = alpha;
       limiting_D = D_pair;
@@ -597,6 +602,115 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     for (std::size_t k = 0; k < row.size(); ++k) {
       if (k != data.nearest[i])
         judge(row[k], kInf);
+    }
+  }
+  // Every pair that can bind (ISO/TS 15066 5.5.4 holds pair by pair: v_R is the speed towards
+  // that human point). A person a little farther from a capsule that moves straight at them
+  // binds before a nearer one it moves away from; each capsule's nearest pairs above do not
+  // see them. Each capsule against every voxel, pruned without loss:
+  // - a voxel whose distance lower bound (centre to axis, less the half diagonal and the
+  //   radius) is at least S_p at the capsule's largest nominal point speed, in any direction,
+  //   times the smallest alpha so far, cannot lower that alpha;
+  // - then the speed towards the voxel, bounded over the whole voxel (the unit normal turns
+  //   by at most 2 h / rho within a voxel of half diagonal h seen from rho, and the axis point
+  //   moves by at most h), must be able to lower it (ssm_permits at the distance lower bound);
+  // - a voxel that passes both is judged in full on its exact pair (segment to box).
+  // PFL alone keeps no separation and is not pruned by distance: left to each capsule's
+  // nearest pair per body region (docs/safety-case.md).
+  if (cell.safety.collaboration != Collaboration::kPfl && limiting_alpha <= 1.0 &&
+      model.pair_search != PairSearch::kNearestOnly) {
+    const bool prune = model.pair_search == PairSearch::kEveryPair;
+    const double half = 0.5 * cell.perception.voxel_size_m;
+    const double half_diag = half * std::sqrt(3.0);
+    const Eigen::Vector3d h = Eigen::Vector3d::Constant(half);
+    const bool use_measured = measured && data.last_scale >= kMinScaleForNominal;
+    for (const CapsuleB& c : data.capsules) {
+      if (limiting_alpha <= 0.0)
+        break;
+      const double alpha_star = limiting_alpha;
+      point_jacobian(cell.robot, data.robot, c.link, c.a, data.J_a);
+      point_jacobian(cell.robot, data.robot, c.link, c.b, data.J_b);
+      Eigen::Vector3d v_a = Eigen::Vector3d::Zero(), v_b = Eigen::Vector3d::Zero();
+      double bound_a = 0.0, bound_b = 0.0, bound_change = 0.0;
+      for (std::size_t k = 0; k < n; ++k) {
+        const auto ka = static_cast<Eigen::Index>(k);
+        const Eigen::Vector3d ja = data.J_a.block<3, 1>(0, ka), jb = data.J_b.block<3, 1>(0, ka);
+        const double qd_max = cell.robot.joints[k].velocity_max;
+        v_a += ja * data.qd[k];
+        v_b += jb * data.qd[k];
+        bound_a += ja.norm() * qd_max;
+        bound_b += jb.norm() * qd_max;
+        bound_change += (jb - ja).norm() * qd_max;
+      }
+      const double length = (c.b - c.a).norm();
+      // The largest nominal speed of any point of the capsule: J is affine along the axis, so
+      // its norms are largest at an end; the surface adds only motion across the normal.
+      const double scale = data.last_scale;
+      const double v_largest = use_measured ? std::min(std::max(bound_a, bound_b),
+                                                       std::max(v_a.norm(), v_b.norm()) / scale)
+                                            : std::max(bound_a, bound_b);
+      // Measured: the point speeds over the scale (their change along the axis likewise), not
+      // capped here, so that the turn of the normal is bounded by the speed itself.
+      const double v_point_max =
+          use_measured ? std::max(v_a.norm(), v_b.norm()) / scale : std::max(bound_a, bound_b);
+      const double v_change = use_measured ? (v_b - v_a).norm() / scale : bound_change;
+      SsmInputs in = limiting.in;    // v_H, the tool and the latency as the pairs have them
+      in.v_allowed_m_per_s = 0.0;    // plain SSM: the larger S_p, so the pruning stays safe
+      in.monitor_latency_s += 0.01;  // the pairs judged later read the clock later
+      const SeparationTerms at_reach = protective_separation(
+          cell.safety.ssm, alpha_star * v_largest, in, alpha_star * v_tool_nominal);
+      const double reach = at_reach.S_p();
+      // A stopping model that cannot answer prunes nothing: every voxel judged in full.
+      const bool prunable = prune && at_reach.known && std::isfinite(reach);
+      for (const Voxel& vx : data.map.voxels()) {
+        if (model.region_slot[vx.region] >= model.region_slots)
+          continue;
+        const Eigen::Vector3d p_c = closest_on_segment(c.a, c.b, vx.c_B);
+        const Eigen::Vector3d gap = vx.c_B - p_c;
+        const double rho = gap.norm();
+        const double D_low = rho - half_diag - c.radius_m;
+        if (prunable && D_low >= reach)
+          continue;
+        if (prunable && D_low > 1e-3) {
+          const Eigen::Vector3d u = gap / rho;
+          const double turn = 2.0 * half_diag / (rho - half_diag);
+          const double t = length > 0.0 ? (p_c - c.a).dot(c.b - c.a) / (length * length) : 0.0;
+          const double shift = length > 0.0 ? half_diag / length : 0.0;
+          double v_towards = 0.0;
+          if (use_measured) {
+            const Eigen::Vector3d v_p = v_a + t * (v_b - v_a);
+            v_towards = std::max(0.0, u.dot(v_p) / scale) + turn * v_point_max + shift * v_change;
+          } else {
+            for (std::size_t k = 0; k < n; ++k) {
+              const auto ka = static_cast<Eigen::Index>(k);
+              const Eigen::Vector3d ja = data.J_a.block<3, 1>(0, ka);
+              const Eigen::Vector3d jb = data.J_b.block<3, 1>(0, ka);
+              v_towards += std::abs(u.dot(ja + t * (jb - ja))) * cell.robot.joints[k].velocity_max;
+            }
+            v_towards += turn * v_point_max + shift * v_change;
+          }
+          in.distance_m = D_low;
+          in.v_R_nominal_m_per_s = std::min(v_towards, v_largest);
+          if (ssm_permits(cell.safety.ssm, in, alpha_star))
+            continue;
+        }
+        // Its exact pair, judged in full; it replaces the limiting pair only by a smaller alpha.
+        const SegmentBoxDistance sb = segment_box_distance(c.a, c.b, vx.c_B - h, vx.c_B + h);
+        MapDistance pair;
+        pair.valid = true;
+        pair.empty = false;
+        pair.distance_m = std::max(0.0, sb.distance - c.radius_m);
+        pair.link = c.link;
+        pair.region = vx.region;
+        pair.p_human_B = sb.on_box;
+        const Eigen::Vector3d dir = sb.on_box - sb.on_segment;
+        const double dn = dir.norm();
+        pair.p_robot_B = dn > 0.0
+                             ? Eigen::Vector3d(sb.on_segment + dir / dn * std::min(c.radius_m, dn))
+                             : Eigen::Vector3d(sb.on_segment);
+        ++data.pairs_judged;
+        judge(pair, kInf, /*strictly_lower=*/true);
+      }
     }
   }
   const SsmVerdict& v = limiting.v;

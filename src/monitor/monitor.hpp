@@ -53,6 +53,13 @@ enum class LimitingRule : std::uint8_t {
 [[nodiscard]] const char* limiting_rule_name(LimitingRule rule) noexcept;
 
 /// Constant description of the monitor, built once from the cell (it owns its copy).
+/// Which robot-human pairs the law judges. Production: every pair that can bind, pruned
+/// without loss. The other two are for tests and benchmarks only (no configuration selects
+/// them): the same pairs unpruned (the reference the pruning is checked against), and each
+/// capsule's nearest pair per region slot alone (the law before issue 13: it misses a farther
+/// person the robot moves at).
+enum class PairSearch : std::uint8_t { kEveryPair, kEveryPairUnpruned, kNearestOnly };
+
 struct MonitorModel {
   /// Throws std::invalid_argument when the hand-guiding parameters are rejected.
   explicit MonitorModel(CellConfig cell_config);
@@ -74,6 +81,7 @@ struct MonitorModel {
   HandGuidingModel guiding;
   std::int64_t enable_timeout_ns = 0;
   std::int64_t wrench_timeout_ns = 0;
+  PairSearch pair_search = PairSearch::kEveryPair;
 };
 
 /// The limiting robot-human pair of one cycle (the law at one link's closest point of a region).
@@ -124,6 +132,8 @@ struct MonitorData {
   std::vector<double> fcl_bounds;    ///< FCL's search bound per capsule (from channel B)
   std::vector<double> fcl_each;      ///< FCL's distance per capsule
   std::vector<std::size_t> nearest;  ///< each capsule's nearest region slot this cycle
+  Matrix6Xn J_a, J_b;                ///< Jacobians at a capsule's axis end points (every pair)
+  std::size_t pairs_judged = 0;      ///< pairs judged in full by the last evaluation
 
   // Modes and the output.
   ModeMachine modes;

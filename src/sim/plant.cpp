@@ -62,10 +62,10 @@ void RobotPlant::step(double now_s, double dt_s) noexcept {
   const std::vector<double> before = q_;
   s_ = s;
   sample(s_, q_);
+  // The velocity of the step's own motion: at the trajectory's end the last step moves part
+  // of a step (its velocity says so, as the position change does), every later one none.
   for (std::size_t i = 0; i < q_.size(); ++i)
     qd_[i] = dt_s > 0 ? (q_[i] - before[i]) / dt_s : 0.0;
-  if (finished_)
-    std::fill(qd_.begin(), qd_.end(), 0.0);
 }
 
 }  // namespace cobot_guard::sim

@@ -5,16 +5,18 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "config/config.hpp"
 #include "core/types.hpp"
 
 namespace cobot_guard::bench {
 
-/// An organized cloud from `sensor`: ray-cast floor and one
-/// person (a 1.75 m cylinder of radius 0.2 m standing at `person` in the cell frame).
+/// An organized cloud from `sensor`: ray-cast floor and people (1.75 m cylinders of radius
+/// 0.2 m standing at `people` in the cell frame; none: an empty room).
 inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::SensorConfig& sensor, int w,
-                                                 int h, const Eigen::Vector3d& person) {
+                                                 int h,
+                                                 const std::vector<Eigen::Vector3d>& people) {
   namespace cg = cobot_guard;
   using Eigen::Vector3d;
   cg::PointCloudSample c;
@@ -34,17 +36,19 @@ inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::SensorConfig
       const Vector3d d = (sensor.X_WS.linear() * d_S).normalized();
       double t = d.z() < 0 ? -o.z() / d.z() : 1e9;  // floor
       std::uint8_t label = 0;
-      // Vertical cylinder (person).
-      const double a = d.x() * d.x() + d.y() * d.y();
-      const double b = 2 * (d.x() * (o.x() - person.x()) + d.y() * (o.y() - person.y()));
-      const double cc = std::pow(o.x() - person.x(), 2) + std::pow(o.y() - person.y(), 2) - 0.04;
-      const double disc = b * b - 4 * a * cc;
-      if (a > 0 && disc >= 0) {
-        const double tc = (-b - std::sqrt(disc)) / (2 * a);
-        const double z = o.z() + tc * d.z();
-        if (tc > 0 && tc < t && z > 0 && z < 1.75) {
-          t = tc;
-          label = 5;
+      // Vertical cylinders (people).
+      for (const Vector3d& person : people) {
+        const double a = d.x() * d.x() + d.y() * d.y();
+        const double b = 2 * (d.x() * (o.x() - person.x()) + d.y() * (o.y() - person.y()));
+        const double cc = std::pow(o.x() - person.x(), 2) + std::pow(o.y() - person.y(), 2) - 0.04;
+        const double disc = b * b - 4 * a * cc;
+        if (a > 0 && disc >= 0) {
+          const double tc = (-b - std::sqrt(disc)) / (2 * a);
+          const double z = o.z() + tc * d.z();
+          if (tc > 0 && tc < t && z > 0 && z < 1.75) {
+            t = tc;
+            label = 5;
+          }
         }
       }
       Eigen::Vector3f p =
@@ -55,6 +59,12 @@ inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::SensorConfig
     }
   }
   return c;
+}
+
+/// One person standing at `person`.
+inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::SensorConfig& sensor, int w,
+                                                 int h, const Eigen::Vector3d& person) {
+  return depth_cloud(sensor, w, h, std::vector<Eigen::Vector3d>{person});
 }
 
 }  // namespace cobot_guard::bench
