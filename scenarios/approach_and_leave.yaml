@@ -7,9 +7,10 @@
 # more than S_p at standstill (at most 2.0 m/s x (0.05 + 0.02 + a frame's age 0.033) s + Z
 # 0.05 m = 0.256 m) + the 0.05 m resume margin + the map's error towards the robot (under a
 # 0.04 m voxel, plus 0.005 m range noise): 0.351 m. So the separation is restored, as the
-# monitor measures it, by 3.2 s + one frame (0.033 s); the 0.5 s hold follows, then the scale
-# rises at 2 per second to its first non-zero value (0.1, 0.05 s): the scale is above 0 by
-# 3.78 s, before 3.8 s, with no reset.
+# monitor measures it, once a frame captured after 3.2 s arrives: within one frame period
+# (0.033 s) plus the camera's latency (0.03 s, the simulated camera's), by 3.263 s. The 0.5 s
+# hold follows; then the scale rises from 0 at 2 per second, non-zero (0.004) one robot step
+# (2 ms) later: above 0 by 3.765 s, before 3.8 s, with no reset.
 name: approach_and_leave
 description: "Protective stop, then automatic resume"
 cell: ../config/cells/default.yaml

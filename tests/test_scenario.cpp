@@ -451,7 +451,7 @@ TEST(Scenario, ZigzagCountsSlowRisesAndSuddenFalls) {
 
 // The scale does not oscillate in closed loop with the simulated robot (rate-limited, path
 // scaled): while the returning arm creeps towards the person in frontal_approach.yaml, the scale
-// never turns back by more than 0.05 from an extreme. Without the rise limit of the published
+// never turns back by more than 0.1 from an extreme. Without the rise limit of the published
 // scale it swung between 0.16 and 1.0 (about 115 reversals); with the limit raised to 1000 per
 // second (checked by hand) this test counts reversals again.
 TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
@@ -470,7 +470,12 @@ TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
   }
   ASSERT_GT(creeping.size(), 1000u);
   const auto [lo, hi] = std::minmax_element(creeping.begin(), creeping.end());
-  EXPECT_EQ(zigzag_reversals(creeping, 0.05), 0);
+  // The simulated robot takes a scale 10 ms after it arrives and the camera's frames are 30 ms
+  // old, so the nominal speed (the measured one over the smallest scale published within T_r)
+  // is estimated from a scale up to T_r old: the published scale can rise by up to 2/s x T_r
+  // (0.05 s) = 0.1 before the estimate sees it, and turn back by as much. A ripple within that
+  // is the estimate's; a turn back beyond it is an oscillation.
+  EXPECT_EQ(zigzag_reversals(creeping, 0.1), 0);
   EXPECT_LT(*hi - *lo, 0.2) << "scale in [" << *lo << ", " << *hi << "]";
   EXPECT_GT(*lo, 0.0);  // slowed, not stopped: the arm is still creeping in
 }

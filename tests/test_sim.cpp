@@ -164,7 +164,7 @@ std::vector<sim::TrajectoryPoint> line(double T) {
 
 TEST(Plant, NominalTimeWithFullScaleAndTwiceAsLongAtHalf) {
   const double dt = 0.002, T = 2.0;
-  sim::PlantParams p{4.0, 4.0, 0.05, false};  // ramps in 0.25 s
+  sim::PlantParams p{4.0, 4.0, 0.05, false, {}, 0.0};  // ramps in 0.25 s
   for (const double scale : {1.0, 0.5}) {
     sim::RobotPlant plant(line(T), p);
     double t = 0;
@@ -182,7 +182,7 @@ TEST(Plant, NominalTimeWithFullScaleAndTwiceAsLongAtHalf) {
 
 TEST(Plant, StopsByItselfWhenTheScalingGoesSilent) {
   const double dt = 0.002;
-  sim::PlantParams p{2.0, 4.0, 0.05, true};
+  sim::PlantParams p{2.0, 4.0, 0.05, true, {}, 0.0};
   sim::RobotPlant plant(line(100.0), p);
   double t = 0;
   for (; t < 1.0; t += dt) {

@@ -483,6 +483,12 @@ CellConfig load_cell(const std::filesystem::path& file) {
   if (top.has("sensors")) {
     for (Map s : top.list("sensors"))
       cell.sensors.push_back(read_sensor(s));
+    // Fail safe until several cameras are fused (issue 14): the map is rebuilt from each cloud
+    // alone and one freshness clock serves all, so a second camera's frame would erase what
+    // the first saw, and a camera that sends nothing would go unnoticed.
+    if (cell.sensors.size() > 1)
+      top.fail("sensors", "exactly one camera is supported (several are not fused yet): " +
+                              std::to_string(cell.sensors.size()) + " given");
   }
   Map scene = top.map("scene");
   cell.floor_z_m = scene.number("floor_z_m", Range::any());

@@ -414,7 +414,7 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   }
   if (gap_norm <= 1e-9)
     j.v_measured = std::abs(j.v_measured);  // in contact: any direction
-  const double v_nominal = nominal_speed(j.v_measured, data.last_scale, measured, v_bound);
+  const double v_nominal = nominal_speed(j.v_measured, data.obeyed_scale, measured, v_bound);
   // PFL terms: the body region from the cloud's labels or the cell's rule for unlabelled
   // points (applied to the map); unknown (0, or a label the cell does not define): the most
   // restrictive, no transient contact allowed.
@@ -463,6 +463,23 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
 
 namespace {
 
+/// The smallest scale the robot may still be obeying at now: every scale published within the
+/// last `window_s` and the one in force at its start (the last one published before it). 0 when
+/// the ring does not reach back that far (the nominal speed then falls back to its bound).
+double obeyed_scale(const MonitorData& data, std::int64_t now_ns, double window_s) noexcept {
+  const auto window_ns = static_cast<std::int64_t>(window_s * 1e9);
+  double smallest = data.last_scale;
+  const std::size_t cap = data.recent_scales.size();
+  for (std::size_t k = 0; k < data.recent_count; ++k) {
+    const MonitorData::PublishedScale& p =
+        data.recent_scales[(data.recent_head + cap - 1 - k) % cap];
+    smallest = std::min(smallest, p.scale);
+    if (now_ns - p.t_ns >= window_ns)
+      return smallest;  // the one in force when the window opened
+  }
+  return data.recent_count == cap ? 0.0 : smallest;
+}
+
 /// Both distance channels, the law at every pair, the verdict into `mi` and the status.
 void evaluate_separation(const MonitorModel& model, MonitorData& data, const MonitorClock& clock,
                          ModeInputs& mi) noexcept {
@@ -471,6 +488,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   SafetyStatusSample& status = data.status;
   const double tol = cell.perception.channel_tolerance_m;
   data.pairs_judged = 0;
+  data.obeyed_scale = obeyed_scale(data, clock.now_ns, cell.safety.ssm.reaction_time_s);
   // Channel B per capsule and region slot (the law runs at every link and, with PFL, every
   // body region); its minimum is the channel's result, valid only if every capsule has a pair.
   data.map.distance_direct_by_region(data.capsules, model.region_slot, model.region_slots,
@@ -539,7 +557,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   // limit: a robot moving faster than that is a fault (below), not a robot to believe slower.
   const double v_tool_measured = v_tool.norm();
   double v_tool_nominal =
-      nominal_speed(v_tool_measured, data.last_scale, measured, v_tool_bound,
+      nominal_speed(v_tool_measured, data.obeyed_scale, measured, v_tool_bound,
                     std::min(v_tool_bound, cell.safety.ssm.max_tool_speed_m_per_s));
   // Hand guiding caps the tool at its guiding limit, but never below the speed measured now
   // (an enable pressed while a program still runs fast does not shorten T_s).
@@ -623,7 +641,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     const double half = 0.5 * cell.perception.voxel_size_m;
     const double half_diag = half * std::sqrt(3.0);
     const Eigen::Vector3d h = Eigen::Vector3d::Constant(half);
-    const bool use_measured = measured && data.last_scale >= kMinScaleForNominal;
+    const bool use_measured = measured && data.obeyed_scale >= kMinScaleForNominal;
     for (const CapsuleB& c : data.capsules) {
       if (limiting_alpha <= 0.0)
         break;
@@ -645,7 +663,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
       const double length = (c.b - c.a).norm();
       // The largest nominal speed of any point of the capsule: J is affine along the axis, so
       // its norms are largest at an end; the surface adds only motion across the normal.
-      const double scale = data.last_scale;
+      const double scale = data.obeyed_scale;
       const double v_largest = use_measured ? std::min(std::max(bound_a, bound_b),
                                                        std::max(v_a.norm(), v_b.norm()) / scale)
                                             : std::max(bound_a, bound_b);
@@ -797,6 +815,9 @@ MonitorOutput monitor_evaluate(const MonitorModel& model, MonitorData& data,
   guide(model, data, moving, guiding_reason);
   status.limiting_rule = limiting_rule_name(data.rule);
   data.last_scale = status.speed_scaling;
+  data.recent_scales[data.recent_head] = {now, status.speed_scaling};
+  data.recent_head = (data.recent_head + 1) % data.recent_scales.size();
+  data.recent_count = std::min(data.recent_count + 1, data.recent_scales.size());
   data.last_eval_ns = now;
   data.new_joint_state = false;
   data.new_enable = false;

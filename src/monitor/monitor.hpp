@@ -138,6 +138,16 @@ struct MonitorData {
   // Modes and the output.
   ModeMachine modes;
   double last_scale = 0.0;  ///< the scale of the last evaluation (the one published)
+  /// The scales published recently, with their times (a ring): the robot may still obey any of
+  /// those of the last T_r (its controller takes a new scale with a delay, and follows it within
+  /// its own acceleration limits), so the nominal speed divides by the smallest of them.
+  struct PublishedScale {
+    std::int64_t t_ns = 0;
+    double scale = 0.0;
+  };
+  std::array<PublishedScale, 512> recent_scales{};
+  std::size_t recent_count = 0, recent_head = 0;
+  double obeyed_scale = 0.0;  ///< the smallest scale published within T_r (this cycle's)
   std::int64_t last_eval_ns = std::numeric_limits<std::int64_t>::min() / 2;
   LimitingRule rule = LimitingRule::kInputHealth;
   /// Everything but stamp_ns, cycle_latency_s and inputs_taken (the service's).

@@ -204,13 +204,13 @@ void evaluate_expectations(const Scenario& sc, RunResult& r) {
         }
         break;
       case ExpectationKind::kStopsWhenTooClose: {
-        // Grace: a frame of the slowest camera to see the person, a second for its delivery
-        // and processing, one robot step for the scale to arrive.
+        // Grace: a frame of the slowest camera to capture the person, the camera's latency for
+        // the frame to arrive, one robot step for the scale to reach the robot.
         double slowest_hz = 0.0;
         for (const SensorConfig& c : sc.cell.sensors)
           slowest_hz = slowest_hz == 0.0 ? c.rate_hz : std::min(slowest_hz, c.rate_hz);
         const double step_s = r.timeline.size() > 1 ? r.timeline[1].t_s - r.timeline[0].t_s : 0.0;
-        const double grace_s = 2.0 / slowest_hz + step_s;
+        const double grace_s = 1.0 / slowest_hz + sc.sensor_latency_s + step_s;
         const double limit_m = standstill_separation_lower_bound(sc.cell.safety);
         x.measured = longest_moving_while_closer_than(r.timeline, limit_m);
         x.passed = x.measured <= grace_s + 1e-9;

@@ -130,6 +130,8 @@ Scenario load_scenario(const std::filesystem::path& file) {
                                                      : "expected at least two points");
   check_increasing(robot, "trajectory", sc.trajectory_t_s);
   sc.loop = robot.has("loop") ? robot.boolean("loop") : false;
+  if (robot.has("command_delay_s"))
+    sc.robot_command_delay_s = robot.number("command_delay_s", Range{0.0, 0.5});
   if (sc.loop) {
     // A looped path restarts at its first point: it must end there, or the simulated robot
     // would jump (a real one cannot).
@@ -188,6 +190,8 @@ Scenario load_scenario(const std::filesystem::path& file) {
     Map s = top.map("sensor");
     if (s.has("labels"))
       sc.labels = s.boolean("labels");
+    if (s.has("latency_s"))
+      sc.sensor_latency_s = s.number("latency_s", Range{0.0, 0.5});
     s.finish();
   }
   if (top.has("faults")) {

@@ -129,6 +129,11 @@ struct Scenario {
   bool loop = false;
   std::vector<ScenarioHuman> humans;
   std::optional<bool> labels;  ///< sensor override
+  /// The simulated hardware's own delays (physics of the cell, not the monitor's parameters):
+  /// a frame reaches the monitor this long after its capture (exposure, transfer, driver) [s]
+  double sensor_latency_s = 0.03;
+  /// ... and the robot controller applies a received scaling this long after it arrived [s].
+  double robot_command_delay_s = 0.01;
   std::vector<ScenarioFault> faults;
   ScenarioGuiding guiding;
   std::vector<ScenarioExpectation> expect;

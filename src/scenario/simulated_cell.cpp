@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -158,32 +159,23 @@ std::vector<sim::TrajectoryPoint> trajectory_of(const Scenario& sc) {
   return traj;
 }
 
-/// The simulated robot stops at least as well as the cell's stopping model says (the monitor's
-/// data are the robot's datasheet, honoured without its delay): its path-consistent stop
-/// brakes the fastest tool speed along the trajectory at no less than the model's
-/// deceleration (or within the table's stopping time at that speed), and never takes more
-/// than 0.5 s from full speed.
+/// The simulated robot brakes as a robot does: its path-consistent stop slows no faster than
+/// every joint's acceleration limit allows (the robot model's, physics), whatever the cell's
+/// stopping model claims, after the controller's own delay. The monitor's stopping model is a
+/// claim about this robot, which the scenarios test, not a property given to the plant.
 sim::PlantParams plant_params(const Scenario& sc, const std::vector<sim::TrajectoryPoint>& traj) {
   const CellConfig& cell = sc.cell;
   sim::PlantParams pp;
   const double v_tool_max = max_tool_speed(cell.robot, traj);
-  const StoppingModel& stop_model = cell.safety.ssm.stopping;
   if (!sc.guiding.present && v_tool_max > cell.safety.ssm.max_tool_speed_m_per_s) {
     throw std::invalid_argument("robot.trajectory: the tool reaches " + std::to_string(v_tool_max) +
                                 " m/s, over the cell's safety.ssm.max_tool_speed_m_per_s (" +
                                 std::to_string(cell.safety.ssm.max_tool_speed_m_per_s) + ")");
   }
-  pp.scale_decel_per_s = 2.0;  // at least: a stop from full speed within 0.5 s
-  if (v_tool_max > 0.0) {
-    if (stop_model.kind == StoppingModel::Kind::kConstantDeceleration) {
-      pp.scale_decel_per_s =
-          std::max(pp.scale_decel_per_s, stop_model.deceleration_m_per_s2 / v_tool_max);
-    } else {
-      const Stopping s = stopping_at(stop_model, v_tool_max);
-      if (s.known && s.time_s > 0.0)
-        pp.scale_decel_per_s = std::max(pp.scale_decel_per_s, 1.0 / s.time_s);
-    }
-  }
+  pp.scale_decel_per_s = 0.0;  // the joints alone limit braking
+  for (const JointModel& j : cell.robot.joints)
+    pp.joint_accel_max.push_back(j.acceleration_max);
+  pp.command_delay_s = sc.robot_command_delay_s;
   pp.scale_accel_per_s = 2.0;
   pp.scaling_timeout_s = 0.1;
   pp.loop = sc.loop;
@@ -245,6 +237,11 @@ struct SimulatedCell::World {
   RobotData data;
   PointCloudSample cloud, last_cloud;
   bool have_last_cloud = false;
+  struct InFlight {
+    double deliver_s = 0.0;
+    PointCloudSample cloud;
+  };
+  std::deque<InFlight> in_flight;  ///< captured, not yet delivered (sensor_latency_s)
 };
 
 SimulatedCell::SimulatedCell(const Scenario& sc, double robot_rate_hz, bool simulated_stamps)
@@ -357,11 +354,13 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
   w.in_contact = truth.distance_m <= 0.0;
   w.prev_sep = truth.distance_m;
 
+  // The camera captures at its rate; each frame reaches the monitor sensor_latency_s later,
+  // stamped with its capture time, as a real depth camera's does.
   if (t + 1e-12 >= w.next_cloud_t) {
     w.next_cloud_t += w.sensor_dt;
     if (fault_active(sc, FaultKind::kFreezePoints, t) && w.have_last_cloud) {
       w.last_cloud.stamp_ns = w.stamp(t);
-      link.cloud(w.last_cloud);
+      w.in_flight.push_back({t + sc.sensor_latency_s, w.last_cloud});
     } else if (!fault_active(sc, FaultKind::kDropPoints, t)) {
       w.geometry.capsules = people;
       w.geometry.capsules.insert(w.geometry.capsules.end(), robot.begin(), robot.end());
@@ -369,10 +368,14 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
       if (fault_active(sc, FaultKind::kOversizedPoints, t)) {
         w.cloud.width += 1;  // sizes no longer add up
       }
-      link.cloud(w.cloud);
+      w.in_flight.push_back({t + sc.sensor_latency_s, w.cloud});
       w.last_cloud = w.cloud;
       w.have_last_cloud = true;
     }
+  }
+  while (!w.in_flight.empty() && w.in_flight.front().deliver_s <= t + 1e-12) {
+    link.cloud(w.in_flight.front().cloud);
+    w.in_flight.pop_front();
   }
   return out;
 }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <limits>
 
 namespace cobot_guard::sim {
 
@@ -10,14 +12,39 @@ RobotPlant::RobotPlant(std::vector<TrajectoryPoint> trajectory, const PlantParam
   const std::size_t n = traj_.empty() ? 0 : traj_.front().q.size();
   q_.assign(n, 0.0);
   qd_.assign(n, 0.0);
-  q_ahead_.assign(n, 0.0);
   if (!traj_.empty())
     sample(0.0, q_);
 }
 
 void RobotPlant::on_scaling(double now_s, double scale) noexcept {
-  commanded_ = std::isfinite(scale) ? std::clamp(scale, 0.0, 1.0) : 0.0;
-  last_scaling_s_ = now_s;
+  const double s = std::isfinite(scale) ? std::clamp(scale, 0.0, 1.0) : 0.0;
+  if (params_.command_delay_s <= 0.0) {
+    commanded_ = s;
+    last_scaling_s_ = now_s;
+    return;
+  }
+  pending_.push_back({now_s + params_.command_delay_s, s});
+}
+
+double RobotPlant::joint_rate_limit(double s) const noexcept {
+  double limit = std::numeric_limits<double>::infinity();
+  if (params_.joint_accel_max.empty() || traj_.size() < 2)
+    return limit;
+  auto it = std::upper_bound(traj_.begin(), traj_.end(), s,
+                             [](double v, const TrajectoryPoint& p) { return v < p.t_s; });
+  if (it == traj_.begin())
+    ++it;
+  if (it == traj_.end())
+    --it;
+  const TrajectoryPoint& b = *it;
+  const TrajectoryPoint& a = *(it - 1);
+  const double T = b.t_s - a.t_s;
+  for (std::size_t j = 0; j < a.q.size() && j < params_.joint_accel_max.size(); ++j) {
+    const double q_rate = T > 0.0 ? std::abs(b.q[j] - a.q[j]) / T : 0.0;
+    if (q_rate > 0.0)
+      limit = std::min(limit, params_.joint_accel_max[j] / q_rate);
+  }
+  return limit;
 }
 
 void RobotPlant::sample(double s, std::vector<double>& q) const noexcept {
@@ -41,13 +68,24 @@ void RobotPlant::sample(double s, std::vector<double>& q) const noexcept {
 void RobotPlant::step(double now_s, double dt_s) noexcept {
   if (traj_.empty())
     return;
+  // The controller takes a scaling once its delay has passed (in the order received).
+  std::size_t applied = 0;
+  while (applied < pending_.size() && pending_[applied].apply_s <= now_s - dt_s + 1e-12) {
+    commanded_ = pending_[applied].scale;
+    last_scaling_s_ = pending_[applied].apply_s;
+    ++applied;
+  }
+  pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(applied));
   // Fail safe: no fresh scaling, no motion.
   const bool fresh = last_scaling_s_ >= 0.0 && now_s - last_scaling_s_ <= params_.scaling_timeout_s;
   const double target = fresh ? commanded_ : 0.0;
+  const double joints = joint_rate_limit(s_);
+  const double decel =
+      params_.scale_decel_per_s > 0.0 ? std::min(params_.scale_decel_per_s, joints) : joints;
   if (target < rate_) {
-    rate_ = std::max(target, rate_ - params_.scale_decel_per_s * dt_s);
+    rate_ = std::max(target, rate_ - decel * dt_s);
   } else {
-    rate_ = std::min(target, rate_ + params_.scale_accel_per_s * dt_s);
+    rate_ = std::min(target, rate_ + std::min(params_.scale_accel_per_s, joints) * dt_s);
   }
   const double end = traj_.back().t_s;
   double s = s_ + rate_ * dt_s;

@@ -15,10 +15,17 @@ struct TrajectoryPoint {
 };
 
 struct PlantParams {
-  double scale_decel_per_s = 0.0;  ///< max decrease of the time-scaling rate [1/s]
+  double scale_decel_per_s = 0.0;  ///< max decrease of the time-scaling rate [1/s]; 0: none
   double scale_accel_per_s = 0.0;  ///< max increase [1/s]
   double scaling_timeout_s = 0.0;  ///< no scaling for this long: command 0
   bool loop = false;               ///< restart the trajectory at its end
+  /// Each joint's acceleration limit [rad/s^2 or m/s^2] (empty: none). The rate of the path's
+  /// time scaling then changes no faster than every joint can follow: on a segment where joint
+  /// j moves at q'_j per unit of nominal time, |d rate / dt| <= a_j / |q'_j| (the path is
+  /// piecewise linear, so q'' = 0 within a segment). Braking is physics, not a stopping model.
+  std::vector<double> joint_accel_max;
+  /// The controller applies a received scaling this long after it arrived [s].
+  double command_delay_s = 0.0;
 };
 
 class RobotPlant {
@@ -46,7 +53,14 @@ class RobotPlant {
   double commanded_ = 0.0;
   double last_scaling_s_ = -1.0;
   bool finished_ = false;
-  std::vector<double> q_, qd_, q_ahead_;
+  std::vector<double> q_, qd_;
+  struct Pending {
+    double apply_s = 0.0;
+    double scale = 0.0;
+  };
+  std::vector<Pending> pending_;  ///< received, not yet applied (command_delay_s)
+  /// The fastest change of the rate the joints allow on the segment at s [1/s].
+  [[nodiscard]] double joint_rate_limit(double s) const noexcept;
 };
 
 }  // namespace cobot_guard::sim
