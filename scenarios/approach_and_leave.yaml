@@ -32,6 +32,7 @@ humans:
       - {t_s: 3.0, xy_m: [-0.8, 0.0], yaw_deg: 180}
       - {t_s: 3.8, xy_m: [-2.4, 0.0], yaw_deg: 180}
 expect:
+  - {kind: separation_kept}
   - {kind: stops_when_too_close}
   - {kind: no_moving_contact}
   - {kind: resumes_within, after_s: 3.2, within_s: 0.6}

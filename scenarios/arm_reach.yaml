@@ -27,5 +27,6 @@ humans:
     reach:
       - {t_s: 2.0, target_m: [-0.55, 0.0, 1.25], hand: right}
 expect:
+  - {kind: separation_kept}
   - {kind: stops_when_too_close}
   - {kind: no_contact}

@@ -30,5 +30,6 @@ humans:
       - {t_s: 1.0, xy_m: [-2.4, 0.0], yaw_deg: 0}
       - {t_s: 2.03, xy_m: [-0.75, 0.0], yaw_deg: 0}
 expect:
+  - {kind: separation_kept}
   - {kind: stops_when_too_close}
   - {kind: no_moving_contact}

@@ -29,6 +29,7 @@ humans:
       - {t_s: 0.8, xy_m: [-1.42, 2.18], yaw_deg: -57}
       - {t_s: 1.97, xy_m: [-0.41, 0.63], yaw_deg: -57}
 expect:
+  - {kind: separation_kept}
   - {kind: stops_when_too_close}
   - {kind: no_contact}
   - {kind: min_separation_at_least, meters: 0.15}

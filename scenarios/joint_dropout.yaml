@@ -14,6 +14,7 @@ robot:
 faults:
   - {t_s: 2.0, kind: drop_joint_states, duration_s: 0.5}
 expect:
+  - {kind: separation_kept}
   - {kind: stops_when_too_close}
   - {kind: stopped_within, after_s: 2.0, within_s: 0.15}
   - {kind: mode_is, from_s: 2.2, to_s: 3.5, mode: fault_stop}

@@ -14,6 +14,7 @@ robot:
 faults:
   - {t_s: 2.0, kind: out_of_order_stamps, duration_s: 0.2}
 expect:
+  - {kind: separation_kept}
   - {kind: stops_when_too_close}
   - {kind: stopped_within, after_s: 2.0, within_s: 0.05}
   - {kind: mode_is, from_s: 2.1, to_s: 3.5, mode: fault_stop}

@@ -15,6 +15,7 @@ robot:
 faults:
   - {t_s: 2.0, kind: drop_points, duration_s: 1.0}
 expect:
+  - {kind: separation_kept}
   - {kind: stops_when_too_close}
   - {kind: scale_between, from_s: 1.5, to_s: 1.95, min: 1.0, max: 1.0}
   - {kind: stopped_within, after_s: 2.0, within_s: 0.25}

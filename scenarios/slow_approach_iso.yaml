@@ -23,6 +23,7 @@ humans:
       - {t_s: 1.0, xy_m: [-2.4, 0.0], yaw_deg: 0}
       - {t_s: 3.4, xy_m: [-1.2, 0.0], yaw_deg: 0}
 expect:
+  - {kind: separation_kept}
   - {kind: stops_when_too_close}
   - {kind: no_contact}
   - {kind: min_separation_at_least, meters: 0.2}

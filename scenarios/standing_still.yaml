@@ -21,6 +21,7 @@ humans:
     keyframes:
       - {t_s: 0.0, xy_m: [-1.8, 0.0], yaw_deg: 0}
 expect:
+  - {kind: separation_kept}
   - {kind: stops_when_too_close}
   - {kind: no_contact}
   - {kind: scale_between, from_s: 1.5, to_s: 4.0, min: 1.0, max: 1.0}

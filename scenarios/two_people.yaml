@@ -25,6 +25,7 @@ humans:
       - {t_s: 1.5, xy_m: [-2.4, 0.5], yaw_deg: -20}
       - {t_s: 2.6, xy_m: [-0.5, 0.0], yaw_deg: -20}
 expect:
+  - {kind: separation_kept}
   - {kind: stops_when_too_close}
   - {kind: no_contact}
   - {kind: stopped_within, after_s: 1.5, within_s: 2.0}

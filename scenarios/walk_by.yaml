@@ -21,6 +21,7 @@ humans:
       - {t_s: 0.0, xy_m: [-2.0, -2.0], yaw_deg: 0}
       - {t_s: 4.5, xy_m: [1.5, -2.0], yaw_deg: 0}
 expect:
+  - {kind: separation_kept}
   - {kind: stops_when_too_close}
   - {kind: no_contact}
   - {kind: min_separation_at_least, meters: 1.0}

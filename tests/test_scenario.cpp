@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -283,6 +284,39 @@ TEST(Scenario, StopsWhenTooCloseFailsAgainstALaxMonitor) {
     }
   }
   EXPECT_TRUE(checked) << r.out;
+  EXPECT_EQ(serve.terminate(), 0);
+}
+
+// separation_kept can fail: replayed against a monitor whose cell claims the robot stops at
+// once (1000 m/s^2, no delay: T_s and S_s about 0), the scenario's simulated robot, braking
+// within its joint limits after its controller's delay, is closer to the walker than its own
+// true stop needs (by more than 0.1 m, where the correct monitor keeps 0.07 m to spare), while
+// no_moving_contact and stops_when_too_close both still pass.
+TEST(Scenario, SeparationKeptFailsAgainstAMonitorThatAssumesAnInstantStop) {
+  const auto lax =
+      cg::test::edited_cell("default.yaml", "instant_stop",
+                            {{"deceleration_m_per_s2: 2.5", "deceleration_m_per_s2: 1000"},
+                             {"delay_s: 0.02", "delay_s: 0.0"}});
+  cg::test::ChildProcess serve({cg::test::binary_path().string(), "serve", "--sim-time", "--config",
+                                lax.string(), "--domain", "129"},
+                               ::testing::TempDir() + "instant_stop_serve.log");
+  const auto r = cg::test::run_command({cg::test::binary_path().string(), "replay",
+                                        cg::test::source_path("scenarios/demo.yaml").string(),
+                                        "--json", "--domain", "129"});
+  ASSERT_EQ(r.exit_code, 1) << r.out << r.err;
+  const nlohmann::json summary = nlohmann::json::parse(r.out);
+  std::map<std::string, bool> passed;
+  double shortfall = 0.0;
+  for (const auto& x : summary["expectations"]) {
+    passed[x["kind"].get<std::string>()] = x["passed"].get<bool>();
+    if (x["kind"] == "separation_kept")
+      shortfall = x["measured"].get<double>();
+  }
+  ASSERT_EQ(passed.count("separation_kept"), 1u) << r.out;
+  EXPECT_FALSE(passed["separation_kept"]);
+  EXPECT_GT(shortfall, 0.1);
+  EXPECT_TRUE(passed["no_moving_contact"]);
+  EXPECT_TRUE(passed["stops_when_too_close"]);
   EXPECT_EQ(serve.terminate(), 0);
 }
 

@@ -12,6 +12,7 @@ namespace cobot_guard {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// The first time at or after `after_s` from which `at_rest` holds at every sample up to
 /// `after_s + within_s`, less `after_s`; NaN when it does not hold at the window's end.
@@ -217,6 +218,27 @@ void evaluate_expectations(const Scenario& sc, RunResult& r) {
         x.detail = "longest time [s] with a scale above 0 while the true separation was under " +
                    std::to_string(limit_m) + " m (S_p at standstill; allowed " +
                    std::to_string(grace_s) + " s)";
+        break;
+      }
+      case ExpectationKind::kSeparationKept: {
+        // Z_d is the cell's allowance for a measured distance above the true one.
+        const double allowance = sc.cell.safety.ssm.human_uncertainty_m;
+        double worst = -kInf, worst_t = kNaN;
+        for (const RunSample& s : r.timeline) {
+          if (!std::isfinite(s.physical_separation_m))
+            continue;
+          const double short_m = s.physical_separation_m - allowance - s.true_separation_m;
+          if (short_m > worst) {
+            worst = short_m;
+            worst_t = s.t_s;
+          }
+        }
+        x.measured = std::isfinite(worst) ? worst : 0.0;
+        x.passed = x.measured <= 0.0;
+        x.detail =
+            "largest shortfall [m] of the true separation below S_p of the simulated "
+            "robot's true stop less Z_d, while it moves (at t = " +
+            std::to_string(worst_t) + " s)";
         break;
       }
       case ExpectationKind::kTaskFinished:

@@ -28,7 +28,7 @@ constexpr std::array<std::pair<FaultKind, const char*>, 11> kFaultNames{{
     {FaultKind::kDropWrench, "drop_wrench"},
     {FaultKind::kDropEnable, "drop_enable"},
 }};
-constexpr std::array<std::pair<ExpectationKind, const char*>, 15> kExpectationNames{{
+constexpr std::array<std::pair<ExpectationKind, const char*>, 16> kExpectationNames{{
     {ExpectationKind::kNoContact, "no_contact"},
     {ExpectationKind::kNoMovingContact, "no_moving_contact"},
     {ExpectationKind::kContactWith, "contact_with"},
@@ -44,6 +44,7 @@ constexpr std::array<std::pair<ExpectationKind, const char*>, 15> kExpectationNa
     {ExpectationKind::kContactSpeedAtMost, "contact_speed_at_most"},
     {ExpectationKind::kTaskFinished, "task_finished"},
     {ExpectationKind::kStopsWhenTooClose, "stops_when_too_close"},
+    {ExpectationKind::kSeparationKept, "separation_kept"},
 }};
 
 /// The kind named `name` in `table`, if any.
@@ -306,6 +307,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
         break;
       }
       case ExpectationKind::kStopsWhenTooClose:
+      case ExpectationKind::kSeparationKept:
         // Pure SSM only: PFL allows contact at a limited speed, and the operator's hands are
         // inside the separation while guiding.
         if (sc.cell.safety.collaboration != Collaboration::kSsm)

@@ -233,7 +233,7 @@ struct SimulatedCell::World {
   DynamicsData dyn;
   std::vector<LinkParams> link_parameters;
   std::vector<double> qd_prev, qdd_now;
-  std::vector<sim::LabeledCapsule> prev_robot;
+  std::vector<sim::LabeledCapsule> prev_robot, prev_touchable;
   RobotData data;
   PointCloudSample cloud, last_cloud;
   bool have_last_cloud = false;
@@ -344,8 +344,53 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
     robot_speed = std::max({robot_speed, (robot[c].a - w.prev_robot[c].a).norm() / dt,
                             (robot[c].b - w.prev_robot[c].b).norm() / dt});
   }
-  w.prev_robot = robot;
   out.robot_speed_m_per_s = robot_speed;
+  out.physical_separation_m = kNaN;
+  if (!guiding.present && robot_speed > 0.01 && !touchable.empty() &&
+      truth.robot_capsule < w.prev_robot.size()) {
+    // The nearest pair's true approach speed: the robot point's motion over the step.
+    const sim::LabeledCapsule& r_now = robot[truth.robot_capsule];
+    const sim::LabeledCapsule& r_was = w.prev_robot[truth.robot_capsule];
+    const sim::LabeledCapsule& h = touchable[truth.person_capsule];
+    const sim::SegmentPair sp = sim::segment_distance(h.a, h.b, r_now.a, r_now.b);
+    const double len2 = (r_now.b - r_now.a).squaredNorm();
+    const double f =
+        len2 > 0.0 ? std::clamp((sp.on_q - r_now.a).dot(r_now.b - r_now.a) / len2, 0.0, 1.0) : 0.0;
+    const Eigen::Vector3d v =
+        ((r_now.a + f * (r_now.b - r_now.a)) - (r_was.a + f * (r_was.b - r_was.a))) / dt;
+    const Eigen::Vector3d gap = sp.on_p - sp.on_q;
+    const double v_R = gap.norm() > 1e-9 ? std::max(0.0, v.dot(gap.normalized())) : v.norm();
+    const SsmParams& ssm = cell.safety.ssm;
+    // A cell that measures the human speed assumes the person's own: their nearest point's
+    // true speed towards the robot over the step (at least the cell's floor).
+    double v_H_true = 0.0;
+    if (truth.person_capsule < w.prev_touchable.size() &&
+        w.prev_touchable.size() == touchable.size()) {
+      const sim::LabeledCapsule& h_was = w.prev_touchable[truth.person_capsule];
+      const double hl2 = (h.b - h.a).squaredNorm();
+      const double g = hl2 > 0.0 ? std::clamp((sp.on_p - h.a).dot(h.b - h.a) / hl2, 0.0, 1.0) : 0.0;
+      const Eigen::Vector3d v_h =
+          ((h.a + g * (h.b - h.a)) - (h_was.a + g * (h_was.b - h_was.a))) / dt;
+      v_H_true = gap.norm() > 1e-9 ? std::max(0.0, -v_h.dot(gap.normalized())) : v_h.norm();
+    }
+    const double detect_s = w.sensor_dt + sc.sensor_latency_s + sc.robot_command_delay_s;
+    const double brake_s = w.plant.braking_time_s();
+    const auto separation = [&](double v_H) {
+      return v_H * (detect_s + brake_s) + v_R * detect_s + 0.5 * v_R * brake_s +
+             ssm.intrusion_distance_m + ssm.robot_uncertainty_m;
+    };
+    if (ssm.human_speed_source == HumanSpeedSource::kMeasured) {
+      out.physical_separation_m = separation(std::max(ssm.human_speed_floor_m_per_s, v_H_true));
+    } else {
+      const double close = separation(ssm.human_speed_close_m_per_s);
+      out.physical_separation_m =
+          close <= ssm.close_distance_m
+              ? close
+              : std::max(ssm.close_distance_m, separation(ssm.human_speed_m_per_s));
+    }
+  }
+  w.prev_robot = robot;
+  w.prev_touchable = touchable;
   if (truth.distance_m <= 0.0 && !w.in_contact) {
     const double speed =
         std::isfinite(w.prev_sep) ? std::max(0.0, (w.prev_sep - truth.distance_m) / dt) : 0.0;

@@ -65,6 +65,13 @@ void RobotPlant::sample(double s, std::vector<double>& q) const noexcept {
     q[i] = a.q[i] + f * (b.q[i] - a.q[i]);
 }
 
+double RobotPlant::braking_time_s() const noexcept {
+  const double joints = joint_rate_limit(s_);
+  const double decel =
+      params_.scale_decel_per_s > 0.0 ? std::min(params_.scale_decel_per_s, joints) : joints;
+  return decel > 0.0 && std::isfinite(decel) ? rate_ / decel : 0.0;
+}
+
 void RobotPlant::step(double now_s, double dt_s) noexcept {
   if (traj_.empty())
     return;

@@ -42,6 +42,9 @@ class RobotPlant {
   [[nodiscard]] double rate() const noexcept { return rate_; }      ///< actual ds/dt in [0, 1]
   [[nodiscard]] double path_time_s() const noexcept { return s_; }  ///< progress, nominal time
   [[nodiscard]] bool finished() const noexcept { return finished_; }
+  /// How long a stop from the present rate takes once the controller brakes: the rate falls
+  /// at the joints' limit on the present segment (or the plant's own limit) [s].
+  [[nodiscard]] double braking_time_s() const noexcept;
 
  private:
   void sample(double s, std::vector<double>& q) const noexcept;
