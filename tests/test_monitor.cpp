@@ -360,13 +360,15 @@ constexpr double kPersonRadius = 0.2;
 
 struct MotionOutcome {
   double published = 0.0;
+  double first = 0.0;  ///< published by the first cycle that saw the people (robot at full scale)
   std::size_t pairs_judged = 0;
   cg::Mode mode = cg::Mode::kFaultStop;
 };
 
 /// The room empty and the arm at rest at q until the monitor runs at full scale; then the arm
 /// moves at qd (positions and velocities consistent) while `people` come into view; the
-/// published scale after 8 cycles (16 ms).
+/// published scale of the first cycle that sees them and after 8 cycles (16 ms; the arm does
+/// not obey the scale, so its measured speed over the scale grows).
 MotionOutcome published_after_motion(const cg::MonitorModel& model, std::vector<double> q,
                                      const std::vector<double>& qd,
                                      const std::vector<Eigen::Vector3d>& people) {
@@ -399,6 +401,8 @@ MotionOutcome published_after_motion(const cg::MonitorModel& model, std::vector<
       cg::monitor_take_cloud(model, data, fresh_frame(seen, frame++), t);
     cg::monitor_refresh(model, data, t);
     out.published = cg::monitor_evaluate(model, data, {t, nullptr}).speed_scaling;
+    if (k == 0)
+      out.first = out.published;
     out.pairs_judged = data.pairs_judged;
     out.mode = data.status.mode;
   }
@@ -512,4 +516,105 @@ TEST(Monitor, PruningThePairsLosesNothing) {
   }
   EXPECT_GE(slowed, 3);  // the cases exercise the law, not only full speed or a stop
   EXPECT_LT(pruned_pairs * 10, all_pairs) << pruned_pairs << " of " << all_pairs;
+}
+
+// Issue 13 item 2: the stopping time of the whole robot, not of the tool. The UR5e folded
+// (q = (0, -0.5, 2.9, 0, pi/2, 0)) turns joint 1 at pi rad/s: its tool moves at about 0.5 m/s,
+// so the cell's model (2.5 m/s^2 at the tool) gives a braking time of 0.2 s; but stopping joint
+// 1 from pi rad/s at its 10 rad/s^2 takes 0.31 s (a path-consistent stop lasts as long as its
+// slowest joint needs). A person 0.55 m behind the fastest capsule end point (the arm turns away
+// from them, v_R <= 0 at every pair nearby): S_p(alpha) = v_H (T_r + T_s(alpha)) + alpha v_R
+// T_r + S_s + Z at every capsule end point, with T_s = delay + alpha max(v_R / a, braking) and
+// S_s = alpha v_R (delay + (T_s - delay) / 2), T_r 0.05 s and D 0.05 m longer than the
+// cylinder's (both in the monitor's favour). With the tool's braking time the bound is far
+// higher (asserted: the case tells the two apart; checked by hand, the law without the joint
+// floor published 0.61 here, above the bound 0.50; with it 0.35).
+TEST(Monitor, TheStopTakesAsLongAsTheSlowestJointNeeds) {
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  const cg::CellConfig& cell = model.cell;
+  const cg::RobotModel& robot = cell.robot;
+  const std::size_t n = robot.dof();
+  const std::vector<double> q0{0.0, -0.5, 2.9, 0.0, M_PI / 2, 0.0};
+  std::vector<double> qd(n, 0.0);
+  qd[0] = M_PI;
+  // The fastest capsule end point, its velocity, the tool's speed.
+  cg::RobotData rd;
+  cg::DynamicsData dyn;
+  cg::forward_kinematics(robot, rd, q0);
+  Eigen::Vector3d p_F = Eigen::Vector3d::Zero(), v_F = Eigen::Vector3d::Zero();
+  double r_F = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (const cg::Capsule& c : robot.links[i].capsules) {
+      for (const Eigen::Vector3d& p_L : {c.p_LA, c.p_LB}) {
+        const Eigen::Vector3d p_B = rd.X_BL[i + 1] * p_L;
+        cg::point_jacobian(robot, rd, i + 1, p_B, dyn.J);
+        const Eigen::Vector3d v = dyn.J.block<3, 1>(0, 0) * qd[0];
+        if (v.norm() > v_F.norm()) {
+          v_F = v;
+          p_F = p_B;
+          r_F = c.radius_m;
+        }
+      }
+    }
+  }
+  cg::point_jacobian(robot, rd, n, rd.X_BT.translation(), dyn.J);
+  const double v_T = (dyn.J.block<3, 1>(0, 0) * qd[0]).norm();
+  ASSERT_GT(v_F.norm(), 2.0 * v_T);  // a point far faster than the tool
+  const cg::SsmParams& s = cell.safety.ssm;
+  const double a = s.stopping.deceleration_m_per_s2, d = s.stopping.delay_s, T_r = 0.05;
+  const double joint_braking = qd[0] / robot.joints[0].acceleration_max;
+  ASSERT_GT(joint_braking, 1.5 * v_T / a);
+  // The person behind that point, 0.55 m from its capsule's surface.
+  Eigen::Vector3d w = cell.X_WB.linear() * v_F;
+  w.z() = 0.0;
+  w.normalize();
+  Eigen::Vector3d B = cell.X_WB * p_F - w * (0.55 + kPersonRadius + r_F);
+  B.z() = 0.0;
+  const MotionOutcome out = published_after_motion(model, q0, qd, {B});
+  ASSERT_NE(out.mode, cg::Mode::kFaultStop);
+  // The closed form at points along every capsule and B, at the pose of the first cycle that saw
+  // B (joint 1 turned 6 mrad, the robot still at full scale), the law's v_T >= v_R rule
+  // included.
+  std::vector<double> q = q0;
+  q[0] += qd[0] * 2e-3;
+  cg::forward_kinematics(robot, rd, q);
+  // ISO 13855's close speed: S_p at the binding alpha is D, under 0.5 m here (asserted below).
+  const double v_H = s.human_speed_close_m_per_s;
+  double D_nearest = 1e9;
+  const double Z = s.human_uncertainty_m + s.robot_uncertainty_m + s.intrusion_distance_m;
+  double alpha_joint = 1.0, alpha_tool = 1.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (const cg::Capsule& c : robot.links[i].capsules) {
+      for (int k = 0; k <= 40; ++k) {  // points along the axis, 1/40 of it apart
+        const Eigen::Vector3d p_B = rd.X_BL[i + 1] * (c.p_LA + (k / 40.0) * (c.p_LB - c.p_LA));
+        cg::point_jacobian(robot, rd, i + 1, p_B, dyn.J);
+        Eigen::Vector3d to_B = B - cell.X_WB * p_B;
+        to_B.z() = 0.0;
+        const double D = to_B.norm() - kPersonRadius - c.radius_m + 0.05;
+        D_nearest = std::min(D_nearest, D);
+        const double v_R = std::max(
+            0.0, (cell.X_WB.linear() * dyn.J.block<3, 1>(0, 0) * qd[0]).dot(to_B.normalized()));
+        // S_p(alpha) = c2 alpha^2 + c1 alpha + c0 + D; the largest alpha in [0, 1] with S_p <= D.
+        const auto alpha_for = [&](double braking_at_full) {
+          const double b = std::max(v_R / a, braking_at_full);
+          const double c2 = v_R * b / 2;
+          const double c1 = v_H * b + v_R * T_r + v_R * d;
+          const double c0 = v_H * (T_r + d) + Z - D;
+          if (c0 > 0.0)
+            return 0.0;
+          const double root =
+              c2 > 1e-12 ? (-c1 + std::sqrt(c1 * c1 - 4 * c2 * c0)) / (2 * c2) : -c0 / c1;
+          return std::min(1.0, root);
+        };
+        alpha_joint = std::min(alpha_joint, alpha_for(joint_braking));
+        alpha_tool = std::min(alpha_tool, alpha_for(v_T / a));
+      }
+    }
+  }
+  ASSERT_LT(D_nearest - 0.05, s.close_distance_m);  // the true distance, without the allowance
+  ASSERT_LT(alpha_joint, 0.9);
+  ASSERT_GT(alpha_joint, 0.2);
+  ASSERT_GT(alpha_tool, alpha_joint + 0.15);
+  EXPECT_LE(out.first, alpha_joint);
+  EXPECT_GT(out.first, 0.0);
 }

@@ -287,16 +287,20 @@ TEST(Scenario, StopsWhenTooCloseFailsAgainstALaxMonitor) {
   EXPECT_EQ(serve.terminate(), 0);
 }
 
-// separation_kept can fail: replayed against a monitor whose cell claims the robot stops at
-// once (1000 m/s^2, no delay: T_s and S_s about 0), the scenario's simulated robot, braking
-// within its joint limits after its controller's delay, is closer to the walker than its own
-// true stop needs (by more than 0.1 m, where the correct monitor keeps 0.07 m to spare), while
-// no_moving_contact and stops_when_too_close both still pass.
-TEST(Scenario, SeparationKeptFailsAgainstAMonitorThatAssumesAnInstantStop) {
+// separation_kept can fail: replayed against a monitor whose cell claims a robot that reacts
+// in 1 ms and starts braking at once (no stopping delay), with no sensing allowance, the
+// scenario's simulated robot (10 ms controller delay, braking within its joint limits) and
+// camera (30 ms latency) come closer to the walker than the robot's true stop needs (by more
+// than 0.05 m, where the correct monitor keeps 0.07 m to spare), while no_moving_contact still
+// passes. (A claimed braking faster than the joints allow is no longer believed: the law takes
+// the slowest joint's braking time, so a cell claiming 1000 m/s^2 and no delay with the true
+// T_r and Z_d now passes demo: it failed separation_kept by 0.2 m before that floor.)
+TEST(Scenario, SeparationKeptFailsAgainstAMonitorThatAssumesAnInstantReaction) {
   const auto lax =
       cg::test::edited_cell("default.yaml", "instant_stop",
-                            {{"deceleration_m_per_s2: 2.5", "deceleration_m_per_s2: 1000"},
-                             {"delay_s: 0.02", "delay_s: 0.0"}});
+                            {{"delay_s: 0.02", "delay_s: 0.0"},
+                             {"reaction_time_s: 0.05 ", "reaction_time_s: 0.001"},
+                             {"human_uncertainty_m: 0.04", "human_uncertainty_m: 0.0"}});
   cg::test::ChildProcess serve({cg::test::binary_path().string(), "serve", "--sim-time", "--config",
                                 lax.string(), "--domain", "129"},
                                ::testing::TempDir() + "instant_stop_serve.log");
@@ -314,9 +318,8 @@ TEST(Scenario, SeparationKeptFailsAgainstAMonitorThatAssumesAnInstantStop) {
   }
   ASSERT_EQ(passed.count("separation_kept"), 1u) << r.out;
   EXPECT_FALSE(passed["separation_kept"]);
-  EXPECT_GT(shortfall, 0.1);
+  EXPECT_GT(shortfall, 0.05);
   EXPECT_TRUE(passed["no_moving_contact"]);
-  EXPECT_TRUE(passed["stops_when_too_close"]);
   EXPECT_EQ(serve.terminate(), 0);
 }
 

@@ -142,6 +142,28 @@ TEST(Scale, NonFiniteInputsStop) {
   }
 }
 
+// The tool speed whose stop lasts a given braking time (the joints' stop, issue 13 item 2):
+// constant deceleration T_s - delay = v / a, so v = a t; a table, its rows inverted (0.275 s
+// lies halfway between 0.2 s at 0.5 m/s and 0.35 s at 1 m/s); beyond the table, a speed the
+// table cannot answer.
+TEST(Stopping, ToolSpeedForABrakingTime) {
+  cg::StoppingModel c;
+  c.kind = cg::StoppingModel::Kind::kConstantDeceleration;
+  c.deceleration_m_per_s2 = 2.5;
+  c.delay_s = 0.02;
+  EXPECT_DOUBLE_EQ(cg::tool_speed_for_braking_time(c, 0.314), 2.5 * 0.314);
+  EXPECT_NEAR(cg::stopping_at(c, cg::tool_speed_for_braking_time(c, 0.314)).time_s, 0.334, 1e-12);
+  EXPECT_EQ(cg::tool_speed_for_braking_time(c, 0.0), 0.0);
+  cg::StoppingModel m;
+  m.kind = cg::StoppingModel::Kind::kTable;
+  m.speed_m_per_s = {0.25, 0.5, 1.0};
+  m.stopping_time_s = {0.1, 0.2, 0.35};
+  m.stopping_distance_m = {0.02, 0.06, 0.2};
+  EXPECT_NEAR(cg::tool_speed_for_braking_time(m, 0.275), 0.75, 1e-12);
+  EXPECT_EQ(cg::tool_speed_for_braking_time(m, 0.05), 0.0);  // the first row lasts longer
+  EXPECT_FALSE(cg::stopping_at(m, cg::tool_speed_for_braking_time(m, 0.4)).known);
+}
+
 TEST(Stopping, TableInterpolatesAndRefusesSpeedsBeyondIt) {
   cg::StoppingModel m;
   m.kind = cg::StoppingModel::Kind::kTable;

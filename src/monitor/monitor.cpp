@@ -566,6 +566,24 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
         std::min(v_tool_nominal,
                  std::max(cell.hand_guiding.params.max_linear_speed_m_per_s, v_tool_measured));
   }
+  // The stop of the whole robot, not of the tool alone (issue 13 item 2): a path-consistent
+  // stop lasts at least as long as its slowest joint needs at its acceleration limit,
+  // |qd_j| / a_j at the nominal joint speeds (a folded arm turning fast: the tool slow, the
+  // elbow and joint 1 fast). The tool speed for the stopping time is at least the one whose
+  // stop, by the cell's model, lasts that long.
+  {
+    const bool from_measured = measured && data.obeyed_scale >= kMinScaleForNominal;
+    double joint_braking_s = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const JointModel& jm = cell.robot.joints[j];
+      const double qd_nominal =
+          from_measured ? std::min(jm.velocity_max, std::abs(data.qd[j]) / data.obeyed_scale)
+                        : jm.velocity_max;
+      joint_braking_s = std::max(joint_braking_s, qd_nominal / jm.acceleration_max);
+    }
+    v_tool_nominal = std::max(
+        v_tool_nominal, tool_speed_for_braking_time(cell.safety.ssm.stopping, joint_braking_s));
+  }
   if (measured &&
       v_tool_measured > cell.safety.ssm.max_tool_speed_m_per_s * (1.0 + kSpeedLimitTolerance)) {
     mi.fault = true;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace cobot_guard {
 
@@ -58,6 +59,26 @@ SeparationTerms terms_with(const SsmParams& p, double v_R, double v_H, double T_
 }
 
 }  // namespace
+
+double tool_speed_for_braking_time(const StoppingModel& model, double braking_s) noexcept {
+  if (!(braking_s > 0.0))
+    return 0.0;
+  if (model.kind == StoppingModel::Kind::kConstantDeceleration)
+    return model.deceleration_m_per_s2 * braking_s;
+  const auto& vs = model.speed_m_per_s;
+  const auto& ts = model.stopping_time_s;
+  if (vs.empty())
+    return std::numeric_limits<double>::infinity();
+  if (braking_s <= ts.front())
+    return 0.0;
+  for (std::size_t k = 1; k < vs.size(); ++k) {
+    if (ts[k] >= braking_s) {
+      const double f = ts[k] > ts[k - 1] ? (braking_s - ts[k - 1]) / (ts[k] - ts[k - 1]) : 1.0;
+      return vs[k - 1] + f * (vs[k] - vs[k - 1]);
+    }
+  }
+  return std::nextafter(vs.back(), std::numeric_limits<double>::infinity());
+}
 
 SeparationTerms protective_separation(const SsmParams& p, double v_R, const SsmInputs& in,
                                       double v_T) noexcept {

@@ -32,6 +32,14 @@ struct Stopping {
 /// (a doubt: the scale is kept within the measured data). ISO 10218-1 Annex B style.
 [[nodiscard]] Stopping stopping_at(const StoppingModel& model, double v_m_per_s) noexcept;
 
+/// The smallest tool speed whose stop, by the model, lasts at least `braking_s` beyond the
+/// model's delay (constant deceleration: a braking_s; table: the first speed whose stopping
+/// time reaches braking_s, interpolated; beyond the table: a speed above its last, which the
+/// model cannot answer). For a stop the joints make longer than the tool's data say: the law
+/// takes the stopping time of the whole robot (issue 13 item 2).
+[[nodiscard]] double tool_speed_for_braking_time(const StoppingModel& model,
+                                                 double braking_s) noexcept;
+
 /// Terms of one S_p evaluation, for the status and for tests.
 struct SeparationTerms {
   double S_h = 0.0, S_r = 0.0, S_s = 0.0, C = 0.0, Z_d = 0.0, Z_r = 0.0;
