@@ -117,6 +117,28 @@ TEST(Monitor, IsoEffectiveMassIsHalfTheMovingMassPlusThePayload) {
               *region->transient_force_n / std::sqrt(mu * region->spring_constant_n_per_m), 1e-9);
 }
 
+// The regions' ranking follows the standard's limits (issue 13 item 9): at the ISO effective
+// mass m_R = M/2 + m_L, v_rel,max = F_transient / sqrt(mu k) with mu = 1 / (1/m_H + 1/m_R);
+// the lower leg (260 N, 75 kg, 60 N/mm) permits less than the thigh (440 N, 75 kg, 50 N/mm), so
+// it ranks first though its id is larger; regions without transient contact (skull, face)
+// and unknown ids rank before any other.
+TEST(Monitor, RegionsRankByTheirPermittedContactSpeed) {
+  const cg::MonitorModel model(
+      cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
+  const double m_R = 0.5 * model.moving_mass_kg + model.cell.robot.payload_kg;
+  const auto v_rel = [&](double F, double m_H, double k_n_per_mm) {
+    const double mu = 1.0 / (1.0 / m_H + 1.0 / m_R);
+    return F / std::sqrt(mu * k_n_per_mm * 1000.0);
+  };
+  ASSERT_LT(v_rel(260, 75, 60), v_rel(440, 75, 50));
+  EXPECT_LT(model.region_rank[12], model.region_rank[11]);
+  EXPECT_LT(model.region_rank[1], model.region_rank[10]);
+  EXPECT_LT(model.region_rank[2], model.region_rank[5]);
+  EXPECT_EQ(model.region_rank[0], 0);
+  EXPECT_EQ(model.region_rank[200], 0);  // not in the table: unknown
+  EXPECT_GT(model.region_rank[12], 0);
+}
+
 // The law's own time is an input: with a reader of the clock the cycle's work is added to T_r
 // (a later reading means a longer S_p), without one (simulated time) nothing is.
 TEST(Monitor, OwnWorkEntersTheReactionTime) {

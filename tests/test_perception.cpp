@@ -404,6 +404,34 @@ TEST_F(Distance, EachBodyRegionGetsItsOwnPair) {
     EXPECT_TRUE(d.empty && d.valid && std::isinf(d.distance_m));
 }
 
+// Issue 13 item 9: a voxel holding points of several regions takes the most restrictive, not
+// the smallest id (thigh 11 over lower leg 12 gave 440 N where 260 N is the limit), and an
+// unknown point (0) is the most restrictive of all (a labelled point used to override it).
+TEST_F(Distance, AVoxelOfSeveralRegionsTakesTheMostRestrictive) {
+  cg::HumanMap map(params(kRes));
+  const Vector3d p = centre(Vector3d(0.51, 0.01, 0.25));
+  const Vector3d q = centre(Vector3d(0.71, 0.01, 0.25));
+  build(map, {p, p, q, q}, Eigen::Isometry3d::Identity(), {10, 0, 11, 12});
+  ASSERT_EQ(map.voxels().size(), 2u);
+  const auto region_at = [&](const Vector3d& c) {
+    for (const cg::Voxel& v : map.voxels()) {
+      if ((v.c_B - c).norm() < 1e-9)
+        return int{v.region};
+    }
+    return -1;
+  };
+  EXPECT_EQ(region_at(p), 0);   // unknown over the hand
+  EXPECT_EQ(region_at(q), 11);  // without a ranking, the smaller id
+  std::array<std::uint8_t, 256> rank{};
+  for (std::size_t r = 0; r < rank.size(); ++r)
+    rank[r] = static_cast<std::uint8_t>(r);
+  rank[12] = 1;  // the lower leg before the thigh
+  map.set_region_rank(rank);
+  build(map, {p, p, q, q}, Eigen::Isometry3d::Identity(), {10, 0, 11, 12});
+  EXPECT_EQ(region_at(q), 12);
+  EXPECT_EQ(region_at(p), 0);
+}
+
 // The per-region search prunes by each slot's centre bound; against brute force (every voxel's
 // exact box distance, per slot) on random people of random labels and random capsules.
 TEST_F(Distance, PerRegionPairsMatchBruteForce) {

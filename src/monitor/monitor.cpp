@@ -209,6 +209,22 @@ MonitorModel::MonitorModel(CellConfig cell_config) : cell(std::move(cell_config)
   region_index.fill(-1);
   for (std::size_t k = 0; k < cell.safety.body_regions.size(); ++k)
     region_index[cell.safety.body_regions[k].id] = static_cast<std::int16_t>(k);
+  {
+    // Rank 0: unknown and undefined ids (the most restrictive); then by v_rel,max (0 for no
+    // transient contact), slowest first.
+    std::vector<std::pair<double, std::uint8_t>> by_speed;
+    const double m_R = iso_effective_mass(moving_mass_kg, cell.robot.payload_kg);
+    for (const BodyRegion& r : cell.safety.body_regions) {
+      if (r.id != 0)
+        by_speed.emplace_back(permitted_contact_speed(r, m_R, cell.safety.tool_contact_area_m2),
+                              r.id);
+    }
+    std::sort(by_speed.begin(), by_speed.end());
+    region_rank.fill(0);
+    for (std::size_t k = 0; k < by_speed.size(); ++k)
+      region_rank[by_speed[k].second] =
+          static_cast<std::uint8_t>(std::min<std::size_t>(k + 1, 255));
+  }
   if (cell.hand_guiding.configured) {
     guiding = make_hand_guiding(cell.hand_guiding.params);
     enable_timeout_ns = seconds_to_ns(cell.hand_guiding.enable_timeout_s);
@@ -223,6 +239,7 @@ MonitorData::MonitorData(const MonitorModel& model)
                                model.cell.safety.ssm.tracking.max_gap_s},
               kMaxTrackedVoxels),
       modes(model.modes) {
+  map.set_region_rank(model.region_rank);
   const std::size_t count = model.capsule_count;
   capsules.reserve(count);
   cloud_capsules.reserve(count);

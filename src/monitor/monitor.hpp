@@ -76,6 +76,10 @@ struct MonitorModel {
   std::size_t region_slots = 1;
   /// Index into cell.safety.body_regions of each region id, -1 undefined.
   std::array<std::int16_t, 256> region_index{};
+  /// How restrictive each region id is (0 first): unknown ids and regions without transient
+  /// contact rank first, the others by their permitted contact speed at the ISO effective mass
+  /// (m_R = M/2 + m_L), slowest first. A voxel with points of several regions takes the first.
+  std::array<std::uint8_t, 256> region_rank{};
   /// M of ISO/TS 15066 A.3's m_R = M/2 + m_L: the total mass of the robot's moving links [kg].
   double moving_mass_kg = 0.0;
   HandGuidingModel guiding;

@@ -56,6 +56,8 @@ struct HumanMap::Impl {
     keyed.reserve(std::min<std::size_t>(p.max_points * static_cast<std::size_t>(1.0 + shadow),
                                         std::size_t{8} << 20));
     voxels.reserve(keyed.capacity());
+    for (std::size_t r = 0; r < rank.size(); ++r)
+      rank[r] = static_cast<std::uint8_t>(r);
     for (std::size_t i = 0; i < kMaxCapsules; ++i) {
       capsule_shapes[i] = std::make_shared<fcl::Capsule<double>>(0.1, 0.1);
       capsule_objects[i] = std::make_unique<fcl::CollisionObject<double>>(capsule_shapes[i]);
@@ -65,6 +67,7 @@ struct HumanMap::Impl {
   static constexpr std::size_t kMaxCapsules = 64;
   PerceptionParams params;
   std::vector<std::pair<std::int64_t, std::uint8_t>> keyed;  // voxel key, region
+  std::array<std::uint8_t, 256> rank{};                      // restrictiveness per region
   std::vector<Voxel> voxels;
   std::shared_ptr<octomap::OcTree> tree;
   std::shared_ptr<fcl::OcTree<double>> fcl_tree;
@@ -87,6 +90,10 @@ HumanMap::~HumanMap() = default;
 
 std::span<const Voxel> HumanMap::voxels() const noexcept {
   return impl_->voxels;
+}
+
+void HumanMap::set_region_rank(const std::array<std::uint8_t, 256>& rank) noexcept {
+  impl_->rank = rank;
 }
 
 MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_WS,
@@ -165,7 +172,8 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
     }
   }
   // Voxel grid (equivalent of PCL's VoxelGrid, one point per voxel): sort keys, keep unique;
-  // a voxel holding points of several regions keeps the smallest region id.
+  // a voxel holding points of several regions keeps the most restrictive (smallest rank; an
+  // unknown point, region 0, ranks first unless a rank says otherwise).
   std::sort(m.keyed.begin(), m.keyed.end());
   m.voxels.clear();
   m.tree->clear();
@@ -173,8 +181,9 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
   for (std::size_t i = 0; i < m.keyed.size(); ++i) {
     if (i > 0 && m.keyed[i].first == m.keyed[i - 1].first) {
       std::uint8_t& r = m.voxels.back().region;
-      if (m.keyed[i].second != 0 && (r == 0 || m.keyed[i].second < r))
-        r = m.keyed[i].second;
+      const std::uint8_t c = m.keyed[i].second;
+      if (m.rank[c] < m.rank[r] || (m.rank[c] == m.rank[r] && c < r))
+        r = c;
       continue;
     }
     const std::int64_t k = m.keyed[i].first;

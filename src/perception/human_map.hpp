@@ -16,6 +16,7 @@
 /// FCL, OctoMap headers stay in the .cpp. Buffers are sized at construction.
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -115,6 +116,11 @@ class HumanMap {
                  std::span<const CapsuleB> robot, const ZoneB* excluded = nullptr);
 
   [[nodiscard]] std::span<const Voxel> voxels() const noexcept;
+
+  /// How restrictive each body region is: a voxel holding points of several regions takes the
+  /// one of smallest rank (ties: the smaller id). Default: the id itself, so 0 (unknown, the most
+  /// restrictive) wins. The monitor ranks the cell's regions by their permitted contact speed.
+  void set_region_rank(const std::array<std::uint8_t, 256>& rank) noexcept;
 
   /// Channel B: exact capsule-to-voxel distance, written in the project.
   [[nodiscard]] MapDistance distance_direct(std::span<const CapsuleB> robot) const noexcept;
