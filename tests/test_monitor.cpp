@@ -139,6 +139,34 @@ TEST(Monitor, RegionsRankByTheirPermittedContactSpeed) {
   EXPECT_GT(model.region_rank[12], 0);
 }
 
+// Issue 13 item 6: at D = 0 the approach direction is undefined; the law fell back to the x
+// axis, so only the x component of the point's speed counted. Now its whole speed |J_P qd|
+// (computed here with the model's own Jacobian, the motion chosen mostly along y).
+TEST(Monitor, InContactThePointsWholeSpeedCounts) {
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  cg::MonitorData data(model);
+  (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);  // B(q) factored, the arm placed
+  const cg::RobotModel& robot = model.cell.robot;
+  const std::size_t n = robot.dof();
+  data.qd.fill(0.0);
+  data.qd[0] = 1.0;
+  const Eigen::Vector3d p_B = data.robot.X_BT.translation();
+  cg::DynamicsData dyn;
+  cg::point_jacobian(robot, data.robot, n, p_B, dyn.J);
+  const Eigen::Vector3d v = dyn.J.block<3, 1>(0, 0) * 1.0;
+  ASSERT_GT(v.norm(), 3.0 * std::abs(v.x()));  // x alone would miss most of it
+  cg::MapDistance pair;
+  pair.valid = true;
+  pair.empty = false;
+  pair.distance_m = 0.0;
+  pair.p_robot_B = pair.p_human_B = p_B;
+  pair.link = static_cast<std::uint16_t>(n);
+  pair.region = 10;
+  const cg::PairJudgement j = cg::monitor_judge_pair(model, data, pair, 0.0, true, 0.5, 0.0, 2.0);
+  EXPECT_NEAR(j.v_measured, v.norm(), 1e-12);
+  EXPECT_EQ(j.v.alpha, 0.0);  // pure SSM: contact is a stop
+}
+
 // The law's own time is an input: with a reader of the clock the cycle's work is added to T_r
 // (a later reading means a longer S_p), without one (simulated time) nothing is.
 TEST(Monitor, OwnWorkEntersTheReactionTime) {

@@ -421,16 +421,39 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   point_jacobian(cell.robot, data.robot, pair.link, pair.p_robot_B, data.dyn.J);
   const Eigen::Vector3d gap = pair.p_human_B - pair.p_robot_B;
   const double gap_norm = gap.norm();
-  const Eigen::Vector3d u =
-      gap_norm > 1e-9 ? Eigen::Vector3d(gap / gap_norm) : Eigen::Vector3d::UnitX();
+  const bool touching = gap_norm <= 1e-9;
+  Eigen::Vector3d u = touching ? Eigen::Vector3d::UnitX() : Eigen::Vector3d(gap / gap_norm);
   double v_bound = 0.0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double along = u.dot(data.dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(k)));
-    j.v_measured += along * data.qd[k];
-    v_bound += std::abs(along) * cell.robot.joints[k].velocity_max;
+  if (touching) {
+    // In contact there is no approach direction: the point's whole speed counts (issue 13 item
+    // 6; only its x component did), bounded by sum |J_P,k| qd_max,k; the reflected mass along
+    // its motion (at rest: the largest of the three axes').
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto col = data.dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(k));
+      v += col * data.qd[k];
+      v_bound += col.norm() * cell.robot.joints[k].velocity_max;
+    }
+    j.v_measured = v.norm();
+    if (j.v_measured > 1e-9) {
+      u = v / j.v_measured;
+    } else {
+      double heaviest = -1.0;
+      for (int axis = 0; axis < 3; ++axis) {
+        const double m = reflected_mass(data.B_llt, data.dyn.J, Eigen::Vector3d::Unit(axis));
+        if (m > heaviest) {
+          heaviest = m;
+          u = Eigen::Vector3d::Unit(axis);
+        }
+      }
+    }
+  } else {
+    for (std::size_t k = 0; k < n; ++k) {
+      const double along = u.dot(data.dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(k)));
+      j.v_measured += along * data.qd[k];
+      v_bound += std::abs(along) * cell.robot.joints[k].velocity_max;
+    }
   }
-  if (gap_norm <= 1e-9)
-    j.v_measured = std::abs(j.v_measured);  // in contact: any direction
   const double v_nominal = nominal_speed(j.v_measured, data.obeyed_scale, measured, v_bound);
   // PFL terms: the body region from the cloud's labels or the cell's rule for unlabelled
   // points (applied to the map); unknown (0, or a label the cell does not define): the most
