@@ -291,6 +291,26 @@ TEST(CellConfig, EachBadFieldIsNamed) {
   }
 }
 
+// A robot whose joints cannot follow the monitor's rising scale (2 /s): a_j / qd_max,j = 3 / 2
+// = 1.5 /s for j1 is refused by the cell that uses it, naming the joint.
+TEST(CellConfig, JointsThatCannotFollowTheScaleAreRefused) {
+  std::string robot = kRobot;
+  const std::string from = "velocity_max_rad_per_s: 2, acceleration_max_rad_per_s2: 5";
+  robot.replace(robot.find(from), from.size(),
+                "velocity_max_rad_per_s: 2, acceleration_max_rad_per_s2: 3");
+  cg::test::write_temp("cell_slow_ramp/robot.yaml", robot);
+  const auto file = cg::test::write_temp("cell_slow_ramp/cell.yaml", kCell);
+  std::string msg;
+  try {
+    (void)cg::load_cell(file);
+  } catch (const cg::ConfigError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("robot.model: 'robot.yaml': joint j1: acceleration_max / velocity_max = 1.5"),
+            std::string::npos)
+      << msg;
+}
+
 TEST(CellConfig, UnlabelledRegionBands) {
   cg::test::write_temp("cell_bands/robot.yaml", kRobot);
   const std::string from = "unlabelled_region: most_restrictive";

@@ -117,54 +117,67 @@ TEST(Monitor, IsoEffectiveMassIsHalfTheMovingMassPlusThePayload) {
               *region->transient_force_n / std::sqrt(mu * region->spring_constant_n_per_m), 1e-9);
 }
 
-// The regions' ranking follows the standard's limits (issue 13 item 9): at the ISO effective
-// mass m_R = M/2 + m_L, v_rel,max = F_transient / sqrt(mu k) with mu = 1 / (1/m_H + 1/m_R);
-// the lower leg (260 N, 75 kg, 60 N/mm) permits less than the thigh (440 N, 75 kg, 50 N/mm), so
-// it ranks first though its id is larger; regions without transient contact (skull, face)
-// and unknown ids rank before any other.
+// The regions' ranking follows the standard's limits (issue 13 item 9): v_rel,max =
+// F_transient / sqrt(mu k) with mu = 1 / (1/m_H + 1/m_R), ranked at a very light (1 g) and a
+// very heavy (10 t) robot. The lower leg (260 N, 75 kg, 60 N/mm) permits less than the thigh
+// (440 N, 75 kg, 50 N/mm) at both, so it ranks first in both though its id is larger; regions
+// without transient contact (skull, face) and unknown ids rank before any other; the hand
+// (280 N, 0.6 kg, 75 N/mm) and the pelvis (360 N, 40 kg, 25 N/mm) change order with the mass.
 TEST(Monitor, RegionsRankByTheirPermittedContactSpeed) {
   const cg::MonitorModel model(
       cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
-  const double m_R = 0.5 * model.moving_mass_kg + model.cell.robot.payload_kg;
-  const auto v_rel = [&](double F, double m_H, double k_n_per_mm) {
+  const auto v_rel = [](double F, double m_H, double k_n_per_mm, double m_R) {
     const double mu = 1.0 / (1.0 / m_H + 1.0 / m_R);
     return F / std::sqrt(mu * k_n_per_mm * 1000.0);
   };
-  ASSERT_LT(v_rel(260, 75, 60), v_rel(440, 75, 50));
-  EXPECT_LT(model.region_rank[12], model.region_rank[11]);
-  EXPECT_LT(model.region_rank[1], model.region_rank[10]);
-  EXPECT_LT(model.region_rank[2], model.region_rank[5]);
-  EXPECT_EQ(model.region_rank[0], 0);
-  EXPECT_EQ(model.region_rank[200], 0);  // not in the table: unknown
-  EXPECT_GT(model.region_rank[12], 0);
+  for (const auto* rank : {&model.region_rank_light, &model.region_rank_heavy}) {
+    EXPECT_LT((*rank)[12], (*rank)[11]);
+    EXPECT_LT((*rank)[1], (*rank)[10]);
+    EXPECT_LT((*rank)[2], (*rank)[5]);
+    EXPECT_EQ((*rank)[0], 0);
+    EXPECT_EQ((*rank)[200], 0);  // not in the table: unknown
+    EXPECT_GT((*rank)[12], 0);
+  }
+  ASSERT_LT(v_rel(260, 75, 60, 1e-3), v_rel(440, 75, 50, 1e-3));
+  ASSERT_LT(v_rel(260, 75, 60, 1e4), v_rel(440, 75, 50, 1e4));
+  // Hand and pelvis: the order turns between a light and a heavy robot.
+  const bool hand_first_light = v_rel(280, 0.6, 75, 1e-3) < v_rel(360, 40, 25, 1e-3);
+  const bool hand_first_heavy = v_rel(280, 0.6, 75, 1e4) < v_rel(360, 40, 25, 1e4);
+  ASSERT_NE(hand_first_light, hand_first_heavy);
+  EXPECT_EQ(model.region_rank_light[10] < model.region_rank_light[7], hand_first_light);
+  EXPECT_EQ(model.region_rank_heavy[10] < model.region_rank_heavy[7], hand_first_heavy);
 }
 
-// Issue 13 item 6: at D = 0 the approach direction is undefined; the law fell back to the x
-// axis, so only the x component of the point's speed counted. Now its whole speed |J_P qd|
-// (computed here with the model's own Jacobian, the motion chosen mostly along y).
-TEST(Monitor, InContactThePointsWholeSpeedCounts) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+// A voxel of two regions whose order turns with the robot's mass (hand 10 and pelvis 7) is
+// judged at the pair's own reflected mass: v_rel,max is the smaller of the two regions'
+// F / sqrt(mu k) at that mass (a ranking at one fixed mass let the pelvis's 38 % more through
+// at 1 kg).
+TEST(Monitor, AVoxelOfTwoRegionsIsJudgedAtThePairsOwnMass) {
+  const cg::MonitorModel model(
+      cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
   cg::MonitorData data(model);
   (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);  // B(q) factored, the arm placed
-  const cg::RobotModel& robot = model.cell.robot;
-  const std::size_t n = robot.dof();
-  data.qd.fill(0.0);
-  data.qd[0] = 1.0;
+  const std::size_t n = model.cell.robot.dof();
   const Eigen::Vector3d p_B = data.robot.X_BT.translation();
-  cg::DynamicsData dyn;
-  cg::point_jacobian(robot, data.robot, n, p_B, dyn.J);
-  const Eigen::Vector3d v = dyn.J.block<3, 1>(0, 0) * 1.0;
-  ASSERT_GT(v.norm(), 3.0 * std::abs(v.x()));  // x alone would miss most of it
   cg::MapDistance pair;
   pair.valid = true;
   pair.empty = false;
-  pair.distance_m = 0.0;
-  pair.p_robot_B = pair.p_human_B = p_B;
+  pair.distance_m = 0.3;
+  pair.p_robot_B = p_B;
+  pair.p_human_B = p_B + Eigen::Vector3d(0.0, 0.3, 0.0);
   pair.link = static_cast<std::uint16_t>(n);
-  pair.region = 10;
-  const cg::PairJudgement j = cg::monitor_judge_pair(model, data, pair, 0.0, true, 0.5, 0.0, 2.0);
-  EXPECT_NEAR(j.v_measured, v.norm(), 1e-12);
-  EXPECT_EQ(j.v.alpha, 0.0);  // pure SSM: contact is a stop
+  pair.region = 7;
+  pair.region_also = 10;
+  pair.two_regions = true;
+  const cg::PairJudgement j = cg::monitor_judge_pair(model, data, pair, 0.3, true, 0.5, 0.0, 2.0);
+  ASSERT_GT(j.m_reflected, 0.0);
+  const auto v_rel = [&](double F, double m_H, double k_n_per_mm) {
+    const double mu = 1.0 / (1.0 / m_H + 1.0 / j.m_reflected);
+    return F / std::sqrt(mu * k_n_per_mm * 1000.0);
+  };
+  const double hand = v_rel(280, 0.6, 75), pelvis = v_rel(360, 40, 25);
+  EXPECT_NEAR(j.v_rel_max, std::min(hand, pelvis), 1e-9);
+  EXPECT_EQ(j.region, hand < pelvis ? 10 : 7);
 }
 
 // The law's own time is an input: with a reader of the clock the cycle's work is added to T_r

@@ -407,12 +407,17 @@ TEST_F(Distance, EachBodyRegionGetsItsOwnPair) {
 // Issue 13 item 9: a voxel holding points of several regions takes the most restrictive, not
 // the smallest id (thigh 11 over lower leg 12 gave 440 N where 260 N is the limit), and an
 // unknown point (0) is the most restrictive of all (a labelled point used to override it).
+// Two rankings (a light and a heavy robot): a region first in both wins; where they disagree
+// (the stricter one depends on the robot's mass) the voxel keeps both; a third such: unknown.
 TEST_F(Distance, AVoxelOfSeveralRegionsTakesTheMostRestrictive) {
   cg::HumanMap map(params(kRes));
   const Vector3d p = centre(Vector3d(0.51, 0.01, 0.25));
   const Vector3d q = centre(Vector3d(0.71, 0.01, 0.25));
-  build(map, {p, p, q, q}, Eigen::Isometry3d::Identity(), {10, 0, 11, 12});
-  ASSERT_EQ(map.voxels().size(), 2u);
+  const Vector3d o = centre(Vector3d(0.91, 0.01, 0.25));
+  const std::vector<Vector3d> pts{p, p, q, q, o, o};
+  const std::vector<std::uint8_t> labels{10, 0, 11, 12, 5, 7};
+  build(map, pts, Eigen::Isometry3d::Identity(), labels);
+  ASSERT_EQ(map.voxels().size(), 3u);
   const auto region_at = [&](const Vector3d& c) {
     for (const cg::Voxel& v : map.voxels()) {
       if ((v.c_B - c).norm() < 1e-9)
@@ -422,14 +427,36 @@ TEST_F(Distance, AVoxelOfSeveralRegionsTakesTheMostRestrictive) {
   };
   EXPECT_EQ(region_at(p), 0);   // unknown over the hand
   EXPECT_EQ(region_at(q), 11);  // without a ranking, the smaller id
-  std::array<std::uint8_t, 256> rank{};
-  for (std::size_t r = 0; r < rank.size(); ++r)
-    rank[r] = static_cast<std::uint8_t>(r);
-  rank[12] = 1;  // the lower leg before the thigh
-  map.set_region_rank(rank);
-  build(map, {p, p, q, q}, Eigen::Isometry3d::Identity(), {10, 0, 11, 12});
+  std::array<std::uint8_t, 256> light{}, heavy{};
+  for (std::size_t r = 0; r < light.size(); ++r)
+    light[r] = heavy[r] = static_cast<std::uint8_t>(r);
+  light[12] = heavy[12] = 1;  // the lower leg before the thigh at every mass
+  light[5] = 1;               // chest before pelvis when light, after it when heavy
+  heavy[7] = 1;
+  map.set_region_ranks(light, heavy);
+  build(map, pts, Eigen::Isometry3d::Identity(), labels);
   EXPECT_EQ(region_at(q), 12);
   EXPECT_EQ(region_at(p), 0);
+  // The order turns with the mass: the voxel keeps both, for the law to judge at the pair's.
+  for (const cg::Voxel& v : map.voxels()) {
+    if ((v.c_B - o).norm() < 1e-9) {
+      EXPECT_TRUE(v.two_regions);
+      EXPECT_EQ(std::min(v.region, v.region_also), 5);
+      EXPECT_EQ(std::max(v.region, v.region_also), 7);
+    }
+  }
+  // A third region that no ranking orders against both: unknown.
+  light[6] = 0;
+  heavy[6] = 9;
+  light[7] = 9;
+  heavy[7] = 0;
+  light[5] = 5;
+  heavy[5] = 5;
+  map.set_region_ranks(light, heavy);
+  build(map, {o, o, o}, Eigen::Isometry3d::Identity(), {5, 6, 7});
+  ASSERT_EQ(map.voxels().size(), 1u);
+  EXPECT_EQ(map.voxels()[0].region, 0);
+  EXPECT_FALSE(map.voxels()[0].two_regions);
 }
 
 // The per-region search prunes by each slot's centre bound; against brute force (every voxel's

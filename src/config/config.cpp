@@ -476,6 +476,18 @@ CellConfig load_cell(const std::filesystem::path& file) {
     robot.fail("model", "no such file: " + cell.robot_file.string());
   }
   cell.robot = load_robot_model(cell.robot_file);
+  // The monitor's published scale rises at most 2 per second, and its nominal speed divides
+  // the measured one by the scales published within T_r: a robot whose joints cannot follow
+  // that rise (a_j / qd_max,j < 2 /s) lags more than T_r and would read as slower than it is.
+  constexpr double kScaleRisePerS = 2.0;  // monitor/monitor.hpp
+  for (const JointModel& j : cell.robot.joints) {
+    if (j.acceleration_max < kScaleRisePerS * j.velocity_max) {
+      robot.fail("model", "joint " + j.name + ": acceleration_max / velocity_max = " +
+                              std::to_string(j.acceleration_max / j.velocity_max) +
+                              " /s, below the monitor's scale rise of 2 /s (the robot could not "
+                              "follow a rising scale within T_r)");
+    }
+  }
   cell.X_WB = read_pose(robot.map("base_pose"));
   robot.finish();
   // Gravity points down the cell's z axis; express it in the robot base frame.

@@ -209,22 +209,26 @@ MonitorModel::MonitorModel(CellConfig cell_config) : cell(std::move(cell_config)
   region_index.fill(-1);
   for (std::size_t k = 0; k < cell.safety.body_regions.size(); ++k)
     region_index[cell.safety.body_regions[k].id] = static_cast<std::int16_t>(k);
-  {
-    // Rank 0: unknown and undefined ids (the most restrictive); then by v_rel,max (0 for no
-    // transient contact), slowest first.
+  // Rank 0: unknown and undefined ids (the most restrictive); then by v_rel,max (0 for no
+  // transient contact), slowest first, at a very light and a very heavy robot.
+  const auto rank_at = [&](double m_R, std::array<std::uint8_t, 256>& rank) {
     std::vector<std::pair<double, std::uint8_t>> by_speed;
-    const double m_R = iso_effective_mass(moving_mass_kg, cell.robot.payload_kg);
     for (const BodyRegion& r : cell.safety.body_regions) {
       if (r.id != 0)
         by_speed.emplace_back(permitted_contact_speed(r, m_R, cell.safety.tool_contact_area_m2),
                               r.id);
     }
     std::sort(by_speed.begin(), by_speed.end());
-    region_rank.fill(0);
-    for (std::size_t k = 0; k < by_speed.size(); ++k)
-      region_rank[by_speed[k].second] =
-          static_cast<std::uint8_t>(std::min<std::size_t>(k + 1, 255));
-  }
+    rank.fill(0);
+    for (std::size_t k = 0; k < by_speed.size(); ++k) {
+      // Equal speeds share a rank.
+      const bool tie = k > 0 && by_speed[k].first == by_speed[k - 1].first;
+      rank[by_speed[k].second] = tie ? rank[by_speed[k - 1].second]
+                                     : static_cast<std::uint8_t>(std::min<std::size_t>(k + 1, 255));
+    }
+  };
+  rank_at(1e-3, region_rank_light);
+  rank_at(1e4, region_rank_heavy);
   if (cell.hand_guiding.configured) {
     guiding = make_hand_guiding(cell.hand_guiding.params);
     enable_timeout_ns = seconds_to_ns(cell.hand_guiding.enable_timeout_s);
@@ -239,7 +243,7 @@ MonitorData::MonitorData(const MonitorModel& model)
                                model.cell.safety.ssm.tracking.max_gap_s},
               kMaxTrackedVoxels),
       modes(model.modes) {
-  map.set_region_rank(model.region_rank);
+  map.set_region_ranks(model.region_rank_light, model.region_rank_heavy);
   const std::size_t count = model.capsule_count;
   capsules.reserve(count);
   cloud_capsules.reserve(count);
@@ -458,18 +462,28 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   // PFL terms: the body region from the cloud's labels or the cell's rule for unlabelled
   // points (applied to the map); unknown (0, or a label the cell does not define): the most
   // restrictive, no transient contact allowed.
-  j.region = pair.region;
-  const std::int16_t k_region = model.region_index[j.region];
-  const BodyRegion* region =
-      k_region >= 0 ? &cell.safety.body_regions[static_cast<std::size_t>(k_region)] : nullptr;
   // data.dyn.J is still this pair's Jacobian; B(q) was factored once for the cycle.
   j.m_reflected = reflected_mass(data.B_llt, data.dyn.J, u);
   j.m_iso = iso_effective_mass(model.moving_mass_kg, cell.robot.payload_kg);
   const double m_R =
       cell.safety.pfl_robot_mass == PflRobotMass::kReflected ? j.m_reflected : j.m_iso;
-  j.v_rel_max = region != nullptr
-                    ? permitted_contact_speed(*region, m_R, cell.safety.tool_contact_area_m2)
-                    : 0.0;
+  const auto v_rel_of = [&](std::uint8_t id) {
+    const std::int16_t k_region = model.region_index[id];
+    return k_region >= 0 ? permitted_contact_speed(
+                               cell.safety.body_regions[static_cast<std::size_t>(k_region)], m_R,
+                               cell.safety.tool_contact_area_m2)
+                         : 0.0;
+  };
+  j.region = pair.region;
+  j.v_rel_max = v_rel_of(pair.region);
+  // A voxel of two regions whose order turns with the robot's mass: the stricter at this one.
+  if (pair.two_regions) {
+    const double also = v_rel_of(pair.region_also);
+    if (also < j.v_rel_max) {
+      j.v_rel_max = also;
+      j.region = pair.region_also;
+    }
+  }
   SsmInputs& in = j.in;
   in.distance_m = D_pair;
   in.v_R_nominal_m_per_s = v_nominal;
@@ -502,6 +516,10 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
 }
 
 namespace {
+
+/// Latency added to the pruning's S_p for the time one capsule's pass over the voxels may take
+/// (the pairs it judges in full read the clock up to that much later) [s].
+constexpr double kPruningLatencyMarginS = 0.01;
 
 /// The smallest scale the robot may still be obeying at now: every scale published within the
 /// last `window_s` and the one in force at its start (the last one published before it). 0 when
@@ -730,9 +748,15 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
       const double v_point_max =
           use_measured ? std::max(v_a.norm(), v_b.norm()) / scale : std::max(bound_a, bound_b);
       const double v_change = use_measured ? (v_b - v_a).norm() / scale : bound_change;
-      SsmInputs in = limiting.in;    // v_H, the tool and the latency as the pairs have them
-      in.v_allowed_m_per_s = 0.0;    // plain SSM: the larger S_p, so the pruning stays safe
-      in.monitor_latency_s += 0.01;  // the pairs judged later read the clock later
+      SsmInputs in = limiting.in;  // v_H, the tool and the latency as the pairs have them
+      in.v_allowed_m_per_s = 0.0;  // plain SSM: the larger S_p, so the pruning stays safe
+      // The latency read now (not the limiting pair's, read earlier), plus 10 ms for this
+      // capsule's own pass: its pairs judged in full read the clock later still.
+      const std::int64_t work_now_ns =
+          clock.read_ns != nullptr ? std::max<std::int64_t>(0, clock.read_ns() - clock.now_ns) : 0;
+      in.monitor_latency_s =
+          std::max(in.monitor_latency_s, map_age_s + static_cast<double>(work_now_ns) * 1e-9) +
+          kPruningLatencyMarginS;
       const SeparationTerms at_reach = protective_separation(
           cell.safety.ssm, alpha_star * v_largest, in, alpha_star * v_tool_nominal);
       const double reach = at_reach.S_p();
@@ -778,6 +802,8 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
         pair.distance_m = std::max(0.0, sb.distance - c.radius_m);
         pair.link = c.link;
         pair.region = vx.region;
+        pair.region_also = vx.region_also;
+        pair.two_regions = vx.two_regions;
         pair.p_human_B = sb.on_box;
         const Eigen::Vector3d dir = sb.on_box - sb.on_segment;
         const double dn = dir.norm();

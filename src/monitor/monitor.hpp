@@ -76,10 +76,12 @@ struct MonitorModel {
   std::size_t region_slots = 1;
   /// Index into cell.safety.body_regions of each region id, -1 undefined.
   std::array<std::int16_t, 256> region_index{};
-  /// How restrictive each region id is (0 first): unknown ids and regions without transient
-  /// contact rank first, the others by their permitted contact speed at the ISO effective mass
-  /// (m_R = M/2 + m_L), slowest first. A voxel with points of several regions takes the first.
-  std::array<std::uint8_t, 256> region_rank{};
+  /// How restrictive each region id is (0 first), twice: by the permitted contact speed at a
+  /// very light robot (1 g) and at a very heavy one (10 t), slowest first; unknown ids and
+  /// regions without transient contact rank first. The ratio of two regions' speeds is
+  /// monotonic in the robot's mass, so a region first in both is the stricter at every mass; a
+  /// voxel of two regions whose order turns becomes unknown (HumanMap::set_region_ranks).
+  std::array<std::uint8_t, 256> region_rank_light{}, region_rank_heavy{};
   /// M of ISO/TS 15066 A.3's m_R = M/2 + m_L: the total mass of the robot's moving links [kg].
   double moving_mass_kg = 0.0;
   HandGuidingModel guiding;

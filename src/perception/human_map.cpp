@@ -35,11 +35,58 @@ void set_witness(MapDistance& d, const CapsuleB& c, const Voxel& v,
                  const SegmentBoxDistance& sb) noexcept {
   d.link = c.link;
   d.region = v.region;
+  d.region_also = v.region_also;
+  d.two_regions = v.two_regions;
   d.p_human_B = sb.on_box;
   const Eigen::Vector3d dir = sb.on_box - sb.on_segment;
   const double n = dir.norm();
   d.p_robot_B = n > 0 ? Eigen::Vector3d(sb.on_segment + dir / n * std::min(c.radius_m, n))
                       : Eigen::Vector3d(sb.on_segment);
+}
+
+/// a is at least as strict as b at every robot mass (first or equal in both rankings).
+template <class Ranks>
+bool at_least_as_strict(const Ranks& m, std::uint8_t a, std::uint8_t b) noexcept {
+  return m.rank_light[a] <= m.rank_light[b] && m.rank_heavy[a] <= m.rank_heavy[b];
+}
+
+/// A point of region c joins voxel v (HumanMap::set_region_ranks).
+template <class Ranks>
+void merge_region(const Ranks& m, Voxel& v, std::uint8_t c) noexcept {
+  // r takes c if c is as strict; true: c is settled by r.
+  const auto absorbs = [&](std::uint8_t& r) {
+    if (c == r)
+      return true;
+    const bool c_first = at_least_as_strict(m, c, r), r_first = at_least_as_strict(m, r, c);
+    if (c_first && r_first) {
+      r = std::min(r, c);
+      return true;
+    }
+    if (c_first) {
+      r = c;
+      return true;
+    }
+    return r_first;
+  };
+  if (absorbs(v.region)) {
+    if (v.two_regions && at_least_as_strict(m, v.region, v.region_also))
+      v.two_regions = false;  // the primary now covers the second
+    return;
+  }
+  if (!v.two_regions) {
+    v.region_also = c;
+    v.two_regions = true;
+    return;
+  }
+  if (absorbs(v.region_also)) {
+    if (at_least_as_strict(m, v.region_also, v.region)) {
+      v.region = v.region_also;
+      v.two_regions = false;
+    }
+    return;
+  }
+  v.region = 0;  // a third region no ranking orders: unknown, the most restrictive
+  v.two_regions = false;
 }
 
 }  // namespace
@@ -56,8 +103,8 @@ struct HumanMap::Impl {
     keyed.reserve(std::min<std::size_t>(p.max_points * static_cast<std::size_t>(1.0 + shadow),
                                         std::size_t{8} << 20));
     voxels.reserve(keyed.capacity());
-    for (std::size_t r = 0; r < rank.size(); ++r)
-      rank[r] = static_cast<std::uint8_t>(r);
+    for (std::size_t r = 0; r < rank_light.size(); ++r)
+      rank_light[r] = rank_heavy[r] = static_cast<std::uint8_t>(r);
     for (std::size_t i = 0; i < kMaxCapsules; ++i) {
       capsule_shapes[i] = std::make_shared<fcl::Capsule<double>>(0.1, 0.1);
       capsule_objects[i] = std::make_unique<fcl::CollisionObject<double>>(capsule_shapes[i]);
@@ -67,7 +114,7 @@ struct HumanMap::Impl {
   static constexpr std::size_t kMaxCapsules = 64;
   PerceptionParams params;
   std::vector<std::pair<std::int64_t, std::uint8_t>> keyed;  // voxel key, region
-  std::array<std::uint8_t, 256> rank{};                      // restrictiveness per region
+  std::array<std::uint8_t, 256> rank_light{}, rank_heavy{};  // restrictiveness per region
   std::vector<Voxel> voxels;
   std::shared_ptr<octomap::OcTree> tree;
   std::shared_ptr<fcl::OcTree<double>> fcl_tree;
@@ -92,8 +139,10 @@ std::span<const Voxel> HumanMap::voxels() const noexcept {
   return impl_->voxels;
 }
 
-void HumanMap::set_region_rank(const std::array<std::uint8_t, 256>& rank) noexcept {
-  impl_->rank = rank;
+void HumanMap::set_region_ranks(const std::array<std::uint8_t, 256>& light,
+                                const std::array<std::uint8_t, 256>& heavy) noexcept {
+  impl_->rank_light = light;
+  impl_->rank_heavy = heavy;
 }
 
 MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_WS,
@@ -180,10 +229,7 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
   const std::int64_t mask = (std::int64_t{1} << kKeyBits) - 1;
   for (std::size_t i = 0; i < m.keyed.size(); ++i) {
     if (i > 0 && m.keyed[i].first == m.keyed[i - 1].first) {
-      std::uint8_t& r = m.voxels.back().region;
-      const std::uint8_t c = m.keyed[i].second;
-      if (m.rank[c] < m.rank[r] || (m.rank[c] == m.rank[r] && c < r))
-        r = c;
+      merge_region(m, m.voxels.back(), m.keyed[i].second);
       continue;
     }
     const std::int64_t k = m.keyed[i].first;

@@ -64,6 +64,10 @@ struct SceneW {
 struct Voxel {
   Eigen::Vector3d c_B = Eigen::Vector3d::Zero();
   std::uint8_t region = 0;
+  /// A second region of its points, when neither is the stricter at every robot mass (the
+  /// law takes the stricter at the pair's own mass).
+  std::uint8_t region_also = 0;
+  bool two_regions = false;
 };
 
 struct MapStats {
@@ -95,6 +99,8 @@ struct MapDistance {
   Eigen::Vector3d p_human_B = Eigen::Vector3d::Zero();  ///< in the voxel
   std::uint16_t link = 0;
   std::uint8_t region = 0;
+  std::uint8_t region_also = 0;  ///< Voxel::region_also, when two_regions
+  bool two_regions = false;
 };
 
 /// Index of the nearest valid pair in one capsule's row of distance_direct_by_region (0 when
@@ -117,10 +123,16 @@ class HumanMap {
 
   [[nodiscard]] std::span<const Voxel> voxels() const noexcept;
 
-  /// How restrictive each body region is: a voxel holding points of several regions takes the
-  /// one of smallest rank (ties: the smaller id). Default: the id itself, so 0 (unknown, the most
-  /// restrictive) wins. The monitor ranks the cell's regions by their permitted contact speed.
-  void set_region_rank(const std::array<std::uint8_t, 256>& rank) noexcept;
+  /// How restrictive each body region is, by two rankings (the monitor's: by permitted contact
+  /// speed at a very light and a very heavy robot, between which the order of two regions
+  /// cannot turn, since their ratio is monotonic in the robot's mass). A voxel holding points of
+  /// regions a and b takes the one that ranks first in both (ties: first in one, equal in the
+  /// other); when they disagree, neither is the stricter at every mass: the voxel keeps both
+  /// (Voxel::region_also) for the law to judge at the pair's own mass, and a third such region
+  /// makes it unknown (0, the most restrictive). Default: both the id itself, so 0 wins, then
+  /// the smaller id.
+  void set_region_ranks(const std::array<std::uint8_t, 256>& light,
+                        const std::array<std::uint8_t, 256>& heavy) noexcept;
 
   /// Channel B: exact capsule-to-voxel distance, written in the project.
   [[nodiscard]] MapDistance distance_direct(std::span<const CapsuleB> robot) const noexcept;

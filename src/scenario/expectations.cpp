@@ -225,9 +225,9 @@ void evaluate_expectations(const Scenario& sc, RunResult& r) {
         const double allowance = sc.cell.safety.ssm.human_uncertainty_m;
         double worst = -kInf, worst_t = kNaN;
         for (const RunSample& s : r.timeline) {
-          if (!std::isfinite(s.physical_separation_m))
+          if (!std::isfinite(s.physical_margin_m))
             continue;
-          const double short_m = s.physical_separation_m - allowance - s.true_separation_m;
+          const double short_m = -s.physical_margin_m - allowance;
           if (short_m > worst) {
             worst = short_m;
             worst_t = s.t_s;
@@ -237,7 +237,7 @@ void evaluate_expectations(const Scenario& sc, RunResult& r) {
         x.passed = x.measured <= 0.0;
         x.detail =
             "largest shortfall [m] of the true separation below S_p of the simulated "
-            "robot's true stop less Z_d, while it moves (at t = " +
+            "robot's true stop less Z_d, at any robot-human pair, while it moves (at t = " +
             std::to_string(worst_t) + " s)";
         break;
       }

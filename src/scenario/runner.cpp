@@ -123,7 +123,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     s.t_s = t;
     s.true_separation_m = world.true_separation_m;
     s.robot_speed_m_per_s = world.robot_speed_m_per_s;
-    s.physical_separation_m = world.physical_separation_m;
+    s.physical_margin_m = world.physical_margin_m;
     s.tool_W = world.tool_W;
     s.command_zero = command_zero;
     // The scaling the robot obeys: the last one received while fresh, else 0 (its own

@@ -62,12 +62,13 @@ struct RunSample {
   std::string mode;
   /// Fastest robot capsule end point over the step (the plant's, ground truth) [m/s].
   double robot_speed_m_per_s = 0.0;
-  /// ISO/TS 15066 5.5.4 for the simulated robot's true stop at its nearest pair (physics, not
-  /// the monitor's model): v_H (a frame + the camera's latency + the controller's delay + the
-  /// braking time) + v_R (a frame + latency + delay) + the braking distance + C + Z_r, with v_H
-  /// by ISO 13855 and v_R the true speed of the nearest robot point towards the nearest human
-  /// point [m]. NaN while the robot is at rest or hand guided.
-  double physical_separation_m = 0.0;
+  /// ISO/TS 15066 5.5.4 for the simulated robot's true stop (physics, not the monitor's
+  /// model), at every robot-human capsule pair: the smallest D - S_p over the pairs, with S_p =
+  /// v_H (a frame + the camera's latency + the controller's delay + the braking time) + v_R (a
+  /// frame + latency + delay) + v_R times half the braking time + C + Z_r, v_H by ISO 13855 (or
+  /// the person's true approach speed when the cell measures it), v_R the robot point's true
+  /// approach speed [m]. NaN while the robot is at rest or hand guided.
+  double physical_margin_m = 0.0;
   std::array<double, 3> tool_W{};  ///< tool centre point in the cell frame [m]
   bool command_zero = true;        ///< hand guiding: the last velocity command received was zero
 };

@@ -98,8 +98,8 @@ enum class ExpectationKind : std::uint8_t {
   /// ISO/TS 15066 SSM at standstill: while the true separation stays below the protective
   /// separation at standstill (from the cell's constants), the scale is 0 after two frames.
   kStopsWhenTooClose,
-  /// ISO/TS 15066 5.5.4 for the simulated robot's true stop: while the robot moves, the true
-  /// separation at its nearest pair stays at or above RunSample::physical_separation_m less Z_d.
+  /// ISO/TS 15066 5.5.4 for the simulated robot's true stop: while the robot moves, at every
+  /// robot-human pair D - S_p (RunSample::physical_margin_m) stays at or above -Z_d.
   kSeparationKept,
 };
 

@@ -345,49 +345,57 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
                             (robot[c].b - w.prev_robot[c].b).norm() / dt});
   }
   out.robot_speed_m_per_s = robot_speed;
-  out.physical_separation_m = kNaN;
-  if (!guiding.present && robot_speed > 0.01 && !touchable.empty() &&
-      truth.robot_capsule < w.prev_robot.size()) {
-    // The nearest pair's true approach speed: the robot point's motion over the step.
-    const sim::LabeledCapsule& r_now = robot[truth.robot_capsule];
-    const sim::LabeledCapsule& r_was = w.prev_robot[truth.robot_capsule];
-    const sim::LabeledCapsule& h = touchable[truth.person_capsule];
-    const sim::SegmentPair sp = sim::segment_distance(h.a, h.b, r_now.a, r_now.b);
-    const double len2 = (r_now.b - r_now.a).squaredNorm();
-    const double f =
-        len2 > 0.0 ? std::clamp((sp.on_q - r_now.a).dot(r_now.b - r_now.a) / len2, 0.0, 1.0) : 0.0;
-    const Eigen::Vector3d v =
-        ((r_now.a + f * (r_now.b - r_now.a)) - (r_was.a + f * (r_was.b - r_was.a))) / dt;
-    const Eigen::Vector3d gap = sp.on_p - sp.on_q;
-    const double v_R = gap.norm() > 1e-9 ? std::max(0.0, v.dot(gap.normalized())) : v.norm();
+  out.physical_margin_m = kNaN;
+  if (!guiding.present && robot_speed > 0.01 && w.prev_robot.size() == robot.size() &&
+      w.prev_touchable.size() == touchable.size()) {
+    // Every pair of a robot capsule and a human capsule (the binding one need not be the
+    // nearest): its true approach speeds, its S_p for the robot's true stop, its margin.
     const SsmParams& ssm = cell.safety.ssm;
-    // A cell that measures the human speed assumes the person's own: their nearest point's
-    // true speed towards the robot over the step (at least the cell's floor).
-    double v_H_true = 0.0;
-    if (truth.person_capsule < w.prev_touchable.size() &&
-        w.prev_touchable.size() == touchable.size()) {
-      const sim::LabeledCapsule& h_was = w.prev_touchable[truth.person_capsule];
-      const double hl2 = (h.b - h.a).squaredNorm();
-      const double g = hl2 > 0.0 ? std::clamp((sp.on_p - h.a).dot(h.b - h.a) / hl2, 0.0, 1.0) : 0.0;
-      const Eigen::Vector3d v_h =
-          ((h.a + g * (h.b - h.a)) - (h_was.a + g * (h_was.b - h_was.a))) / dt;
-      v_H_true = gap.norm() > 1e-9 ? std::max(0.0, -v_h.dot(gap.normalized())) : v_h.norm();
-    }
     const double detect_s = w.sensor_dt + sc.sensor_latency_s + sc.robot_command_delay_s;
     const double brake_s = w.plant.braking_time_s();
-    const auto separation = [&](double v_H) {
-      return v_H * (detect_s + brake_s) + v_R * detect_s + 0.5 * v_R * brake_s +
-             ssm.intrusion_distance_m + ssm.robot_uncertainty_m;
+    const auto at = [](const sim::LabeledCapsule& c, double f) {
+      return Eigen::Vector3d(c.a + f * (c.b - c.a));
     };
-    if (ssm.human_speed_source == HumanSpeedSource::kMeasured) {
-      out.physical_separation_m = separation(std::max(ssm.human_speed_floor_m_per_s, v_H_true));
-    } else {
-      const double close = separation(ssm.human_speed_close_m_per_s);
-      out.physical_separation_m =
-          close <= ssm.close_distance_m
-              ? close
-              : std::max(ssm.close_distance_m, separation(ssm.human_speed_m_per_s));
+    const auto param = [](const sim::LabeledCapsule& c, const Eigen::Vector3d& p) {
+      const double l2 = (c.b - c.a).squaredNorm();
+      return l2 > 0.0 ? std::clamp((p - c.a).dot(c.b - c.a) / l2, 0.0, 1.0) : 0.0;
+    };
+    double margin = std::numeric_limits<double>::infinity();
+    for (std::size_t ri = 0; ri < robot.size(); ++ri) {
+      const sim::LabeledCapsule& r_now = robot[ri];
+      for (std::size_t hi = 0; hi < touchable.size(); ++hi) {
+        const sim::LabeledCapsule& h = touchable[hi];
+        const sim::SegmentPair sp = sim::segment_distance(h.a, h.b, r_now.a, r_now.b);
+        const double D = sp.distance - h.radius_m - r_now.radius_m;
+        if (D - margin > 3.0)
+          continue;  // this far, no S_p of a cell robot reaches
+        const double f = param(r_now, sp.on_q), g = param(h, sp.on_p);
+        const Eigen::Vector3d v_r = (at(r_now, f) - at(w.prev_robot[ri], f)) / dt;
+        const Eigen::Vector3d v_h = (at(h, g) - at(w.prev_touchable[hi], g)) / dt;
+        const Eigen::Vector3d gap = sp.on_p - sp.on_q;
+        const bool apart = gap.norm() > 1e-9;
+        const double v_R = apart ? std::max(0.0, v_r.dot(gap.normalized())) : v_r.norm();
+        // A cell that measures the human speed assumes the person's own: that point's true
+        // speed towards the robot (at least the cell's floor).
+        const double v_H_true = apart ? std::max(0.0, -v_h.dot(gap.normalized())) : v_h.norm();
+        const auto separation = [&](double v_H) {
+          return v_H * (detect_s + brake_s) + v_R * detect_s + 0.5 * v_R * brake_s +
+                 ssm.intrusion_distance_m + ssm.robot_uncertainty_m;
+        };
+        double S = 0.0;
+        if (ssm.human_speed_source == HumanSpeedSource::kMeasured) {
+          S = separation(std::max(ssm.human_speed_floor_m_per_s, v_H_true));
+        } else {
+          const double close = separation(ssm.human_speed_close_m_per_s);
+          S = close <= ssm.close_distance_m
+                  ? close
+                  : std::max(ssm.close_distance_m, separation(ssm.human_speed_m_per_s));
+        }
+        margin = std::min(margin, D - S);
+      }
     }
+    if (std::isfinite(margin))
+      out.physical_margin_m = margin;
   }
   w.prev_robot = robot;
   w.prev_touchable = touchable;

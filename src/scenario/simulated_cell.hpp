@@ -24,7 +24,7 @@ struct CellStep {
   double true_separation_m = 0.0;
   /// Fastest robot capsule end point over the step [m/s].
   double robot_speed_m_per_s = 0.0;
-  double physical_separation_m = 0.0;   ///< RunSample::physical_separation_m
+  double physical_margin_m = 0.0;       ///< RunSample::physical_margin_m
   std::array<double, 3> tool_W{};       ///< tool centre point in the cell frame [m]
   std::optional<ContactEvent> contact;  ///< a contact that began at this step
   bool finished = false;                ///< the trajectory has reached its end
