@@ -256,35 +256,50 @@ TEST(Scenario, ReplayAgainstARunningServe) {
       << killed.err;
 }
 
+namespace {
+struct Verdict {
+  bool passed = false;
+  double measured = 0.0;
+};
+/// demo.yaml replayed against `serve --sim-time` on the default cell with `edits` (a lax
+/// monitor): each expectation's verdict, by kind. The replay must fail (exit 1).
+std::map<std::string, Verdict> demo_against(const std::string& name,
+                                            std::vector<std::pair<std::string, std::string>> edits,
+                                            int domain) {
+  const auto cell = cg::test::edited_cell("default.yaml", name, std::move(edits));
+  cg::test::ChildProcess serve({cg::test::binary_path().string(), "serve", "--sim-time", "--config",
+                                cell.string(), "--domain", std::to_string(domain)},
+                               ::testing::TempDir() + name + "_serve.log");
+  const auto r = cg::test::run_command({cg::test::binary_path().string(), "replay",
+                                        cg::test::source_path("scenarios/demo.yaml").string(),
+                                        "--json", "--domain", std::to_string(domain)});
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  std::map<std::string, Verdict> out;
+  if (r.exit_code == 1) {
+    const nlohmann::json summary = nlohmann::json::parse(r.out);
+    for (const auto& x : summary["expectations"])
+      out[x["kind"].get<std::string>()] = {x["passed"].get<bool>(), x["measured"].get<double>()};
+  }
+  EXPECT_EQ(serve.terminate(), 0);
+  return out;
+}
+}  // namespace
+
 // stops_when_too_close can fail: replayed against a monitor whose cell assumes a person 10
 // times slower (0.2 m/s close), T_r of 1 ms and no sensing margin, demo's arm keeps moving
 // with the walker closer than the bound the scenario's own (correct) cell gives, 0.15 m =
-// 2.0 m/s x (0.05 + 0.02) s + 0.01 m, for far longer than the two frames allowed. The lax
-// monitor commits no moving contact here, so no_moving_contact alone would not see it.
+// 2.0 m/s x (0.05 + 0.02) s + 0.01 m, for far longer than the grace (a frame, the camera's
+// latency and a step). The lax monitor commits no moving contact here, so no_moving_contact
+// alone would not see it.
 TEST(Scenario, StopsWhenTooCloseFailsAgainstALaxMonitor) {
-  const auto lax =
-      cg::test::edited_cell("default.yaml", "lax_ssm",
-                            {{"human_speed_close_m_per_s: 2.0", "human_speed_close_m_per_s: 0.2"},
-                             {"reaction_time_s: 0.05 ", "reaction_time_s: 0.001"},
-                             {"human_uncertainty_m: 0.04", "human_uncertainty_m: 0.0"}});
-  cg::test::ChildProcess serve({cg::test::binary_path().string(), "serve", "--sim-time", "--config",
-                                lax.string(), "--domain", "147"},
-                               ::testing::TempDir() + "lax_serve.log");
-  const auto r = cg::test::run_command({cg::test::binary_path().string(), "replay",
-                                        cg::test::source_path("scenarios/demo.yaml").string(),
-                                        "--json", "--domain", "147"});
-  ASSERT_EQ(r.exit_code, 1) << r.out << r.err;
-  const nlohmann::json summary = nlohmann::json::parse(r.out);
-  bool checked = false;
-  for (const auto& x : summary["expectations"]) {
-    if (x["kind"] == "stops_when_too_close") {
-      checked = true;
-      EXPECT_FALSE(x["passed"].get<bool>()) << x.dump();
-      EXPECT_GT(x["measured"].get<double>(), 0.5) << x.dump();
-    }
-  }
-  EXPECT_TRUE(checked) << r.out;
-  EXPECT_EQ(serve.terminate(), 0);
+  auto v = demo_against("lax_ssm",
+                        {{"human_speed_close_m_per_s: 2.0", "human_speed_close_m_per_s: 0.2"},
+                         {"reaction_time_s: 0.05 ", "reaction_time_s: 0.001"},
+                         {"human_uncertainty_m: 0.04", "human_uncertainty_m: 0.0"}},
+                        147);
+  ASSERT_EQ(v.count("stops_when_too_close"), 1u);
+  EXPECT_FALSE(v["stops_when_too_close"].passed);
+  EXPECT_GT(v["stops_when_too_close"].measured, 0.5);
 }
 
 // separation_kept can fail: replayed against a monitor whose cell claims a robot that reacts
@@ -296,31 +311,15 @@ TEST(Scenario, StopsWhenTooCloseFailsAgainstALaxMonitor) {
 // the slowest joint's braking time, so a cell claiming 1000 m/s^2 and no delay with the true
 // T_r and Z_d now passes demo: it failed separation_kept by 0.2 m before that floor.)
 TEST(Scenario, SeparationKeptFailsAgainstAMonitorThatAssumesAnInstantReaction) {
-  const auto lax =
-      cg::test::edited_cell("default.yaml", "instant_stop",
-                            {{"delay_s: 0.02", "delay_s: 0.0"},
-                             {"reaction_time_s: 0.05 ", "reaction_time_s: 0.001"},
-                             {"human_uncertainty_m: 0.04", "human_uncertainty_m: 0.0"}});
-  cg::test::ChildProcess serve({cg::test::binary_path().string(), "serve", "--sim-time", "--config",
-                                lax.string(), "--domain", "129"},
-                               ::testing::TempDir() + "instant_stop_serve.log");
-  const auto r = cg::test::run_command({cg::test::binary_path().string(), "replay",
-                                        cg::test::source_path("scenarios/demo.yaml").string(),
-                                        "--json", "--domain", "129"});
-  ASSERT_EQ(r.exit_code, 1) << r.out << r.err;
-  const nlohmann::json summary = nlohmann::json::parse(r.out);
-  std::map<std::string, bool> passed;
-  double shortfall = 0.0;
-  for (const auto& x : summary["expectations"]) {
-    passed[x["kind"].get<std::string>()] = x["passed"].get<bool>();
-    if (x["kind"] == "separation_kept")
-      shortfall = x["measured"].get<double>();
-  }
-  ASSERT_EQ(passed.count("separation_kept"), 1u) << r.out;
-  EXPECT_FALSE(passed["separation_kept"]);
-  EXPECT_GT(shortfall, 0.05);
-  EXPECT_TRUE(passed["no_moving_contact"]);
-  EXPECT_EQ(serve.terminate(), 0);
+  auto v = demo_against("instant_stop",
+                        {{"delay_s: 0.02", "delay_s: 0.0"},
+                         {"reaction_time_s: 0.05 ", "reaction_time_s: 0.001"},
+                         {"human_uncertainty_m: 0.04", "human_uncertainty_m: 0.0"}},
+                        129);
+  ASSERT_EQ(v.count("separation_kept"), 1u);
+  EXPECT_FALSE(v["separation_kept"].passed);
+  EXPECT_GT(v["separation_kept"].measured, 0.05);
+  EXPECT_TRUE(v["no_moving_contact"].passed);
 }
 
 namespace {

@@ -716,7 +716,6 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     const bool prune = model.pair_search == PairSearch::kEveryPair;
     const double half = 0.5 * cell.perception.voxel_size_m;
     const double half_diag = half * std::sqrt(3.0);
-    const Eigen::Vector3d h = Eigen::Vector3d::Constant(half);
     const bool use_measured = measured && data.obeyed_scale >= kMinScaleForNominal;
     for (const CapsuleB& c : data.capsules) {
       if (limiting_alpha <= 0.0)
@@ -795,21 +794,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
             continue;
         }
         // Its exact pair, judged in full; it replaces the limiting pair only by a smaller alpha.
-        const SegmentBoxDistance sb = segment_box_distance(c.a, c.b, vx.c_B - h, vx.c_B + h);
-        MapDistance pair;
-        pair.valid = true;
-        pair.empty = false;
-        pair.distance_m = std::max(0.0, sb.distance - c.radius_m);
-        pair.link = c.link;
-        pair.region = vx.region;
-        pair.region_also = vx.region_also;
-        pair.two_regions = vx.two_regions;
-        pair.p_human_B = sb.on_box;
-        const Eigen::Vector3d dir = sb.on_box - sb.on_segment;
-        const double dn = dir.norm();
-        pair.p_robot_B = dn > 0.0
-                             ? Eigen::Vector3d(sb.on_segment + dir / dn * std::min(c.radius_m, dn))
-                             : Eigen::Vector3d(sb.on_segment);
+        const MapDistance pair = capsule_voxel_pair(c, vx, cell.perception.voxel_size_m);
         ++data.pairs_judged;
         judge(pair, kInf, /*strictly_lower=*/true);
       }

@@ -135,6 +135,17 @@ std::size_t nearest_slot(std::span<const MapDistance> row) noexcept {
 HumanMap::HumanMap(const PerceptionParams& params) : impl_(std::make_unique<Impl>(params)) {}
 HumanMap::~HumanMap() = default;
 
+MapDistance capsule_voxel_pair(const CapsuleB& c, const Voxel& v, double voxel_size_m) noexcept {
+  const Eigen::Vector3d h = Eigen::Vector3d::Constant(0.5 * voxel_size_m);
+  const SegmentBoxDistance sb = segment_box_distance(c.a, c.b, v.c_B - h, v.c_B + h);
+  MapDistance d;
+  d.valid = true;
+  d.empty = false;
+  d.distance_m = std::max(0.0, sb.distance - c.radius_m);
+  set_witness(d, c, v, sb);
+  return d;
+}
+
 std::span<const Voxel> HumanMap::voxels() const noexcept {
   return impl_->voxels;
 }

@@ -103,6 +103,12 @@ struct MapDistance {
   bool two_regions = false;
 };
 
+/// The exact pair of capsule c and voxel v's box (edge voxel_size_m): segment-to-box distance
+/// less the radius (0 in contact), the capsule's link, the voxel's regions, and the witness
+/// points (on the capsule's surface, in the box). Channel B's own pair, for one voxel.
+[[nodiscard]] MapDistance capsule_voxel_pair(const CapsuleB& c, const Voxel& v,
+                                             double voxel_size_m) noexcept;
+
 /// Index of the nearest valid pair in one capsule's row of distance_direct_by_region (0 when
 /// none is valid).
 [[nodiscard]] std::size_t nearest_slot(std::span<const MapDistance> row) noexcept;
