@@ -213,8 +213,8 @@ void BM_MonitorCycle(benchmark::State& state) {
   std::int64_t stamp = 1'000'000'000;
   js.stamp_ns = stamp;
   const std::int64_t t = cg::steady_now_ns();
-  cg::monitor_take_joint_state(model, data, js, t);
-  cg::monitor_take_cloud(model, data, cloud, t);
+  cg::monitor_take_joint_state(model, data, js, t, js.stamp_ns);  // arrived as stamped
+  cg::monitor_take_cloud(model, data, cloud, t, cloud.stamp_ns);
   cg::monitor_refresh(model, data, t);
   (void)cg::monitor_evaluate(model, data, {t, nullptr});
   if (!data.health.human_points_valid) {
@@ -236,10 +236,10 @@ void BM_MonitorCycle(benchmark::State& state) {
     stamp += kStep;
     js.stamp_ns = stamp;
     const std::int64_t before = cg::steady_now_ns();
-    data.cloud_rx_ns = data.health.human_points_rx_ns = before - 10'000'000;
+    data.health.human_points_taken_ns = before - 10'000'000;
     timer.time([&] {
       const std::int64_t now = cg::steady_now_ns();
-      cg::monitor_take_joint_state(model, data, js, now);
+      cg::monitor_take_joint_state(model, data, js, now, js.stamp_ns);
       benchmark::DoNotOptimize(cg::monitor_evaluate(model, data, {now, &cg::steady_now_ns}));
     });
     pairs_judged += data.pairs_judged;

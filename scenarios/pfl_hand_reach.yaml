@@ -11,11 +11,12 @@
 # SSM the same reach stops it: ssm_hand_reach.yaml; test_scenario compares the two task times.)
 # So the run must show all of it: the hand is touched (region 10), never faster than its limit,
 # the head and the face (1, 2) are never touched by a moving robot, and the trip finishes within
-# the 9 s run (nominal 4 s; the scale's rise limit and the head's SSM constraint slow it).
+# the 14 s run (nominal 4 s; the scale's rise limit and the head's SSM constraint slow it: with
+# the camera's 30 ms latency in T_r, read from the frames' stamps, it takes about 11 s).
 name: pfl_hand_reach
 description: "PFL with SSM: contact with a hand at a permitted speed"
 cell: ../config/cells/collaborative.yaml
-duration_s: 9.0
+duration_s: 14.0
 seed: 11
 sensor:
   labels: true

@@ -6,7 +6,7 @@
 name: ssm_hand_reach
 description: "Pure SSM: the same hand in the path stops the robot"
 cell: ../config/cells/default.yaml
-duration_s: 9.0
+duration_s: 14.0
 seed: 11
 sensor:
   labels: true

@@ -67,6 +67,7 @@ safety:
   timeouts:
     joint_state_s: 0.02
     human_points_s: 0.1
+    clock_offset_max_s: 0.002
   resume:
     hold_s: 0.5
     margin_m: 0.05
@@ -311,6 +312,106 @@ TEST(CellConfig, JointsThatCannotFollowTheScaleAreRefused) {
       << msg;
 }
 
+// Item 15 of issue 13: the standard's numbers (ISO 13855's approach speeds and close
+// distance, ISO/TS 15066 Tables A.2 and A.3; ../shared/reference/iso_ts_15066.md) are the
+// least a cell may use unless it names a deviation with its reason. On the code before, every
+// one of these loaded without a word.
+TEST(CellConfig, TheStandardsNumbersNeedANamedDeviation) {
+  const char* kAdvice = "; to run below the standard, name it in safety.deviations";
+  const Case cases[] = {
+      {"walking speed", "human_speed_m_per_s: 1.6", "human_speed_m_per_s: 1.2",
+       "safety.ssm.human_speed_m_per_s: '1.2': 1.2 m/s is below ISO 13855's 1.6 m/s"},
+      {"close speed", "human_speed_close_m_per_s: 2.0", "human_speed_close_m_per_s: 1.8",
+       "safety.ssm.human_speed_close_m_per_s: '1.8': 1.8 m/s is below ISO 13855's 2 m/s"},
+      {"close distance", "close_distance_m: 0.5", "close_distance_m: 0.4",
+       "safety.ssm.close_distance_m: '0.4': 0.4 m is below ISO 13855's 0.5 m"},
+      {"hand force", "transient_force_n: 280", "transient_force_n: 300",
+       "safety.body_regions[1].transient_force_n: '300': 300 N is above 280 N (ISO/TS 15066 "
+       "Table A.2/A.3, hand_fingers)"},
+      {"hand quasi-static force", "quasi_static_force_n: 140", "quasi_static_force_n: 150",
+       "safety.body_regions[1].quasi_static_force_n: '150': 150 N is above 140 N"},
+      {"hand mass", "effective_mass_kg: 0.6", "effective_mass_kg: 0.4",
+       "safety.body_regions[1].effective_mass_kg: '0.4': 0.4 kg is below 0.6 kg"},
+      {"hand spring", "spring_constant_n_per_mm: 75}\nperception",
+       "spring_constant_n_per_mm: 50}\nperception",
+       "safety.body_regions[1].spring_constant_n_per_mm: '50': 50 N/mm is below 75 N/mm"},
+      {"transient contact with the skull", "transient_force_n: not_permitted",
+       "transient_force_n: 200",
+       "safety.body_regions[0].transient_force_n: '200': transient contact is not permitted"},
+      {"a region the table does not have", "{id: 10,", "{id: 13,",
+       "safety.body_regions[1].id: '13': region 13 is not in ISO/TS 15066 Table A.2"},
+      {"a deviation that relaxes nothing", "  body_regions:\n",
+       "  deviations:\n    - {parameter: ssm.human_speed_m_per_s, reason: fenced aisle}\n"
+       "  body_regions:\n",
+       "safety.deviations[0].parameter: 'ssm.human_speed_m_per_s': "
+       "'ssm.human_speed_m_per_s' meets the standard or is no parameter it bounds",
+       "    - {parameter"},
+      {"a deviation without its reason", "  body_regions:\n",
+       "  deviations:\n    - {parameter: ssm.human_speed_m_per_s, reason: ''}\n"
+       "  body_regions:\n",
+       "safety.deviations[0].reason: '': expected a non-empty string", "    - {parameter"},
+  };
+  for (const Case& c : cases) {
+    const std::string dir = "cell_iso_" + std::to_string(&c - cases);
+    cg::test::write_temp(dir + "/robot.yaml", kRobot);
+    expect_error(c, kCell, dir + "/cell.yaml", [](const auto& f) { (void)cg::load_cell(f); });
+    if (&c - cases < 9) {  // the values below the standard also say how to proceed
+      const std::string text = replace_once(kCell, c.from, c.to);
+      const auto file = cg::test::write_temp(dir + "/cell.yaml", text);
+      const std::string msg = error_of([&] { (void)cg::load_cell(file); });
+      EXPECT_NE(msg.find(kAdvice), std::string::npos) << c.name << ": " << msg;
+    }
+  }
+}
+
+// Named with its reason, the same values load, and the cell reports each deviation; the
+// check-config command prints it as a warning on stderr.
+TEST(CellConfig, ANamedDeviationLoadsAndIsReported) {
+  cg::test::write_temp("cell_deviation/robot.yaml", kRobot);
+  std::string text = replace_once(kCell, "human_speed_m_per_s: 1.6", "human_speed_m_per_s: 1.2");
+  text = replace_once(text, "transient_force_n: 280", "transient_force_n: 300");
+  text = replace_once(text, "  body_regions:\n",
+                      "  deviations:\n"
+                      "    - {parameter: ssm.human_speed_m_per_s, reason: 'walkway fenced to a "
+                      "walking pace, risk assessment RA-12'}\n"
+                      "    - {parameter: body_regions.10.transient_force_n, reason: 'gloves'}\n"
+                      "  body_regions:\n");
+  const auto file = cg::test::write_temp("cell_deviation/cell.yaml", text);
+  const cg::CellConfig cell = cg::load_cell(file);
+  EXPECT_DOUBLE_EQ(cell.safety.ssm.human_speed_m_per_s, 1.2);
+  ASSERT_EQ(cell.safety.deviations.size(), 2u);
+  EXPECT_EQ(cell.safety.deviations[0],
+            "ssm.human_speed_m_per_s: 1.2 m/s is below ISO 13855's 1.6 m/s (deviation: walkway "
+            "fenced to a walking pace, risk assessment RA-12)");
+  EXPECT_EQ(cell.safety.deviations[1],
+            "body_regions.10.transient_force_n: 300 N is above 280 N (ISO/TS 15066 Table "
+            "A.2/A.3, hand_fingers) (deviation: gloves)");
+  // Both are among the cell's warnings; this cell counts hidden space as occupied, so there
+  // is no other.
+  ASSERT_EQ(cell.warnings.size(), 2u);
+  EXPECT_EQ(cell.warnings[0], "deviation from the standard: " + cell.safety.deviations[0]);
+  const auto r =
+      cg::test::run_command({cg::test::binary_path().string(), "check-config", file.string()});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.err.find(file.string() + ": warning: deviation from the standard: "
+                                       "ssm.human_speed_m_per_s: 1.2 m/s"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.out.find("\"warnings\""), std::string::npos);
+}
+
+// Space hidden from the camera counted as free is the less safe choice: a warning.
+TEST(CellConfig, HiddenSpaceCountedFreeIsAWarning) {
+  cg::test::write_temp("cell_free/robot.yaml", kRobot);
+  std::string text =
+      replace_once(kCell, "occluded_space: occupied_behind_people", "occluded_space: free");
+  text = replace_once(text, "  occlusion_depth_m: 0.4", "  # no occlusion depth:");
+  const auto file = cg::test::write_temp("cell_free/cell.yaml", text);
+  const cg::CellConfig cell = cg::load_cell(file);
+  ASSERT_EQ(cell.warnings.size(), 1u);
+  EXPECT_EQ(cell.warnings[0].rfind("perception.occluded_space: free", 0), 0u) << cell.warnings[0];
+}
+
 TEST(CellConfig, UnlabelledRegionBands) {
   cg::test::write_temp("cell_bands/robot.yaml", kRobot);
   const std::string from = "unlabelled_region: most_restrictive";
@@ -369,6 +470,12 @@ TEST(BundledConfig, EveryBundledFileLoads) {
   EXPECT_DOUBLE_EQ(hand.spring_constant_n_per_m, 75e3);
   EXPECT_FALSE(cell.safety.body_regions[0].transient_force_n.has_value());
   EXPECT_FALSE(cell.safety.body_regions[1].transient_force_n.has_value());
+  // Every bundled cell meets the standard's numbers: none names a deviation.
+  for (const char* name : {"default", "collaborative", "hand_guiding", "tracking"}) {
+    const cg::CellConfig c =
+        cg::load_cell(cg::test::source_path(std::string("config/cells/") + name + ".yaml"));
+    EXPECT_TRUE(c.safety.deviations.empty()) << name;
+  }
 }
 
 TEST(HandGuidingConfig, EachBadFieldIsNamed) {

@@ -13,6 +13,7 @@
 
 #include "monitor/monitor.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/monitor_helpers.hpp"
 #include "support/robot_helpers.hpp"
 #include "support/synthetic_cloud.hpp"
 #include "support/test_support.hpp"
@@ -54,11 +55,11 @@ long count_cycles(Fixture& f, const std::vector<double>& q0, int cycles, bool gu
   // the previous is a frozen camera).
   int frame = 0;
   for (std::int64_t k = 0; k <= 350; ++k, t += kPeriod) {
-    cg::monitor_take_joint_state(f.model, f.data, joint_state(cell.robot, q, 0.0, t), t);
+    cg::test::take_joint_state(f.model, f.data, joint_state(cell.robot, q, 0.0, t), t);
     if (k % 17 == 0) {
       const Eigen::Vector3d person(person_x_m + 0.001 * frame++, 0.0, 0.0);
-      cg::monitor_take_cloud(f.model, f.data,
-                             cg::bench::depth_cloud(cell.sensors.at(0), 160, 120, person), t);
+      cg::test::take_cloud(f.model, f.data,
+                           cg::bench::depth_cloud(cell.sensors.at(0), 160, 120, person), t);
     }
     if (guiding) {
       cg::monitor_take_enable(f.data, true, t);
@@ -79,7 +80,7 @@ long count_cycles(Fixture& f, const std::vector<double>& q0, int cycles, bool gu
   const long before = cg::test::allocation_count();
   for (const cg::JointStateSample& s : samples) {
     t = s.stamp_ns;
-    cg::monitor_take_joint_state(f.model, f.data, s, t);
+    cg::test::take_joint_state(f.model, f.data, s, t);
     if (guiding)
       cg::monitor_take_wrench(f.model, f.data, wrench, t);
     cg::monitor_refresh(f.model, f.data, t);
@@ -154,9 +155,9 @@ TEST(Cycle, EigenMallocForbiddenInTheCycle) {
   const std::int64_t th = hg.data.last_eval_ns + kPeriod;
   const cg::JointStateSample js_hg = joint_state(hg.model.cell.robot, panda_q, 0.0, th);
   Eigen::internal::set_is_malloc_allowed(false);
-  cg::monitor_take_joint_state(ssm.model, ssm.data, js_ssm, t);
+  cg::test::take_joint_state(ssm.model, ssm.data, js_ssm, t);
   (void)cg::monitor_evaluate(ssm.model, ssm.data, {t, nullptr});
-  cg::monitor_take_joint_state(hg.model, hg.data, js_hg, th);
+  cg::test::take_joint_state(hg.model, hg.data, js_hg, th);
   (void)cg::monitor_evaluate(hg.model, hg.data, {th, nullptr});
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_TRUE(std::isfinite(ssm.data.status.min_distance_m)) << ssm.data.status.fault_reason;

@@ -27,8 +27,8 @@ class InputHealth : public ::testing::Test {
     limits.joint_state_timeout_ns = 20'000'000;
     limits.human_points_timeout_ns = 100'000'000;
     in.now_ns = 10 * cg::kNsPerS;
-    in.joint_state_rx_ns = in.now_ns - 5'000'000;
-    in.human_points_rx_ns = in.now_ns - 50'000'000;
+    in.joint_state_taken_ns = in.now_ns - 5'000'000;
+    in.human_points_taken_ns = in.now_ns - 50'000'000;
     in.human_points_valid = true;
   }
 
@@ -129,8 +129,8 @@ TEST_F(InputHealth, LimitToleranceIsOneMilliradian) {
 
 TEST_F(InputHealth, MissingAndStaleInputs) {
   in.joint_state = validate();
-  in.joint_state_rx_ns = -1;
-  in.human_points_rx_ns = -1;
+  in.joint_state_taken_ns = -1;
+  in.human_points_taken_ns = -1;
   EXPECT_EQ(reason_for(),
             "joint states missing (none received on /joint_states); human data missing (none "
             "received on /human/points)");
@@ -138,13 +138,13 @@ TEST_F(InputHealth, MissingAndStaleInputs) {
 
   SetUp();
   in.joint_state = validate();
-  in.joint_state_rx_ns = in.now_ns - 21'000'000;  // 21 ms > 20 ms
-  EXPECT_EQ(reason_for(), "joint states stale (last received 21 ms ago)");
-  in.joint_state_rx_ns = in.now_ns - 20'000'000;  // exactly the timeout: still fresh
+  in.joint_state_taken_ns = in.now_ns - 21'000'000;  // 21 ms > 20 ms
+  EXPECT_EQ(reason_for(), "joint states stale (21 ms old)");
+  in.joint_state_taken_ns = in.now_ns - 20'000'000;  // exactly the timeout: still fresh
   EXPECT_EQ(reason_for(), "");
 
-  in.human_points_rx_ns = in.now_ns - 100'000'001;
-  EXPECT_EQ(reason_for(), "human data stale (last received 100 ms ago)");
+  in.human_points_taken_ns = in.now_ns - 100'000'001;
+  EXPECT_EQ(reason_for(), "human data stale (100 ms old)");
   EXPECT_FALSE(healthy);
 }
 

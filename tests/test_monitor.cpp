@@ -14,9 +14,11 @@
 #include <string>
 #include <vector>
 
+#include "core/clock.hpp"
 #include "model/dynamics.hpp"
 #include "monitor/monitor.hpp"
 #include "safety/pfl.hpp"
+#include "support/monitor_helpers.hpp"
 #include "support/robot_helpers.hpp"
 #include "support/synthetic_cloud.hpp"
 #include "support/test_support.hpp"
@@ -57,9 +59,9 @@ cg::MonitorOutput run_at_rest(const cg::MonitorModel& model, cg::MonitorData& da
   const cg::PointCloudSample cloud = cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120,
                                                             Eigen::Vector3d(person_x_m, 0.0, 0.0));
   for (int k = 0; k * kPeriod <= static_cast<std::int64_t>(seconds * 1e9); ++k, t += kPeriod) {
-    cg::monitor_take_joint_state(model, data, joint_state(model.cell.robot, q, t), t);
+    cg::test::take_joint_state(model, data, joint_state(model.cell.robot, q, t), t);
     if (k % 17 == 0)
-      cg::monitor_take_cloud(model, data, fresh_frame(cloud, k / 17), t);
+      cg::test::take_cloud(model, data, fresh_frame(cloud, k / 17), t);
     cg::monitor_refresh(model, data, t);
     out = cg::monitor_evaluate(model, data, {t, nullptr});
   }
@@ -187,14 +189,14 @@ TEST(Monitor, OwnWorkEntersTheReactionTime) {
   cg::MonitorData data(model);
   (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);
   const std::int64_t t = data.last_eval_ns + kPeriod;
-  cg::monitor_take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
+  cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
   (void)cg::monitor_evaluate(model, data, {t, nullptr});
   const double sp_sim = data.status.protective_distance_m;
   static std::int64_t s_now = 0;
   s_now = t + 50'000'000;  // the cycle took 50 ms
   const std::int64_t t2 = t + kPeriod;
   s_now = t2 + 50'000'000;
-  cg::monitor_take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t2), t2);
+  cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t2), t2);
   (void)cg::monitor_evaluate(model, data, {t2, []() noexcept { return s_now; }});
   const double sp_live = data.status.protective_distance_m;
   // At rest: S_p = v_H (T_r + T_s) + C + Z_d + Z_r; 50 ms more T_r (and the 2 ms older map)
@@ -202,6 +204,94 @@ TEST(Monitor, OwnWorkEntersTheReactionTime) {
   const double added = sp_live - sp_sim;
   EXPECT_GE(added, 1.6 * 0.052 - 1e-9) << sp_sim << " " << sp_live;
   EXPECT_LE(added, 2.0 * 0.052 + 1e-9) << sp_sim << " " << sp_live;
+}
+
+// Issue 13 item 12: an input's age is the larger of its time since reception and its header
+// stamp's age plus the cell's clock-offset bound. On the code before, a pipeline running late
+// looked fresh (age from reception only) and a stamp from the future went unnoticed.
+TEST(Monitor, DataAgeComesFromTheStampsToo) {
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  const std::int64_t offset_ns = cg::seconds_to_ns(model.cell.safety.timeouts.clock_offset_max_s);
+  ASSERT_EQ(offset_ns, 2'000'000);  // the bundled cell's bound
+  const cg::PointCloudSample person =
+      cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, Eigen::Vector3d(0.85, 0.0, 0.0));
+  // Two monitors in the same state; the last cloud arrives at t, stamped at t in one and 40 ms
+  // earlier in the other (the camera pipeline 40 ms late).
+  const auto after_cloud = [&](cg::MonitorData& data, std::int64_t late_ns) {
+    (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);
+    const std::int64_t t = data.last_eval_ns + kPeriod;
+    // A frame unlike every earlier one (fresh_frame alternates two): its first point 0.3 mm off.
+    cg::PointCloudSample frame = fresh_frame(fresh_frame(fresh_frame(person, 0), 0), 0);
+    frame.stamp_ns = t - late_ns;
+    cg::monitor_take_cloud(model, data, frame, t, t);
+    cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
+    cg::monitor_refresh(model, data, t);
+    return cg::monitor_evaluate(model, data, {t, nullptr});
+  };
+  cg::MonitorData on_time(model), late(model);
+  (void)after_cloud(on_time, 0);
+  const cg::MonitorOutput late_out = after_cloud(late, 40'000'000);
+  ASSERT_NE(late_out.mode, cg::Mode::kFaultStop) << late.status.fault_reason;
+  // At rest S_p = v_H (T_r + T_s) + C + Z_d + Z_r: 40 ms more T_r adds v_H * 0.040, v_H the
+  // ISO 13855 close speed 2.0 m/s (S_p stays below the 0.5 m close distance here).
+  ASSERT_LT(late.status.protective_distance_m, model.cell.safety.ssm.close_distance_m);
+  EXPECT_NEAR(late.status.protective_distance_m - on_time.status.protective_distance_m, 2.0 * 0.040,
+              1e-9);
+
+  // 300 ms late: stale at once, its age the lateness plus the offset bound.
+  cg::MonitorData very_late(model);
+  EXPECT_EQ(after_cloud(very_late, 300'000'000).mode, cg::Mode::kFaultStop);
+  EXPECT_NE(very_late.status.fault_reason.find("human data stale (302 ms old)"), std::string::npos)
+      << very_late.status.fault_reason;
+
+  // Stamped ahead of the monitor's clock: within the bound it is taken (as at its reception),
+  // beyond it the stamp lies.
+  cg::MonitorData ahead_ok(model), ahead(model);
+  EXPECT_NE(after_cloud(ahead_ok, -1'000'000).mode, cg::Mode::kFaultStop)
+      << ahead_ok.status.fault_reason;
+  EXPECT_EQ(after_cloud(ahead, -3'000'000).mode, cg::Mode::kFaultStop);
+  EXPECT_NE(ahead.status.fault_reason.find("human data malformed: stamped ahead of the monitor's "
+                                           "clock by more than timeouts.clock_offset_max_s"),
+            std::string::npos)
+      << ahead.status.fault_reason;
+
+  // Joint states the same: 100 ms late is stale (the timeout is 50 ms), 3 ms ahead a fault.
+  const auto joint_state_stamped = [&](std::int64_t late_ns) {
+    cg::MonitorData data(model);
+    (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);
+    const std::int64_t t = data.last_eval_ns + kPeriod;
+    cg::monitor_take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t - late_ns), t,
+                                 t);
+    cg::monitor_refresh(model, data, t);
+    (void)cg::monitor_evaluate(model, data, {t, nullptr});
+    return data.status.fault_reason;
+  };
+  EXPECT_NE(joint_state_stamped(100'000'000).find("joint states stale (102 ms old)"),
+            std::string::npos);
+  EXPECT_NE(joint_state_stamped(-3'000'000)
+                .find("joint state stamped ahead of the monitor's clock by more than "
+                      "timeouts.clock_offset_max_s"),
+            std::string::npos);
+}
+
+// Every status says what the cell runs with below the standard or the safe choice (issue 13
+// item 15): here a named deviation and hidden space counted as free, in the cell's order.
+TEST(Monitor, TheStatusCarriesTheCellsWarnings) {
+  const auto file =
+      cg::test::edited_cell("default.yaml", "warned",
+                            {{"human_speed_m_per_s: 1.6 ", "human_speed_m_per_s: 1.4 "},
+                             {"  body_regions:\n",
+                              "  deviations:\n    - {parameter: ssm.human_speed_m_per_s, reason: "
+                              "'fenced aisle'}\n  body_regions:\n"}});
+  const cg::MonitorModel model(cg::load_cell(file));
+  cg::MonitorData data(model);
+  (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.2);
+  EXPECT_EQ(data.status.warnings.rfind("deviation from the standard: ssm.human_speed_m_per_s: "
+                                       "1.4 m/s is below ISO 13855's 1.6 m/s (deviation: fenced "
+                                       "aisle); perception.occluded_space: free: ",
+                                       0),
+            0u)
+      << data.status.warnings;
 }
 
 // A camera that resends its last frame bit for bit (frozen) is no fresh data: the human data go
@@ -216,9 +306,9 @@ TEST(Monitor, AFrozenCameraGoesStale) {
   std::int64_t t = 1'000'000'000;
   cg::MonitorOutput out;
   for (int k = 0; k * kPeriod <= timeout_ns + 10 * kPeriod; ++k, t += kPeriod) {
-    cg::monitor_take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
+    cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
     if (k % 17 == 0)
-      cg::monitor_take_cloud(model, data, frame, t);  // the same bytes every time
+      cg::test::take_cloud(model, data, frame, t);  // the same bytes every time
     cg::monitor_refresh(model, data, t);
     out = cg::monitor_evaluate(model, data, {t, nullptr});
   }
@@ -256,32 +346,31 @@ TEST(Monitor, StaleJointStatesStopRightAfterTheirTimeout) {
   Running m;
   const auto timeout = static_cast<std::int64_t>(m.model.cell.safety.timeouts.joint_state_s * 1e9);
   ASSERT_EQ(timeout, 50'000'000);
-  const std::int64_t last = m.data.health.joint_state_rx_ns;
+  const std::int64_t last = m.data.health.joint_state_taken_ns;
   EXPECT_NE(m.evaluate_at(last + timeout).mode, cg::Mode::kFaultStop) << m.data.status.fault_reason;
   const cg::MonitorOutput out = m.evaluate_at(last + timeout + 20'000'000);
   EXPECT_EQ(out.mode, cg::Mode::kFaultStop);
   EXPECT_EQ(out.speed_scaling, 0.0);
-  EXPECT_EQ(m.data.status.fault_reason, "joint states stale (last received 70 ms ago)");
+  EXPECT_EQ(m.data.status.fault_reason, "joint states stale (70 ms old)");
 }
 
 TEST(Monitor, StaleHumanDataStopRightAfterTheirTimeout) {
   Running m;
   const auto timeout = static_cast<std::int64_t>(m.model.cell.safety.timeouts.human_points_s * 1e9);
-  const std::int64_t last = m.data.health.human_points_rx_ns;
+  const std::int64_t last = m.data.health.human_points_taken_ns;
   // Joint states keep coming.
   std::int64_t t = m.t;
   for (; t + kPeriod <= last + timeout; t += kPeriod) {
-    cg::monitor_take_joint_state(m.model, m.data,
-                                 joint_state(m.model.cell.robot, kUr5eQ, t + kPeriod), t + kPeriod);
+    cg::test::take_joint_state(m.model, m.data,
+                               joint_state(m.model.cell.robot, kUr5eQ, t + kPeriod), t + kPeriod);
   }
   EXPECT_NE(m.evaluate_at(last + timeout).mode, cg::Mode::kFaultStop) << m.data.status.fault_reason;
-  cg::monitor_take_joint_state(m.model, m.data,
-                               joint_state(m.model.cell.robot, kUr5eQ, last + timeout + kPeriod),
-                               last + timeout + kPeriod);
+  cg::test::take_joint_state(m.model, m.data,
+                             joint_state(m.model.cell.robot, kUr5eQ, last + timeout + kPeriod),
+                             last + timeout + kPeriod);
   const cg::MonitorOutput out = m.evaluate_at(last + timeout + kPeriod);
   EXPECT_EQ(out.mode, cg::Mode::kFaultStop);
-  EXPECT_NE(m.data.status.fault_reason.find("human data stale (last received 15"),
-            std::string::npos)
+  EXPECT_NE(m.data.status.fault_reason.find("human data stale (15"), std::string::npos)
       << m.data.status.fault_reason;
 }
 
@@ -316,14 +405,14 @@ TEST(Monitor, BadJointStatesStopAtOnceWithTheirReason) {
     const std::int64_t t = m.t + kPeriod;
     cg::JointStateSample js = joint_state(m.model.cell.robot, kUr5eQ, t);
     c.edit(js);
-    cg::monitor_take_joint_state(m.model, m.data, js, t);
+    cg::test::take_joint_state(m.model, m.data, js, t);
     const cg::MonitorOutput out = m.evaluate_at(t);
     EXPECT_EQ(out.mode, cg::Mode::kFaultStop) << c.name;
     EXPECT_EQ(out.speed_scaling, 0.0) << c.name;
     EXPECT_EQ(m.data.status.fault_reason, c.reason) << c.name;
     // Valid again: still stopped, latched.
     const std::int64_t t2 = t + kPeriod;
-    cg::monitor_take_joint_state(m.model, m.data, joint_state(m.model.cell.robot, kUr5eQ, t2), t2);
+    cg::test::take_joint_state(m.model, m.data, joint_state(m.model.cell.robot, kUr5eQ, t2), t2);
     EXPECT_EQ(m.evaluate_at(t2).mode, cg::Mode::kFaultStop) << c.name;
     EXPECT_EQ(m.data.status.fault_reason,
               "fault latched: send a reset (cobot-guard reset) once inputs are valid")
@@ -352,8 +441,7 @@ TEST(Monitor, ToolFasterThanItsSafetyRatedLimitIsAFault) {
   for (int k = 0; k < 3; ++k) {
     t += kPeriod;
     q[0] -= 3.0 * 0.002;
-    cg::monitor_take_joint_state(model, data, cg::test::joint_state(model.cell.robot, q, -3.0, t),
-                                 t);
+    cg::test::take_joint_state(model, data, cg::test::joint_state(model.cell.robot, q, -3.0, t), t);
     cg::monitor_refresh(model, data, t);
     out = cg::monitor_evaluate(model, data, {t, nullptr});
   }
@@ -373,8 +461,8 @@ TEST(Monitor, PositionsThatMoveUnderARepeatedStampStop) {
     const std::int64_t stamp = m.t;  // Running's last joint state carried this stamp
     q[0] += step_rad;
     const std::int64_t now = m.t + kPeriod;
-    cg::monitor_take_joint_state(m.model, m.data,
-                                 cg::test::joint_state(m.model.cell.robot, q, 0.0, stamp), now);
+    cg::test::take_joint_state(m.model, m.data,
+                               cg::test::joint_state(m.model.cell.robot, q, 0.0, stamp), now);
     const cg::MonitorOutput out = m.evaluate_at(now);
     if (step_rad > 0.0) {
       EXPECT_EQ(out.mode, cg::Mode::kFaultStop);
@@ -398,8 +486,8 @@ TEST(Monitor, VelocitiesThatDisagreeWithThePositionsStop) {
     for (int k = 0; k < 3; ++k) {
       t += kPeriod;
       q[0] += 1.0 * 0.002;
-      cg::monitor_take_joint_state(m.model, m.data,
-                                   cg::test::joint_state(m.model.cell.robot, q, reported, t), t);
+      cg::test::take_joint_state(m.model, m.data,
+                                 cg::test::joint_state(m.model.cell.robot, q, reported, t), t);
       out = m.evaluate_at(t);
     }
     if (reported == 0.0) {
@@ -444,9 +532,9 @@ MotionOutcome published_after_motion(const cg::MonitorModel& model, std::vector<
   std::int64_t t = 1'000'000'000;
   int frame = 0;
   for (int k = 0; k < 700; ++k, t += kPeriod) {
-    cg::monitor_take_joint_state(model, data, joint_state(robot, q, t), t);
+    cg::test::take_joint_state(model, data, joint_state(robot, q, t), t);
     if (k % 17 == 0)
-      cg::monitor_take_cloud(model, data, fresh_frame(empty, frame++), t);
+      cg::test::take_cloud(model, data, fresh_frame(empty, frame++), t);
     cg::monitor_refresh(model, data, t);
     (void)cg::monitor_evaluate(model, data, {t, nullptr});
   }
@@ -459,9 +547,9 @@ MotionOutcome published_after_motion(const cg::MonitorModel& model, std::vector<
       js.position[j] = q[j];
       js.velocity[j] = qd[j];
     }
-    cg::monitor_take_joint_state(model, data, js, t);
+    cg::test::take_joint_state(model, data, js, t);
     if (k == 0)
-      cg::monitor_take_cloud(model, data, fresh_frame(seen, frame++), t);
+      cg::test::take_cloud(model, data, fresh_frame(seen, frame++), t);
     cg::monitor_refresh(model, data, t);
     out.published = cg::monitor_evaluate(model, data, {t, nullptr}).speed_scaling;
     if (k == 0)

@@ -295,7 +295,11 @@ TEST(Scenario, StopsWhenTooCloseFailsAgainstALaxMonitor) {
   auto v = demo_against("lax_ssm",
                         {{"human_speed_close_m_per_s: 2.0", "human_speed_close_m_per_s: 0.2"},
                          {"reaction_time_s: 0.05 ", "reaction_time_s: 0.001"},
-                         {"human_uncertainty_m: 0.04", "human_uncertainty_m: 0.0"}},
+                         {"human_uncertainty_m: 0.04", "human_uncertainty_m: 0.0"},
+                         // Below ISO 13855's 2.0 m/s the cell must say so (issue 13 item 15).
+                         {"  body_regions:\n",
+                          "  deviations:\n    - {parameter: ssm.human_speed_close_m_per_s, "
+                          "reason: 'a lax monitor for a test'}\n  body_regions:\n"}},
                         147);
   ASSERT_EQ(v.count("stops_when_too_close"), 1u);
   EXPECT_FALSE(v["stops_when_too_close"].passed);
@@ -306,10 +310,12 @@ TEST(Scenario, StopsWhenTooCloseFailsAgainstALaxMonitor) {
 // in 1 ms and starts braking at once (no stopping delay), with no sensing allowance, the
 // scenario's simulated robot (10 ms controller delay, braking within its joint limits) and
 // camera (30 ms latency) come closer to the walker than the robot's true stop needs (by more
-// than 0.05 m, where the correct monitor keeps 0.07 m to spare), while no_moving_contact still
-// passes. (A claimed braking faster than the joints allow is no longer believed: the law takes
-// the slowest joint's braking time, so a cell claiming 1000 m/s^2 and no delay with the true
-// T_r and Z_d now passes demo: it failed separation_kept by 0.2 m before that floor.)
+// than 0.03 m beyond Z_d, where the correct monitor keeps 0.07 m to spare), while
+// no_moving_contact still passes. (It fell short by 0.06 m before the monitor read the
+// camera's latency from the frames' stamps: the lax cell's claim no longer hides that part.) (A
+// claimed braking faster than the joints allow is no longer believed: the law takes the slowest
+// joint's braking time, so a cell claiming 1000 m/s^2 and no delay with the true T_r and Z_d now
+// passes demo: it failed separation_kept by 0.2 m before that floor.)
 TEST(Scenario, SeparationKeptFailsAgainstAMonitorThatAssumesAnInstantReaction) {
   auto v = demo_against("instant_stop",
                         {{"delay_s: 0.02", "delay_s: 0.0"},
@@ -318,7 +324,7 @@ TEST(Scenario, SeparationKeptFailsAgainstAMonitorThatAssumesAnInstantReaction) {
                         129);
   ASSERT_EQ(v.count("separation_kept"), 1u);
   EXPECT_FALSE(v["separation_kept"].passed);
-  EXPECT_GT(v["separation_kept"].measured, 0.05);
+  EXPECT_GT(v["separation_kept"].measured, 0.03);
   EXPECT_TRUE(v["no_moving_contact"].passed);
 }
 

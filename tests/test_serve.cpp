@@ -104,6 +104,7 @@ class Feeder {
             x += (++frame_ % 2 == 0 ? 1e-4f : -1e-4f);
             std::memcpy(cloud_.data.data(), &x, 4);
           }
+          cloud_.stamp_ns = cg::wall_now_ns();  // its age is read from the stamp too
           (void)points_.write(cloud_);
         }
       }
@@ -237,15 +238,13 @@ TEST_F(Serve, StaleJointStatesStopOnTheLiveHeartbeat) {
   ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
   feeder->send_joints = false;
   const auto stopped = std::chrono::steady_clock::now();
-  const auto s = wait_status([](const auto& st) {
-    return st.fault_reason.rfind("joint states stale (last received ", 0) == 0;
-  });
+  const auto s = wait_status(
+      [](const auto& st) { return st.fault_reason.rfind("joint states stale (", 0) == 0; });
   ASSERT_TRUE(s);
   const auto detected = std::chrono::steady_clock::now() - stopped;
   EXPECT_EQ(s->speed_scaling, 0.0);
   EXPECT_EQ(s->mode, cg::Mode::kFaultStop);
-  const int age_ms =
-      std::stoi(s->fault_reason.substr(std::strlen("joint states stale (last received ")));
+  const int age_ms = std::stoi(s->fault_reason.substr(std::strlen("joint states stale (")));
   EXPECT_GT(age_ms, 500);
   EXPECT_LT(detected, 2s);
 }

@@ -27,6 +27,7 @@ safety:
   timeouts:
     joint_state_s: 0.05     # 25 periods of a 500 Hz driver (margin for a loaded 2-core host)
     human_points_s: 0.15    # between 4 and 5 frames of a 30 Hz camera
+    clock_offset_max_s: 0.002  # publishers' clocks within 2 ms of the monitor's (one host, or PTP)
   resume:
     hold_s: 0.5             # separation restored this long before a protective stop ends
     margin_m: 0.05          # ... by this much beyond S_p at standstill (hysteresis)

@@ -161,6 +161,7 @@ json to_json(const CellConfig& cell) {
   const SsmParams& s = cell.safety.ssm;
   return {{"kind", "cell"},
           {"name", cell.name},
+          {"warnings", cell.warnings},
           {"robot",
            {{"model_file", cell.robot_file.string()},
             {"base_pose", pose(cell.X_WB)},
@@ -187,7 +188,8 @@ json to_json(const CellConfig& cell) {
              {{"hold_s", cell.safety.resume.hold_s}, {"margin_m", cell.safety.resume.margin_m}}},
             {"timeouts",
              {{"joint_state_s", cell.safety.timeouts.joint_state_s},
-              {"human_points_s", cell.safety.timeouts.human_points_s}}},
+              {"human_points_s", cell.safety.timeouts.human_points_s},
+              {"clock_offset_max_s", cell.safety.timeouts.clock_offset_max_s}}},
             {"ssm",
              {{"human_speed_source",
                s.human_speed_source == HumanSpeedSource::kMeasured ? "measured" : "iso_13855"},
@@ -247,7 +249,8 @@ json to_json(const SafetyStatusSample& s) {
           {"reflected_mass_kg", number(s.reflected_mass_kg)},
           {"cycle_latency_s", number(s.cycle_latency_s)},
           {"inputs_taken", s.inputs_taken},
-          {"fault_reason", s.fault_reason}};
+          {"fault_reason", s.fault_reason},
+          {"warnings", s.warnings}};
 }
 
 json to_json(const JointStateSample& s) {

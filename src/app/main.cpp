@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
   std::string check_file;
   auto* check = app.add_subcommand("check-config",
                                    "Validate a robot or cell YAML and print it "
-                                   "resolved, as JSON");
+                                   "resolved, as JSON; a cell's deviations from the standard "
+                                   "and less safe options are warnings on stderr");
   check->add_option("FILE", check_file, "Robot model or cell YAML")->required();
 
   std::string model_file, q_text, qd_text, qdd_text;

@@ -17,7 +17,10 @@ int cmd_check_config(const std::string& file) {
   if (cg::detect_config_kind(file) == cg::ConfigKind::kRobot) {
     std::cout << cg::app::to_json(cg::load_robot_model(file)).dump(2) << "\n";
   } else {
-    std::cout << cg::app::to_json(cg::load_cell(file)).dump(2) << "\n";
+    const cg::CellConfig cell = cg::load_cell(file);
+    std::cout << cg::app::to_json(cell).dump(2) << "\n";
+    for (const std::string& w : cell.warnings)
+      std::cerr << file << ": warning: " << w << "\n";
   }
   return 0;
 }

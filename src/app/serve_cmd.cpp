@@ -20,6 +20,8 @@ int cmd_serve(const DdsOptions& o, bool sim_time) {
                cell.robot.name, cell.robot.dof(), dds.domain,
                dds.xml.empty() ? std::string("(Cyclone defaults)") : dds.xml.string(),
                sim_time ? "simulated time from /clock" : "CLOCK_MONOTONIC");
+  for (const std::string& w : cell.warnings)
+    spdlog::warn("serve: {}", w);
   cg::Service service(cell, options);
   install_signal_handlers();
   service.run(stop_flag());

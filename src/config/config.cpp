@@ -13,6 +13,10 @@
 
 namespace cobot_guard {
 
+namespace detail {
+extern const char* const kIsoLimitsYaml;  // iso_limits.cpp, generated from the YAML
+}  // namespace detail
+
 using yaml::Map;
 using yaml::Range;
 
@@ -163,7 +167,160 @@ StoppingModel read_stopping(Map m) {
   return s;
 }
 
+/// The standard's numbers, compiled in from config/standards/iso_limits.yaml.
+struct IsoLimits {
+  double human_speed_m_per_s = 0.0;
+  double human_speed_close_m_per_s = 0.0;
+  double close_distance_m = 0.0;
+  std::vector<BodyRegion> body_regions;
+};
+
+const IsoLimits& iso_limits() {
+  static const std::string file = "config/standards/iso_limits.yaml (compiled in)";
+  static const IsoLimits limits = [] {
+    IsoLimits l;
+    Map top(YAML::Load(detail::kIsoLimitsYaml), "", file);
+    Map iso = top.map("iso_13855");
+    l.human_speed_m_per_s = iso.number("human_speed_m_per_s", Range::positive());
+    l.human_speed_close_m_per_s = iso.number("human_speed_close_m_per_s", Range::positive());
+    l.close_distance_m = iso.number("close_distance_m", Range::positive());
+    iso.finish();
+    for (Map r : top.list("body_regions"))
+      l.body_regions.push_back(read_region(r));
+    top.finish();
+    return l;
+  }();
+  return limits;
+}
+
+std::string number_text(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+/// `safety.deviations`: the parameters a cell relaxes below the standard, each with its
+/// reason. A value less safe than the standard is refused unless named here; a named one is
+/// reported (status, check-config); a deviation that names a value meeting the standard is
+/// refused too (a stale deviation would hide the next change).
+class Deviations {
+ public:
+  explicit Deviations(Map& safety) {
+    if (!safety.has("deviations"))
+      return;
+    for (Map d : safety.list("deviations")) {
+      Named n{d.string("parameter"), d.string("reason"), d, false};  // strings are non-empty
+      if (find(n.parameter) != nullptr)
+        d.fail("parameter", "named twice");
+      d.finish();
+      named_.push_back(std::move(n));
+    }
+  }
+
+  /// `meets`: the value is at least as safe as the standard's; `what` says how it is not.
+  void check(Map& m, const std::string& key, const std::string& parameter, bool meets,
+             const std::string& what) {
+    if (meets)
+      return;
+    Named* n = find(parameter);
+    if (n == nullptr) {
+      m.fail(key, what + "; to run below the standard, name it in safety.deviations: {parameter: " +
+                      parameter + ", reason: ...}");
+    }
+    n->used = true;
+    applied_.push_back(parameter + ": " + what + " (deviation: " + n->reason + ")");
+  }
+
+  /// The deviations in effect; throws on one that relaxes nothing.
+  std::vector<std::string> finish() const {
+    for (const Named& n : named_) {
+      if (!n.used) {
+        n.where.fail("parameter", "'" + n.parameter +
+                                      "' meets the standard or is no parameter it bounds: "
+                                      "remove the deviation");
+      }
+    }
+    return applied_;
+  }
+
+ private:
+  struct Named {
+    std::string parameter;
+    std::string reason;
+    Map where;
+    bool used = false;
+  };
+  Named* find(const std::string& parameter) {
+    for (Named& n : named_) {
+      if (n.parameter == parameter)
+        return &n;
+    }
+    return nullptr;
+  }
+  std::vector<Named> named_;
+  std::vector<std::string> applied_;
+};
+
+/// A body region against its row of ISO/TS 15066 Tables A.2 and A.3: a higher force, a lower
+/// effective mass or spring constant, or transient contact where the head permits none, each
+/// raises the permitted contact speed.
+void check_region(Map& r, const BodyRegion& region, Deviations& deviations) {
+  const std::string base = "body_regions." + std::to_string(region.id);
+  const BodyRegion* row = nullptr;
+  for (const BodyRegion& b : iso_limits().body_regions) {
+    if (b.id == region.id)
+      row = &b;
+  }
+  if (row == nullptr) {
+    deviations.check(
+        r, "id", base, false,
+        "region " + std::to_string(region.id) + " is not in ISO/TS 15066 Table A.2 (ids 1 to 12)");
+    return;
+  }
+  const std::string table = " (ISO/TS 15066 Table A.2/A.3, " + row->name + ")";
+  deviations.check(r, "quasi_static_force_n", base + ".quasi_static_force_n",
+                   region.quasi_static_force_n <= row->quasi_static_force_n,
+                   number_text(region.quasi_static_force_n) + " N is above " +
+                       number_text(row->quasi_static_force_n) + " N" + table);
+  if (!row->transient_force_n) {
+    deviations.check(r, "transient_force_n", base + ".transient_force_n",
+                     !region.transient_force_n.has_value(),
+                     "transient contact is not permitted" + table);
+  } else if (region.transient_force_n) {
+    deviations.check(r, "transient_force_n", base + ".transient_force_n",
+                     *region.transient_force_n <= *row->transient_force_n,
+                     number_text(*region.transient_force_n) + " N is above " +
+                         number_text(*row->transient_force_n) + " N" + table);
+  }
+  deviations.check(r, "effective_mass_kg", base + ".effective_mass_kg",
+                   region.effective_mass_kg >= row->effective_mass_kg,
+                   number_text(region.effective_mass_kg) + " kg is below " +
+                       number_text(row->effective_mass_kg) + " kg" + table);
+  deviations.check(r, "spring_constant_n_per_mm", base + ".spring_constant_n_per_mm",
+                   region.spring_constant_n_per_m >= row->spring_constant_n_per_m,
+                   number_text(region.spring_constant_n_per_m / 1000.0) + " N/mm is below " +
+                       number_text(row->spring_constant_n_per_m / 1000.0) + " N/mm" + table);
+}
+
+/// v_H and the close distance against ISO 13855.
+void check_human_speeds(Map& s, const SsmParams& p, Deviations& deviations) {
+  const IsoLimits& iso = iso_limits();
+  deviations.check(s, "human_speed_m_per_s", "ssm.human_speed_m_per_s",
+                   p.human_speed_m_per_s >= iso.human_speed_m_per_s,
+                   number_text(p.human_speed_m_per_s) + " m/s is below ISO 13855's " +
+                       number_text(iso.human_speed_m_per_s) + " m/s");
+  deviations.check(s, "human_speed_close_m_per_s", "ssm.human_speed_close_m_per_s",
+                   p.human_speed_close_m_per_s >= iso.human_speed_close_m_per_s,
+                   number_text(p.human_speed_close_m_per_s) + " m/s is below ISO 13855's " +
+                       number_text(iso.human_speed_close_m_per_s) + " m/s");
+  deviations.check(s, "close_distance_m", "ssm.close_distance_m",
+                   p.close_distance_m >= iso.close_distance_m,
+                   number_text(p.close_distance_m) + " m is below ISO 13855's " +
+                       number_text(iso.close_distance_m) + " m");
+}
+
 SafetyParams read_safety(Map m) {
+  Deviations deviations(m);
   SafetyParams p;
   constexpr Collaboration kCollaborations[] = {Collaboration::kSsm, Collaboration::kSsmPfl,
                                                Collaboration::kPfl};
@@ -196,6 +353,7 @@ SafetyParams read_safety(Map m) {
   Map t = m.map("timeouts");
   p.timeouts.joint_state_s = t.number("joint_state_s", Range{0.0, 1.0, true, false});
   p.timeouts.human_points_s = t.number("human_points_s", Range{0.0, 1.0, true, false});
+  p.timeouts.clock_offset_max_s = t.number("clock_offset_max_s", Range{0.0, 1.0, false, true});
   t.finish();
   Map res = m.map("resume");
   p.resume.hold_s = res.number("hold_s", Range::non_negative());
@@ -222,12 +380,14 @@ SafetyParams read_safety(Map m) {
   p.ssm.robot_uncertainty_m = s.number("robot_uncertainty_m", Range::non_negative());
   p.ssm.max_tool_speed_m_per_s = s.number("max_tool_speed_m_per_s", Range::positive());
   p.ssm.stopping = read_stopping(s.map("stopping"));
+  check_human_speeds(s, p.ssm, deviations);
   s.finish();
   std::set<int> ids;
   for (Map r : m.list("body_regions")) {
     BodyRegion region = read_region(r);
     if (!ids.insert(region.id).second)
       r.fail("id", "duplicate body region id");
+    check_region(r, region, deviations);
     p.body_regions.push_back(std::move(region));
   }
   if (p.body_regions.empty())
@@ -238,6 +398,7 @@ SafetyParams read_safety(Map m) {
                                       ", which body_regions does not define");
     }
   }
+  p.deviations = deviations.finish();
   m.finish();
   return p;
 }
@@ -517,6 +678,13 @@ CellConfig load_cell(const std::filesystem::path& file) {
   scene.finish();
   cell.safety = read_safety(top.map("safety"));
   cell.perception = read_perception(top.map("perception"));
+  for (const std::string& d : cell.safety.deviations)
+    cell.warnings.push_back("deviation from the standard: " + d);
+  if (!cell.perception.occluded_behind_people_occupied) {
+    cell.warnings.push_back(
+        "perception.occluded_space: free: space no camera sees counts as free, so a person "
+        "hidden behind another is not judged (occupied_behind_people is the safe choice)");
+  }
   if (top.has("hand_guiding")) {
     cell.hand_guiding = read_hand_guiding(top.map("hand_guiding"));
     if (cell.robot.dof() < 6) {

@@ -65,6 +65,10 @@ struct CellConfig {
   HandGuidingConfig hand_guiding;
   int dds_domain = 0;
   std::filesystem::path dds_config;  ///< Cyclone XML, resolved; empty: the bundled default
+  /// What the cell runs with that is less safe than the standard or the safe choice: its
+  /// named deviations and less safe options, one line each. The status carries them
+  /// (`warnings`), check-config and serve print them.
+  std::vector<std::string> warnings;
 };
 
 /// What kind of file a YAML configuration is (by its top-level keys).

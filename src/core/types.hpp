@@ -104,6 +104,9 @@ struct SafetyStatusSample {
   /// waits for this to count its last input before it sends the next (lockstep).
   std::uint64_t inputs_taken = 0;
   std::string fault_reason;
+  /// The cell's deviations from the standard and less safe options, "; "-separated (constant
+  /// for a run); empty: none.
+  std::string warnings;
 };
 
 }  // namespace cobot_guard

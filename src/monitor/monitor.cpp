@@ -191,6 +191,7 @@ const char* limiting_rule_name(LimitingRule rule) noexcept {
 MonitorModel::MonitorModel(CellConfig cell_config) : cell(std::move(cell_config)) {
   limits.joint_state_timeout_ns = seconds_to_ns(cell.safety.timeouts.joint_state_s);
   limits.human_points_timeout_ns = seconds_to_ns(cell.safety.timeouts.human_points_s);
+  clock_offset_max_ns = seconds_to_ns(cell.safety.timeouts.clock_offset_max_s);
   modes = ModeParams{seconds_to_ns(cell.safety.resume.hold_s), cell.safety.resume.margin_m};
   scene.floor_z_m = cell.floor_z_m;
   for (const BoxConfig& b : cell.boxes)
@@ -207,8 +208,11 @@ MonitorModel::MonitorModel(CellConfig cell_config) : cell(std::move(cell_config)
     }
   }
   region_index.fill(-1);
-  for (std::size_t k = 0; k < cell.safety.body_regions.size(); ++k)
-    region_index[cell.safety.body_regions[k].id] = static_cast<std::int16_t>(k);
+  for (std::size_t k = 0; k < cell.safety.body_regions.size(); ++k) {
+    const BodyRegion& r = cell.safety.body_regions[k];
+    region_index[r.id] = static_cast<std::int16_t>(k);
+    region_permits_contact[r.id] = r.id != 0 && r.transient_force_n.has_value();
+  }
   // Rank 0: unknown and undefined ids (the most restrictive); then by v_rel,max (0 for no
   // transient contact), slowest first, at a very light and a very heavy robot.
   const auto rank_at = [&](double m_R, std::array<std::uint8_t, 256>& rank) {
@@ -254,6 +258,8 @@ MonitorData::MonitorData(const MonitorModel& model)
   decoded.p_S.reserve(model.cell.perception.max_points);
   decoded.label.reserve(model.cell.perception.max_points);
   status.fault_reason.reserve(1024);
+  for (const std::string& w : model.cell.warnings)
+    status.warnings += (status.warnings.empty() ? "" : "; ") + w;
   status.limiting_link.reserve(64);
   status.limiting_rule.reserve(32);
 }
@@ -282,12 +288,20 @@ double limited_scale(double allowed, double last_scale, double dt_s, bool moving
 }
 
 void monitor_take_joint_state(const MonitorModel& model, MonitorData& data,
-                              const JointStateSample& sample, std::int64_t now_ns) noexcept {
+                              const JointStateSample& sample, std::int64_t now_ns,
+                              std::int64_t stamp_clock_ns) noexcept {
   const std::size_t n = model.cell.robot.dof();
   data.new_joint_state = true;
-  data.health.joint_state_rx_ns = now_ns;
+  // Its age: since reception, or since its stamp (plus the clock-offset bound) when older: a
+  // driver running late looks fresh by reception alone (issue 13 item 12).
+  data.health.joint_state_taken_ns =
+      data_taken_ns(now_ns, sample.stamp_ns, stamp_clock_ns, model.clock_offset_max_ns);
   data.health.joint_state = validate_joint_state(
       model.cell.robot, sample, std::span(data.q.data(), n), std::span(data.qd.data(), n));
+  if (data.health.joint_state.fault == JointStateFault::kNone &&
+      stamp_ahead_ns(sample.stamp_ns, stamp_clock_ns) > model.clock_offset_max_ns) {
+    data.health.joint_state.fault = JointStateFault::kStampAhead;
+  }
   if (data.health.joint_state.fault == JointStateFault::kNone &&
       sample.stamp_ns < data.last_joint_stamp_ns) {
     data.health.joint_state.fault = JointStateFault::kOutOfOrder;
@@ -335,17 +349,25 @@ void monitor_take_joint_state(const MonitorModel& model, MonitorData& data,
 }
 
 void monitor_take_cloud(const MonitorModel& model, MonitorData& data, const PointCloudSample& cloud,
-                        std::int64_t now_ns) noexcept {
+                        std::int64_t now_ns, std::int64_t stamp_clock_ns) noexcept {
   // A frozen sensor re-sends the same image with new stamps: identical bytes do not count as
   // fresh data (a real depth image is never bit-identical to the previous one: range noise).
   const std::uint64_t hash = fingerprint(cloud.data);
   if (hash == data.last_cloud_hash && !cloud.data.empty())
     return;
   data.last_cloud_hash = hash;
-  data.cloud_rx_ns = now_ns;
-  data.health.human_points_rx_ns = now_ns;
+  // Its age: since reception, or since its stamp (plus the clock-offset bound) when older: a
+  // pipeline running 300 ms late looked fresh by reception alone (issue 13 item 12).
+  data.health.human_points_taken_ns =
+      data_taken_ns(now_ns, cloud.stamp_ns, stamp_clock_ns, model.clock_offset_max_ns);
   data.health.human_points_valid = false;
   data.human_speed = HumanSpeedEstimate{};
+  if (stamp_ahead_ns(cloud.stamp_ns, stamp_clock_ns) > model.clock_offset_max_ns) {
+    data.tracker.clear();
+    data.health.human_points_error =
+        "stamped ahead of the monitor's clock by more than timeouts.clock_offset_max_s";
+    return;
+  }
   const CloudLayoutCheck layout = check_cloud_layout(cloud);
   if (!layout.ok) {
     data.tracker.clear();
@@ -647,9 +669,13 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     mi.fault = true;
     add_reason(status, "tool faster than safety.ssm.max_tool_speed_m_per_s");
   }
-  // Latency: the map is as old as the last cloud; add this cycle's own work (none in
-  // simulated time, where the cell waits for the monitor).
-  const double map_age_s = static_cast<double>(clock.now_ns - data.cloud_rx_ns) * 1e-9;
+  // Latency: the map is as old as the last cloud, the robot's placement as the last joint
+  // state (each by its stamp or reception, the older); the larger enters T_r for both S_h and
+  // S_r. This cycle's own work adds to it (none in simulated time: the cell waits).
+  const double data_age_s =
+      static_cast<double>(clock.now_ns - std::min(data.health.human_points_taken_ns,
+                                                  data.health.joint_state_taken_ns)) *
+      1e-9;
   // Every link is its own constraint (a fast link a little farther away can bind before the
   // closest one): the law at each link's closest pair, the smallest alpha wins. With PFL,
   // every body region at every link: a chest (stricter) or a head (no contact) just behind a
@@ -674,7 +700,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     const double beat = limiting_alpha >= 1.0 && D_pair < limiting_D ? 2.0 : limiting_alpha;
     const std::int64_t work_ns =
         clock.read_ns != nullptr ? std::max<std::int64_t>(0, clock.read_ns() - clock.now_ns) : 0;
-    const double latency_s = map_age_s + static_cast<double>(work_ns) * 1e-9;
+    const double latency_s = data_age_s + static_cast<double>(work_ns) * 1e-9;
     const PairJudgement j =
         monitor_judge_pair(model, data, pair, D_pair, measured, v_tool_nominal, latency_s, beat);
     if (j.cannot_bind)
@@ -754,7 +780,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
       const std::int64_t work_now_ns =
           clock.read_ns != nullptr ? std::max<std::int64_t>(0, clock.read_ns() - clock.now_ns) : 0;
       in.monitor_latency_s =
-          std::max(in.monitor_latency_s, map_age_s + static_cast<double>(work_now_ns) * 1e-9) +
+          std::max(in.monitor_latency_s, data_age_s + static_cast<double>(work_now_ns) * 1e-9) +
           kPruningLatencyMarginS;
       const SeparationTerms at_reach = protective_separation(
           cell.safety.ssm, alpha_star * v_largest, in, alpha_star * v_tool_nominal);
@@ -810,8 +836,23 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   data.rule = v.contact_speed_binding ? LimitingRule::kPfl : LimitingRule::kSsm;
   mi.alpha = limiting_alpha <= 1.0 ? limiting_alpha : 0.0;
   mi.violated = any_violated || limiting_alpha > 1.0;
+  // Restored (to leave a protective stop): every pair of a region that permits no contact (all
+  // pairs under pure SSM) at least S_p at standstill plus the margin away; S_p at standstill is
+  // the same for every pair. With PFL a hand that may be touched at its contact speed may stay
+  // closer (its pairs limit the speed instead): the whole map's D kept a robot stopped for good
+  // once a hand rested within the margin.
+  double D_restore = D;
+  if (cell.safety.collaboration != Collaboration::kSsm) {
+    D_restore = kInf;
+    for (const MapDistance& p : data.region_pairs) {
+      const bool no_contact = !model.region_permits_contact[p.region] ||
+                              (p.two_regions && !model.region_permits_contact[p.region_also]);
+      if (p.valid && no_contact)
+        D_restore = std::min(D_restore, p.distance_m);
+    }
+  }
   const double sp0 = protective_separation(cell.safety.ssm, 0.0, limiting.in).S_p();
-  mi.restored = D >= sp0 + cell.safety.resume.margin_m;
+  mi.restored = D_restore >= sp0 + cell.safety.resume.margin_m;
   status.protective_distance_m = v.at_alpha.S_p();
   status.human_speed_m_per_s = v.at_alpha.v_H;
   status.robot_speed_m_per_s = std::max(0.0, limiting.v_measured);

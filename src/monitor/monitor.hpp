@@ -82,11 +82,14 @@ struct MonitorModel {
   /// monotonic in the robot's mass, so a region first in both is the stricter at every mass; a
   /// voxel of two regions whose order turns becomes unknown (HumanMap::set_region_ranks).
   std::array<std::uint8_t, 256> region_rank_light{}, region_rank_heavy{};
+  /// Whether a region id permits transient contact (false for the head and unknown ids).
+  std::array<bool, 256> region_permits_contact{};
   /// M of ISO/TS 15066 A.3's m_R = M/2 + m_L: the total mass of the robot's moving links [kg].
   double moving_mass_kg = 0.0;
   HandGuidingModel guiding;
   std::int64_t enable_timeout_ns = 0;
   std::int64_t wrench_timeout_ns = 0;
+  std::int64_t clock_offset_max_ns = 0;  ///< timeouts.clock_offset_max_s
   PairSearch pair_search = PairSearch::kEveryPair;
 };
 
@@ -118,7 +121,6 @@ struct MonitorData {
   JointHistory history;  ///< recent joint states with their stamps
   DecodedCloud decoded;
   std::uint64_t last_cloud_hash = 0;
-  std::int64_t cloud_rx_ns = -1;
   bool reset_requested = false;
   bool new_joint_state = false;  ///< since the last evaluation
 
@@ -190,16 +192,21 @@ struct MonitorOutput {
 };
 
 /// Takes a /joint_states sample received at `now_ns`: validates it (size, names, finiteness,
-/// limits, order) and, if valid, places the capsules and records it for the self-filter.
+/// limits, order, a stamp not ahead of `stamp_clock_ns` beyond the clock-offset bound) and, if
+/// valid, places the capsules and records it for the self-filter. `stamp_clock_ns`: the clock
+/// the header stamps are on, read at reception (CLOCK_REALTIME live, /clock in simulated time);
+/// the sample's age is the larger of its stamp's (plus the bound) and zero at reception.
 void monitor_take_joint_state(const MonitorModel& model, MonitorData& data,
-                              const JointStateSample& sample, std::int64_t now_ns) noexcept;
+                              const JointStateSample& sample, std::int64_t now_ns,
+                              std::int64_t stamp_clock_ns) noexcept;
 
-/// Takes a /human/points sample received at `now_ns`: a frozen (bit-identical) frame is
-/// ignored; otherwise layout, sensor, decoding, filters and the map. Any failure makes the
-/// human data invalid with its reason (an internal error included: the map is OctoMap's, which
-/// allocates and may throw).
+/// Takes a /human/points sample received at `now_ns` (`stamp_clock_ns` as for joint states): a
+/// frozen (bit-identical) frame is ignored; otherwise the stamp, layout, sensor, decoding,
+/// filters and the map. Any failure makes the human data invalid with its reason (an internal
+/// error included: the map is OctoMap's, which allocates and may throw).
 void monitor_take_cloud(const MonitorModel& model, MonitorData& data,
-                        const PointCloudSample& sample, std::int64_t now_ns) noexcept;
+                        const PointCloudSample& sample, std::int64_t now_ns,
+                        std::int64_t stamp_clock_ns) noexcept;
 
 /// A /safety/reset sample: a true asks to clear a latched fault at the next evaluation.
 void monitor_take_reset(MonitorData& data, bool reset) noexcept;

@@ -1,5 +1,6 @@
 #include "safety/input_health.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 
@@ -74,18 +75,32 @@ void add_age(std::string& reason, const char* text, std::int64_t age_ns) noexcep
   auto [end, ec] = std::to_chars(buf, buf + sizeof buf, ms);
   if (ec == std::errc())
     reason.append(buf, end);
-  reason += " ms ago)";
+  reason += " ms old)";
 }
 
 }  // namespace
 
+std::int64_t stamp_ahead_ns(std::int64_t stamp_ns, std::int64_t clock_ns) noexcept {
+  constexpr double kLimit = 1e17;  // about 3 years: any age beyond is "very old"
+  const double d =
+      std::clamp(static_cast<double>(stamp_ns) - static_cast<double>(clock_ns), -kLimit, kLimit);
+  return static_cast<std::int64_t>(d);
+}
+
+std::int64_t data_taken_ns(std::int64_t now_ns, std::int64_t stamp_ns, std::int64_t stamp_clock_ns,
+                           std::int64_t clock_offset_max_ns) noexcept {
+  const std::int64_t age_ns =
+      std::max<std::int64_t>(0, clock_offset_max_ns - stamp_ahead_ns(stamp_ns, stamp_clock_ns));
+  return now_ns - std::min<std::int64_t>(age_ns, now_ns);  // never before the clock's epoch
+}
+
 bool inputs_healthy(const RobotModel& model, const InputHealthLimits& limits,
                     const InputHealthInputs& in, std::string& reason) noexcept {
   const std::size_t before = reason.size();
-  if (in.joint_state_rx_ns < 0) {
+  if (in.joint_state_taken_ns < 0) {
     add(reason, "joint states missing (none received on /joint_states)");
-  } else if (in.now_ns - in.joint_state_rx_ns > limits.joint_state_timeout_ns) {
-    add_age(reason, "joint states stale (last received ", in.now_ns - in.joint_state_rx_ns);
+  } else if (in.now_ns - in.joint_state_taken_ns > limits.joint_state_timeout_ns) {
+    add_age(reason, "joint states stale (", in.now_ns - in.joint_state_taken_ns);
   } else {
     // The name is referred to, never copied (a ternary with "" would make a std::string
     // temporary on every healthy cycle).
@@ -115,12 +130,17 @@ bool inputs_healthy(const RobotModel& model, const InputHealthLimits& limits,
       case JointStateFault::kOutOfOrder:
         add(reason, "joint state stamp older than the previous one (out of order)");
         break;
+      case JointStateFault::kStampAhead:
+        add(reason,
+            "joint state stamped ahead of the monitor's clock by more than "
+            "timeouts.clock_offset_max_s");
+        break;
     }
   }
-  if (in.human_points_rx_ns < 0) {
+  if (in.human_points_taken_ns < 0) {
     add(reason, "human data missing (none received on /human/points)");
-  } else if (in.now_ns - in.human_points_rx_ns > limits.human_points_timeout_ns) {
-    add_age(reason, "human data stale (last received ", in.now_ns - in.human_points_rx_ns);
+  } else if (in.now_ns - in.human_points_taken_ns > limits.human_points_timeout_ns) {
+    add_age(reason, "human data stale (", in.now_ns - in.human_points_taken_ns);
   } else if (!in.human_points_valid) {
     add(reason, "human data malformed: ");
     reason += in.human_points_error;

@@ -23,6 +23,8 @@ enum class JointStateFault : std::uint8_t {
                       ///< speed bounds come from these limits, so a robot beyond them is a fault
   kVelocityMismatch,  ///< velocities that disagree with the positions' change since the
                       ///< previous sample (a driver reporting zeros while the robot moves)
+  kStampAhead,        ///< stamped further ahead of the monitor's clock than the clock-offset
+                      ///< bound: a stamp that lies cannot give the sample's age
 };
 
 /// Tolerance on position limits before a sample counts as out of limits [rad or m]:
@@ -57,14 +59,29 @@ struct JointStateCheck {
                                                    std::span<double> q,
                                                    std::span<double> qd) noexcept;
 
+/// How far a stamp is ahead of `clock_ns` (the clock the stamps are on, read at reception)
+/// [ns]: negative for a stamp in the past. Saturates instead of overflowing.
+[[nodiscard]] std::int64_t stamp_ahead_ns(std::int64_t stamp_ns, std::int64_t clock_ns) noexcept;
+
+/// When a sample received at `now_ns` (the monitor's clock) was true at the earliest: its
+/// stamp's age on `stamp_clock_ns` plus `clock_offset_max_ns` before reception, never after
+/// it (a stamp may be ahead by up to the offset). Inputs whose stamp is further ahead are a
+/// fault (their callers check stamp_ahead_ns first).
+[[nodiscard]] std::int64_t data_taken_ns(std::int64_t now_ns, std::int64_t stamp_ns,
+                                         std::int64_t stamp_clock_ns,
+                                         std::int64_t clock_offset_max_ns) noexcept;
+
 /// Freshness and validity of every input at one instant.
 struct InputHealthInputs {
-  std::int64_t now_ns = 0;               ///< CLOCK_MONOTONIC
-  std::int64_t joint_state_rx_ns = -1;   ///< reception time of the last joint state, -1 never
-  JointStateCheck joint_state;           ///< check of that sample
-  std::int64_t human_points_rx_ns = -1;  ///< reception time of the last cloud, -1 never
-  bool human_points_valid = false;       ///< the last cloud passed its layout check
-  const char* human_points_error = "";   ///< why not, when invalid
+  std::int64_t now_ns = 0;  ///< CLOCK_MONOTONIC
+  /// When the last joint state was true at the earliest (-1: none yet): its reception, or
+  /// earlier by its stamp's age plus the clock-offset bound (data_taken_ns).
+  std::int64_t joint_state_taken_ns = -1;
+  JointStateCheck joint_state;  ///< check of that sample
+  /// The same for the last cloud (-1: none yet).
+  std::int64_t human_points_taken_ns = -1;
+  bool human_points_valid = false;      ///< the last cloud passed its layout check
+  const char* human_points_error = "";  ///< why not, when invalid
 };
 
 struct InputHealthLimits {

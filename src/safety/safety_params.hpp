@@ -63,10 +63,15 @@ struct SsmParams {
   StoppingModel stopping;
 };
 
-/// How old an input may be before the monitor stops [s], on CLOCK_MONOTONIC from reception.
+/// How old an input may be before the monitor stops [s], on CLOCK_MONOTONIC. An input's age is
+/// the larger of its time since reception and its header stamp's age on the clock the stamps
+/// are on (CLOCK_REALTIME live, /clock in simulated time) plus clock_offset_max_s.
 struct InputTimeouts {
   double joint_state_s = 0.0;
   double human_points_s = 0.0;
+  /// How far the publishers' clocks (camera pipeline, robot driver) may be from the monitor's:
+  /// a stamp's age counts this much more, and a stamp further ahead is a fault.
+  double clock_offset_max_s = 0.0;
 };
 
 /// Leaving a protective stop (hysteresis).
@@ -105,6 +110,9 @@ struct SafetyParams {
   ResumeParams resume;
   SsmParams ssm;
   std::vector<BodyRegion> body_regions;
+  /// The cell's named deviations from the standard in effect, one line each (parameter, how
+  /// it falls short, the cell's reason): reported in the status and by check-config.
+  std::vector<std::string> deviations;
 };
 
 }  // namespace cobot_guard

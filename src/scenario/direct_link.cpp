@@ -23,10 +23,10 @@ class DirectLink final : public MonitorLink {
     input([&] { now_ns_ = std::max(now_ns_, t_ns); });  // simulated time never runs back
   }
   void joint_state(const JointStateSample& s) override {
-    input([&] { monitor_take_joint_state(model_, data_, s, now_ns_); });
+    input([&] { monitor_take_joint_state(model_, data_, s, now_ns_, now_ns_); });
   }
   void cloud(const PointCloudSample& s) override {
-    input([&] { monitor_take_cloud(model_, data_, s, now_ns_); });
+    input([&] { monitor_take_cloud(model_, data_, s, now_ns_, now_ns_); });
   }
   void wrench(const WrenchSample& s) override {
     input([&] { monitor_take_wrench(model_, data_, s, now_ns_); });

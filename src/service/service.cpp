@@ -75,14 +75,17 @@ struct Service::Impl {
 };
 
 void Service::Impl::take_inputs(std::int64_t now, ServiceCounters& counters) {
+  // Header stamps are on the publishers' clocks: CLOCK_REALTIME live (as ROS 2 stamps), /clock
+  // in simulated time.
+  const auto stamp_clock = [&] { return options.sim_time ? now : wall_now_ns(); };
   const int joints = joint_reader.take_latest(joint_state);
   if (joints > 0) {
-    monitor_take_joint_state(model, data, joint_state, now);
+    monitor_take_joint_state(model, data, joint_state, now, stamp_clock());
     counters.joint_states.fetch_add(1, std::memory_order_relaxed);
   }
   const int clouds = cloud_reader.take_latest(cloud);
   if (clouds > 0) {
-    monitor_take_cloud(model, data, cloud, now);
+    monitor_take_cloud(model, data, cloud, now, stamp_clock());
     counters.clouds.fetch_add(1, std::memory_order_relaxed);
   }
   transport::BoolSample reset;

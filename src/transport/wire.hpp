@@ -192,6 +192,7 @@ struct Wire<SafetyStatusSample> {
     w.cycle_latency_s = s.cycle_latency_s;
     w.inputs_taken = s.inputs_taken;
     w.fault_reason = c_str(s.fault_reason);
+    w.warnings = c_str(s.warnings);
   }
   static void from_wire(const Type& w, SafetyStatusSample& s) {
     s.stamp_ns = from_wire_time(w.stamp);
@@ -216,6 +217,7 @@ struct Wire<SafetyStatusSample> {
     s.cycle_latency_s = w.cycle_latency_s;
     s.inputs_taken = w.inputs_taken;
     s.fault_reason = from_c(w.fault_reason);
+    s.warnings = from_c(w.warnings);
   }
 };
 

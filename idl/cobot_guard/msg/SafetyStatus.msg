@@ -23,3 +23,4 @@ float64 reflected_mass_kg
 float64 cycle_latency_s
 uint64 inputs_taken
 string fault_reason
+string warnings
