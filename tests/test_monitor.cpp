@@ -274,6 +274,87 @@ TEST(Monitor, DataAgeComesFromTheStampsToo) {
             std::string::npos);
 }
 
+// Issue 13 item 4: the law keeps D >= S_p at the speed the robot will have once it follows the
+// scale; a robot that ignores the scale never has it. Joint 1 turns at 1.5 rad/s whatever the
+// scale says, sweeping the arm towards a person standing still; the law lowers the scale (its
+// nominal speed rises to the joint-limit bound as measured / the obeyed scale), and on the code
+// before the robot was stopped only once D fell below S_p at standstill. Now it stops as soon as
+// D falls below S_p at its measured speed less (v_H + v) times the reaction time: earlier, at a
+// D where S_p at standstill, v_H (T_r + the stopping delay) + Z_d + Z_r, is still far below it.
+TEST(Monitor, ARobotThatIgnoresTheScaleStopsAtItsMeasuredSpeed) {
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  cg::MonitorData data(model);
+  const cg::SsmParams& p = model.cell.safety.ssm;
+  std::vector<double> q = kUr5eQ;
+  q[0] = -1.2;  // the person stands at q1 = 0, in front of the table
+  (void)run_at_rest(model, data, q, 0.85, 0.8);
+  ASSERT_EQ(data.status.mode, cg::Mode::kNormal) << data.status.fault_reason;
+  const cg::PointCloudSample person =
+      cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, Eigen::Vector3d(0.85, 0.0, 0.0));
+  constexpr double kQd1 = 1.5;  // rad/s, under the UR5e's pi
+  std::int64_t t = data.last_eval_ns;
+  int frame = 0;
+  bool stopped = false;
+  double D_at_stop = 0.0, sp0_at_stop = 0.0;
+  std::string reason;
+  for (int k = 0; k < 1000 && !stopped; ++k) {
+    t += kPeriod;
+    q[0] += kQd1 * 2e-3;  // the robot ignores the scale
+    cg::test::take_joint_state(model, data, cg::test::joint_state(model.cell.robot, q, kQd1, t), t);
+    if (k % 17 == 0)
+      cg::test::take_cloud(model, data, fresh_frame(person, frame++), t);
+    cg::monitor_refresh(model, data, t);
+    const cg::MonitorOutput out = cg::monitor_evaluate(model, data, {t, nullptr});
+    if (out.mode == cg::Mode::kProtectiveStop) {
+      stopped = true;
+      D_at_stop = data.status.min_distance_m;
+      reason = data.status.fault_reason;
+      // S_p at standstill: T_r = reaction time + the data's age (clouds taken as stamped, with
+      // the 2 ms clock-offset bound), T_s = the stopping delay; v_H by ISO 13855.
+      const double age_s = static_cast<double>(t - data.health.human_points_taken_ns) * 1e-9;
+      const double T = p.reaction_time_s + age_s + p.stopping.delay_s;
+      const double Z = p.intrusion_distance_m + p.human_uncertainty_m + p.robot_uncertainty_m;
+      sp0_at_stop = p.human_speed_close_m_per_s * T + Z;
+      if (sp0_at_stop > p.close_distance_m)
+        sp0_at_stop = std::max(p.close_distance_m, p.human_speed_m_per_s * T + Z);
+    }
+  }
+  ASSERT_TRUE(stopped) << "the sweep never stopped";
+  EXPECT_NE(reason.find("the robot is faster than the scale allows"), std::string::npos) << reason;
+  EXPECT_GT(D_at_stop, sp0_at_stop + 0.1) << "D " << D_at_stop << ", S_p(0) " << sp0_at_stop;
+  EXPECT_LT(data.status.measured_speed_margin_m, 0.0);
+}
+
+// The check's separation in closed form (constant deceleration, ISO/TS 15066 5.5.4): a pair the
+// tool moves straight at, at its measured speed v: S_p = v_H (T_r + T_s) + v T_r + v delay
+// + v (T_s - delay) / 2 + C + Z_d + Z_r with T_s = delay + v_T / a, less (v_H + v) T_r's
+// reaction time, v_H by ISO 13855 (2.0 m/s when the whole S_p is at most 0.5 m).
+TEST(Monitor, TheSeparationAtTheMeasuredSpeedInClosedForm) {
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  const cg::SsmParams& p = model.cell.safety.ssm;
+  const double a = p.stopping.deceleration_m_per_s2, delay = p.stopping.delay_s;
+  const double Z = p.intrusion_distance_m + p.human_uncertainty_m + p.robot_uncertainty_m;
+  for (const double v : {0.0, 0.1, 0.4, 1.2}) {
+    for (const double latency : {0.0, 0.04}) {
+      cg::SsmInputs in;
+      in.monitor_latency_s = latency;
+      const double v_T = std::max(v, 0.25);
+      const double T_r = p.reaction_time_s + latency, T_s = delay + v_T / a;
+      const auto S = [&](double v_H) {
+        return v_H * (T_r + T_s) + v * T_r + v * delay + v * (T_s - delay) / 2.0 + Z;
+      };
+      double v_H = p.human_speed_close_m_per_s, S_p = S(v_H);
+      if (S_p > p.close_distance_m) {
+        v_H = p.human_speed_m_per_s;
+        S_p = std::max(p.close_distance_m, S(v_H));
+      }
+      EXPECT_NEAR(cg::separation_at_measured_speed(p, v, in, v_T),
+                  S_p - (v_H + v) * p.reaction_time_s, 1e-12)
+          << "v " << v << ", latency " << latency;
+    }
+  }
+}
+
 // Every status says what the cell runs with below the standard or the safe choice (issue 13
 // item 15): here a named deviation and hidden space counted as free, in the cell's order.
 TEST(Monitor, TheStatusCarriesTheCellsWarnings) {
@@ -512,6 +593,8 @@ constexpr double kPersonRadius = 0.2;
 struct MotionOutcome {
   double published = 0.0;
   double first = 0.0;  ///< published by the first cycle that saw the people (robot at full scale)
+  double law_first = 0.0;  ///< the law's alpha of that cycle (MonitorData::law_alpha)
+  double law = 0.0;        ///< the law's alpha of the last cycle
   std::size_t pairs_judged = 0;
   cg::Mode mode = cg::Mode::kFaultStop;
 };
@@ -552,8 +635,11 @@ MotionOutcome published_after_motion(const cg::MonitorModel& model, std::vector<
       cg::test::take_cloud(model, data, fresh_frame(seen, frame++), t);
     cg::monitor_refresh(model, data, t);
     out.published = cg::monitor_evaluate(model, data, {t, nullptr}).speed_scaling;
-    if (k == 0)
+    if (k == 0) {
       out.first = out.published;
+      out.law_first = data.law_alpha;
+    }
+    out.law = data.law_alpha;
     out.pairs_judged = data.pairs_judged;
     out.mode = data.status.mode;
   }
@@ -663,9 +749,12 @@ TEST(Monitor, PruningThePairsLosesNothing) {
     EXPECT_EQ(pruned.mode, all.mode) << "case " << c;
     pruned_pairs += pruned.pairs_judged;
     all_pairs += all.pairs_judged;
-    slowed += all.published > 0.0 && all.published < 1.0 ? 1 : 0;
+    EXPECT_EQ(pruned.law, all.law) << "case " << c;
+    slowed += all.law > 0.0 && all.law < 1.0 ? 1 : 0;
   }
-  EXPECT_GE(slowed, 3);  // the cases exercise the law, not only full speed or a stop
+  // The cases exercise the law, not only full speed or a stop (the arm at full speed at once
+  // near someone is often stopped by the check at the measured speed: the law's alpha counts).
+  EXPECT_GE(slowed, 3);
   EXPECT_LT(pruned_pairs * 10, all_pairs) << pruned_pairs << " of " << all_pairs;
 }
 
@@ -766,6 +855,9 @@ TEST(Monitor, TheStopTakesAsLongAsTheSlowestJointNeeds) {
   ASSERT_LT(alpha_joint, 0.9);
   ASSERT_GT(alpha_joint, 0.2);
   ASSERT_GT(alpha_tool, alpha_joint + 0.15);
-  EXPECT_LE(out.first, alpha_joint);
-  EXPECT_GT(out.first, 0.0);
+  EXPECT_LE(out.law_first, alpha_joint);
+  EXPECT_GT(out.law_first, 0.0);
+  // The arm at full speed at once: it could not stop in time even if it braked now (its
+  // measured speed with the slowest joint's braking), so the monitor stops it (issue 13 item 4).
+  EXPECT_EQ(out.first, 0.0);
 }

@@ -261,11 +261,11 @@ struct Verdict {
   bool passed = false;
   double measured = 0.0;
 };
-/// demo.yaml replayed against `serve --sim-time` on the default cell with `edits` (a lax
-/// monitor): each expectation's verdict, by kind. The replay must fail (exit 1).
+/// demo.yaml replayed against `serve --sim-time` on the default cell with `edits`: each
+/// expectation's verdict, by kind. The replay must exit with `exit_code` (1: it fails).
 std::map<std::string, Verdict> demo_against(const std::string& name,
                                             std::vector<std::pair<std::string, std::string>> edits,
-                                            int domain) {
+                                            int domain, int exit_code = 1) {
   const auto cell = cg::test::edited_cell("default.yaml", name, std::move(edits));
   cg::test::ChildProcess serve({cg::test::binary_path().string(), "serve", "--sim-time", "--config",
                                 cell.string(), "--domain", std::to_string(domain)},
@@ -273,9 +273,9 @@ std::map<std::string, Verdict> demo_against(const std::string& name,
   const auto r = cg::test::run_command({cg::test::binary_path().string(), "replay",
                                         cg::test::source_path("scenarios/demo.yaml").string(),
                                         "--json", "--domain", std::to_string(domain)});
-  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, exit_code) << r.out << r.err;
   std::map<std::string, Verdict> out;
-  if (r.exit_code == 1) {
+  if (r.exit_code == 0 || r.exit_code == 1) {
     const nlohmann::json summary = nlohmann::json::parse(r.out);
     for (const auto& x : summary["expectations"])
       out[x["kind"].get<std::string>()] = {x["passed"].get<bool>(), x["measured"].get<double>()};
@@ -285,46 +285,51 @@ std::map<std::string, Verdict> demo_against(const std::string& name,
 }
 }  // namespace
 
-// stops_when_too_close can fail: replayed against a monitor whose cell assumes a person 10
-// times slower (0.2 m/s close), T_r of 1 ms and no sensing margin, demo's arm keeps moving
-// with the walker closer than the bound the scenario's own (correct) cell gives, 0.15 m =
+// stops_when_too_close and separation_kept can fail: replayed against a monitor whose cell
+// assumes people 8 to 10 times slower (0.2 m/s, named as deviations from ISO 13855, which the
+// cell must do since issue 13 item 15) and no sensing margin, demo's arm keeps moving with the
+// walker closer than the bound the scenario's own (correct) cell gives, 0.15 m =
 // 2.0 m/s x (0.05 + 0.02) s + 0.01 m, for far longer than the grace (a frame, the camera's
-// latency and a step). The lax monitor commits no moving contact here, so no_moving_contact
-// alone would not see it.
-TEST(Scenario, StopsWhenTooCloseFailsAgainstALaxMonitor) {
-  auto v = demo_against("lax_ssm",
-                        {{"human_speed_close_m_per_s: 2.0", "human_speed_close_m_per_s: 0.2"},
-                         {"reaction_time_s: 0.05 ", "reaction_time_s: 0.001"},
-                         {"human_uncertainty_m: 0.04", "human_uncertainty_m: 0.0"},
-                         // Below ISO 13855's 2.0 m/s the cell must say so (issue 13 item 15).
-                         {"  body_regions:\n",
-                          "  deviations:\n    - {parameter: ssm.human_speed_close_m_per_s, "
-                          "reason: 'a lax monitor for a test'}\n  body_regions:\n"}},
-                        147);
+// latency and a step), and comes closer than the simulated robot's true stop needs (by more
+// than 0.2 m beyond Z_d, where the correct monitor keeps 0.07 m to spare). The lax monitor
+// commits no moving contact here, so no_moving_contact alone would not see it; nor does the
+// check at the measured speed, which takes v_H from the same cell.
+TEST(Scenario, StopsWhenTooCloseAndSeparationKeptFailAgainstALaxMonitor) {
+  auto v = demo_against(
+      "lax_ssm",
+      {{"human_speed_m_per_s: 1.6 ", "human_speed_m_per_s: 0.2 "},
+       {"human_speed_close_m_per_s: 2.0", "human_speed_close_m_per_s: 0.2"},
+       {"human_uncertainty_m: 0.04", "human_uncertainty_m: 0.0"},
+       {"  body_regions:\n",
+        "  deviations:\n    - {parameter: ssm.human_speed_m_per_s, reason: 'a lax monitor'}\n"
+        "    - {parameter: ssm.human_speed_close_m_per_s, reason: 'a lax monitor'}\n"
+        "  body_regions:\n"}},
+      147);
   ASSERT_EQ(v.count("stops_when_too_close"), 1u);
   EXPECT_FALSE(v["stops_when_too_close"].passed);
   EXPECT_GT(v["stops_when_too_close"].measured, 0.5);
+  ASSERT_EQ(v.count("separation_kept"), 1u);
+  EXPECT_FALSE(v["separation_kept"].passed);
+  EXPECT_GT(v["separation_kept"].measured, 0.2);
+  EXPECT_TRUE(v["no_moving_contact"].passed);
 }
 
-// separation_kept can fail: replayed against a monitor whose cell claims a robot that reacts
-// in 1 ms and starts braking at once (no stopping delay), with no sensing allowance, the
-// scenario's simulated robot (10 ms controller delay, braking within its joint limits) and
-// camera (30 ms latency) come closer to the walker than the robot's true stop needs (by more
-// than 0.03 m beyond Z_d, where the correct monitor keeps 0.07 m to spare), while
-// no_moving_contact still passes. (It fell short by 0.06 m before the monitor read the
-// camera's latency from the frames' stamps: the lax cell's claim no longer hides that part.) (A
-// claimed braking faster than the joints allow is no longer believed: the law takes the slowest
-// joint's braking time, so a cell claiming 1000 m/s^2 and no delay with the true T_r and Z_d now
-// passes demo: it failed separation_kept by 0.2 m before that floor.)
-TEST(Scenario, SeparationKeptFailsAgainstAMonitorThatAssumesAnInstantReaction) {
+// Issue 13 item 4 in the closed loop: a monitor whose cell claims a robot that reacts in 1 ms
+// and starts braking at once (no stopping delay), with no sensing allowance, let the scenario's
+// simulated robot (10 ms controller delay, braking within its joint limits) come closer to the
+// walker than its true stop needs: separation_kept failed by 0.04 m beyond Z_d (0.06 m before
+// the camera's latency was read from the frames' stamps). The check at the measured speed sees
+// a robot slower to follow the scale than the cell claims and stops it: every expectation of
+// demo now holds against that monitor.
+TEST(Scenario, AMonitorThatAssumesAnInstantReactionIsCaughtAtTheMeasuredSpeed) {
   auto v = demo_against("instant_stop",
                         {{"delay_s: 0.02", "delay_s: 0.0"},
                          {"reaction_time_s: 0.05 ", "reaction_time_s: 0.001"},
                          {"human_uncertainty_m: 0.04", "human_uncertainty_m: 0.0"}},
-                        129);
+                        129, /*exit_code=*/0);
   ASSERT_EQ(v.count("separation_kept"), 1u);
-  EXPECT_FALSE(v["separation_kept"].passed);
-  EXPECT_GT(v["separation_kept"].measured, 0.03);
+  EXPECT_TRUE(v["separation_kept"].passed);
+  EXPECT_TRUE(v["stops_when_too_close"].passed);
   EXPECT_TRUE(v["no_moving_contact"].passed);
 }
 
@@ -520,6 +525,64 @@ TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
   EXPECT_EQ(zigzag_reversals(creeping, 0.1), 0);
   EXPECT_LT(*hi - *lo, 0.2) << "scale in [" << *lo << ", " << *hi << "]";
   EXPECT_GT(*lo, 0.0);  // slowed, not stopped: the arm is still creeping in
+}
+
+// Issue 13 item 4, over every bundled scenario (run here with the direct link): while the
+// simulated robot moves, D stays at or above S_p at its measured speed less (v_H + v) times
+// the cell's reaction time, the robot's own reaction to a new scale (the derivation:
+// monitor/monitor.hpp, separation_at_measured_speed), i.e. the timeline's
+// measured_speed_margin_m >= 0: the law never leaves an obeying robot faster than the scale it
+// follows can keep safe, and the monitor's protective stop on that check never fires for one.
+// Hand-guiding scenarios count only while guiding (after it the operator's hand is at the tool
+// by design). "Moves": its fastest point above 1 cm/s.
+TEST(Scenario, EveryBundledScenarioKeepsTheSeparationAtTheMeasuredSpeed) {
+  std::vector<std::string> args{cg::test::binary_path().string(), "run", "--direct"};
+  for (const auto& f : std::filesystem::directory_iterator(cg::test::source_path("scenarios"))) {
+    if (f.path().extension() == ".yaml")
+      args.push_back(f.path().string());
+  }
+  ASSERT_GT(args.size(), 20u);
+  const auto csv = cg::test::write_temp("all_bundled.csv", "");
+  args.insert(args.end(), {"--timeline", csv.string()});
+  const auto r = cg::test::run_command(args);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  std::istringstream lines(cg::test::read_text(csv));
+  std::string line;
+  std::getline(lines, line);
+  std::vector<std::string> header;
+  {
+    std::istringstream h(line);
+    for (std::string c; std::getline(h, c, ',');)
+      header.push_back(c);
+  }
+  const auto at = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t c_name = at("scenario"), c_t = at("t_s"), c_mode = at("mode"),
+                    c_v = at("robot_speed_m_per_s"), c_margin = at("measured_speed_margin_m");
+  ASSERT_LT(c_margin, header.size());
+  std::size_t judged = 0;
+  std::map<std::string, std::size_t> per_scenario;
+  while (std::getline(lines, line)) {
+    std::vector<std::string> cell;
+    std::istringstream l(line);
+    for (std::string c; std::getline(l, c, ',');)
+      cell.push_back(c);
+    ASSERT_EQ(cell.size(), header.size()) << line;
+    const double v = std::strtod(cell[c_v].c_str(), nullptr);
+    const double margin = std::strtod(cell[c_margin].c_str(), nullptr);
+    const bool guided_scenario = cell[c_name].rfind("hand_guiding", 0) == 0;
+    if (!(v > 0.01) || !std::isfinite(margin) ||
+        (guided_scenario && cell[c_mode] != "hand_guiding"))
+      continue;
+    ++judged;
+    ++per_scenario[cell[c_name]];
+    EXPECT_GE(margin, -1e-9) << cell[c_name] << " at t " << cell[c_t] << " s (mode " << cell[c_mode]
+                             << ", robot at " << v << " m/s)";
+  }
+  // Most scenarios have someone in view while the robot moves.
+  EXPECT_GT(judged, 10000u);
+  EXPECT_GE(per_scenario.size(), 15u);
 }
 
 // The direct link (the monitor law in the runner's process, no DDS) answers every input as

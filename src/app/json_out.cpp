@@ -237,6 +237,7 @@ json to_json(const SafetyStatusSample& s) {
           {"speed_scaling", number(s.speed_scaling)},
           {"min_distance_m", number(s.min_distance_m)},
           {"protective_distance_m", number(s.protective_distance_m)},
+          {"measured_speed_margin_m", number(s.measured_speed_margin_m)},
           {"closest_point_robot_m", point(s.closest_point_robot_m)},
           {"closest_point_human_m", point(s.closest_point_human_m)},
           {"limiting_link", s.limiting_link},

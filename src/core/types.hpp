@@ -89,6 +89,9 @@ struct SafetyStatusSample {
   double speed_scaling = 0.0;          ///< [0, 1]
   double min_distance_m = 0.0;         ///< [m]
   double protective_distance_m = 0.0;  ///< S_p [m]
+  /// The smallest D less S_p at the robot's measured speed, its reaction to a new scale
+  /// granted, over every pure-SSM pair [m]: below 0 a protective stop (NaN: not computed).
+  double measured_speed_margin_m = 0.0;
   std::array<double, 3> closest_point_robot_m{};
   std::array<double, 3> closest_point_human_m{};
   std::string limiting_link;

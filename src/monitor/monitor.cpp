@@ -192,6 +192,7 @@ MonitorModel::MonitorModel(CellConfig cell_config) : cell(std::move(cell_config)
   limits.joint_state_timeout_ns = seconds_to_ns(cell.safety.timeouts.joint_state_s);
   limits.human_points_timeout_ns = seconds_to_ns(cell.safety.timeouts.human_points_s);
   clock_offset_max_ns = seconds_to_ns(cell.safety.timeouts.clock_offset_max_s);
+
   modes = ModeParams{seconds_to_ns(cell.safety.resume.hold_s), cell.safety.resume.margin_m};
   scene.floor_z_m = cell.floor_z_m;
   for (const BoxConfig& b : cell.boxes)
@@ -435,6 +436,14 @@ void monitor_refresh(const MonitorModel& model, MonitorData& data, std::int64_t 
     data.guiding_blocked = false;  // a release (or a stale enable) re-arms
 }
 
+double separation_at_measured_speed(const SsmParams& p, double v_m_per_s, const SsmInputs& in,
+                                    double v_tool_m_per_s) noexcept {
+  const SeparationTerms t = protective_separation(p, v_m_per_s, in, v_tool_m_per_s);
+  if (!t.known || !std::isfinite(t.S_p()))
+    return std::numeric_limits<double>::infinity();
+  return t.S_p() - (t.v_H + v_m_per_s) * p.reaction_time_s;
+}
+
 PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
                                  const MapDistance& pair, double D_pair, bool measured,
                                  double v_tool_nominal, double monitor_latency_s,
@@ -521,6 +530,18 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   if (cell.safety.collaboration != Collaboration::kSsm)
     in.v_allowed_m_per_s = v_robot_allowed;
   in.monitor_latency_s = monitor_latency_s;
+  // The inequality at the measured speed (issue 13 item 4): the scale keeps D >= S_p at the
+  // speed the robot will have once it follows, which a robot that does not obey, or obeys
+  // late, never has. An obeying robot runs at a scale published within its reaction time
+  // (T_r's reaction_time_s) or a lower one, so D >= S_p(v_measured) less (v_H + v) times that
+  // reaction time (the law held the pair at the scale's publication; since then D fell by at
+  // most v_H + v per second); below it no scale it obeys keeps the inequality: protective stop.
+  // Pure SSM pairs only: a region that permits contact is limited to its contact speed instead.
+  if (measured && cell.safety.collaboration != Collaboration::kPfl && in.v_allowed_m_per_s <= 0.0) {
+    const double S = separation_at_measured_speed(cell.safety.ssm, std::max(0.0, j.v_measured), in,
+                                                  data.v_tool_stop_measured);
+    j.stop_margin_m = std::isfinite(S) ? D_pair - S : -std::numeric_limits<double>::infinity();
+  }
   if (cell.safety.collaboration != Collaboration::kPfl && beat <= 1.0 &&
       ssm_permits(cell.safety.ssm, in, beat)) {
     j.cannot_bind = true;
@@ -609,7 +630,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   data.rule = LimitingRule::kSsm;
   if (direct.empty) {
     // Nobody in the monitored volume: separation is unbounded.
-    mi.alpha = 1.0;
+    mi.alpha = data.law_alpha = 1.0;
     mi.restored = true;
     status.protective_distance_m = kNaN;
     return;
@@ -663,6 +684,14 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     }
     v_tool_nominal = std::max(
         v_tool_nominal, tool_speed_for_braking_time(cell.safety.ssm.stopping, joint_braking_s));
+    // The same at the measured speeds, for the check at the measured speed.
+    double measured_braking_s = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      measured_braking_s = std::max(measured_braking_s,
+                                    std::abs(data.qd[j]) / cell.robot.joints[j].acceleration_max);
+    }
+    data.v_tool_stop_measured = std::max(
+        v_tool_measured, tool_speed_for_braking_time(cell.safety.ssm.stopping, measured_braking_s));
   }
   if (measured &&
       v_tool_measured > cell.safety.ssm.max_tool_speed_m_per_s * (1.0 + kSpeedLimitTolerance)) {
@@ -686,6 +715,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   PairJudgement limiting;
   double limiting_alpha = 2.0, limiting_D = 0.0;
   bool any_violated = false;
+  data.stop_margin_m = kInf;
   // `fcl_m`: channel A's distance for this pair's capsule when the pair is the capsule's
   // nearest (+inf for its other regions' pairs, which channel A does not see apart).
   // `strictly_lower`: the pair replaces the limiting one only by a smaller alpha (the pairs
@@ -703,6 +733,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     const double latency_s = data_age_s + static_cast<double>(work_ns) * 1e-9;
     const PairJudgement j =
         monitor_judge_pair(model, data, pair, D_pair, measured, v_tool_nominal, latency_s, beat);
+    data.stop_margin_m = std::min(data.stop_margin_m, j.stop_margin_m);
     if (j.cannot_bind)
       return;
     const double alpha = j.v.violated ? 0.0 : j.v.alpha;
@@ -785,8 +816,15 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
       const SeparationTerms at_reach = protective_separation(
           cell.safety.ssm, alpha_star * v_largest, in, alpha_star * v_tool_nominal);
       const double reach = at_reach.S_p();
+      // Nor can it fail the check at the measured speed when D_low is at least S_p at the
+      // capsule's largest measured point speed, the robot's reaction granted.
+      const double reach_now =
+          measured ? separation_at_measured_speed(cell.safety.ssm, std::max(v_a.norm(), v_b.norm()),
+                                                  in, data.v_tool_stop_measured)
+                   : 0.0;
       // A stopping model that cannot answer prunes nothing: every voxel judged in full.
-      const bool prunable = prune && at_reach.known && std::isfinite(reach);
+      const bool prunable =
+          prune && at_reach.known && std::isfinite(reach) && std::isfinite(reach_now);
       for (const Voxel& vx : data.map.voxels()) {
         if (model.region_slot[vx.region] >= model.region_slots)
           continue;
@@ -794,7 +832,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
         const Eigen::Vector3d gap = vx.c_B - p_c;
         const double rho = gap.norm();
         const double D_low = rho - half_diag - c.radius_m;
-        if (prunable && D_low >= reach)
+        if (prunable && D_low >= std::max(reach, reach_now))
           continue;
         if (prunable && D_low > 1e-3) {
           const Eigen::Vector3d u = gap / rho;
@@ -816,7 +854,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
           }
           in.distance_m = D_low;
           in.v_R_nominal_m_per_s = std::min(v_towards, v_largest);
-          if (ssm_permits(cell.safety.ssm, in, alpha_star))
+          if (D_low >= reach_now && ssm_permits(cell.safety.ssm, in, alpha_star))
             continue;
         }
         // Its exact pair, judged in full; it replaces the limiting pair only by a smaller alpha.
@@ -834,8 +872,15 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   status.effective_mass_kg = limiting.m_iso;
   status.reflected_mass_kg = limiting.m_reflected;
   data.rule = v.contact_speed_binding ? LimitingRule::kPfl : LimitingRule::kSsm;
-  mi.alpha = limiting_alpha <= 1.0 ? limiting_alpha : 0.0;
+  mi.alpha = data.law_alpha = limiting_alpha <= 1.0 ? limiting_alpha : 0.0;
   mi.violated = any_violated || limiting_alpha > 1.0;
+  status.measured_speed_margin_m = std::isfinite(data.stop_margin_m) ? data.stop_margin_m : kNaN;
+  if (data.stop_margin_m < 0.0 && !mi.violated) {  // the standstill reason first, when both
+    mi.violated = true;
+    add_reason(status,
+               "the robot is faster than the scale allows: distance below S_p at its measured "
+               "speed");
+  }
   // Restored (to leave a protective stop): every pair of a region that permits no contact (all
   // pairs under pure SSM) at least S_p at standstill plus the margin away; S_p at standstill is
   // the same for every pair. With PFL a hand that may be touched at its contact speed may stay
@@ -881,6 +926,8 @@ MonitorOutput monitor_evaluate(const MonitorModel& model, MonitorData& data,
   mi.reset_requested = data.reset_requested;
   data.reset_requested = false;
   status.min_distance_m = kNaN;
+  status.measured_speed_margin_m = kNaN;
+  data.law_alpha = 0.0;
   status.protective_distance_m = kNaN;
   status.closest_point_robot_m = {kNaN, kNaN, kNaN};
   status.closest_point_human_m = {kNaN, kNaN, kNaN};

@@ -90,6 +90,7 @@ struct MonitorModel {
   std::int64_t enable_timeout_ns = 0;
   std::int64_t wrench_timeout_ns = 0;
   std::int64_t clock_offset_max_ns = 0;  ///< timeouts.clock_offset_max_s
+
   PairSearch pair_search = PairSearch::kEveryPair;
 };
 
@@ -104,6 +105,10 @@ struct PairJudgement {
   std::uint8_t region = 0;
   std::uint16_t link = 0;
   bool cannot_bind = false;  ///< allows the alpha to beat: no verdict computed
+  /// D less separation_at_measured_speed at the robot's measured speed towards the pair: below
+  /// 0 the robot is faster than any scale it obeys allows. +inf where not judged (no
+  /// velocities, a region that permits contact, PFL alone).
+  double stop_margin_m = std::numeric_limits<double>::infinity();
 };
 
 /// Every buffer and every state the law keeps between cycles, sized from the model.
@@ -142,6 +147,13 @@ struct MonitorData {
   std::vector<std::size_t> nearest;  ///< each capsule's nearest region slot this cycle
   Matrix6Xn J_a, J_b;                ///< Jacobians at a capsule's axis end points (every pair)
   std::size_t pairs_judged = 0;      ///< pairs judged in full by the last evaluation
+  /// The tool speed for the stopping time at the measured speeds (the tool's, at least the one
+  /// whose stop lasts as long as the slowest joint's braking): this cycle's, for stop_margin_m.
+  double v_tool_stop_measured = 0.0;
+  double stop_margin_m = 0.0;  ///< the smallest PairJudgement::stop_margin_m of the evaluation
+  /// The law's alpha of the last evaluation: the smallest over the pairs, before the modes and
+  /// the scale's rise limit (0 when nothing was computed).
+  double law_alpha = 0.0;
 
   // Modes and the output.
   ModeMachine modes;
@@ -248,6 +260,16 @@ void monitor_refresh(const MonitorModel& model, MonitorData& data, std::int64_t 
                                                const MapDistance& pair, double D_pair,
                                                bool measured, double v_tool_nominal,
                                                double monitor_latency_s, double beat) noexcept;
+
+/// The separation the check at the measured speed asks for (issue 13 item 4): S_p at the
+/// robot's measured speed v towards the pair (its tool at `v_tool` for the stopping time), less
+/// (v_H + v) times the cell's reaction_time_s, the robot's own reaction to a new scale: an
+/// obeying robot runs at a scale published within that time (or a lower one), at which the law
+/// kept D >= S_p, and D has since fallen by at most v_H + v per second. S_p is the law's, the
+/// ISO 13855 rule applied to it whole. +inf when the stopping model cannot answer.
+[[nodiscard]] double separation_at_measured_speed(const SsmParams& p, double v_m_per_s,
+                                                  const SsmInputs& in,
+                                                  double v_tool_m_per_s) noexcept;
 
 /// The nominal speed while the robot runs scaled (docs/architecture.md): the measured speed
 /// over the last published scale, at most `bound`, when that scale is at least

@@ -132,6 +132,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     s.speed_scaling = fresh ? received_scale : 0.0;
     s.measured_distance_m = have_status ? st.min_distance_m : kNaN;
     s.protective_distance_m = have_status ? st.protective_distance_m : kNaN;
+    s.measured_speed_margin_m = have_status ? st.measured_speed_margin_m : kNaN;
     s.human_speed_m_per_s = have_status ? st.human_speed_m_per_s : kNaN;
     const bool monitor_alive = options.start_service ? monitor_running : fresh;
     s.mode = have_status && monitor_alive ? mode_name(st.mode) : "none";

@@ -57,8 +57,9 @@ struct RunSample {
   double true_separation_m = 0.0;
   double measured_distance_m = 0.0;  ///< NaN when not reported
   double protective_distance_m = 0.0;
-  double speed_scaling = 0.0;        ///< the last one the robot received (0 before any)
-  double human_speed_m_per_s = 0.0;  ///< v_H the monitor used (NaN when not reported)
+  double measured_speed_margin_m = 0.0;  ///< the status's (NaN when not reported)
+  double speed_scaling = 0.0;            ///< the last one the robot received (0 before any)
+  double human_speed_m_per_s = 0.0;      ///< v_H the monitor used (NaN when not reported)
   std::string mode;
   /// Fastest robot capsule end point over the step (the plant's, ground truth) [m/s].
   double robot_speed_m_per_s = 0.0;

@@ -179,6 +179,7 @@ struct Wire<SafetyStatusSample> {
     w.speed_scaling = s.speed_scaling;
     w.min_distance_m = s.min_distance_m;
     w.protective_distance_m = s.protective_distance_m;
+    w.measured_speed_margin_m = s.measured_speed_margin_m;
     w.closest_point_robot_m = point(s.closest_point_robot_m);
     w.closest_point_human_m = point(s.closest_point_human_m);
     w.limiting_link = c_str(s.limiting_link);
@@ -202,6 +203,7 @@ struct Wire<SafetyStatusSample> {
     s.speed_scaling = w.speed_scaling;
     s.min_distance_m = w.min_distance_m;
     s.protective_distance_m = w.protective_distance_m;
+    s.measured_speed_margin_m = w.measured_speed_margin_m;
     const auto& r = w.closest_point_robot_m;
     const auto& h = w.closest_point_human_m;
     s.closest_point_robot_m = {r.x, r.y, r.z};

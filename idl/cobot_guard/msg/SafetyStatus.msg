@@ -10,6 +10,7 @@ string mode_name
 float64 speed_scaling
 float64 min_distance_m
 float64 protective_distance_m
+float64 measured_speed_margin_m
 geometry_msgs/Point closest_point_robot_m
 geometry_msgs/Point closest_point_human_m
 string limiting_link
