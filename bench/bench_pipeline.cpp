@@ -221,30 +221,46 @@ void BM_MonitorCycle(benchmark::State& state) {
     state.SkipWithError(data.health.human_points_error);
     return;
   }
-  data.last_scale = 1.0;  // the arm at full speed: the pairs' nominal speed is the measured one
-  CallTimer timer;
+  // The arm obeys the scale (no lag): it turns joint 1 at the last published scale times
+  // 1 rad/s, back and forth by 100 steps, stamps 2 ms apart and positions consistent. The map is
+  // kept fresh, 10 ms old as at 30 Hz on average (its reception moved along outside the timed
+  // call); the clock is the service's own, read at the cycle's start as the service does.
   double sign = 1.0;
-  std::size_t k = 0, pairs_judged = 0;
-  for (auto _ : state) {
-    // Back and forth by 2 mrad per 2 ms stamp. The map is kept fresh, 10 ms old as at 30 Hz
-    // on average (its reception time moved along outside the timed call); the clock is the
-    // service's own, read at the cycle's start as the service does.
+  std::size_t k = 0, pairs_judged = 0, stopped = 0, cycles = 0;
+  double scale_sum = 0.0;
+  const auto cycle = [&](CallTimer* timer) {
     if (++k % 100 == 0)
       sign = -sign;
-    js.position[0] += sign * kQd1 * 2e-3;
-    js.velocity[0] = sign * kQd1;
+    const double qd1 = sign * kQd1 * data.status.speed_scaling;
+    js.position[0] += qd1 * 2e-3;
+    js.velocity[0] = qd1;
     stamp += kStep;
     js.stamp_ns = stamp;
-    const std::int64_t before = cg::steady_now_ns();
-    data.health.human_points_taken_ns = before - 10'000'000;
-    timer.time([&] {
+    data.health.human_points_taken_ns = cg::steady_now_ns() - 10'000'000;
+    const auto run = [&] {
       const std::int64_t now = cg::steady_now_ns();
       cg::monitor_take_joint_state(model, data, js, now, js.stamp_ns);
       benchmark::DoNotOptimize(cg::monitor_evaluate(model, data, {now, &cg::steady_now_ns}));
-    });
+    };
+    if (timer == nullptr) {
+      run();
+      return;
+    }
+    timer->time(run);
+    ++cycles;
     pairs_judged += data.pairs_judged;
-    data.last_scale = 1.0;  // keep judging the arm at full speed (the bench's worst case)
-  }
+    scale_sum += data.status.speed_scaling;
+    stopped +=
+        data.status.mode == cg::Mode::kProtectiveStop || data.status.mode == cg::Mode::kFaultStop;
+  };
+  // Warm-up, untimed: 1.2 s of the closed loop on the same clock (the start-up stop's 0.5 s
+  // hold, then the scale's rise at 2 per second to where the law holds it).
+  const std::int64_t warm_until = cg::steady_now_ns() + 1'200'000'000;
+  while (cg::steady_now_ns() < warm_until)
+    cycle(nullptr);
+  CallTimer timer;
+  for (auto _ : state)
+    cycle(&timer);
   timer.report(state);
   if (!std::isfinite(data.status.min_distance_m))
     state.SkipWithError(("the cycle did not reach the law: " + data.status.fault_reason).c_str());
@@ -252,8 +268,10 @@ void BM_MonitorCycle(benchmark::State& state) {
   state.counters["nearest_pairs"] =
       static_cast<double>(std::count_if(data.region_pairs.begin(), data.region_pairs.end(),
                                         [](const cg::MapDistance& p) { return p.valid; }));
-  state.counters["farther_pairs_judged"] =
-      k > 0 ? static_cast<double>(pairs_judged) / static_cast<double>(k) : 0.0;
+  const double c = cycles > 0 ? static_cast<double>(cycles) : 1.0;
+  state.counters["farther_pairs_judged"] = static_cast<double>(pairs_judged) / c;
+  state.counters["stopped"] = static_cast<double>(stopped) / c;
+  state.counters["mean_scale"] = scale_sum / c;
 }
 
 void BM_DirectChannelOnly(benchmark::State& state) {

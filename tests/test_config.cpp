@@ -292,6 +292,35 @@ TEST(CellConfig, EachBadFieldIsNamed) {
   }
 }
 
+// Issue 13 item 2: a stopping model the robot's joints cannot deliver in any configuration is
+// refused. The test robot's tool moves at most (0.5 + 0.1 + 0.4) m x qd_1 + qd_2 (the reach
+// from joint 1's axis: link 1's a and d and joint 2's 0.4 m stroke; joint 2 prismatic), so a
+// stop within 5 rad/s^2 and 2 m/s^2 decelerates the tool by at most 1.0 x 5 + 2 = 7 m/s^2.
+TEST(CellConfig, AStopTheJointsCannotDeliverIsRefused) {
+  const Case cases[] = {
+      {"constant deceleration", "deceleration_m_per_s2: 2.5", "deceleration_m_per_s2: 8",
+       "safety.ssm.stopping: a mapping: deceleration_m_per_s2 8 m/s^2 is beyond what the robot's "
+       "joints can deliver at the tool: at most 7 m/s^2",
+       "model: constant_deceleration"},
+      {"table",
+       "model: constant_deceleration\n      deceleration_m_per_s2: 2.5\n      delay_s: 0.02",
+       "model: table\n      speed_m_per_s: [0.5, 1.0]\n      stopping_time_s: [0.05, 0.2]\n"
+       "      stopping_distance_m: [0.01, 0.1]",
+       "stopping 0.5 m/s in 0.05 s is beyond what the robot's joints can deliver", "model: table"},
+  };
+  for (const Case& c : cases) {
+    const std::string dir = "cell_stop_" + std::to_string(&c - cases);
+    cg::test::write_temp(dir + "/robot.yaml", kRobot);
+    expect_error(c, kCell, dir + "/cell.yaml", [](const auto& f) { (void)cg::load_cell(f); });
+  }
+  // 7 m/s^2 itself is accepted.
+  cg::test::write_temp("cell_stop_ok/robot.yaml", kRobot);
+  const auto ok = cg::test::write_temp(
+      "cell_stop_ok/cell.yaml",
+      replace_once(kCell, "deceleration_m_per_s2: 2.5", "deceleration_m_per_s2: 7"));
+  EXPECT_NO_THROW((void)cg::load_cell(ok));
+}
+
 // A robot whose joints cannot follow the monitor's rising scale (2 /s): a_j / qd_max,j = 3 / 2
 // = 1.5 /s for j1 is refused by the cell that uses it, naming the joint.
 TEST(CellConfig, JointsThatCannotFollowTheScaleAreRefused) {

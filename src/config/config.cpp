@@ -623,6 +623,29 @@ RobotModel load_robot_model(const std::filesystem::path& file) {
   return model;
 }
 
+/// The largest tool deceleration any stop within the joints' acceleration limits can give, in
+/// any configuration: the tool's speed is at most sum_j r_j |qd_j| (r_j: the reach from joint j's
+/// axis to the tool, bounded by the links' lengths beyond it; 1 for a prismatic joint), and
+/// joint j stops in no less than |qd_j| / a_j, so a stop from tool speed v lasts at least
+/// v / sum_j r_j a_j [m/s^2].
+double deliverable_tool_deceleration(const RobotModel& robot) {
+  const std::size_t n = robot.dof();
+  std::vector<double> beyond(n + 1, robot.X_NT.translation().norm());  // reach beyond joint j
+  for (std::size_t k = n; k-- > 0;) {
+    const JointModel& j = robot.joints[k];
+    double d = std::abs(j.d_m);
+    if (j.type == JointType::kPrismatic)
+      d += std::max(std::abs(j.position_min), std::abs(j.position_max));
+    beyond[k] = beyond[k + 1] + std::abs(j.a_m) + d;
+  }
+  double a_max = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const JointModel& j = robot.joints[k];
+    a_max += (j.type == JointType::kPrismatic ? 1.0 : beyond[k]) * j.acceleration_max;
+  }
+  return a_max;
+}
+
 CellConfig load_cell(const std::filesystem::path& file) {
   const std::string f = file.string();
   Map top(yaml::load_file(f), "", f);
@@ -677,6 +700,32 @@ CellConfig load_cell(const std::filesystem::path& file) {
   }
   scene.finish();
   cell.safety = read_safety(top.map("safety"));
+  // A stopping model the joints cannot deliver in any configuration (issue 13 item 2; the law
+  // also takes at least the slowest joint's braking time in the configuration at hand).
+  {
+    const double a_max = deliverable_tool_deceleration(cell.robot);
+    const StoppingModel& stop = cell.safety.ssm.stopping;
+    const auto refuse = [&](const std::string& claim) {
+      Map safety = top.map("safety");
+      Map ssm = safety.map("ssm");
+      ssm.fail("stopping",
+               claim +
+                   " is beyond what the robot's joints can deliver at the tool: at "
+                   "most " +
+                   number_text(a_max) +
+                   " m/s^2 (the sum over the joints of acceleration_max times the reach "
+                   "to the tool)");
+    };
+    if (stop.kind == StoppingModel::Kind::kConstantDeceleration &&
+        stop.deceleration_m_per_s2 > a_max) {
+      refuse("deceleration_m_per_s2 " + number_text(stop.deceleration_m_per_s2) + " m/s^2");
+    }
+    for (std::size_t i = 0; i < stop.speed_m_per_s.size(); ++i) {
+      if (stop.stopping_time_s[i] > 0.0 && stop.speed_m_per_s[i] / stop.stopping_time_s[i] > a_max)
+        refuse("stopping " + number_text(stop.speed_m_per_s[i]) + " m/s in " +
+               number_text(stop.stopping_time_s[i]) + " s");
+    }
+  }
   cell.perception = read_perception(top.map("perception"));
   for (const std::string& d : cell.safety.deviations)
     cell.warnings.push_back("deviation from the standard: " + d);

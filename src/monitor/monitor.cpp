@@ -818,10 +818,13 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
       const double reach = at_reach.S_p();
       // Nor can it fail the check at the measured speed when D_low is at least S_p at the
       // capsule's largest measured point speed, the robot's reaction granted.
-      const double reach_now =
-          measured ? separation_at_measured_speed(cell.safety.ssm, std::max(v_a.norm(), v_b.norm()),
-                                                  in, data.v_tool_stop_measured)
-                   : 0.0;
+      // Once some pair has failed it, the verdict is a protective stop whatever the others give
+      // (the status's margin is then the smallest found, not necessarily the smallest).
+      const bool check_open = measured && data.stop_margin_m >= 0.0;
+      const double reach_now = check_open ? separation_at_measured_speed(
+                                                cell.safety.ssm, std::max(v_a.norm(), v_b.norm()),
+                                                in, data.v_tool_stop_measured)
+                                          : 0.0;
       // A stopping model that cannot answer prunes nothing: every voxel judged in full.
       const bool prunable =
           prune && at_reach.known && std::isfinite(reach) && std::isfinite(reach_now);
@@ -832,7 +835,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
         const Eigen::Vector3d gap = vx.c_B - p_c;
         const double rho = gap.norm();
         const double D_low = rho - half_diag - c.radius_m;
-        if (prunable && D_low >= std::max(reach, reach_now))
+        if (prunable && D_low >= (data.stop_margin_m >= 0.0 ? std::max(reach, reach_now) : reach))
           continue;
         if (prunable && D_low > 1e-3) {
           const Eigen::Vector3d u = gap / rho;
@@ -854,7 +857,18 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
           }
           in.distance_m = D_low;
           in.v_R_nominal_m_per_s = std::min(v_towards, v_largest);
-          if (D_low >= reach_now && ssm_permits(cell.safety.ssm, in, alpha_star))
+          // The check at the measured speed, with the measured speed towards the voxel bounded
+          // the same way (unscaled).
+          bool measured_ok = true;
+          if (check_open && data.stop_margin_m >= 0.0 && D_low < reach_now) {
+            const Eigen::Vector3d v_p = v_a + t * (v_b - v_a);
+            const double v_now = std::max(0.0, u.dot(v_p)) +
+                                 turn * std::max(v_a.norm(), v_b.norm()) +
+                                 shift * (v_b - v_a).norm();
+            measured_ok = D_low >= separation_at_measured_speed(cell.safety.ssm, v_now, in,
+                                                                data.v_tool_stop_measured);
+          }
+          if (measured_ok && ssm_permits(cell.safety.ssm, in, alpha_star))
             continue;
         }
         // Its exact pair, judged in full; it replaces the limiting pair only by a smaller alpha.
