@@ -262,6 +262,8 @@ class PandaGuiding : public ::testing::Test {
     params.wrench.p_SC = Eigen::Vector3d(0.01, -0.02, 0.06);
     params.wrench.max_force_n = 1000.0;
     params.wrench.max_torque_n_m = 100.0;
+    params.wrench.tare_max_force_n = 10.0;  // the fixture's bias: 3.7 N, 0.23 N m
+    params.wrench.tare_max_torque_n_m = 1.0;
     params.wrench.dt_s = kDt;
     params.max_linear_speed_m_per_s = 0.25;
     params.max_angular_speed_rad_per_s = 1.0;
@@ -288,7 +290,8 @@ class PandaGuiding : public ::testing::Test {
   void start() {
     model = cg::make_hand_guiding(params);
     cg::forward_kinematics(robot, data, q);
-    cg::hand_guiding_start(model, gd, robot, data, sensor_reading({0, 0, 0}, {0, 0, 0}, 1.5));
+    ASSERT_TRUE(
+        cg::hand_guiding_start(model, gd, robot, data, sensor_reading({0, 0, 0}, {0, 0, 0}, 1.5)));
   }
   /// One cycle; integrates q with the command (a perfect position loop). Returns the tool twist
   /// J qd actually produced.
@@ -346,8 +349,11 @@ TEST_F(PandaGuiding, RotatingTheToolWithNoPushGivesNoMotion) {
       worst = std::max(worst, std::abs(gd.qd_cmd[i]));
   }
   EXPECT_LT(worst, 1e-9);
-  // The same rotation with the tool's mass left out of the model does move the robot.
+  // The same rotation with the tool's mass left out of the model does move the robot (the
+  // tare then takes the tool's 14.7 N weight for the sensor's offset: allowed here).
   params.wrench.tool_mass_kg = 0.0;
+  params.wrench.tare_max_force_n = 50.0;
+  params.wrench.tare_max_torque_n_m = 10.0;
   start();
   worst = 0.0;
   for (int k = 0; k < 500; ++k) {
@@ -460,3 +466,24 @@ TEST_F(PandaGuiding, GuidingCycleAllocatesNothing) {
 }
 
 }  // namespace
+
+// Issue 13 item 14: the tare takes the reading less the tool's weight as the sensor's offset,
+// so it is refused when that is beyond the offset a sensor at rest has: someone pushing 20 N at
+// the enable (beyond the 10 N), a tool heavier than configured by 2 kg (19.6 N), a torque of 2 N m
+// (beyond 1 N m). On the code before each was tared away, and letting go then pushed the robot
+// the other way. The fixture's bias alone (3.7 N) is taken.
+TEST_F(PandaGuiding, TareOnlyTheToolAtRest) {
+  model = cg::make_hand_guiding(params);
+  cg::forward_kinematics(robot, data, q);
+  EXPECT_FALSE(
+      cg::hand_guiding_start(model, gd, robot, data, sensor_reading({0, 20, 0}, {0, 0, 0}, 1.5)));
+  EXPECT_FALSE(
+      cg::hand_guiding_start(model, gd, robot, data, sensor_reading({0, 0, 0}, {0, 0, 0}, 3.5)));
+  EXPECT_FALSE(
+      cg::hand_guiding_start(model, gd, robot, data, sensor_reading({0, 0, 0}, {2, 0, 0}, 1.5)));
+  EXPECT_TRUE(
+      cg::hand_guiding_start(model, gd, robot, data, sensor_reading({0, 0, 0}, {0, 0, 0}, 1.5)));
+  // Tared on the tool at rest: the same reading then drives nothing.
+  const cg::Vector6d twist = cycle(sensor_reading({0, 0, 0}, {0, 0, 0}, 1.5));
+  EXPECT_LT(twist.norm(), 1e-9);
+}

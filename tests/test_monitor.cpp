@@ -861,3 +861,70 @@ TEST(Monitor, TheStopTakesAsLongAsTheSlowestJointNeeds) {
   // measured speed with the slowest joint's braking), so the monitor stops it (issue 13 item 4).
   EXPECT_EQ(out.first, 0.0);
 }
+
+// Issue 13 item 14: the operator zone (points within operator_zone_radius_m of the tool, left
+// out of the map while guiding) exists only while guiding is active or armed with the robot at
+// rest, not whenever the enable is held. A person 0.15 m beside the Panda's tool (a 0.2 m
+// cylinder 0.35 m from it): with the enable pressed while the arm moves (joint 1 at 0.3 rad/s,
+// a program running), the monitor must see them as without the enable; on the code before the
+// zone hid them. At rest with the enable pressed it leaves them out, as designed.
+TEST(MonitorGuiding, TheOperatorZoneNeedsGuidingOrTheRobotAtRest) {
+  const cg::MonitorModel model(
+      cg::load_cell(cg::test::source_path("config/cells/hand_guiding.yaml")));
+  const cg::RobotModel& robot = model.cell.robot;
+  const std::vector<double> q0{0.0, 0.1, 0.0, -2.0, 0.0, 2.1, 0.785};
+  cg::RobotData rd;
+  cg::forward_kinematics(robot, rd, q0);
+  const Eigen::Vector3d tool_W = model.cell.X_WB * rd.X_BT.translation();
+  // Beside the tool (+y), in the overhead camera's view.
+  const Eigen::Vector3d person = Eigen::Vector3d(tool_W.x(), tool_W.y() + 0.35, 0.0);
+  ASSERT_GT(tool_W.z(), 0.3);
+  ASSERT_LT(tool_W.z(), 1.75);  // the cylinder reaches the tool's height
+  const cg::PointCloudSample seen =
+      cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, person);
+  // The wrench sensor reads the tool's weight (the tool at rest, no push).
+  cg::WrenchSample at_rest;
+  at_rest.frame_id = model.cell.hand_guiding.wrench_frame;
+  {
+    const Eigen::Isometry3d X_BS = cg::sensor_pose_B(model.guiding, robot, rd);
+    const cg::Wrench g =
+        cg::tool_gravity_S(model.cell.hand_guiding.params.wrench, X_BS.linear(), robot.g_B);
+    for (int i = 0; i < 3; ++i) {
+      at_rest.force_n[i] = g.force[i];
+      at_rest.torque_n_m[i] = g.torque[i];
+    }
+  }
+  // The map after one cloud taken with the arm at rest or moving, the enable pressed or not:
+  // its voxel count (the zone removes the person's points within 0.6 m of the tool) and D.
+  struct Seen {
+    std::size_t voxels = 0;
+    double D = 0.0;
+  };
+  const auto seen_with = [&](bool moving, bool enable) {
+    cg::MonitorData data(model);
+    std::vector<double> q = q0;
+    std::int64_t t = 1'000'000'000;
+    const double qd1 = moving ? 0.3 : 0.0;
+    for (int k = 0; k < 5; ++k, t += kPeriod) {
+      q[0] += qd1 * 2e-3;
+      cg::test::take_joint_state(model, data, cg::test::joint_state(robot, q, qd1, t), t);
+      if (enable)
+        cg::monitor_take_enable(data, true, t);
+      cg::monitor_take_wrench(model, data, at_rest, t);
+      cg::monitor_refresh(model, data, t);
+      if (k == 3)
+        cg::test::take_cloud(model, data, fresh_frame(seen, k), t);
+      (void)cg::monitor_evaluate(model, data, {t, nullptr});
+    }
+    return Seen{data.map.voxels().size(), data.status.min_distance_m};
+  };
+  const Seen plain = seen_with(true, false);
+  ASSERT_GT(plain.voxels, 100u);
+  ASSERT_TRUE(std::isfinite(plain.D));
+  const Seen moving_enabled = seen_with(true, true);
+  EXPECT_EQ(moving_enabled.voxels, plain.voxels);  // the zone hid part of them before
+  EXPECT_EQ(moving_enabled.D, plain.D);
+  const Seen rest = seen_with(false, false), rest_enabled = seen_with(false, true);
+  EXPECT_EQ(rest.voxels, plain.voxels);
+  EXPECT_LT(rest_enabled.voxels + 20, rest.voxels);  // at rest, armed: the zone
+}

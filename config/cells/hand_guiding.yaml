@@ -81,7 +81,9 @@ hand_guiding:
   tool: {mass_kg: 0.9, com_in_sensor_m: [0.0, 0.0, 0.05]}   # handle and gripper beyond the sensor
   deadband: {force_n: 2.0, torque_n_m: 0.2}                # below this nobody is pushing
   low_pass_cutoff_hz: 20           # first order; sensor noise out, the operator's push in
-  plausible: {max_force_n: 150, max_torque_n_m: 20}        # beyond: a sensor fault, stop
+  plausible: {max_force_n: 150, max_torque_n_m: 20,        # beyond: a sensor fault, stop
+              tare_max_force_n: 10, tare_max_torque_n_m: 1}  # sensor offset at rest: beyond,
+                                                         # someone pushes at the enable: refused
   admittance:                      # M_d xdd + D_d xd + K_d x = f per axis, D_d given directly
     translation: {mass_kg: 8.0, damping_n_s_per_m: 100.0, stiffness_n_per_m: 0.0}
     rotation: {inertia_kg_m2: 0.3, damping_n_m_s_per_rad: 4.0, stiffness_n_m_per_rad: 0.0}

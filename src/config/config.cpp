@@ -453,6 +453,8 @@ HandGuidingConfig read_hand_guiding(Map m) {
   Map pl = m.map("plausible");
   p.wrench.max_force_n = pl.number("max_force_n", Range::positive());
   p.wrench.max_torque_n_m = pl.number("max_torque_n_m", Range::positive());
+  p.wrench.tare_max_force_n = pl.number("tare_max_force_n", Range::positive());
+  p.wrench.tare_max_torque_n_m = pl.number("tare_max_torque_n_m", Range::positive());
   pl.finish();
   p.wrench.dt_s = period;
   Map adm = m.map("admittance");

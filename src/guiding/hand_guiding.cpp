@@ -17,11 +17,15 @@ Eigen::Isometry3d sensor_pose_B(const HandGuidingModel& model, const RobotModel&
   return data.X_BL[robot.dof()] * model.params.wrench.X_NS;
 }
 
-void hand_guiding_start(const HandGuidingModel& model, HandGuidingData& data,
+bool hand_guiding_start(const HandGuidingModel& model, HandGuidingData& data,
                         const RobotModel& robot, const RobotData& robot_data,
                         const Wrench& raw_S) noexcept {
-  tare(model.params.wrench, data.wrench, raw_S, sensor_pose_B(model, robot, robot_data), robot.g_B);
+  const Eigen::Isometry3d X_BS = sensor_pose_B(model, robot, robot_data);
   hand_guiding_stop(data);
+  if (!tare_plausible(model.params.wrench, raw_S, X_BS, robot.g_B))
+    return false;
+  tare(model.params.wrench, data.wrench, raw_S, X_BS, robot.g_B);
+  return true;
 }
 
 void hand_guiding_stop(HandGuidingData& data) noexcept {

@@ -55,9 +55,11 @@ struct HandGuidingStep {
                                               const RobotData& data) noexcept;
 
 /// Guiding begins (enable rising edge): tares the sensor on `raw_S`, admittance at rest.
-void hand_guiding_start(const HandGuidingModel& model, HandGuidingData& data,
-                        const RobotModel& robot, const RobotData& robot_data,
-                        const Wrench& raw_S) noexcept;
+/// Returns false, taring nothing, when `raw_S` is not plausible for the tool at rest
+/// (tare_plausible): guiding must not start.
+[[nodiscard]] bool hand_guiding_start(const HandGuidingModel& model, HandGuidingData& data,
+                                      const RobotModel& robot, const RobotData& robot_data,
+                                      const Wrench& raw_S) noexcept;
 
 /// Guiding ends or must halt: zero command, admittance at rest.
 void hand_guiding_stop(HandGuidingData& data) noexcept;

@@ -29,6 +29,14 @@ WrenchFault check_wrench(const WrenchParams& params, const Wrench& raw_S) noexce
   return WrenchFault::kNone;
 }
 
+bool tare_plausible(const WrenchParams& params, const Wrench& raw_S, const Eigen::Isometry3d& X_BS,
+                    const Eigen::Vector3d& g_B) noexcept {
+  const Wrench g = tool_gravity_S(params, X_BS.linear(), g_B);
+  const double f = (raw_S.force - g.force).norm(), tau = (raw_S.torque - g.torque).norm();
+  return std::isfinite(f) && std::isfinite(tau) && f <= params.tare_max_force_n &&
+         tau <= params.tare_max_torque_n_m;
+}
+
 void tare(const WrenchParams& params, WrenchData& data, const Wrench& raw_S,
           const Eigen::Isometry3d& X_BS, const Eigen::Vector3d& g_B) noexcept {
   const Wrench g = tool_gravity_S(params, X_BS.linear(), g_B);

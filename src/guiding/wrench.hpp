@@ -30,7 +30,11 @@ struct WrenchParams {
   double cutoff_hz = 0.0;       ///< low-pass cut-off; 0: no filter
   double max_force_n = 0.0;     ///< a larger raw force is implausible: stop
   double max_torque_n_m = 0.0;  ///< a larger raw torque is implausible: stop
-  double dt_s = 0.0;            ///< filter step [s]
+  /// A tare takes the reading less the tool's weight as the sensor's offset: it must be the
+  /// tool at rest, so an offset beyond these (someone already pushing) refuses to start.
+  double tare_max_force_n = 0.0;
+  double tare_max_torque_n_m = 0.0;
+  double dt_s = 0.0;  ///< filter step [s]
 };
 
 /// A wrench: force [N] and torque [N m].
@@ -55,6 +59,12 @@ struct WrenchData {
 
 /// Checks a raw sample: non-finite or beyond max_force_n / max_torque_n_m.
 [[nodiscard]] WrenchFault check_wrench(const WrenchParams& params, const Wrench& raw_S) noexcept;
+
+/// Whether `raw_S` is plausible for the tool at rest: less the tool's weight, within
+/// tare_max_force_n and tare_max_torque_n_m (and finite).
+[[nodiscard]] bool tare_plausible(const WrenchParams& params, const Wrench& raw_S,
+                                  const Eigen::Isometry3d& X_BS,
+                                  const Eigen::Vector3d& g_B) noexcept;
 
 /// Takes the current raw sample as the bias (after gravity compensation) and clears the filter.
 void tare(const WrenchParams& params, WrenchData& data, const Wrench& raw_S,

@@ -64,6 +64,23 @@ std::span<const MapDistance> row_of(const MonitorModel& model, const MonitorData
   return {data.region_pairs.data() + i * model.region_slots, model.region_slots};
 }
 
+/// Joint speeds below which the robot counts as at rest [rad/s or m/s] (encoder noise of a
+/// robot holding still is far below).
+constexpr double kAtRestJointSpeed = 0.01;
+
+/// Whether the latest valid joint state reports every joint below kAtRestJointSpeed (false
+/// without velocities: rest cannot be shown).
+bool robot_at_rest(const RobotModel& robot, const MonitorData& data) noexcept {
+  if (!data.health.joint_state.has_velocity ||
+      data.health.joint_state.fault != JointStateFault::kNone)
+    return false;
+  for (std::size_t j = 0; j < robot.dof(); ++j) {
+    if (!(std::abs(data.qd[j]) < kAtRestJointSpeed))
+      return false;
+  }
+  return true;
+}
+
 /// False when the map could not hold every point seen (it would miss part of a person).
 bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSample& cloud,
                const SensorConfig& sensor) {
@@ -75,12 +92,17 @@ bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSam
   if (placed)
     place_capsules(cell.robot, qc, data.cloud_robot, data.cloud_capsules);
   const std::vector<CapsuleB>& robot_then = placed ? data.cloud_capsules : data.capsules;
-  // While the enable is held the operator's hands at the handle are not a person to keep
-  // away from: points within operator_zone_radius_m of the tool centre point are left out.
+  // While guiding, the operator's hands at the handle are not a person to keep away from:
+  // points within operator_zone_radius_m of the tool centre point are left out. Only while
+  // guiding is active, or armed with the robot at rest (guiding starts from a stop), never
+  // merely because the enable is held: pressed while a program runs, or after a stop that
+  // blocked guiding, it would hide hands at a moving tool (issue 13 item 14).
   const ZoneB zone{(placed ? data.cloud_robot : data.robot).X_BT.translation(),
                    cell.hand_guiding.operator_zone_radius_m};
+  const bool zone_on = data.guiding_active || (data.guiding_wanted && !data.guiding_blocked &&
+                                               robot_at_rest(cell.robot, data));
   const MapStats stats = data.map.build(data.decoded, sensor.X_WS, cell.X_WB, model.scene,
-                                        robot_then, data.guiding_wanted ? &zone : nullptr);
+                                        robot_then, zone_on ? &zone : nullptr);
   if (stats.dropped > 0)
     return false;
   if (!cell.safety.unlabelled.bands.empty()) {
@@ -152,7 +174,22 @@ void guide(const MonitorModel& model, MonitorData& data, bool may_move,
     return;
   }
   if (!data.guiding_active) {
-    hand_guiding_start(model.guiding, data.guiding, cell.robot, data.robot, data.wrench_S);
+    // Guiding starts from a stop (a program running when the enable is pressed keeps running
+    // under SSM until the robot is at rest).
+    if (!robot_at_rest(cell.robot, data)) {
+      add_reason(data.status, "hand guiding waits for the robot to be at rest");
+      return;
+    }
+    // Tare only on the tool at rest: a reading beyond the sensor's offset is someone already
+    // pushing (taring it away would turn their letting go into a push the other way).
+    if (!hand_guiding_start(model.guiding, data.guiding, cell.robot, data.robot, data.wrench_S)) {
+      data.guiding_blocked = true;
+      add_reason(data.status,
+                 "hand guiding refused: the wrench at the enable is not the tool at rest "
+                 "(beyond plausible.tare_max_force_n or tare_max_torque_n_m); release the "
+                 "enabling device, let go of the handle, press again");
+      return;
+    }
     data.guiding_active = true;
   }
   const HandGuidingStep step = hand_guiding_step(
