@@ -441,6 +441,29 @@ TEST(CellConfig, HiddenSpaceCountedFreeIsAWarning) {
   EXPECT_EQ(cell.warnings[0].rfind("perception.occluded_space: free", 0), 0u) << cell.warnings[0];
 }
 
+// Less safe choices the standard allows are warnings (status, check-config, serve): unlabelled
+// points counted as a region that permits contact, and a measured human speed (it may go down
+// to its floor, below ISO 13855's constants).
+TEST(CellConfig, LessSafeChoicesAreWarnings) {
+  cg::test::write_temp("cell_warn/robot.yaml", kRobot);
+  std::string text = replace_once(kCell, "unlabelled_region: most_restrictive",
+                                  "unlabelled_region: {height_bands: [{below_m: 1.0, region: 10}, "
+                                  "{below_m: 2.0, region: 1}]}");
+  text = replace_once(text, "human_speed_source: iso_13855",
+                      "human_speed_source: measured\n    human_speed_tracking: {window_frames: 5, "
+                      "confidence_k: 2, max_gap_s: 0.2}");
+  const cg::CellConfig cell = cg::load_cell(cg::test::write_temp("cell_warn/cell.yaml", text));
+  ASSERT_EQ(cell.warnings.size(), 2u);
+  EXPECT_EQ(cell.warnings[0],
+            "safety.unlabelled_region: unlabelled points below 1 m count as region 10 (hand), "
+            "which permits contact (most_restrictive is the safe choice)");
+  EXPECT_EQ(cell.warnings[1].rfind("safety.ssm.human_speed_source: measured: v_H from tracking, "
+                                   "as low as 0.8 m/s",
+                                   0),
+            0u)
+      << cell.warnings[1];
+}
+
 TEST(CellConfig, UnlabelledRegionBands) {
   cg::test::write_temp("cell_bands/robot.yaml", kRobot);
   const std::string from = "unlabelled_region: most_restrictive";

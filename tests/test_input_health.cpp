@@ -129,8 +129,8 @@ TEST_F(InputHealth, LimitToleranceIsOneMilliradian) {
 
 TEST_F(InputHealth, MissingAndStaleInputs) {
   in.joint_state = validate();
-  in.joint_state_taken_ns = -1;
-  in.human_points_taken_ns = -1;
+  in.joint_state_taken_ns = cg::kNeverTaken;
+  in.human_points_taken_ns = cg::kNeverTaken;
   EXPECT_EQ(reason_for(),
             "joint states missing (none received on /joint_states); human data missing (none "
             "received on /human/points)");

@@ -268,6 +268,32 @@ TEST(Monitor, DataAgeComesFromTheStampsToo) {
   };
   EXPECT_NE(joint_state_stamped(100'000'000).find("joint states stale (102 ms old)"),
             std::string::npos);
+  // A stamp older than the clock itself (simulated time starts at 0) is very old, not as old as
+  // the clock: stale. One stamp far ahead (refused) does not make every later true sample out of
+  // order.
+  {
+    cg::MonitorData data(model);
+    const std::int64_t t = 20'000'000;
+    cg::monitor_take_joint_state(
+        model, data,
+        joint_state(model.cell.robot, kUr5eQ, std::numeric_limits<std::int64_t>::min()), t, t);
+    cg::monitor_refresh(model, data, t);
+    (void)cg::monitor_evaluate(model, data, {t, nullptr});
+    EXPECT_NE(data.status.fault_reason.find("joint states stale"), std::string::npos)
+        << data.status.fault_reason;
+  }
+  {
+    cg::MonitorData data(model);
+    (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.2);
+    std::int64_t t = data.last_eval_ns + kPeriod;
+    cg::monitor_take_joint_state(
+        model, data,
+        joint_state(model.cell.robot, kUr5eQ, std::numeric_limits<std::int64_t>::max()), t, t);
+    EXPECT_EQ(data.health.joint_state.fault, cg::JointStateFault::kStampAhead);
+    t += kPeriod;
+    cg::monitor_take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t, t);
+    EXPECT_EQ(data.health.joint_state.fault, cg::JointStateFault::kNone);
+  }
   EXPECT_NE(joint_state_stamped(-3'000'000)
                 .find("joint state stamped ahead of the monitor's clock by more than "
                       "timeouts.clock_offset_max_s"),
@@ -281,48 +307,56 @@ TEST(Monitor, DataAgeComesFromTheStampsToo) {
 // before the robot was stopped only once D fell below S_p at standstill. Now it stops as soon as
 // D falls below S_p at its measured speed less (v_H + v) times the reaction time: earlier, at a
 // D where S_p at standstill, v_H (T_r + the stopping delay) + Z_d + Z_r, is still far below it.
+// A driver that sends no velocities is checked on the positions' change (it went unchecked).
 TEST(Monitor, ARobotThatIgnoresTheScaleStopsAtItsMeasuredSpeed) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
-  cg::MonitorData data(model);
-  const cg::SsmParams& p = model.cell.safety.ssm;
-  std::vector<double> q = kUr5eQ;
-  q[0] = -1.2;  // the person stands at q1 = 0, in front of the table
-  (void)run_at_rest(model, data, q, 0.85, 0.8);
-  ASSERT_EQ(data.status.mode, cg::Mode::kNormal) << data.status.fault_reason;
-  const cg::PointCloudSample person =
-      cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, Eigen::Vector3d(0.85, 0.0, 0.0));
-  constexpr double kQd1 = 1.5;  // rad/s, under the UR5e's pi
-  std::int64_t t = data.last_eval_ns;
-  int frame = 0;
-  bool stopped = false;
-  double D_at_stop = 0.0, sp0_at_stop = 0.0;
-  std::string reason;
-  for (int k = 0; k < 1000 && !stopped; ++k) {
-    t += kPeriod;
-    q[0] += kQd1 * 2e-3;  // the robot ignores the scale
-    cg::test::take_joint_state(model, data, cg::test::joint_state(model.cell.robot, q, kQd1, t), t);
-    if (k % 17 == 0)
-      cg::test::take_cloud(model, data, fresh_frame(person, frame++), t);
-    cg::monitor_refresh(model, data, t);
-    const cg::MonitorOutput out = cg::monitor_evaluate(model, data, {t, nullptr});
-    if (out.mode == cg::Mode::kProtectiveStop) {
-      stopped = true;
-      D_at_stop = data.status.min_distance_m;
-      reason = data.status.fault_reason;
-      // S_p at standstill: T_r = reaction time + the data's age (clouds taken as stamped, with
-      // the 2 ms clock-offset bound), T_s = the stopping delay; v_H by ISO 13855.
-      const double age_s = static_cast<double>(t - data.health.human_points_taken_ns) * 1e-9;
-      const double T = p.reaction_time_s + age_s + p.stopping.delay_s;
-      const double Z = p.intrusion_distance_m + p.human_uncertainty_m + p.robot_uncertainty_m;
-      sp0_at_stop = p.human_speed_close_m_per_s * T + Z;
-      if (sp0_at_stop > p.close_distance_m)
-        sp0_at_stop = std::max(p.close_distance_m, p.human_speed_m_per_s * T + Z);
+  for (const bool with_velocities : {true, false}) {
+    SCOPED_TRACE(with_velocities ? "velocities sent" : "no velocities");
+    const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+    cg::MonitorData data(model);
+    const cg::SsmParams& p = model.cell.safety.ssm;
+    std::vector<double> q = kUr5eQ;
+    q[0] = -1.2;  // the person stands at q1 = 0, in front of the table
+    (void)run_at_rest(model, data, q, 0.85, 0.8);
+    ASSERT_EQ(data.status.mode, cg::Mode::kNormal) << data.status.fault_reason;
+    const cg::PointCloudSample person =
+        cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, Eigen::Vector3d(0.85, 0.0, 0.0));
+    constexpr double kQd1 = 1.5;  // rad/s, under the UR5e's pi
+    std::int64_t t = data.last_eval_ns;
+    int frame = 0;
+    bool stopped = false;
+    double D_at_stop = 0.0, sp0_at_stop = 0.0;
+    std::string reason;
+    for (int k = 0; k < 1000 && !stopped; ++k) {
+      t += kPeriod;
+      q[0] += kQd1 * 2e-3;  // the robot ignores the scale
+      cg::JointStateSample js = cg::test::joint_state(model.cell.robot, q, kQd1, t);
+      if (!with_velocities)
+        js.velocity_count = 0;
+      cg::test::take_joint_state(model, data, js, t);
+      if (k % 17 == 0)
+        cg::test::take_cloud(model, data, fresh_frame(person, frame++), t);
+      cg::monitor_refresh(model, data, t);
+      const cg::MonitorOutput out = cg::monitor_evaluate(model, data, {t, nullptr});
+      if (out.mode == cg::Mode::kProtectiveStop) {
+        stopped = true;
+        D_at_stop = data.status.min_distance_m;
+        reason = data.status.fault_reason;
+        // S_p at standstill: T_r = reaction time + the data's age (clouds taken as stamped, with
+        // the 2 ms clock-offset bound), T_s = the stopping delay; v_H by ISO 13855.
+        const double age_s = static_cast<double>(t - data.health.human_points_taken_ns) * 1e-9;
+        const double T = p.reaction_time_s + age_s + p.stopping.delay_s;
+        const double Z = p.intrusion_distance_m + p.human_uncertainty_m + p.robot_uncertainty_m;
+        sp0_at_stop = p.human_speed_close_m_per_s * T + Z;
+        if (sp0_at_stop > p.close_distance_m)
+          sp0_at_stop = std::max(p.close_distance_m, p.human_speed_m_per_s * T + Z);
+      }
     }
+    ASSERT_TRUE(stopped) << "the sweep never stopped";
+    EXPECT_NE(reason.find("the robot is faster than the scale allows"), std::string::npos)
+        << reason;
+    EXPECT_GT(D_at_stop, sp0_at_stop + 0.1) << "D " << D_at_stop << ", S_p(0) " << sp0_at_stop;
+    EXPECT_LT(data.status.measured_speed_margin_m, 0.0);
   }
-  ASSERT_TRUE(stopped) << "the sweep never stopped";
-  EXPECT_NE(reason.find("the robot is faster than the scale allows"), std::string::npos) << reason;
-  EXPECT_GT(D_at_stop, sp0_at_stop + 0.1) << "D " << D_at_stop << ", S_p(0) " << sp0_at_stop;
-  EXPECT_LT(data.status.measured_speed_margin_m, 0.0);
 }
 
 // The check's separation in closed form (constant deceleration, ISO/TS 15066 5.5.4): a pair the

@@ -731,6 +731,25 @@ CellConfig load_cell(const std::filesystem::path& file) {
   cell.perception = read_perception(top.map("perception"));
   for (const std::string& d : cell.safety.deviations)
     cell.warnings.push_back("deviation from the standard: " + d);
+  // Unlabelled points counted as a region that permits contact, by their height: the safe
+  // choice is the most restrictive (no contact at all).
+  for (const UnlabelledRegionRule::Band& b : cell.safety.unlabelled.bands) {
+    for (const BodyRegion& r : cell.safety.body_regions) {
+      if (r.id == b.region && r.transient_force_n) {
+        cell.warnings.push_back("safety.unlabelled_region: unlabelled points below " +
+                                number_text(b.below_m) + " m count as region " +
+                                std::to_string(r.id) + " (" + r.name +
+                                "), which permits contact (most_restrictive is the safe choice)");
+      }
+    }
+  }
+  if (cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured) {
+    cell.warnings.push_back(
+        "safety.ssm.human_speed_source: measured: v_H from tracking, as low as " +
+        number_text(cell.safety.ssm.human_speed_floor_m_per_s) +
+        " m/s (human_speed_floor_m_per_s), below ISO 13855's constants (iso_13855 is the safe "
+        "choice)");
+  }
   if (!cell.perception.occluded_behind_people_occupied) {
     cell.warnings.push_back(
         "perception.occluded_space: free: space no camera sees counts as free, so a person "

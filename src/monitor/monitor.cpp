@@ -344,7 +344,10 @@ void monitor_take_joint_state(const MonitorModel& model, MonitorData& data,
       sample.stamp_ns < data.last_joint_stamp_ns) {
     data.health.joint_state.fault = JointStateFault::kOutOfOrder;
   }
-  data.last_joint_stamp_ns = std::max(data.last_joint_stamp_ns, sample.stamp_ns);
+  // Only an accepted sample moves the order on: one stamp that lies (far ahead, refused) must
+  // not make every later, true sample "out of order".
+  if (data.health.joint_state.fault == JointStateFault::kNone)
+    data.last_joint_stamp_ns = std::max(data.last_joint_stamp_ns, sample.stamp_ns);
   // Velocities must agree with the positions' change since the previous valid sample: the law
   // takes v_R and the tool's speed from them, so a driver reporting zeros (or commanded
   // values) while the robot moves would read as a robot at rest.
@@ -375,6 +378,18 @@ void monitor_take_joint_state(const MonitorModel& model, MonitorData& data,
         break;
       }
     }
+  }
+  // Without velocities the law's nominal speed is its bound, but the check at the measured
+  // speed still needs the robot's speed: the positions' change since the previous valid sample
+  // (a robot ignoring the scale whose driver sends no velocities went unchecked).
+  data.qd_from_positions = false;
+  if (check.fault == JointStateFault::kNone && !check.has_velocity && data.have_q_prev &&
+      sample.stamp_ns > data.q_prev_stamp_ns &&
+      sample.stamp_ns - data.q_prev_stamp_ns <= kVelocityCheckMaxGapNs) {
+    const double dt = static_cast<double>(sample.stamp_ns - data.q_prev_stamp_ns) * 1e-9;
+    for (std::size_t i = 0; i < n; ++i)
+      data.qd[i] = (data.q[i] - data.q_prev[i]) / dt;
+    data.qd_from_positions = true;
   }
   if (data.health.joint_state.fault == JointStateFault::kNone) {
     std::copy_n(data.q.begin(), n, data.q_prev.begin());
@@ -481,6 +496,20 @@ double separation_at_measured_speed(const SsmParams& p, double v_m_per_s, const 
   return t.S_p() - (t.v_H + v_m_per_s) * p.reaction_time_s;
 }
 
+double separation_at_measured_speed_up_to(const SsmParams& p, double v_max_m_per_s,
+                                          const SsmInputs& in, double v_tool_m_per_s) noexcept {
+  const SeparationTerms t = protective_separation(p, v_max_m_per_s, in, v_tool_m_per_s);
+  if (!t.known || !std::isfinite(t.S_p()))
+    return std::numeric_limits<double>::infinity();
+  // A measured v_H is one number: S_p(v) - (v_H + v) T_react grows with v (dS_p/dv >= T_r).
+  // The ISO 13855 rule switches v_H from 2.0 to 1.6 m/s (with S_p at least 0.5 m), where the
+  // separation falls with v for a while: bound it by S_p(v_max) less the smaller v_H's share.
+  const double v_H_least =
+      in.v_H_m_per_s >= 0.0 ? t.v_H : std::min(p.human_speed_m_per_s, p.human_speed_close_m_per_s);
+  return in.v_H_m_per_s >= 0.0 ? t.S_p() - (t.v_H + v_max_m_per_s) * p.reaction_time_s
+                               : t.S_p() - v_H_least * p.reaction_time_s;
+}
+
 PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
                                  const MapDistance& pair, double D_pair, bool measured,
                                  double v_tool_nominal, double monitor_latency_s,
@@ -574,7 +603,8 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   // reaction time (the law held the pair at the scale's publication; since then D fell by at
   // most v_H + v per second); below it no scale it obeys keeps the inequality: protective stop.
   // Pure SSM pairs only: a region that permits contact is limited to its contact speed instead.
-  if (measured && cell.safety.collaboration != Collaboration::kPfl && in.v_allowed_m_per_s <= 0.0) {
+  if ((measured || data.qd_from_positions) && cell.safety.collaboration != Collaboration::kPfl &&
+      in.v_allowed_m_per_s <= 0.0) {
     const double S = separation_at_measured_speed(cell.safety.ssm, std::max(0.0, j.v_measured), in,
                                                   data.v_tool_stop_measured);
     j.stop_margin_m = std::isfinite(S) ? D_pair - S : -std::numeric_limits<double>::infinity();
@@ -730,7 +760,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     data.v_tool_stop_measured = std::max(
         v_tool_measured, tool_speed_for_braking_time(cell.safety.ssm.stopping, measured_braking_s));
   }
-  if (measured &&
+  if ((measured || data.qd_from_positions) &&
       v_tool_measured > cell.safety.ssm.max_tool_speed_m_per_s * (1.0 + kSpeedLimitTolerance)) {
     mi.fault = true;
     add_reason(status, "tool faster than safety.ssm.max_tool_speed_m_per_s");
@@ -857,8 +887,8 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
       // capsule's largest measured point speed, the robot's reaction granted.
       // Once some pair has failed it, the verdict is a protective stop whatever the others give
       // (the status's margin is then the smallest found, not necessarily the smallest).
-      const bool check_open = measured && data.stop_margin_m >= 0.0;
-      const double reach_now = check_open ? separation_at_measured_speed(
+      const bool check_open = (measured || data.qd_from_positions) && data.stop_margin_m >= 0.0;
+      const double reach_now = check_open ? separation_at_measured_speed_up_to(
                                                 cell.safety.ssm, std::max(v_a.norm(), v_b.norm()),
                                                 in, data.v_tool_stop_measured)
                                           : 0.0;
@@ -902,8 +932,8 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
             const double v_now = std::max(0.0, u.dot(v_p)) +
                                  turn * std::max(v_a.norm(), v_b.norm()) +
                                  shift * (v_b - v_a).norm();
-            measured_ok = D_low >= separation_at_measured_speed(cell.safety.ssm, v_now, in,
-                                                                data.v_tool_stop_measured);
+            measured_ok = D_low >= separation_at_measured_speed_up_to(cell.safety.ssm, v_now, in,
+                                                                      data.v_tool_stop_measured);
           }
           if (measured_ok && ssm_permits(cell.safety.ssm, in, alpha_star))
             continue;

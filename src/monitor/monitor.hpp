@@ -123,6 +123,9 @@ struct MonitorData {
   std::array<double, kMaxJoints> q_prev{};  ///< positions of the last valid joint state
   std::int64_t q_prev_stamp_ns = 0;
   bool have_q_prev = false;
+  /// The joint state carried no velocities: qd holds the positions' change since the previous
+  /// valid sample (for the check at the measured speed only; the nominal speed stays its bound).
+  bool qd_from_positions = false;
   JointHistory history;  ///< recent joint states with their stamps
   DecodedCloud decoded;
   std::uint64_t last_cloud_hash = 0;
@@ -270,6 +273,13 @@ void monitor_refresh(const MonitorModel& model, MonitorData& data, std::int64_t 
 [[nodiscard]] double separation_at_measured_speed(const SsmParams& p, double v_m_per_s,
                                                   const SsmInputs& in,
                                                   double v_tool_m_per_s) noexcept;
+
+/// An upper bound of separation_at_measured_speed over every speed in [0, v_max] (not monotone
+/// under the ISO 13855 rule: at the switch from 2.0 to 1.6 m/s S_p holds at 0.5 m while the
+/// subtracted share grows with v), for the pruning.
+[[nodiscard]] double separation_at_measured_speed_up_to(const SsmParams& p, double v_max_m_per_s,
+                                                        const SsmInputs& in,
+                                                        double v_tool_m_per_s) noexcept;
 
 /// The nominal speed while the robot runs scaled (docs/architecture.md): the measured speed
 /// over the last published scale, at most `bound`, when that scale is at least

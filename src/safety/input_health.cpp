@@ -91,13 +91,13 @@ std::int64_t data_taken_ns(std::int64_t now_ns, std::int64_t stamp_ns, std::int6
                            std::int64_t clock_offset_max_ns) noexcept {
   const std::int64_t age_ns =
       std::max<std::int64_t>(0, clock_offset_max_ns - stamp_ahead_ns(stamp_ns, stamp_clock_ns));
-  return now_ns - std::min<std::int64_t>(age_ns, now_ns);  // never before the clock's epoch
+  return now_ns - age_ns;  // |age| <= 1e17 + offset: no overflow for any clock reading in use
 }
 
 bool inputs_healthy(const RobotModel& model, const InputHealthLimits& limits,
                     const InputHealthInputs& in, std::string& reason) noexcept {
   const std::size_t before = reason.size();
-  if (in.joint_state_taken_ns < 0) {
+  if (in.joint_state_taken_ns == kNeverTaken) {
     add(reason, "joint states missing (none received on /joint_states)");
   } else if (in.now_ns - in.joint_state_taken_ns > limits.joint_state_timeout_ns) {
     add_age(reason, "joint states stale (", in.now_ns - in.joint_state_taken_ns);
@@ -137,7 +137,7 @@ bool inputs_healthy(const RobotModel& model, const InputHealthLimits& limits,
         break;
     }
   }
-  if (in.human_points_taken_ns < 0) {
+  if (in.human_points_taken_ns == kNeverTaken) {
     add(reason, "human data missing (none received on /human/points)");
   } else if (in.now_ns - in.human_points_taken_ns > limits.human_points_timeout_ns) {
     add_age(reason, "human data stale (", in.now_ns - in.human_points_taken_ns);

@@ -3,6 +3,7 @@
 /// compute anything at all. Pure: no DDS, no YAML, no allocation.
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 
@@ -59,14 +60,18 @@ struct JointStateCheck {
                                                    std::span<double> q,
                                                    std::span<double> qd) noexcept;
 
+/// No sample taken yet.
+inline constexpr std::int64_t kNeverTaken = std::numeric_limits<std::int64_t>::min();
+
 /// How far a stamp is ahead of `clock_ns` (the clock the stamps are on, read at reception)
 /// [ns]: negative for a stamp in the past. Saturates instead of overflowing.
 [[nodiscard]] std::int64_t stamp_ahead_ns(std::int64_t stamp_ns, std::int64_t clock_ns) noexcept;
 
 /// When a sample received at `now_ns` (the monitor's clock) was true at the earliest: its
 /// stamp's age on `stamp_clock_ns` plus `clock_offset_max_ns` before reception, never after
-/// it (a stamp may be ahead by up to the offset). Inputs whose stamp is further ahead are a
-/// fault (their callers check stamp_ahead_ns first).
+/// it (a stamp may be ahead by up to the offset), and possibly before the clock's epoch (a
+/// stamp older than the clock itself is very old, not as old as the clock). Inputs whose stamp
+/// is further ahead are a fault (their callers check stamp_ahead_ns first).
 [[nodiscard]] std::int64_t data_taken_ns(std::int64_t now_ns, std::int64_t stamp_ns,
                                          std::int64_t stamp_clock_ns,
                                          std::int64_t clock_offset_max_ns) noexcept;
@@ -74,12 +79,13 @@ struct JointStateCheck {
 /// Freshness and validity of every input at one instant.
 struct InputHealthInputs {
   std::int64_t now_ns = 0;  ///< CLOCK_MONOTONIC
-  /// When the last joint state was true at the earliest (-1: none yet): its reception, or
-  /// earlier by its stamp's age plus the clock-offset bound (data_taken_ns).
-  std::int64_t joint_state_taken_ns = -1;
+  /// When the last joint state was true at the earliest (kNeverTaken: none yet): its
+  /// reception, or earlier by its stamp's age plus the clock-offset bound (data_taken_ns; it may
+  /// lie before the clock's epoch).
+  std::int64_t joint_state_taken_ns = kNeverTaken;
   JointStateCheck joint_state;  ///< check of that sample
-  /// The same for the last cloud (-1: none yet).
-  std::int64_t human_points_taken_ns = -1;
+  /// The same for the last cloud (kNeverTaken: none yet).
+  std::int64_t human_points_taken_ns = kNeverTaken;
   bool human_points_valid = false;      ///< the last cloud passed its layout check
   const char* human_points_error = "";  ///< why not, when invalid
 };
