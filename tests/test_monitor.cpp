@@ -896,6 +896,38 @@ TEST(Monitor, TheStopTakesAsLongAsTheSlowestJointNeeds) {
   EXPECT_EQ(out.first, 0.0);
 }
 
+namespace {
+
+/// The bundled hand-guiding cell (Panda) at the guiding scenarios' start pose, and what its
+/// wrench sensor reads for the tool at rest plus a push (in B).
+struct GuidingCell {
+  GuidingCell()
+      : model(cg::load_cell(cg::test::source_path("config/cells/hand_guiding.yaml"))),
+        robot(model.cell.robot) {
+    cg::forward_kinematics(robot, rd, q0);
+    X_BS = cg::sensor_pose_B(model.guiding, robot, rd);
+    weight_S = cg::tool_gravity_S(model.cell.hand_guiding.params.wrench, X_BS.linear(), robot.g_B);
+  }
+  [[nodiscard]] cg::WrenchSample wrench(const Eigen::Vector3d& push_B) const {
+    cg::WrenchSample w;
+    w.frame_id = model.cell.hand_guiding.wrench_frame;
+    const Eigen::Vector3d f = weight_S.force + X_BS.linear().transpose() * push_B;
+    for (int i = 0; i < 3; ++i) {
+      w.force_n[i] = f[i];
+      w.torque_n_m[i] = weight_S.torque[i];
+    }
+    return w;
+  }
+  const cg::MonitorModel model;
+  const cg::RobotModel& robot;
+  const std::vector<double> q0{0.0, 0.1, 0.0, -2.0, 0.0, 2.1, 0.785};
+  cg::RobotData rd;
+  Eigen::Isometry3d X_BS = Eigen::Isometry3d::Identity();
+  cg::Wrench weight_S;
+};
+
+}  // namespace
+
 // Issue 13 item 14: the operator zone (points within operator_zone_radius_m of the tool, left
 // out of the map while guiding) exists only while guiding is active or armed with the robot at
 // rest, not whenever the enable is held. A person 0.15 m beside the Panda's tool (a 0.2 m
@@ -903,12 +935,11 @@ TEST(Monitor, TheStopTakesAsLongAsTheSlowestJointNeeds) {
 // a program running), the monitor must see them as without the enable; on the code before the
 // zone hid them. At rest with the enable pressed it leaves them out, as designed.
 TEST(MonitorGuiding, TheOperatorZoneNeedsGuidingOrTheRobotAtRest) {
-  const cg::MonitorModel model(
-      cg::load_cell(cg::test::source_path("config/cells/hand_guiding.yaml")));
-  const cg::RobotModel& robot = model.cell.robot;
-  const std::vector<double> q0{0.0, 0.1, 0.0, -2.0, 0.0, 2.1, 0.785};
-  cg::RobotData rd;
-  cg::forward_kinematics(robot, rd, q0);
+  const GuidingCell cell;
+  const cg::MonitorModel& model = cell.model;
+  const cg::RobotModel& robot = cell.robot;
+  const std::vector<double>& q0 = cell.q0;
+  const cg::RobotData& rd = cell.rd;
   const Eigen::Vector3d tool_W = model.cell.X_WB * rd.X_BT.translation();
   // Beside the tool (+y), in the overhead camera's view.
   const Eigen::Vector3d person = Eigen::Vector3d(tool_W.x(), tool_W.y() + 0.35, 0.0);
@@ -916,18 +947,7 @@ TEST(MonitorGuiding, TheOperatorZoneNeedsGuidingOrTheRobotAtRest) {
   ASSERT_LT(tool_W.z(), 1.75);  // the cylinder reaches the tool's height
   const cg::PointCloudSample seen =
       cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, person);
-  // The wrench sensor reads the tool's weight (the tool at rest, no push).
-  cg::WrenchSample at_rest;
-  at_rest.frame_id = model.cell.hand_guiding.wrench_frame;
-  {
-    const Eigen::Isometry3d X_BS = cg::sensor_pose_B(model.guiding, robot, rd);
-    const cg::Wrench g =
-        cg::tool_gravity_S(model.cell.hand_guiding.params.wrench, X_BS.linear(), robot.g_B);
-    for (int i = 0; i < 3; ++i) {
-      at_rest.force_n[i] = g.force[i];
-      at_rest.torque_n_m[i] = g.torque[i];
-    }
-  }
+  const cg::WrenchSample at_rest = cell.wrench(Eigen::Vector3d::Zero());
   // The map after one cloud taken with the arm at rest or moving, the enable pressed or not:
   // its voxel count (the zone removes the person's points within 0.6 m of the tool) and D.
   struct Seen {
@@ -961,4 +981,45 @@ TEST(MonitorGuiding, TheOperatorZoneNeedsGuidingOrTheRobotAtRest) {
   const Seen rest = seen_with(false, false), rest_enabled = seen_with(false, true);
   EXPECT_EQ(rest.voxels, plain.voxels);
   EXPECT_LT(rest_enabled.voxels + 20, rest.voxels);  // at rest, armed: the zone
+}
+
+// Issue 13 item 14, the monitor's side: with the enable held at rest and the wrench reading the
+// tool's weight plus a 30 N push (beyond the cell's 10 N tare_max_force_n), guiding is refused
+// with its reason once the start-up stop is over; with the tool's weight alone it starts.
+TEST(MonitorGuiding, GuidingIsRefusedWhenTheTareIsNotTheToolAtRest) {
+  const GuidingCell cell;
+  const cg::MonitorModel& model = cell.model;
+  const cg::RobotModel& robot = cell.robot;
+  const std::vector<double>& q0 = cell.q0;
+  const cg::PointCloudSample empty =
+      cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, std::vector<Eigen::Vector3d>{});
+  const auto run = [&](double push_n) {
+    const cg::WrenchSample w = cell.wrench(Eigen::Vector3d(0.0, push_n, 0.0));
+    cg::MonitorData data(model);
+    std::int64_t t = 1'000'000'000;
+    int frame = 0;
+    bool refused = false;
+    for (int k = 0; k < 500; ++k, t += kPeriod) {  // 1 s: past the 0.5 s resume hold
+      cg::test::take_joint_state(model, data, cg::test::joint_state(robot, q0, 0.0, t), t);
+      cg::monitor_take_enable(data, true, t);
+      cg::monitor_take_wrench(model, data, w, t);
+      cg::monitor_refresh(model, data, t);
+      if (k % 17 == 0)
+        cg::test::take_cloud(model, data, fresh_frame(empty, frame++), t);
+      (void)cg::monitor_evaluate(model, data, {t, nullptr});
+      refused = refused || data.status.fault_reason.find(
+                               "hand guiding refused: the wrench at the "
+                               "enable is not the tool at rest") != std::string::npos;
+    }
+    return std::make_pair(refused, data.status);
+  };
+  const auto [pushed_refused, pushed] = run(30.0);
+  EXPECT_TRUE(pushed_refused);
+  EXPECT_NE(pushed.mode, cg::Mode::kHandGuiding);
+  // Afterwards the status asks for a release.
+  EXPECT_NE(pushed.fault_reason.find("release the enabling device"), std::string::npos)
+      << pushed.fault_reason;
+  const auto [still_refused, still] = run(0.0);
+  EXPECT_FALSE(still_refused);
+  EXPECT_EQ(still.mode, cg::Mode::kHandGuiding) << still.fault_reason;
 }
