@@ -136,8 +136,9 @@ std::string error_of(const std::function<void()>& load) {
   return "(no error)";
 }
 
-void expect_error(const Case& c, const std::string& base, const std::string& file_name,
-                  const std::function<void(const std::filesystem::path&)>& load) {
+/// Expects `load` of `base` with the case's edit to fail as the case says; returns the message.
+std::string expect_error(const Case& c, const std::string& base, const std::string& file_name,
+                         const std::function<void(const std::filesystem::path&)>& load) {
   const std::string text = replace_once(base, c.from, c.to);
   const std::filesystem::path file = cg::test::write_temp(file_name, text);
   const std::string msg = error_of([&] { load(file); });
@@ -153,6 +154,13 @@ void expect_error(const Case& c, const std::string& base, const std::string& fil
   EXPECT_EQ(r.exit_code, 2) << c.name;
   EXPECT_EQ(r.err, "configuration error: " + msg + "\n") << c.name;
   EXPECT_TRUE(r.out.empty()) << c.name;
+  return msg;
+}
+
+/// The test cell (kCell, with kRobot beside it in `dir`) with the case's edit must fail so.
+std::string expect_cell_error(const Case& c, const std::string& dir) {
+  cg::test::write_temp(dir + "/robot.yaml", kRobot);
+  return expect_error(c, kCell, dir + "/cell.yaml", [](const auto& f) { (void)cg::load_cell(f); });
 }
 
 }  // namespace
@@ -285,11 +293,8 @@ TEST(CellConfig, EachBadFieldIsNamed) {
        "safety.ssm.human_speed_tracking.window_frames: '2': must be an integer in [3, 64]",
        "human_speed_tracking"},
   };
-  for (const Case& c : cases) {
-    const std::string dir = "cell_bad_" + std::to_string(&c - cases);
-    cg::test::write_temp(dir + "/robot.yaml", kRobot);
-    expect_error(c, kCell, dir + "/cell.yaml", [](const auto& f) { (void)cg::load_cell(f); });
-  }
+  for (const Case& c : cases)
+    (void)expect_cell_error(c, "cell_bad_" + std::to_string(&c - cases));
 }
 
 // Issue 13 item 2: a stopping model the robot's joints cannot deliver in any configuration is
@@ -308,11 +313,8 @@ TEST(CellConfig, AStopTheJointsCannotDeliverIsRefused) {
        "      stopping_distance_m: [0.01, 0.1]",
        "stopping 0.5 m/s in 0.05 s is beyond what the robot's joints can deliver", "model: table"},
   };
-  for (const Case& c : cases) {
-    const std::string dir = "cell_stop_" + std::to_string(&c - cases);
-    cg::test::write_temp(dir + "/robot.yaml", kRobot);
-    expect_error(c, kCell, dir + "/cell.yaml", [](const auto& f) { (void)cg::load_cell(f); });
-  }
+  for (const Case& c : cases)
+    (void)expect_cell_error(c, "cell_stop_" + std::to_string(&c - cases));
   // 7 m/s^2 itself is accepted.
   cg::test::write_temp("cell_stop_ok/robot.yaml", kRobot);
   const auto ok = cg::test::write_temp(
@@ -381,13 +383,8 @@ TEST(CellConfig, TheStandardsNumbersNeedANamedDeviation) {
        "safety.deviations[0].reason: '': expected a non-empty string", "    - {parameter"},
   };
   for (const Case& c : cases) {
-    const std::string dir = "cell_iso_" + std::to_string(&c - cases);
-    cg::test::write_temp(dir + "/robot.yaml", kRobot);
-    expect_error(c, kCell, dir + "/cell.yaml", [](const auto& f) { (void)cg::load_cell(f); });
+    const std::string msg = expect_cell_error(c, "cell_iso_" + std::to_string(&c - cases));
     if (&c - cases < 9) {  // the values below the standard also say how to proceed
-      const std::string text = replace_once(kCell, c.from, c.to);
-      const auto file = cg::test::write_temp(dir + "/cell.yaml", text);
-      const std::string msg = error_of([&] { (void)cg::load_cell(file); });
       EXPECT_NE(msg.find(kAdvice), std::string::npos) << c.name << ": " << msg;
     }
   }

@@ -64,6 +64,12 @@ std::span<const MapDistance> row_of(const MonitorModel& model, const MonitorData
   return {data.region_pairs.data() + i * model.region_slots, model.region_slots};
 }
 
+/// Whether the robot's joint speeds are known this cycle (reported, or from the positions'
+/// change when the driver sends none): the check at the measured speed needs them.
+bool speeds_known(const MonitorData& data) noexcept {
+  return data.health.joint_state.has_velocity || data.qd_from_positions;
+}
+
 /// Joint speeds below which the robot counts as at rest [rad/s or m/s] (encoder noise of a
 /// robot holding still is far below).
 constexpr double kAtRestJointSpeed = 0.01;
@@ -502,12 +508,11 @@ double separation_at_measured_speed_up_to(const SsmParams& p, double v_max_m_per
   if (!t.known || !std::isfinite(t.S_p()))
     return std::numeric_limits<double>::infinity();
   // A measured v_H is one number: S_p(v) - (v_H + v) T_react grows with v (dS_p/dv >= T_r).
+  if (in.v_H_m_per_s >= 0.0)
+    return t.S_p() - (t.v_H + v_max_m_per_s) * p.reaction_time_s;
   // The ISO 13855 rule switches v_H from 2.0 to 1.6 m/s (with S_p at least 0.5 m), where the
   // separation falls with v for a while: bound it by S_p(v_max) less the smaller v_H's share.
-  const double v_H_least =
-      in.v_H_m_per_s >= 0.0 ? t.v_H : std::min(p.human_speed_m_per_s, p.human_speed_close_m_per_s);
-  return in.v_H_m_per_s >= 0.0 ? t.S_p() - (t.v_H + v_max_m_per_s) * p.reaction_time_s
-                               : t.S_p() - v_H_least * p.reaction_time_s;
+  return t.S_p() - std::min(p.human_speed_m_per_s, p.human_speed_close_m_per_s) * p.reaction_time_s;
 }
 
 PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
@@ -603,7 +608,7 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   // reaction time (the law held the pair at the scale's publication; since then D fell by at
   // most v_H + v per second); below it no scale it obeys keeps the inequality: protective stop.
   // Pure SSM pairs only: a region that permits contact is limited to its contact speed instead.
-  if ((measured || data.qd_from_positions) && cell.safety.collaboration != Collaboration::kPfl &&
+  if (speeds_known(data) && cell.safety.collaboration != Collaboration::kPfl &&
       in.v_allowed_m_per_s <= 0.0) {
     const double S = separation_at_measured_speed(cell.safety.ssm, std::max(0.0, j.v_measured), in,
                                                   data.v_tool_stop_measured);
@@ -760,7 +765,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     data.v_tool_stop_measured = std::max(
         v_tool_measured, tool_speed_for_braking_time(cell.safety.ssm.stopping, measured_braking_s));
   }
-  if ((measured || data.qd_from_positions) &&
+  if (speeds_known(data) &&
       v_tool_measured > cell.safety.ssm.max_tool_speed_m_per_s * (1.0 + kSpeedLimitTolerance)) {
     mi.fault = true;
     add_reason(status, "tool faster than safety.ssm.max_tool_speed_m_per_s");
@@ -887,11 +892,11 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
       // capsule's largest measured point speed, the robot's reaction granted.
       // Once some pair has failed it, the verdict is a protective stop whatever the others give
       // (the status's margin is then the smallest found, not necessarily the smallest).
-      const bool check_open = (measured || data.qd_from_positions) && data.stop_margin_m >= 0.0;
-      const double reach_now = check_open ? separation_at_measured_speed_up_to(
-                                                cell.safety.ssm, std::max(v_a.norm(), v_b.norm()),
-                                                in, data.v_tool_stop_measured)
-                                          : 0.0;
+      const bool check_on = speeds_known(data);
+      const double reach_now = check_on ? separation_at_measured_speed_up_to(
+                                              cell.safety.ssm, std::max(v_a.norm(), v_b.norm()), in,
+                                              data.v_tool_stop_measured)
+                                        : 0.0;
       // A stopping model that cannot answer prunes nothing: every voxel judged in full.
       const bool prunable =
           prune && at_reach.known && std::isfinite(reach) && std::isfinite(reach_now);
@@ -927,7 +932,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
           // The check at the measured speed, with the measured speed towards the voxel bounded
           // the same way (unscaled).
           bool measured_ok = true;
-          if (check_open && data.stop_margin_m >= 0.0 && D_low < reach_now) {
+          if (check_on && data.stop_margin_m >= 0.0 && D_low < reach_now) {
             const Eigen::Vector3d v_p = v_a + t * (v_b - v_a);
             const double v_now = std::max(0.0, u.dot(v_p)) +
                                  turn * std::max(v_a.norm(), v_b.norm()) +
