@@ -1023,3 +1023,58 @@ TEST(MonitorGuiding, GuidingIsRefusedWhenTheTareIsNotTheToolAtRest) {
   EXPECT_FALSE(still_refused);
   EXPECT_EQ(still.mode, cg::Mode::kHandGuiding) << still.fault_reason;
 }
+
+// Issue 13 item 13: no silent loss. In the occlusion mode every human point adds up to
+// occlusion_depth / (voxel / 2) = 0.4 / 0.02 = 20 shadow samples, and the map's key buffer
+// holds at most 8 Mi (8388608) entries. 430000 human points, each with at least 19 samples
+// behind it inside the volume, need at least 430000 x 20 = 8.6 M entries: beyond the buffer.
+// The points are dropped, and the cloud must be invalid human data with its reason, so the
+// next evaluation stops; the same cloud without the occlusion mode fits (430000 entries).
+TEST(Monitor, AFullMapBufferIsAFaultNotASilentLoss) {
+  constexpr std::uint32_t kPoints = 430000;
+  for (const bool occlusion : {true, false}) {
+    const cg::MonitorModel model(cg::load_cell(cg::test::edited_cell(
+        "default.yaml", occlusion ? "full_buffer" : "full_buffer_free",
+        {{"max_points: 400000 ", "max_points: 430000 "},
+         {"occluded_space: free",
+          occlusion ? "occluded_space: occupied_behind_people\n  occlusion_depth_m: 0.4"
+                    : "occluded_space: free"}})));
+    ASSERT_EQ(model.cell.perception.max_points, kPoints);
+    ASSERT_EQ(model.cell.perception.occluded_behind_people_occupied, occlusion);
+    // Human points (label 5) on a 0.6 m square 1.0 m in front of the sensor: in the cell some
+    // 1.7 m above the floor, 1.1 m or more from the robot's base, their shadows above 1.3 m.
+    cg::PointCloudSample cloud;
+    cloud.frame_id = model.cell.sensors.at(0).name;
+    cloud.width = kPoints;
+    cloud.height = 1;
+    cloud.point_step = 16;
+    cloud.row_step = kPoints * 16;
+    cloud.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}, {"label", 12, 2, 1}};
+    cloud.data.assign(std::size_t{cloud.row_step}, 0);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> side(-0.3f, 0.3f);
+    for (std::uint32_t i = 0; i < kPoints; ++i) {
+      const float p[3] = {side(rng), side(rng), 1.0f};
+      std::memcpy(cloud.data.data() + std::size_t{i} * 16, p, 12);
+      cloud.data[std::size_t{i} * 16 + 12] = 5;
+    }
+    cg::MonitorData data(model);
+    const std::int64_t t = 1'000'000'000;
+    cloud.stamp_ns = t;
+    cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
+    cg::test::take_cloud(model, data, cloud, t);
+    if (occlusion) {
+      EXPECT_FALSE(data.health.human_points_valid);
+      EXPECT_NE(std::string(data.health.human_points_error).find("more points than the map holds"),
+                std::string::npos)
+          << data.health.human_points_error;
+      cg::monitor_refresh(model, data, t);
+      const cg::MonitorOutput out = cg::monitor_evaluate(model, data, {t, nullptr});
+      EXPECT_EQ(out.speed_scaling, 0.0);
+      EXPECT_NE(data.status.fault_reason.find("more points than the map holds"), std::string::npos)
+          << data.status.fault_reason;
+    } else {
+      EXPECT_TRUE(data.health.human_points_valid) << data.health.human_points_error;
+    }
+  }
+}

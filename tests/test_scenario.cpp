@@ -307,7 +307,10 @@ TEST(Scenario, StopsWhenTooCloseAndSeparationKeptFailAgainstALaxMonitor) {
       147);
   ASSERT_EQ(v.count("stops_when_too_close"), 1u);
   EXPECT_FALSE(v["stops_when_too_close"].passed);
-  EXPECT_GT(v["stops_when_too_close"].measured, 0.5);
+  // More than five times the grace (0.065 s): since the plant arrives at rest on its turning
+  // waypoints (issue 13 item 3) the arm slows there by itself, so 0.38 s (0.5 s and more with
+  // its instant reversal).
+  EXPECT_GT(v["stops_when_too_close"].measured, 5.0 * 0.065);
   ASSERT_EQ(v.count("separation_kept"), 1u);
   EXPECT_FALSE(v["separation_kept"].passed);
   EXPECT_GT(v["separation_kept"].measured, 0.2);
@@ -510,9 +513,12 @@ TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const std::vector<double> t = timeline_column(csv, "t_s");
   const std::vector<double> scale = timeline_column(csv, "speed_scaling");
+  // Until 5.8 s: from about 5.85 s the arm brakes by itself to arrive at rest on its waypoint
+  // (the plant's physics since issue 13 item 3), and the law, reading the lower measured speed
+  // as a lower nominal one, raises the scale: a trend, not an oscillation.
   std::vector<double> creeping;
   for (std::size_t i = 0; i < t.size(); ++i) {
-    if (t[i] >= 2.2 && t[i] <= 6.0)
+    if (t[i] >= 2.2 && t[i] <= 5.8)
       creeping.push_back(scale[i]);
   }
   ASSERT_GT(creeping.size(), 1000u);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -173,11 +174,39 @@ TEST(Plant, NominalTimeWithFullScaleAndTwiceAsLongAtHalf) {
       t += dt;
       plant.step(t, dt);
     }
-    // Finishing time: T / scale plus half the ramp time (scale / accel) / 2 lost at the start.
-    EXPECT_NEAR(t, T / scale + 0.5 * scale / 4.0, 2 * dt) << "scale " << scale;
+    // Finishing time: T / scale plus half the ramp time (scale / 4 /s) lost at the start, and
+    // as much at the end, where the robot arrives at rest (decelerating at 4 /s).
+    EXPECT_NEAR(t, T / scale + 2.0 * 0.5 * scale / 4.0, 2 * dt) << "scale " << scale;
     EXPECT_NEAR(plant.q()[0], 1.0, 1e-12);
     EXPECT_NEAR(plant.q()[1], -2.0, 1e-12);
   }
+}
+
+// Issue 13 item 3: a robot reverses a joint only within its acceleration limit. The path
+// 0 -> 1 -> 0 rad at 1 rad/s nominal reverses at the waypoint; with 10 rad/s^2 the joint must
+// slow to rest there and pick up speed again (a point-to-point move, as a robot's program
+// makes). Closed form: the rate ramps at 10 / 1 per second, so each end of a segment loses half
+// of its 0.1 s ramp: a segment takes 1.1 s, and the turn is exactly at q = 1.
+TEST(Plant, ReversesOnlyWithinItsJointLimits) {
+  const double dt = 0.002, a = 10.0;
+  sim::PlantParams p{0.0, 1000.0, 0.05, false, {a}, 0.0};
+  sim::RobotPlant plant({{0.0, {0.0}}, {1.0, {1.0}}, {2.0, {0.0}}}, p);
+  double t = 0, qd_prev = 0, accel_max = 0, q_max = 0, t_turn = -1;
+  while (!plant.finished() && t < 5) {
+    plant.on_scaling(t, 1.0);
+    t += dt;
+    plant.step(t, dt);
+    accel_max = std::max(accel_max, std::abs(plant.qd()[0] - qd_prev) / dt);
+    if (plant.q()[0] > q_max) {
+      q_max = plant.q()[0];
+      t_turn = t;
+    }
+    qd_prev = plant.qd()[0];
+  }
+  EXPECT_LE(accel_max, a * 1.05);  // an instant reversal is 2 rad/s in one 2 ms step: 1000
+  EXPECT_NEAR(q_max, 1.0, 1e-9);
+  EXPECT_NEAR(t_turn, 1.1, 3 * dt);
+  EXPECT_NEAR(t, 2.2, 3 * dt);
 }
 
 TEST(Plant, StopsByItselfWhenTheScalingGoesSilent) {

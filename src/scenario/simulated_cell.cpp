@@ -352,7 +352,17 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
     // nearest): its true approach speeds, its S_p for the robot's true stop, its margin.
     const SsmParams& ssm = cell.safety.ssm;
     const double detect_s = w.sensor_dt + sc.sensor_latency_s + sc.robot_command_delay_s;
-    const double brake_s = w.plant.braking_time_s();
+    // Until the stop takes hold the robot may still gather speed (out of a corner, or under a
+    // rising scale), as fast as it physically can: its rate r rises at the plant's limit, up to
+    // 1, for detect_s. Every point moves at r times its nominal speed (path-consistent), so
+    // over detect_s a point of nominal speed v covers v (r t1 + acc t1^2 / 2 + r_top (detect_s
+    // - t1)), t1 the time to reach r_top, and it brakes from r_top.
+    const double rate = w.plant.rate();
+    const double acc = w.plant.rate_rise_limit_per_s();
+    const double r_top = std::min(1.0, rate + acc * detect_s);
+    const double t1 = acc > 0.0 ? std::min(detect_s, (r_top - rate) / acc) : 0.0;
+    const double detect_path = rate * t1 + 0.5 * acc * t1 * t1 + r_top * (detect_s - t1);
+    const double brake_s = rate > 0.0 ? w.plant.braking_time_s() * r_top / rate : 0.0;
     const auto at = [](const sim::LabeledCapsule& c, double f) {
       return Eigen::Vector3d(c.a + f * (c.b - c.a));
     };
@@ -378,9 +388,11 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
         // A cell that measures the human speed assumes the person's own: that point's true
         // speed towards the robot (at least the cell's floor).
         const double v_H_true = apart ? std::max(0.0, -v_h.dot(gap.normalized())) : v_h.norm();
+        const double v_R_nominal = rate > 0.0 ? v_R / rate : 0.0;
         const auto separation = [&](double v_H) {
-          return v_H * (detect_s + brake_s) + v_R * detect_s + 0.5 * v_R * brake_s +
-                 ssm.intrusion_distance_m + ssm.robot_uncertainty_m;
+          return v_H * (detect_s + brake_s) + v_R_nominal * detect_path +
+                 0.5 * v_R_nominal * r_top * brake_s + ssm.intrusion_distance_m +
+                 ssm.robot_uncertainty_m;
         };
         double S = 0.0;
         if (ssm.human_speed_source == HumanSpeedSource::kMeasured) {

@@ -14,6 +14,29 @@ RobotPlant::RobotPlant(std::vector<TrajectoryPoint> trajectory, const PlantParam
   qd_.assign(n, 0.0);
   if (!traj_.empty())
     sample(0.0, q_);
+  // A waypoint is a stop unless both segments around it move every joint at the same nominal
+  // velocity; the last one always is (the end, or the turn back to the start of a loop).
+  stop_point_.assign(traj_.size(), true);
+  for (std::size_t k = 1; k + 1 < traj_.size(); ++k) {
+    const TrajectoryPoint &a = traj_[k - 1], &b = traj_[k], &c = traj_[k + 1];
+    bool same = b.t_s > a.t_s && c.t_s > b.t_s;
+    for (std::size_t j = 0; same && j < n; ++j) {
+      const double before = (b.q[j] - a.q[j]) / (b.t_s - a.t_s);
+      const double after = (c.q[j] - b.q[j]) / (c.t_s - b.t_s);
+      same = std::abs(after - before) <= 1e-9 * std::max(1.0, std::abs(before));
+    }
+    stop_point_[k] = !same;
+  }
+}
+
+double RobotPlant::next_stop(double s) const noexcept {
+  auto it = std::upper_bound(traj_.begin(), traj_.end(), s,
+                             [](double v, const TrajectoryPoint& p) { return v < p.t_s; });
+  for (; it != traj_.end(); ++it) {
+    if (stop_point_[static_cast<std::size_t>(it - traj_.begin())])
+      return it->t_s;
+  }
+  return traj_.back().t_s;
 }
 
 void RobotPlant::on_scaling(double now_s, double scale) noexcept {
@@ -72,6 +95,10 @@ double RobotPlant::braking_time_s() const noexcept {
   return decel > 0.0 && std::isfinite(decel) ? rate_ / decel : 0.0;
 }
 
+double RobotPlant::rate_rise_limit_per_s() const noexcept {
+  return std::min(params_.scale_accel_per_s, joint_rate_limit(s_));
+}
+
 void RobotPlant::step(double now_s, double dt_s) noexcept {
   if (traj_.empty())
     return;
@@ -94,8 +121,28 @@ void RobotPlant::step(double now_s, double dt_s) noexcept {
   } else {
     rate_ = std::min(target, rate_ + std::min(params_.scale_accel_per_s, joints) * dt_s);
   }
+  // Arrive at the next stop waypoint at rest: the largest rate from which braking by decel dt
+  // a step still ends there (the steps advance r dt, (r - decel dt) dt, ...: r^2 / (2 decel) +
+  // r dt / 2 in all), and a step that would pass it lands on it (from a rate below decel dt).
+  const double stop_at = next_stop(s_);
+  const double to_stop = std::max(0.0, stop_at - s_);
+  if (decel > 0.0 && std::isfinite(decel)) {
+    const double h = 0.5 * decel * dt_s;
+    rate_ = std::min(rate_, std::sqrt(h * h + 2.0 * decel * to_stop) - h);
+  }
+  // One step at rest on a stop waypoint: the joints pass through zero velocity there, not from
+  // +decel dt to -decel dt within a step.
+  if (resting_) {
+    rate_ = 0.0;
+    resting_ = false;
+  }
   const double end = traj_.back().t_s;
   double s = s_ + rate_ * dt_s;
+  if (decel > 0.0 && std::isfinite(decel) && s >= stop_at && stop_at < end) {
+    s = stop_at;
+    rate_ = 0.0;
+    resting_ = true;
+  }
   if (s >= end) {
     if (params_.loop && end > traj_.front().t_s) {
       s = traj_.front().t_s + std::fmod(s - traj_.front().t_s, end - traj_.front().t_s);

@@ -2,7 +2,10 @@
 /// The simulated robot plant: follows a joint-space trajectory given at nominal speed, its
 /// progress along the path scaled by the received speed scaling (path-consistent time scaling,
 /// as the UR controller does), the scaling rate changing no faster than its limits, so
-/// stopping takes time and distance. Without a fresh scaling it stops by itself.
+/// stopping takes time and distance. Without a fresh scaling it stops by itself. At a waypoint
+/// where the path's velocity changes (a reversal, a corner, the end) the robot arrives at rest,
+/// its rate falling within the joints' limits on the way (a point-to-point move, as a robot's
+/// program makes it; a jump of joint velocity there would be an infinite acceleration).
 
 #include <cstdint>
 #include <vector>
@@ -45,6 +48,9 @@ class RobotPlant {
   /// How long a stop from the present rate takes once the controller brakes: the rate falls
   /// at the joints' limit on the present segment (or the plant's own limit) [s].
   [[nodiscard]] double braking_time_s() const noexcept;
+  /// The fastest rise of the rate the plant can make now (its own limit and the joints' on the
+  /// present segment) [1/s].
+  [[nodiscard]] double rate_rise_limit_per_s() const noexcept;
 
  private:
   void sample(double s, std::vector<double>& q) const noexcept;
@@ -62,6 +68,11 @@ class RobotPlant {
     double scale = 0.0;
   };
   std::vector<Pending> pending_;  ///< received, not yet applied (command_delay_s)
+  /// Per waypoint: the path's velocity changes there (the robot must be at rest on it).
+  std::vector<bool> stop_point_;
+  bool resting_ = false;  ///< landed on a stop waypoint: the next step stays at rest
+  /// The nominal time of the first stop waypoint after s (the end when there is none).
+  [[nodiscard]] double next_stop(double s) const noexcept;
   /// The fastest change of the rate the joints allow on the segment at s [1/s].
   [[nodiscard]] double joint_rate_limit(double s) const noexcept;
 };

@@ -1,13 +1,12 @@
-# OPEN (issue 13 item 3): this scenario FAILS separation_kept, by 0.014 m beyond Z_d at
-# t = 1.898 s; it is kept out of the bundled set (scenarios/*.yaml, run by ctest) until the law
-# is fixed, and run by hand: build/src/app/cobot-guard run scenarios/open/folded_fast_turn.yaml
-# --direct --timeline /tmp/ff.csv. What it shows: at full scale the law holds D >= S_p(alpha v),
-# then lowers alpha from 1 to 0 within 0.1 s as the walker closes in, while the robot needs its
-# controller delay and up to 0.3 s of joint-limited braking to follow; S_p(alpha v) assumes it
-# already runs at alpha v. The check at the measured speed trips at 1.85 s, too late by its
-# granted reaction time. The fix: a law that keeps D >= S_p at the speed the robot can still
-# have while it follows the new scale (its braking from the current speed), not at alpha v.
-# Issue 13 item 3: the UR5e folded (q2 = -0.5, q3 = 2.9, q5 = pi/2) turns joint 1 back and forth
+# Issue 13 item 3 (bundled since the plant reverses within its joint limits). Before, this
+# scenario failed separation_kept by 0.014 m beyond Z_d: the simulated robot reversed joint 1
+# from +3 to -3 rad/s within one 2 ms step at each end of its sweep, so the elbow's speed
+# towards the walker jumped from 0 to 0.85 m/s between two joint states, which no robot can
+# do and no monitor can foresee. The plant now arrives at rest on every waypoint where the
+# path's velocity changes and leaves it within the joints' acceleration limits
+# (Plant.ReversesOnlyWithinItsJointLimits), and separation_kept grants the robot the speed it
+# can gather until a stop takes hold (out of a corner, or under a rising scale).
+# The UR5e folded (q2 = -0.5, q3 = 2.9, q5 = pi/2) turns joint 1 back and forth
 # at 3 rad/s, and a person walks at 1.6 m/s (ISO 13855) straight at the elbow's sweep.
 # Physics (the model's forward kinematics, `cobot-guard model config/robots/ur5e.yaml --q
 # 0,-0.5,2.9,0,1.5708,0`): the elbow (link 2's frame) is 0.373 m from joint 1's axis and the
@@ -25,7 +24,7 @@
 # cell's constants (0.15 m, as in demo.yaml), the scale is 0 within two frames and a step.
 name: folded_fast_turn
 description: "UR5e folded, joint 1 at 3 rad/s: the elbow outruns the tool; a person walks at it"
-cell: ../../config/cells/default.yaml
+cell: ../config/cells/default.yaml
 duration_s: 4.0
 seed: 31
 robot:
