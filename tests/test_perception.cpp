@@ -569,6 +569,55 @@ TEST(Filter, RemovesRobotFloorBoxesAndOutsidePoints) {
   EXPECT_NEAR((map.voxels()[0].c_B - Vector3d(1.025, 0.025, 0.725)).norm(), 0.0, 1e-9);
 }
 
+// Issue 13 item 10: the margins are distance. Fingers flat on the table lie within the scene
+// margin (here 2 cm) of its top, and a hand on the arm within the self-filter margin (2 cm) of
+// its capsule: removed, the map sees no hand at all where there is one, and the robot may come
+// down on it. Points labelled with a body region are a person's whatever their position: kept
+// inside both margins (the simulated camera and any segmenting pipeline label them). Unlabelled
+// points there stay removed (a camera without labels cannot tell a hand on the table from the
+// table: docs/safety-case.md).
+TEST(Filter, LabelledHumanPointsInsideTheMarginsAreKept) {
+  cg::PerceptionParams p = params(0.02);
+  p.monitored_min_W = Vector3d(-2, -2, -1);
+  p.monitored_max_W = Vector3d(2, 2, 3);
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.translation() = Vector3d(0, 0, 0.8);
+  cg::SceneW scene;
+  scene.floor_z_m = 0.0;
+  scene.boxes.emplace_back(Vector3d(-0.6, -0.4, 0.0), Vector3d(0.6, 0.4, 0.8));  // the table
+  cg::CapsuleB cap;  // an upright link above the base (B = W shifted up 0.8 m)
+  cap.a = Vector3d(0, 0, 0);
+  cap.b = Vector3d(0, 0, 0.5);
+  cap.radius_m = 0.05;
+  const std::array<cg::CapsuleB, 1> robot{cap};
+  // Fingers 1 cm above the table top (0.5 m from the link), a palm 1 cm off the link's surface.
+  const std::vector<Vector3d> fingers_W = {{0.5, 0.0, 0.81}, {0.52, 0.0, 0.81}};
+  const Vector3d palm_W(0.06, 0.0, 1.1);
+  for (const std::uint8_t label : {std::uint8_t{10}, std::uint8_t{0}}) {
+    cg::HumanMap map(p);
+    cg::DecodedCloud d = buffers(3);
+    for (const Vector3d& q : fingers_W) {
+      d.p_S.push_back(q.cast<float>());
+      d.label.push_back(label);
+    }
+    d.p_S.push_back(palm_W.cast<float>());
+    d.label.push_back(label);
+    const cg::MapStats s = map.build(d, Eigen::Isometry3d::Identity(), X_WB, scene, robot);
+    if (label != 0) {
+      EXPECT_EQ(s.scene, 0u);
+      EXPECT_EQ(s.robot, 0u);
+      EXPECT_EQ(s.kept, 3u);
+      // The palm's 2 cm voxel reaches to within 1 cm of the capsule's surface, or closer.
+      const cg::MapDistance dist = map.distance_direct(robot);
+      EXPECT_LE(dist.distance_m, 0.01 + 1e-9);
+    } else {
+      EXPECT_EQ(s.scene, 2u);
+      EXPECT_EQ(s.robot, 1u);
+      EXPECT_EQ(s.kept, 0u);
+    }
+  }
+}
+
 // Conservative mode: a wall of human points 1 m in front of the sensor hides what is behind
 // it. A capsule 0.3 m behind the wall is 0.3 m (minus voxel rounding) from the wall's points
 // when hidden space is free, and touches the shadow when hidden space counts as occupied up to

@@ -182,9 +182,13 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
       ++s.cropped;
       continue;
     }
-    bool in_scene = p_W.z() <= scene.floor_z_m + p.scene_margin_m;
+    // A point labelled with a body region is a person's wherever it is: the margins, which
+    // are there for the scene's and the robot's own unlabelled points, would hide fingers flat
+    // on the table or a hand on the arm (issue 13 item 10).
+    const bool human = cloud.label[i] != 0;
+    bool in_scene = !human && p_W.z() <= scene.floor_z_m + p.scene_margin_m;
     for (const Eigen::AlignedBox3d& box : scene.boxes) {
-      if (in_scene)
+      if (human || in_scene)
         break;
       in_scene = box.exteriorDistance(p_W) <= p.scene_margin_m;
     }
@@ -195,6 +199,8 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
     const Eigen::Vector3d p_B = X_BS * p_S;
     bool on_robot = false;
     for (const CapsuleB& c : robot) {
+      if (human)
+        break;
       if (inside_capsule(p_B, c, p.self_filter_margin_m)) {
         on_robot = true;
         break;
