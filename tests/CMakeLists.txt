@@ -51,7 +51,9 @@ cobot_guard_test(test_ssm LIBS cobot_guard::safety cobot_guard::monitor)
 cobot_guard_test(test_pfl LIBS cobot_guard::safety cobot_guard::model cobot_guard::config)
 cobot_guard_test(test_perception LIBS cobot_guard::perception)
 cobot_guard_test(test_sim LIBS cobot_guard::sim cobot_guard::perception)
-cobot_guard_test(test_scenario LIBS cobot_guard::scenario nlohmann_json::nlohmann_json)
+# test_scenario runs every bundled scenario more than once (lockstep over DDS, replays, the
+# direct run of all of them): some 100 s alone, more beside the other ctest job.
+cobot_guard_test(test_scenario TIMEOUT 300 LIBS cobot_guard::scenario nlohmann_json::nlohmann_json)
 cobot_guard_test(test_cycle_allocation LIBS cobot_guard::monitor)
 target_link_libraries(test_cycle_allocation PRIVATE cobot_guard_allocation_counter)
 cobot_guard_test(test_transport LIBS cobot_guard::transport)

@@ -1078,3 +1078,124 @@ TEST(Monitor, AFullMapBufferIsAFaultNotASilentLoss) {
     }
   }
 }
+
+/// A 0.2 m square patch of 121 points labelled `label`, 5 mm above `c_B` (in B), in the cell's
+/// first sensor's frame.
+cg::PointCloudSample label_patch(const cg::MonitorModel& model, const Eigen::Vector3d& c_B,
+                                 std::uint8_t label) {
+  cg::PointCloudSample cloud;
+  cloud.frame_id = model.cell.sensors.at(0).name;
+  cloud.width = 121;
+  cloud.height = 1;
+  cloud.point_step = 16;
+  cloud.row_step = cloud.width * 16;
+  cloud.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}, {"label", 12, 2, 1}};
+  cloud.data.assign(std::size_t{cloud.row_step}, 0);
+  const Eigen::Isometry3d X_SB = model.cell.sensors.at(0).X_WS.inverse() * model.cell.X_WB;
+  std::size_t i = 0;
+  for (int u = -5; u <= 5; ++u) {
+    for (int v = -5; v <= 5; ++v, ++i) {
+      const Eigen::Vector3f p_S =
+          (X_SB * (c_B + Eigen::Vector3d(0.02 * u, 0.02 * v, 0.005))).cast<float>();
+      std::memcpy(cloud.data.data() + i * 16, p_S.data(), 12);
+      cloud.data[i * 16 + 12] = label;
+    }
+  }
+  return cloud;
+}
+
+// Issue 13 item 7: a contact that lasts is not transient. In the collaborative cell (SSM with
+// PFL) a chest (label 5) rests on the resting arm's highest capsule, 0.3 m and more above the
+// table: D = 0, and the chest's transient contact is permitted at its contact speed, which at
+// rest allows the full scale, for ever before. ISO/TS 15066 treats a contact longer than the
+// transient duration as quasi-static; the cell's safety.clamping.transient_contact_max_s (0.5 s)
+// bounds it. The chest arrives after the start-up hold (at 0.7 s, with the scale risen): the
+// scale stays above 0 while the contact is younger than 0.5 s, and is 0 (a protective stop,
+// with its reason) from 0.5 s after the first evaluation at D = 0 plus one 2 ms step.
+TEST(Monitor, AContactLongerThanTheTransientDurationStops) {
+  const cg::MonitorModel model(
+      cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
+  ASSERT_TRUE(model.cell.safety.clamping.configured);
+  const double transient_s = model.cell.safety.clamping.transient_contact_max_s;
+  ASSERT_DOUBLE_EQ(transient_s, 0.5);
+  cg::MonitorData data(model);
+  std::int64_t t = 1'000'000'000;
+  cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
+  // The highest capsule (in B) and a 0.2 m patch of chest points 5 mm above its middle.
+  const cg::CapsuleB* top = &data.capsules.front();
+  for (const cg::CapsuleB& c : data.capsules) {
+    if (c.a.z() + c.b.z() > top->a.z() + top->b.z())
+      top = &c;
+  }
+  const Eigen::Vector3d mid_B = 0.5 * (top->a + top->b) + Eigen::Vector3d(0, 0, top->radius_m);
+  ASSERT_GT((model.cell.X_WB * mid_B).z(), 0.8 + 0.3);  // well clear of the table top
+  const cg::PointCloudSample away = label_patch(model, mid_B + Eigen::Vector3d(1.5, 0, 0.3), 5);
+  const cg::PointCloudSample touching = label_patch(model, mid_B, 5);
+  std::int64_t first_contact = -1, first_stop = -1;
+  double scale_in_contact = 0.0;
+  for (int k = 0; k < 800; ++k, t += kPeriod) {
+    cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
+    if (k % 17 == 0)
+      cg::test::take_cloud(model, data, fresh_frame(k < 350 ? away : touching, k / 17), t);
+    cg::monitor_refresh(model, data, t);
+    const cg::MonitorOutput out = cg::monitor_evaluate(model, data, {t, nullptr});
+    if (first_contact < 0 && data.status.min_distance_m == 0.0)
+      first_contact = t;
+    if (first_contact >= 0 && first_stop < 0) {
+      if (out.speed_scaling == 0.0)
+        first_stop = t;
+      else
+        scale_in_contact = std::max(scale_in_contact, out.speed_scaling);
+    }
+  }
+  ASSERT_GE(first_contact, 0) << "the chest must touch the arm: " << data.status.min_distance_m;
+  EXPECT_GT(scale_in_contact, 0.5);  // a young contact is transient: the scale stays up
+  ASSERT_GE(first_stop, 0);
+  EXPECT_NEAR(static_cast<double>(first_stop - first_contact) * 1e-9, transient_s + 0.002, 1e-9);
+  EXPECT_NE(data.status.fault_reason.find("transient_contact_max_s"), std::string::npos)
+      << data.status.fault_reason;
+}
+
+// Issue 13 item 7: a hand against the table cannot recoil. A hand (label 10, transient contact
+// permitted at its contact speed) lying on the table top, 5 mm above it, with the resting
+// arm's lowest capsule within reach: with the hand free in the air the law allows contact at
+// its speed (alpha well above 0); within safety.clamping.distance_m (0.1 m) of the
+// table it may be clamped, so it permits no contact: the pair is held to S_p, and a hand
+// closer than S_p at standstill is a protective stop at once.
+TEST(Monitor, AHandOnTheTablePermitsNoContact) {
+  const cg::MonitorModel model(
+      cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
+  const std::int64_t t = 1'000'000'000;
+  const double table_top_B = 0.8 - model.cell.X_WB.translation().z();
+  // The hand on the table 0.25 m beside the base (the shoulder's capsule is 0.075 m wide), and
+  // the same hand lifted 0.3 m above the table top (beyond the clamping distance).
+  const Eigen::Vector3d on_table_B(0.0, 0.25, table_top_B), lifted_B(0.0, 0.25, table_top_B + 0.3);
+  for (const bool lifted : {false, true}) {
+    cg::MonitorData d(model);
+    std::int64_t tk = t;
+    const cg::PointCloudSample hand = label_patch(model, lifted ? lifted_B : on_table_B, 10);
+    double alpha = -1.0;
+    for (int k = 0; k < 60; ++k, tk += kPeriod) {
+      cg::test::take_joint_state(model, d, joint_state(model.cell.robot, kUr5eQ, tk), tk);
+      if (k % 17 == 0)
+        cg::test::take_cloud(model, d, fresh_frame(hand, k / 17), tk);
+      cg::monitor_refresh(model, d, tk);
+      (void)cg::monitor_evaluate(model, d, {tk, nullptr});
+      alpha = d.law_alpha;
+    }
+    ASSERT_TRUE(std::isfinite(d.status.min_distance_m)) << d.status.fault_reason;
+    const double D = d.status.min_distance_m;
+    const double sp0 = cg::protective_separation(model.cell.safety.ssm, 0.0, cg::SsmInputs{}).S_p();
+    ASSERT_LT(D, sp0) << "the hand must be within S_p at standstill";
+    if (lifted) {
+      EXPECT_EQ(d.status.body_region_id, 10);
+      // Contact permitted at the hand's speed (1.32 m/s and more) over the arm's joint-limit
+      // bound (its speed is not yet known at a scale of 0): well above 0.
+      EXPECT_GT(alpha, 0.5);
+    } else {
+      EXPECT_EQ(d.status.body_region_id, 0);  // clamped: no contact, the most restrictive
+      EXPECT_EQ(alpha, 0.0);
+      EXPECT_EQ(d.status.mode, cg::Mode::kProtectiveStop);
+    }
+  }
+}

@@ -149,8 +149,10 @@ TEST(Scenario, RunWritesTheHtmlReport) {
 }
 
 // ISO/TS 15066 combined with PFL lets close collaboration go faster (issue: "the task finishes
-// faster than under pure SSM"): the same hand in the path stops the robot under SSM and lets it
-// finish, touching the hand within its limit, under SSM with PFL.
+// faster than under pure SSM"): a person holds a hand in the path until the arm touches it,
+// then lowers it (a transient contact). Under SSM the arm never touches it, so it stays and
+// keeps the robot stopped; under SSM with PFL the arm touches it within its limit and finishes.
+// (A hand kept there after the touch is pinned: pfl_hand_pinned.yaml stops.)
 TEST(Scenario, PflFinishesTheTaskThatSsmCannot) {
   const auto run = [](const char* name, int domain) {
     const auto r = cg::test::run_command(

@@ -121,6 +121,9 @@ bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSam
       return unlabelled_region(cell.safety.unlabelled, z - e, z + e);
     });
   }
+  // A body part against the floor or a box cannot recoil: no contact there (issue 13 item 7).
+  if (cell.safety.clamping.configured)
+    (void)data.map.mark_clampable(model.scene, cell.X_WB, cell.safety.clamping.distance_m);
   if (cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured) {
     // The frame's own stamp (acquisition), not its reception: the fit needs the times the
     // frames were taken; bogus stamps (all equal) make the estimate unknown.
@@ -700,6 +703,20 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   const double D = std::min(direct.distance_m, fcl.distance_m);  // the smaller, always
   status.min_distance_m = D;
   data.rule = LimitingRule::kSsm;
+  // A contact that lasts is no longer transient: ISO/TS 15066 allows only the quasi-static
+  // limits then, which the law's contact speeds are not; beyond the cell's transient duration
+  // of touching without a break, a protective stop (issue 13 item 7).
+  bool contact_too_long = false;
+  if (D <= 0.0) {
+    if (data.contact_since_ns == std::numeric_limits<std::int64_t>::min())
+      data.contact_since_ns = clock.now_ns;
+    contact_too_long = cell.safety.clamping.configured &&
+                       static_cast<double>(clock.now_ns - data.contact_since_ns) * 1e-9 >
+                           cell.safety.clamping.transient_contact_max_s;
+  } else if (D > cell.perception.voxel_size_m) {
+    // Only a clear gap (a voxel) ends the contact: a voxel flickering at the surface does not.
+    data.contact_since_ns = std::numeric_limits<std::int64_t>::min();
+  }
   if (direct.empty) {
     // Nobody in the monitored volume: separation is unbounded.
     mi.alpha = data.law_alpha = 1.0;
@@ -961,6 +978,11 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   mi.alpha = data.law_alpha = limiting_alpha <= 1.0 ? limiting_alpha : 0.0;
   mi.violated = any_violated || limiting_alpha > 1.0;
   status.measured_speed_margin_m = std::isfinite(data.stop_margin_m) ? data.stop_margin_m : kNaN;
+  if (contact_too_long) {
+    mi.violated = true;
+    add_reason(status,
+               "contact longer than safety.clamping.transient_contact_max_s: no longer transient");
+  }
   if (data.stop_margin_m < 0.0 && !mi.violated) {  // the standstill reason first, when both
     mi.violated = true;
     add_reason(status,
@@ -983,7 +1005,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     }
   }
   const double sp0 = protective_separation(cell.safety.ssm, 0.0, limiting.in).S_p();
-  mi.restored = D_restore >= sp0 + cell.safety.resume.margin_m;
+  mi.restored = !contact_too_long && D_restore >= sp0 + cell.safety.resume.margin_m;
   status.protective_distance_m = v.at_alpha.S_p();
   status.human_speed_m_per_s = v.at_alpha.v_H;
   status.robot_speed_m_per_s = std::max(0.0, limiting.v_measured);

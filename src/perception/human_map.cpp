@@ -135,6 +135,25 @@ std::size_t nearest_slot(std::span<const MapDistance> row) noexcept {
 HumanMap::HumanMap(const PerceptionParams& params) : impl_(std::make_unique<Impl>(params)) {}
 HumanMap::~HumanMap() = default;
 
+std::size_t HumanMap::mark_clampable(const SceneW& scene, const Eigen::Isometry3d& X_WB,
+                                     double distance_m) noexcept {
+  const double half_diag = 0.5 * voxel_size_m() * std::sqrt(3.0);
+  std::size_t marked = 0;
+  for (Voxel& v : mutable_voxels()) {
+    const Eigen::Vector3d c_W = X_WB * v.c_B;
+    double d = c_W.z() - scene.floor_z_m;
+    for (const Eigen::AlignedBox3d& box : scene.boxes)
+      d = std::min(d, box.exteriorDistance(c_W));
+    if (d - half_diag <= distance_m) {
+      v.region = 0;
+      v.region_also = 0;
+      v.two_regions = false;
+      ++marked;
+    }
+  }
+  return marked;
+}
+
 MapDistance capsule_voxel_pair(const CapsuleB& c, const Voxel& v, double voxel_size_m) noexcept {
   const Eigen::Vector3d h = Eigen::Vector3d::Constant(0.5 * voxel_size_m);
   const SegmentBoxDistance sb = segment_box_distance(c.a, c.b, v.c_B - h, v.c_B + h);

@@ -162,6 +162,12 @@ class HumanMap {
         v.region = region_of(static_cast<const Eigen::Vector3d&>(v.c_B), half);
     }
   }
+  /// Clamping (issue 13 item 7): every voxel that may lie within `distance_m` of the scene
+  /// (the floor or a box; `X_WB` places B in W; the voxel's centre less its half diagonal)
+  /// becomes unknown, region 0, which permits no contact: a body part there cannot recoil.
+  /// Returns how many voxels it marked.
+  std::size_t mark_clampable(const SceneW& scene, const Eigen::Isometry3d& X_WB,
+                             double distance_m) noexcept;
   /// Channel A: FCL over the OctoMap. With `search_below_m` (one per capsule), capsule i's
   /// search starts from that bound instead of infinity (FCL prunes every octree node farther
   /// than its best so far, so a good bound saves most of the traversal): a capsule with no voxel

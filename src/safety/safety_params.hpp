@@ -99,8 +99,20 @@ struct UnlabelledRegionRule {
   std::vector<Band> bands;
 };
 
+/// Clamping (issue 13 item 7), for cells that permit contact: a body part against a fixed
+/// object cannot recoil, so only the quasi-static limits hold there, and a contact that lasts
+/// is no longer transient.
+struct ClampingParams {
+  bool configured = false;  ///< read (required when collaboration is not ssm)
+  /// Human voxels within this distance of the scene (floor, boxes) permit no contact [m].
+  double distance_m = 0.0;
+  /// A contact (D = 0 at a region that permits one) lasting longer is a protective stop [s].
+  double transient_contact_max_s = 0.0;
+};
+
 struct SafetyParams {
   Collaboration collaboration = Collaboration::kSsm;
+  ClampingParams clamping;
   /// Contact area of the tool's most exposed edge [m^2] (YAML: cm^2); with a region's pressure
   /// limit, v_rel,max is the smaller of the force and the pressure forms. Empty: force only.
   std::optional<double> tool_contact_area_m2;
