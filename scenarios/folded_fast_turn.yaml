@@ -1,11 +1,10 @@
-# Issue 13 item 3 (bundled since the plant reverses within its joint limits). Before, this
-# scenario failed separation_kept by 0.014 m beyond Z_d: the simulated robot reversed joint 1
-# from +3 to -3 rad/s within one 2 ms step at each end of its sweep, so the elbow's speed
-# towards the walker jumped from 0 to 0.85 m/s between two joint states, which no robot can
-# do and no monitor can foresee. The plant now arrives at rest on every waypoint where the
-# path's velocity changes and leaves it within the joints' acceleration limits
-# (Plant.ReversesOnlyWithinItsJointLimits), and separation_kept grants the robot the speed it
-# can gather until a stop takes hold (out of a corner, or under a rising scale).
+# Issue 13 item 3. Before the plant changed joint velocities within its limits at waypoints,
+# this scenario failed separation_kept by 0.014 m beyond Z_d; the instant reversal of joint 1
+# (+3 to -3 rad/s in one 2 ms step) was part of it. Bundled now that it passes; but the law's
+# own weakness it was written for remains: scenarios/open/folded_sweep.yaml, the same arm in
+# one long sweep with no turn to slow it, fails by 0.080 m (the scale falls faster than the
+# joint-limited robot follows; S_p(alpha v) assumes it already runs at alpha v). Here the
+# walker arrives as the arm turns, where the plant slows it by itself.
 # The UR5e folded (q2 = -0.5, q3 = 2.9, q5 = pi/2) turns joint 1 back and forth
 # at 3 rad/s, and a person walks at 1.6 m/s (ISO 13855) straight at the elbow's sweep.
 # Physics (the model's forward kinematics, `cobot-guard model config/robots/ur5e.yaml --q

@@ -390,38 +390,29 @@ TEST(CellConfig, TheStandardsNumbersNeedANamedDeviation) {
   }
 }
 
-// Issue 13 item 7: a cell that permits contact (collaboration ssm_pfl or pfl) must say how it
-// treats clamping; its transient contact may not last longer than ISO/TS 15066's 0.5 s unless
-// named as a deviation.
-TEST(CellConfig, ContactNeedsTheClampingLimits) {
+// Issue 13 item 7: a cell that permits contact (collaboration ssm_pfl or pfl) must say where
+// a body part may be clamped against the scene: within a positive distance of it.
+TEST(CellConfig, ContactNeedsTheClampingDistance) {
   const char* kPfl = "collaboration: ssm_pfl  #";
   const Case cases[] = {
       {"contact without clamping", "collaboration: ssm        #", kPfl,
        "safety.clamping: required key is missing"},
-      {"a transient contact beyond 0.5 s", "collaboration: ssm        #",
-       "clamping: {distance_m: 0.1, transient_contact_max_s: 0.6}\n  collaboration: ssm_pfl  #",
-       "safety.clamping.transient_contact_max_s: '0.6': 0.6 s is beyond ISO/TS 15066's transient "
-       "contact (0.5 s); to run below the standard, name it in safety.deviations"},
-      {"no transient duration", "collaboration: ssm        #",
-       "clamping: {distance_m: 0.1, transient_contact_max_s: 0}\n  collaboration: ssm_pfl  #",
-       "safety.clamping.transient_contact_max_s: '0'"},
+      {"no clamping distance", "collaboration: ssm        #",
+       "clamping: {distance_m: 0}\n  collaboration: ssm_pfl  #", "safety.clamping.distance_m: '0'"},
       {"a negative clamping distance", "collaboration: ssm        #",
-       "clamping: {distance_m: -0.1, transient_contact_max_s: 0.5}\n  collaboration: ssm_pfl  #",
+       "clamping: {distance_m: -0.1}\n  collaboration: ssm_pfl  #",
        "safety.clamping.distance_m: '-0.1'"},
   };
   for (const Case& c : cases)
     (void)expect_cell_error(c, "cell_clamp_" + std::to_string(&c - cases));
-  // Within the standard it loads.
   cg::test::write_temp("cell_clamp_ok/robot.yaml", kRobot);
   const auto ok = cg::test::write_temp(
       "cell_clamp_ok/cell.yaml",
       replace_once(kCell, "collaboration: ssm        #",
-                   "clamping: {distance_m: 0.1, transient_contact_max_s: 0.5}\n  collaboration: "
-                   "ssm_pfl  #"));
+                   "clamping: {distance_m: 0.1}\n  collaboration: ssm_pfl  #"));
   const cg::CellConfig cell = cg::load_cell(ok);
   EXPECT_TRUE(cell.safety.clamping.configured);
   EXPECT_DOUBLE_EQ(cell.safety.clamping.distance_m, 0.1);
-  EXPECT_DOUBLE_EQ(cell.safety.clamping.transient_contact_max_s, 0.5);
 }
 
 // Named with its reason, the same values load, and the cell reports each deviation; the

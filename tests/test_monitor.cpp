@@ -1030,6 +1030,8 @@ TEST(MonitorGuiding, GuidingIsRefusedWhenTheTareIsNotTheToolAtRest) {
 // behind it inside the volume, need at least 430000 x 20 = 8.6 M entries: beyond the buffer.
 // The points are dropped, and the cloud must be invalid human data with its reason, so the
 // next evaluation stops; the same cloud without the occlusion mode fits (430000 entries).
+// A regression test: the fault existed before it (no test drove the buffer full); with the
+// check disabled by hand it fails.
 TEST(Monitor, AFullMapBufferIsAFaultNotASilentLoss) {
   constexpr std::uint32_t kPoints = 430000;
   for (const bool occlusion : {true, false}) {
@@ -1104,20 +1106,16 @@ cg::PointCloudSample label_patch(const cg::MonitorModel& model, const Eigen::Vec
   return cloud;
 }
 
-// Issue 13 item 7: a contact that lasts is not transient. In the collaborative cell (SSM with
-// PFL) a chest (label 5) rests on the resting arm's highest capsule, 0.3 m and more above the
-// table: D = 0, and the chest's transient contact is permitted at its contact speed, which at
-// rest allows the full scale, for ever before. ISO/TS 15066 treats a contact longer than the
-// transient duration as quasi-static; the cell's safety.clamping.transient_contact_max_s (0.5 s)
-// bounds it. The chest arrives after the start-up hold (at 0.7 s, with the scale risen): the
-// scale stays above 0 while the contact is younger than 0.5 s, and is 0 (a protective stop,
-// with its reason) from 0.5 s after the first evaluation at D = 0 plus one 2 ms step.
-TEST(Monitor, AContactLongerThanTheTransientDurationStops) {
+// Issue 13 item 7 and its review: a touch ends the permitted impact. In the collaborative cell
+// (SSM with PFL) a chest (label 5) comes to rest on the resting arm's highest capsule, 0.3 m and
+// more above the table: D = 0. The chest's transient contact is permitted at its contact speed
+// (ISO/TS 15066 A.3), which at rest allowed the full scale for ever before, so the robot could
+// drive on into the body at that speed. The speed is the impact's: at the first evaluation at
+// D = 0 the scale is 0 (a protective stop, with its reason), held while the chest stays, and
+// the robot resumes only once it has left (by more than a voxel) for the hold time.
+TEST(Monitor, ATouchStopsTheRobot) {
   const cg::MonitorModel model(
       cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
-  ASSERT_TRUE(model.cell.safety.clamping.configured);
-  const double transient_s = model.cell.safety.clamping.transient_contact_max_s;
-  ASSERT_DOUBLE_EQ(transient_s, 0.5);
   cg::MonitorData data(model);
   std::int64_t t = 1'000'000'000;
   cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
@@ -1131,29 +1129,38 @@ TEST(Monitor, AContactLongerThanTheTransientDurationStops) {
   ASSERT_GT((model.cell.X_WB * mid_B).z(), 0.8 + 0.3);  // well clear of the table top
   const cg::PointCloudSample away = label_patch(model, mid_B + Eigen::Vector3d(1.5, 0, 0.3), 5);
   const cg::PointCloudSample touching = label_patch(model, mid_B, 5);
-  std::int64_t first_contact = -1, first_stop = -1;
-  double scale_in_contact = 0.0;
-  for (int k = 0; k < 800; ++k, t += kPeriod) {
+  // Away until 0.7 s (the start-up hold passes, the scale rises), touching until 1.4 s, away.
+  std::int64_t first_contact = -1, first_stop = -1, resumed = -1, left = -1;
+  double scale_before = 0.0, scale_while = 0.0;
+  for (int k = 0; k < 1200; ++k, t += kPeriod) {
     cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
-    if (k % 17 == 0)
-      cg::test::take_cloud(model, data, fresh_frame(k < 350 ? away : touching, k / 17), t);
+    const bool on = k >= 350 && k < 700;
+    if (k % 17 == 0 || k == 350 || k == 700)
+      cg::test::take_cloud(model, data, fresh_frame(on ? touching : away, k), t);
     cg::monitor_refresh(model, data, t);
     const cg::MonitorOutput out = cg::monitor_evaluate(model, data, {t, nullptr});
+    if (k < 350)
+      scale_before = out.speed_scaling;
     if (first_contact < 0 && data.status.min_distance_m == 0.0)
       first_contact = t;
-    if (first_contact >= 0 && first_stop < 0) {
-      if (out.speed_scaling == 0.0)
-        first_stop = t;
-      else
-        scale_in_contact = std::max(scale_in_contact, out.speed_scaling);
-    }
+    if (first_contact >= 0 && first_stop < 0 && out.speed_scaling == 0.0)
+      first_stop = t;
+    if (first_stop >= 0 && k < 700)
+      scale_while = std::max(scale_while, out.speed_scaling);
+    if (k == 700)
+      left = t;
+    if (left >= 0 && resumed < 0 && out.speed_scaling > 0.0)
+      resumed = t;
+    if (first_stop >= 0 && k == 699)
+      EXPECT_NE(data.status.fault_reason.find("touches a person"), std::string::npos)
+          << data.status.fault_reason;
   }
-  ASSERT_GE(first_contact, 0) << "the chest must touch the arm: " << data.status.min_distance_m;
-  EXPECT_GT(scale_in_contact, 0.5);  // a young contact is transient: the scale stays up
-  ASSERT_GE(first_stop, 0);
-  EXPECT_NEAR(static_cast<double>(first_stop - first_contact) * 1e-9, transient_s + 0.002, 1e-9);
-  EXPECT_NE(data.status.fault_reason.find("transient_contact_max_s"), std::string::npos)
-      << data.status.fault_reason;
+  EXPECT_GT(scale_before, 0.0);  // risen after the start-up hold (2 /s from 0.5 s: 0.4)
+  ASSERT_GE(first_contact, 0) << "the chest must touch the arm";
+  EXPECT_EQ(first_stop, first_contact);  // at once, not after a transient duration
+  EXPECT_EQ(scale_while, 0.0);
+  ASSERT_GE(resumed, 0);
+  EXPECT_GE(static_cast<double>(resumed - left) * 1e-9, model.cell.safety.resume.hold_s);
 }
 
 // Issue 13 item 7: a hand against the table cannot recoil. A hand (label 10, transient contact

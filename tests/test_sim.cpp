@@ -186,7 +186,7 @@ TEST(Plant, NominalTimeWithFullScaleAndTwiceAsLongAtHalf) {
 // 0 -> 1 -> 0 rad at 1 rad/s nominal reverses at the waypoint; with 10 rad/s^2 the joint must
 // slow to rest there and pick up speed again (a point-to-point move, as a robot's program
 // makes). Closed form: the rate ramps at 10 / 1 per second, so each end of a segment loses half
-// of its 0.1 s ramp: a segment takes 1.1 s, and the turn is exactly at q = 1.
+// of its 0.1 s ramp: a segment takes 1.1 s, and the turn is at q = 1.
 TEST(Plant, ReversesOnlyWithinItsJointLimits) {
   const double dt = 0.002, a = 10.0;
   sim::PlantParams p{0.0, 1000.0, 0.05, false, {a}, 0.0};
@@ -203,10 +203,32 @@ TEST(Plant, ReversesOnlyWithinItsJointLimits) {
     }
     qd_prev = plant.qd()[0];
   }
-  EXPECT_LE(accel_max, a * 1.05);  // an instant reversal is 2 rad/s in one 2 ms step: 1000
-  EXPECT_NEAR(q_max, 1.0, 1e-9);
+  EXPECT_LE(accel_max, a * 1.05);        // an instant reversal is 2 rad/s in one 2 ms step: 1000
+  EXPECT_NEAR(q_max, 1.0, a * dt * dt);  // the joint may lag the path by a dt^2
   EXPECT_NEAR(t_turn, 1.1, 3 * dt);
   EXPECT_NEAR(t, 2.2, 3 * dt);
+}
+
+// A slight bend is no stop (review of item 3): joint 0 goes on from 3.0 to 2.97 rad/s nominal
+// at the waypoint, a change of 0.03 rad/s per unit rate, which 10 rad/s^2 makes within one 2 ms
+// step at any rate up to 10 x 0.002 / 0.03 = 0.667: the robot slows to that rate there (not to
+// rest) and its joint acceleration stays within the limit.
+TEST(Plant, BendsWithoutStopping) {
+  const double dt = 0.002, a = 10.0;
+  sim::PlantParams p{0.0, 1000.0, 0.05, false, {a}, 0.0};
+  sim::RobotPlant plant({{0.0, {0.0}}, {1.0, {3.0}}, {2.0, {5.97}}}, p);
+  double t = 0, qd_prev = 0, accel_max = 0, rate_min_mid = 1.0;
+  while (!plant.finished() && t < 5) {
+    plant.on_scaling(t, 1.0);
+    t += dt;
+    plant.step(t, dt);
+    if (t > 0.5 && plant.path_time_s() < 1.9)
+      rate_min_mid = std::min(rate_min_mid, plant.rate());
+    accel_max = std::max(accel_max, std::abs(plant.qd()[0] - qd_prev) / dt);
+    qd_prev = plant.qd()[0];
+  }
+  EXPECT_LE(accel_max, a * 1.05);
+  EXPECT_NEAR(rate_min_mid, a * dt / 0.03, 0.01);
 }
 
 TEST(Plant, StopsByItselfWhenTheScalingGoesSilent) {

@@ -24,7 +24,6 @@ safety:
   pfl_robot_mass: reflected # reflected (1 / u^T J B^-1 J^T u) | iso (M/2 + m_L)
   clamping:                 # a body part against the scene cannot recoil (ISO/TS 15066 5.5.5)
     distance_m: 0.1         # human voxels this close to the floor or a box permit no contact
-    transient_contact_max_s: 0.5  # a longer contact is quasi-static: protective stop
   unlabelled_region: most_restrictive  # or {height_bands: [{below_m, region}, ...]}
   timeouts:
     joint_state_s: 0.05     # 25 periods of a 500 Hz driver (margin for a loaded 2-core host)

@@ -10,10 +10,6 @@ iso_13855:
   human_speed_m_per_s: 1.6        # walking
   human_speed_close_m_per_s: 2.0  # when the resulting distance is under close_distance_m
   close_distance_m: 0.5
-iso_ts_15066:
-  # A contact is transient up to this long; a longer one is quasi-static (clamping). Source: a
-  # public secondary summary of ISO/TS 15066 (transient <= 0.5 s, quasi-static > 0.5 s).
-  transient_contact_max_s: 0.5
 body_regions:
   - {id: 1, name: skull_forehead, quasi_static_force_n: 130, transient_force_n: not_permitted, effective_mass_kg: 4.4, spring_constant_n_per_mm: 150}
   - {id: 2, name: face, quasi_static_force_n: 65, transient_force_n: not_permitted, effective_mass_kg: 4.4, spring_constant_n_per_mm: 75}

@@ -186,11 +186,9 @@ json to_json(const CellConfig& cell) {
              cell.safety.pfl_robot_mass == PflRobotMass::kReflected ? "reflected" : "iso"},
             {"resume",
              {{"hold_s", cell.safety.resume.hold_s}, {"margin_m", cell.safety.resume.margin_m}}},
-            {"clamping",
-             cell.safety.clamping.configured
-                 ? json{{"distance_m", cell.safety.clamping.distance_m},
-                        {"transient_contact_max_s", cell.safety.clamping.transient_contact_max_s}}
-                 : json(nullptr)},
+            {"clamping", cell.safety.clamping.configured
+                             ? json{{"distance_m", cell.safety.clamping.distance_m}}
+                             : json(nullptr)},
             {"timeouts",
              {{"joint_state_s", cell.safety.timeouts.joint_state_s},
               {"human_points_s", cell.safety.timeouts.human_points_s},

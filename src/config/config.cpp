@@ -172,7 +172,6 @@ struct IsoLimits {
   double human_speed_m_per_s = 0.0;
   double human_speed_close_m_per_s = 0.0;
   double close_distance_m = 0.0;
-  double transient_contact_max_s = 0.0;  ///< ISO/TS 15066: longer is quasi-static contact
   std::vector<BodyRegion> body_regions;
 };
 
@@ -186,9 +185,6 @@ const IsoLimits& iso_limits() {
     l.human_speed_close_m_per_s = iso.number("human_speed_close_m_per_s", Range::positive());
     l.close_distance_m = iso.number("close_distance_m", Range::positive());
     iso.finish();
-    Map ts = top.map("iso_ts_15066");
-    l.transient_contact_max_s = ts.number("transient_contact_max_s", Range::positive());
-    ts.finish();
     for (Map r : top.list("body_regions"))
       l.body_regions.push_back(read_region(r));
     top.finish();
@@ -390,15 +386,7 @@ SafetyParams read_safety(Map m) {
   if (p.collaboration != Collaboration::kSsm || m.has("clamping")) {
     Map c = m.map("clamping");
     p.clamping.configured = true;
-    p.clamping.distance_m = c.number("distance_m", Range::non_negative());
-    p.clamping.transient_contact_max_s =
-        c.number("transient_contact_max_s", Range{0.0, 10.0, true, false});
-    const double iso_max = iso_limits().transient_contact_max_s;
-    deviations.check(c, "transient_contact_max_s", "clamping.transient_contact_max_s",
-                     p.clamping.transient_contact_max_s <= iso_max,
-                     number_text(p.clamping.transient_contact_max_s) +
-                         " s is beyond ISO/TS 15066's transient contact (" + number_text(iso_max) +
-                         " s)");
+    p.clamping.distance_m = c.number("distance_m", Range::positive());
     c.finish();
   }
   std::set<int> ids;

@@ -703,20 +703,13 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   const double D = std::min(direct.distance_m, fcl.distance_m);  // the smaller, always
   status.min_distance_m = D;
   data.rule = LimitingRule::kSsm;
-  // A contact that lasts is no longer transient: ISO/TS 15066 allows only the quasi-static
-  // limits then, which the law's contact speeds are not; beyond the cell's transient duration
-  // of touching without a break, a protective stop (issue 13 item 7).
-  bool contact_too_long = false;
-  if (D <= 0.0) {
-    if (data.contact_since_ns == std::numeric_limits<std::int64_t>::min())
-      data.contact_since_ns = clock.now_ns;
-    contact_too_long = cell.safety.clamping.configured &&
-                       static_cast<double>(clock.now_ns - data.contact_since_ns) * 1e-9 >
-                           cell.safety.clamping.transient_contact_max_s;
-  } else if (D > cell.perception.voxel_size_m) {
-    // Only a clear gap (a voxel) ends the contact: a voxel flickering at the surface does not.
-    data.contact_since_ns = std::numeric_limits<std::int64_t>::min();
-  }
+  // A touch ends the permitted impact (issue 13 item 7, and its review): the contact speed of
+  // a region (ISO/TS 15066 A.3) is the impact's, not a speed to drive on into the body at, and
+  // a body part that cannot recoil is pressed harder every millisecond. At the map's D = 0 a
+  // protective stop, held while the map stays within a voxel of the robot (a voxel flickering
+  // at the surface does not end it).
+  const bool touch = D <= 0.0 || (data.in_contact && D <= cell.perception.voxel_size_m);
+  data.in_contact = touch && !direct.empty;
   if (direct.empty) {
     // Nobody in the monitored volume: separation is unbounded.
     mi.alpha = data.law_alpha = 1.0;
@@ -978,10 +971,9 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   mi.alpha = data.law_alpha = limiting_alpha <= 1.0 ? limiting_alpha : 0.0;
   mi.violated = any_violated || limiting_alpha > 1.0;
   status.measured_speed_margin_m = std::isfinite(data.stop_margin_m) ? data.stop_margin_m : kNaN;
-  if (contact_too_long) {
+  if (data.in_contact) {
     mi.violated = true;
-    add_reason(status,
-               "contact longer than safety.clamping.transient_contact_max_s: no longer transient");
+    add_reason(status, "the robot touches a person: a contact ends the permitted impact");
   }
   if (data.stop_margin_m < 0.0 && !mi.violated) {  // the standstill reason first, when both
     mi.violated = true;
@@ -1005,7 +997,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     }
   }
   const double sp0 = protective_separation(cell.safety.ssm, 0.0, limiting.in).S_p();
-  mi.restored = !contact_too_long && D_restore >= sp0 + cell.safety.resume.margin_m;
+  mi.restored = !data.in_contact && D_restore >= sp0 + cell.safety.resume.margin_m;
   status.protective_distance_m = v.at_alpha.S_p();
   status.human_speed_m_per_s = v.at_alpha.v_H;
   status.robot_speed_m_per_s = std::max(0.0, limiting.v_measured);

@@ -157,9 +157,8 @@ struct MonitorData {
   /// The law's alpha of the last evaluation: the smallest over the pairs, before the modes and
   /// the scale's rise limit (0 when nothing was computed).
   double law_alpha = 0.0;
-  /// Since when the robot has touched the map without a break (D = 0; min: not touching): a
-  /// contact beyond the cell's transient duration is quasi-static (issue 13 item 7).
-  std::int64_t contact_since_ns = std::numeric_limits<std::int64_t>::min();
+  /// The robot touches the map (D = 0, then within a voxel): a protective stop while it lasts.
+  bool in_contact = false;
 
   // Modes and the output.
   ModeMachine modes;

@@ -100,14 +100,12 @@ struct UnlabelledRegionRule {
 };
 
 /// Clamping (issue 13 item 7), for cells that permit contact: a body part against a fixed
-/// object cannot recoil, so only the quasi-static limits hold there, and a contact that lasts
-/// is no longer transient.
+/// object cannot recoil, so only the quasi-static limits hold there (the monitor permits no
+/// contact there at all).
 struct ClampingParams {
   bool configured = false;  ///< read (required when collaboration is not ssm)
   /// Human voxels within this distance of the scene (floor, boxes) permit no contact [m].
   double distance_m = 0.0;
-  /// A contact (D = 0 at a region that permits one) lasting longer is a protective stop [s].
-  double transient_contact_max_s = 0.0;
 };
 
 struct SafetyParams {

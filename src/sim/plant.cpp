@@ -14,29 +14,29 @@ RobotPlant::RobotPlant(std::vector<TrajectoryPoint> trajectory, const PlantParam
   qd_.assign(n, 0.0);
   if (!traj_.empty())
     sample(0.0, q_);
-  // A waypoint is a stop unless both segments around it move every joint at the same nominal
-  // velocity; the last one always is (the end, or the turn back to the start of a loop).
-  stop_point_.assign(traj_.size(), true);
+  // Each interior waypoint's change of nominal joint velocity, |q'_after - q'_before| per joint:
+  // the robot may cross it only as slowly as makes that change within its limits (a reversal,
+  // twice the speed, is a stop; a slight bend costs little).
+  jump_.assign(traj_.size(), std::vector<double>(n, 0.0));
   for (std::size_t k = 1; k + 1 < traj_.size(); ++k) {
     const TrajectoryPoint &a = traj_[k - 1], &b = traj_[k], &c = traj_[k + 1];
-    bool same = b.t_s > a.t_s && c.t_s > b.t_s;
-    for (std::size_t j = 0; same && j < n; ++j) {
-      const double before = (b.q[j] - a.q[j]) / (b.t_s - a.t_s);
-      const double after = (c.q[j] - b.q[j]) / (c.t_s - b.t_s);
-      same = std::abs(after - before) <= 1e-9 * std::max(1.0, std::abs(before));
+    for (std::size_t j = 0; j < n; ++j) {
+      const double before = b.t_s > a.t_s ? (b.q[j] - a.q[j]) / (b.t_s - a.t_s) : 0.0;
+      const double after = c.t_s > b.t_s ? (c.q[j] - b.q[j]) / (c.t_s - b.t_s) : 0.0;
+      jump_[k][j] = std::abs(after - before);
     }
-    stop_point_[k] = !same;
   }
 }
 
-double RobotPlant::next_stop(double s) const noexcept {
-  auto it = std::upper_bound(traj_.begin(), traj_.end(), s,
-                             [](double v, const TrajectoryPoint& p) { return v < p.t_s; });
-  for (; it != traj_.end(); ++it) {
-    if (stop_point_[static_cast<std::size_t>(it - traj_.begin())])
-      return it->t_s;
+double RobotPlant::corner_rate(std::size_t k, double dt_s) const noexcept {
+  if (k + 1 >= traj_.size())
+    return 0.0;  // the end (or the turn back to the start of a loop): at rest
+  double cap = std::numeric_limits<double>::infinity();
+  for (std::size_t j = 0; j < jump_[k].size() && j < params_.joint_accel_max.size(); ++j) {
+    if (jump_[k][j] > 0.0)
+      cap = std::min(cap, params_.joint_accel_max[j] * dt_s / jump_[k][j]);
   }
-  return traj_.back().t_s;
+  return cap;
 }
 
 void RobotPlant::on_scaling(double now_s, double scale) noexcept {
@@ -121,14 +121,27 @@ void RobotPlant::step(double now_s, double dt_s) noexcept {
   } else {
     rate_ = std::min(target, rate_ + std::min(params_.scale_accel_per_s, joints) * dt_s);
   }
-  // Arrive at the next stop waypoint at rest: the largest rate from which braking by decel dt
-  // a step still ends there (the steps advance r dt, (r - decel dt) dt, ...: r^2 / (2 decel) +
-  // r dt / 2 in all), and a step that would pass it lands on it (from a rate below decel dt).
-  const double stop_at = next_stop(s_);
-  const double to_stop = std::max(0.0, stop_at - s_);
+  // Cross each waypoint ahead no faster than its corner rate: the largest rate from which
+  // braking by decel dt a step still gets there at that rate (the steps advance r dt,
+  // (r - decel dt) dt, ...: (r^2 - r_c^2) / (2 decel) + r dt / 2 in all). A waypoint whose
+  // corner rate is below one step's braking is a stop: the robot lands on it at rest, and
+  // nothing beyond it matters yet.
+  double stop_at = traj_.back().t_s;
   if (decel > 0.0 && std::isfinite(decel)) {
     const double h = 0.5 * decel * dt_s;
-    rate_ = std::min(rate_, std::sqrt(h * h + 2.0 * decel * to_stop) - h);
+    auto it = std::upper_bound(traj_.begin(), traj_.end(), s_,
+                               [](double v, const TrajectoryPoint& p) { return v < p.t_s; });
+    for (; it != traj_.end(); ++it) {
+      const std::size_t k = static_cast<std::size_t>(it - traj_.begin());
+      const double r_c = corner_rate(k, dt_s);
+      if (std::isfinite(r_c)) {
+        rate_ = std::min(rate_, std::sqrt(h * h + r_c * r_c + 2.0 * decel * (it->t_s - s_)) - h);
+      }
+      if (r_c <= decel * dt_s) {
+        stop_at = it->t_s;
+        break;
+      }
+    }
   }
   // One step at rest on a stop waypoint: the joints pass through zero velocity there, not from
   // +decel dt to -decel dt within a step.
@@ -151,13 +164,23 @@ void RobotPlant::step(double now_s, double dt_s) noexcept {
       finished_ = true;
     }
   }
-  const std::vector<double> before = q_;
   s_ = s;
-  sample(s_, q_);
-  // The velocity of the step's own motion: at the trajectory's end the last step moves part
-  // of a step (its velocity says so, as the position change does), every later one none.
-  for (std::size_t i = 0; i < q_.size(); ++i)
-    qd_[i] = dt_s > 0 ? (q_[i] - before[i]) / dt_s : 0.0;
+  path_q_.resize(q_.size());
+  sample(s_, path_q_);
+  // The joints follow the path within their acceleration limits: a step's velocity differs
+  // from the last by at most a_j dt (crossing a corner mixes two segments' velocities within a
+  // step, on top of the rate's own change; the joint then lags the path by at most a_j dt^2
+  // and catches up). The velocity is the step's own motion: at the trajectory's end the last
+  // step moves part of a step, every later one none.
+  for (std::size_t i = 0; i < q_.size(); ++i) {
+    double dq = path_q_[i] - q_[i];
+    if (i < params_.joint_accel_max.size() && dt_s > 0.0) {
+      const double lim = params_.joint_accel_max[i] * dt_s;
+      dq = std::clamp(dq, (qd_[i] - lim) * dt_s, (qd_[i] + lim) * dt_s);
+    }
+    q_[i] += dq;
+    qd_[i] = dt_s > 0 ? dq / dt_s : 0.0;
+  }
 }
 
 }  // namespace cobot_guard::sim

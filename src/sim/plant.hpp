@@ -3,9 +3,10 @@
 /// progress along the path scaled by the received speed scaling (path-consistent time scaling,
 /// as the UR controller does), the scaling rate changing no faster than its limits, so
 /// stopping takes time and distance. Without a fresh scaling it stops by itself. At a waypoint
-/// where the path's velocity changes (a reversal, a corner, the end) the robot arrives at rest,
-/// its rate falling within the joints' limits on the way (a point-to-point move, as a robot's
-/// program makes it; a jump of joint velocity there would be an infinite acceleration).
+/// where the path's velocity changes the robot crosses no faster than it can change each
+/// joint's velocity within one step at its limit (a reversal: at rest, landing on it; a slight
+/// bend: a little slower), its rate falling within the joints' limits on the way there (a jump
+/// of joint velocity would be an infinite acceleration). At the end it arrives at rest.
 
 #include <cstdint>
 #include <vector>
@@ -63,16 +64,18 @@ class RobotPlant {
   double last_scaling_s_ = -1.0;
   bool finished_ = false;
   std::vector<double> q_, qd_;
+  std::vector<double> path_q_;  ///< the path's joint positions at s (the joints follow them)
   struct Pending {
     double apply_s = 0.0;
     double scale = 0.0;
   };
   std::vector<Pending> pending_;  ///< received, not yet applied (command_delay_s)
-  /// Per waypoint: the path's velocity changes there (the robot must be at rest on it).
-  std::vector<bool> stop_point_;
+  /// Per waypoint, per joint: the change of nominal joint velocity there [rad/s per unit rate].
+  std::vector<std::vector<double>> jump_;
   bool resting_ = false;  ///< landed on a stop waypoint: the next step stays at rest
-  /// The nominal time of the first stop waypoint after s (the end when there is none).
-  [[nodiscard]] double next_stop(double s) const noexcept;
+  /// The fastest rate at which waypoint k is crossed: each joint's velocity change there made
+  /// within one step at its acceleration limit (0 at the end; +inf without limits).
+  [[nodiscard]] double corner_rate(std::size_t k, double dt_s) const noexcept;
   /// The fastest change of the rate the joints allow on the segment at s [1/s].
   [[nodiscard]] double joint_rate_limit(double s) const noexcept;
 };
