@@ -182,6 +182,39 @@ TEST(Monitor, AVoxelOfTwoRegionsIsJudgedAtThePairsOwnMass) {
   EXPECT_EQ(j.region, hand < pelvis ? 10 : 7);
 }
 
+// Issue 13 item 8: PFL subtracts the human's speed from the permitted relative contact speed
+// (Lucci et al.) only as the law uses it: at or above the cell's floor. A tracked speed of
+// 0.3 m/s (a person nearly still, or the tracker's noise) left the robot v_rel,max - 0.3; the
+// floor (0.8 m/s in the cell) bounds what a measurement may claim, so v_rel,max - 0.8. A speed
+// above the floor is subtracted as measured.
+TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
+  const cg::MonitorModel model(
+      cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
+  cg::MonitorData data(model);
+  (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);  // B(q) factored, the arm placed
+  const std::size_t n = model.cell.robot.dof();
+  const Eigen::Vector3d p_B = data.robot.X_BT.translation();
+  cg::MapDistance pair;
+  pair.valid = true;
+  pair.empty = false;
+  pair.distance_m = 0.3;
+  pair.p_robot_B = p_B;
+  pair.p_human_B = p_B + Eigen::Vector3d(0.0, 0.3, 0.0);
+  pair.link = static_cast<std::uint16_t>(n);
+  pair.region = 10;  // the hand: transient contact permitted
+  const double floor = model.cell.safety.ssm.human_speed_floor_m_per_s;
+  ASSERT_DOUBLE_EQ(floor, 0.8);
+  for (const double measured : {0.3, 1.0}) {
+    data.human_speed.known = true;
+    data.human_speed.approach_m_per_s = measured;
+    data.human_speed.upper_m_per_s = measured;
+    const cg::PairJudgement j = cg::monitor_judge_pair(model, data, pair, 0.3, true, 0.5, 0.0, 2.0);
+    ASSERT_GT(j.v_rel_max, 1.0);
+    EXPECT_NEAR(j.in.v_allowed_m_per_s, j.v_rel_max - std::max(floor, measured), 1e-12)
+        << "measured " << measured;
+  }
+}
+
 // The law's own time is an input: with a reader of the clock the cycle's work is added to T_r
 // (a later reading means a longer S_p), without one (simulated time) nothing is.
 TEST(Monitor, OwnWorkEntersTheReactionTime) {

@@ -600,7 +600,11 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
     in.v_H_m_per_s = std::max(0.0, h.upper_m_per_s);
   // The robot's own share of the permitted contact speed: v_rel,max less the human's measured
   // speed towards it, its upper bound (a faster human leaves the robot less).
-  const double v_robot_allowed = allowed_robot_speed(j.v_rel_max, h.known ? h.upper_m_per_s : -1.0);
+  // Never below the floor (issue 13 item 8): the floor bounds what a measurement may claim,
+  // here as in S_h.
+  const double v_robot_allowed = allowed_robot_speed(
+      j.v_rel_max,
+      h.known ? std::max(h.upper_m_per_s, cell.safety.ssm.human_speed_floor_m_per_s) : -1.0);
   if (cell.safety.collaboration != Collaboration::kSsm)
     in.v_allowed_m_per_s = v_robot_allowed;
   in.monitor_latency_s = monitor_latency_s;
