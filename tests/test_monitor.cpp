@@ -1184,9 +1184,10 @@ TEST(Monitor, ATouchStopsTheRobot) {
       left = t;
     if (left >= 0 && resumed < 0 && out.speed_scaling > 0.0)
       resumed = t;
-    if (first_stop >= 0 && k == 699)
+    if (first_stop >= 0 && k == 699) {
       EXPECT_NE(data.status.fault_reason.find("touches a person"), std::string::npos)
           << data.status.fault_reason;
+    }
   }
   EXPECT_GT(scale_before, 0.0);  // risen after the start-up hold (2 /s from 0.5 s: 0.4)
   ASSERT_GE(first_contact, 0) << "the chest must touch the arm";
