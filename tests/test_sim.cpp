@@ -231,6 +231,75 @@ TEST(Plant, BendsWithoutStopping) {
   EXPECT_NEAR(rate_min_mid, a * dt / 0.03, 0.01);
 }
 
+namespace {
+/// The path's position at nominal time s (linear between waypoints), computed here apart from
+/// the plant.
+double path_at(const std::vector<sim::TrajectoryPoint>& path, double s) {
+  if (s <= path.front().t_s)
+    return path.front().q[0];
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    if (s <= path[k].t_s) {
+      const double f = (s - path[k - 1].t_s) / (path[k].t_s - path[k - 1].t_s);
+      return path[k - 1].q[0] + f * (path[k].q[0] - path[k - 1].q[0]);
+    }
+  }
+  return path.back().q[0];
+}
+
+struct Followed {
+  double deviation = 0.0, accel = 0.0, speed = 0.0;
+};
+
+/// Runs `path` at scale 1 for `seconds`; the largest deviation of the joint from the path, its
+/// largest acceleration and speed.
+Followed follow(const std::vector<sim::TrajectoryPoint>& path, double a, bool loop,
+                double seconds) {
+  const double dt = 0.002;
+  sim::PlantParams p{0.0, 2.0, 0.05, loop, {a}, 0.0};
+  sim::RobotPlant plant(path, p);
+  Followed f;
+  double t = 0, qd_prev = 0;
+  while (t < seconds && !plant.finished()) {
+    plant.on_scaling(t, 1.0);
+    t += dt;
+    plant.step(t, dt);
+    f.deviation =
+        std::max(f.deviation, std::abs(plant.q()[0] - path_at(path, plant.path_time_s())));
+    f.accel = std::max(f.accel, std::abs(plant.qd()[0] - qd_prev) / dt);
+    f.speed = std::max(f.speed, std::abs(plant.qd()[0]));
+    qd_prev = plant.qd()[0];
+  }
+  return f;
+}
+}  // namespace
+
+// The second review of item 3: a program that holds still at a waypoint (two waypoints at the
+// same place) left the hold with a jump to full speed, and the joint clamp then swung the
+// robot for ever (8 rad/s, far beyond the path). Leaving a hold the robot starts from rest
+// within its limit; the joint stays on the path (within 5 mrad: while the rate rises at the
+// joint's limit out of a corner, every step's velocity change is at the limit, so a lag from
+// the crossing step is caught up only once the rate is 1), never more than 1 % faster than the
+// path's nominal speed (the catching up).
+TEST(Plant, LeavesAHoldFromRestAndStaysOnThePath) {
+  const std::vector<sim::TrajectoryPoint> path{
+      {0.0, {0.0}}, {1.0, {1.0}}, {2.0, {1.0}}, {3.0, {4.0}}, {4.0, {0.0}}};
+  const Followed f = follow(path, 5.0, false, 20.0);
+  EXPECT_LE(f.deviation, 5e-3);
+  EXPECT_LE(f.accel, 5.0 * 1.05);
+  EXPECT_LE(f.speed, 4.0 * 1.01);  // the fastest segment: 4 rad in 1 s
+}
+
+// The loop's turn back to its start is a stop too (it landed at a small rate, and the error
+// grew into the same oscillation wherever v / a >= 0.5 s): a minute of a 3 rad/s sweep at
+// 5 rad/s^2 stays on the path.
+TEST(Plant, LoopsForAMinuteOnThePath) {
+  const std::vector<sim::TrajectoryPoint> path{{0.0, {-1.5}}, {1.0, {1.5}}, {2.0, {-1.5}}};
+  const Followed f = follow(path, 5.0, true, 60.0);
+  EXPECT_LE(f.deviation, 5e-3);
+  EXPECT_LE(f.accel, 5.0 * 1.05);
+  EXPECT_LE(f.speed, 3.0 * 1.01);
+}
+
 TEST(Plant, StopsByItselfWhenTheScalingGoesSilent) {
   const double dt = 0.002;
   sim::PlantParams p{2.0, 4.0, 0.05, true, {}, 0.0};

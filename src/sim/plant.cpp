@@ -126,22 +126,28 @@ void RobotPlant::step(double now_s, double dt_s) noexcept {
   // (r - decel dt) dt, ...: (r^2 - r_c^2) / (2 decel) + r dt / 2 in all). A waypoint whose
   // corner rate is below one step's braking is a stop: the robot lands on it at rest, and
   // nothing beyond it matters yet.
+  // On a segment where no joint moves (a hold) the rate is free (decel infinite): it is then
+  // only capped on the step that crosses the next waypoint.
   double stop_at = traj_.back().t_s;
-  if (decel > 0.0 && std::isfinite(decel)) {
-    const double h = 0.5 * decel * dt_s;
-    auto it = std::upper_bound(traj_.begin(), traj_.end(), s_,
-                               [](double v, const TrajectoryPoint& p) { return v < p.t_s; });
-    for (; it != traj_.end(); ++it) {
-      const std::size_t k = static_cast<std::size_t>(it - traj_.begin());
-      const double r_c = corner_rate(k, dt_s);
-      if (std::isfinite(r_c)) {
+  const bool finite = decel > 0.0 && std::isfinite(decel);
+  const double h = finite ? 0.5 * decel * dt_s : 0.0;
+  auto it = std::upper_bound(traj_.begin(), traj_.end(), s_,
+                             [](double v, const TrajectoryPoint& p) { return v < p.t_s; });
+  for (; it != traj_.end(); ++it) {
+    const std::size_t k = static_cast<std::size_t>(it - traj_.begin());
+    const double r_c = corner_rate(k, dt_s);
+    if (std::isfinite(r_c)) {
+      if (finite)
         rate_ = std::min(rate_, std::sqrt(h * h + r_c * r_c + 2.0 * decel * (it->t_s - s_)) - h);
-      }
-      if (r_c <= decel * dt_s) {
-        stop_at = it->t_s;
-        break;
-      }
+      else if (s_ + rate_ * dt_s >= it->t_s)
+        rate_ = std::min(rate_, r_c);
     }
+    if (r_c <= 0.0 || (finite && r_c <= decel * dt_s)) {
+      stop_at = it->t_s;
+      break;
+    }
+    if (!finite)
+      break;  // the next waypoint is the only one a free rate must mind this step
   }
   // One step at rest on a stop waypoint: the joints pass through zero velocity there, not from
   // +decel dt to -decel dt within a step.
@@ -151,7 +157,8 @@ void RobotPlant::step(double now_s, double dt_s) noexcept {
   }
   const double end = traj_.back().t_s;
   double s = s_ + rate_ * dt_s;
-  if (decel > 0.0 && std::isfinite(decel) && s >= stop_at && stop_at < end) {
+  // Land at rest on a stop (the end too when looping: the turn back to the start).
+  if (s >= stop_at && (stop_at < end || params_.loop)) {
     s = stop_at;
     rate_ = 0.0;
     resting_ = true;
@@ -169,9 +176,11 @@ void RobotPlant::step(double now_s, double dt_s) noexcept {
   sample(s_, path_q_);
   // The joints follow the path within their acceleration limits: a step's velocity differs
   // from the last by at most a_j dt (crossing a corner mixes two segments' velocities within a
-  // step, on top of the rate's own change; the joint then lags the path by at most a_j dt^2
-  // and catches up). The velocity is the step's own motion: at the trajectory's end the last
-  // step moves part of a step, every later one none.
+  // step, on top of the rate's own change). The rate law above keeps the path followable: the
+  // joint lags by a few mrad at most while the rate rises at its limit out of a corner, and
+  // catches up (Plant tests: within 5 mrad, never an oscillation).
+  // The velocity is the step's own motion: at the trajectory's end the last step moves part
+  // of a step, every later one none.
   for (std::size_t i = 0; i < q_.size(); ++i) {
     double dq = path_q_[i] - q_[i];
     if (i < params_.joint_accel_max.size() && dt_s > 0.0) {
