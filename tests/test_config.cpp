@@ -402,6 +402,9 @@ TEST(CellConfig, ContactNeedsTheClampingDistance) {
       {"a negative clamping distance", "collaboration: ssm        #",
        "clamping: {distance_m: -0.1}\n  collaboration: ssm_pfl  #",
        "safety.clamping.distance_m: '-0.1'"},
+      {"a clamping distance within the scene margin and a voxel", "collaboration: ssm        #",
+       "clamping: {distance_m: 0.001}\n  collaboration: ssm_pfl  #",
+       "safety.clamping.distance_m: '0.001': below perception.scene_margin_m + voxel_size_m"},
   };
   for (const Case& c : cases)
     (void)expect_cell_error(c, "cell_clamp_" + std::to_string(&c - cases));

@@ -213,6 +213,20 @@ TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
     EXPECT_NEAR(j.in.v_allowed_m_per_s, j.v_rel_max - std::max(floor, measured), 1e-12)
         << "measured " << measured;
   }
+  // The second review: a cell that measures, while its estimate is unknown (too few frames, a
+  // gap, a full map), left the robot the whole v_rel,max, more than when it knew a slow person:
+  // it subtracts the floor too. Under the ISO constants nothing is subtracted yet (open).
+  const cg::MonitorModel measuring(cg::load_cell(cg::test::edited_cell(
+      "collaborative.yaml", "pfl_measuring",
+      {{"human_speed_source: iso_13855",
+        "human_speed_source: measured\n    human_speed_tracking: {window_frames: 6, "
+        "confidence_k: 2.0, max_gap_s: 0.2}"}})));
+  cg::MonitorData md(measuring);
+  (void)run_at_rest(measuring, md, kUr5eQ, 0.85, 0.8);
+  md.human_speed.known = false;
+  const cg::PairJudgement unknown =
+      cg::monitor_judge_pair(measuring, md, pair, 0.3, true, 0.5, 0.0, 2.0);
+  EXPECT_NEAR(unknown.in.v_allowed_m_per_s, unknown.v_rel_max - floor, 1e-12);
 }
 
 // The law's own time is an input: with a reader of the clock the cycle's work is added to T_r
@@ -1162,14 +1176,27 @@ TEST(Monitor, ATouchStopsTheRobot) {
   ASSERT_GT((model.cell.X_WB * mid_B).z(), 0.8 + 0.3);  // well clear of the table top
   const cg::PointCloudSample away = label_patch(model, mid_B + Eigen::Vector3d(1.5, 0, 0.3), 5);
   const cg::PointCloudSample touching = label_patch(model, mid_B, 5);
-  // Away until 0.7 s (the start-up hold passes, the scale rises), touching until 1.4 s, away.
+  const cg::PointCloudSample hovering = label_patch(model, mid_B + Eigen::Vector3d(0, 0, 0.045), 5);
+  // A frame in which the map is empty: unlabelled floor points, all removed by the scene filter
+  // (an all-NaN frame would be a blind camera, a fault).
+  const double floor_B = model.cell.floor_z_m - model.cell.X_WB.translation().z();
+  const cg::PointCloudSample empty = label_patch(model, Eigen::Vector3d(1.0, 0.0, floor_B), 0);
+  // 0 to 0.7 s away (the start-up hold passes, the scale rises); 0.7 to 1.0 s touching; 1.0 to
+  // 1.4 s hovering within a voxel, with one empty frame at 1.2 s (the hand hidden by the link);
+  // from 1.4 s away.
+  const auto frame = [&](int k) -> const cg::PointCloudSample& {
+    if (k < 350 || k >= 700)
+      return away;
+    if (k < 500)
+      return touching;
+    return k >= 600 && k < 617 ? empty : hovering;
+  };
   std::int64_t first_contact = -1, first_stop = -1, resumed = -1, left = -1;
-  double scale_before = 0.0, scale_while = 0.0;
-  for (int k = 0; k < 1200; ++k, t += kPeriod) {
+  double scale_before = 0.0, scale_while = 0.0, d_hover_min = 1.0, d_hover_max = 0.0;
+  for (int k = 0; k < 1600; ++k, t += kPeriod) {
     cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
-    const bool on = k >= 350 && k < 700;
-    if (k % 17 == 0 || k == 350 || k == 700)
-      cg::test::take_cloud(model, data, fresh_frame(on ? touching : away, k), t);
+    if (k % 17 == 0 || k == 350 || k == 500 || k == 600 || k == 617 || k == 700)
+      cg::test::take_cloud(model, data, fresh_frame(frame(k), k), t);
     cg::monitor_refresh(model, data, t);
     const cg::MonitorOutput out = cg::monitor_evaluate(model, data, {t, nullptr});
     if (k < 350)
@@ -1180,6 +1207,10 @@ TEST(Monitor, ATouchStopsTheRobot) {
       first_stop = t;
     if (first_stop >= 0 && k < 700)
       scale_while = std::max(scale_while, out.speed_scaling);
+    if (k >= 520 && k < 600) {
+      d_hover_min = std::min(d_hover_min, data.status.min_distance_m);
+      d_hover_max = std::max(d_hover_max, data.status.min_distance_m);
+    }
     if (k == 700)
       left = t;
     if (left >= 0 && resumed < 0 && out.speed_scaling > 0.0)
@@ -1192,6 +1223,10 @@ TEST(Monitor, ATouchStopsTheRobot) {
   EXPECT_GT(scale_before, 0.0);  // risen after the start-up hold (2 /s from 0.5 s: 0.4)
   ASSERT_GE(first_contact, 0) << "the chest must touch the arm";
   EXPECT_EQ(first_stop, first_contact);  // at once, not after a transient duration
+  // Hovering within a voxel, not touching: the stop must hold there, and through the empty
+  // frame.
+  EXPECT_GT(d_hover_min, 0.0);
+  EXPECT_LE(d_hover_max, model.cell.perception.voxel_size_m);
   EXPECT_EQ(scale_while, 0.0);
   ASSERT_GE(resumed, 0);
   EXPECT_GE(static_cast<double>(resumed - left) * 1e-9, model.cell.safety.resume.hold_s);

@@ -736,6 +736,19 @@ CellConfig load_cell(const std::filesystem::path& file) {
     }
   }
   cell.perception = read_perception(top.map("perception"));
+  // The clamping distance must reach past what the scene filter removes and a voxel: a body
+  // part lying on the table shows only above scene_margin_m, in voxels of voxel_size_m, so a
+  // smaller distance marks almost nothing (the second review of item 7).
+  if (cell.safety.clamping.configured) {
+    const double least = cell.perception.scene_margin_m + cell.perception.voxel_size_m;
+    if (cell.safety.clamping.distance_m < least) {
+      Map safety = top.map("safety");
+      Map clamping = safety.map("clamping");
+      clamping.fail("distance_m", "below perception.scene_margin_m + voxel_size_m (" +
+                                      number_text(least) +
+                                      " m): a body part on the scene would not be marked");
+    }
+  }
   for (const std::string& d : cell.safety.deviations)
     cell.warnings.push_back("deviation from the standard: " + d);
   // Unlabelled points counted as a region that permits contact, by their height: the safe

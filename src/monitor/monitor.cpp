@@ -601,10 +601,12 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   // The robot's own share of the permitted contact speed: v_rel,max less the human's measured
   // speed towards it, its upper bound (a faster human leaves the robot less).
   // Never below the floor (issue 13 item 8): the floor bounds what a measurement may claim,
-  // here as in S_h.
+  // here as in S_h; and a cell that measures, while its estimate is unknown (too few frames,
+  // a gap, a full map), subtracts the floor too, never less than when it knows a slow person.
+  const double floor = cell.safety.ssm.human_speed_floor_m_per_s;
+  const bool measures = cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured;
   const double v_robot_allowed = allowed_robot_speed(
-      j.v_rel_max,
-      h.known ? std::max(h.upper_m_per_s, cell.safety.ssm.human_speed_floor_m_per_s) : -1.0);
+      j.v_rel_max, h.known ? std::max(h.upper_m_per_s, floor) : (measures ? floor : -1.0));
   if (cell.safety.collaboration != Collaboration::kSsm)
     in.v_allowed_m_per_s = v_robot_allowed;
   in.monitor_latency_s = monitor_latency_s;
@@ -710,10 +712,26 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   // A touch ends the permitted impact (issue 13 item 7, and its review): the contact speed of
   // a region (ISO/TS 15066 A.3) is the impact's, not a speed to drive on into the body at, and
   // a body part that cannot recoil is pressed harder every millisecond. At the map's D = 0 a
-  // protective stop, held while the map stays within a voxel of the robot (a voxel flickering
-  // at the surface does not end it).
-  const bool touch = D <= 0.0 || (data.in_contact && D <= cell.perception.voxel_size_m);
-  data.in_contact = touch && !direct.empty;
+  // protective stop, and until the map has shown the robot clear (nobody, or D beyond a voxel)
+  // for resume.hold_s without a break, any map that is not clear stops again: a voxel
+  // flickering at the surface, one empty frame (the hand hidden behind the link) or a failed
+  // channel (D not finite) do not end it, and the resume hold runs on clear maps only.
+  const auto hold_ns = static_cast<std::int64_t>(cell.safety.resume.hold_s * 1e9);
+  const bool clear = direct.empty || D > cell.perception.voxel_size_m;
+  if (!direct.empty && D <= 0.0) {
+    data.in_contact = true;
+    data.contact_clear_since_ns = kNeverTaken;
+  } else if (data.in_contact && clear) {
+    if (data.contact_clear_since_ns == kNeverTaken)
+      data.contact_clear_since_ns = clock.now_ns;
+    if (clock.now_ns - data.contact_clear_since_ns >= hold_ns)
+      data.in_contact = false;
+  } else {
+    data.contact_clear_since_ns = kNeverTaken;
+  }
+  // While a touch is held, anything but a clear map stops (the hold of the mode machine then
+  // runs only on clear maps).
+  const bool touch_stop = data.in_contact && !clear;
   if (direct.empty) {
     // Nobody in the monitored volume: separation is unbounded.
     mi.alpha = data.law_alpha = 1.0;
@@ -975,7 +993,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   mi.alpha = data.law_alpha = limiting_alpha <= 1.0 ? limiting_alpha : 0.0;
   mi.violated = any_violated || limiting_alpha > 1.0;
   status.measured_speed_margin_m = std::isfinite(data.stop_margin_m) ? data.stop_margin_m : kNaN;
-  if (data.in_contact) {
+  if (touch_stop) {
     mi.violated = true;
     add_reason(status, "the robot touches a person: a contact ends the permitted impact");
   }
@@ -1001,7 +1019,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     }
   }
   const double sp0 = protective_separation(cell.safety.ssm, 0.0, limiting.in).S_p();
-  mi.restored = !data.in_contact && D_restore >= sp0 + cell.safety.resume.margin_m;
+  mi.restored = !touch_stop && D_restore >= sp0 + cell.safety.resume.margin_m;
   status.protective_distance_m = v.at_alpha.S_p();
   status.human_speed_m_per_s = v.at_alpha.v_H;
   status.robot_speed_m_per_s = std::max(0.0, limiting.v_measured);

@@ -157,8 +157,10 @@ struct MonitorData {
   /// The law's alpha of the last evaluation: the smallest over the pairs, before the modes and
   /// the scale's rise limit (0 when nothing was computed).
   double law_alpha = 0.0;
-  /// The robot touches the map (D = 0, then within a voxel): a protective stop while it lasts.
+  /// The robot has touched the map (D = 0): until the map has shown it clear (nobody, or D
+  /// beyond a voxel) for resume.hold_s (since contact_clear_since_ns), a map not clear stops.
   bool in_contact = false;
+  std::int64_t contact_clear_since_ns = kNeverTaken;
 
   // Modes and the output.
   ModeMachine modes;
