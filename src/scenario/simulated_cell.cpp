@@ -357,7 +357,9 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
     // 1, for detect_s. Every point moves at r times its nominal speed (path-consistent), so
     // over detect_s a point of nominal speed v covers v (r t1 + acc t1^2 / 2 + r_top (detect_s
     // - t1)), t1 the time to reach r_top, and it brakes from r_top.
-    const double rate = w.plant.rate();
+    // The rate of the step that moved the robot (the landing step on a turn moves, though the
+    // plant's rate is 0 after it: a nominal speed of 0 there granted the robot no term).
+    const double rate = std::max(w.plant.rate(), w.plant.step_rate());
     const double acc = w.plant.rate_rise_limit_per_s();
     const double r_top = std::min(1.0, rate + acc * detect_s);
     const double t1 = acc > 0.0 ? std::min(detect_s, (r_top - rate) / acc) : 0.0;

@@ -157,8 +157,10 @@ void RobotPlant::step(double now_s, double dt_s) noexcept {
   }
   const double end = traj_.back().t_s;
   double s = s_ + rate_ * dt_s;
+  step_rate_ = rate_;
   // Land at rest on a stop (the end too when looping: the turn back to the start).
   if (s >= stop_at && (stop_at < end || params_.loop)) {
+    step_rate_ = dt_s > 0.0 ? (stop_at - s_) / dt_s : 0.0;  // the landing step still moves
     s = stop_at;
     rate_ = 0.0;
     resting_ = true;

@@ -44,6 +44,9 @@ class RobotPlant {
   [[nodiscard]] const std::vector<double>& q() const noexcept { return q_; }
   [[nodiscard]] const std::vector<double>& qd() const noexcept { return qd_; }
   [[nodiscard]] double rate() const noexcept { return rate_; }      ///< actual ds/dt in [0, 1]
+  /// The rate of the last step's own motion (the landing step on a stop moves at its rate,
+  /// though rate() is 0 after it).
+  [[nodiscard]] double step_rate() const noexcept { return step_rate_; }
   [[nodiscard]] double path_time_s() const noexcept { return s_; }  ///< progress, nominal time
   [[nodiscard]] bool finished() const noexcept { return finished_; }
   /// How long a stop from the present rate takes once the controller brakes: the rate falls
@@ -72,7 +75,8 @@ class RobotPlant {
   std::vector<Pending> pending_;  ///< received, not yet applied (command_delay_s)
   /// Per waypoint, per joint: the change of nominal joint velocity there [rad/s per unit rate].
   std::vector<std::vector<double>> jump_;
-  bool resting_ = false;  ///< landed on a stop waypoint: the next step stays at rest
+  bool resting_ = false;
+  double step_rate_ = 0.0;  ///< landed on a stop waypoint: the next step stays at rest
   /// The fastest rate at which waypoint k is crossed: each joint's velocity change there made
   /// within one step at its acceleration limit (0 at the end; +inf without limits).
   [[nodiscard]] double corner_rate(std::size_t k, double dt_s) const noexcept;
