@@ -43,7 +43,7 @@ class RobotPlant {
 
   [[nodiscard]] const std::vector<double>& q() const noexcept { return q_; }
   [[nodiscard]] const std::vector<double>& qd() const noexcept { return qd_; }
-  [[nodiscard]] double rate() const noexcept { return rate_; }      ///< actual ds/dt in [0, 1]
+  [[nodiscard]] double rate() const noexcept { return rate_; }  ///< actual ds/dt in [0, 1]
   /// The rate of the last step's own motion (the landing step on a stop moves at its rate,
   /// though rate() is 0 after it).
   [[nodiscard]] double step_rate() const noexcept { return step_rate_; }
