@@ -215,7 +215,8 @@ TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
   }
   // The second review: a cell that measures, while its estimate is unknown (too few frames, a
   // gap, a full map), left the robot the whole v_rel,max, more than when it knew a slow person:
-  // it subtracts the floor too. Under the ISO constants nothing is subtracted yet (open).
+  // it subtracts the ISO 13855 speed S_h then takes (2.0 m/s, the larger; none left for the
+  // hand). Under the ISO constants nothing is subtracted yet (open).
   const cg::MonitorModel measuring(cg::load_cell(cg::test::edited_cell(
       "collaborative.yaml", "pfl_measuring",
       {{"human_speed_source: iso_13855",
@@ -226,7 +227,10 @@ TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
   md.human_speed.known = false;
   const cg::PairJudgement unknown =
       cg::monitor_judge_pair(measuring, md, pair, 0.3, true, 0.5, 0.0, 2.0);
-  EXPECT_NEAR(unknown.in.v_allowed_m_per_s, unknown.v_rel_max - floor, 1e-12);
+  const double iso = std::max(measuring.cell.safety.ssm.human_speed_m_per_s,
+                              measuring.cell.safety.ssm.human_speed_close_m_per_s);
+  ASSERT_DOUBLE_EQ(iso, 2.0);
+  EXPECT_NEAR(unknown.in.v_allowed_m_per_s, std::max(0.0, unknown.v_rel_max - iso), 1e-12);
 }
 
 // The law's own time is an input: with a reader of the clock the cycle's work is added to T_r
@@ -1182,20 +1186,21 @@ TEST(Monitor, ATouchStopsTheRobot) {
   const double floor_B = model.cell.floor_z_m - model.cell.X_WB.translation().z();
   const cg::PointCloudSample empty = label_patch(model, Eigen::Vector3d(1.0, 0.0, floor_B), 0);
   // 0 to 0.7 s away (the start-up hold passes, the scale rises); 0.7 to 1.0 s touching; 1.0 to
-  // 1.4 s hovering within a voxel, with one empty frame at 1.2 s (the hand hidden by the link);
-  // from 1.4 s away.
+  // 1.2 s hovering within a voxel; 1.2 to 1.8 s an empty map, longer than the resume hold (the
+  // hand hidden by the link: not a hand gone); from 1.8 s away.
+  constexpr int kLeave = 900;
   const auto frame = [&](int k) -> const cg::PointCloudSample& {
-    if (k < 350 || k >= 700)
+    if (k < 350 || k >= kLeave)
       return away;
     if (k < 500)
       return touching;
-    return k >= 600 && k < 617 ? empty : hovering;
+    return k >= 600 ? empty : hovering;
   };
   std::int64_t first_contact = -1, first_stop = -1, resumed = -1, left = -1;
   double scale_before = 0.0, scale_while = 0.0, d_hover_min = 1.0, d_hover_max = 0.0;
-  for (int k = 0; k < 1600; ++k, t += kPeriod) {
+  for (int k = 0; k < 1900; ++k, t += kPeriod) {
     cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
-    if (k % 17 == 0 || k == 350 || k == 500 || k == 600 || k == 617 || k == 700)
+    if (k % 17 == 0 || k == 350 || k == 500 || k == 600 || k == kLeave)
       cg::test::take_cloud(model, data, fresh_frame(frame(k), k), t);
     cg::monitor_refresh(model, data, t);
     const cg::MonitorOutput out = cg::monitor_evaluate(model, data, {t, nullptr});
@@ -1205,17 +1210,17 @@ TEST(Monitor, ATouchStopsTheRobot) {
       first_contact = t;
     if (first_contact >= 0 && first_stop < 0 && out.speed_scaling == 0.0)
       first_stop = t;
-    if (first_stop >= 0 && k < 700)
+    if (first_stop >= 0 && k < kLeave)
       scale_while = std::max(scale_while, out.speed_scaling);
     if (k >= 520 && k < 600) {
       d_hover_min = std::min(d_hover_min, data.status.min_distance_m);
       d_hover_max = std::max(d_hover_max, data.status.min_distance_m);
     }
-    if (k == 700)
+    if (k == kLeave)
       left = t;
     if (left >= 0 && resumed < 0 && out.speed_scaling > 0.0)
       resumed = t;
-    if (first_stop >= 0 && k == 699) {
+    if (first_stop >= 0 && k == 599) {
       EXPECT_NE(data.status.fault_reason.find("touches a person"), std::string::npos)
           << data.status.fault_reason;
     }

@@ -185,8 +185,9 @@ TEST(Plant, NominalTimeWithFullScaleAndTwiceAsLongAtHalf) {
 // Issue 13 item 3: a robot reverses a joint only within its acceleration limit. The path
 // 0 -> 1 -> 0 rad at 1 rad/s nominal reverses at the waypoint; with 10 rad/s^2 the joint must
 // slow to rest there and pick up speed again (a point-to-point move, as a robot's program
-// makes). Closed form: the rate ramps at 10 / 1 per second, so each end of a segment loses half
-// of its 0.1 s ramp: a segment takes 1.1 s, and the turn is at q = 1.
+// makes). Closed form: the rate falls at 10 / 1 per second and rises at 0.9 of that (the rest is
+// the joint's own tracking margin), so a segment loses half of its 1 / 9 s ramp up and half of
+// its 0.1 s ramp down: it takes 1 + 1 / 18 + 1 / 20 s, and the turn is at q = 1.
 TEST(Plant, ReversesOnlyWithinItsJointLimits) {
   const double dt = 0.002, a = 10.0;
   sim::PlantParams p{0.0, 1000.0, 0.05, false, {a}, 0.0};
@@ -203,10 +204,11 @@ TEST(Plant, ReversesOnlyWithinItsJointLimits) {
     }
     qd_prev = plant.qd()[0];
   }
-  EXPECT_LE(accel_max, a * 1.05);        // an instant reversal is 2 rad/s in one 2 ms step: 1000
-  EXPECT_NEAR(q_max, 1.0, a * dt * dt);  // the joint may lag the path by a dt^2
-  EXPECT_NEAR(t_turn, 1.1, 3 * dt);
-  EXPECT_NEAR(t, 2.2, 3 * dt);
+  EXPECT_LE(accel_max, a * 1.05);  // an instant reversal is 2 rad/s in one 2 ms step: 1000
+  EXPECT_NEAR(q_max, 1.0, 1e-3);   // the joint tracks the path within a few mrad at most
+  const double segment_s = 1.0 + 1.0 / 18.0 + 1.0 / 20.0;
+  EXPECT_NEAR(t_turn, segment_s, 3 * dt);
+  EXPECT_NEAR(t, 2.0 * segment_s, 3 * dt);
 }
 
 // A slight bend is no stop (review of item 3): joint 0 goes on from 3.0 to 2.97 rad/s nominal
@@ -283,21 +285,37 @@ Followed follow(const std::vector<sim::TrajectoryPoint>& path, double a, bool lo
 TEST(Plant, LeavesAHoldFromRestAndStaysOnThePath) {
   const std::vector<sim::TrajectoryPoint> path{
       {0.0, {0.0}}, {1.0, {1.0}}, {2.0, {1.0}}, {3.0, {4.0}}, {4.0, {0.0}}};
-  const Followed f = follow(path, 5.0, false, 20.0);
-  EXPECT_LE(f.deviation, 5e-3);
-  EXPECT_LE(f.accel, 5.0 * 1.05);
-  EXPECT_LE(f.speed, 4.0 * 1.01);  // the fastest segment: 4 rad in 1 s
+  for (const double a : {1.0, 5.0, 50.0}) {  // third review: at 1 rad/s^2 it still swung
+    const Followed f = follow(path, a, false, 40.0);
+    EXPECT_LE(f.deviation, 5e-3) << "a " << a;
+    EXPECT_LE(f.accel, a * 1.05) << "a " << a;
+    EXPECT_LE(f.speed, 4.0 * 1.01) << "a " << a;  // the fastest segment: 4 rad in 1 s
+  }
+  // A program that ends on a hold finishes (it stayed short of its end for ever).
+  const double dt = 0.002;
+  sim::PlantParams p{0.0, 2.0, 0.05, false, {5.0}, 0.0};
+  sim::RobotPlant plant({{0.0, {0.0}}, {1.0, {1.0}}, {2.0, {1.0}}}, p);
+  double t = 0;
+  while (t < 10.0 && !plant.finished()) {
+    plant.on_scaling(t, 1.0);
+    t += dt;
+    plant.step(t, dt);
+  }
+  EXPECT_TRUE(plant.finished());
+  EXPECT_NEAR(plant.q()[0], 1.0, 5e-3);
 }
 
 // The loop's turn back to its start is a stop too (it landed at a small rate, and the error
-// grew into the same oscillation wherever v / a >= 0.5 s): a minute of a 3 rad/s sweep at
-// 5 rad/s^2 stays on the path.
+// grew into the same oscillation wherever v / a >= 0.5 s): a minute of a 3 rad/s sweep stays on
+// the path, at 1, 5 and 50 rad/s^2.
 TEST(Plant, LoopsForAMinuteOnThePath) {
   const std::vector<sim::TrajectoryPoint> path{{0.0, {-1.5}}, {1.0, {1.5}}, {2.0, {-1.5}}};
-  const Followed f = follow(path, 5.0, true, 60.0);
-  EXPECT_LE(f.deviation, 5e-3);
-  EXPECT_LE(f.accel, 5.0 * 1.05);
-  EXPECT_LE(f.speed, 3.0 * 1.01);
+  for (const double a : {1.0, 5.0, 50.0}) {
+    const Followed f = follow(path, a, true, 60.0);
+    EXPECT_LE(f.deviation, 5e-3) << "a " << a;
+    EXPECT_LE(f.accel, a * 1.05) << "a " << a;
+    EXPECT_LE(f.speed, 3.0 * 1.01) << "a " << a;
+  }
 }
 
 TEST(Plant, StopsByItselfWhenTheScalingGoesSilent) {

@@ -602,11 +602,13 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   // speed towards it, its upper bound (a faster human leaves the robot less).
   // Never below the floor (issue 13 item 8): the floor bounds what a measurement may claim,
   // here as in S_h; and a cell that measures, while its estimate is unknown (too few frames,
-  // a gap, a full map), subtracts the floor too, never less than when it knows a slow person.
+  // a gap, a full map), subtracts the ISO 13855 speed that S_h then takes (its larger one).
   const double floor = cell.safety.ssm.human_speed_floor_m_per_s;
   const bool measures = cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured;
+  const double iso_v_H =
+      std::max(cell.safety.ssm.human_speed_m_per_s, cell.safety.ssm.human_speed_close_m_per_s);
   const double v_robot_allowed = allowed_robot_speed(
-      j.v_rel_max, h.known ? std::max(h.upper_m_per_s, floor) : (measures ? floor : -1.0));
+      j.v_rel_max, h.known ? std::max(h.upper_m_per_s, floor) : (measures ? iso_v_H : -1.0));
   if (cell.safety.collaboration != Collaboration::kSsm)
     in.v_allowed_m_per_s = v_robot_allowed;
   in.monitor_latency_s = monitor_latency_s;
@@ -717,7 +719,11 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   // flickering at the surface, one empty frame (the hand hidden behind the link) or a failed
   // channel (D not finite) do not end it, and the resume hold runs on clear maps only.
   const auto hold_ns = static_cast<std::int64_t>(cell.safety.resume.hold_s * 1e9);
-  const bool clear = direct.empty || D > cell.perception.voxel_size_m;
+  // An empty map is clear only if the last map that showed somebody had them clear: a hand
+  // hidden behind the link, or removed with the robot's own points, is not a hand gone.
+  if (!direct.empty)
+    data.last_seen_clear = D > cell.perception.voxel_size_m;
+  const bool clear = direct.empty ? data.last_seen_clear : D > cell.perception.voxel_size_m;
   if (!direct.empty && D <= 0.0) {
     data.in_contact = true;
     data.contact_clear_since_ns = kNeverTaken;
@@ -733,9 +739,13 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   // runs only on clear maps).
   const bool touch_stop = data.in_contact && !clear;
   if (direct.empty) {
-    // Nobody in the monitored volume: separation is unbounded.
+    // Nobody in the monitored volume: separation is unbounded (unless a touch is held).
     mi.alpha = data.law_alpha = 1.0;
-    mi.restored = true;
+    mi.restored = !touch_stop;
+    if (touch_stop) {
+      mi.violated = true;
+      add_reason(status, "the robot touches a person: a contact ends the permitted impact");
+    }
     status.protective_distance_m = kNaN;
     return;
   }

@@ -161,6 +161,7 @@ struct MonitorData {
   /// beyond a voxel) for resume.hold_s (since contact_clear_since_ns), a map not clear stops.
   bool in_contact = false;
   std::int64_t contact_clear_since_ns = kNeverTaken;
+  bool last_seen_clear = true;  ///< the last non-empty map had nobody within a voxel
 
   // Modes and the output.
   ModeMachine modes;

@@ -7,6 +7,12 @@
 
 namespace cobot_guard::sim {
 
+namespace {
+/// The share of the joints' acceleration limit the rate may rise at (the rest is for the joints'
+/// own tracking of the path).
+constexpr double kRiseShare = 0.9;
+}  // namespace
+
 RobotPlant::RobotPlant(std::vector<TrajectoryPoint> trajectory, const PlantParams& params)
     : traj_(std::move(trajectory)), params_(params) {
   const std::size_t n = traj_.empty() ? 0 : traj_.front().q.size();
@@ -14,6 +20,7 @@ RobotPlant::RobotPlant(std::vector<TrajectoryPoint> trajectory, const PlantParam
   qd_.assign(n, 0.0);
   if (!traj_.empty())
     sample(0.0, q_);
+  path_q_ = q_;
   // Each interior waypoint's change of nominal joint velocity, |q'_after - q'_before| per joint:
   // the robot may cross it only as slowly as makes that change within its limits (a reversal,
   // twice the speed, is a stop; a slight bend costs little).
@@ -119,7 +126,10 @@ void RobotPlant::step(double now_s, double dt_s) noexcept {
   if (target < rate_) {
     rate_ = std::max(target, rate_ - decel * dt_s);
   } else {
-    rate_ = std::min(target, rate_ + std::min(params_.scale_accel_per_s, joints) * dt_s);
+    // Rising, the rate keeps a tenth of the joints' limit to spare, for the joints to work off
+    // what they lag behind the path (braking uses the whole limit: it is the robot's stop).
+    rate_ =
+        std::min(target, rate_ + std::min(params_.scale_accel_per_s, kRiseShare * joints) * dt_s);
   }
   // Cross each waypoint ahead no faster than its corner rate: the largest rate from which
   // braking by decel dt a step still gets there at that rate (the steps advance r dt,
@@ -139,8 +149,8 @@ void RobotPlant::step(double now_s, double dt_s) noexcept {
     if (std::isfinite(r_c)) {
       if (finite)
         rate_ = std::min(rate_, std::sqrt(h * h + r_c * r_c + 2.0 * decel * (it->t_s - s_)) - h);
-      else if (s_ + rate_ * dt_s >= it->t_s)
-        rate_ = std::min(rate_, r_c);
+      else if (s_ + rate_ * dt_s >= it->t_s && r_c > 0.0)
+        rate_ = std::min(rate_, r_c);  // (into the end from a hold: nothing moves, no cap)
     }
     if (r_c <= 0.0 || (finite && r_c <= decel * dt_s)) {
       stop_at = it->t_s;
@@ -174,23 +184,28 @@ void RobotPlant::step(double now_s, double dt_s) noexcept {
     }
   }
   s_ = s;
-  path_q_.resize(q_.size());
+  path_prev_ = path_q_;  // the same size: no allocation after the first step
   sample(s_, path_q_);
-  // The joints follow the path within their acceleration limits: a step's velocity differs
-  // from the last by at most a_j dt (crossing a corner mixes two segments' velocities within a
-  // step, on top of the rate's own change). The rate law above keeps the path followable: the
-  // joint lags by a few mrad at most while the rate rises at its limit out of a corner, and
-  // catches up (Plant tests: within 5 mrad, never an oscillation).
-  // The velocity is the step's own motion: at the trajectory's end the last step moves part
-  // of a step, every later one none.
+  // The joints follow the path within their acceleration limits: each takes the path's own
+  // velocity of the step plus a correction of its lag behind the path (time constant
+  // kTrackTauS), its change from the last step's velocity at most a_j dt. Crossing a corner
+  // mixes two segments' velocities within a step and the rate rises and falls at the joint's
+  // limit, so a lag of a few mrad builds up there and is worked off wherever the path leaves
+  // acceleration to spare (a catching-up that closed the whole lag in one step swung the joint
+  // for ever: second review). The velocity is the step's own motion: at the trajectory's end
+  // the last step moves part of a step, every later one none.
+  constexpr double kTrackTauS = 0.02;
   for (std::size_t i = 0; i < q_.size(); ++i) {
-    double dq = path_q_[i] - q_[i];
+    double qd = dt_s > 0.0
+                    ? (path_q_[i] - path_prev_[i]) / dt_s + (path_prev_[i] - q_[i]) / kTrackTauS
+                    : 0.0;
     if (i < params_.joint_accel_max.size() && dt_s > 0.0) {
       const double lim = params_.joint_accel_max[i] * dt_s;
-      dq = std::clamp(dq, (qd_[i] - lim) * dt_s, (qd_[i] + lim) * dt_s);
+      qd = std::clamp(qd, qd_[i] - lim, qd_[i] + lim);
     }
+    const double dq = qd * dt_s;
     q_[i] += dq;
-    qd_[i] = dt_s > 0 ? dq / dt_s : 0.0;
+    qd_[i] = qd;
   }
 }
 

@@ -67,7 +67,8 @@ class RobotPlant {
   double last_scaling_s_ = -1.0;
   bool finished_ = false;
   std::vector<double> q_, qd_;
-  std::vector<double> path_q_;  ///< the path's joint positions at s (the joints follow them)
+  std::vector<double> path_q_;     ///< the path's joint positions at s (the joints follow them)
+  std::vector<double> path_prev_;  ///< the same at the previous step
   struct Pending {
     double apply_s = 0.0;
     double scale = 0.0;
