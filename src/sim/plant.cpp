@@ -189,11 +189,12 @@ void RobotPlant::step(double now_s, double dt_s) noexcept {
   // The joints follow the path within their acceleration limits: each takes the path's own
   // velocity of the step plus a correction of its lag behind the path (time constant
   // kTrackTauS), its change from the last step's velocity at most a_j dt. Crossing a corner
-  // mixes two segments' velocities within a step and the rate rises and falls at the joint's
-  // limit, so a lag of a few mrad builds up there and is worked off wherever the path leaves
-  // acceleration to spare (a catching-up that closed the whole lag in one step swung the joint
-  // for ever: second review). The velocity is the step's own motion: at the trajectory's end
-  // the last step moves part of a step, every later one none.
+  // mixes two segments' velocities within a step and the rate falls at the joint's limit, so a
+  // lag of a few mrad builds up there; it is worked off with the tenth of the limit the rising
+  // rate leaves to spare (a catching-up that closed the whole lag in one step swung the joint
+  // for ever: second review; one without a spare drifted off at low limits: third). The
+  // velocity is the step's own motion: at the trajectory's end the last step moves part of a
+  // step, every later one none.
   constexpr double kTrackTauS = 0.02;
   for (std::size_t i = 0; i < q_.size(); ++i) {
     double qd = dt_s > 0.0
