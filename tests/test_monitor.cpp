@@ -150,6 +150,24 @@ TEST(Monitor, RegionsRankByTheirPermittedContactSpeed) {
   EXPECT_EQ(model.region_rank_heavy[10] < model.region_rank_heavy[7], hand_first_heavy);
 }
 
+namespace {
+/// A pair at the tool's point with a voxel of `region` 0.3 m away along y (the arm as placed in
+/// `data`), for monitor_judge_pair.
+cg::MapDistance tool_pair(const cg::MonitorModel& model, const cg::MonitorData& data,
+                          std::uint8_t region) {
+  const Eigen::Vector3d p_B = data.robot.X_BT.translation();
+  cg::MapDistance pair;
+  pair.valid = true;
+  pair.empty = false;
+  pair.distance_m = 0.3;
+  pair.p_robot_B = p_B;
+  pair.p_human_B = p_B + Eigen::Vector3d(0.0, 0.3, 0.0);
+  pair.link = static_cast<std::uint16_t>(model.cell.robot.dof());
+  pair.region = region;
+  return pair;
+}
+}  // namespace
+
 // A voxel of two regions whose order turns with the robot's mass (hand 10 and pelvis 7) is
 // judged at the pair's own reflected mass: v_rel,max is the smaller of the two regions'
 // F / sqrt(mu k) at that mass (a ranking at one fixed mass let the pelvis's 38 % more through
@@ -159,16 +177,7 @@ TEST(Monitor, AVoxelOfTwoRegionsIsJudgedAtThePairsOwnMass) {
       cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
   cg::MonitorData data(model);
   (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);  // B(q) factored, the arm placed
-  const std::size_t n = model.cell.robot.dof();
-  const Eigen::Vector3d p_B = data.robot.X_BT.translation();
-  cg::MapDistance pair;
-  pair.valid = true;
-  pair.empty = false;
-  pair.distance_m = 0.3;
-  pair.p_robot_B = p_B;
-  pair.p_human_B = p_B + Eigen::Vector3d(0.0, 0.3, 0.0);
-  pair.link = static_cast<std::uint16_t>(n);
-  pair.region = 7;
+  cg::MapDistance pair = tool_pair(model, data, 7);
   pair.region_also = 10;
   pair.two_regions = true;
   const cg::PairJudgement j = cg::monitor_judge_pair(model, data, pair, 0.3, true, 0.5, 0.0, 2.0);
@@ -191,17 +200,8 @@ TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
   const cg::MonitorModel model(
       cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
   cg::MonitorData data(model);
-  (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);  // B(q) factored, the arm placed
-  const std::size_t n = model.cell.robot.dof();
-  const Eigen::Vector3d p_B = data.robot.X_BT.translation();
-  cg::MapDistance pair;
-  pair.valid = true;
-  pair.empty = false;
-  pair.distance_m = 0.3;
-  pair.p_robot_B = p_B;
-  pair.p_human_B = p_B + Eigen::Vector3d(0.0, 0.3, 0.0);
-  pair.link = static_cast<std::uint16_t>(n);
-  pair.region = 10;  // the hand: transient contact permitted
+  (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);        // B(q) factored, the arm placed
+  const cg::MapDistance pair = tool_pair(model, data, 10);  // the hand: contact permitted
   const double floor = model.cell.safety.ssm.human_speed_floor_m_per_s;
   ASSERT_DOUBLE_EQ(floor, 0.8);
   for (const double measured : {0.3, 1.0}) {
@@ -1096,21 +1096,11 @@ TEST(Monitor, AFullMapBufferIsAFaultNotASilentLoss) {
     ASSERT_EQ(model.cell.perception.occluded_behind_people_occupied, occlusion);
     // Human points (label 5) on a 0.6 m square 1.0 m in front of the sensor: in the cell some
     // 1.7 m above the floor, 1.1 m or more from the robot's base, their shadows above 1.3 m.
-    cg::PointCloudSample cloud;
-    cloud.frame_id = model.cell.sensors.at(0).name;
-    cloud.width = kPoints;
-    cloud.height = 1;
-    cloud.point_step = 16;
-    cloud.row_step = kPoints * 16;
-    cloud.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}, {"label", 12, 2, 1}};
-    cloud.data.assign(std::size_t{cloud.row_step}, 0);
+    cg::PointCloudSample cloud = cg::bench::xyzl_cloud(model.cell.sensors.at(0).name, kPoints, 1);
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> side(-0.3f, 0.3f);
-    for (std::uint32_t i = 0; i < kPoints; ++i) {
-      const float p[3] = {side(rng), side(rng), 1.0f};
-      std::memcpy(cloud.data.data() + std::size_t{i} * 16, p, 12);
-      cloud.data[std::size_t{i} * 16 + 12] = 5;
-    }
+    for (std::uint32_t i = 0; i < kPoints; ++i)
+      cg::bench::set_point(cloud, i, Eigen::Vector3f(side(rng), side(rng), 1.0f), 5);
     cg::MonitorData data(model);
     const std::int64_t t = 1'000'000'000;
     cloud.stamp_ns = t;
@@ -1136,22 +1126,14 @@ TEST(Monitor, AFullMapBufferIsAFaultNotASilentLoss) {
 /// first sensor's frame.
 cg::PointCloudSample label_patch(const cg::MonitorModel& model, const Eigen::Vector3d& c_B,
                                  std::uint8_t label) {
-  cg::PointCloudSample cloud;
-  cloud.frame_id = model.cell.sensors.at(0).name;
-  cloud.width = 121;
-  cloud.height = 1;
-  cloud.point_step = 16;
-  cloud.row_step = cloud.width * 16;
-  cloud.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}, {"label", 12, 2, 1}};
-  cloud.data.assign(std::size_t{cloud.row_step}, 0);
+  cg::PointCloudSample cloud = cg::bench::xyzl_cloud(model.cell.sensors.at(0).name, 121, 1);
   const Eigen::Isometry3d X_SB = model.cell.sensors.at(0).X_WS.inverse() * model.cell.X_WB;
   std::size_t i = 0;
   for (int u = -5; u <= 5; ++u) {
     for (int v = -5; v <= 5; ++v, ++i) {
       const Eigen::Vector3f p_S =
           (X_SB * (c_B + Eigen::Vector3d(0.02 * u, 0.02 * v, 0.005))).cast<float>();
-      std::memcpy(cloud.data.data() + i * 16, p_S.data(), 12);
-      cloud.data[i * 16 + 12] = label;
+      cg::bench::set_point(cloud, i, p_S, label);
     }
   }
   return cloud;

@@ -738,14 +738,14 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   // While a touch is held, anything but a clear map stops (the hold of the mode machine then
   // runs only on clear maps).
   const bool touch_stop = data.in_contact && !clear;
+  if (touch_stop) {
+    mi.violated = true;
+    add_reason(status, "the robot touches a person: a contact ends the permitted impact");
+  }
   if (direct.empty) {
     // Nobody in the monitored volume: separation is unbounded (unless a touch is held).
     mi.alpha = data.law_alpha = 1.0;
     mi.restored = !touch_stop;
-    if (touch_stop) {
-      mi.violated = true;
-      add_reason(status, "the robot touches a person: a contact ends the permitted impact");
-    }
     status.protective_distance_m = kNaN;
     return;
   }
@@ -1001,12 +1001,8 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   status.reflected_mass_kg = limiting.m_reflected;
   data.rule = v.contact_speed_binding ? LimitingRule::kPfl : LimitingRule::kSsm;
   mi.alpha = data.law_alpha = limiting_alpha <= 1.0 ? limiting_alpha : 0.0;
-  mi.violated = any_violated || limiting_alpha > 1.0;
+  mi.violated = touch_stop || any_violated || limiting_alpha > 1.0;
   status.measured_speed_margin_m = std::isfinite(data.stop_margin_m) ? data.stop_margin_m : kNaN;
-  if (touch_stop) {
-    mi.violated = true;
-    add_reason(status, "the robot touches a person: a contact ends the permitted impact");
-  }
   if (data.stop_margin_m < 0.0 && !mi.violated) {  // the standstill reason first, when both
     mi.violated = true;
     add_reason(status,

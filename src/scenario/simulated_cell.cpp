@@ -364,7 +364,10 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
     const double r_top = std::min(1.0, rate + acc * detect_s);
     const double t1 = acc > 0.0 ? std::min(detect_s, (r_top - rate) / acc) : 0.0;
     const double detect_path = rate * t1 + 0.5 * acc * t1 * t1 + r_top * (detect_s - t1);
-    const double brake_s = rate > 0.0 ? w.plant.braking_time_s() * r_top / rate : 0.0;
+    // Braking from r_top at the stop's rate of fall (a braking time taken from the plant's
+    // present rate was 0 on the landing step of a turn).
+    const double fall = w.plant.rate_fall_limit_per_s();
+    const double brake_s = fall > 0.0 && std::isfinite(fall) ? r_top / fall : 0.0;
     const auto at = [](const sim::LabeledCapsule& c, double f) {
       return Eigen::Vector3d(c.a + f * (c.b - c.a));
     };

@@ -95,11 +95,9 @@ void RobotPlant::sample(double s, std::vector<double>& q) const noexcept {
     q[i] = a.q[i] + f * (b.q[i] - a.q[i]);
 }
 
-double RobotPlant::braking_time_s() const noexcept {
+double RobotPlant::rate_fall_limit_per_s() const noexcept {
   const double joints = joint_rate_limit(s_);
-  const double decel =
-      params_.scale_decel_per_s > 0.0 ? std::min(params_.scale_decel_per_s, joints) : joints;
-  return decel > 0.0 && std::isfinite(decel) ? rate_ / decel : 0.0;
+  return params_.scale_decel_per_s > 0.0 ? std::min(params_.scale_decel_per_s, joints) : joints;
 }
 
 double RobotPlant::rate_rise_limit_per_s() const noexcept {
@@ -121,8 +119,7 @@ void RobotPlant::step(double now_s, double dt_s) noexcept {
   const bool fresh = last_scaling_s_ >= 0.0 && now_s - last_scaling_s_ <= params_.scaling_timeout_s;
   const double target = fresh ? commanded_ : 0.0;
   const double joints = joint_rate_limit(s_);
-  const double decel =
-      params_.scale_decel_per_s > 0.0 ? std::min(params_.scale_decel_per_s, joints) : joints;
+  const double decel = rate_fall_limit_per_s();
   if (target < rate_) {
     rate_ = std::max(target, rate_ - decel * dt_s);
   } else {

@@ -49,9 +49,9 @@ class RobotPlant {
   [[nodiscard]] double step_rate() const noexcept { return step_rate_; }
   [[nodiscard]] double path_time_s() const noexcept { return s_; }  ///< progress, nominal time
   [[nodiscard]] bool finished() const noexcept { return finished_; }
-  /// How long a stop from the present rate takes once the controller brakes: the rate falls
-  /// at the joints' limit on the present segment (or the plant's own limit) [s].
-  [[nodiscard]] double braking_time_s() const noexcept;
+  /// The fastest fall of the rate, a stop's: the joints' limit on the present segment (or the
+  /// plant's own limit); +inf on a hold, where no joint moves [1/s].
+  [[nodiscard]] double rate_fall_limit_per_s() const noexcept;
   /// The fastest rise of the rate the plant can make now (its own limit and the joints' on the
   /// present segment) [1/s].
   [[nodiscard]] double rate_rise_limit_per_s() const noexcept;

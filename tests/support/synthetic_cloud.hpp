@@ -5,12 +5,36 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "config/config.hpp"
 #include "core/types.hpp"
 
 namespace cobot_guard::bench {
+
+/// An empty cloud of `w` x `h` points in the monitor's layout: x, y, z (float32) and a label
+/// (uint8) in 16 bytes, all zero; fill it with set_point.
+inline cobot_guard::PointCloudSample xyzl_cloud(const std::string& frame_id, std::uint32_t w,
+                                                std::uint32_t h) {
+  cobot_guard::PointCloudSample c;
+  c.frame_id = frame_id;
+  c.width = w;
+  c.height = h;
+  c.point_step = 16;
+  c.row_step = c.width * 16;
+  c.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}, {"label", 12, 2, 1}};
+  c.data.assign(std::size_t{c.row_step} * c.height, 0);
+  return c;
+}
+
+/// Point `i` (row-major) of an xyzl_cloud: its position in the sensor frame and its label.
+inline void set_point(cobot_guard::PointCloudSample& c, std::size_t i, const Eigen::Vector3f& p_S,
+                      std::uint8_t label) {
+  std::uint8_t* dst = c.data.data() + i * 16;
+  std::memcpy(dst, p_S.data(), 12);
+  dst[12] = label;
+}
 
 /// An organized cloud from `sensor`: ray-cast floor and people (1.75 m cylinders of radius
 /// 0.2 m standing at `people` in the cell frame; none: an empty room).
@@ -19,14 +43,8 @@ inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::SensorConfig
                                                  const std::vector<Eigen::Vector3d>& people) {
   namespace cg = cobot_guard;
   using Eigen::Vector3d;
-  cg::PointCloudSample c;
-  c.frame_id = sensor.name;
-  c.width = static_cast<std::uint32_t>(w);
-  c.height = static_cast<std::uint32_t>(h);
-  c.point_step = 16;
-  c.row_step = c.width * 16;
-  c.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}, {"label", 12, 2, 1}};
-  c.data.assign(std::size_t{c.row_step} * c.height, 0);
+  cg::PointCloudSample c =
+      xyzl_cloud(sensor.name, static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h));
   const double fx = std::tan(sensor.fov_horizontal_deg * M_PI / 360.0);
   const double fy = std::tan(sensor.fov_vertical_deg * M_PI / 360.0);
   const Vector3d o = sensor.X_WS.translation();
@@ -53,9 +71,7 @@ inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::SensorConfig
       }
       Eigen::Vector3f p =
           (t < 1e8 ? Vector3d(d_S.normalized() * t) : Vector3d::Constant(NAN)).cast<float>();
-      std::uint8_t* dst = c.data.data() + std::size_t(v) * c.row_step + std::size_t(u) * 16;
-      std::memcpy(dst, p.data(), 12);
-      dst[12] = label;
+      set_point(c, std::size_t(v) * c.width + std::size_t(u), p, label);
     }
   }
   return c;
