@@ -5,7 +5,9 @@
 # hit them. They stand still once there, so nothing but the robot can close the gap: SSM must
 # stop it short of them, with no contact at all (unlike demo.yaml, where the person keeps walking
 # into an arm that has already stopped). The returning arm slows as the separation nears S_p and
-# creeps towards rest just outside S_p at standstill: while it moves the law keeps the measured
+# stops outside S_p at standstill (a protective stop from the check at the measured speed, which
+# has no grace, as the walker's last frames arrive; before, it crept in): while it moves the
+# law keeps the measured
 # distance at or above S_p(0) >= 2.0 m/s x (0.05 + 0.02) s + Z_d 0.04 m + Z_r 0.01 m = 0.19 m;
 # Z_d is the allowance for the measured distance exceeding the true one (pixels that miss the
 # nearest surface, range noise), so the true separation stays at or above 0.19 - 0.04 = 0.15 m,

@@ -4,9 +4,11 @@
 # or does not move away presses it harder every millisecond (before, the arm went 4 cm into it,
 # some 3000 N at its 75 N/mm, where 140 N is the quasi-static limit, and finished its trip).
 # The map's touch is a protective stop, held while the hand stays. Physics: unchecked, the arm
-# reaches the hand at 2.556 s (the ground truth of that run), so from then on the monitor must
-# be in a protective stop; the hand never leaves, so until the end. No robot point may move
-# at a contact.
+# reaches the hand at 2.556 s (the ground truth of that run); scaled down (the torso behind the
+# hand binds, and the law takes the reaction lag off its distance) it gets there later, and
+# cannot pass it. So the robot comes to rest at some time after 2.556 s and, the hand never
+# leaving, stays at rest to the end (robot_stopped_within over the rest of the run). No robot
+# point may move at a contact.
 name: pfl_hand_pinned
 description: "PFL with SSM: a hand held in the path: the touch stops the robot"
 cell: ../config/cells/collaborative.yaml
@@ -31,5 +33,5 @@ expect:
   - {kind: contact_speed_at_most, body_region: 9, speed_m_per_s: 1.13}
   - {kind: no_moving_contact, body_region: 1}
   - {kind: no_moving_contact, body_region: 2}
-  - {kind: mode_is, from_s: 2.556, to_s: 14.0, mode: protective_stop}
+  - {kind: robot_stopped_within, after_s: 2.556, within_s: 11.4}
   - {kind: no_moving_contact}

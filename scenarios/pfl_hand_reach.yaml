@@ -12,8 +12,12 @@
 # (9), its limit applies: 320 N / sqrt(mu 40 N/mm), mu < 2 kg, at least 1.13 m/s. So the run
 # must show: no robot point moving at a contact, none faster than the hand's or the lower arm's
 # limit, and the robot moving again once the hand is down (scale above 0 from 3.3 s: 2.6 s +
-# the 0.5 s of lowering, a frame, and less than the hold). test_scenario compares it with
-# ssm_hand_reach.yaml (scaled, not stopped for good; closer to the hand).
+# the 0.5 s of lowering, a frame, and less than the hold). Slowly: the head, about 0.45 m from
+# the forearm, leaves D less the law's reaction lag ((v_H 2.0 + v) x reaction_time_s 0.05 =
+# 0.1 m) at about 0.35 m, just above S_p at standstill (2.0 x (T_r 0.05 + the map's age at most
+# 0.065 + 0.02) + Z 0.05 = 0.32 m at most): a scale of a few per cent, never 0.
+# test_scenario compares it with ssm_hand_reach.yaml (scaled, not stopped for good; closer to
+# the hand).
 name: pfl_hand_reach
 description: "PFL with SSM: contact with a hand at a permitted speed"
 cell: ../config/cells/collaborative.yaml
@@ -40,4 +44,4 @@ expect:
   - {kind: no_moving_contact, body_region: 1}
   - {kind: no_moving_contact, body_region: 2}
   - {kind: no_moving_contact}
-  - {kind: scale_between, from_s: 3.3, to_s: 14.0, min: 0.01, max: 1.0}
+  - {kind: scale_between, from_s: 3.3, to_s: 14.0, min: 0.0001, max: 1.0}

@@ -1,6 +1,8 @@
 # PFL with SSM, labels on: a person leans their head into the arm's sweep. Physics: transient
 # contact with the head is not permitted (v_rel,max = 0), so SSM applies in full there and the
-# robot must stop before any contact.
+# robot must stop before any contact. The person walks to (-0.75, 0), into the sweep (as in
+# demo.yaml), and stands; walking on to (-0.6, 0) they would put their head into the arm where it
+# already stands stopped (the oracle counts every contact, the robot's or not).
 name: pfl_head_reach
 description: "PFL with SSM: the head in the path ends in a stop"
 cell: ../config/cells/collaborative.yaml
@@ -20,7 +22,7 @@ humans:
     keyframes:
       - {t_s: 0.0, xy_m: [-2.4, 0.0], yaw_deg: 0}
       - {t_s: 1.0, xy_m: [-2.4, 0.0], yaw_deg: 0}
-      - {t_s: 2.2, xy_m: [-0.6, 0.0], yaw_deg: 0}
+      - {t_s: 2.2, xy_m: [-0.75, 0.0], yaw_deg: 0}
 expect:
   - {kind: no_contact}
   - {kind: stopped_within, after_s: 1.0, within_s: 2.0}

@@ -165,7 +165,9 @@ TEST(Scenario, PflKeepsTheRobotWorkingWhereSsmStops) {
   const auto pfl = run("pfl_hand_reach", 147);
   const auto ssm = run("ssm_hand_reach", 148);
   EXPECT_EQ(ssm["mean_speed_scaling"].get<double>(), 0.0);  // stopped for the whole run
-  EXPECT_GT(pfl["mean_speed_scaling"].get<double>(), 0.1);
+  // Slowly (the head, about 0.45 m away, leaves D less the law's reaction lag just above S_p at
+  // standstill: pfl_hand_reach.yaml), but moving.
+  EXPECT_GT(pfl["mean_speed_scaling"].get<double>(), 0.0);
   // Closer to the hand than SSM's S_p lets it, and never touching it while moving.
   EXPECT_LT(pfl["min_true_separation_m"].get<double>(), ssm["min_true_separation_m"].get<double>());
   for (const auto& c : pfl["contacts"])
@@ -308,10 +310,11 @@ TEST(Scenario, StopsWhenTooCloseAndSeparationKeptFailAgainstALaxMonitor) {
       147);
   ASSERT_EQ(v.count("stops_when_too_close"), 1u);
   EXPECT_FALSE(v["stops_when_too_close"].passed);
-  // More than five times the grace (0.065 s): since the plant arrives at rest on its turning
-  // waypoints (issue 13 item 3) the arm slows there by itself, so 0.38 s (0.5 s and more with
-  // its instant reversal).
-  EXPECT_GT(v["stops_when_too_close"].measured, 5.0 * 0.065);
+  // Beyond the grace (0.065 s), though less than before: the plant arrives at rest on its
+  // turning waypoints (issue 13 item 3), the lax law too adds the reaction lag of a new scale,
+  // and its check at the measured speed, a stop decided now without grace, stops the arm
+  // sooner (0.094 s; 0.38 s with the grace, 0.5 s and more with the instant reversal).
+  EXPECT_GT(v["stops_when_too_close"].measured, 0.065);
   ASSERT_EQ(v.count("separation_kept"), 1u);
   EXPECT_FALSE(v["separation_kept"].passed);
   EXPECT_GT(v["separation_kept"].measured, 0.2);
@@ -501,25 +504,25 @@ TEST(Scenario, ZigzagCountsSlowRisesAndSuddenFalls) {
 }
 
 // The scale does not oscillate in closed loop with the simulated robot (rate-limited, path
-// scaled): while the returning arm creeps towards the person in frontal_approach.yaml, the scale
-// never turns back by more than 0.1 from an extreme. Without the rise limit of the published
-// scale it swung between 0.16 and 1.0 (about 115 reversals); with the limit raised to 1000 per
-// second (checked by hand) this test counts reversals again.
+// scaled): while the arm creeps towards the reacher's head in pfl_hand_reach.yaml, once the
+// hand is lowered (the head leaves D less the law's reaction lag just above S_p at standstill),
+// the scale never turns back by more than 0.1 from an extreme. (frontal_approach.yaml, where
+// this was checked before, now ends in a protective stop: the check at the measured speed has
+// no grace.) With the rise limit of the published scale raised to 1000 per second (checked by
+// hand) this test counts reversals.
 TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
-  const auto csv = cg::test::write_temp("frontal.csv", "");
+  const auto csv = cg::test::write_temp("creep.csv", "");
   const auto r =
       cg::test::run_command({cg::test::binary_path().string(), "run",
-                             cg::test::source_path("scenarios/frontal_approach.yaml").string(),
+                             cg::test::source_path("scenarios/pfl_hand_reach.yaml").string(),
                              "--timeline", csv.string(), "--domain", "136"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const std::vector<double> t = timeline_column(csv, "t_s");
   const std::vector<double> scale = timeline_column(csv, "speed_scaling");
-  // Until 5.8 s: from about 5.85 s the arm brakes by itself to arrive at rest on its waypoint
-  // (the plant's physics since issue 13 item 3), and the law, reading the lower measured speed
-  // as a lower nominal one, raises the scale: a trend, not an oscillation.
+  // From 3.5 s: the hand is down and the resume hold over.
   std::vector<double> creeping;
   for (std::size_t i = 0; i < t.size(); ++i) {
-    if (t[i] >= 2.2 && t[i] <= 5.8)
+    if (t[i] >= 3.5)
       creeping.push_back(scale[i]);
   }
   ASSERT_GT(creeping.size(), 1000u);
@@ -535,13 +538,14 @@ TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
 }
 
 // Issue 13 item 4, over every bundled scenario (run here with the direct link): while the
-// simulated robot moves, D stays at or above S_p at its measured speed less (v_H + v) times
-// the cell's reaction time, the robot's own reaction to a new scale (the derivation:
-// monitor/monitor.hpp, separation_at_measured_speed), i.e. the timeline's
-// measured_speed_margin_m >= 0: the law never leaves an obeying robot faster than the scale it
-// follows can keep safe, and the monitor's protective stop on that check never fires for one.
-// Hand-guiding scenarios count only while guiding (after it the operator's hand is at the tool
-// by design). "Moves": its fastest point above 1 cm/s.
+// simulated robot moves, D stays at or above S_p at its measured speed (a stop decided now, no
+// grace: monitor/monitor.hpp, separation_at_measured_speed), i.e. the timeline's
+// measured_speed_margin_m >= 0, except at a sample where the monitor is in a protective stop
+// (that check fired it), and then by less than a voxel: the law, which adds a new scale's
+// reaction lag, keeps an obeying robot within it between frames, and a new frame can lower the
+// measured D by a voxel's step (or across ISO 13855's 0.5 m, where v_H turns from 1.6 to 2.0)
+// before the check stops the robot. Hand-guiding scenarios count only while guiding (after it
+// the operator's hand is at the tool by design). "Moves": its fastest point above 1 cm/s.
 TEST(Scenario, EveryBundledScenarioKeepsTheSeparationAtTheMeasuredSpeed) {
   std::vector<std::string> args{cg::test::binary_path().string(), "run", "--direct"};
   for (const auto& f : std::filesystem::directory_iterator(cg::test::source_path("scenarios"))) {
@@ -568,7 +572,7 @@ TEST(Scenario, EveryBundledScenarioKeepsTheSeparationAtTheMeasuredSpeed) {
   const std::size_t c_name = at("scenario"), c_t = at("t_s"), c_mode = at("mode"),
                     c_v = at("robot_speed_m_per_s"), c_margin = at("measured_speed_margin_m");
   ASSERT_LT(c_margin, header.size());
-  std::size_t judged = 0;
+  std::size_t judged = 0, short_samples = 0;
   std::map<std::string, std::size_t> per_scenario;
   while (std::getline(lines, line)) {
     std::vector<std::string> cell;
@@ -584,9 +588,15 @@ TEST(Scenario, EveryBundledScenarioKeepsTheSeparationAtTheMeasuredSpeed) {
       continue;
     ++judged;
     ++per_scenario[cell[c_name]];
-    EXPECT_GE(margin, -1e-9) << cell[c_name] << " at t " << cell[c_t] << " s (mode " << cell[c_mode]
+    if (margin >= -1e-9)
+      continue;
+    ++short_samples;
+    EXPECT_EQ(cell[c_mode], "protective_stop") << cell[c_name] << " at t " << cell[c_t] << " s";
+    EXPECT_GT(margin, -0.04) << cell[c_name] << " at t " << cell[c_t] << " s (mode " << cell[c_mode]
                              << ", robot at " << v << " m/s)";
   }
+  // Rare: a few samples at the frames that caught it.
+  EXPECT_LT(short_samples, 50u);
   // Most scenarios have someone in view while the robot moves.
   EXPECT_GT(judged, 10000u);
   EXPECT_GE(per_scenario.size(), 15u);

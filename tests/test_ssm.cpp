@@ -126,6 +126,50 @@ TEST(Scale, MatchesTheQuadraticRoot) {
   }
 }
 
+// A new scale acts only after the robot's reaction to it (lag_s): until then the robot keeps
+// its present speed v_lag towards the human and the human comes on, so the separation the new
+// speed needs is S_p(u) + (v_H + v_lag) lag_s (issue 13, the law short whenever the scale must
+// fall: folded_sweep.yaml was 0.08 m short of the simulated robot's true stop). The quadratic
+// of MatchesTheQuadraticRoot with that much less distance; v_H = 1.6 throughout (every total
+// here is above 0.5 m).
+TEST(Scale, ANewScaleNeedsTheReactionLag) {
+  const cg::SsmParams p = params();
+  const double a = 2.5, d = 0.02, Tr = 0.1, vH = 1.6, K = 0.06, lag = 0.05;
+  for (const double D : {0.8, 1.0, 1.3}) {
+    for (const double v_lag : {0.0, 0.7, 1.5}) {
+      const double vR = 1.5;
+      const double A = 1 / (2 * a), B = vH / a + Tr + d;
+      const double Cc = vH * (Tr + d) + K + (vH + v_lag) * lag - D;
+      const double u = (-B + std::sqrt(B * B - 4 * A * Cc)) / (2 * A);
+      cg::SsmInputs in = inputs(D, vR);
+      in.lag_s = lag;
+      in.v_lag_m_per_s = v_lag;
+      const cg::SsmVerdict v = cg::ssm_scale(p, in);
+      EXPECT_FALSE(v.violated);
+      EXPECT_NEAR(v.alpha, std::clamp(u / vR, 0.0, 1.0), 1e-8) << "D " << D << ", v " << v_lag;
+      EXPECT_NEAR(v.at_alpha.S_l, (vH + v_lag) * lag, 1e-12);
+      // Without the lag the same pair gets more than it may have.
+      EXPECT_GT(cg::ssm_scale(p, inputs(D, vR)).alpha, v.alpha);
+    }
+  }
+}
+
+// Within S_p at standstill plus the lag, but not within S_p at standstill: the robot must not
+// start (alpha 0), but standing still is safe now (no protective stop). Below S_p at
+// standstill: a stop. S_p(0) = 2.0 (0.1 + 0.02) + 0.06 = 0.30 m; the lag adds 2.0 x 0.05.
+TEST(Scale, InsideTheLagTheScaleIsZeroWithoutAStop) {
+  cg::SsmInputs in = inputs(0.35, 1.0);
+  in.lag_s = 0.05;
+  const cg::SsmVerdict within = cg::ssm_scale(params(), in);
+  EXPECT_EQ(within.alpha, 0.0);
+  EXPECT_FALSE(within.violated);
+  EXPECT_FALSE(cg::ssm_permits(params(), in, 1e-6));
+  in.distance_m = 0.29;
+  EXPECT_TRUE(cg::ssm_scale(params(), in).violated);
+  in.distance_m = 0.41;
+  EXPECT_GT(cg::ssm_scale(params(), in).alpha, 0.0);
+}
+
 TEST(Scale, StopWhenEvenStandstillIsTooClose) {
   const cg::SsmVerdict v = cg::ssm_scale(params(), inputs(0.25, 1.0));  // S_p(0) = 0.30
   EXPECT_TRUE(v.violated);

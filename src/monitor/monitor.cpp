@@ -499,23 +499,19 @@ void monitor_refresh(const MonitorModel& model, MonitorData& data, std::int64_t 
 
 double separation_at_measured_speed(const SsmParams& p, double v_m_per_s, const SsmInputs& in,
                                     double v_tool_m_per_s) noexcept {
-  const SeparationTerms t = protective_separation(p, v_m_per_s, in, v_tool_m_per_s);
+  SsmInputs now = in;  // a stop decided now: no scale's reaction lag
+  now.lag_s = 0.0;
+  const SeparationTerms t = protective_separation(p, v_m_per_s, now, v_tool_m_per_s);
   if (!t.known || !std::isfinite(t.S_p()))
     return std::numeric_limits<double>::infinity();
-  return t.S_p() - (t.v_H + v_m_per_s) * p.reaction_time_s;
+  return t.S_p();
 }
 
 double separation_at_measured_speed_up_to(const SsmParams& p, double v_max_m_per_s,
                                           const SsmInputs& in, double v_tool_m_per_s) noexcept {
-  const SeparationTerms t = protective_separation(p, v_max_m_per_s, in, v_tool_m_per_s);
-  if (!t.known || !std::isfinite(t.S_p()))
-    return std::numeric_limits<double>::infinity();
-  // A measured v_H is one number: S_p(v) - (v_H + v) T_react grows with v (dS_p/dv >= T_r).
-  if (in.v_H_m_per_s >= 0.0)
-    return t.S_p() - (t.v_H + v_max_m_per_s) * p.reaction_time_s;
-  // The ISO 13855 rule switches v_H from 2.0 to 1.6 m/s (with S_p at least 0.5 m), where the
-  // separation falls with v for a while: bound it by S_p(v_max) less the smaller v_H's share.
-  return t.S_p() - std::min(p.human_speed_m_per_s, p.human_speed_close_m_per_s) * p.reaction_time_s;
+  // S_p never falls with v (under the ISO 13855 rule it holds at close_distance_m across the
+  // switch from the close to the walking speed): S_p at v_max bounds it.
+  return separation_at_measured_speed(p, v_max_m_per_s, in, v_tool_m_per_s);
 }
 
 PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
@@ -612,19 +608,23 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   if (cell.safety.collaboration != Collaboration::kSsm)
     in.v_allowed_m_per_s = v_robot_allowed;
   in.monitor_latency_s = monitor_latency_s;
-  // The inequality at the measured speed (issue 13 item 4): the scale keeps D >= S_p at the
-  // speed the robot will have once it follows, which a robot that does not obey, or obeys
-  // late, never has. An obeying robot runs at a scale published within its reaction time
-  // (T_r's reaction_time_s) or a lower one, so D >= S_p(v_measured) less (v_H + v) times that
-  // reaction time (the law held the pair at the scale's publication; since then D fell by at
-  // most v_H + v per second); below it no scale it obeys keeps the inequality: protective stop.
-  // Pure SSM pairs only: a region that permits contact is limited to its contact speed instead.
-  if (speeds_known(data) && cell.safety.collaboration != Collaboration::kPfl &&
-      in.v_allowed_m_per_s <= 0.0) {
+  // The inequality at the measured speed (issue 13 item 4 and the review of item 3): a stop
+  // commanded now needs S_p at the speed the robot has now, v_measured, whatever scale it was
+  // last sent; below it no scale can help: protective stop. Pure SSM pairs only: a region that
+  // permits contact is limited to its contact speed instead.
+  const bool speeds = speeds_known(data);
+  if (speeds && cell.safety.collaboration != Collaboration::kPfl && in.v_allowed_m_per_s <= 0.0) {
     const double S = separation_at_measured_speed(cell.safety.ssm, std::max(0.0, j.v_measured), in,
                                                   data.v_tool_stop_measured);
     j.stop_margin_m = std::isfinite(S) ? D_pair - S : -std::numeric_limits<double>::infinity();
   }
+  // A new scale takes effect only after the robot's reaction to it (reaction_time_s), during
+  // which the robot keeps its speed (measured; the nominal when the speeds are unknown) and the
+  // person comes on: the law chooses the scale for the separation then, S_p plus that lag's
+  // (v_H + v) reaction_time_s, so that the robot, once it has followed, still meets S_p and the
+  // check above never fires for a robot that obeys in time.
+  in.lag_s = cell.safety.ssm.reaction_time_s;
+  in.v_lag_m_per_s = std::max(0.0, speeds ? j.v_measured : v_nominal);
   if (cell.safety.collaboration != Collaboration::kPfl && beat <= 1.0 &&
       ssm_permits(cell.safety.ssm, in, beat)) {
     j.cannot_bind = true;
@@ -927,6 +927,10 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
       in.monitor_latency_s =
           std::max(in.monitor_latency_s, data_age_s + static_cast<double>(work_now_ns) * 1e-9) +
           kPruningLatencyMarginS;
+      // The reaction lag at the capsule's largest point speed (measured, or nominal when the
+      // speeds are unknown): at least the lag of any of its pairs.
+      in.lag_s = cell.safety.ssm.reaction_time_s;
+      in.v_lag_m_per_s = speeds_known(data) ? std::max(v_a.norm(), v_b.norm()) : v_largest;
       const SeparationTerms at_reach = protective_separation(
           cell.safety.ssm, alpha_star * v_largest, in, alpha_star * v_tool_nominal);
       const double reach = at_reach.S_p();

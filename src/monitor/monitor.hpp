@@ -34,7 +34,7 @@ namespace cobot_guard {
 /// Fastest rise of the published scale [1/s] (0 to 1 in 0.5 s).
 inline constexpr double kScaleRisePerS = 2.0;
 /// Below this previous scale the measured speed says nothing about the nominal speed.
-inline constexpr double kMinScaleForNominal = 0.1;
+inline constexpr double kMinScaleForNominal = 0.02;
 /// Relative tolerance on a speed limit before a measured speed counts as beyond it (encoder
 /// and differentiation noise).
 inline constexpr double kSpeedLimitTolerance = 0.05;

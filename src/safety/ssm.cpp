@@ -43,8 +43,9 @@ Stopping stopping_at(const StoppingModel& model, double v) noexcept {
 namespace {
 
 SeparationTerms terms_with(const SsmParams& p, double v_R, double v_H, double T_r,
-                           const Stopping& stop) noexcept {
+                           const Stopping& stop, const SsmInputs& in) noexcept {
   SeparationTerms t;
+  t.S_l = (v_H + std::max(0.0, in.v_lag_m_per_s)) * std::max(0.0, in.lag_s);
   t.v_H = v_H;
   t.T_r = T_r;
   t.T_s = stop.time_s;
@@ -107,14 +108,14 @@ SeparationTerms protective_separation(const SsmParams& p, double v_R, const SsmI
   }
   if (in.v_H_m_per_s >= 0.0) {
     // Measured human speed, never below the configured floor.
-    return terms_with(p, v, std::max(in.v_H_m_per_s, p.human_speed_floor_m_per_s), T_r, stop);
+    return terms_with(p, v, std::max(in.v_H_m_per_s, p.human_speed_floor_m_per_s), T_r, stop, in);
   }
   // ISO 13855: first with the close speed; if that distance exceeds the threshold, the walking
   // speed applies, but the distance is then at least the threshold.
-  SeparationTerms close = terms_with(p, v, p.human_speed_close_m_per_s, T_r, stop);
+  SeparationTerms close = terms_with(p, v, p.human_speed_close_m_per_s, T_r, stop, in);
   if (close.S_p() <= p.close_distance_m)
     return close;
-  SeparationTerms walk = terms_with(p, v, p.human_speed_m_per_s, T_r, stop);
+  SeparationTerms walk = terms_with(p, v, p.human_speed_m_per_s, T_r, stop, in);
   walk.minimum_m = p.close_distance_m;
   return walk;
 }
@@ -124,7 +125,8 @@ namespace {
 bool finite_inputs(const SsmInputs& in) noexcept {
   return std::isfinite(in.distance_m) && std::isfinite(in.v_R_nominal_m_per_s) &&
          std::isfinite(in.v_H_m_per_s) && std::isfinite(in.monitor_latency_s) &&
-         std::isfinite(in.v_allowed_m_per_s);
+         std::isfinite(in.v_allowed_m_per_s) && std::isfinite(in.lag_s) &&
+         std::isfinite(in.v_lag_m_per_s);
 }
 
 /// PFL: a speed at or below v_allowed is harmless at contact: the scale that keeps the pair's
@@ -170,6 +172,14 @@ SsmVerdict ssm_scale(const SsmParams& p, const SsmInputs& in) noexcept {
   v.at_alpha = protective_separation(p, 0.0, in, 0.0);
   if (!finite || !std::isfinite(vT) || !v.at_alpha.known || in.distance_m < v.at_alpha.S_p()) {
     v.alpha = alpha_contact;
+    // Too close to start within the reaction lag, but not for a standstill now: scale 0, no
+    // protective stop.
+    SsmInputs now = in;
+    now.lag_s = 0.0;
+    const SeparationTerms at_rest_now = protective_separation(p, 0.0, now, 0.0);
+    const bool too_close_now = !finite || !at_rest_now.known || in.distance_m < at_rest_now.S_p();
+    if (alpha_contact <= 0.0 && !too_close_now && std::isfinite(vT))
+      return v;  // alpha 0, at_alpha at standstill
     v.violated = alpha_contact <= 0.0 || !std::isfinite(vT);
     v.contact_speed_binding = !v.violated;
     if (v.violated)

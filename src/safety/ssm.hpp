@@ -43,13 +43,15 @@ struct Stopping {
 /// Terms of one S_p evaluation, for the status and for tests.
 struct SeparationTerms {
   double S_h = 0.0, S_r = 0.0, S_s = 0.0, C = 0.0, Z_d = 0.0, Z_r = 0.0;
+  /// The reaction lag of a new scale: (v_H + v_lag) lag_s (SsmInputs), 0 for a stop decided now.
+  double S_l = 0.0;
   double v_H = 0.0;  ///< human speed used [m/s]
   double T_r = 0.0;  ///< reaction time used, monitor latency included [s]
   double T_s = 0.0;
   double minimum_m = 0.0;  ///< ISO 13855: with the walking speed, S_p is at least this
   bool known = false;      ///< false when the stopping model cannot answer
   [[nodiscard]] double S_p() const noexcept {
-    const double sum = S_h + S_r + S_s + C + Z_d + Z_r;
+    const double sum = S_l + S_h + S_r + S_s + C + Z_d + Z_r;
     return sum > minimum_m ? sum : minimum_m;
   }
 };
@@ -66,6 +68,13 @@ struct SsmInputs {
   /// Power-and-force limiting combined with SSM (Lucci et al., RA-L 2020): the robot need only
   /// be able to slow to this speed before contact, not to zero (0: plain SSM) [m/s].
   double v_allowed_m_per_s = 0.0;
+  /// A scale chosen now takes effect only after the robot's reaction to it (the cell's
+  /// reaction_time_s), during which the robot keeps its present speed towards the human,
+  /// v_lag, and the human comes on at v_H: the separation the new speed needs is that much
+  /// larger, S_l = (v_H + v_lag) lag_s, added to S_p (under the ISO 13855 rule as a whole).
+  /// 0 for S_p of a stop decided now [s].
+  double lag_s = 0.0;
+  double v_lag_m_per_s = 0.0;  ///< the robot's speed towards the human until then [m/s]
 };
 
 /// S_p for the robot moving at v_R [m/s] towards the human with its tool at v_T [m/s] (< 0: v_R;
@@ -86,8 +95,9 @@ struct SsmVerdict {
 };
 
 /// Largest alpha in [0, 1] with D >= S_p(alpha v_R_nominal); S_p never decreases with alpha,
-/// so bisection finds it (to 1e-9). Returns alpha = 0 and violated when even a standstill
-/// does not meet the inequality, or when an input is not finite.
+/// so bisection finds it (to 1e-9). Returns alpha = 0 when even a standstill does not meet
+/// the inequality, violated when it does not without the reaction lag either (a standstill
+/// too close now: a protective stop), or when an input is not finite.
 /// With v_allowed > 0 (SSM combined with PFL) S_s and T_s are those of slowing from alpha v_R
 /// to v_allowed only (constant deceleration; a stopping table keeps the full stop), and a speed
 /// alpha v_R <= v_allowed is admissible at any distance (a contact at that speed stays within the
