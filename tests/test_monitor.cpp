@@ -356,7 +356,7 @@ TEST(Monitor, DataAgeComesFromTheStampsToo) {
 // scale says, sweeping the arm towards a person standing still; the law lowers the scale (its
 // nominal speed rises to the joint-limit bound as measured / the obeyed scale), and on the code
 // before the robot was stopped only once D fell below S_p at standstill. Now it stops as soon as
-// D falls below S_p at its measured speed less (v_H + v) times the reaction time: earlier, at a
+// D falls below S_p at its measured speed (a stop decided now): earlier, at a
 // D where S_p at standstill, v_H (T_r + the stopping delay) + Z_d + Z_r, is still far below it.
 // A driver that sends no velocities is checked on the positions' change (it went unchecked).
 TEST(Monitor, ARobotThatIgnoresTheScaleStopsAtItsMeasuredSpeed) {

@@ -540,12 +540,11 @@ TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
 // Issue 13 item 4, over every bundled scenario (run here with the direct link): while the
 // simulated robot moves, D stays at or above S_p at its measured speed (a stop decided now, no
 // grace: monitor/monitor.hpp, separation_at_measured_speed), i.e. the timeline's
-// measured_speed_margin_m >= 0, except at a sample where the monitor is in a protective stop
-// (that check fired it), and then by less than a voxel: the law, which adds a new scale's
-// reaction lag, keeps an obeying robot within it between frames, and a new frame can lower the
-// measured D by a voxel's step (or across ISO 13855's 0.5 m, where v_H turns from 1.6 to 2.0)
-// before the check stops the robot. Hand-guiding scenarios count only while guiding (after it
-// the operator's hand is at the tool by design). "Moves": its fastest point above 1 cm/s.
+// measured_speed_margin_m >= 0: the law, which adds a new scale's reaction lag, never leaves an
+// obeying robot faster than that check allows, and the check never fires for one here (it does
+// in scenarios/open/folded_sweep.yaml and corner_toward_bystander.yaml). Hand-guiding
+// scenarios count only while guiding (after it the operator's hand is at the tool by design).
+// "Moves": its fastest point above 1 cm/s.
 TEST(Scenario, EveryBundledScenarioKeepsTheSeparationAtTheMeasuredSpeed) {
   std::vector<std::string> args{cg::test::binary_path().string(), "run", "--direct"};
   for (const auto& f : std::filesystem::directory_iterator(cg::test::source_path("scenarios"))) {
@@ -572,7 +571,7 @@ TEST(Scenario, EveryBundledScenarioKeepsTheSeparationAtTheMeasuredSpeed) {
   const std::size_t c_name = at("scenario"), c_t = at("t_s"), c_mode = at("mode"),
                     c_v = at("robot_speed_m_per_s"), c_margin = at("measured_speed_margin_m");
   ASSERT_LT(c_margin, header.size());
-  std::size_t judged = 0, short_samples = 0;
+  std::size_t judged = 0;
   std::map<std::string, std::size_t> per_scenario;
   while (std::getline(lines, line)) {
     std::vector<std::string> cell;
@@ -588,15 +587,9 @@ TEST(Scenario, EveryBundledScenarioKeepsTheSeparationAtTheMeasuredSpeed) {
       continue;
     ++judged;
     ++per_scenario[cell[c_name]];
-    if (margin >= -1e-9)
-      continue;
-    ++short_samples;
-    EXPECT_EQ(cell[c_mode], "protective_stop") << cell[c_name] << " at t " << cell[c_t] << " s";
-    EXPECT_GT(margin, -0.04) << cell[c_name] << " at t " << cell[c_t] << " s (mode " << cell[c_mode]
+    EXPECT_GE(margin, -1e-9) << cell[c_name] << " at t " << cell[c_t] << " s (mode " << cell[c_mode]
                              << ", robot at " << v << " m/s)";
   }
-  // Rare: a few samples at the frames that caught it.
-  EXPECT_LT(short_samples, 50u);
   // Most scenarios have someone in view while the robot moves.
   EXPECT_GT(judged, 10000u);
   EXPECT_GE(per_scenario.size(), 15u);

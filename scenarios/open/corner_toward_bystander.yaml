@@ -3,8 +3,7 @@
 # the measured speed allows: at 5.05 s the elbow, leaving the turn at scale 1, gathers speed
 # from 0.42 to 0.77 m/s in 0.15 s, and the law lowers the scale only from 5.02 s, so that check
 # fires a protective stop while the robot obeys (by 3 mm; since that check has no grace and
-# the law adds a new scale's reaction lag, at 3.46 s by up to 12 mm, within what
-# Scenario.EveryBundledScenarioKeepsTheSeparationAtTheMeasuredSpeed now allows at a stop). The
+# the law adds a new scale's reaction lag, by up to 3 mm at 3.46 s). The
 # law's nominal speed is the
 # measured one over the scale, the program's speed of the instant: a program that accelerates
 # (out of a corner, or from rest) outruns it for the robot's reaction time. The fix: bound the

@@ -1,15 +1,15 @@
-# OPEN (issue 13, the law; found by the review of item 3): this scenario FAILS separation_kept
-# by 0.0015 m beyond Z_d (at t = 2.19 s; 0.080 m before the law took a new scale's reaction
-# lag). The folded UR5e of folded_fast_turn.yaml sweeps joint 1 once from -6 to 6 rad at
-# 3 rad/s (no waypoint on the way, so no turn slows it), and a walker at 1.6 m/s (ISO 13855)
-# arrives at the elbow's sweep. The law lowers the scale faster than the joint-limited robot
-# can follow (the elbow brakes at 10 rad/s^2 x 0.373 m = 3.7 m/s^2 after its 10 ms delay). The
-# law now adds S_l = (v_H + v) x reaction_time_s for the time a new scale takes to act, but not
-# the time the robot then takes to slow from its present speed to the new one, while the person
-# still comes on; a prototype that added that too (the difference of the two speeds' stopping
-# times) made the check at the measured speed fire in three other scenarios and was not kept.
-# Run: build/src/app/cobot-guard run scenarios/open/folded_sweep.yaml --direct --timeline
-# /tmp/sweep.csv
+# OPEN (issue 13, the law; found by the review of item 3): this scenario passes separation_kept
+# now (0.016 m to spare beyond Z_d; it failed by 0.080 m before the law took a new scale's
+# reaction lag), but the check at the measured speed fires a protective stop while the robot
+# obeys (by up to 15 mm at 2.2 s), so Scenario.EveryBundledScenarioKeepsTheSeparationAtThe
+# MeasuredSpeed would fail with it bundled. The folded UR5e of folded_fast_turn.yaml sweeps
+# joint 1 once from -6 to 6 rad at 3 rad/s (no waypoint on the way, so no turn slows it), and a
+# walker at 1.6 m/s (ISO 13855) arrives at the elbow's sweep. The law lowers the scale faster
+# than the joint-limited robot can follow (the elbow brakes at 10 rad/s^2 x 0.373 m =
+# 3.7 m/s^2 after its 10 ms delay); it adds S_l = (v_H + v) x reaction_time_s for the time a
+# new scale takes to act, but not the time the robot then takes to slow to the new speed,
+# while the person still comes on. Run: build/src/app/cobot-guard run
+# scenarios/open/folded_sweep.yaml --direct --timeline /tmp/sweep.csv
 name: folded_sweep
 description: "UR5e folded, one long sweep of joint 1 at 3 rad/s; a walker arrives at the elbow"
 cell: ../../config/cells/default.yaml

@@ -621,8 +621,9 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   // A new scale takes effect only after the robot's reaction to it (reaction_time_s), during
   // which the robot keeps its speed (measured; the nominal when the speeds are unknown) and the
   // person comes on: the law chooses the scale for the separation then, S_p plus that lag's
-  // (v_H + v) reaction_time_s, so that the robot, once it has followed, still meets S_p and the
-  // check above never fires for a robot that obeys in time.
+  // (v_H + v) reaction_time_s, so that the robot, once it has followed, still meets S_p (the
+  // slowing to the new speed is not in it: the check above still fires at a few frames, see
+  // docs/safety-case.md).
   in.lag_s = cell.safety.ssm.reaction_time_s;
   in.v_lag_m_per_s = std::max(0.0, speeds ? j.v_measured : v_nominal);
   if (cell.safety.collaboration != Collaboration::kPfl && beat <= 1.0 &&
@@ -889,7 +890,9 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     const double half_diag = half * std::sqrt(3.0);
     const bool use_measured = measured && data.obeyed_scale >= kMinScaleForNominal;
     for (const CapsuleB& c : data.capsules) {
-      if (limiting_alpha <= 0.0)
+      // Alpha 0 is final only with a stop: alpha 0 within a pair's reaction lag is no stop,
+      // and a voxel farther on may still fail the check at the measured speed (review).
+      if (limiting_alpha <= 0.0 && (any_violated || data.stop_margin_m < 0.0))
         break;
       const double alpha_star = limiting_alpha;
       point_jacobian(cell.robot, data.robot, c.link, c.a, data.J_a);

@@ -270,18 +270,16 @@ void monitor_refresh(const MonitorModel& model, MonitorData& data, std::int64_t 
                                                double monitor_latency_s, double beat) noexcept;
 
 /// The separation the check at the measured speed asks for (issue 13 item 4): S_p at the
-/// robot's measured speed v towards the pair (its tool at `v_tool` for the stopping time), less
-/// (v_H + v) times the cell's reaction_time_s, the robot's own reaction to a new scale: an
-/// obeying robot runs at a scale published within that time (or a lower one), at which the law
-/// kept D >= S_p, and D has since fallen by at most v_H + v per second. S_p is the law's, the
-/// ISO 13855 rule applied to it whole. +inf when the stopping model cannot answer.
+/// robot's measured speed v towards the pair (its tool at `v_tool` for the stopping time), for
+/// a stop decided now: no grace, and no reaction lag of a new scale (`in.lag_s` is ignored).
+/// +inf when the stopping model cannot answer.
 [[nodiscard]] double separation_at_measured_speed(const SsmParams& p, double v_m_per_s,
                                                   const SsmInputs& in,
                                                   double v_tool_m_per_s) noexcept;
 
-/// An upper bound of separation_at_measured_speed over every speed in [0, v_max] (not monotone
-/// under the ISO 13855 rule: at the switch from 2.0 to 1.6 m/s S_p holds at 0.5 m while the
-/// subtracted share grows with v), for the pruning.
+/// An upper bound of separation_at_measured_speed over every speed in [0, v_max], for the
+/// pruning: S_p never falls with v (across the ISO 13855 switch it holds at 0.5 m), so its
+/// value at v_max.
 [[nodiscard]] double separation_at_measured_speed_up_to(const SsmParams& p, double v_max_m_per_s,
                                                         const SsmInputs& in,
                                                         double v_tool_m_per_s) noexcept;

@@ -113,7 +113,7 @@ SeparationTerms protective_separation(const SsmParams& p, double v_R, const SsmI
   // ISO 13855: first with the close speed; if that distance exceeds the threshold, the walking
   // speed applies, but the distance is then at least the threshold.
   SeparationTerms close = terms_with(p, v, p.human_speed_close_m_per_s, T_r, stop, in);
-  if (close.S_p() <= p.close_distance_m)
+  if (close.S_p() - close.S_l <= p.close_distance_m)  // the stop's S_p, without the lag
     return close;
   SeparationTerms walk = terms_with(p, v, p.human_speed_m_per_s, T_r, stop, in);
   walk.minimum_m = p.close_distance_m;

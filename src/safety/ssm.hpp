@@ -51,8 +51,9 @@ struct SeparationTerms {
   double minimum_m = 0.0;  ///< ISO 13855: with the walking speed, S_p is at least this
   bool known = false;      ///< false when the stopping model cannot answer
   [[nodiscard]] double S_p() const noexcept {
-    const double sum = S_l + S_h + S_r + S_s + C + Z_d + Z_r;
-    return sum > minimum_m ? sum : minimum_m;
+    // The ISO 13855 minimum bounds the separation of a stop; the lag comes on top of it.
+    const double sum = S_h + S_r + S_s + C + Z_d + Z_r;
+    return (sum > minimum_m ? sum : minimum_m) + S_l;
   }
 };
 
@@ -71,7 +72,9 @@ struct SsmInputs {
   /// A scale chosen now takes effect only after the robot's reaction to it (the cell's
   /// reaction_time_s), during which the robot keeps its present speed towards the human,
   /// v_lag, and the human comes on at v_H: the separation the new speed needs is that much
-  /// larger, S_l = (v_H + v_lag) lag_s, added to S_p (under the ISO 13855 rule as a whole).
+  /// larger, S_l = (v_H + v_lag) lag_s, added to S_p of the stop at the new speed (the ISO
+  /// 13855 rule picks v_H on that S_p alone: taken on the sum, the lag pushed sums just under
+  /// 0.5 m over it, to v_H 1.6 and the 0.5 m floor, and was swallowed, review).
   /// 0 for S_p of a stop decided now [s].
   double lag_s = 0.0;
   double v_lag_m_per_s = 0.0;  ///< the robot's speed towards the human until then [m/s]
