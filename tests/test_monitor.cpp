@@ -738,7 +738,9 @@ MotionOutcome published_after_motion(const cg::MonitorModel& model, std::vector<
 // Issue 13 item 1: every pair, not each capsule's nearest voxel. The UR5e stretched out
 // (q = (0, 0, 0, -pi/2, pi/2, 0)) turns joint 1 at 1.6 rad/s, its tool at about 1.5 m/s.
 // Person A stands behind the tool (the arm moves away from them), 1.50 m from it; person B
-// stands ahead, 1.45 m from the tool, in its path. A monitor judging only each capsule's
+// stands ahead, 1.55 m from the tool, in its path (beyond S_p at the tool's measured speed, so
+// no stop: the law must slow the robot; at 1.45 m the check at the measured speed stops it, and
+// beyond 1.6 m B leaves the camera's view). A monitor judging only each capsule's
 // nearest voxel judges only A (PairSearch::kNearestOnly keeps alpha 1 here), towards whom no
 // point moves. ISO/TS 15066 at the pair (tool, B): S_p(alpha) = v_H (T_r + T_s) + alpha v_R T_r
 // + S_s + Z + S_l, with T_s = delay + alpha v_T / a, S_s = alpha v_R (delay + (T_s - delay) / 2)
@@ -773,7 +775,7 @@ TEST(Monitor, AFartherPersonInThePathBindsBeforeANearerOneBehind) {
     return c;
   };
   const Eigen::Vector3d A = at(-1.50 - 2 * (kPersonRadius + r_tool));  // 1.50 m gap, behind
-  const Eigen::Vector3d B = at(1.45);
+  const Eigen::Vector3d B = at(1.55);
   const MotionOutcome every = published_after_motion(model, q0, qd, {A, B});
   ASSERT_NE(every.mode, cg::Mode::kFaultStop);
   // The closed form at the pair (tool, B), at the last pose (the arm turned 0.026 rad).
@@ -802,8 +804,8 @@ TEST(Monitor, AFartherPersonInThePathBindsBeforeANearerOneBehind) {
   ASSERT_LT(alpha_iso, 0.95);
   ASSERT_GT(alpha_iso, 0.4);
   EXPECT_LE(every.published, alpha_iso) << "D " << D;
-  // (At 1.45 m B is within S_p at the tool's measured speed, too, so the monitor stops at
-  // once: the check at the measured speed, a stop decided now, has no grace.)
+  EXPECT_GT(every.published, 0.0);  // no stop: B is beyond S_p at the measured speed
+  EXPECT_NE(every.mode, cg::Mode::kProtectiveStop);
   // Each capsule's nearest pair alone (the law before) sees only A, towards whom nothing moves
   // and who stands far enough behind for the robot's whole stop: it keeps 1.
   model.pair_search = cg::PairSearch::kNearestOnly;

@@ -1,7 +1,7 @@
 # OPEN (issue 13, the law; found by the review of item 3): this scenario passes separation_kept
 # now (0.016 m to spare beyond Z_d; it failed by 0.080 m before the law took a new scale's
 # reaction lag), but the check at the measured speed fires a protective stop while the robot
-# obeys (by up to 15 mm at 2.2 s), so Scenario.EveryBundledScenarioKeepsTheSeparationAtThe
+# obeys (by up to 12 mm at 2.2 s), so Scenario.EveryBundledScenarioKeepsTheSeparationAtThe
 # MeasuredSpeed would fail with it bundled. The folded UR5e of folded_fast_turn.yaml sweeps
 # joint 1 once from -6 to 6 rad at 3 rad/s (no waypoint on the way, so no turn slows it), and a
 # walker at 1.6 m/s (ISO 13855) arrives at the elbow's sweep. The law lowers the scale faster

@@ -625,7 +625,8 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   // slowing to the new speed is not in it: the check above still fires at a few frames, see
   // docs/safety-case.md).
   in.lag_s = cell.safety.ssm.reaction_time_s;
-  in.v_lag_m_per_s = std::max(0.0, speeds ? j.v_measured : v_nominal);
+  in.v_lag_m_per_s =
+      speeds ? std::max({0.0, j.v_measured, data.largest_scale_in_flight * v_nominal}) : v_nominal;
   if (cell.safety.collaboration != Collaboration::kPfl && beat <= 1.0 &&
       ssm_permits(cell.safety.ssm, in, beat)) {
     j.cannot_bind = true;
@@ -648,21 +649,27 @@ namespace {
 /// (the pairs it judges in full read the clock up to that much later) [s].
 constexpr double kPruningLatencyMarginS = 0.01;
 
-/// The smallest scale the robot may still be obeying at now: every scale published within the
-/// last `window_s` and the one in force at its start (the last one published before it). 0 when
-/// the ring does not reach back that far (the nominal speed then falls back to its bound).
-double obeyed_scale(const MonitorData& data, std::int64_t now_ns, double window_s) noexcept {
+/// The scales the robot may still be obeying at now: every scale published within the last
+/// `window_s` and the one in force at its start (the last one published before it), their
+/// smallest and largest. When the ring does not reach back that far: 0 and 1 (the nominal
+/// speed then falls back to its bound, the reaction lag to full scale).
+struct ScalesInFlight {
+  double smallest = 0.0, largest = 1.0;
+};
+ScalesInFlight scales_in_flight(const MonitorData& data, std::int64_t now_ns,
+                                double window_s) noexcept {
   const auto window_ns = static_cast<std::int64_t>(window_s * 1e9);
-  double smallest = data.last_scale;
+  ScalesInFlight f{data.last_scale, data.last_scale};
   const std::size_t cap = data.recent_scales.size();
   for (std::size_t k = 0; k < data.recent_count; ++k) {
     const MonitorData::PublishedScale& p =
         data.recent_scales[(data.recent_head + cap - 1 - k) % cap];
-    smallest = std::min(smallest, p.scale);
+    f.smallest = std::min(f.smallest, p.scale);
+    f.largest = std::max(f.largest, p.scale);
     if (now_ns - p.t_ns >= window_ns)
-      return smallest;  // the one in force when the window opened
+      return f;  // the one in force when the window opened
   }
-  return data.recent_count == cap ? 0.0 : smallest;
+  return data.recent_count == cap ? ScalesInFlight{} : f;
 }
 
 /// Both distance channels, the law at every pair, the verdict into `mi` and the status.
@@ -673,7 +680,10 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
   SafetyStatusSample& status = data.status;
   const double tol = cell.perception.channel_tolerance_m;
   data.pairs_judged = 0;
-  data.obeyed_scale = obeyed_scale(data, clock.now_ns, cell.safety.ssm.reaction_time_s);
+  const ScalesInFlight flight =
+      scales_in_flight(data, clock.now_ns, cell.safety.ssm.reaction_time_s);
+  data.obeyed_scale = flight.smallest;
+  data.largest_scale_in_flight = flight.largest;
   // Channel B per capsule and region slot (the law runs at every link and, with PFL, every
   // body region); its minimum is the channel's result, valid only if every capsule has a pair.
   data.map.distance_direct_by_region(data.capsules, model.region_slot, model.region_slots,
@@ -933,7 +943,9 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
       // The reaction lag at the capsule's largest point speed (measured, or nominal when the
       // speeds are unknown): at least the lag of any of its pairs.
       in.lag_s = cell.safety.ssm.reaction_time_s;
-      in.v_lag_m_per_s = speeds_known(data) ? std::max(v_a.norm(), v_b.norm()) : v_largest;
+      in.v_lag_m_per_s = speeds_known(data) ? std::max(std::max(v_a.norm(), v_b.norm()),
+                                                       data.largest_scale_in_flight * v_largest)
+                                            : v_largest;
       const SeparationTerms at_reach = protective_separation(
           cell.safety.ssm, alpha_star * v_largest, in, alpha_star * v_tool_nominal);
       const double reach = at_reach.S_p();

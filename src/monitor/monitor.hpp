@@ -176,6 +176,9 @@ struct MonitorData {
   std::array<PublishedScale, 512> recent_scales{};
   std::size_t recent_count = 0, recent_head = 0;
   double obeyed_scale = 0.0;  ///< the smallest scale published within T_r (this cycle's)
+  /// The largest of them: during a new scale's reaction lag the robot may still take it up, so
+  /// the lag's speed is at least it times the nominal speed (review).
+  double largest_scale_in_flight = 1.0;
   std::int64_t last_eval_ns = std::numeric_limits<std::int64_t>::min() / 2;
   LimitingRule rule = LimitingRule::kInputHealth;
   /// Everything but stamp_ns, cycle_latency_s and inputs_taken (the service's).

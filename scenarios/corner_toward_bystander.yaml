@@ -1,15 +1,7 @@
-# OPEN (issue 13): this scenario passes its own expectations (separation_kept with 0.085 m to
-# spare beyond Z_d, no contact), but the law leaves the obeying robot faster than the check at
-# the measured speed allows: at 5.05 s the elbow, leaving the turn at scale 1, gathers speed
-# from 0.42 to 0.77 m/s in 0.15 s, and the law lowers the scale only from 5.02 s, so that check
-# fires a protective stop while the robot obeys (by 3 mm; since that check has no grace and
-# the law adds a new scale's reaction lag, by up to 3 mm at 3.46 s). The
-# law's nominal speed is the
-# measured one over the scale, the program's speed of the instant: a program that accelerates
-# (out of a corner, or from rest) outruns it for the robot's reaction time. The fix: bound the
-# growth of the nominal speed within the reaction time by the joints' acceleration limits (or
-# the measured acceleration) in S_p. Run: build/src/app/cobot-guard run
-# scenarios/open/corner_toward_bystander.yaml --direct --timeline /tmp/corner.csv
+# Bundled since the law's reaction lag takes the scales still in flight (it was open: the law
+# left the obeying robot faster than the check at the measured speed allows, as the elbow
+# gathered speed out of the turn at scale 1, and that check fired a protective stop by up to
+# 12 mm; Scenario.EveryBundledScenarioKeepsTheSeparationAtTheMeasuredSpeed now holds here too).
 # Issue 13 item 3, the corner: the folded UR5e of folded_fast_turn.yaml turns joint 1 between
 # -1.5 and 1.5 rad at 3 rad/s, and a bystander stands still at (-1.1, -0.37) m, straight ahead
 # of the elbow as it leaves the turn at q1 = 1.5. Physics (`cobot-guard model
@@ -23,11 +15,11 @@
 # it can still gather until the stop takes hold (its rate rising at its limit for a frame, the
 # camera's latency and the controller's delay). The bystander stands within S_p of the
 # full-speed arm (1.1 m at the elbow's 1.12 m/s) but beyond it at standstill: the arm runs
-# scaled, not stopped (the run's mean scale is about 0.5). stops_when_too_close and
+# scaled, not stopped after the start-up hold. stops_when_too_close and
 # no_moving_contact as in demo.yaml.
 name: corner_toward_bystander
 description: "UR5e folded, fast turn: the elbow leaves its turn straight at a bystander"
-cell: ../../config/cells/default.yaml
+cell: ../config/cells/default.yaml
 duration_s: 6.0
 seed: 31
 robot:
