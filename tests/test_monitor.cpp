@@ -83,9 +83,12 @@ TEST(MonitorRules, PublishedScaleFallsAtOnceAndRisesTwoPerSecond) {
 
 TEST(MonitorRules, NominalSpeedIsTheMeasuredOverTheScaleOrTheBound) {
   EXPECT_DOUBLE_EQ(cg::nominal_speed(0.3, 0.5, true, 2.0), 0.6);
-  EXPECT_DOUBLE_EQ(cg::nominal_speed(-0.3, 0.5, true, 2.0), 0.0);   // moving away
-  EXPECT_DOUBLE_EQ(cg::nominal_speed(0.3, 0.099, true, 2.0), 2.0);  // scale too small to tell
-  EXPECT_DOUBLE_EQ(cg::nominal_speed(0.3, 0.5, false, 2.0), 2.0);   // no velocities published
+  EXPECT_DOUBLE_EQ(cg::nominal_speed(-0.3, 0.5, true, 2.0), 0.0);  // moving away
+  // Trusted down to a scale of 0.02 (kMinScaleForNominal; 0.1 kept a robot at rest next to a
+  // person at the bound for ever once the law took the reaction lag), the bound below it.
+  EXPECT_DOUBLE_EQ(cg::nominal_speed(0.003, 0.03, true, 2.0), 0.1);
+  EXPECT_DOUBLE_EQ(cg::nominal_speed(0.003, 0.019, true, 2.0), 2.0);  // too small to tell
+  EXPECT_DOUBLE_EQ(cg::nominal_speed(0.3, 0.5, false, 2.0), 2.0);     // no velocities published
   // A robot lagging a falling scale: 0.3 m/s at scale 0.1 reads 3 m/s, more than it can have.
   EXPECT_DOUBLE_EQ(cg::nominal_speed(0.3, 0.1, true, 2.0), 2.0);
 }

@@ -8,7 +8,8 @@
 # than the joint-limited robot can follow (the elbow brakes at 10 rad/s^2 x 0.373 m =
 # 3.7 m/s^2 after its 10 ms delay); it adds S_l = (v_H + v) x reaction_time_s for the time a
 # new scale takes to act, but not the time the robot then takes to slow to the new speed,
-# while the person still comes on. Run: build/src/app/cobot-guard run
+# while the person still comes on (a prototype that added it cut the mean scale of the bundled
+# scenarios by a sixth to four fifths, docs/safety-case.md). Run: build/src/app/cobot-guard run
 # scenarios/open/folded_sweep.yaml --direct --timeline /tmp/sweep.csv
 name: folded_sweep
 description: "UR5e folded, one long sweep of joint 1 at 3 rad/s; a walker arrives at the elbow"
