@@ -1,7 +1,9 @@
-# Bundled since the law's reaction lag takes the scales still in flight (it was open: the law
-# left the obeying robot faster than the check at the measured speed allows, as the elbow
-# gathered speed out of the turn at scale 1, and that check fired a protective stop by up to
-# 12 mm; Scenario.EveryBundledScenarioKeepsTheSeparationAtTheMeasuredSpeed now holds here too).
+# Bundled since the law takes a new scale's reaction lag (it was open: the elbow gathered speed
+# out of the turn at scale 1 and the check at the measured speed fired a protective stop on the
+# obeying robot, by up to 12 mm). It passes now because the lag holds the scale lower (mean
+# about 0.3) as the elbow comes round, not because the law bounds a program's acceleration,
+# which it does not (docs/safety-case.md); Scenario.EveryBundledScenarioKeepsTheSeparationAt
+# TheMeasuredSpeed holds here.
 # Issue 13 item 3, the corner: the folded UR5e of folded_fast_turn.yaml turns joint 1 between
 # -1.5 and 1.5 rad at 3 rad/s, and a bystander stands still at (-1.1, -0.37) m, straight ahead
 # of the elbow as it leaves the turn at q1 = 1.5. Physics (`cobot-guard model

@@ -3,8 +3,9 @@
 # (about 1.05 m), while S_p at full speed is about 0.82 m: v_H = 1.6 m/s over T_r (0.05 s plus
 # up to 0.05 s of map age) and T_s = 0.02 s + 0.72 m/s / 2.5 m/s^2 (the stop is the whole
 # robot's, from the tool's 0.72 m/s), plus S_r, S_s (about 0.1 m at 0.4 m/s towards the person)
-# and Z = 0.05 m; the law asks for the reaction lag on top, (v_H 1.6 + the elbow's 0.77 m/s)
-# x reaction_time_s 0.05 = 0.12 m (a new scale takes that long to act): 0.94 m. At 1.8 m the
+# and Z = 0.05 m; the law asks for the reaction lag on top, (ISO 13855's larger v_H 2.0 + the
+# elbow's 0.77 m/s) x reaction_time_s 0.05 = 0.14 m (a new scale takes that long to act):
+# 0.96 m. At 1.8 m the
 # elbow's pass at 1.2 to 1.5 s (0.92 m measured through the voxels) had to slow a few per cent.
 # The robot never needs to slow down once the start-up hold has passed.
 name: standing_still

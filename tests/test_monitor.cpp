@@ -687,6 +687,7 @@ struct MotionOutcome {
   double law = 0.0;        ///< the law's alpha of the last cycle
   std::size_t pairs_judged = 0;
   cg::Mode mode = cg::Mode::kFaultStop;
+  double D = 0.0;  ///< the status's min_distance_m of the last cycle
 };
 
 /// The room empty and the arm at rest at q until the monitor runs at full scale; then the arm
@@ -732,6 +733,7 @@ MotionOutcome published_after_motion(const cg::MonitorModel& model, std::vector<
     out.law = data.law_alpha;
     out.pairs_judged = data.pairs_judged;
     out.mode = data.status.mode;
+    out.D = data.status.min_distance_m;
   }
   return out;
 }
@@ -740,20 +742,23 @@ MotionOutcome published_after_motion(const cg::MonitorModel& model, std::vector<
 
 // Issue 13 item 1: every pair, not each capsule's nearest voxel. The UR5e stretched out
 // (q = (0, 0, 0, -pi/2, pi/2, 0)) turns joint 1 at 1.6 rad/s, its tool at about 1.5 m/s.
-// Person A stands behind the tool (the arm moves away from them), 1.50 m from it; person B
-// stands ahead, 1.55 m from the tool, in its path (beyond S_p at the tool's measured speed, so
-// no stop: the law must slow the robot; at 1.45 m the check at the measured speed stops it, and
-// beyond 1.6 m B leaves the camera's view). A monitor judging only each capsule's
-// nearest voxel judges only A (PairSearch::kNearestOnly keeps alpha 1 here), towards whom no
-// point moves. ISO/TS 15066 at the pair (tool, B): S_p(alpha) = v_H (T_r + T_s) + alpha v_R T_r
-// + S_s + Z + S_l, with T_s = delay + alpha v_T / a, S_s = alpha v_R (delay + (T_s - delay) / 2)
-// and the new scale's reaction lag S_l = (v_H + v_R) reaction_time_s; alpha must satisfy
-// S_p(alpha) <= D. Solved here with T_r 0.05 s (the
-// monitor adds its latency: a longer T_r, a smaller alpha) and D 0.05 m longer than the
-// cylinder's true distance (the map sees B's near side through 4 cm voxels), both in the
-// monitor's favour.
+// Person A stands behind the tool (the arm moves away from them), 1.30 m from it and nearer
+// than B to every capsule; person B stands ahead, 1.45 m from the tool, in its path. A monitor
+// judging only each capsule's nearest voxel judges only A, towards whom no point moves, and
+// does not stop (the review measured alpha 0.952 where 0.744 was needed). ISO/TS 15066 at the
+// pair (tool, B) for a stop decided now, at the tool's speed: S_p = v_H (T_r + T_s) + v_R T_r
+// + S_s + Z, with T_s = delay + v_T / a and S_s = v_R (delay + (T_s - delay) / 2), taken with
+// T_r 0.05 s (the monitor adds its latency) and D 0.05 m longer than the cylinder's true
+// distance (the map sees B's near side through 4 cm voxels), both in the monitor's favour: D
+// is below it, so the robot must stop (and no scale it is given now helps: the law's S_l comes
+// on top).
 TEST(Monitor, AFartherPersonInThePathBindsBeforeANearerOneBehind) {
-  cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  // The default cell's camera sees only B's feet there (review: the map was 0.17 m long, more
+  // than the 0.05 m granted below); one straight above the arm sees both people whole.
+  cg::MonitorModel model(cg::load_cell(
+      cg::test::edited_cell("default.yaml", "overhead_ab",
+                            {{"pose: {xyz_m: [1.2, 0.0, 2.6], rpy_deg: [180, 30, 0]}",
+                              "pose: {xyz_m: [-0.9, -0.4, 3.2], rpy_deg: [180, 0, 90]}"}})));
   const cg::CellConfig& cell = model.cell;
   const cg::RobotModel& robot = cell.robot;
   const std::size_t n = robot.dof();
@@ -777,10 +782,13 @@ TEST(Monitor, AFartherPersonInThePathBindsBeforeANearerOneBehind) {
     c.z() = 0.0;
     return c;
   };
-  const Eigen::Vector3d A = at(-1.50 - 2 * (kPersonRadius + r_tool));  // 1.50 m gap, behind
-  const Eigen::Vector3d B = at(1.55);
+  const Eigen::Vector3d A = at(-1.30 - 2 * (kPersonRadius + r_tool));  // 1.30 m gap, behind
+  const Eigen::Vector3d B = at(1.45);
+  // Both in view: each alone is in the map, B no farther than its true distance plus 0.05 m.
+  const MotionOutcome b_alone = published_after_motion(model, q0, qd, {B});
+  ASSERT_LT(b_alone.D, 1.45 + 0.05);
+  ASSERT_TRUE(std::isfinite(published_after_motion(model, q0, qd, {A}).D));
   const MotionOutcome every = published_after_motion(model, q0, qd, {A, B});
-  ASSERT_NE(every.mode, cg::Mode::kFaultStop);
   // The closed form at the pair (tool, B), at the last pose (the arm turned 0.026 rad).
   std::vector<double> q = q0;
   q[0] += 8 * qd[0] * 2e-3;
@@ -796,24 +804,18 @@ TEST(Monitor, AFartherPersonInThePathBindsBeforeANearerOneBehind) {
   const double a = s.stopping.deceleration_m_per_s2, d = s.stopping.delay_s, T_r = 0.05;
   const double v_H = s.human_speed_m_per_s;  // S_p > close_distance_m here
   const double Z = s.human_uncertainty_m + s.robot_uncertainty_m + s.intrusion_distance_m;
-  const double c2 = v_R * v_Tn / (2 * a);
-  const double c1 = v_H * v_Tn / a + v_R * T_r + v_R * d;
-  // The new scale acts after the robot's reaction to it: until then the tool keeps v_R
-  // towards B and B comes on at v_H (S_l = (v_H + v_R) reaction_time_s).
-  const double lag = (v_H + v_R) * s.reaction_time_s;
-  const double c0 = v_H * (T_r + d) + Z + lag - D;
-  const double alpha_iso = (-c1 + std::sqrt(c1 * c1 - 4 * c2 * c0)) / (2 * c2);
+  const double T_s = d + v_Tn / a;
+  const double S_p_now = v_H * (T_r + T_s) + v_R * T_r + v_R * (d + (T_s - d) / 2.0) + Z;
   ASSERT_GT(v_R, 1.3);
-  ASSERT_LT(alpha_iso, 0.95);
-  ASSERT_GT(alpha_iso, 0.4);
-  EXPECT_LE(every.published, alpha_iso) << "D " << D;
-  EXPECT_GT(every.published, 0.0);  // no stop: B is beyond S_p at the measured speed
-  EXPECT_NE(every.mode, cg::Mode::kProtectiveStop);
-  // Each capsule's nearest pair alone (the law before) sees only A, towards whom nothing moves
-  // and who stands far enough behind for the robot's whole stop: it keeps 1.
+  ASSERT_LT(D, S_p_now);
+  EXPECT_EQ(every.mode, cg::Mode::kProtectiveStop) << "D " << D << ", S_p " << S_p_now;
+  EXPECT_EQ(every.published, 0.0);
+  // Each capsule's nearest pair alone (the law before) sees only A, towards whom nothing moves:
+  // it does not stop.
   model.pair_search = cg::PairSearch::kNearestOnly;
-  const double nearest_only = published_after_motion(model, q0, qd, {A, B}).published;
-  EXPECT_EQ(nearest_only, 1.0) << "every pair " << every.published;
+  const MotionOutcome nearest_only = published_after_motion(model, q0, qd, {A, B});
+  EXPECT_NE(nearest_only.mode, cg::Mode::kProtectiveStop);
+  EXPECT_GT(nearest_only.published, 0.5);
 }
 
 // The pruning of the pairs loses nothing: on 16 random arm poses and velocities with two

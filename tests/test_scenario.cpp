@@ -541,8 +541,8 @@ TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
 // simulated robot moves, D stays at or above S_p at its measured speed (a stop decided now, no
 // grace: monitor/monitor.hpp, separation_at_measured_speed), i.e. the timeline's
 // measured_speed_margin_m >= 0: the law, which adds a new scale's reaction lag, never leaves an
-// obeying robot faster than that check allows, and the check never fires for one here (it does
-// in scenarios/open/folded_sweep.yaml and corner_toward_bystander.yaml). Hand-guiding
+// obeying robot faster than that check allows, and the check never fires for one here (it did
+// in folded_sweep.yaml and corner_toward_bystander.yaml before the lag). Hand-guiding
 // scenarios count only while guiding (after it the operator's hand is at the tool by design).
 // "Moves": its fastest point above 1 cm/s.
 TEST(Scenario, EveryBundledScenarioKeepsTheSeparationAtTheMeasuredSpeed) {

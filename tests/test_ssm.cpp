@@ -130,16 +130,17 @@ TEST(Scale, MatchesTheQuadraticRoot) {
 // its present speed v_lag towards the human and the human comes on, so the separation the new
 // speed needs is S_p(u) + (v_H + v_lag) lag_s (issue 13, the law short whenever the scale must
 // fall: folded_sweep.yaml was 0.08 m short of the simulated robot's true stop). The quadratic
-// of MatchesTheQuadraticRoot with that much less distance; v_H = 1.6 throughout (every total
-// here is above 0.5 m).
+// of MatchesTheQuadraticRoot with that much less distance; v_H = 1.6 in the stop's S_p (every
+// one here is above 0.5 m), the larger ISO 13855 speed, 2.0, in the lag (so that S_p never
+// falls where the rule switches).
 TEST(Scale, ANewScaleNeedsTheReactionLag) {
   const cg::SsmParams p = params();
-  const double a = 2.5, d = 0.02, Tr = 0.1, vH = 1.6, K = 0.06, lag = 0.05;
+  const double a = 2.5, d = 0.02, Tr = 0.1, vH = 1.6, vH_lag = 2.0, K = 0.06, lag = 0.05;
   for (const double D : {0.8, 1.0, 1.3}) {
     for (const double v_lag : {0.0, 0.7, 1.5}) {
       const double vR = 1.5;
       const double A = 1 / (2 * a), B = vH / a + Tr + d;
-      const double Cc = vH * (Tr + d) + K + (vH + v_lag) * lag - D;
+      const double Cc = vH * (Tr + d) + K + (vH_lag + v_lag) * lag - D;
       const double u = (-B + std::sqrt(B * B - 4 * A * Cc)) / (2 * A);
       cg::SsmInputs in = inputs(D, vR);
       in.lag_s = lag;
@@ -147,11 +148,29 @@ TEST(Scale, ANewScaleNeedsTheReactionLag) {
       const cg::SsmVerdict v = cg::ssm_scale(p, in);
       EXPECT_FALSE(v.violated);
       EXPECT_NEAR(v.alpha, std::clamp(u / vR, 0.0, 1.0), 1e-8) << "D " << D << ", v " << v_lag;
-      EXPECT_NEAR(v.at_alpha.S_l, (vH + v_lag) * lag, 1e-12);
+      EXPECT_NEAR(v.at_alpha.S_l, (vH_lag + v_lag) * lag, 1e-12);
       // Without the lag the same pair gets more than it may have.
       EXPECT_GT(cg::ssm_scale(p, inputs(D, vR)).alpha, v.alpha);
     }
   }
+}
+
+// S_p with the lag never falls with the speed, also where the ISO 13855 rule switches from 2.0
+// to 1.6 m/s (review: with the branch's speed in the lag it fell by 0.4 x lag_s there, and the
+// pruning, which bounds every pair by S_p at the capsule's largest speed, lost pairs).
+TEST(Separation, WithTheLagNeverFallsWithTheSpeed) {
+  cg::SsmInputs in = inputs(1.0, 1.0);
+  in.lag_s = 0.05;
+  in.v_lag_m_per_s = 0.3;
+  double last = 0.0;
+  bool switched = false;
+  for (double v = 0.0; v <= 0.6; v += 0.001) {
+    const cg::SeparationTerms t = cg::protective_separation(params(), v, in);
+    EXPECT_GE(t.S_p(), last - 1e-12) << "v " << v;
+    switched = switched || t.v_H == 1.6;
+    last = t.S_p();
+  }
+  EXPECT_TRUE(switched);  // the sweep crosses the switch
 }
 
 // Within S_p at standstill plus the lag, but not within S_p at standstill: the robot must not

@@ -651,8 +651,9 @@ constexpr double kPruningLatencyMarginS = 0.01;
 
 /// The scales the robot may still be obeying at now: every scale published within the last
 /// `window_s` and the one in force at its start (the last one published before it), their
-/// smallest and largest. When the ring does not reach back that far: 0 and 1 (the nominal
-/// speed then falls back to its bound, the reaction lag to full scale).
+/// smallest and largest. When the ring does not reach back that far: the largest 1 (the
+/// reaction lag at full scale), the smallest 0 if the ring is full (the nominal speed then
+/// falls back to its bound), else the smallest recorded (start-up).
 struct ScalesInFlight {
   double smallest = 0.0, largest = 1.0;
 };
@@ -669,7 +670,12 @@ ScalesInFlight scales_in_flight(const MonitorData& data, std::int64_t now_ns,
     if (now_ns - p.t_ns >= window_ns)
       return f;  // the one in force when the window opened
   }
-  return data.recent_count == cap ? ScalesInFlight{} : f;
+  // The ring does not reach back that far: the smallest as recorded (0 when the ring is full),
+  // and any scale may still be in flight (a robot obeying an earlier monitor's, review).
+  f.largest = 1.0;
+  if (data.recent_count == cap)
+    f.smallest = 0.0;
+  return f;
 }
 
 /// Both distance channels, the law at every pair, the verdict into `mi` and the status.

@@ -43,9 +43,9 @@ Stopping stopping_at(const StoppingModel& model, double v) noexcept {
 namespace {
 
 SeparationTerms terms_with(const SsmParams& p, double v_R, double v_H, double T_r,
-                           const Stopping& stop, const SsmInputs& in) noexcept {
+                           const Stopping& stop, const SsmInputs& in, double v_H_lag) noexcept {
   SeparationTerms t;
-  t.S_l = (v_H + std::max(0.0, in.v_lag_m_per_s)) * std::max(0.0, in.lag_s);
+  t.S_l = (v_H_lag + std::max(0.0, in.v_lag_m_per_s)) * std::max(0.0, in.lag_s);
   t.v_H = v_H;
   t.T_r = T_r;
   t.T_s = stop.time_s;
@@ -108,14 +108,19 @@ SeparationTerms protective_separation(const SsmParams& p, double v_R, const SsmI
   }
   if (in.v_H_m_per_s >= 0.0) {
     // Measured human speed, never below the configured floor.
-    return terms_with(p, v, std::max(in.v_H_m_per_s, p.human_speed_floor_m_per_s), T_r, stop, in);
+    const double v_H = std::max(in.v_H_m_per_s, p.human_speed_floor_m_per_s);
+    return terms_with(p, v, v_H, T_r, stop, in, v_H);
   }
   // ISO 13855: first with the close speed; if that distance exceeds the threshold, the walking
-  // speed applies, but the distance is then at least the threshold.
-  SeparationTerms close = terms_with(p, v, p.human_speed_close_m_per_s, T_r, stop, in);
+  // speed applies, but the distance is then at least the threshold. The rule picks v_H on the
+  // stop's S_p; the lag takes the larger speed whichever applies (with the branch's speed S_p
+  // fell by 0.4 x lag_s where the rule switches, and the pruning's bound at the largest speed
+  // failed: review).
+  const double v_H_lag = std::max(p.human_speed_close_m_per_s, p.human_speed_m_per_s);
+  SeparationTerms close = terms_with(p, v, p.human_speed_close_m_per_s, T_r, stop, in, v_H_lag);
   if (close.S_p() - close.S_l <= p.close_distance_m)  // the stop's S_p, without the lag
     return close;
-  SeparationTerms walk = terms_with(p, v, p.human_speed_m_per_s, T_r, stop, in);
+  SeparationTerms walk = terms_with(p, v, p.human_speed_m_per_s, T_r, stop, in, v_H_lag);
   walk.minimum_m = p.close_distance_m;
   return walk;
 }

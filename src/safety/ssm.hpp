@@ -74,7 +74,8 @@ struct SsmInputs {
   /// v_lag, and the human comes on at v_H: the separation the new speed needs is that much
   /// larger, S_l = (v_H + v_lag) lag_s, added to S_p of the stop at the new speed (the ISO
   /// 13855 rule picks v_H on that S_p alone: taken on the sum, the lag pushed sums just under
-  /// 0.5 m over it, to v_H 1.6 and the 0.5 m floor, and was swallowed, review).
+  /// 0.5 m over it, to v_H 1.6 and the 0.5 m floor, and was swallowed, review); under the ISO
+  /// constants S_l takes the larger of the two speeds, so S_p never falls with v.
   /// 0 for S_p of a stop decided now [s].
   double lag_s = 0.0;
   double v_lag_m_per_s = 0.0;  ///< the robot's speed towards the human until then [m/s]
