@@ -180,7 +180,7 @@ void BM_JointStateCycle(benchmark::State& state) {
 /// every link (points labelled round robin over the 12 regions and the unknown: 13 pairs per
 /// capsule, the worst case). Arg 1: the pairs judged, 0 every pair that can bind (production),
 /// 2 each capsule's nearest per slot only (the law before issue 13, side by side). Arg 2: one
-/// person (0.7 m ahead) or two (the second 0.9 m to the side). The arm turns joint 1 at 1 rad/s
+/// person (0.85 m ahead) or two (the second 0.9 m to the side). The arm turns joint 1 at 1 rad/s
 /// back and forth (stamps 2 ms apart, positions consistent), so forward kinematics, the
 /// capsules and the speed towards every voxel are part of the cycle.
 void BM_MonitorCycle(benchmark::State& state) {
@@ -191,7 +191,7 @@ void BM_MonitorCycle(benchmark::State& state) {
   cg::MonitorModel model(std::move(cell));
   model.pair_search = static_cast<cg::PairSearch>(state.range(1));
   cg::MonitorData data(model);
-  std::vector<Vector3d> people{Vector3d(0.7, 0.0, 0.0)};
+  std::vector<Vector3d> people{Vector3d(0.85, 0.0, 0.0)};
   if (state.range(2) >= 2)
     people.emplace_back(0.1, -0.9, 0.0);
   cg::PointCloudSample cloud = cg::bench::depth_cloud(model.cell.sensors.at(0), 320, 240, people);
