@@ -622,7 +622,7 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   // which the robot keeps its speed (measured; the nominal when the speeds are unknown) and the
   // person comes on: the law chooses the scale for the separation then, S_p plus that lag's
   // (v_H + v) reaction_time_s, so that the robot, once it has followed, still meets S_p (the
-  // slowing to the new speed is not in it: the check above still fires at a few frames, see
+  // slowing to the new speed is not in it: the check above catches what that leaves, see
   // docs/safety-case.md).
   in.lag_s = cell.safety.ssm.reaction_time_s;
   in.v_lag_m_per_s =
