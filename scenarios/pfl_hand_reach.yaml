@@ -4,11 +4,13 @@
 # mu < m_H = 0.6 kg and k = 75 N/mm, so at least 1.32 m/s, above what this slow sweep reaches:
 # the robot need not keep S_p from the hand and may come right up to it (under pure SSM the
 # same reach keeps it 0.3 m away and stopped: ssm_hand_reach.yaml). The permitted contact speed
-# is an impact's, so the map's touch (its voxels reach the arm at about 2.3 s, before the true
-# touch: voxels and Z_d) is a protective stop (issue 13 item 7's review): the robot must not
-# drive on into the hand. Once the hand is lowered and a voxel clear, the robot resumes after
-# the 0.5 s hold, slowly: the reacher's head allows no contact and keeps its own SSM constraint
-# (every body region is judged at every link). Where the hand's voxels mix with the lower arm's
+# is an impact's, so the map's touch is a protective stop (issue 13 item 7's review): the robot
+# must not drive on into the hand. (Since the law takes a new scale's reaction lag, the torso
+# and head behind the hand slow the arm so much that it no longer reaches the hand before it is
+# lowered: the map's voxels come within 0.07 m, none touches; pfl_hand_pinned.yaml, where the
+# hand stays, shows the touch stop.) Once the hand is lowered the robot works on, slowly: the
+# reacher's head allows no contact and keeps its own SSM constraint (every body region is judged
+# at every link). Where the hand's voxels mix with the lower arm's
 # (9), its limit applies: 320 N / sqrt(mu 40 N/mm), mu < 2 kg, at least 1.13 m/s. So the run
 # must show: no robot point moving at a contact, none faster than the hand's or the lower arm's
 # limit, and the robot moving again once the hand is down (scale above 0 from 3.3 s: 2.6 s +
