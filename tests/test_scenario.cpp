@@ -151,8 +151,8 @@ TEST(Scenario, RunWritesTheHtmlReport) {
 // ISO/TS 15066 combined with PFL lets close collaboration go on where SSM stops (issue: "the
 // task goes faster than under pure SSM"): a hand held in the path keeps the robot stopped under
 // SSM (S_p from the hand) for the whole run; under SSM with PFL the arm may come up to the hand
-// (its contact speed is above the sweep's), stops at the touch (a contact ends the permitted
-// impact) and works on once the hand is lowered. Neither touches anybody while moving.
+// (its contact speed is above the sweep's; a touch would stop it, pfl_hand_pinned.yaml) and
+// works on once the hand is lowered. Neither touches anybody while moving.
 TEST(Scenario, PflKeepsTheRobotWorkingWhereSsmStops) {
   const auto run = [](const char* name, int domain) {
     const auto r = cg::test::run_command(
