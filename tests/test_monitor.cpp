@@ -818,27 +818,35 @@ TEST(Monitor, AFartherPersonInThePathBindsBeforeANearerOneBehind) {
   EXPECT_GT(nearest_only.published, 0.5);
 }
 
-// The pruning of the pairs loses nothing: on 16 random arm poses and velocities with two
-// people at random places, the law judging every pair in full (PairSearch::kEveryPairUnpruned,
-// the reference) and the pruned law publish the same scale, the pruned one judging far fewer
-// pairs.
-TEST(Monitor, PruningThePairsLosesNothing) {
-  cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
-  const cg::RobotModel& robot = model.cell.robot;
-  std::mt19937 rng(20261215);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
+namespace {
+
+/// Counts of a run of pruned-against-unpruned cases.
+struct PruningCases {
   std::size_t pruned_pairs = 0, all_pairs = 0;
-  int slowed = 0;
-  for (int c = 0; c < 16; ++c) {
+  int slowed = 0;  ///< cases where the law's alpha lies in (0, 1)
+  int held = 0;    ///< cases where it is 0 without a protective stop (inside a reaction lag)
+};
+
+/// `count` random arm poses (the upper arm above the table) turning joints 1 to 3 at up to
+/// `speed_share` of their limits, with two people `r_min` to `r_min + r_span` from the base:
+/// the pruned law and the one judging every pair in full (PairSearch::kEveryPairUnpruned, the
+/// reference) must publish the same scale, mode and alpha.
+PruningCases compare_pruning(cg::MonitorModel& model, std::uint32_t seed, int count,
+                             double speed_share, double r_min, double r_span) {
+  const cg::RobotModel& robot = model.cell.robot;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  PruningCases out;
+  for (int c = 0; c < count; ++c) {
     std::vector<double> q(robot.dof()), qd(robot.dof(), 0.0);
     for (std::size_t j = 0; j < robot.dof(); ++j)
       q[j] = (2.0 * unit(rng) - 1.0) * std::min(2.5, robot.joints[j].position_max);
     q[1] = -0.3 - unit(rng);  // the upper arm above the table
     for (std::size_t j = 0; j < 3; ++j)
-      qd[j] = (2.0 * unit(rng) - 1.0) * 0.4 * robot.joints[j].velocity_max;
+      qd[j] = (2.0 * unit(rng) - 1.0) * speed_share * robot.joints[j].velocity_max;
     std::vector<Eigen::Vector3d> people;
     for (int p = 0; p < 2; ++p) {
-      const double r = 0.8 + 1.0 * unit(rng), phi = 2.0 * M_PI * unit(rng);
+      const double r = r_min + r_span * unit(rng), phi = 2.0 * M_PI * unit(rng);
       people.emplace_back(r * std::cos(phi), r * std::sin(phi), 0.0);
     }
     model.pair_search = cg::PairSearch::kEveryPair;
@@ -847,15 +855,38 @@ TEST(Monitor, PruningThePairsLosesNothing) {
     const MotionOutcome all = published_after_motion(model, q, qd, people);
     EXPECT_EQ(pruned.published, all.published) << "case " << c;
     EXPECT_EQ(pruned.mode, all.mode) << "case " << c;
-    pruned_pairs += pruned.pairs_judged;
-    all_pairs += all.pairs_judged;
     EXPECT_EQ(pruned.law, all.law) << "case " << c;
-    slowed += all.law > 0.0 && all.law < 1.0 ? 1 : 0;
+    out.pruned_pairs += pruned.pairs_judged;
+    out.all_pairs += all.pairs_judged;
+    out.slowed += all.law > 0.0 && all.law < 1.0 ? 1 : 0;
+    out.held += all.law == 0.0 && all.mode != cg::Mode::kProtectiveStop ? 1 : 0;
   }
+  return out;
+}
+
+}  // namespace
+
+// The pruning of the pairs loses nothing: on 16 random arm poses and velocities with two
+// people at random places, the law judging every pair in full (PairSearch::kEveryPairUnpruned,
+// the reference) and the pruned law publish the same scale, the pruned one judging far fewer
+// pairs.
+TEST(Monitor, PruningThePairsLosesNothing) {
+  cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  const PruningCases r = compare_pruning(model, 20261215, 16, 0.4, 0.8, 1.0);
   // The cases exercise the law, not only full speed or a stop (the arm at full speed at once
   // near someone is often stopped by the check at the measured speed: the law's alpha counts).
-  EXPECT_GE(slowed, 3);
-  EXPECT_LT(pruned_pairs * 10, all_pairs) << pruned_pairs << " of " << all_pairs;
+  EXPECT_GE(r.slowed, 3);
+  EXPECT_LT(r.pruned_pairs * 10, r.all_pairs) << r.pruned_pairs << " of " << r.all_pairs;
+}
+
+// The same near the robot (review of the reaction lag): people 0.5 to 1.3 m from the base and
+// the arm slower, so that pairs lie where alpha is 0 within a new scale's reaction lag without
+// a stop, and near the ISO 13855 switch from 2.0 to 1.6 m/s.
+TEST(Monitor, PruningThePairsLosesNothingNearTheRobot) {
+  cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  const PruningCases r = compare_pruning(model, 20261217, 32, 0.1, 0.5, 0.8);
+  EXPECT_GE(r.slowed, 3);
+  EXPECT_GE(r.held, 2);  // alpha 0 inside a reaction lag, no stop
 }
 
 // Issue 13 item 2: the stopping time of the whole robot, not of the tool. The UR5e folded

@@ -70,6 +70,18 @@ bool speeds_known(const MonitorData& data) noexcept {
   return data.health.joint_state.has_velocity || data.qd_from_positions;
 }
 
+/// A new scale's reaction lag (SsmInputs::lag_s): the cell's reaction time, and the speed the
+/// robot keeps until then: the measured one, at least the largest scale in flight times the
+/// nominal one (speeds known), else the nominal one.
+void set_reaction_lag(SsmInputs& in, const MonitorModel& model, const MonitorData& data,
+                      double v_measured_m_per_s, double v_nominal_m_per_s) noexcept {
+  in.lag_s = model.cell.safety.ssm.reaction_time_s;
+  in.v_lag_m_per_s =
+      speeds_known(data)
+          ? std::max({0.0, v_measured_m_per_s, data.largest_scale_in_flight * v_nominal_m_per_s})
+          : v_nominal_m_per_s;
+}
+
 /// Joint speeds below which the robot counts as at rest [rad/s or m/s] (encoder noise of a
 /// robot holding still is far below).
 constexpr double kAtRestJointSpeed = 0.01;
@@ -601,8 +613,7 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   // a gap, a full map), subtracts the ISO 13855 speed that S_h then takes (its larger one).
   const double floor = cell.safety.ssm.human_speed_floor_m_per_s;
   const bool measures = cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured;
-  const double iso_v_H =
-      std::max(cell.safety.ssm.human_speed_m_per_s, cell.safety.ssm.human_speed_close_m_per_s);
+  const double iso_v_H = cell.safety.ssm.iso_human_speed_max_m_per_s();
   const double v_robot_allowed = allowed_robot_speed(
       j.v_rel_max, h.known ? std::max(h.upper_m_per_s, floor) : (measures ? iso_v_H : -1.0));
   if (cell.safety.collaboration != Collaboration::kSsm)
@@ -624,9 +635,7 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   // (v_H + v) reaction_time_s, so that the robot, once it has followed, still meets S_p (the
   // slowing to the new speed is not in it: the check above catches what that leaves, see
   // docs/safety-case.md).
-  in.lag_s = cell.safety.ssm.reaction_time_s;
-  in.v_lag_m_per_s =
-      speeds ? std::max({0.0, j.v_measured, data.largest_scale_in_flight * v_nominal}) : v_nominal;
+  set_reaction_lag(in, model, data, j.v_measured, v_nominal);
   if (cell.safety.collaboration != Collaboration::kPfl && beat <= 1.0 &&
       ssm_permits(cell.safety.ssm, in, beat)) {
     j.cannot_bind = true;
@@ -948,10 +957,7 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
           kPruningLatencyMarginS;
       // The reaction lag at the capsule's largest point speed (measured, or nominal when the
       // speeds are unknown): at least the lag of any of its pairs.
-      in.lag_s = cell.safety.ssm.reaction_time_s;
-      in.v_lag_m_per_s = speeds_known(data) ? std::max(std::max(v_a.norm(), v_b.norm()),
-                                                       data.largest_scale_in_flight * v_largest)
-                                            : v_largest;
+      set_reaction_lag(in, model, data, std::max(v_a.norm(), v_b.norm()), v_largest);
       const SeparationTerms at_reach = protective_separation(
           cell.safety.ssm, alpha_star * v_largest, in, alpha_star * v_tool_nominal);
       const double reach = at_reach.S_p();

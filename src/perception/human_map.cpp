@@ -25,6 +25,18 @@ std::int64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) noexcept {
          ((z + kKeyOffset) & m);
 }
 
+/// Whether p_W lies within `margin_m` of the scene: at or below the floor plus it, or within it
+/// of a box.
+bool near_scene(const SceneW& scene, const Eigen::Vector3d& p_W, double margin_m) noexcept {
+  if (p_W.z() <= scene.floor_z_m + margin_m)
+    return true;
+  for (const Eigen::AlignedBox3d& box : scene.boxes) {
+    if (box.exteriorDistance(p_W) <= margin_m)
+      return true;
+  }
+  return false;
+}
+
 bool inside_capsule(const Eigen::Vector3d& p, const CapsuleB& c, double margin) noexcept {
   const double r = c.radius_m + margin;
   return (p - closest_on_segment(c.a, c.b, p)).squaredNorm() <= r * r;
@@ -140,11 +152,7 @@ std::size_t HumanMap::mark_clampable(const SceneW& scene, const Eigen::Isometry3
   const double half_diag = 0.5 * voxel_size_m() * std::sqrt(3.0);
   std::size_t marked = 0;
   for (Voxel& v : mutable_voxels()) {
-    const Eigen::Vector3d c_W = X_WB * v.c_B;
-    double d = c_W.z() - scene.floor_z_m;
-    for (const Eigen::AlignedBox3d& box : scene.boxes)
-      d = std::min(d, box.exteriorDistance(c_W));
-    if (d - half_diag <= distance_m) {
+    if (near_scene(scene, X_WB * v.c_B, distance_m + half_diag)) {
       v.region = 0;
       v.region_also = 0;
       v.two_regions = false;
@@ -205,13 +213,7 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
     // are there for the scene's and the robot's own unlabelled points, would hide fingers flat
     // on the table or a hand on the arm (issue 13 item 10).
     const bool human = cloud.label[i] != 0;
-    bool in_scene = !human && p_W.z() <= scene.floor_z_m + p.scene_margin_m;
-    for (const Eigen::AlignedBox3d& box : scene.boxes) {
-      if (human || in_scene)
-        break;
-      in_scene = box.exteriorDistance(p_W) <= p.scene_margin_m;
-    }
-    if (in_scene) {
+    if (!human && near_scene(scene, p_W, p.scene_margin_m)) {
       ++s.scene;
       continue;
     }

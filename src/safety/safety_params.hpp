@@ -61,6 +61,13 @@ struct SsmParams {
   /// whenever the tool's nominal speed cannot be measured (robot at or near standstill).
   double max_tool_speed_m_per_s = 0.0;
   StoppingModel stopping;
+
+  /// The larger of the two ISO 13855 speeds (2.0 m/s): wherever the close-distance rule cannot
+  /// pick one (a reaction lag on top of S_p, PFL's human share while a measurement is unknown).
+  [[nodiscard]] double iso_human_speed_max_m_per_s() const noexcept {
+    return human_speed_m_per_s > human_speed_close_m_per_s ? human_speed_m_per_s
+                                                           : human_speed_close_m_per_s;
+  }
 };
 
 /// How old an input may be before the monitor stops [s], on CLOCK_MONOTONIC. An input's age is

@@ -116,7 +116,7 @@ SeparationTerms protective_separation(const SsmParams& p, double v_R, const SsmI
   // stop's S_p; the lag takes the larger speed whichever applies (with the branch's speed S_p
   // fell by 0.4 x lag_s where the rule switches, and the pruning's bound at the largest speed
   // failed: review).
-  const double v_H_lag = std::max(p.human_speed_close_m_per_s, p.human_speed_m_per_s);
+  const double v_H_lag = p.iso_human_speed_max_m_per_s();
   SeparationTerms close = terms_with(p, v, p.human_speed_close_m_per_s, T_r, stop, in, v_H_lag);
   if (close.S_p() - close.S_l <= p.close_distance_m)  // the stop's S_p, without the lag
     return close;
