@@ -337,7 +337,7 @@ void BM_LowerBound_CentreDistance(benchmark::State& state) {
 /// added and the fit over 6 frames of the 320 x 240 person's map against panda's capsules.
 void BM_HumanSpeedPerCloud(benchmark::State& state) {
   BuiltMap built(320, 240);
-  cg::HumanSpeedTracker tracker({6, 2.0, 0.2}, 20000);
+  cg::HumanSpeedTracker tracker({6, 2.0, 0.2, scene().cell.perception.voxel_size_m}, 20000);
   std::int64_t t = 0;
   for (int k = 0; k < 6; ++k)
     tracker.add_frame(t += 33'333'333, built.map->voxels());

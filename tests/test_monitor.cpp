@@ -169,6 +169,32 @@ cg::MapDistance tool_pair(const cg::MonitorModel& model, const cg::MonitorData& 
   pair.region = region;
   return pair;
 }
+
+/// Six frames of a person (a block of 5 x 5 x 5 voxels) coming at p_B along -y at speed_m_per_s,
+/// the last one holding p_B, into the tracker, fitted against the arm as placed in `data`: the
+/// person's own speed, as the tracker estimates it.
+cg::HumanSpeedEstimate track_person_at(const cg::MonitorModel& model, cg::MonitorData& data,
+                                       const Eigen::Vector3d& p_B, double speed_m_per_s) {
+  const double v = model.cell.perception.voxel_size_m;
+  const Eigen::Vector3d centre = ((p_B / v).array().floor() + 0.5).matrix() * v;
+  const double dt_s = v / speed_m_per_s;  // one voxel per frame
+  data.tracker.clear();
+  for (int k = 0; k < 6; ++k) {
+    std::vector<cg::Voxel> block;
+    for (int x = -2; x <= 2; ++x) {
+      for (int y = -2; y <= 2; ++y) {
+        for (int z = -2; z <= 2; ++z) {
+          cg::Voxel vx;
+          vx.c_B = centre + v * Eigen::Vector3d(x, y + 5 - k, z);
+          block.push_back(vx);
+        }
+      }
+    }
+    data.tracker.add_frame(static_cast<std::int64_t>(k * dt_s * 1e9), block);
+  }
+  (void)data.tracker.estimate(data.capsules);
+  return data.tracker.person_at(p_B);
+}
 }  // namespace
 
 // A voxel of two regions whose order turns with the robot's mass (hand 10 and pelvis 7) is
@@ -200,34 +226,33 @@ TEST(Monitor, AVoxelOfTwoRegionsIsJudgedAtThePairsOwnMass) {
 // floor (0.8 m/s in the cell) bounds what a measurement may claim, so v_rel,max - 0.8. A speed
 // above the floor is subtracted as measured.
 TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
-  const cg::MonitorModel model(
-      cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
-  cg::MonitorData data(model);
-  (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);        // B(q) factored, the arm placed
-  const cg::MapDistance pair = tool_pair(model, data, 10);  // the hand: contact permitted
-  const double floor = model.cell.safety.ssm.human_speed_floor_m_per_s;
-  ASSERT_DOUBLE_EQ(floor, 0.8);
-  for (const double measured : {0.3, 1.0}) {
-    data.human_speed.known = true;
-    data.human_speed.approach_m_per_s = measured;
-    data.human_speed.upper_m_per_s = measured;
-    const cg::PairJudgement j = cg::monitor_judge_pair(model, data, pair, 0.3, true, 0.5, 0.0, 2.0);
-    ASSERT_GT(j.v_rel_max, 1.0);
-    EXPECT_NEAR(j.in.v_allowed_m_per_s, j.v_rel_max - std::max(floor, measured), 1e-12)
-        << "measured " << measured;
-  }
-  // The second review: a cell that measures, while its estimate is unknown (too few frames, a
-  // gap, a full map), left the robot the whole v_rel,max, more than when it knew a slow person:
-  // it subtracts the ISO 13855 speed S_h then takes (2.0 m/s, the larger; none left for the
-  // hand). Under the ISO constants nothing is subtracted yet (open).
   const cg::MonitorModel measuring(cg::load_cell(cg::test::edited_cell(
       "collaborative.yaml", "pfl_measuring",
       {{"human_speed_source: iso_13855",
         "human_speed_source: measured\n    human_speed_tracking: {window_frames: 6, "
         "confidence_k: 2.0, max_gap_s: 0.2}"}})));
   cg::MonitorData md(measuring);
-  (void)run_at_rest(measuring, md, kUr5eQ, 0.85, 0.8);
-  md.human_speed.known = false;
+  (void)run_at_rest(measuring, md, kUr5eQ, 0.85, 0.8);        // B(q) factored, the arm placed
+  const cg::MapDistance pair = tool_pair(measuring, md, 10);  // the hand: contact permitted
+  const double floor = measuring.cell.safety.ssm.human_speed_floor_m_per_s;
+  ASSERT_DOUBLE_EQ(floor, 0.8);
+  // The pair's own person's speed (issue 13 item 8), one below the floor and one above.
+  for (const double speed : {0.3, 1.5}) {
+    const cg::HumanSpeedEstimate h = track_person_at(measuring, md, pair.p_human_B, speed);
+    ASSERT_TRUE(h.known);
+    ASSERT_EQ(h.upper_m_per_s > floor, speed > floor) << h.upper_m_per_s;
+    const cg::PairJudgement j =
+        cg::monitor_judge_pair(measuring, md, pair, 0.3, true, 0.5, 0.0, 2.0);
+    ASSERT_GT(j.v_rel_max, 1.0);
+    EXPECT_NEAR(j.in.v_allowed_m_per_s,
+                std::max(0.0, j.v_rel_max - std::max(floor, h.upper_m_per_s)), 1e-12)
+        << "speed " << speed;
+  }
+  // The second review: a cell that measures, while its estimate is unknown (too few frames, a
+  // gap, a full map), left the robot the whole v_rel,max, more than when it knew a slow person:
+  // it subtracts the ISO 13855 speed S_h then takes (2.0 m/s, the larger; none left for the
+  // hand). Under the ISO constants nothing is subtracted yet (open).
+  md.tracker.clear();
   const cg::PairJudgement unknown =
       cg::monitor_judge_pair(measuring, md, pair, 0.3, true, 0.5, 0.0, 2.0);
   const double iso = std::max(measuring.cell.safety.ssm.human_speed_m_per_s,
@@ -738,6 +763,68 @@ MotionOutcome published_after_motion(const cg::MonitorModel& model, std::vector<
   return out;
 }
 
+/// The UR5e stretched out (q = (0, 0, 0, -pi/2, pi/2, 0)) turning joint 1 at 1.6 rad/s, its
+/// tool at about 1.5 m/s: the tool's place and direction of motion in the cell, people placed
+/// along it, and the closed form of ISO/TS 15066 at the pair (tool, person) once the arm has
+/// turned for some 2 ms cycles: S_p = v_H (T_r + T_s) + v_R T_r + S_s + Z for a stop decided
+/// then, at the tool's speed, T_s = delay + v_T / a, S_s = v_R (delay + (T_s - delay) / 2), D
+/// 0.05 m longer than the cylinder's true distance (the map sees the near side through 4 cm
+/// voxels), in the monitor's favour.
+struct TurningTool {
+  const cg::CellConfig& cell;
+  std::vector<double> q0, qd;
+  Eigen::Vector3d p_T, w;  ///< the tool in the cell; its horizontal direction of motion
+  double v_T = 0.0, r_tool = 0.0;
+
+  explicit TurningTool(const cg::CellConfig& c)
+      : cell(c), q0{0.0, 0.0, 0.0, -M_PI / 2, M_PI / 2, 0.0}, qd(c.robot.dof(), 0.0) {
+    qd[0] = 1.6;
+    const Eigen::Vector3d v = tool_velocity(q0, p_T);
+    v_T = v.norm();
+    w = v;
+    w.z() = 0.0;
+    w.normalize();
+    r_tool = c.robot.links[c.robot.dof() - 1].capsules.front().radius_m;
+  }
+  /// The tool's velocity at q (and its place, into p).
+  Eigen::Vector3d tool_velocity(const std::vector<double>& q, Eigen::Vector3d& p) const {
+    cg::RobotData rd;
+    cg::DynamicsData dyn;
+    const std::size_t n = cell.robot.dof();
+    cg::forward_kinematics(cell.robot, rd, q);
+    cg::point_jacobian(cell.robot, rd, n, rd.X_BT.translation(), dyn.J);
+    p = cell.X_WB * rd.X_BT.translation();
+    return cell.X_WB.linear() * dyn.J.block<3, 1>(0, 0) * qd[0];
+  }
+  /// A person's place on the floor, surface_m ahead of the tool's surface (behind: negative,
+  /// less twice the radii).
+  [[nodiscard]] Eigen::Vector3d at(double surface_m) const {
+    Eigen::Vector3d c = p_T + w * (surface_m + kPersonRadius + r_tool);
+    c.z() = 0.0;
+    return c;
+  }
+  struct Pair {
+    double D = 0.0, v_R = 0.0, v_T = 0.0;
+  };
+  /// The pair (tool, person) after `cycles` cycles of 2 ms.
+  [[nodiscard]] Pair pair_after(int cycles, const Eigen::Vector3d& person) const {
+    std::vector<double> q = q0;
+    q[0] += cycles * qd[0] * 2e-3;
+    Eigen::Vector3d p;
+    const Eigen::Vector3d v = tool_velocity(q, p);
+    Eigen::Vector3d to = person - p;
+    to.z() = 0.0;
+    return {to.norm() - kPersonRadius - r_tool + 0.05, v.dot(to.normalized()), v.norm()};
+  }
+  [[nodiscard]] double S_p(const Pair& pair, double v_H, double T_r) const {
+    const cg::SsmParams& s = cell.safety.ssm;
+    const double a = s.stopping.deceleration_m_per_s2, d = s.stopping.delay_s;
+    const double Z = s.human_uncertainty_m + s.robot_uncertainty_m + s.intrusion_distance_m;
+    const double T_s = d + pair.v_T / a;
+    return v_H * (T_r + T_s) + pair.v_R * T_r + pair.v_R * (d + (T_s - d) / 2.0) + Z;
+  }
+};
+
 }  // namespace
 
 // Issue 13 item 1: every pair, not each capsule's nearest voxel. The UR5e stretched out
@@ -759,53 +846,22 @@ TEST(Monitor, AFartherPersonInThePathBindsBeforeANearerOneBehind) {
       cg::test::edited_cell("default.yaml", "overhead_ab",
                             {{"pose: {xyz_m: [1.2, 0.0, 2.6], rpy_deg: [180, 30, 0]}",
                               "pose: {xyz_m: [-0.9, -0.4, 3.2], rpy_deg: [180, 0, 90]}"}})));
-  const cg::CellConfig& cell = model.cell;
-  const cg::RobotModel& robot = cell.robot;
-  const std::size_t n = robot.dof();
-  const std::vector<double> q0{0.0, 0.0, 0.0, -M_PI / 2, M_PI / 2, 0.0};
-  std::vector<double> qd(n, 0.0);
-  qd[0] = 1.6;
-  // The tool's position and velocity in the cell, and the direction of its motion.
-  cg::RobotData rd;
-  cg::DynamicsData dyn;
-  cg::forward_kinematics(robot, rd, q0);
-  cg::point_jacobian(robot, rd, n, rd.X_BT.translation(), dyn.J);
-  const Eigen::Vector3d v_T = cell.X_WB.linear() * dyn.J.block<3, 1>(0, 0) * qd[0];
-  const Eigen::Vector3d p_T = cell.X_WB * rd.X_BT.translation();
-  Eigen::Vector3d w = v_T;
-  w.z() = 0.0;
-  w.normalize();
-  ASSERT_NEAR(v_T.norm(), 1.5, 0.1);
-  const double r_tool = robot.links[n - 1].capsules.front().radius_m;
-  const auto at = [&](double surface_m) {
-    Eigen::Vector3d c = p_T + w * (surface_m + kPersonRadius + r_tool);
-    c.z() = 0.0;
-    return c;
-  };
-  const Eigen::Vector3d A = at(-1.30 - 2 * (kPersonRadius + r_tool));  // 1.30 m gap, behind
-  const Eigen::Vector3d B = at(1.45);
+  const TurningTool tool(model.cell);
+  const std::vector<double>& q0 = tool.q0;
+  const std::vector<double>& qd = tool.qd;
+  ASSERT_NEAR(tool.v_T, 1.5, 0.1);
+  const Eigen::Vector3d A = tool.at(-1.30 - 2 * (kPersonRadius + tool.r_tool));  // 1.30 m gap
+  const Eigen::Vector3d B = tool.at(1.45);
   // Both in view: each alone is in the map, B no farther than its true distance plus 0.05 m.
   const MotionOutcome b_alone = published_after_motion(model, q0, qd, {B});
   ASSERT_LT(b_alone.D, 1.45 + 0.05);
   ASSERT_TRUE(std::isfinite(published_after_motion(model, q0, qd, {A}).D));
   const MotionOutcome every = published_after_motion(model, q0, qd, {A, B});
-  // The closed form at the pair (tool, B), at the last pose (the arm turned 0.026 rad).
-  std::vector<double> q = q0;
-  q[0] += 8 * qd[0] * 2e-3;
-  cg::forward_kinematics(robot, rd, q);
-  cg::point_jacobian(robot, rd, n, rd.X_BT.translation(), dyn.J);
-  const Eigen::Vector3d p_T_now = cell.X_WB * rd.X_BT.translation();
-  const Eigen::Vector3d v_now = cell.X_WB.linear() * dyn.J.block<3, 1>(0, 0) * qd[0];
-  Eigen::Vector3d to_B = B - p_T_now;
-  to_B.z() = 0.0;
-  const double D = to_B.norm() - kPersonRadius - r_tool + 0.05;
-  const double v_R = v_now.dot(to_B.normalized()), v_Tn = v_now.norm();
-  const cg::SsmParams& s = cell.safety.ssm;
-  const double a = s.stopping.deceleration_m_per_s2, d = s.stopping.delay_s, T_r = 0.05;
-  const double v_H = s.human_speed_m_per_s;  // S_p > close_distance_m here
-  const double Z = s.human_uncertainty_m + s.robot_uncertainty_m + s.intrusion_distance_m;
-  const double T_s = d + v_Tn / a;
-  const double S_p_now = v_H * (T_r + T_s) + v_R * T_r + v_R * (d + (T_s - d) / 2.0) + Z;
+  // The closed form at the pair (tool, B), at the last pose (the arm turned 0.026 rad), with
+  // T_r 0.05 s (the monitor adds its latency) and v_H 1.6 m/s (S_p > close_distance_m here).
+  const TurningTool::Pair pair = tool.pair_after(8, B);
+  const double D = pair.D, v_R = pair.v_R;
+  const double S_p_now = tool.S_p(pair, model.cell.safety.ssm.human_speed_m_per_s, 0.05);
   ASSERT_GT(v_R, 1.3);
   ASSERT_LT(D, S_p_now);
   EXPECT_EQ(every.mode, cg::Mode::kProtectiveStop) << "D " << D << ", S_p " << S_p_now;
@@ -816,6 +872,113 @@ TEST(Monitor, AFartherPersonInThePathBindsBeforeANearerOneBehind) {
   const MotionOutcome nearest_only = published_after_motion(model, q0, qd, {A, B});
   EXPECT_NE(nearest_only.mode, cg::Mode::kProtectiveStop);
   EXPECT_GT(nearest_only.published, 0.5);
+}
+
+// Issue 13 item 8 at the monitor, in the cell that measures the human speed: someone walks in
+// at 1.6 m/s (B, towards the tool, which turns at them at 1.5 m/s) while another person stands
+// still nearer to the robot (A, behind the sweep). One global speed, the slope of the map's
+// nearest distance, read A (about 0, so the 0.8 m/s floor) for B's pairs too: S_p at B fell
+// short by 0.8 m/s x (T_r + T_s). B's own speed puts B within S_p: protective stop.
+TEST(Monitor, AWalkerBehindAStandingPersonIsJudgedAtTheirOwnSpeed) {
+  cg::MonitorModel model(cg::load_cell(
+      cg::test::edited_cell("tracking.yaml", "overhead_walker",
+                            {{"pose: {xyz_m: [1.2, 0.0, 2.6], rpy_deg: [180, 30, 0]}",
+                              "pose: {xyz_m: [-0.9, -0.4, 3.2], rpy_deg: [180, 0, 90]}"}})));
+  const cg::CellConfig& cell = model.cell;
+  ASSERT_EQ(cell.safety.ssm.human_speed_source, cg::HumanSpeedSource::kMeasured);
+  const cg::RobotModel& robot = cell.robot;
+  const std::size_t n = robot.dof();
+  const TurningTool tool(cell);
+  std::vector<double> q = tool.q0;
+  const std::vector<double>& qd = tool.qd;
+  const auto at = [&](double surface_m) { return tool.at(surface_m); };
+  const double r_tool = tool.r_tool;
+  const Eigen::Vector3d A = at(-1.30 - 2 * (kPersonRadius + r_tool));
+  const double gap_end = 1.35, v_walker = 1.6;
+  const cg::SensorConfig& cam = cell.sensors.at(0);
+  cg::MonitorData data(model);
+  const cg::PointCloudSample empty =
+      cg::bench::depth_cloud(cam, 160, 120, std::vector<Eigen::Vector3d>{});
+  std::int64_t t = 1'000'000'000;
+  int frame = 0;
+  const auto cloud_at = [&](const std::vector<Eigen::Vector3d>& people) {
+    cg::PointCloudSample c = fresh_frame(cg::bench::depth_cloud(cam, 160, 120, people), frame++);
+    c.stamp_ns = t;
+    return c;
+  };
+  for (int k = 0; k < 700; ++k, t += kPeriod) {  // the room empty, the arm at rest: full scale
+    cg::test::take_joint_state(model, data, joint_state(robot, q, t), t);
+    if (k % 17 == 0) {
+      cg::PointCloudSample c = fresh_frame(empty, frame++);
+      c.stamp_ns = t;
+      cg::test::take_cloud(model, data, c, t);
+    }
+    cg::monitor_refresh(model, data, t);
+    (void)cg::monitor_evaluate(model, data, {t, nullptr});
+  }
+  ASSERT_EQ(data.status.speed_scaling, 1.0) << data.status.fault_reason;
+  // Eight frames at 30 Hz (every 17 cycles of 2 ms) of A standing and B walking in, the arm
+  // still at rest; the last one with B at gap_end from the tool's surface.
+  const int frames = 8;
+  double D_A = 0.0, D_B_alone = 0.0;
+  for (int f = 0; f < frames; ++f) {
+    const double gap = gap_end + v_walker * 34e-3 * (frames - 1 - f);
+    for (int k = 0; k < 17; ++k, t += kPeriod) {
+      cg::test::take_joint_state(model, data, joint_state(robot, q, t), t);
+      if (k == 0)
+        cg::test::take_cloud(model, data, cloud_at({A, at(gap)}), t);
+      cg::monitor_refresh(model, data, t);
+      (void)cg::monitor_evaluate(model, data, {t, nullptr});
+    }
+  }
+  ASSERT_EQ(data.status.speed_scaling, 1.0) << "at rest nobody is within S_p";
+  {
+    // A is the map's nearest: each alone (the same arm), A nearer than B.
+    cg::MonitorData only(model);
+    cg::test::take_joint_state(model, only, joint_state(robot, q, t), t);
+    cg::test::take_cloud(model, only, cloud_at({A}), t);
+    cg::monitor_refresh(model, only, t);
+    (void)cg::monitor_evaluate(model, only, {t, nullptr});
+    D_A = only.status.min_distance_m;
+    cg::MonitorData only_b(model);
+    cg::test::take_joint_state(model, only_b, joint_state(robot, q, t), t);
+    cg::test::take_cloud(model, only_b, cloud_at({at(gap_end)}), t);
+    cg::monitor_refresh(model, only_b, t);
+    (void)cg::monitor_evaluate(model, only_b, {t, nullptr});
+    D_B_alone = only_b.status.min_distance_m;
+  }
+  ASSERT_LT(D_A + 0.1, D_B_alone) << "A is nearer than B by more than a voxel";
+  ASSERT_LT(D_B_alone, gap_end + 0.05);
+  // The arm turns at B (unphysically at once, as a driver that does not obey would) for 8
+  // cycles, on the last frame's map.
+  cg::Mode mode = cg::Mode::kNormal;
+  for (int k = 0; k < 8; ++k, t += kPeriod) {
+    cg::JointStateSample js = joint_state(robot, q, t);
+    for (std::size_t j = 0; j < n; ++j) {
+      q[j] += qd[j] * 2e-3;
+      js.position[j] = q[j];
+      js.velocity[j] = qd[j];
+    }
+    cg::test::take_joint_state(model, data, js, t);
+    cg::monitor_refresh(model, data, t);
+    (void)cg::monitor_evaluate(model, data, {t, nullptr});
+    mode = data.status.mode;
+  }
+  // The closed form at the pair (tool, B), at the last pose, with B's true 1.6 m/s, and with
+  // the floor the one global speed gave.
+  const TurningTool::Pair pair = tool.pair_after(8, at(gap_end));
+  const double D = pair.D, v_R = pair.v_R, v_Tn = pair.v_T;
+  const cg::SsmParams& s = cell.safety.ssm;
+  const double T_r = s.reaction_time_s;
+  const auto S_p = [&](double v_H) { return tool.S_p(pair, v_H, T_r); };
+  ASSERT_GT(v_R, 1.3);
+  ASSERT_LT(D, S_p(v_walker)) << "B within S_p at their own speed";
+  // At the floor B would be outside it, even with the reaction lag (v_H + v_R) T_r on top:
+  // the one global speed did not stop.
+  const double floor = s.human_speed_floor_m_per_s;
+  ASSERT_GT(D - 0.05, S_p(floor) + (floor + v_Tn) * T_r);
+  EXPECT_EQ(mode, cg::Mode::kProtectiveStop)
+      << "D " << D << ", S_p " << S_p(v_walker) << ", v_H used " << data.status.human_speed_m_per_s;
 }
 
 namespace {

@@ -20,6 +20,31 @@ std::array<double, 3> arr(const Eigen::Vector3d& v) {
   return {v.x(), v.y(), v.z()};
 }
 
+/// A person's v_H in the SsmInputs convention (< 0: the ISO 13855 constants): the upper bound
+/// of their fit (the law keeps it at or above the floor); without a fit the constants, unless
+/// the floor the track inherited from a merge or split is faster than the larger of them.
+double measured_v_H(const SsmParams& ssm, const HumanSpeedEstimate& h) noexcept {
+  if (h.known)
+    return std::max(0.0, h.upper_m_per_s);
+  return h.upper_m_per_s > ssm.iso_human_speed_max_m_per_s() ? h.upper_m_per_s : -1.0;
+}
+
+/// A v_H no pair's falls short of (same convention), for the pruning and the restore: the
+/// fastest person's; with a person without a fit, at least the larger ISO 13855 constant
+/// (S_p rises with v_H, and at that speed it bounds S_p of the ISO 13855 rule too).
+double fastest_human_speed(const SsmParams& ssm, const HumanSpeedTracker& tracker) noexcept {
+  double fastest = -1.0;
+  bool unknown = tracker.people() == 0;
+  for (std::size_t k = 0; k < tracker.people(); ++k) {
+    const HumanSpeedEstimate& h = tracker.person(k);
+    unknown = unknown || !h.known;
+    fastest = std::max(fastest, h.upper_m_per_s);
+  }
+  if (unknown)
+    fastest = std::max(fastest, ssm.iso_human_speed_max_m_per_s());
+  return std::max(0.0, fastest);
+}
+
 /// 64-bit FNV-1a over 8-byte words (and the tail bytes): cheap enough for a 5 MB cloud.
 std::uint64_t fingerprint(const std::vector<std::uint8_t>& data) noexcept {
   std::uint64_t h = 1469598103934665603ull;
@@ -140,7 +165,8 @@ bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSam
     // The frame's own stamp (acquisition), not its reception: the fit needs the times the
     // frames were taken; bogus stamps (all equal) make the estimate unknown.
     data.tracker.add_frame(cloud.stamp_ns, data.map.voxels());
-    data.human_speed = data.tracker.estimate(data.capsules);
+    (void)data.tracker.estimate(data.capsules);
+    data.v_H_fastest_m_per_s = fastest_human_speed(cell.safety.ssm, data.tracker);
   }
   return true;
 }
@@ -303,7 +329,8 @@ MonitorData::MonitorData(const MonitorModel& model)
     : map(model.cell.perception),
       tracker(HumanSpeedParams{model.cell.safety.ssm.tracking.window_frames,
                                model.cell.safety.ssm.tracking.confidence_k,
-                               model.cell.safety.ssm.tracking.max_gap_s},
+                               model.cell.safety.ssm.tracking.max_gap_s,
+                               model.cell.perception.voxel_size_m},
               kMaxTrackedVoxels),
       modes(model.modes) {
   map.set_region_ranks(model.region_rank_light, model.region_rank_heavy);
@@ -435,7 +462,7 @@ void monitor_take_cloud(const MonitorModel& model, MonitorData& data, const Poin
   data.health.human_points_taken_ns =
       data_taken_ns(now_ns, cloud.stamp_ns, stamp_clock_ns, model.clock_offset_max_ns);
   data.health.human_points_valid = false;
-  data.human_speed = HumanSpeedEstimate{};
+  data.v_H_fastest_m_per_s = -1.0;
   if (stamp_ahead_ns(cloud.stamp_ns, stamp_clock_ns) > model.clock_offset_max_ns) {
     data.tracker.clear();
     data.health.human_points_error =
@@ -603,19 +630,23 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   in.v_tool_nominal_m_per_s = v_tool_nominal;
   // Measured v_H when the cell asks for it and the tracker knows it (the law keeps it at or
   // above the floor); otherwise the ISO 13855 constants.
-  const HumanSpeedEstimate& h = data.human_speed;
-  if (h.known)
-    in.v_H_m_per_s = std::max(0.0, h.upper_m_per_s);
+  // The person's own (issue 13 item 8: one global speed read someone walking in fast behind a
+  // person standing still as the standing one's).
+  const bool measures = cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured;
+  const HumanSpeedEstimate h =
+      measures ? data.tracker.person_at(pair.p_human_B) : HumanSpeedEstimate{};
+  in.v_H_m_per_s = measured_v_H(cell.safety.ssm, h);
   // The robot's own share of the permitted contact speed: v_rel,max less the human's measured
   // speed towards it, its upper bound (a faster human leaves the robot less).
   // Never below the floor (issue 13 item 8): the floor bounds what a measurement may claim,
   // here as in S_h; and a cell that measures, while its estimate is unknown (too few frames,
   // a gap, a full map), subtracts the ISO 13855 speed that S_h then takes (its larger one).
   const double floor = cell.safety.ssm.human_speed_floor_m_per_s;
-  const bool measures = cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured;
   const double iso_v_H = cell.safety.ssm.iso_human_speed_max_m_per_s();
-  const double v_robot_allowed = allowed_robot_speed(
-      j.v_rel_max, h.known ? std::max(h.upper_m_per_s, floor) : (measures ? iso_v_H : -1.0));
+  const double v_robot_allowed =
+      allowed_robot_speed(j.v_rel_max, !measures               ? -1.0
+                                       : in.v_H_m_per_s >= 0.0 ? std::max(in.v_H_m_per_s, floor)
+                                                               : iso_v_H);
   if (cell.safety.collaboration != Collaboration::kSsm)
     in.v_allowed_m_per_s = v_robot_allowed;
   in.monitor_latency_s = monitor_latency_s;
@@ -946,7 +977,8 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
       const double v_point_max =
           use_measured ? std::max(v_a.norm(), v_b.norm()) / scale : std::max(bound_a, bound_b);
       const double v_change = use_measured ? (v_b - v_a).norm() / scale : bound_change;
-      SsmInputs in = limiting.in;  // v_H, the tool and the latency as the pairs have them
+      SsmInputs in = limiting.in;                 // the tool and the latency as the pairs have them
+      in.v_H_m_per_s = data.v_H_fastest_m_per_s;  // every person's v_H at most
       in.v_allowed_m_per_s = 0.0;  // plain SSM: the larger S_p, so the pruning stays safe
       // The latency read now (not the limiting pair's, read earlier), plus 10 ms for this
       // capsule's own pass: its pairs judged in full read the clock later still.
@@ -1055,7 +1087,10 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
         D_restore = std::min(D_restore, p.distance_m);
     }
   }
-  const double sp0 = protective_separation(cell.safety.ssm, 0.0, limiting.in).S_p();
+  // At the fastest person's v_H: every pair's S_p at standstill at most.
+  SsmInputs restore_in = limiting.in;
+  restore_in.v_H_m_per_s = data.v_H_fastest_m_per_s;
+  const double sp0 = protective_separation(cell.safety.ssm, 0.0, restore_in).S_p();
   mi.restored = !touch_stop && D_restore >= sp0 + cell.safety.resume.margin_m;
   status.protective_distance_m = v.at_alpha.S_p();
   status.human_speed_m_per_s = v.at_alpha.v_H;

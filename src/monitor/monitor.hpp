@@ -141,8 +141,10 @@ struct MonitorData {
   RobotData cloud_robot;
   std::array<double, kMaxJoints> q_cloud{};
   HumanMap map;
-  HumanSpeedTracker tracker;
-  HumanSpeedEstimate human_speed;  ///< of the latest map
+  HumanSpeedTracker tracker;  ///< each person's speed in the latest map (measured v_H)
+  /// v_H bounding every person of the latest map, for the pruning and the restore (SsmInputs
+  /// convention: < 0 the ISO 13855 constants; see fastest_human_speed in monitor.cpp).
+  double v_H_fastest_m_per_s = -1.0;
   /// Each capsule's closest pair per region slot: [capsule * region_slots + slot].
   std::vector<MapDistance> region_pairs;
   std::vector<double> fcl_bounds;    ///< FCL's search bound per capsule (from channel B)

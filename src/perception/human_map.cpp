@@ -19,12 +19,6 @@ namespace {
 constexpr std::int64_t kKeyBits = 21;
 constexpr std::int64_t kKeyOffset = std::int64_t{1} << (kKeyBits - 1);
 
-std::int64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) noexcept {
-  const std::int64_t m = (std::int64_t{1} << kKeyBits) - 1;
-  return ((x + kKeyOffset) & m) << (2 * kKeyBits) | ((y + kKeyOffset) & m) << kKeyBits |
-         ((z + kKeyOffset) & m);
-}
-
 /// Whether p_W lies within `margin_m` of the scene: at or below the floor plus it, or within it
 /// of a box.
 bool near_scene(const SceneW& scene, const Eigen::Vector3d& p_W, double margin_m) noexcept {
@@ -162,6 +156,12 @@ std::size_t HumanMap::mark_clampable(const SceneW& scene, const Eigen::Isometry3
   return marked;
 }
 
+std::int64_t voxel_key(std::int64_t x, std::int64_t y, std::int64_t z) noexcept {
+  const std::int64_t m = (std::int64_t{1} << kKeyBits) - 1;
+  return ((x + kKeyOffset) & m) << (2 * kKeyBits) | ((y + kKeyOffset) & m) << kKeyBits |
+         ((z + kKeyOffset) & m);
+}
+
 MapDistance capsule_voxel_pair(const CapsuleB& c, const Voxel& v, double voxel_size_m) noexcept {
   const Eigen::Vector3d h = Eigen::Vector3d::Constant(0.5 * voxel_size_m);
   const SegmentBoxDistance sb = segment_box_distance(c.a, c.b, v.c_B - h, v.c_B + h);
@@ -194,9 +194,9 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
   const Eigen::Isometry3d X_BS = X_WB.inverse() * X_WS;
   const double inv = 1.0 / p.voxel_size_m;
   const auto key_of = [&](const Eigen::Vector3d& p_B) {
-    return pack(static_cast<std::int64_t>(std::floor(p_B.x() * inv)),
-                static_cast<std::int64_t>(std::floor(p_B.y() * inv)),
-                static_cast<std::int64_t>(std::floor(p_B.z() * inv)));
+    return voxel_key(static_cast<std::int64_t>(std::floor(p_B.x() * inv)),
+                     static_cast<std::int64_t>(std::floor(p_B.y() * inv)),
+                     static_cast<std::int64_t>(std::floor(p_B.z() * inv)));
   };
   const auto in_volume = [&](const Eigen::Vector3d& p_W) {
     return (p_W.array() >= p.monitored_min_W.array()).all() &&

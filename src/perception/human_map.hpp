@@ -61,6 +61,10 @@ struct SceneW {
 };
 
 /// An occupied voxel: centre in B and the body region of its points (0 unknown).
+/// The key of the voxel with grid indices (x, y, z) (its centre at ((x, y, z) + 0.5) edge in B):
+/// 21 bits per axis, the order of the map's voxels.
+[[nodiscard]] std::int64_t voxel_key(std::int64_t x, std::int64_t y, std::int64_t z) noexcept;
+
 struct Voxel {
   Eigen::Vector3d c_B = Eigen::Vector3d::Zero();
   std::uint8_t region = 0;
