@@ -13,15 +13,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-struct Cell {
-  std::int64_t x, y, z;
-};
-
-Cell cell_of(const Eigen::Vector3d& c_B, double voxel_m) noexcept {
-  return {std::llround(c_B.x() / voxel_m - 0.5), std::llround(c_B.y() / voxel_m - 0.5),
-          std::llround(c_B.z() / voxel_m - 0.5)};
-}
-
 std::size_t table_size_for(std::size_t n) noexcept {
   std::size_t s = 16;
   while (s < 2 * n + 1)
@@ -104,6 +95,7 @@ HumanSpeedTracker::HumanSpeedTracker(const HumanSpeedParams& params, std::size_t
       ring_(std::max<std::size_t>(params.window_frames, 3)) {
   for (Frame& f : ring_) {
     f.c_B.reserve(max_voxels);
+    f.reps.reserve(max_voxels);
     f.cluster.reserve(max_voxels);
     f.pred.reserve(max_voxels);
     f.size.reserve(max_voxels);
@@ -126,10 +118,9 @@ HumanSpeedTracker::HumanSpeedTracker(const HumanSpeedParams& params, std::size_t
   box_hi_.resize(max_voxels);
   people_of_patch_.reserve(max_voxels);
   patch_.reserve(max_voxels);
-  const int r = static_cast<int>(std::max<std::size_t>(params.cluster_gap_voxels, 1));
-  for (int dx = 0; dx <= r; ++dx) {
-    for (int dy = -r; dy <= r; ++dy) {
-      for (int dz = -r; dz <= r; ++dz) {
+  for (int dx = 0; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) {
         if (dx > 0 || dy > 0 || (dy == 0 && dz > 0))
           forward_.push_back({dx, dy, dz});
       }
@@ -137,9 +128,17 @@ HumanSpeedTracker::HumanSpeedTracker(const HumanSpeedParams& params, std::size_t
   }
 }
 
-std::int64_t HumanSpeedTracker::key_of(const Eigen::Vector3d& c_B) const noexcept {
-  const Cell c = cell_of(c_B, params_.voxel_size_m);
-  return voxel_key(c.x, c.y, c.z);
+HumanSpeedTracker::Cell HumanSpeedTracker::coarse_of(const Eigen::Vector3d& c_B) const noexcept {
+  const double v = params_.voxel_size_m;
+  // Floor division by 2 (an arithmetic shift floors negative indices too).
+  return {std::llround(c_B.x() / v - 0.5) >> 1, std::llround(c_B.y() / v - 0.5) >> 1,
+          std::llround(c_B.z() / v - 0.5) >> 1};
+}
+
+void HumanSpeedTracker::unite(std::uint32_t i, std::uint32_t j) noexcept {
+  const std::uint32_t a = find_root(i), b = find_root(j);
+  if (a != b)
+    parent_[std::max(a, b)] = std::min(a, b);
 }
 
 std::uint32_t HumanSpeedTracker::find_root(std::uint32_t i) noexcept {
@@ -151,23 +150,32 @@ std::uint32_t HumanSpeedTracker::find_root(std::uint32_t i) noexcept {
 }
 
 void HumanSpeedTracker::segment(Frame& f) noexcept {
+  // On the coarse grid (cells of 2 x 2 x 2 voxels): the voxels of one cell are one person, and
+  // so are those of adjacent cells. Voxels whose indices differ by at most 2 on every axis are
+  // in the same or adjacent cells; a cell's first voxel stands for it in the table.
   KeyTable& table = tables_[latest_table_];
   table.reset();
+  f.reps.clear();
   const auto n = static_cast<std::uint32_t>(f.c_B.size());
   for (std::uint32_t i = 0; i < n; ++i) {
-    table.put(key_of(f.c_B[i]), i);
     parent_[i] = i;
+    const Cell c = coarse_of(f.c_B[i]);
+    const std::int64_t k = voxel_key(c.x, c.y, c.z);
+    const std::uint32_t r = table.find(k);
+    if (r == kNone) {
+      table.put(k, i);
+      f.reps.push_back(i);
+    } else {
+      unite(i, r);
+    }
   }
-  // Union with the neighbours that come after in (x, y, z) order: every close pair once.
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const Cell c = cell_of(f.c_B[i], params_.voxel_size_m);
+  // Each cell with its 13 neighbours that come after in (x, y, z) order: every pair once.
+  for (const std::uint32_t i : f.reps) {
+    const Cell c = coarse_of(f.c_B[i]);
     for (const std::array<int, 3>& o : forward_) {
       const std::uint32_t j = table.find(voxel_key(c.x + o[0], c.y + o[1], c.z + o[2]));
-      if (j == kNone)
-        continue;
-      const std::uint32_t a = find_root(i), b = find_root(j);
-      if (a != b)
-        parent_[std::max(a, b)] = std::min(a, b);
+      if (j != kNone)
+        unite(i, j);
     }
   }
   f.cluster.resize(n);
@@ -193,13 +201,15 @@ void HumanSpeedTracker::associate(const Frame& prev, Frame& f) noexcept {
   const std::size_t min_size = params_.min_person_voxels;
   links_.clear();
   bool full = false;
-  // Voxels come in key order: neighbours mostly repeat the last overlap, skipped at once.
+  // Cells come in key order: neighbours mostly repeat the last overlap, skipped at once.
   std::uint64_t last = ~std::uint64_t{0};
-  for (std::size_t i = 0; i < f.c_B.size() && !full; ++i) {
+  // Cell by cell: a cell of this frame overlaps the previous frame's cells next to it.
+  for (std::size_t r = 0; r < f.reps.size() && !full; ++r) {
+    const std::uint32_t i = f.reps[r];
     const std::uint32_t c = f.cluster[i];
     if (f.size[c] < min_size)
       continue;
-    const Cell k = cell_of(f.c_B[i], params_.voxel_size_m);
+    const Cell k = coarse_of(f.c_B[i]);
     for (int dx = -1; dx <= 1 && !full; ++dx) {
       for (int dy = -1; dy <= 1 && !full; ++dy) {
         for (int dz = -1; dz <= 1; ++dz) {
@@ -423,10 +433,10 @@ HumanSpeedEstimate HumanSpeedTracker::person_at(const Eigen::Vector3d& p_B) cons
   const double v = params_.voxel_size_m, eps = 1e-6;
   const KeyTable& table = tables_[latest_table_];
   const Frame& L = ring_[(next_ + ring_.size() - 1) % ring_.size()];
-  std::int64_t lo[3], hi[3];
+  std::int64_t lo[3], hi[3];  // the cells of the voxels whose closed box holds p_B
   for (int a = 0; a < 3; ++a) {
-    lo[a] = static_cast<std::int64_t>(std::floor(p_B[a] / v - eps));
-    hi[a] = static_cast<std::int64_t>(std::floor(p_B[a] / v + eps));
+    lo[a] = static_cast<std::int64_t>(std::floor(p_B[a] / v - eps)) >> 1;
+    hi[a] = static_cast<std::int64_t>(std::floor(p_B[a] / v + eps)) >> 1;
   }
   bool found = false;
   for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {

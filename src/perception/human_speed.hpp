@@ -3,17 +3,18 @@
 /// from measurement instead of the ISO 13855 constants; issue 13 item 8). Pure, no geometry
 /// library; buffers sized at construction, nothing allocated per frame.
 ///
-/// People: each frame's voxels are split into connected components of the voxel grid: two
-/// voxels whose indices differ by at most `cluster_gap_voxels` (2) on every axis belong
-/// together, so a gap of one empty voxel (a patch cut off by occlusion, the flicker of a sparse
-/// surface) does not split a person. That is Euclidean clustering of the voxel centres with a
-/// box instead of a ball as the neighbourhood (PCL's EuclideanClusterExtraction at a tolerance
-/// of 2 sqrt(3) edges joins every pair this joins, and a few more), done on the grid's keys
-/// with a hash table and union-find in O(n) instead of a k-d tree built per frame. People
-/// closer together than about two voxels are one cluster.
+/// People: each frame's voxels are split into connected components on a grid of cells of
+/// 2 x 2 x 2 voxels: voxels of one cell, or of two cells sharing a face, an edge or a corner,
+/// belong together. So voxels whose indices differ by at most 2 on every axis are always one
+/// person (a gap of one empty voxel, a patch cut off by occlusion or the flicker of a sparse
+/// surface, splits nobody), and up to 3 apart sometimes. That is Euclidean clustering of the
+/// voxel centres with a box instead of a ball as the neighbourhood (PCL's
+/// EuclideanClusterExtraction at a tolerance of 2 sqrt(3) edges joins every pair this always
+/// joins), done with a hash table of the cells and union-find in O(n), with no k-d tree built
+/// per frame. People less than about two voxels apart are one cluster.
 ///
-/// Tracks: a cluster of the previous frame overlaps those of this frame that have a voxel
-/// within a voxel of one of its own; its track goes on in the largest of them (its heir). A
+/// Tracks: a cluster of the previous frame overlaps those of this frame that have a voxel in a
+/// cell next to (or in) a cell of its own; its track goes on in the largest of them (its heir). A
 /// cluster that overlaps several continues the largest one's track (two people merging) and
 /// keeps, as a floor for its whole life, the speed of all of them; a cluster that is no
 /// heir starts a new track, with the speed of those it overlaps as its floor (a part split
@@ -58,8 +59,6 @@ struct HumanSpeedParams {
   double max_gap_s = 0.2;              ///< frames further apart end every track
   double voxel_size_m = 0.04;          ///< the map's grid (voxel centres at (key + 0.5) edge)
   std::size_t min_person_voxels = 20;  ///< smaller clusters: no track, unknown speed
-  /// Voxels whose grid indices differ by at most this on every axis are one person.
-  std::size_t cluster_gap_voxels = 2;
   /// A patch (fewer than min_person_voxels) within this of a person's box takes the speed of
   /// the fastest person it is that near (unknown if one of them is); elsewhere it is unknown.
   double attach_m = 0.3;
@@ -97,8 +96,8 @@ class HumanSpeedTracker {
   [[nodiscard]] const HumanSpeedEstimate& person(std::size_t k) const noexcept;
 
  private:
-  /// Grid keys to voxel indices of one frame, open addressing, generation-stamped so that a new
-  /// frame does not clear the table.
+  /// Coarse cells' keys to their first voxel's index, of one frame; open addressing,
+  /// generation-stamped so that a new frame does not clear the table.
   struct KeyTable {
     std::vector<std::int64_t> key;
     std::vector<std::uint32_t> value, stamp;
@@ -111,6 +110,7 @@ class HumanSpeedTracker {
     std::int64_t t_ns = 0;
     bool overflow = false;  ///< more voxels than kept, or its overlaps did not fit
     std::vector<Eigen::Vector3d> c_B;
+    std::vector<std::uint32_t> reps;     ///< per coarse cell: its first voxel (the table's value)
     std::vector<std::uint32_t> cluster;  ///< per voxel
     std::vector<std::int32_t> pred;      ///< per cluster: the previous frame's it continues, -1
     std::vector<std::uint32_t> size;     ///< per cluster: voxels
@@ -120,7 +120,12 @@ class HumanSpeedTracker {
   };
   static constexpr std::uint32_t kNone = 0xffffffffu;
 
-  [[nodiscard]] std::int64_t key_of(const Eigen::Vector3d& c_B) const noexcept;
+  struct Cell {
+    std::int64_t x, y, z;
+  };
+  /// The coarse cell (2 x 2 x 2 voxels) of a voxel centre.
+  [[nodiscard]] Cell coarse_of(const Eigen::Vector3d& c_B) const noexcept;
+  void unite(std::uint32_t i, std::uint32_t j) noexcept;
   void segment(Frame& f) noexcept;
   void associate(const Frame& prev, Frame& f) noexcept;
   [[nodiscard]] std::uint32_t find_root(std::uint32_t i) noexcept;
