@@ -74,7 +74,7 @@ cg::HumanSpeedEstimate nearest_person(cg::HumanSpeedTracker& tracker,
       }
     }
   }
-  return tracker.person_at(at);
+  return tracker.person_at(at, 1);
 }
 
 /// Runs `frames` frames of a body approaching at `speed` from 1.5 m; returns the last estimate.
@@ -164,7 +164,7 @@ TEST(HumanSpeed, DoubtfulWindowsGiveNoEstimate) {
   EXPECT_TRUE(add(2 * kFrameNs, body(1.5, rng, I)).known);
   tracker.add_frame(3 * kFrameNs, {});  // nobody: somebody left or the view emptied
   EXPECT_FALSE(tracker.estimate(robot).known);
-  EXPECT_FALSE(tracker.person_at(frame.front().c_B).known);
+  EXPECT_FALSE(tracker.person_at(frame.front().c_B, 1).known);
   EXPECT_EQ(tracker.people(), 0u);
   EXPECT_FALSE(add(4 * kFrameNs, body(1.5, rng, I)).known) << "a new track after nobody";
   EXPECT_FALSE(add(5 * kFrameNs, body(1.5, rng, I)).known);
@@ -172,7 +172,7 @@ TEST(HumanSpeed, DoubtfulWindowsGiveNoEstimate) {
   EXPECT_FALSE(add(6 * kFrameNs + 300'000'000, body(1.5, rng, I)).known) << "a 0.3 s gap";
   tracker.clear();
   EXPECT_FALSE(tracker.estimate(robot).known);
-  EXPECT_FALSE(tracker.person_at(frame.front().c_B).known);
+  EXPECT_FALSE(tracker.person_at(frame.front().c_B, 1).known);
   // More voxels than the tracker keeps: unknown, not a partial (optimistic) map.
   cg::HumanSpeedTracker small(params(), 10);
   for (int k = 0; k < 6; ++k) {
@@ -254,14 +254,14 @@ std::vector<cg::Voxel> map_of(const std::vector<cg::Voxel>& a, const std::vector
 /// The speed of the person at the voxel of `part` nearest to its box's centre (an inner voxel,
 /// not a stray one at the surface).
 cg::HumanSpeedEstimate person_of(const cg::HumanSpeedTracker& tracker,
-                                 const std::vector<cg::Voxel>& part) {
+                                 const std::vector<cg::Voxel>& part, std::uint16_t link = 1) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const cg::Voxel& v : part)
     mean += v.c_B / static_cast<double>(part.size());
   const auto inner = std::min_element(part.begin(), part.end(), [&](const auto& a, const auto& b) {
     return (a.c_B - mean).squaredNorm() < (b.c_B - mean).squaredNorm();
   });
-  return tracker.person_at(inner->c_B);
+  return tracker.person_at(inner->c_B, link);
 }
 
 }  // namespace
@@ -329,12 +329,15 @@ TEST(HumanSpeed, APersonWhoJoinsAnotherKeepsTheirSpeed) {
       ASSERT_TRUE(e.known && e_s.known);
       ASSERT_LT(e_s.upper_m_per_s, 0.5);
       walker_speed = e.upper_m_per_s;
-      ASSERT_GE(walker_speed, 1.2);
+      ASSERT_GE(walker_speed, 1.4);  // 1.6 m/s, as fitted over 6 frames
     }
     if (k >= 16) {  // merged (the walker touches the standing body) and standing for 0.2 s
       EXPECT_EQ(e.upper_m_per_s, e_s.upper_m_per_s) << "one person now";
-      EXPECT_FALSE(e.known && e.upper_m_per_s < walker_speed - 1e-9)
-          << "frame " << k << ": " << e.upper_m_per_s;
+      // Known again (its own fit over the frames since the merge), and at least the walker's
+      // 1.6 m/s (less the fit's spread), the walker's bound before the merge as its floor.
+      EXPECT_TRUE(e.known) << "frame " << k;
+      EXPECT_GE(e.upper_m_per_s, walker_speed - 1e-9) << "frame " << k;
+      EXPECT_GE(e.upper_m_per_s, 1.4) << "frame " << k;
     }
   }
 }
@@ -366,12 +369,156 @@ TEST(HumanSpeed, APatchTakesTheSpeedOfThePersonItIsNear) {
     tracker.add_frame(k * kFrameNs, frame);
     (void)tracker.estimate(robot);
     body_e = person_of(tracker, b);
-    near_e = tracker.person_at(near_at);
-    far_e = tracker.person_at(far_at);
+    near_e = tracker.person_at(near_at, 1);
+    far_e = tracker.person_at(far_at, 1);
   }
   ASSERT_TRUE(body_e.known);
   EXPECT_NEAR(body_e.approach_m_per_s, 1.0, 0.3);
+  // Beside the body and no nearer to the link than it: the body's speed, 1.0 m/s.
   ASSERT_TRUE(near_e.known);
+  EXPECT_NEAR(near_e.approach_m_per_s, 1.0, 0.3);
   EXPECT_EQ(near_e.upper_m_per_s, body_e.upper_m_per_s);
   EXPECT_FALSE(far_e.known);
+  EXPECT_EQ(far_e.upper_m_per_s, 0.0) << "no floor from a person far away";
+}
+
+// A patch ahead of its person, nearer to the link than any voxel of theirs (a hand reaching
+// out, split from the body by an occlusion), moves at a speed no fit shows (review of item 8):
+// it has no known speed, with the person's as a floor, so the monitor takes at least the
+// larger ISO 13855 constant there.
+TEST(HumanSpeed, APatchAheadOfItsPersonHasNoKnownSpeed) {
+  std::mt19937 rng(cg::test::test_seed() + 3);
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+  const cg::CapsuleB robot[] = {link(0.0, I)};
+  cg::HumanSpeedTracker tracker(params(), 5000);
+  cg::HumanSpeedEstimate body_e, hand_e;
+  for (int k = 0; k < 8; ++k) {
+    const std::vector<cg::Voxel> b = body_at(1.2, 0.0, rng);  // standing
+    // A hand of 3 voxels seen in the last three frames, reaching at 2 m/s from 0.1 m ahead of
+    // the body (x 1.1 to 0.97: within attach_m of the body's box).
+    std::vector<cg::Voxel> hand;
+    if (k >= 5) {
+      const double hand_x = (std::floor((1.1 - 2.0 * (k - 5) / 30.0) / kVoxel) + 0.5) * kVoxel;
+      hand.resize(3);
+      for (int i = 0; i < 3; ++i)
+        hand[static_cast<std::size_t>(i)].c_B = Eigen::Vector3d(hand_x, 0.02, 0.9 + kVoxel * i);
+    }
+    tracker.add_frame(k * kFrameNs, map_of(b, hand));
+    (void)tracker.estimate(robot);
+    body_e = person_of(tracker, b);
+    if (!hand.empty()) {
+      hand_e = tracker.person_at(hand.front().c_B, 1);
+      EXPECT_FALSE(hand_e.known) << "frame " << k;
+    }
+  }
+  ASSERT_TRUE(body_e.known);
+  EXPECT_LT(body_e.upper_m_per_s, 0.5);
+}
+
+// A person split in two (the hand and forearm cut from the body by the arm in front of them):
+// each part starts a track of its own, with the person's speed as its floor; the body does not
+// keep a history whose nearest part it no longer has (review: the heir read 0.2 m/s for three
+// frames of a 1.6 m/s walk).
+TEST(HumanSpeed, BothPartsOfASplitKeepThePersonsSpeed) {
+  std::mt19937 rng(cg::test::test_seed() + 4);
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+  const cg::CapsuleB robot[] = {link(0.0, I)};
+  cg::HumanSpeedTracker tracker(params(), 5000);
+  for (int k = 0; k < 16; ++k) {
+    const double x = 2.2 - 1.6 * static_cast<double>(k) / 30.0;  // the body's front
+    const std::vector<cg::Voxel> b = body_at(x, 0.0, rng);
+    // The forearm: a 0.32 m bar of 2 x 2 voxels ahead of the body at chest height, joined to
+    // it until frame 8, then 0.16 m of it hidden (a gap of four voxels).
+    std::vector<cg::Voxel> arm;
+    const double x0 = (std::floor(x / kVoxel) + 0.5) * kVoxel;
+    for (int i = 1; i <= 8; ++i) {
+      if (k >= 8 && i >= 5)
+        continue;  // hidden
+      for (int j = 0; j < 2; ++j) {
+        for (int h = 0; h < 2; ++h) {
+          cg::Voxel v;
+          v.c_B = Eigen::Vector3d(x0 - kVoxel * i, 0.02 + kVoxel * j, 1.02 + kVoxel * h);
+          arm.push_back(v);
+        }
+      }
+    }
+    std::vector<cg::Voxel> hand;  // the hand: 3 x 3 x 3 voxels at the forearm's far end
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int h = 0; h < 3; ++h) {
+          cg::Voxel v;
+          v.c_B = Eigen::Vector3d(x0 - kVoxel * (9 + i), -0.02 + kVoxel * j, 1.02 + kVoxel * h);
+          hand.push_back(v);
+        }
+    tracker.add_frame(k * kFrameNs, map_of(map_of(b, arm), hand));
+    (void)tracker.estimate(robot);
+    const cg::HumanSpeedEstimate e_body = person_of(tracker, b);
+    const cg::HumanSpeedEstimate e_hand = tracker.person_at(hand.front().c_B, 1);
+    if (k == 7) {
+      ASSERT_TRUE(e_body.known && e_hand.known);
+      ASSERT_EQ(e_body.upper_m_per_s, e_hand.upper_m_per_s) << "one person before the split";
+      ASSERT_GE(e_body.upper_m_per_s, 1.4);
+    }
+    if (k >= 8) {  // split: each part known at 1.6 m/s or more, or unknown with that floor
+      EXPECT_GE(e_body.upper_m_per_s, 1.4) << "frame " << k << (e_body.known ? "" : " unknown");
+      EXPECT_GE(e_hand.upper_m_per_s, 1.4) << "frame " << k << (e_hand.known ? "" : " unknown");
+    }
+  }
+}
+
+// The speed towards each link (review of item 8): a person walks at 1.6 m/s along a long link,
+// 0.4 m beside its axis all the way, straight at a short link (the tool) ahead. Towards the long
+// link nobody approaches; towards the tool the person comes at 1.6 m/s, and the tool's pairs
+// take that. Everything at negative coordinates (the grid's keys below zero).
+TEST(HumanSpeed, EachLinkHasItsOwnApproachSpeed) {
+  std::mt19937 rng(cg::test::test_seed() + 5);
+  cg::CapsuleB long_link, tool;
+  long_link.a = Eigen::Vector3d(-3.0, -1.0, 0.9);
+  long_link.b = Eigen::Vector3d(-0.5, -1.0, 0.9);
+  long_link.radius_m = 0.06;
+  long_link.link = 1;
+  tool.a = Eigen::Vector3d(-0.45, -1.0, 0.9);
+  tool.b = Eigen::Vector3d(-0.35, -1.0, 0.9);
+  tool.radius_m = 0.05;
+  tool.link = 2;
+  const cg::CapsuleB robot[] = {long_link, tool};
+  cg::HumanSpeedTracker tracker(params(), 5000);
+  cg::HumanSpeedEstimate to_long, to_tool;
+  for (int k = 0; k < 10; ++k) {
+    // The body's 0.3 m front face at x = -2.6 + 1.6 t, beside the long link (y from -0.56).
+    const double x = -2.6 + 1.6 * static_cast<double>(k) / 30.0 - 0.3;
+    const std::vector<cg::Voxel> b = body_at(x, -0.44 - 0.12, rng);
+    tracker.add_frame(k * kFrameNs, b);
+    (void)tracker.estimate(robot);
+    to_long = person_of(tracker, b, 1);
+    to_tool = person_of(tracker, b, 2);
+  }
+  ASSERT_TRUE(to_long.known && to_tool.known);
+  EXPECT_LT(to_long.upper_m_per_s, 0.5);
+  EXPECT_NEAR(to_tool.approach_m_per_s, 1.6, 0.3);
+  EXPECT_GE(to_tool.upper_m_per_s, 1.4);
+}
+
+// Somebody appearing next to where somebody else vanished in the same frame (review: the new
+// one took the old one's history and was known at once, 0.01 m/s, while running at 2 m/s): a
+// new track, with no known speed until three frames of its own.
+TEST(HumanSpeed, SomebodyNewNextToSomebodyGoneIsANewTrack) {
+  std::mt19937 rng(cg::test::test_seed() + 6);
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+  const cg::CapsuleB robot[] = {link(0.0, I)};
+  cg::HumanSpeedTracker tracker(params(), 5000);
+  for (int k = 0; k < 6; ++k) {
+    tracker.add_frame(k * kFrameNs, body_at(1.2, 0.0, rng));
+    (void)tracker.estimate(robot);
+  }
+  for (int k = 6; k < 9; ++k) {
+    // Gone; the runner's body beside where the standing one was (their boxes touch).
+    const std::vector<cg::Voxel> r = body_at(1.2 - 2.0 * (k - 6) / 30.0, 0.32, rng);
+    tracker.add_frame(k * kFrameNs, r);
+    (void)tracker.estimate(robot);
+    const cg::HumanSpeedEstimate e = person_of(tracker, r);
+    if (k < 8) {
+      EXPECT_FALSE(e.known) << "frame " << k << ": " << e.upper_m_per_s;
+    }
+  }
 }

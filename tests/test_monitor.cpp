@@ -174,7 +174,8 @@ cg::MapDistance tool_pair(const cg::MonitorModel& model, const cg::MonitorData& 
 /// the last one holding p_B, into the tracker, fitted against the arm as placed in `data`: the
 /// person's own speed, as the tracker estimates it.
 cg::HumanSpeedEstimate track_person_at(const cg::MonitorModel& model, cg::MonitorData& data,
-                                       const Eigen::Vector3d& p_B, double speed_m_per_s) {
+                                       const Eigen::Vector3d& p_B, std::uint16_t link,
+                                       double speed_m_per_s) {
   const double v = model.cell.perception.voxel_size_m;
   const Eigen::Vector3d centre = ((p_B / v).array().floor() + 0.5).matrix() * v;
   const double dt_s = v / speed_m_per_s;  // one voxel per frame
@@ -193,7 +194,7 @@ cg::HumanSpeedEstimate track_person_at(const cg::MonitorModel& model, cg::Monito
     data.tracker.add_frame(static_cast<std::int64_t>(k * dt_s * 1e9), block);
   }
   (void)data.tracker.estimate(data.capsules);
-  return data.tracker.person_at(p_B);
+  return data.tracker.person_at(p_B, link);
 }
 }  // namespace
 
@@ -238,8 +239,11 @@ TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
   ASSERT_DOUBLE_EQ(floor, 0.8);
   // The pair's own person's speed (issue 13 item 8), one below the floor and one above.
   for (const double speed : {0.3, 1.5}) {
-    const cg::HumanSpeedEstimate h = track_person_at(measuring, md, pair.p_human_B, speed);
+    const cg::HumanSpeedEstimate h =
+        track_person_at(measuring, md, pair.p_human_B, pair.link, speed);
     ASSERT_TRUE(h.known);
+    // The block comes one voxel a frame straight at the tool: the fit is the block's speed.
+    ASSERT_NEAR(h.approach_m_per_s, speed, 0.1 * speed);
     ASSERT_EQ(h.upper_m_per_s > floor, speed > floor) << h.upper_m_per_s;
     const cg::PairJudgement j =
         cg::monitor_judge_pair(measuring, md, pair, 0.3, true, 0.5, 0.0, 2.0);
@@ -979,6 +983,23 @@ TEST(Monitor, AWalkerBehindAStandingPersonIsJudgedAtTheirOwnSpeed) {
   ASSERT_GT(D - 0.05, S_p(floor) + (floor + v_Tn) * T_r);
   EXPECT_EQ(mode, cg::Mode::kProtectiveStop)
       << "D " << D << ", S_p " << S_p(v_walker) << ", v_H used " << data.status.human_speed_m_per_s;
+  // And by B's own measured speed, not by the ISO 13855 constants (which would stop too): every
+  // voxel of B's (within its cylinder) has a known speed towards the tool of 1.6 m/s (less the
+  // fit's spread) or more.
+  const Eigen::Vector3d B_B = cell.X_WB.inverse() * at(gap_end);
+  std::size_t in_B = 0;
+  for (const cg::Voxel& vx : data.map.voxels()) {
+    const Eigen::Vector3d c_W = cell.X_WB * vx.c_B;
+    const Eigen::Vector3d B_W = cell.X_WB * B_B;
+    if (std::hypot(c_W.x() - B_W.x(), c_W.y() - B_W.y()) > kPersonRadius + 0.05)
+      continue;
+    ++in_B;
+    const cg::HumanSpeedEstimate h =
+        data.tracker.person_at(vx.c_B, static_cast<std::uint16_t>(robot.links.size()));
+    ASSERT_TRUE(h.known) << "a voxel of B's with no known speed";
+    EXPECT_GE(h.upper_m_per_s, 1.2);
+  }
+  EXPECT_GT(in_B, 50u);
 }
 
 namespace {

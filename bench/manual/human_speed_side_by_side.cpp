@@ -88,6 +88,30 @@ void BM_PerPersonFit(benchmark::State& s) {
 void BM_PerPersonSegmentAndTrack(benchmark::State& s) {
   per_cloud<cg::HumanSpeedTracker>(s, cg::HumanSpeedParams{6, 2.0, 0.2, kVoxel}, false);
 }
+/// The worst case of strays: 19683 isolated voxels (3 voxels apart), every one a patch of its
+/// own (the first 256 judged, the rest unknown), a frame added and fitted.
+void BM_PerPersonScattered(benchmark::State& state) {
+  std::vector<cg::Voxel> voxels;
+  for (int x = 0; x < 27; ++x) {
+    for (int y = 0; y < 27; ++y) {
+      for (int z = 0; z < 27; ++z) {
+        cg::Voxel v;
+        v.c_B =
+            (Eigen::Vector3d(3 * x, 3 * y - 40, 3 * z) + Eigen::Vector3d::Constant(0.5)) * kVoxel;
+        voxels.push_back(v);
+      }
+    }
+  }
+  const std::vector<cg::CapsuleB> caps = robot();
+  cg::HumanSpeedTracker t(cg::HumanSpeedParams{6, 2.0, 0.2, kVoxel}, 20000);
+  std::int64_t ns = 0;
+  for (auto _ : state) {
+    t.add_frame(ns += 33'333'333, voxels);
+    benchmark::DoNotOptimize(t.estimate(caps));
+  }
+  state.counters["voxels"] = static_cast<double>(voxels.size());
+}
+
 /// PCL's Euclidean clustering of the same voxel centres at 2 sqrt(3) voxel edges (it joins
 /// every pair the cell grid always joins): the cloud filled, the k-d tree built, the clusters
 /// extracted (no tracking).
@@ -123,5 +147,6 @@ void BM_PclEuclideanClusters(benchmark::State& state) {
 BENCHMARK(BM_GlobalFit)->Arg(1)->Arg(2)->Arg(8);
 BENCHMARK(BM_PerPersonFit)->Arg(1)->Arg(2)->Arg(8);
 BENCHMARK(BM_PerPersonSegmentAndTrack)->Arg(1)->Arg(2)->Arg(8);
+BENCHMARK(BM_PerPersonScattered);
 BENCHMARK(BM_PclEuclideanClusters)->Arg(1)->Arg(2)->Arg(8);
 BENCHMARK_MAIN();

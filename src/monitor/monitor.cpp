@@ -21,27 +21,23 @@ std::array<double, 3> arr(const Eigen::Vector3d& v) {
 }
 
 /// A person's v_H in the SsmInputs convention (< 0: the ISO 13855 constants): the upper bound
-/// of their fit (the law keeps it at or above the floor); without a fit the constants, unless
-/// the floor the track inherited from a merge or split is faster than the larger of them.
+/// of their fit (the law keeps it at or above the floor); without a fit the constants, or,
+/// with a floor the track inherited (a merge, a split, a patch leading its person), the floor
+/// or the larger constant, whichever is faster (at the larger constant S_p bounds that of the
+/// ISO 13855 rule).
 double measured_v_H(const SsmParams& ssm, const HumanSpeedEstimate& h) noexcept {
   if (h.known)
     return std::max(0.0, h.upper_m_per_s);
-  return h.upper_m_per_s > ssm.iso_human_speed_max_m_per_s() ? h.upper_m_per_s : -1.0;
+  return h.upper_m_per_s > 0.0 ? std::max(h.upper_m_per_s, ssm.iso_human_speed_max_m_per_s())
+                               : -1.0;
 }
 
 /// A v_H no pair's falls short of (same convention), for the pruning and the restore: the
-/// fastest person's; with a person without a fit, at least the larger ISO 13855 constant
-/// (S_p rises with v_H, and at that speed it bounds S_p of the ISO 13855 rule too).
+/// fastest person's at any link; with anyone's unknown, at least the larger ISO 13855 constant.
 double fastest_human_speed(const SsmParams& ssm, const HumanSpeedTracker& tracker) noexcept {
-  double fastest = -1.0;
-  bool unknown = tracker.people() == 0;
-  for (std::size_t k = 0; k < tracker.people(); ++k) {
-    const HumanSpeedEstimate& h = tracker.person(k);
-    unknown = unknown || !h.known;
-    fastest = std::max(fastest, h.upper_m_per_s);
-  }
-  if (unknown)
-    fastest = std::max(fastest, ssm.iso_human_speed_max_m_per_s());
+  const HumanSpeedEstimate& f = tracker.fastest();
+  const double fastest =
+      f.known ? f.upper_m_per_s : std::max(f.upper_m_per_s, ssm.iso_human_speed_max_m_per_s());
   return std::max(0.0, fastest);
 }
 
@@ -331,7 +327,7 @@ MonitorData::MonitorData(const MonitorModel& model)
                                model.cell.safety.ssm.tracking.confidence_k,
                                model.cell.safety.ssm.tracking.max_gap_s,
                                model.cell.perception.voxel_size_m},
-              kMaxTrackedVoxels),
+              kMaxTrackedVoxels, model.cell.robot.links.size() + 1),
       modes(model.modes) {
   map.set_region_ranks(model.region_rank_light, model.region_rank_heavy);
   const std::size_t count = model.capsule_count;
@@ -634,7 +630,7 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   // person standing still as the standing one's).
   const bool measures = cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured;
   const HumanSpeedEstimate h =
-      measures ? data.tracker.person_at(pair.p_human_B) : HumanSpeedEstimate{};
+      measures ? data.tracker.person_at(pair.p_human_B, pair.link) : HumanSpeedEstimate{};
   in.v_H_m_per_s = measured_v_H(cell.safety.ssm, h);
   // The robot's own share of the permitted contact speed: v_rel,max less the human's measured
   // speed towards it, its upper bound (a faster human leaves the robot less).

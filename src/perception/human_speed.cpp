@@ -89,16 +89,20 @@ std::uint32_t HumanSpeedTracker::KeyTable::find(std::int64_t k) const noexcept {
   }
 }
 
-HumanSpeedTracker::HumanSpeedTracker(const HumanSpeedParams& params, std::size_t max_voxels)
+HumanSpeedTracker::HumanSpeedTracker(const HumanSpeedParams& params, std::size_t max_voxels,
+                                     std::size_t links)
     : params_(params),
       max_voxels_(max_voxels),
+      links_count_(std::clamp<std::size_t>(links, 1, 64)),
       ring_(std::max<std::size_t>(params.window_frames, 3)) {
   for (Frame& f : ring_) {
     f.c_B.reserve(max_voxels);
     f.reps.reserve(max_voxels);
     f.cluster.reserve(max_voxels);
-    f.pred.reserve(max_voxels);
     f.size.reserve(max_voxels);
+    f.cells.reserve(max_voxels);
+    f.slot.reserve(max_voxels);
+    f.pred.reserve(max_voxels);
     f.inherited.reserve(max_voxels);
     f.upper.reserve(max_voxels);
   }
@@ -110,14 +114,14 @@ HumanSpeedTracker::HumanSpeedTracker(const HumanSpeedParams& params, std::size_t
   }
   parent_.resize(max_voxels);
   label_.resize(max_voxels);
-  links_.reserve(max_voxels);
-  touches_cur_.resize(max_voxels);
-  dmin_.resize(ring_.size() * max_voxels);
-  people_.reserve(max_voxels);
-  box_lo_.resize(max_voxels);
-  box_hi_.resize(max_voxels);
-  people_of_patch_.reserve(max_voxels);
-  patch_.reserve(max_voxels);
+  links_.reserve(2 * max_voxels);
+  parents_.resize(max_voxels);
+  children_.resize(max_voxels);
+  link_used_.assign(links_count_, false);
+  dist_.resize(ring_.size() * (kMaxPeople + kMaxPatches) * links_count_);
+  est_.resize((kMaxPeople + kMaxPatches) * links_count_);
+  box_lo_.resize(kMaxPeople + kMaxPatches);
+  box_hi_.resize(kMaxPeople + kMaxPatches);
   for (int dx = 0; dx <= 1; ++dx) {
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dz = -1; dz <= 1; ++dz) {
@@ -135,18 +139,18 @@ HumanSpeedTracker::Cell HumanSpeedTracker::coarse_of(const Eigen::Vector3d& c_B)
           std::llround(c_B.z() / v - 0.5) >> 1};
 }
 
-void HumanSpeedTracker::unite(std::uint32_t i, std::uint32_t j) noexcept {
-  const std::uint32_t a = find_root(i), b = find_root(j);
-  if (a != b)
-    parent_[std::max(a, b)] = std::min(a, b);
-}
-
 std::uint32_t HumanSpeedTracker::find_root(std::uint32_t i) noexcept {
   while (parent_[i] != i) {
     parent_[i] = parent_[parent_[i]];  // path halving
     i = parent_[i];
   }
   return i;
+}
+
+void HumanSpeedTracker::unite(std::uint32_t i, std::uint32_t j) noexcept {
+  const std::uint32_t a = find_root(i), b = find_root(j);
+  if (a != b)
+    parent_[std::max(a, b)] = std::min(a, b);
 }
 
 void HumanSpeedTracker::segment(Frame& f) noexcept {
@@ -180,17 +184,31 @@ void HumanSpeedTracker::segment(Frame& f) noexcept {
   }
   f.cluster.resize(n);
   f.size.clear();
+  f.cells.clear();
   std::uint32_t clusters = 0;
   for (std::uint32_t i = 0; i < n; ++i) {
     const std::uint32_t r = find_root(i);
     if (r == i) {
       label_[i] = clusters++;
       f.size.push_back(0);
+      f.cells.push_back(0);
     }
     f.cluster[i] = label_[r];  // a root has the smallest index of its set: labelled first
     ++f.size[f.cluster[i]];
   }
+  for (const std::uint32_t i : f.reps)
+    ++f.cells[f.cluster[i]];
   f.clusters = clusters;
+  f.slot.assign(clusters, kNoSlot);
+  std::size_t people = 0, patches = 0;
+  for (std::size_t c = 0; c < clusters; ++c) {
+    if (f.size[c] >= params_.min_person_voxels) {
+      if (people < kMaxPeople)
+        f.slot[c] = static_cast<std::uint16_t>(people++);
+    } else if (patches < kMaxPatches) {
+      f.slot[c] = static_cast<std::uint16_t>(kMaxPeople + patches++);
+    }
+  }
   f.pred.assign(clusters, -1);
   f.inherited.assign(clusters, -kInf);
   f.upper.assign(clusters, kInf);
@@ -198,75 +216,72 @@ void HumanSpeedTracker::segment(Frame& f) noexcept {
 
 void HumanSpeedTracker::associate(const Frame& prev, Frame& f) noexcept {
   const KeyTable& table = tables_[1 - latest_table_];
-  const std::size_t min_size = params_.min_person_voxels;
+  const auto person = [](const Frame& fr, std::uint32_t c) { return fr.slot[c] < kMaxPeople; };
   links_.clear();
   bool full = false;
-  // Cells come in key order: neighbours mostly repeat the last overlap, skipped at once.
-  std::uint64_t last = ~std::uint64_t{0};
-  // Cell by cell: a cell of this frame overlaps the previous frame's cells next to it.
+  // Cell by cell: each previous person in a cell next to it, once per cell.
   for (std::size_t r = 0; r < f.reps.size() && !full; ++r) {
     const std::uint32_t i = f.reps[r];
     const std::uint32_t c = f.cluster[i];
-    if (f.size[c] < min_size)
+    if (!person(f, c))
       continue;
     const Cell k = coarse_of(f.c_B[i]);
-    for (int dx = -1; dx <= 1 && !full; ++dx) {
-      for (int dy = -1; dy <= 1 && !full; ++dy) {
+    std::array<std::uint32_t, 27> seen{};
+    std::size_t n_seen = 0;
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
         for (int dz = -1; dz <= 1; ++dz) {
           const std::uint32_t j = table.find(voxel_key(k.x + dx, k.y + dy, k.z + dz));
-          if (j == kNone || prev.size[prev.cluster[j]] < min_size)
+          if (j == kNone || !person(prev, prev.cluster[j]))
             continue;
-          const std::uint64_t link = std::uint64_t{c} << 32 | prev.cluster[j];
-          if (link == last)
-            continue;
-          if (links_.size() == links_.capacity()) {
-            full = true;
-            break;
-          }
-          links_.push_back(last = link);
+          const std::uint32_t p = prev.cluster[j];
+          if (std::find(seen.begin(), seen.begin() + static_cast<std::ptrdiff_t>(n_seen), p) ==
+              seen.begin() + static_cast<std::ptrdiff_t>(n_seen))
+            seen[n_seen++] = p;
         }
       }
+    }
+    for (std::size_t s = 0; s < n_seen && !full; ++s) {
+      if (links_.size() == links_.capacity())
+        full = true;
+      else
+        links_.push_back(std::uint64_t{c} << 32 | seen[s]);
     }
   }
   if (full) {  // overlaps beyond the buffer: nobody's track is known to continue
     std::fill(f.inherited.begin(), f.inherited.end(), kInf);
     return;
   }
+  // Sorted, a run of equal links counts the cells of the person that touch the previous one.
   std::sort(links_.begin(), links_.end());
-  links_.erase(std::unique(links_.begin(), links_.end()), links_.end());
-  // Each previous cluster's heir: the largest of the clusters it overlaps now (a split leaves
-  // the person's track to the larger part; the smaller ones start tracks of their own).
-  std::uint32_t* heir = touches_cur_.data();
-  std::fill_n(heir, prev.clusters, kNone);
-  for (const std::uint64_t l : links_) {
-    const auto c = static_cast<std::uint32_t>(l >> 32);
-    const auto p = static_cast<std::uint32_t>(l & 0xffffffffu);
-    if (heir[p] == kNone || f.size[c] > f.size[heir[p]])
-      heir[p] = c;
+  std::fill_n(parents_.begin(), f.clusters, 0u);
+  std::fill_n(children_.begin(), prev.clusters, 0u);
+  for (std::size_t a = 0; a < links_.size(); ++a) {
+    if (a > 0 && links_[a] == links_[a - 1])
+      continue;
+    ++parents_[links_[a] >> 32];
+    ++children_[links_[a] & 0xffffffffu];
   }
-  // Links come grouped by cluster: a cluster continues the largest previous cluster whose heir
-  // it is; one that overlaps several (a merge: a fast person who joins a slow one) keeps all
-  // their speeds as its floor; a part split off keeps its person's.
   for (std::size_t a = 0; a < links_.size();) {
     const auto c = static_cast<std::uint32_t>(links_[a] >> 32);
     std::size_t b = a;
     std::int32_t best = -1;
-    for (; b < links_.size() && (links_[b] >> 32) == c; ++b) {
+    double floor = -kInf;
+    while (b < links_.size() && (links_[b] >> 32) == c) {
       const auto p = static_cast<std::uint32_t>(links_[b] & 0xffffffffu);
-      if (heir[p] == c && (best < 0 || prev.size[p] > prev.size[static_cast<std::size_t>(best)]))
-        best = static_cast<std::int32_t>(p);
+      std::size_t e = b;
+      while (e < links_.size() && links_[e] == links_[b])
+        ++e;
+      const std::size_t touching = e - b;  // c's cells next to p's
+      const std::size_t smaller = std::min(f.cells[c], prev.cells[p]);
+      if (parents_[c] == 1 && children_[p] == 1 && 2 * touching >= smaller)
+        best = static_cast<std::int32_t>(p);  // one to one, substantially: they walked on
+      floor = std::max(floor, prev.upper[p]);
+      b = e;
     }
     f.pred[c] = best;
-    double floor = best >= 0 ? prev.inherited[static_cast<std::size_t>(best)] : -kInf;
-    // A merge keeps every parent's speed, the continued one's too: the merged person's nearest
-    // part may be the slower one from now on.
-    const bool merge = b - a > 1;
-    for (std::size_t k = a; k < b; ++k) {
-      const auto p = static_cast<std::uint32_t>(links_[k] & 0xffffffffu);
-      if (merge || static_cast<std::int32_t>(p) != best)
-        floor = std::max(floor, prev.upper[p]);
-    }
-    f.inherited[c] = floor;
+    // Walked on: its own floor. A new track born of others: the largest speed they had.
+    f.inherited[c] = best >= 0 ? prev.inherited[static_cast<std::size_t>(best)] : floor;
     a = b;
   }
 }
@@ -279,8 +294,11 @@ void HumanSpeedTracker::add_frame(std::int64_t t_ns, std::span<const Voxel> voxe
   f.c_B.clear();
   f.overflow = voxels.size() > max_voxels_;
   f.clusters = 0;
+  f.reps.clear();
   f.cluster.clear();
   f.size.clear();
+  f.cells.clear();
+  f.slot.clear();
   f.pred.clear();
   f.inherited.clear();
   f.upper.clear();
@@ -290,9 +308,8 @@ void HumanSpeedTracker::add_frame(std::int64_t t_ns, std::span<const Voxel> voxe
       f.c_B.push_back(v.c_B);
     segment(f);
     const Frame& prev = ring_[prev_index];
-    const bool continues = had_prev && !prev.overflow &&
-                           static_cast<double>(t_ns - prev.t_ns) * 1e-9 <= params_.max_gap_s &&
-                           t_ns > prev.t_ns;
+    const bool continues = had_prev && !prev.overflow && t_ns > prev.t_ns &&
+                           static_cast<double>(t_ns - prev.t_ns) * 1e-9 <= params_.max_gap_s;
     if (continues)
       associate(prev, f);
   } else {
@@ -300,135 +317,185 @@ void HumanSpeedTracker::add_frame(std::int64_t t_ns, std::span<const Voxel> voxe
   }
   next_ = (next_ + 1) % ring_.size();
   count_ = std::min(count_ + 1, ring_.size());
-  people_.clear();
   estimated_ = false;
+  fastest_ = HumanSpeedEstimate{};
 }
 
 void HumanSpeedTracker::clear() noexcept {
   count_ = 0;
-  people_.clear();
   estimated_ = false;
+  fastest_ = HumanSpeedEstimate{};
   tables_[latest_table_].reset();
 }
 
 HumanSpeedEstimate HumanSpeedTracker::estimate(std::span<const CapsuleB> robot) noexcept {
-  HumanSpeedEstimate summary;
-  people_.clear();
-  estimated_ = true;
-  if (count_ == 0)
-    return summary;
+  estimated_ = false;
+  fastest_ = HumanSpeedEstimate{};
+  if (count_ == 0 || robot.empty())
+    return fastest_;
   const std::size_t cap = ring_.size();
   const std::size_t latest = (next_ + cap - 1) % cap;
   Frame& L = ring_[latest];
   if (L.overflow || L.clusters == 0)
-    return summary;
-  // Each kept frame's nearest distance per cluster, against the robot as it is now.
+    return fastest_;
+  std::fill(link_used_.begin(), link_used_.end(), false);
+  for (const CapsuleB& c : robot) {
+    if (c.link < links_count_)
+      link_used_[c.link] = true;
+  }
+  // Each kept frame's nearest distance per person (patches: the latest frame only) and link,
+  // against the robot as it is now.
   const std::size_t m =
-      std::min(count_, params_.window_frames < 3 ? std::size_t{3} : params_.window_frames);
-  for (std::size_t back = 0; back < std::min(m, cap); ++back) {
+      std::min({count_, cap, std::max<std::size_t>(params_.window_frames, 3), std::size_t{64}});
+  const std::size_t slots = kMaxPeople + kMaxPatches;
+  for (std::size_t back = 0; back < m; ++back) {
     const Frame& f = ring_[(latest + cap - back) % cap];
-    double* d = dmin_.data() + back * max_voxels_;
-    std::fill_n(d, f.clusters, kInf);
+    std::fill_n(dist_.begin() + static_cast<std::ptrdiff_t>(back * slots * links_count_),
+                slots * links_count_, kInf);
     for (std::size_t i = 0; i < f.c_B.size(); ++i) {
-      const Eigen::Vector3d& c = f.c_B[i];
-      double best = d[f.cluster[i]];
-      for (const CapsuleB& cap_ : robot)
-        best = std::min(best, (c - closest_on_segment(cap_.a, cap_.b, c)).norm() - cap_.radius_m);
-      d[f.cluster[i]] = best;
-    }
-  }
-  summary.known = !robot.empty();
-  summary.frames = std::numeric_limits<std::size_t>::max();
-  std::array<double, 64> t{}, d{};
-  for (std::size_t c = 0; c < L.clusters; ++c) {
-    // The track back through its frames, oldest first in the arrays.
-    std::size_t k = 0;
-    std::int32_t idx = static_cast<std::int32_t>(c);
-    std::array<std::int32_t, 64> chain{};
-    for (std::size_t back = 0; back < std::min({m, cap, chain.size()}) && idx >= 0; ++back) {
-      chain[k++] = idx;
-      idx = ring_[(latest + cap - back) % cap].pred[static_cast<std::size_t>(idx)];
-    }
-    for (std::size_t j = 0; j < k; ++j) {
-      const std::size_t back = k - 1 - j;
-      const Frame& f = ring_[(latest + cap - back) % cap];
-      t[j] = static_cast<double>(f.t_ns - L.t_ns) * 1e-9;
-      d[j] = dmin_[back * max_voxels_ + static_cast<std::size_t>(chain[back])];
-    }
-    HumanSpeedEstimate e =
-        robot.empty() ? HumanSpeedEstimate{} : fit(t.data(), d.data(), k, params_.confidence_k);
-    const double inherited = L.inherited[c];
-    if (L.size[c] < params_.min_person_voxels || inherited == kInf)
-      e.known = false;
-    if (e.known) {
-      e.upper_m_per_s = std::max(e.upper_m_per_s, inherited);
-    } else {
-      // No fit yet: the floor it inherited, for a caller whose fallback may be slower.
-      e.approach_m_per_s = 0.0;
-      e.upper_m_per_s = inherited < kInf && inherited > -kInf ? inherited : 0.0;
-    }
-    // What a merge or split passes on: the track's speed, or its floor while it has no fit.
-    L.upper[c] = e.known ? e.upper_m_per_s : (inherited > -kInf ? inherited : kInf);
-    people_.push_back(e);
-  }
-  attach_patches(L);
-  for (const HumanSpeedEstimate& e : people_) {
-    summary.known = summary.known && e.known;
-    if (e.known) {
-      summary.upper_m_per_s = std::max(summary.upper_m_per_s, e.upper_m_per_s);
-      summary.approach_m_per_s = std::max(summary.approach_m_per_s, e.approach_m_per_s);
-    }
-    summary.frames = std::min(summary.frames, e.frames);
-  }
-  return summary;
-}
-
-void HumanSpeedTracker::attach_patches(const Frame& L) noexcept {
-  // Each person's box, grown by attach_m.
-  const std::size_t min_size = params_.min_person_voxels;
-  const Eigen::Vector3d grow = Eigen::Vector3d::Constant(params_.attach_m);
-  for (std::size_t c = 0; c < L.clusters; ++c) {
-    box_lo_[c] = Eigen::Vector3d::Constant(kInf);
-    box_hi_[c] = Eigen::Vector3d::Constant(-kInf);
-  }
-  for (std::size_t i = 0; i < L.c_B.size(); ++i) {
-    const std::uint32_t c = L.cluster[i];
-    box_lo_[c] = box_lo_[c].cwiseMin(L.c_B[i]);
-    box_hi_[c] = box_hi_[c].cwiseMax(L.c_B[i]);
-  }
-  people_of_patch_.assign(L.clusters, 0u);
-  patch_.assign(L.clusters, HumanSpeedEstimate{});
-  for (std::size_t i = 0; i < L.c_B.size(); ++i) {
-    const std::uint32_t c = L.cluster[i];
-    if (L.size[c] >= min_size)
-      continue;
-    for (std::size_t k = 0; k < L.clusters; ++k) {
-      if (L.size[k] < min_size || (L.c_B[i].array() < (box_lo_[k] - grow).array()).any() ||
-          (L.c_B[i].array() > (box_hi_[k] + grow).array()).any())
+      const std::uint16_t s = f.slot[f.cluster[i]];
+      if (s == kNoSlot || (back > 0 && s >= kMaxPeople))
         continue;
-      // Near person k: the patch is as fast as the fastest person it is near, unknown if one
-      // of them is.
-      HumanSpeedEstimate& p = patch_[c];
-      const HumanSpeedEstimate& e = people_[k];
-      if (people_of_patch_[c]++ == 0) {
-        p = e;
-      } else if (!e.known || !p.known) {
-        p.known = false;
-        p.upper_m_per_s = std::max(p.upper_m_per_s, e.upper_m_per_s);
-      } else if (e.upper_m_per_s > p.upper_m_per_s) {
-        p = e;
+      const Eigen::Vector3d& c = f.c_B[i];
+      for (const CapsuleB& k : robot) {
+        if (k.link >= links_count_)
+          continue;
+        double& d = dist(back, s, k.link);
+        d = std::min(d, (c - closest_on_segment(k.a, k.b, c)).norm() - k.radius_m);
       }
     }
   }
+  std::array<double, 64> t{}, d{};
+  std::array<std::int32_t, 64> chain{};
   for (std::size_t c = 0; c < L.clusters; ++c) {
-    if (L.size[c] < min_size && people_of_patch_[c] > 0)
-      people_[c] = patch_[c];
+    const std::uint16_t s = L.slot[c];
+    if (s >= kMaxPeople)
+      continue;
+    // The track back through its frames (a person's pred is a person of the frame before).
+    std::size_t k = 0;
+    for (std::int32_t idx = static_cast<std::int32_t>(c); k < m && idx >= 0; ++k) {
+      chain[k] = idx;
+      idx = ring_[(latest + cap - k) % cap].pred[static_cast<std::size_t>(idx)];
+    }
+    const double inherited = L.inherited[c];
+    double pass_on = -kInf;
+    for (std::size_t link = 0; link < links_count_; ++link) {
+      HumanSpeedEstimate& e = est(s, link);
+      e = HumanSpeedEstimate{};
+      if (!link_used_[link])
+        continue;
+      for (std::size_t j = 0; j < k; ++j) {  // oldest first
+        const std::size_t back = k - 1 - j;
+        const Frame& f = ring_[(latest + cap - back) % cap];
+        t[j] = static_cast<double>(f.t_ns - L.t_ns) * 1e-9;
+        d[j] = dist(back, f.slot[static_cast<std::size_t>(chain[back])], link);
+      }
+      e = fit(t.data(), d.data(), k, params_.confidence_k);
+      if (inherited == kInf)
+        e.known = false;
+      if (e.known) {
+        e.upper_m_per_s = std::max(e.upper_m_per_s, inherited);
+      } else {
+        e.approach_m_per_s = 0.0;
+        e.upper_m_per_s = inherited < kInf && inherited > -kInf ? inherited : 0.0;
+      }
+      const bool floored = inherited > -kInf && inherited < kInf;
+      pass_on = std::max(pass_on, e.known || floored ? e.upper_m_per_s : kInf);
+    }
+    // What a new track born of it keeps: its fastest link's speed, its floor without a fit.
+    L.upper[c] = pass_on;
+  }
+  judge_patches(L);
+  // The fastest of everyone: anyone beyond the slots is unknown, with their floor.
+  fastest_.known = true;
+  fastest_.frames = m;
+  const auto take = [&](const HumanSpeedEstimate& e) {
+    fastest_.known = fastest_.known && e.known;
+    fastest_.upper_m_per_s = std::max(fastest_.upper_m_per_s, e.upper_m_per_s);
+    fastest_.approach_m_per_s = std::max(fastest_.approach_m_per_s, e.approach_m_per_s);
+    fastest_.frames = std::min(fastest_.frames, e.frames);
+  };
+  for (std::size_t c = 0; c < L.clusters; ++c) {
+    const std::uint16_t s = L.slot[c];
+    if (s == kNoSlot) {
+      HumanSpeedEstimate e;
+      e.upper_m_per_s = L.inherited[c] < kInf && L.inherited[c] > -kInf ? L.inherited[c] : 0.0;
+      take(e);
+      continue;
+    }
+    for (std::size_t link = 0; link < links_count_; ++link) {
+      if (link_used_[link])
+        take(est(s, link));
+    }
+  }
+  estimated_ = true;
+  return fastest_;
+}
+
+void HumanSpeedTracker::judge_patches(const Frame& L) noexcept {
+  // Each slot's box (latest frame).
+  for (std::size_t s = 0; s < kMaxPeople + kMaxPatches; ++s) {
+    box_lo_[s] = Eigen::Vector3d::Constant(kInf);
+    box_hi_[s] = Eigen::Vector3d::Constant(-kInf);
+  }
+  for (std::size_t i = 0; i < L.c_B.size(); ++i) {
+    const std::uint16_t s = L.slot[L.cluster[i]];
+    if (s == kNoSlot)
+      continue;
+    box_lo_[s] = box_lo_[s].cwiseMin(L.c_B[i]);
+    box_hi_[s] = box_hi_[s].cwiseMax(L.c_B[i]);
+  }
+  const Eigen::Vector3d grow = Eigen::Vector3d::Constant(params_.attach_m);
+  std::size_t people = 0;  // people hold the slots 0 .. people - 1
+  for (std::size_t c = 0; c < L.clusters; ++c) {
+    if (L.slot[c] < kMaxPeople)
+      people = std::max<std::size_t>(people, L.slot[c] + std::size_t{1});
+  }
+  for (std::size_t c = 0; c < L.clusters; ++c) {
+    const std::uint16_t s = L.slot[c];
+    if (s == kNoSlot || s < kMaxPeople)
+      continue;
+    for (std::size_t link = 0; link < links_count_; ++link)
+      est(s, link) = HumanSpeedEstimate{};
+    std::array<bool, 64> first{};
+    first.fill(true);
+    for (std::size_t ps = 0; ps < people; ++ps) {
+      const bool apart = ((box_lo_[s].array() > (box_hi_[ps] + grow).array()).any() ||
+                          (box_hi_[s].array() < (box_lo_[ps] - grow).array()).any());
+      if (apart)
+        continue;
+      for (std::size_t link = 0; link < links_count_; ++link) {
+        if (!link_used_[link])
+          continue;
+        HumanSpeedEstimate e = est(ps, link);
+        // Nearer to the link than the person's nearest voxel: the patch leads, at a speed no
+        // fit shows; the person's speed is only its floor.
+        if (dist(0, s, link) < dist(0, ps, link) - 1e-9) {
+          e.known = false;
+          e.frames = 0;
+        }
+        HumanSpeedEstimate& out = est(s, link);
+        if (first[link]) {
+          out = e;
+          first[link] = false;
+          continue;
+        }
+        out.known = out.known && e.known;
+        if (e.upper_m_per_s > out.upper_m_per_s) {
+          out.upper_m_per_s = e.upper_m_per_s;
+          out.approach_m_per_s = e.approach_m_per_s;
+          out.frames = e.frames;
+        }
+      }
+    }
+    // Near nobody: unknown, with no floor (as reset above).
   }
 }
 
-HumanSpeedEstimate HumanSpeedTracker::person_at(const Eigen::Vector3d& p_B) const noexcept {
+HumanSpeedEstimate HumanSpeedTracker::person_at(const Eigen::Vector3d& p_B,
+                                                std::uint16_t link) const noexcept {
   HumanSpeedEstimate out;
-  if (!estimated_ || people_.empty())
+  if (!estimated_ || link >= links_count_)
     return out;
   const double v = params_.voxel_size_m, eps = 1e-6;
   const KeyTable& table = tables_[latest_table_];
@@ -438,31 +505,39 @@ HumanSpeedEstimate HumanSpeedTracker::person_at(const Eigen::Vector3d& p_B) cons
     lo[a] = static_cast<std::int64_t>(std::floor(p_B[a] / v - eps)) >> 1;
     hi[a] = static_cast<std::int64_t>(std::floor(p_B[a] / v + eps)) >> 1;
   }
-  bool found = false;
+  bool found = false, all_known = true;
   for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {
     for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
       for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
         const std::uint32_t i = table.find(voxel_key(x, y, z));
         if (i == kNone)
           continue;
-        const HumanSpeedEstimate& e = people_[L.cluster[i]];
-        if (!e.known)
-          return HumanSpeedEstimate{};
+        const std::uint32_t c = L.cluster[i];
+        HumanSpeedEstimate e;
+        if (L.slot[c] != kNoSlot) {
+          e = est_[L.slot[c] * links_count_ + link];
+        } else if (L.inherited[c] < kInf && L.inherited[c] > -kInf) {
+          e.upper_m_per_s = L.inherited[c];
+        }
+        all_known = all_known && e.known;
         if (!found || e.upper_m_per_s > out.upper_m_per_s)
           out = e;
         found = true;
       }
     }
   }
+  // On a face of two: the faster, unknown if either is (with the larger floor).
+  out.known = found && all_known && out.known;
   return out;
 }
 
-std::size_t HumanSpeedTracker::people() const noexcept {
-  return people_.size();
+const HumanSpeedEstimate& HumanSpeedTracker::fastest() const noexcept {
+  return fastest_;
 }
 
-const HumanSpeedEstimate& HumanSpeedTracker::person(std::size_t k) const noexcept {
-  return people_[k];
+std::size_t HumanSpeedTracker::people() const noexcept {
+  const Frame& L = ring_[(next_ + ring_.size() - 1) % ring_.size()];
+  return count_ == 0 ? 0 : L.clusters;
 }
 
 }  // namespace cobot_guard
