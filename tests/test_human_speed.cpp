@@ -423,45 +423,50 @@ TEST(HumanSpeed, BothPartsOfASplitKeepThePersonsSpeed) {
   std::mt19937 rng(cg::test::test_seed() + 4);
   const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
   const cg::CapsuleB robot[] = {link(0.0, I)};
-  cg::HumanSpeedTracker tracker(params(), 5000);
-  for (int k = 0; k < 16; ++k) {
-    const double x = 2.2 - 1.6 * static_cast<double>(k) / 30.0;  // the body's front
-    const std::vector<cg::Voxel> b = body_at(x, 0.0, rng);
-    // The forearm: a 0.32 m bar of 2 x 2 voxels ahead of the body at chest height, joined to
-    // it until frame 8, then 0.16 m of it hidden (a gap of four voxels).
-    std::vector<cg::Voxel> arm;
-    const double x0 = (std::floor(x / kVoxel) + 0.5) * kVoxel;
-    for (int i = 1; i <= 8; ++i) {
-      if (k >= 8 && i >= 5)
-        continue;  // hidden
-      for (int j = 0; j < 2; ++j) {
-        for (int h = 0; h < 2; ++h) {
-          cg::Voxel v;
-          v.c_B = Eigen::Vector3d(x0 - kVoxel * i, 0.02 + kVoxel * j, 1.02 + kVoxel * h);
-          arm.push_back(v);
+  // The hand a person of its own after the split (3 x 3 x 3 voxels), or a patch (3 x 3 x 1).
+  for (const int depth : {3, 1}) {
+    cg::HumanSpeedTracker tracker(params(), 5000);
+    for (int k = 0; k < 16; ++k) {
+      const double x = 2.2 - 1.6 * static_cast<double>(k) / 30.0;  // the body's front
+      const std::vector<cg::Voxel> b = body_at(x, 0.0, rng);
+      // The forearm: a 0.32 m bar of 2 x 2 voxels ahead of the body at chest height, joined to
+      // it until frame 8, then 0.16 m of it hidden (a gap of four voxels).
+      std::vector<cg::Voxel> arm;
+      const double x0 = (std::floor(x / kVoxel) + 0.5) * kVoxel;
+      for (int i = 1; i <= 8; ++i) {
+        if (k >= 8 && i >= 5)
+          continue;  // hidden
+        for (int j = 0; j < 2; ++j) {
+          for (int h = 0; h < 2; ++h) {
+            cg::Voxel v;
+            v.c_B = Eigen::Vector3d(x0 - kVoxel * i, 0.02 + kVoxel * j, 1.02 + kVoxel * h);
+            arm.push_back(v);
+          }
         }
       }
-    }
-    std::vector<cg::Voxel> hand;  // the hand: 3 x 3 x 3 voxels at the forearm's far end
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        for (int h = 0; h < 3; ++h) {
-          cg::Voxel v;
-          v.c_B = Eigen::Vector3d(x0 - kVoxel * (9 + i), -0.02 + kVoxel * j, 1.02 + kVoxel * h);
-          hand.push_back(v);
-        }
-    tracker.add_frame(k * kFrameNs, map_of(map_of(b, arm), hand));
-    (void)tracker.estimate(robot);
-    const cg::HumanSpeedEstimate e_body = person_of(tracker, b);
-    const cg::HumanSpeedEstimate e_hand = tracker.person_at(hand.front().c_B, 1);
-    if (k == 7) {
-      ASSERT_TRUE(e_body.known && e_hand.known);
-      ASSERT_EQ(e_body.upper_m_per_s, e_hand.upper_m_per_s) << "one person before the split";
-      ASSERT_GE(e_body.upper_m_per_s, 1.4);
-    }
-    if (k >= 8) {  // split: each part known at 1.6 m/s or more, or unknown with that floor
-      EXPECT_GE(e_body.upper_m_per_s, 1.4) << "frame " << k << (e_body.known ? "" : " unknown");
-      EXPECT_GE(e_hand.upper_m_per_s, 1.4) << "frame " << k << (e_hand.known ? "" : " unknown");
+      std::vector<cg::Voxel> hand;  // the hand: 3 x 3 x 3 voxels at the forearm's far end
+      for (int i = 0; i < depth; ++i)
+        for (int j = 0; j < 3; ++j)
+          for (int h = 0; h < 3; ++h) {
+            cg::Voxel v;
+            v.c_B = Eigen::Vector3d(x0 - kVoxel * (9 + i), -0.02 + kVoxel * j, 1.02 + kVoxel * h);
+            hand.push_back(v);
+          }
+      tracker.add_frame(k * kFrameNs, map_of(map_of(b, arm), hand));
+      (void)tracker.estimate(robot);
+      const cg::HumanSpeedEstimate e_body = person_of(tracker, b);
+      const cg::HumanSpeedEstimate e_hand = tracker.person_at(hand.front().c_B, 1);
+      if (k == 7) {
+        ASSERT_TRUE(e_body.known && e_hand.known);
+        ASSERT_EQ(e_body.upper_m_per_s, e_hand.upper_m_per_s) << "one person before the split";
+        ASSERT_GE(e_body.upper_m_per_s, 1.4);
+      }
+      if (k >= 8) {  // split: each part known at 1.6 m/s or more, or unknown with that floor
+        EXPECT_GE(e_body.upper_m_per_s, 1.4)
+            << "depth " << depth << ", frame " << k << (e_body.known ? "" : " unknown");
+        EXPECT_GE(e_hand.upper_m_per_s, 1.4)
+            << "depth " << depth << ", frame " << k << (e_hand.known ? "" : " unknown");
+      }
     }
   }
 }
@@ -519,6 +524,41 @@ TEST(HumanSpeed, SomebodyNewNextToSomebodyGoneIsANewTrack) {
     const cg::HumanSpeedEstimate e = person_of(tracker, r);
     if (k < 8) {
       EXPECT_FALSE(e.known) << "frame " << k << ": " << e.upper_m_per_s;
+    }
+  }
+}
+
+// A runner (2.6 m/s, known) joined by somebody who came into view a frame before (no fit, no
+// floor): the merged person has no known speed while the track lasts, and keeps the runner's
+// as its floor (second review: the unknown swallowed it, and the pair took the ISO 13855
+// walking speed, 1.6 m/s). Solid bodies: their voxel-rounded distances lie on a line, so the
+// bound rests on the grid's rounding term alone (second review).
+TEST(HumanSpeed, ANewcomerWhoJoinsARunnerKeepsTheRunnersSpeed) {
+  const auto box = [](std::vector<cg::Voxel>& v, double x0, double y0, double y1) {
+    for (double x = x0; x < x0 + 0.2 - 1e-9; x += kVoxel)
+      for (double y = y0; y < y1 - 1e-9; y += kVoxel)
+        for (double z = 0.4; z < 1.2 - 1e-9; z += kVoxel) {
+          cg::Voxel w;
+          w.c_B = ((Eigen::Vector3d(x, y, z) / kVoxel).array().floor() + 0.5).matrix() * kVoxel;
+          v.push_back(w);
+        }
+  };
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+  const cg::CapsuleB robot[] = {link(0.0, I)};
+  cg::HumanSpeedTracker tracker(params(), 5000);
+  for (int k = 0; k < 16; ++k) {
+    const double x = 3.0 - 2.6 * k / 30.0;
+    std::vector<cg::Voxel> runner, other;
+    box(runner, x, -0.2, 0.2);
+    if (k == 7)
+      box(other, x, 0.36, 0.6);  // four voxels of air: apart
+    if (k >= 8)
+      box(other, x, 0.24, 0.48);  // beside the runner: one cluster
+    tracker.add_frame(k * kFrameNs, map_of(runner, other));
+    (void)tracker.estimate(robot);
+    const cg::HumanSpeedEstimate e = person_of(tracker, runner);
+    if (k >= 6) {
+      EXPECT_GE(e.upper_m_per_s, 2.6) << "frame " << k << (e.known ? "" : " unknown");
     }
   }
 }

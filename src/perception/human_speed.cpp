@@ -25,8 +25,13 @@ std::size_t slot_of(std::int64_t k, std::size_t size) noexcept {
   return static_cast<std::size_t>(h >> 32) & (size - 1);
 }
 
-/// The fit of d_j = a + b t_j (t relative to the newest frame [s]).
-HumanSpeedEstimate fit(const double* t, const double* d, std::size_t m, double k) noexcept {
+/// The fit of d_j = a + b t_j (t relative to the newest frame [s]). The residuals' spread is
+/// taken as at least half an edge, the largest error of rounding a distance to the voxel grid:
+/// on a solid surface the rounded distances can lie exactly on a line slower than the body
+/// (second review: 2.40 m/s for 2.6 with no spread; with the rounding's RMS, edge / sqrt(12),
+/// still 2.57 in 33 of 200 fits).
+HumanSpeedEstimate fit(const double* t, const double* d, std::size_t m, double k,
+                       double voxel_m) noexcept {
   HumanSpeedEstimate e;
   if (m < 3)
     return e;
@@ -50,7 +55,8 @@ HumanSpeedEstimate fit(const double* t, const double* d, std::size_t m, double k
     const double r = d[j] - (dm + b * (t[j] - tm));
     rss += r * r;
   }
-  const double se = std::sqrt(rss / static_cast<double>(m - 2) / stt);
+  const double s2 = std::max(rss / static_cast<double>(m - 2), 0.25 * voxel_m * voxel_m);
+  const double se = std::sqrt(s2 / stt);
   e.approach_m_per_s = -b;
   e.upper_m_per_s = -b + k * se;
   e.frames = m;
@@ -104,7 +110,11 @@ HumanSpeedTracker::HumanSpeedTracker(const HumanSpeedParams& params, std::size_t
     f.slot.reserve(max_voxels);
     f.pred.reserve(max_voxels);
     f.inherited.reserve(max_voxels);
-    f.upper.reserve(max_voxels);
+    f.doomed.reserve(max_voxels);
+    f.tmp_floor.reserve(max_voxels);
+    f.tmp_left.reserve(max_voxels);
+    f.pass.reserve(max_voxels);
+    f.pass_doomed.reserve(max_voxels);
   }
   const std::size_t slots = table_size_for(max_voxels);
   for (KeyTable& t : tables_) {
@@ -200,8 +210,16 @@ void HumanSpeedTracker::segment(Frame& f) noexcept {
     ++f.cells[f.cluster[i]];
   f.clusters = clusters;
   f.slot.assign(clusters, kNoSlot);
+  // Slots largest first (a person is hundreds of voxels: clutter does not take their slot).
+  std::uint32_t* order = children_.data();
+  for (std::uint32_t c = 0; c < clusters; ++c)
+    order[c] = c;
+  std::sort(order, order + clusters, [&](std::uint32_t a, std::uint32_t b) {
+    return f.size[a] != f.size[b] ? f.size[a] > f.size[b] : a < b;
+  });
   std::size_t people = 0, patches = 0;
-  for (std::size_t c = 0; c < clusters; ++c) {
+  for (std::uint32_t k = 0; k < clusters; ++k) {
+    const std::uint32_t c = order[k];
     if (f.size[c] >= params_.min_person_voxels) {
       if (people < kMaxPeople)
         f.slot[c] = static_cast<std::uint16_t>(people++);
@@ -211,19 +229,31 @@ void HumanSpeedTracker::segment(Frame& f) noexcept {
   }
   f.pred.assign(clusters, -1);
   f.inherited.assign(clusters, -kInf);
-  f.upper.assign(clusters, kInf);
+  f.doomed.assign(clusters, 0);
+  f.tmp_floor.assign(clusters, -kInf);
+  f.tmp_left.assign(clusters, 0);
+  f.pass.assign(clusters, -kInf);
+  f.pass_doomed.assign(clusters, 1);  // until estimate() says otherwise
+  f.frame_floor = 0.0;
 }
 
 void HumanSpeedTracker::associate(const Frame& prev, Frame& f) noexcept {
   const KeyTable& table = tables_[1 - latest_table_];
   const auto person = [](const Frame& fr, std::uint32_t c) { return fr.slot[c] < kMaxPeople; };
+  const auto slotted = [](const Frame& fr, std::uint32_t c) { return fr.slot[c] != kNoSlot; };
+  // The slotless of this frame are unknown with the previous frame's largest speed as floor.
+  for (std::size_t p = 0; p < prev.clusters; ++p) {
+    if (prev.pass[p] > f.frame_floor)
+      f.frame_floor = prev.pass[p];
+  }
+  f.frame_floor = std::max(f.frame_floor, prev.frame_floor);
   links_.clear();
   bool full = false;
-  // Cell by cell: each previous person in a cell next to it, once per cell.
+  // Cell by cell: each previous person or patch in a cell next to it, once per cell.
   for (std::size_t r = 0; r < f.reps.size() && !full; ++r) {
     const std::uint32_t i = f.reps[r];
     const std::uint32_t c = f.cluster[i];
-    if (!person(f, c))
+    if (!slotted(f, c))
       continue;
     const Cell k = coarse_of(f.c_B[i]);
     std::array<std::uint32_t, 27> seen{};
@@ -232,7 +262,7 @@ void HumanSpeedTracker::associate(const Frame& prev, Frame& f) noexcept {
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dz = -1; dz <= 1; ++dz) {
           const std::uint32_t j = table.find(voxel_key(k.x + dx, k.y + dy, k.z + dz));
-          if (j == kNone || !person(prev, prev.cluster[j]))
+          if (j == kNone || !slotted(prev, prev.cluster[j]))
             continue;
           const std::uint32_t p = prev.cluster[j];
           if (std::find(seen.begin(), seen.begin() + static_cast<std::ptrdiff_t>(n_seen), p) ==
@@ -249,40 +279,83 @@ void HumanSpeedTracker::associate(const Frame& prev, Frame& f) noexcept {
     }
   }
   if (full) {  // overlaps beyond the buffer: nobody's track is known to continue
-    std::fill(f.inherited.begin(), f.inherited.end(), kInf);
+    std::fill(f.doomed.begin(), f.doomed.end(), std::uint8_t{1});
+    std::fill(f.inherited.begin(), f.inherited.end(), f.frame_floor);
     return;
   }
-  // Sorted, a run of equal links counts the cells of the person that touch the previous one.
+  // Sorted, a run of equal links counts the cells of c that touch p.
   std::sort(links_.begin(), links_.end());
+  // parents_: each person's previous people; children_: each previous person's people now,
+  // and (high half) its people and patches now.
   std::fill_n(parents_.begin(), f.clusters, 0u);
   std::fill_n(children_.begin(), prev.clusters, 0u);
   for (std::size_t a = 0; a < links_.size(); ++a) {
     if (a > 0 && links_[a] == links_[a - 1])
       continue;
-    ++parents_[links_[a] >> 32];
-    ++children_[links_[a] & 0xffffffffu];
+    const auto c = static_cast<std::uint32_t>(links_[a] >> 32);
+    const auto p = static_cast<std::uint32_t>(links_[a] & 0xffffffffu);
+    if (!person(prev, p))
+      continue;
+    if (person(f, c)) {
+      ++parents_[c];
+      ++children_[p];
+    }
+    children_[p] += 1u << 16;
   }
+  const auto window = static_cast<std::uint8_t>(std::min<std::size_t>(params_.window_frames, 64));
   for (std::size_t a = 0; a < links_.size();) {
     const auto c = static_cast<std::uint32_t>(links_[a] >> 32);
     std::size_t b = a;
     std::int32_t best = -1;
-    double floor = -kInf;
+    double floor = -kInf, from_patches = -kInf;
+    bool doomed = false;
     while (b < links_.size() && (links_[b] >> 32) == c) {
       const auto p = static_cast<std::uint32_t>(links_[b] & 0xffffffffu);
       std::size_t e = b;
       while (e < links_.size() && links_[e] == links_[b])
         ++e;
-      const std::size_t touching = e - b;  // c's cells next to p's
-      const std::size_t smaller = std::min(f.cells[c], prev.cells[p]);
-      if (parents_[c] == 1 && children_[p] == 1 && 2 * touching >= smaller)
-        best = static_cast<std::int32_t>(p);  // one to one, substantially: they walked on
-      floor = std::max(floor, prev.upper[p]);
+      if (person(prev, p)) {
+        const std::size_t touching = e - b;  // c's cells next to p's
+        const std::size_t smaller = std::min(f.cells[c], prev.cells[p]);
+        if (parents_[c] == 1 && (children_[p] & 0xffffu) == 1 && 2 * touching >= smaller)
+          best = static_cast<std::int32_t>(p);  // one to one, substantially: they walked on
+        floor = std::max(floor, prev.pass[p]);
+        doomed = doomed || prev.pass_doomed[p] != 0;
+      } else {
+        from_patches = std::max(from_patches, prev.pass[p]);  // a patch that joined or grew
+      }
       b = e;
     }
-    f.pred[c] = best;
-    // Walked on: its own floor. A new track born of others: the largest speed they had.
-    f.inherited[c] = best >= 0 ? prev.inherited[static_cast<std::size_t>(best)] : floor;
     a = b;
+    if (!person(f, c))
+      continue;  // patches have no track
+    f.pred[c] = best;
+    if (best >= 0) {
+      // Walked on: its own floors. A patch split off (its history's nearest part may be gone)
+      // or joined: the speed it had, for a window.
+      const auto q = static_cast<std::size_t>(best);
+      f.inherited[c] = prev.inherited[q];
+      f.doomed[c] = prev.doomed[q];
+      f.tmp_floor[c] = prev.tmp_left[q] > 1 ? prev.tmp_floor[q] : -kInf;
+      f.tmp_left[c] = prev.tmp_left[q] > 1 ? static_cast<std::uint8_t>(prev.tmp_left[q] - 1) : 0;
+      double tmp = from_patches;
+      if ((children_[q] >> 16) > 1)
+        tmp = std::max(tmp, prev.pass[q]);
+      if (tmp > -kInf) {
+        f.tmp_floor[c] = std::max(f.tmp_floor[c], tmp);
+        f.tmp_left[c] = window;
+      }
+    } else {
+      // A new track born of others (a merge, a part of a split, next to somebody gone): the
+      // largest speed of the people it came from while it lasts, unknown while it lasts if one
+      // had no speed at all; of the patches it grew from, for a window.
+      f.inherited[c] = floor;
+      f.doomed[c] = doomed ? 1 : 0;
+      if (from_patches > -kInf) {
+        f.tmp_floor[c] = from_patches;
+        f.tmp_left[c] = window;
+      }
+    }
   }
 }
 
@@ -301,7 +374,12 @@ void HumanSpeedTracker::add_frame(std::int64_t t_ns, std::span<const Voxel> voxe
   f.slot.clear();
   f.pred.clear();
   f.inherited.clear();
-  f.upper.clear();
+  f.doomed.clear();
+  f.tmp_floor.clear();
+  f.tmp_left.clear();
+  f.pass.clear();
+  f.pass_doomed.clear();
+  f.frame_floor = 0.0;
   latest_table_ = 1 - latest_table_;
   if (!f.overflow) {
     for (const Voxel& v : voxels)
@@ -377,8 +455,11 @@ HumanSpeedEstimate HumanSpeedTracker::estimate(std::span<const CapsuleB> robot) 
       chain[k] = idx;
       idx = ring_[(latest + cap - k) % cap].pred[static_cast<std::size_t>(idx)];
     }
-    const double inherited = L.inherited[c];
-    double pass_on = -kInf;
+    // Its floor: the one it inherited, and the one of a window after a patch split off.
+    const double floor = std::max(L.inherited[c], L.tmp_left[c] > 0 ? L.tmp_floor[c] : -kInf);
+    const bool doomed = L.doomed[c] != 0;
+    double pass = -kInf;
+    bool fitted = false;
     for (std::size_t link = 0; link < links_count_; ++link) {
       HumanSpeedEstimate& e = est(s, link);
       e = HumanSpeedEstimate{};
@@ -390,20 +471,23 @@ HumanSpeedEstimate HumanSpeedTracker::estimate(std::span<const CapsuleB> robot) 
         t[j] = static_cast<double>(f.t_ns - L.t_ns) * 1e-9;
         d[j] = dist(back, f.slot[static_cast<std::size_t>(chain[back])], link);
       }
-      e = fit(t.data(), d.data(), k, params_.confidence_k);
-      if (inherited == kInf)
+      e = fit(t.data(), d.data(), k, params_.confidence_k, params_.voxel_size_m);
+      fitted = e.known;
+      if (doomed)
         e.known = false;
       if (e.known) {
-        e.upper_m_per_s = std::max(e.upper_m_per_s, inherited);
+        e.upper_m_per_s = std::max(e.upper_m_per_s, floor);
       } else {
         e.approach_m_per_s = 0.0;
-        e.upper_m_per_s = inherited < kInf && inherited > -kInf ? inherited : 0.0;
+        e.upper_m_per_s = floor > -kInf ? floor : 0.0;
       }
-      const bool floored = inherited > -kInf && inherited < kInf;
-      pass_on = std::max(pass_on, e.known || floored ? e.upper_m_per_s : kInf);
+      if (e.known || floor > -kInf)
+        pass = std::max(pass, e.upper_m_per_s);
     }
-    // What a new track born of it keeps: its fastest link's speed, its floor without a fit.
-    L.upper[c] = pass_on;
+    // What a track born of it keeps: its fastest link's speed, or its floor; with neither (no
+    // fit yet, or doomed, and no floor), no known speed.
+    L.pass[c] = pass;
+    L.pass_doomed[c] = (doomed || !fitted) && !(floor > -kInf) ? 1 : 0;
   }
   judge_patches(L);
   // The fastest of everyone: anyone beyond the slots is unknown, with their floor.
@@ -417,9 +501,9 @@ HumanSpeedEstimate HumanSpeedTracker::estimate(std::span<const CapsuleB> robot) 
   };
   for (std::size_t c = 0; c < L.clusters; ++c) {
     const std::uint16_t s = L.slot[c];
-    if (s == kNoSlot) {
+    if (s == kNoSlot) {  // beyond the slots: unknown, the previous frame's fastest as floor
       HumanSpeedEstimate e;
-      e.upper_m_per_s = L.inherited[c] < kInf && L.inherited[c] > -kInf ? L.inherited[c] : 0.0;
+      e.upper_m_per_s = L.frame_floor;
       take(e);
       continue;
     }
@@ -432,7 +516,7 @@ HumanSpeedEstimate HumanSpeedTracker::estimate(std::span<const CapsuleB> robot) 
   return fastest_;
 }
 
-void HumanSpeedTracker::judge_patches(const Frame& L) noexcept {
+void HumanSpeedTracker::judge_patches(Frame& L) noexcept {
   // Each slot's box (latest frame).
   for (std::size_t s = 0; s < kMaxPeople + kMaxPatches; ++s) {
     box_lo_[s] = Eigen::Vector3d::Constant(kInf);
@@ -488,7 +572,16 @@ void HumanSpeedTracker::judge_patches(const Frame& L) noexcept {
         }
       }
     }
-    // Near nobody: unknown, with no floor (as reset above).
+    // Near nobody: unknown, with no floor (as reset above). What a person grown from it or
+    // joined by it keeps for a window: its speed or floor (nothing near nobody).
+    double pass = -kInf;
+    for (std::size_t link = 0; link < links_count_; ++link) {
+      const HumanSpeedEstimate& e = est(s, link);
+      if (link_used_[link] && (e.known || e.upper_m_per_s > 0.0))
+        pass = std::max(pass, e.upper_m_per_s);
+    }
+    L.pass[c] = pass;
+    L.pass_doomed[c] = 0;
   }
 }
 
@@ -516,8 +609,8 @@ HumanSpeedEstimate HumanSpeedTracker::person_at(const Eigen::Vector3d& p_B,
         HumanSpeedEstimate e;
         if (L.slot[c] != kNoSlot) {
           e = est_[L.slot[c] * links_count_ + link];
-        } else if (L.inherited[c] < kInf && L.inherited[c] > -kInf) {
-          e.upper_m_per_s = L.inherited[c];
+        } else {
+          e.upper_m_per_s = L.frame_floor;  // beyond the slots
         }
         all_known = all_known && e.known;
         if (!found || e.upper_m_per_s > out.upper_m_per_s)

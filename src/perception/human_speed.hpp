@@ -129,8 +129,13 @@ class HumanSpeedTracker {
     std::vector<std::uint32_t> size, cells;  ///< voxels, coarse cells
     std::vector<std::uint16_t> slot;         ///< person 0..kMaxPeople-1, patch beyond, or kNoSlot
     std::vector<std::int32_t> pred;          ///< the previous frame's person it continues, or -1
-    std::vector<double> inherited;  ///< floor of its speed (-inf none, +inf unknown for good)
-    std::vector<double> upper;      ///< what a new track born of it keeps (+inf: unknown)
+    std::vector<double> inherited;     ///< floor of its speed while the track lasts (-inf none)
+    std::vector<std::uint8_t> doomed;  ///< no known speed while the track lasts
+    std::vector<double> tmp_floor;     ///< a floor for the next tmp_left frames
+    std::vector<std::uint8_t> tmp_left;
+    std::vector<double> pass;               ///< the speed a track born of it keeps (-inf none)
+    std::vector<std::uint8_t> pass_doomed;  ///< a track born of it has no known speed
+    double frame_floor = 0.0;  ///< the previous frame's largest speed: the slotless' floor
     std::size_t clusters = 0;
   };
   struct Cell {
@@ -142,7 +147,7 @@ class HumanSpeedTracker {
   void unite(std::uint32_t i, std::uint32_t j) noexcept;
   void segment(Frame& f) noexcept;
   void associate(const Frame& prev, Frame& f) noexcept;
-  void judge_patches(const Frame& L) noexcept;
+  void judge_patches(Frame& L) noexcept;
   [[nodiscard]] double& dist(std::size_t back, std::size_t slot, std::size_t link) noexcept {
     return dist_[(back * (kMaxPeople + kMaxPatches) + slot) * links_count_ + link];
   }
