@@ -484,10 +484,11 @@ HumanSpeedEstimate HumanSpeedTracker::estimate(std::span<const CapsuleB> robot) 
       if (e.known || floor > -kInf)
         pass = std::max(pass, e.upper_m_per_s);
     }
-    // What a track born of it keeps: its fastest link's speed, or its floor; with neither (no
-    // fit yet, or doomed, and no floor), no known speed.
+    // What a track born of it keeps: its fastest link's speed, or its floor; no known speed if
+    // it has none itself (doomed: somebody with no speed at all is in it), or neither a fit nor
+    // a floor.
     L.pass[c] = pass;
-    L.pass_doomed[c] = (doomed || !fitted) && !(floor > -kInf) ? 1 : 0;
+    L.pass_doomed[c] = doomed || (!fitted && !(floor > -kInf)) ? 1 : 0;
   }
   judge_patches(L);
   // The fastest of everyone: anyone beyond the slots is unknown, with their floor.
