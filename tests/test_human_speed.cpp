@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <set>
 #include <vector>
 
 #include "perception/geometry.hpp"
@@ -29,14 +31,15 @@ constexpr std::int64_t kFrameNs = 33'333'333;  // 30 Hz
 std::vector<cg::Voxel> body(double front_x, std::mt19937& rng, const Eigen::Isometry3d& X) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<cg::Voxel> v;
+  std::set<std::array<long, 3>> seen;  // each voxel once, in O(n log n) (ASan runs it slowly)
   for (int i = 0; i < 1500; ++i) {
     const Eigen::Vector3d p(front_x + 0.3 * u(rng), -0.15 + 0.3 * u(rng), 0.3 + 1.0 * u(rng));
+    const Eigen::Vector3d k = (p / kVoxel).array().floor().matrix();
+    if (!seen.insert({std::lround(k.x()), std::lround(k.y()), std::lround(k.z())}).second)
+      continue;
     cg::Voxel vox;
-    vox.c_B = ((p / kVoxel).array().floor() + 0.5).matrix() * kVoxel;
-    if (std::none_of(v.begin(), v.end(),
-                     [&](const cg::Voxel& w) { return (w.c_B - vox.c_B).squaredNorm() < 1e-12; })) {
-      v.push_back(vox);
-    }
+    vox.c_B = (k + Eigen::Vector3d::Constant(0.5)) * kVoxel;
+    v.push_back(vox);
   }
   for (cg::Voxel& w : v)
     w.c_B = X * w.c_B;
@@ -242,10 +245,17 @@ double global_nearest_slope(const std::vector<std::vector<cg::Voxel>>& frames,
 
 /// One map of two bodies: their voxels, each once (as the map holds them).
 std::vector<cg::Voxel> map_of(const std::vector<cg::Voxel>& a, const std::vector<cg::Voxel>& b) {
+  const auto key = [](const cg::Voxel& v) {
+    return std::array<long, 3>{std::lround(v.c_B.x() / kVoxel - 0.5),
+                               std::lround(v.c_B.y() / kVoxel - 0.5),
+                               std::lround(v.c_B.z() / kVoxel - 0.5)};
+  };
+  std::set<std::array<long, 3>> seen;
+  for (const cg::Voxel& v : a)
+    seen.insert(key(v));
   std::vector<cg::Voxel> out = a;
   for (const cg::Voxel& v : b) {
-    if (std::none_of(a.begin(), a.end(),
-                     [&](const cg::Voxel& w) { return (w.c_B - v.c_B).squaredNorm() < 1e-12; }))
+    if (seen.insert(key(v)).second)
       out.push_back(v);
   }
   return out;
