@@ -101,21 +101,8 @@ HumanSpeedTracker::HumanSpeedTracker(const HumanSpeedParams& params, std::size_t
       max_voxels_(max_voxels),
       links_count_(std::clamp<std::size_t>(links, 1, 64)),
       ring_(std::max<std::size_t>(params.window_frames, 3)) {
-  for (Frame& f : ring_) {
-    f.c_B.reserve(max_voxels);
-    f.reps.reserve(max_voxels);
-    f.cluster.reserve(max_voxels);
-    f.size.reserve(max_voxels);
-    f.cells.reserve(max_voxels);
-    f.slot.reserve(max_voxels);
-    f.pred.reserve(max_voxels);
-    f.inherited.reserve(max_voxels);
-    f.doomed.reserve(max_voxels);
-    f.tmp_floor.reserve(max_voxels);
-    f.tmp_left.reserve(max_voxels);
-    f.pass.reserve(max_voxels);
-    f.pass_doomed.reserve(max_voxels);
-  }
+  for (Frame& f : ring_)
+    f.each_vector([&](auto& v) { v.reserve(max_voxels); });
   const std::size_t slots = table_size_for(max_voxels);
   for (KeyTable& t : tables_) {
     t.key.assign(slots, 0);
@@ -364,22 +351,10 @@ void HumanSpeedTracker::add_frame(std::int64_t t_ns, std::span<const Voxel> voxe
   const std::size_t prev_index = (next_ + ring_.size() - 1) % ring_.size();
   Frame& f = ring_[next_];
   f.t_ns = t_ns;
-  f.c_B.clear();
   f.overflow = voxels.size() > max_voxels_;
   f.clusters = 0;
-  f.reps.clear();
-  f.cluster.clear();
-  f.size.clear();
-  f.cells.clear();
-  f.slot.clear();
-  f.pred.clear();
-  f.inherited.clear();
-  f.doomed.clear();
-  f.tmp_floor.clear();
-  f.tmp_left.clear();
-  f.pass.clear();
-  f.pass_doomed.clear();
   f.frame_floor = 0.0;
+  f.each_vector([](auto& v) { v.clear(); });
   latest_table_ = 1 - latest_table_;
   if (!f.overflow) {
     for (const Voxel& v : voxels)

@@ -137,6 +137,23 @@ class HumanSpeedTracker {
     std::vector<std::uint8_t> pass_doomed;  ///< a track born of it has no known speed
     double frame_floor = 0.0;  ///< the previous frame's largest speed: the slotless' floor
     std::size_t clusters = 0;
+    /// `fn` on every vector above (reserve them all, clear them all).
+    template <class Fn>
+    void each_vector(Fn&& fn) {
+      fn(c_B);
+      fn(reps);
+      fn(cluster);
+      fn(size);
+      fn(cells);
+      fn(slot);
+      fn(pred);
+      fn(inherited);
+      fn(doomed);
+      fn(tmp_floor);
+      fn(tmp_left);
+      fn(pass);
+      fn(pass_doomed);
+    }
   };
   struct Cell {
     std::int64_t x, y, z;
