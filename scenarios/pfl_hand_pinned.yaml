@@ -11,7 +11,7 @@
 # point may move at a contact.
 name: pfl_hand_pinned
 description: "PFL with SSM: a hand held in the path: the touch stops the robot"
-cell: ../config/cells/collaborative.yaml
+cell: ../config/cells/collaborative_tracking.yaml
 duration_s: 14.0
 seed: 11
 sensor:

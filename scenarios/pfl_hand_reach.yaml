@@ -8,21 +8,23 @@
 # must not drive on into the hand. (Since the law takes a new scale's reaction lag, the torso
 # and head behind the hand slow the arm so much that it no longer reaches the hand before it is
 # lowered: the map's voxels come within 0.07 m, none touches; pfl_hand_pinned.yaml, where the
-# hand stays, shows the touch stop.) Once the hand is lowered the robot works on, slowly: the
+# hand stays, shows the touch stop.) Once the hand is lowered the robot works on, slowed: the
 # reacher's head allows no contact and keeps its own SSM constraint (every body region is judged
 # at every link). Where the hand's voxels mix with the lower arm's
 # (9), its limit applies: 320 N / sqrt(mu 40 N/mm), mu < 2 kg, at least 1.13 m/s. So the run
 # must show: no robot point moving at a contact, none faster than the hand's or the lower arm's
 # limit, and the robot moving again once the hand is down (scale above 0 from 3.3 s: 2.6 s +
-# the 0.5 s of lowering, a frame, and less than the hold). Slowly: the head, about 0.45 m from
-# the forearm, leaves D less the law's reaction lag ((v_H 2.0 + v) x reaction_time_s 0.05 =
-# 0.1 m) at about 0.35 m, just above S_p at standstill (2.0 x (T_r 0.05 + the map's age at most
-# 0.065 + 0.02) + Z 0.05 = 0.32 m at most): a scale of a few per cent, never 0.
+# the 0.5 s of lowering, a frame, and less than the hold). The cell measures the human speed
+# (cells/collaborative_tracking.yaml): the relative contact speed includes the human's, and
+# under the ISO constants their 2.0 m/s at contact leaves the robot no contact speed at the
+# hand; standing still the reacher is read at the 0.8 m/s floor, so the hand leaves the robot
+# 1.32 - 0.8 m/s at least. After the hand is down the head's separation slows the arm as it
+# passes (test_scenario checks the scale does not oscillate there), and the trip is finished.
 # test_scenario compares it with ssm_hand_reach.yaml (scaled, not stopped for good; closer to
 # the hand).
 name: pfl_hand_reach
 description: "PFL with SSM: contact with a hand at a permitted speed"
-cell: ../config/cells/collaborative.yaml
+cell: ../config/cells/collaborative_tracking.yaml
 duration_s: 14.0
 seed: 11
 sensor:

@@ -5,7 +5,7 @@
 # already stands stopped (the oracle counts every contact, the robot's or not).
 name: pfl_head_reach
 description: "PFL with SSM: the head in the path ends in a stop"
-cell: ../config/cells/collaborative.yaml
+cell: ../config/cells/collaborative_tracking.yaml
 duration_s: 5.0
 seed: 12
 sensor:

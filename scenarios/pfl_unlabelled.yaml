@@ -4,7 +4,7 @@
 # contact.
 name: pfl_unlabelled
 description: "PFL with SSM, unlabelled points: conservative fallback"
-cell: ../config/cells/collaborative.yaml
+cell: ../config/cells/collaborative_tracking.yaml
 duration_s: 5.0
 seed: 13
 sensor:

@@ -165,7 +165,7 @@ TEST(Cli, InstalledCommandFindsItsBundledFiles) {
   ASSERT_EQ(install.exit_code, 0) << install.out << install.err;
   const std::string installed = (prefix / "bin" / "cobot-guard").string();
   ASSERT_TRUE(std::filesystem::exists(prefix / "share/cobot-guard/scenarios/demo.yaml"));
-  const auto r = run_command({installed, "run", "--json", "--domain", "139"});
+  const auto r = run_command({installed, "run", "--json", "--domain", "148"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["scenario"], "demo");

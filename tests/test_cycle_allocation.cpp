@@ -124,6 +124,13 @@ TEST(Cycle, SsmPflCellJointStateCycleDoesNotAllocate) {
   EXPECT_EQ(count_cycles(f, kUr5eQ, 40, false), 0);
 }
 
+TEST(Cycle, SsmPflTrackingCellCycleDoesNotAllocate) {
+  // The same with the human speed measured: the tracker's frames and fits, person by person.
+  Fixture f("config/cells/collaborative_tracking.yaml");
+  ASSERT_EQ(f.model.cell.safety.ssm.human_speed_source, cg::HumanSpeedSource::kMeasured);
+  EXPECT_EQ(count_cycles(f, kUr5eQ, 40, false), 0);
+}
+
 TEST(Cycle, HandGuidingCycleDoesNotAllocate) {
   Fixture f("config/cells/hand_guiding.yaml");
   ASSERT_TRUE(f.model.cell.hand_guiding.configured);

@@ -196,6 +196,13 @@ cg::HumanSpeedEstimate track_person_at(const cg::MonitorModel& model, cg::Monito
   (void)data.tracker.estimate(data.capsules);
   return data.tracker.person_at(p_B, link);
 }
+
+/// The bundled collaborative cell that measures the human speed: under the ISO 13855 constants
+/// the human's 2.0 m/s at contact leaves the robot no contact speed at most regions (issue 13
+/// item 8), so a test of contact at a permitted speed measures it.
+cg::CellConfig measuring_collaborative_cell() {
+  return cg::load_cell(cg::test::source_path("config/cells/collaborative_tracking.yaml"));
+}
 }  // namespace
 
 // A voxel of two regions whose order turns with the robot's mass (hand 10 and pelvis 7) is
@@ -227,11 +234,7 @@ TEST(Monitor, AVoxelOfTwoRegionsIsJudgedAtThePairsOwnMass) {
 // floor (0.8 m/s in the cell) bounds what a measurement may claim, so v_rel,max - 0.8. A speed
 // above the floor is subtracted as measured.
 TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
-  const cg::MonitorModel measuring(cg::load_cell(cg::test::edited_cell(
-      "collaborative.yaml", "pfl_measuring",
-      {{"human_speed_source: iso_13855",
-        "human_speed_source: measured\n    human_speed_tracking: {window_frames: 6, "
-        "confidence_k: 2.0, max_gap_s: 0.2}"}})));
+  const cg::MonitorModel measuring(measuring_collaborative_cell());
   cg::MonitorData md(measuring);
   (void)run_at_rest(measuring, md, kUr5eQ, 0.85, 0.8);        // B(q) factored, the arm placed
   const cg::MapDistance pair = tool_pair(measuring, md, 10);  // the hand: contact permitted
@@ -255,7 +258,7 @@ TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
   // The second review: a cell that measures, while its estimate is unknown (too few frames, a
   // gap, a full map), left the robot the whole v_rel,max, more than when it knew a slow person:
   // it subtracts the ISO 13855 speed S_h then takes (2.0 m/s, the larger; none left for the
-  // hand). Under the ISO constants nothing is subtracted yet (open).
+  // hand).
   md.tracker.clear();
   const cg::PairJudgement unknown =
       cg::monitor_judge_pair(measuring, md, pair, 0.3, true, 0.5, 0.0, 2.0);
@@ -263,6 +266,19 @@ TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
                               measuring.cell.safety.ssm.human_speed_close_m_per_s);
   ASSERT_DOUBLE_EQ(iso, 2.0);
   EXPECT_NEAR(unknown.in.v_allowed_m_per_s, std::max(0.0, unknown.v_rel_max - iso), 1e-12);
+  // Under the ISO constants the relative contact speed includes the human's too (item 8's
+  // last sentence): the ISO 13855 speed at contact, 2.0 m/s, is subtracted. Nothing was: the
+  // robot alone was allowed the whole v_rel,max, as if the person stood still.
+  const cg::MonitorModel iso_cell(
+      cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
+  ASSERT_EQ(iso_cell.cell.safety.ssm.human_speed_source, cg::HumanSpeedSource::kIso13855);
+  cg::MonitorData id(iso_cell);
+  (void)run_at_rest(iso_cell, id, kUr5eQ, 0.85, 0.8);
+  const cg::MapDistance iso_pair = tool_pair(iso_cell, id, 10);
+  const cg::PairJudgement at_iso =
+      cg::monitor_judge_pair(iso_cell, id, iso_pair, 0.3, true, 0.5, 0.0, 2.0);
+  ASSERT_GT(at_iso.v_rel_max, 1.0);
+  EXPECT_NEAR(at_iso.in.v_allowed_m_per_s, std::max(0.0, at_iso.v_rel_max - iso), 1e-12);
 }
 
 // The law's own time is an input: with a reader of the clock the cycle's work is added to T_r
@@ -1456,8 +1472,9 @@ TEST(Monitor, ATouchStopsTheRobot) {
 // table it may be clamped, so it permits no contact: the pair is held to S_p, and a hand
 // closer than S_p at standstill is a protective stop at once.
 TEST(Monitor, AHandOnTheTablePermitsNoContact) {
-  const cg::MonitorModel model(
-      cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
+  // Measuring the hand's speed (still: the floor): under the ISO constants no contact speed
+  // is left for the hand anywhere (issue 13 item 8).
+  const cg::MonitorModel model(measuring_collaborative_cell());
   const std::int64_t t = 1'000'000'000;
   const double table_top_B = 0.8 - model.cell.X_WB.translation().z();
   // The hand on the table 0.25 m beside the base (the shoulder's capsule is 0.075 m wide), and
@@ -1470,8 +1487,11 @@ TEST(Monitor, AHandOnTheTablePermitsNoContact) {
     double alpha = -1.0;
     for (int k = 0; k < 60; ++k, tk += kPeriod) {
       cg::test::take_joint_state(model, d, joint_state(model.cell.robot, kUr5eQ, tk), tk);
-      if (k % 17 == 0)
-        cg::test::take_cloud(model, d, fresh_frame(hand, k / 17), tk);
+      if (k % 5 == 0) {  // 12 frames, each stamped when taken: the tracker's window is full
+        cg::PointCloudSample frame = fresh_frame(hand, k / 5);
+        frame.stamp_ns = tk;
+        cg::test::take_cloud(model, d, frame, tk);
+      }
       cg::monitor_refresh(model, d, tk);
       (void)cg::monitor_evaluate(model, d, {tk, nullptr});
       alpha = d.law_alpha;
@@ -1482,9 +1502,10 @@ TEST(Monitor, AHandOnTheTablePermitsNoContact) {
     ASSERT_LT(D, sp0) << "the hand must be within S_p at standstill";
     if (lifted) {
       EXPECT_EQ(d.status.body_region_id, 10);
-      // Contact permitted at the hand's speed (1.32 m/s and more) over the arm's joint-limit
+      // Contact permitted at the hand's speed (1.32 m/s and more) less its measured speed's
+      // upper bound (the hand is still: at least the 0.8 m/s floor) over the arm's joint-limit
       // bound (its speed is not yet known at a scale of 0): well above 0.
-      EXPECT_GT(alpha, 0.5);
+      EXPECT_GT(alpha, 0.2) << d.status.fault_reason;
     } else {
       EXPECT_EQ(d.status.body_region_id, 0);  // clamped: no contact, the most restrictive
       EXPECT_EQ(alpha, 0.0);

@@ -122,12 +122,13 @@ TEST(Pfl, ImmovableRobotPointGivesTheHumanMassAlone) {
               280.0 / std::sqrt(0.6 * 75e3), 1e-12);
 }
 
-// Lucci et al.: the robot may bring v_rel,max less the human's measured approach speed.
-TEST(Pfl, AllowedRobotSpeedSubtractsTheMeasuredHumanSpeed) {
+// Lucci et al.: the robot may bring v_rel,max less the human's approach speed. A person
+// moving away earns nothing; an unknown (NaN) speed permits no contact (it gave v_rel,max).
+TEST(Pfl, AllowedRobotSpeedSubtractsTheHumanSpeed) {
   EXPECT_DOUBLE_EQ(cg::allowed_robot_speed(1.34, 0.5), 0.84);
-  EXPECT_DOUBLE_EQ(cg::allowed_robot_speed(1.34, 2.0), 0.0);    // never negative
-  EXPECT_DOUBLE_EQ(cg::allowed_robot_speed(1.34, -1.0), 1.34);  // not measured
-  EXPECT_DOUBLE_EQ(cg::allowed_robot_speed(1.34, std::nan("")), 1.34);
+  EXPECT_DOUBLE_EQ(cg::allowed_robot_speed(1.34, 2.0), 0.0);  // never negative
+  EXPECT_DOUBLE_EQ(cg::allowed_robot_speed(1.34, -1.0), 1.34);
+  EXPECT_DOUBLE_EQ(cg::allowed_robot_speed(1.34, std::nan("")), 0.0);
   EXPECT_DOUBLE_EQ(cg::allowed_robot_speed(0.0, 0.3), 0.0);  // the head stays at zero
 }
 

@@ -341,8 +341,8 @@ TEST(Scenario, AMonitorThatAssumesAnInstantReactionIsCaughtAtTheMeasuredSpeed) {
 }
 
 namespace {
-/// Column `name` of a timeline CSV written by `run --timeline`, as numbers (NaN kept).
-std::vector<double> timeline_column(const std::filesystem::path& csv, const std::string& name) {
+/// Column `name` of a timeline CSV written by `run --timeline`, as text.
+std::vector<std::string> timeline_text(const std::filesystem::path& csv, const std::string& name) {
   std::istringstream lines(cg::test::read_text(csv));
   std::string header;
   std::getline(lines, header);
@@ -353,14 +353,21 @@ std::vector<double> timeline_column(const std::filesystem::path& csv, const std:
     while (std::getline(h, cell, ',') && cell != name)
       ++column;
   }
-  std::vector<double> out;
+  std::vector<std::string> out;
   for (std::string line; std::getline(lines, line);) {
     std::istringstream l(line);
     std::string cell;
     for (std::size_t i = 0; i <= column; ++i)
       std::getline(l, cell, ',');
-    out.push_back(std::strtod(cell.c_str(), nullptr));
+    out.push_back(cell);
   }
+  return out;
+}
+/// The same, as numbers (NaN kept).
+std::vector<double> timeline_column(const std::filesystem::path& csv, const std::string& name) {
+  std::vector<double> out;
+  for (const std::string& cell : timeline_text(csv, name))
+    out.push_back(std::strtod(cell.c_str(), nullptr));
   return out;
 }
 }  // namespace
@@ -504,37 +511,49 @@ TEST(Scenario, ZigzagCountsSlowRisesAndSuddenFalls) {
 }
 
 // The scale does not oscillate in closed loop with the simulated robot (rate-limited, path
-// scaled): while the arm creeps towards the reacher's head in pfl_hand_reach.yaml, once the
-// hand is lowered (the head leaves D less the law's reaction lag just above S_p at standstill),
-// the scale never turns back by more than 0.1 from an extreme. (frontal_approach.yaml, where
-// this was checked before, now ends in a protective stop: the check at the measured speed has
-// no grace.) With the rise limit of the published scale raised to 1000 per second (checked by
-// hand) this test counts reversals.
+// scaled): in pfl_hand_reach.yaml, once the hand is lowered, the arm works on past the
+// reacher's head, slowed where the head's separation binds. The camera's frames come at 30 Hz
+// and the law takes the map's age into S_p ((v_H + v_R) x up to 33 ms, about 0.04 m here), so
+// the scale has a forced sawtooth at the frame rate (about +-0.05 around 0.4 here); sampled
+// once per frame period, at one phase, that ripple drops out and what is left is the scale's
+// response to the geometry: within each stretch of reduced speed it falls while the arm closes
+// in and rises while it leaves, one turn at most, never a turn back and forth beyond 0.1 (a
+// limit cycle of the loop). With the rise limit of the published scale raised to 1000 per
+// second (checked by hand) this test counts reversals.
 TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
   const auto csv = cg::test::write_temp("creep.csv", "");
-  const auto r =
-      cg::test::run_command({cg::test::binary_path().string(), "run",
-                             cg::test::source_path("scenarios/pfl_hand_reach.yaml").string(),
-                             "--timeline", csv.string(), "--domain", "136"});
+  const auto scenario = cg::test::source_path("scenarios/pfl_hand_reach.yaml");
+  const auto r = cg::test::run_command({cg::test::binary_path().string(), "run", scenario.string(),
+                                        "--timeline", csv.string(), "--domain", "136"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const cg::CellConfig cell = cg::load_scenario(scenario).cell;
+  const double frame_s = 1.0 / cell.sensors.at(0).rate_hz;
   const std::vector<double> t = timeline_column(csv, "t_s");
   const std::vector<double> scale = timeline_column(csv, "speed_scaling");
-  // From 3.5 s: the hand is down and the resume hold over.
-  std::vector<double> creeping;
+  const std::vector<std::string> mode = timeline_text(csv, "mode");
+  // From 3.5 s (the hand down, the resume hold over): the first sample of each frame period,
+  // in stretches of reduced speed.
+  std::vector<std::vector<double>> stretches(1);
+  long period = -1;
   for (std::size_t i = 0; i < t.size(); ++i) {
-    if (t[i] >= 3.5)
-      creeping.push_back(scale[i]);
+    const long k = static_cast<long>(std::floor(t[i] / frame_s));
+    if (t[i] < 3.5 || k == period)
+      continue;
+    period = k;
+    if (mode[i] == "reduced")
+      stretches.back().push_back(scale[i]);
+    else if (!stretches.back().empty())
+      stretches.emplace_back();
   }
-  ASSERT_GT(creeping.size(), 1000u);
-  const auto [lo, hi] = std::minmax_element(creeping.begin(), creeping.end());
-  // The simulated robot takes a scale 10 ms after it arrives and the camera's frames are 30 ms
-  // old, so the nominal speed (the measured one over the smallest scale published within T_r)
-  // is estimated from a scale up to T_r old: the published scale can rise by up to 2/s x T_r
-  // (0.05 s) = 0.1 before the estimate sees it, and turn back by as much. A ripple within that
-  // is the estimate's; a turn back beyond it is an oscillation.
-  EXPECT_EQ(zigzag_reversals(creeping, 0.1), 0);
-  EXPECT_LT(*hi - *lo, 0.2) << "scale in [" << *lo << ", " << *hi << "]";
-  EXPECT_GT(*lo, 0.0);  // slowed, not stopped: the arm is still creeping in
+  std::size_t longest = 0;
+  for (const std::vector<double>& s : stretches) {
+    if (s.empty())
+      continue;
+    longest = std::max(longest, s.size());
+    EXPECT_LE(zigzag_reversals(s, 0.1), 1);
+    EXPECT_GT(*std::min_element(s.begin(), s.end()), 0.0);  // slowed, not stopped
+  }
+  EXPECT_GE(longest, 30u) << "the arm must work on under the head's separation for 1 s";
 }
 
 // Issue 13 item 4, over every bundled scenario (run here with the direct link): while the

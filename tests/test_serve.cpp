@@ -322,11 +322,16 @@ TEST_F(ServeHeightBands, UnlabelledPointsTakeTheirBandsRegion) {
 // Power-and-force limiting at every body region (issue 6): the collaborative cell, the robot
 // at rest at q = 0.1 (no velocities published: the law takes every joint at its limit), small
 // labelled clusters straight out beyond its farthest point, horizontally from the base towards
-// the tool, at the tool's height.
+// the tool, at the tool's height. The cell measures the human speed: under the ISO 13855
+// constants the human's 2.0 m/s at contact leaves the robot no contact speed at these regions
+// (issue 13 item 8); a cluster that stands still (its frames' voxels identical) is read at
+// 0 m/s, so at the floor, human_speed_floor_m_per_s, the speed the robot's share is short of.
 class ServePfl : public Serve {
  protected:
   std::filesystem::path cell_path() override {
-    return cg::test::edited_cell("collaborative.yaml", "pfl_regions", loose_timeouts(edits()));
+    std::vector<std::pair<std::string, std::string>> e = edits();
+    e.emplace_back("window_frames: 6", "window_frames: 16");  // see still_human_speed()
+    return cg::test::edited_cell("collaborative_tracking.yaml", "pfl_regions", loose_timeouts(e));
   }
   virtual std::vector<std::pair<std::string, std::string>> edits() { return {}; }
   void SetUp() override {
@@ -349,16 +354,34 @@ class ServePfl : public Serve {
     }
     front_W = p_tool_W + front_m * out_W;
   }
-  /// A 3 x 3 cluster, 2 cm apart, across the line out of the robot, `ahead_m` beyond its front.
-  std::vector<Eigen::Vector3d> cluster(double ahead_m) const {
+  /// A 9 x 9 x 3 cluster, 2 cm apart, across the line out of the robot, its face `ahead_m`
+  /// beyond its front: 16 cm wide and 4 cm deep, at least 32 voxels, a person to the tracker
+  /// (a patch near nobody has no known speed).
+  virtual std::vector<Eigen::Vector3d> cluster(double ahead_m) const {
     const Eigen::Vector3d side = Eigen::Vector3d::UnitZ().cross(out_W);
     std::vector<Eigen::Vector3d> p;
-    for (int i = -1; i <= 1; ++i) {
-      for (int k = -1; k <= 1; ++k)
-        p.push_back(front_W + ahead_m * out_W + 0.02 * i * side +
-                    0.02 * k * Eigen::Vector3d::UnitZ());
+    for (int d = 0; d <= 2; ++d) {
+      for (int i = -4; i <= 4; ++i) {
+        for (int k = -4; k <= 4; ++k)
+          p.push_back(front_W + (ahead_m + 0.02 * d) * out_W + 0.02 * i * side +
+                      0.02 * k * Eigen::Vector3d::UnitZ());
+      }
     }
     return p;
+  }
+  /// The human speed the law subtracts for a cluster standing still: the cell's floor. A still
+  /// track's fitted slope is 0 and its bound k se, se = s / sqrt(sum (t_j - mean t)^2) with s
+  /// at least half a voxel (quantization); its frames at least 5 ms apart (the feeder's sleep),
+  /// sum (t_j - mean t)^2 >= (5 ms)^2 n (n^2 - 1) / 12 over the window's n frames. The window
+  /// is chosen so that this bound stays below the floor.
+  double still_human_speed() const {
+    const cg::SsmParams& ssm = cell.safety.ssm;
+    const double n = static_cast<double>(ssm.tracking.window_frames);
+    const double stt = 25e-6 * n * (n * n - 1.0) / 12.0;
+    const double bound =
+        ssm.tracking.confidence_k * 0.5 * cell.perception.voxel_size_m / std::sqrt(stt);
+    EXPECT_LT(bound, ssm.human_speed_floor_m_per_s) << "a still cluster must read at the floor";
+    return ssm.human_speed_floor_m_per_s;
   }
   /// Both inputs flowing and the monitor in normal operation (one that starts with someone
   /// close stays stopped until the separation is restored).
@@ -367,7 +390,9 @@ class ServePfl : public Serve {
     feeder->send_points = true;
     ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
   }
-  /// Shows one labelled cluster `ahead_m` beyond the robot's front.
+  /// Shows one labelled cluster `ahead_m` beyond the robot's front. For its first frames its
+  /// speed is unknown and the law takes the ISO 13855 speed (no contact at these regions): a
+  /// protective stop, left once it is seen standing still.
   void show(double ahead_m, std::uint8_t region) {
     const std::vector<Eigen::Vector3d> p = cluster(ahead_m);
     feeder->set_person(p, std::vector<std::uint8_t>(p.size(), region));
@@ -414,16 +439,6 @@ class ServePfl : public Serve {
       out.push_back({sb.on_segment + n * cap.radius_m, sb.on_box, sb.distance - cap.radius_m});
     }
     return out;
-  }
-  /// The nearest of those pairs.
-  Pair closest_pair(const cg::RobotData& data, std::size_t i, const cg::Capsule& cap,
-                    const std::vector<Eigen::Vector3d>& centres_B) const {
-    Pair best;
-    for (const Pair& p : pairs(data, i, cap, centres_B)) {
-      if (p.distance_m < best.distance_m)
-        best = p;
-    }
-    return best;
   }
   /// The reflected mass at every pair of the link named `link` with the voxels of these points
   /// (the law judges every pair: any of them can bind), computed by Orocos KDL alone (its
@@ -483,8 +498,9 @@ class ServePfl : public Serve {
 // A hand (10: 280 N, 75 N/mm, 0.6 kg) 8 cm ahead of the robot and a chest (5: 280 N, 25 N/mm,
 // 40 kg) 10 cm behind it on the same line: every robot point is nearer the hand, both are
 // inside S_p at standstill (about 0.19 m here), so only contact at a permitted speed is left.
-// The chest allows a lower contact speed: it is its own constraint at every link and binds (a
-// law judging each link at its closest point only would keep the hand's limit and scale).
+// The chest allows a lower contact speed, here none (its v_rel,max is below the floor of the
+// human's speed): it is its own constraint at every link and binds (a law judging each link at
+// its closest point only would keep the hand's limit and scale).
 TEST_F(ServePfl, AStricterRegionBehindTheHandBinds) {
   start_normal();
   show(0.08, 10);
@@ -499,21 +515,25 @@ TEST_F(ServePfl, AStricterRegionBehindTheHandBinds) {
   }
   feeder->set_person(both, labels);
   // The chest binds, at its contact speed or (a chest voxel just beyond S_p at standstill) by
-  // slowing to it before contact: either way its region, its mass, its limit.
-  auto with_chest = wait_status([](const cg::SafetyStatusSample& st) {
+  // slowing to it before contact: either way its region, its mass, its limit; once its speed is
+  // known (seen standing still: the floor; unknown, the ISO speed leaves it no contact).
+  auto with_chest = wait_status([v_H = still_human_speed()](const cg::SafetyStatusSample& st) {
     return st.body_region_id == 5 && std::abs(st.min_distance_m - 0.08) < 0.05 &&
-           st.mode == cg::Mode::kReduced;
+           st.human_speed_m_per_s == v_H;
   });
   ASSERT_TRUE(with_chest);
   expect_independent_mass(*with_chest, cluster(0.18), 5, 280.0);
   EXPECT_LT(with_chest->v_rel_max_m_per_s, alone->v_rel_max_m_per_s);
   EXPECT_LE(with_chest->min_distance_m, 0.08);  // the hand is still the closest point
   EXPECT_LT(with_chest->speed_scaling, alone->speed_scaling);
-  EXPECT_GT(with_chest->speed_scaling, 0.0);  // contact speed, not a stop
+  // The chest's v_rel,max at that mass is below the floor the human's speed is taken at: it
+  // leaves the robot no contact speed, so the robot keeps its separation from the chest.
+  ASSERT_LT(v_rel_max(5, 280.0, with_chest->reflected_mass_kg), still_human_speed());
+  EXPECT_EQ(with_chest->speed_scaling, 0.0);
 }
 
 // The pressure form (test values, not the standard's: the reference gives no pressure limits):
-// the hand with p_T = 100 N/cm^2 and a tool contact area of 1.5 cm^2 allows 150 N at contact,
+// the hand with p_T = 100 N/cm^2 and a tool contact area of 2.5 cm^2 allows 250 N at contact,
 // less than its 280 N force limit: v_rel,max = p_T A / sqrt(mu k).
 class ServePflPressure : public ServePfl {
  protected:
@@ -522,7 +542,7 @@ class ServePflPressure : public ServePfl {
              "effective_mass_kg: 0.6, spring_constant_n_per_mm: 75, "
              "transient_pressure_n_per_cm2: 100}"},
             {"  pfl_robot_mass: reflected",
-             "  tool_contact_area_cm2: 1.5\n  pfl_robot_mass: reflected"}};
+             "  tool_contact_area_cm2: 2.5\n  pfl_robot_mass: reflected"}};
   }
 };
 
@@ -531,24 +551,30 @@ TEST_F(ServePflPressure, TheSmallerOfForceAndPressureBinds) {
   show(0.08, 10);
   auto s = wait_status(pfl_steady(10, 0.08));
   ASSERT_TRUE(s);
-  expect_independent_mass(*s, cluster(0.08), 10, 100e4 * 1.5e-4);
+  expect_independent_mass(*s, cluster(0.08), 10, 100e4 * 2.5e-4);
   EXPECT_LT(s->v_rel_max_m_per_s, v_rel_max(10, 280.0, s->reflected_mass_kg));
 }
 
-// PFL alone (`collaboration: pfl`): no separation is kept; the speed at every link's closest
-// point stays within that region's v_rel,max. Computed here independently of the service's
-// code path: the cloud's points voxelized as the map does (4 cm grid in B), each capsule's
-// exact distance to the voxel boxes, and at each capsule's closest point the speed bound
-// sum_j |u^T J_P,j| qd_max,j (no velocities published) and v_rel,max = F / sqrt(mu k) with the
-// reflected mass there; the scale is the smallest v_rel,max / bound. A head allows no contact.
+// PFL alone (`collaboration: pfl`): no separation is kept; the speed at every pair stays within
+// that region's v_rel,max less the human's speed towards it (standing still: the floor), at
+// contact. Computed here independently of the service's code path: the cloud's points
+// voxelized as the map does (4 cm grid in B), each capsule's exact pair with every voxel box,
+// and at each pair's robot point the speed bound sum_j |u^T J_P,j| qd_max,j (no velocities
+// published) and v_rel,max = F / sqrt(mu k) with the reflected mass there. A pair at contact
+// allows the scale (v_rel,max - v_H) / bound; one farther away allows more (the robot may
+// still brake down to its contact speed on the way), so the smallest over every pair is a lower
+// bound of the scale, and the scale stays below the smallest v_rel,max / bound (the robot's
+// share of the contact speed is less than all of it: the human's speed is subtracted). The
+// exact law, pair by pair, is tested in test_monitor. A head allows no contact.
 class ServePflAlone : public ServePfl {
  protected:
   std::vector<std::pair<std::string, std::string>> edits() override {
     return {{"collaboration: ssm_pfl", "collaboration: pfl"}};
   }
-  /// The scale the law must give for these points (all of region `region`, force `force_n`).
-  double expected_scale(const std::vector<Eigen::Vector3d>& points_W, std::uint8_t region,
-                        double force_n) const {
+  /// The smallest contact scale over every pair of these points (all of region `region`,
+  /// force `force_n`) with the human's speed `v_H` subtracted from v_rel,max.
+  double contact_scale(const std::vector<Eigen::Vector3d>& points_W, std::uint8_t region,
+                       double force_n, double v_H) const {
     const std::vector<Eigen::Vector3d> centres_B = voxel_centres_B(points_W);
     cg::RobotData data;
     cg::DynamicsData dyn;
@@ -557,17 +583,18 @@ class ServePflAlone : public ServePfl {
     double scale = 1.0;
     for (std::size_t i = 0; i < cell.robot.dof(); ++i) {
       for (const cg::Capsule& cap : cell.robot.links[i].capsules) {
-        const Pair pair = closest_pair(data, i + 1, cap, centres_B);
-        const Eigen::Vector3d &p_R = pair.p_R, &p_H = pair.p_H;
-        const Eigen::Vector3d u = (p_H - p_R).normalized();
-        cg::point_jacobian(cell.robot, data, i + 1, p_R, dyn.J);
-        double bound = 0.0;
-        for (std::size_t j = 0; j < cell.robot.dof(); ++j) {
-          bound += std::abs(u.dot(dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(j)))) *
-                   cell.robot.joints[j].velocity_max;
+        for (const Pair& pair : pairs(data, i + 1, cap, centres_B)) {
+          const Eigen::Vector3d &p_R = pair.p_R, &p_H = pair.p_H;
+          const Eigen::Vector3d u = (p_H - p_R).normalized();
+          cg::point_jacobian(cell.robot, data, i + 1, p_R, dyn.J);
+          double bound = 0.0;
+          for (std::size_t j = 0; j < cell.robot.dof(); ++j) {
+            bound += std::abs(u.dot(dyn.J.block<3, 1>(0, static_cast<Eigen::Index>(j)))) *
+                     cell.robot.joints[j].velocity_max;
+          }
+          const double m_R = cg::test::kdl_reflected_mass(cell.robot, q, i + 1, p_R, u);
+          scale = std::min(scale, std::max(0.0, v_rel_max(region, force_n, m_R) - v_H) / bound);
         }
-        const double m_R = cg::test::kdl_reflected_mass(cell.robot, q, i + 1, p_R, u);
-        scale = std::min(scale, v_rel_max(region, force_n, m_R) / bound);
       }
     }
     return scale;
@@ -581,8 +608,12 @@ TEST_F(ServePflAlone, ScaleIsTheContactSpeedAtEveryLinkAndTheHeadStops) {
     const auto s = wait_status(pfl_steady(10, ahead));
     ASSERT_TRUE(s) << ahead;
     EXPECT_EQ(s->limiting_rule, "pfl");
+    EXPECT_EQ(s->human_speed_m_per_s, still_human_speed());
     expect_independent_mass(*s, cluster(ahead), 10, 280.0);
-    EXPECT_NEAR(s->speed_scaling, expected_scale(cluster(ahead), 10, 280.0), 1e-9) << ahead;
+    const double at_contact = contact_scale(cluster(ahead), 10, 280.0, still_human_speed());
+    const double all_of_it = contact_scale(cluster(ahead), 10, 280.0, 0.0);
+    EXPECT_GE(s->speed_scaling, at_contact - 1e-9) << ahead;
+    EXPECT_LT(s->speed_scaling, all_of_it) << ahead;
     EXPECT_LT(s->speed_scaling, 1.0);
   }
   show(0.6, 1);

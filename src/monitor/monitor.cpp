@@ -632,17 +632,17 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   const HumanSpeedEstimate h =
       measures ? data.tracker.person_at(pair.p_human_B, pair.link) : HumanSpeedEstimate{};
   in.v_H_m_per_s = measured_v_H(cell.safety.ssm, h);
-  // The robot's own share of the permitted contact speed: v_rel,max less the human's measured
-  // speed towards it, its upper bound (a faster human leaves the robot less).
-  // Never below the floor (issue 13 item 8): the floor bounds what a measurement may claim,
-  // here as in S_h; and a cell that measures, while its estimate is unknown (too few frames,
-  // a gap, a full map), subtracts the ISO 13855 speed that S_h then takes (its larger one).
+  // The robot's own share of the permitted contact speed: v_rel,max less the human's speed
+  // towards it (issue 13 item 8: the relative contact speed is the sum of both), its upper
+  // bound when measured (a faster human leaves the robot less), never below the floor (the
+  // floor bounds what a measurement may claim, here as in S_h). Under the ISO 13855 constants,
+  // and in a cell that measures while its estimate is unknown (too few frames, a gap, a full
+  // map), the ISO speed S_h takes at contact, the larger constant (2.0 m/s): more than most
+  // regions' v_rel,max, so such contact is held to S_p.
   const double floor = cell.safety.ssm.human_speed_floor_m_per_s;
   const double iso_v_H = cell.safety.ssm.iso_human_speed_max_m_per_s();
-  const double v_robot_allowed =
-      allowed_robot_speed(j.v_rel_max, !measures               ? -1.0
-                                       : in.v_H_m_per_s >= 0.0 ? std::max(in.v_H_m_per_s, floor)
-                                                               : iso_v_H);
+  const double v_robot_allowed = allowed_robot_speed(
+      j.v_rel_max, measures && in.v_H_m_per_s >= 0.0 ? std::max(in.v_H_m_per_s, floor) : iso_v_H);
   if (cell.safety.collaboration != Collaboration::kSsm)
     in.v_allowed_m_per_s = v_robot_allowed;
   in.monitor_latency_s = monitor_latency_s;

@@ -59,9 +59,9 @@ double permitted_contact_speed(const BodyRegion& region, double robot_mass_kg,
 }
 
 double allowed_robot_speed(double v_rel_max, double v_H) noexcept {
-  if (!(v_H >= 0.0))
-    return v_rel_max;
-  return std::max(0.0, v_rel_max - v_H);
+  if (std::isnan(v_H))
+    return 0.0;  // no speed to subtract: no contact
+  return std::max(0.0, v_rel_max - std::max(0.0, v_H));
 }
 
 std::uint8_t unlabelled_region(const UnlabelledRegionRule& rule,

@@ -35,9 +35,9 @@ namespace cobot_guard {
 [[nodiscard]] double permitted_contact_speed(const BodyRegion& region, double robot_mass_kg,
                                              const std::optional<double>& contact_area_m2) noexcept;
 
-/// Lucci et al.: the robot's own speed at contact may be v_rel,max less the human's measured
-/// speed towards it (when measured; a person moving away earns nothing):
-/// max(0, v_rel,max - max(0, v_H)) [m/s]. v_H < 0 or NaN: not measured, v_rel,max.
+/// Lucci et al.: the relative contact speed is the robot's plus the human's towards it, so the
+/// robot's own may be v_rel,max less the human's (a person moving away earns nothing):
+/// max(0, v_rel,max - max(0, v_H)) [m/s]. v_H NaN: 0 (nothing known, no contact).
 [[nodiscard]] double allowed_robot_speed(double v_rel_max_m_per_s,
                                          double v_H_measured_m_per_s) noexcept;
 
