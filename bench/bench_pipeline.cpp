@@ -217,8 +217,8 @@ void BM_MonitorCycle(benchmark::State& state) {
   cg::monitor_take_cloud(model, data, cloud, t, cloud.stamp_ns);
   cg::monitor_refresh(model, data, t);
   (void)cg::monitor_evaluate(model, data, {t, nullptr});
-  if (!data.health.human_points_valid) {
-    state.SkipWithError(data.health.human_points_error);
+  if (!data.health.human_points[0].valid) {
+    state.SkipWithError(data.health.human_points[0].error);
     return;
   }
   // The arm obeys the scale (no lag): it turns joint 1 at the last published scale times
@@ -236,7 +236,7 @@ void BM_MonitorCycle(benchmark::State& state) {
     js.velocity[0] = qd1;
     stamp += kStep;
     js.stamp_ns = stamp;
-    data.health.human_points_taken_ns = cg::steady_now_ns() - 10'000'000;
+    data.health.human_points[0].taken_ns = cg::steady_now_ns() - 10'000'000;
     const auto run = [&] {
       const std::int64_t now = cg::steady_now_ns();
       cg::monitor_take_joint_state(model, data, js, now, js.stamp_ns);

@@ -280,13 +280,32 @@ TEST(CellConfig, EachBadFieldIsNamed) {
        "safety.ssm.human_speed_source: 'guess': expected iso_13855 or measured"},
       {"measured without tracking", "human_speed_source: iso_13855", "human_speed_source: measured",
        "safety.ssm.human_speed_tracking: required key is missing", "human_speed_m_per_s: 1.6"},
-      {"two cameras", "scene:\n",
+      {"two cameras without topics", "scene:\n",
        "  - name: cam2\n    pose: {xyz_m: [1, 0, 2], rpy_deg: [180, 0, 0]}\n"
        "    resolution_px: [64, 48]\n    fov_deg: [80, 60]\n    rate_hz: 30\n"
        "    range_min_m: 0.2\n    range_max_m: 5\n    range_noise_m: 0.01\n"
        "    dropout: 0.0\nscene:\n",
-       "sensors: a list: exactly one camera is supported (several are not fused yet): 2 given",
+       "sensors: a list: sensor 'cam': with several sensors each needs its own `topic`",
        "  - name: cam\n"},
+      {"two cameras on one topic", "  - name: cam\n",
+       "  - name: cam0\n    topic: /a\n"
+       "    pose: {xyz_m: [1, 0, 2], rpy_deg: [180, 0, 0]}\n"
+       "    resolution_px: [64, 48]\n    fov_deg: [80, 60]\n    rate_hz: 30\n"
+       "    range_min_m: 0.2\n    range_max_m: 5\n    range_noise_m: 0.01\n"
+       "    dropout: 0.0\n"
+       "  - name: cam\n    topic: /a\n",
+       "sensors: a list: sensors 'cam0' and 'cam' share the topic /a", "  - name: cam0\n"},
+      {"two cameras of one name", "  - name: cam\n",
+       "  - name: cam\n    topic: /a\n"
+       "    pose: {xyz_m: [1, 0, 2], rpy_deg: [180, 0, 0]}\n"
+       "    resolution_px: [64, 48]\n    fov_deg: [80, 60]\n    rate_hz: 30\n"
+       "    range_min_m: 0.2\n    range_max_m: 5\n    range_noise_m: 0.01\n"
+       "    dropout: 0.0\n"
+       "  - name: cam\n    topic: /b\n",
+       "sensors: a list: two sensors named 'cam'", "  - name: cam\n    topic: /a\n"},
+      {"a topic that is no topic", "  - name: cam\n", "  - name: cam\n    topic: points\n",
+       "sensors[0].topic: 'points': expected a topic name such as /cameras/side/points",
+       "    topic: points\n"},
       {"window of two frames", "human_speed_source: iso_13855",
        "human_speed_source: measured\n    human_speed_tracking: {window_frames: 2, "
        "confidence_k: 2, max_gap_s: 0.2}",

@@ -28,8 +28,9 @@ class InputHealth : public ::testing::Test {
     limits.human_points_timeout_ns = 100'000'000;
     in.now_ns = 10 * cg::kNsPerS;
     in.joint_state_taken_ns = in.now_ns - 5'000'000;
-    in.human_points_taken_ns = in.now_ns - 50'000'000;
-    in.human_points_valid = true;
+    limits.sensors = {{"overhead", "/human/points"}};
+    in.human_points[0].taken_ns = in.now_ns - 50'000'000;
+    in.human_points[0].valid = true;
   }
 
   cg::JointStateCheck validate() {
@@ -130,7 +131,7 @@ TEST_F(InputHealth, LimitToleranceIsOneMilliradian) {
 TEST_F(InputHealth, MissingAndStaleInputs) {
   in.joint_state = validate();
   in.joint_state_taken_ns = cg::kNeverTaken;
-  in.human_points_taken_ns = cg::kNeverTaken;
+  in.human_points[0].taken_ns = cg::kNeverTaken;
   EXPECT_EQ(reason_for(),
             "joint states missing (none received on /joint_states); human data missing (none "
             "received on /human/points)");
@@ -143,15 +144,44 @@ TEST_F(InputHealth, MissingAndStaleInputs) {
   in.joint_state_taken_ns = in.now_ns - 20'000'000;  // exactly the timeout: still fresh
   EXPECT_EQ(reason_for(), "");
 
-  in.human_points_taken_ns = in.now_ns - 100'000'001;
+  in.human_points[0].taken_ns = in.now_ns - 100'000'001;
   EXPECT_EQ(reason_for(), "human data stale (100 ms old)");
   EXPECT_FALSE(healthy);
 }
 
 TEST_F(InputHealth, MalformedCloudIsReported) {
   in.joint_state = validate();
-  in.human_points_valid = false;
-  in.human_points_error = "data size differs from row_step * height";
+  in.human_points[0].valid = false;
+  in.human_points[0].error = "data size differs from row_step * height";
   EXPECT_EQ(reason_for(), "human data malformed: data size differs from row_step * height");
+  EXPECT_FALSE(healthy);
+}
+
+// Issue 14: each sensor has its own freshness and validity; any one of them missing, stale or
+// malformed forbids motion, and the reason names it, while the others are fine.
+TEST_F(InputHealth, EachSensorIsJudgedOnItsOwn) {
+  in.joint_state = validate();
+  limits.sensors = {{"overhead", "/cameras/overhead/points"}, {"side", "/cameras/side/points"}};
+  in.human_points[1] = in.human_points[0];
+  EXPECT_EQ(reason_for(), "");
+  EXPECT_TRUE(healthy);
+  in.human_points[1].taken_ns = cg::kNeverTaken;
+  EXPECT_EQ(reason_for(),
+            "sensor 'side': human data missing (none received on /cameras/side/points)");
+  EXPECT_FALSE(healthy);
+  in.human_points[1].taken_ns = in.now_ns - 100'000'001;  // the other stays fresh
+  EXPECT_EQ(reason_for(), "sensor 'side': human data stale (100 ms old)");
+  in.human_points[0].valid = false;
+  in.human_points[0].error = "frame_id names no sensor of the cell";
+  EXPECT_EQ(reason_for(),
+            "sensor 'overhead': human data malformed: frame_id names no sensor of the cell; "
+            "sensor 'side': human data stale (100 ms old)");
+  EXPECT_FALSE(healthy);
+}
+
+TEST_F(InputHealth, ACellWithoutSensorsHasNoHumanData) {
+  in.joint_state = validate();
+  limits.sensors.clear();
+  EXPECT_EQ(reason_for(), "human data missing (the cell has no sensor)");
   EXPECT_FALSE(healthy);
 }

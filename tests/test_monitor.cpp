@@ -305,6 +305,163 @@ TEST(Monitor, OwnWorkEntersTheReactionTime) {
   EXPECT_LE(added, 2.0 * 0.052 + 1e-9) << sp_sim << " " << sp_live;
 }
 
+namespace {
+/// The default cell with a second camera at the side, 2 m from the base along -y at 1.5 m,
+/// looking along +y (each camera on its own topic).
+cg::CellConfig two_camera_cell() {
+  return cg::load_cell(cg::test::edited_cell(
+      "default.yaml", "two_cameras",
+      {{"  - name: overhead\n", "  - name: overhead\n    topic: /cameras/overhead/points\n"},
+       {"scene:\n",
+        "  - name: side\n    topic: /cameras/side/points\n"
+        "    pose: {xyz_m: [0.0, -2.0, 1.5], rpy_deg: [-90, 0, 0]}\n"
+        "    resolution_px: [160, 120]\n    fov_deg: [87, 58]\n    rate_hz: 30\n"
+        "    range_min_m: 0.3\n    range_max_m: 6.0\n    range_noise_m: 0.005\n"
+        "    dropout: 0.01\nscene:\n"}}));
+}
+
+/// Two cameras of two_camera_cell at rest, a joint state every 2 ms: the overhead camera (0)
+/// sees nobody, the side camera (1) a person standing at x `person_x_m`; each sends a frame
+/// every 34 ms, the side camera 17 ms after the overhead one, until `side_until_s`. `each`
+/// runs after every evaluation that follows a cloud (with the sensor that sent it).
+void run_two_cameras(const cg::MonitorModel& model, cg::MonitorData& data, double person_x_m,
+                     double seconds, double side_until_s,
+                     const std::function<void(std::size_t, std::int64_t)>& each = {}) {
+  const cg::PointCloudSample nobody =
+      cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, std::vector<Eigen::Vector3d>{});
+  const cg::PointCloudSample person = cg::bench::depth_cloud(model.cell.sensors.at(1), 160, 120,
+                                                             Eigen::Vector3d(person_x_m, 0.0, 0.0));
+  const std::int64_t t0 = 1'000'000'000;
+  std::int64_t t = t0;
+  int frames[2] = {0, 0};  // each camera's own, so that no two of its frames are identical
+  for (int k = 0; k * kPeriod <= static_cast<std::int64_t>(seconds * 1e9); ++k, t += kPeriod) {
+    cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
+    int sensor = -1;
+    if (k % 17 == 0 && (k / 17) % 2 == 0) {
+      cg::PointCloudSample f = fresh_frame(nobody, frames[0]++);
+      f.stamp_ns = t;
+      cg::monitor_take_cloud(model, data, 0, f, t, t);
+      sensor = 0;
+    } else if (k % 17 == 0 && static_cast<double>(t - t0) * 1e-9 < side_until_s) {
+      cg::PointCloudSample f = fresh_frame(person, frames[1]++);
+      f.stamp_ns = t;
+      cg::monitor_take_cloud(model, data, 1, f, t, t);
+      sensor = 1;
+    }
+    cg::monitor_refresh(model, data, t);
+    (void)cg::monitor_evaluate(model, data, {t, nullptr});
+    if (sensor >= 0 && each)
+      each(static_cast<std::size_t>(sensor), t);
+  }
+}
+}  // namespace
+
+// Issue 14: the map fuses every camera's latest frame. On the code before, each cloud rebuilt
+// the whole map alone: a person only the side camera sees vanished with every frame of the
+// overhead camera (and a cell of two cameras was refused).
+TEST(Monitor, APersonOnlyOneCameraSeesStaysInTheMap) {
+  const cg::MonitorModel model(two_camera_cell());
+  cg::MonitorData data(model);
+  int overhead_frames = 0;
+  double after_side = std::numeric_limits<double>::infinity();
+  run_two_cameras(model, data, 0.85, 1.0, 10.0, [&](std::size_t sensor, std::int64_t t) {
+    const double D = data.status.min_distance_m;
+    if (sensor == 1) {
+      after_side = D;
+      return;
+    }
+    if (t < 1'200'000'000)
+      return;  // both cameras heard from
+    ++overhead_frames;
+    // The overhead camera sees nobody: the person stays as the side camera last saw them.
+    EXPECT_EQ(D, after_side) << "at t " << t;
+  });
+  EXPECT_GT(overhead_frames, 10);
+  // The person, a 0.2 m cylinder at x 0.85 with the base at the origin: the robot is within
+  // its reach, not beyond the cell (an empty map reads +inf).
+  EXPECT_LT(after_side, 1.0) << data.status.fault_reason;
+}
+
+// Issue 14: each camera has its own freshness. On the code before, one shared clock made a
+// dead camera unnoticed while another published.
+TEST(Monitor, ADeadCameraIsNoticedWhileTheOtherSends) {
+  const cg::MonitorModel model(two_camera_cell());
+  const std::int64_t timeout_ns = cg::seconds_to_ns(model.cell.safety.timeouts.human_points_s);
+  cg::MonitorData data(model);
+  std::int64_t side_last = 0, stopped_at = 0;
+  run_two_cameras(model, data, 3.0, 1.5, 0.8, [&](std::size_t sensor, std::int64_t t) {
+    if (sensor == 1)
+      side_last = t;
+    if (stopped_at == 0 && data.status.mode == cg::Mode::kFaultStop && side_last > 0 &&
+        t > 1'300'000'000)
+      stopped_at = t;
+  });
+  ASSERT_GT(side_last, 0);
+  ASSERT_GT(stopped_at, 0) << data.status.fault_reason;
+  // Stopped once its last frame is older than the timeout, at the next cloud of the other.
+  EXPECT_GT(stopped_at - side_last, timeout_ns);
+  EXPECT_LE(stopped_at - side_last, timeout_ns + 34'000'000);
+  EXPECT_NE(data.status.fault_reason.find("sensor 'side': human data stale"), std::string::npos)
+      << data.status.fault_reason;
+  EXPECT_EQ(data.status.fault_reason.find("sensor 'overhead'"), std::string::npos)
+      << data.status.fault_reason;
+}
+
+// Issue 14: the map is as old as the oldest frame it rests on. A side frame 40 ms old with a
+// fresh overhead one: at rest S_p = v_H (T_r + T_s) + C + Z_d + Z_r, and 40 ms more T_r adds
+// v_H * 0.04 with the ISO 13855 close speed 2.0 m/s (S_p below the 0.5 m close distance).
+TEST(Monitor, AMapOfTwoCamerasIsAsOldAsItsOldestFrame) {
+  const double kAtReach = 0.5;  // within S_p at standstill: the scale 0, S_p at it
+  const cg::MonitorModel model(two_camera_cell());
+  const auto after = [&](cg::MonitorData& data, std::int64_t side_age_ns) {
+    run_two_cameras(model, data, kAtReach, 0.5, 10.0);
+    const std::int64_t t = data.last_eval_ns + kPeriod;
+    cg::PointCloudSample side = cg::bench::depth_cloud(model.cell.sensors.at(1), 160, 120,
+                                                       Eigen::Vector3d(kAtReach, 0.0, 0.0));
+    side = fresh_frame(fresh_frame(fresh_frame(side, 0), 0), 0);  // unlike every earlier one
+    side.stamp_ns = t - side_age_ns;
+    cg::monitor_take_cloud(model, data, 1, side, t, t);
+    cg::PointCloudSample overhead = fresh_frame(
+        fresh_frame(fresh_frame(cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120,
+                                                       std::vector<Eigen::Vector3d>{}),
+                                0),
+                    0),
+        0);
+    overhead.stamp_ns = t;
+    cg::monitor_take_cloud(model, data, 0, overhead, t, t);
+    cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
+    cg::monitor_refresh(model, data, t);
+    (void)cg::monitor_evaluate(model, data, {t, nullptr});
+    return data.status.protective_distance_m;
+  };
+  cg::MonitorData fresh(model), late(model);
+  const double sp_fresh = after(fresh, 0);
+  const double sp_late = after(late, 40'000'000);
+  ASSERT_NE(late.status.mode, cg::Mode::kFaultStop) << late.status.fault_reason;
+  ASSERT_LT(sp_late, model.cell.safety.ssm.close_distance_m);
+  EXPECT_NEAR(sp_late - sp_fresh, 2.0 * 0.040, 1e-9) << sp_fresh << " " << sp_late;
+}
+
+// Issue 14: a camera's topic carries its own frame; another camera's frame there is placed at
+// the wrong pose, so it is malformed data of that camera.
+TEST(Monitor, ACloudInAnotherCamerasFrameIsRefused) {
+  const cg::MonitorModel model(two_camera_cell());
+  cg::MonitorData data(model);
+  run_two_cameras(model, data, 0.85, 0.3, 10.0);
+  const std::int64_t t = data.last_eval_ns + kPeriod;
+  cg::PointCloudSample f =
+      cg::bench::depth_cloud(model.cell.sensors.at(1), 160, 120, std::vector<Eigen::Vector3d>{});
+  f.stamp_ns = t;
+  cg::monitor_take_cloud(model, data, 0, f, t, t);  // the side camera's frame on the overhead's
+  cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
+  cg::monitor_refresh(model, data, t);
+  EXPECT_EQ(cg::monitor_evaluate(model, data, {t, nullptr}).mode, cg::Mode::kFaultStop);
+  EXPECT_NE(data.status.fault_reason.find("sensor 'overhead': human data malformed: frame_id "
+                                          "names another sensor of the cell than this topic's"),
+            std::string::npos)
+      << data.status.fault_reason;
+}
+
 // Issue 13 item 12: an input's age is the larger of its time since reception and its header
 // stamp's age plus the cell's clock-offset bound. On the code before, a pipeline running late
 // looked fresh (age from reception only) and a stamp from the future went unnoticed.
@@ -442,7 +599,7 @@ TEST(Monitor, ARobotThatIgnoresTheScaleStopsAtItsMeasuredSpeed) {
         reason = data.status.fault_reason;
         // S_p at standstill: T_r = reaction time + the data's age (clouds taken as stamped, with
         // the 2 ms clock-offset bound), T_s = the stopping delay; v_H by ISO 13855.
-        const double age_s = static_cast<double>(t - data.health.human_points_taken_ns) * 1e-9;
+        const double age_s = static_cast<double>(t - data.health.human_points[0].taken_ns) * 1e-9;
         const double T = p.reaction_time_s + age_s + p.stopping.delay_s;
         const double Z = p.intrusion_distance_m + p.human_uncertainty_m + p.robot_uncertainty_m;
         sp0_at_stop = p.human_speed_close_m_per_s * T + Z;
@@ -573,7 +730,7 @@ TEST(Monitor, StaleJointStatesStopRightAfterTheirTimeout) {
 TEST(Monitor, StaleHumanDataStopRightAfterTheirTimeout) {
   Running m;
   const auto timeout = static_cast<std::int64_t>(m.model.cell.safety.timeouts.human_points_s * 1e9);
-  const std::int64_t last = m.data.health.human_points_taken_ns;
+  const std::int64_t last = m.data.health.human_points[0].taken_ns;
   // Joint states keep coming.
   std::int64_t t = m.t;
   for (; t + kPeriod <= last + timeout; t += kPeriod) {
@@ -1353,17 +1510,18 @@ TEST(Monitor, AFullMapBufferIsAFaultNotASilentLoss) {
     cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
     cg::test::take_cloud(model, data, cloud, t);
     if (occlusion) {
-      EXPECT_FALSE(data.health.human_points_valid);
-      EXPECT_NE(std::string(data.health.human_points_error).find("more points than the map holds"),
-                std::string::npos)
-          << data.health.human_points_error;
+      EXPECT_FALSE(data.health.human_points[0].valid);
+      EXPECT_NE(
+          std::string(data.health.human_points[0].error).find("more points than the map holds"),
+          std::string::npos)
+          << data.health.human_points[0].error;
       cg::monitor_refresh(model, data, t);
       const cg::MonitorOutput out = cg::monitor_evaluate(model, data, {t, nullptr});
       EXPECT_EQ(out.speed_scaling, 0.0);
       EXPECT_NE(data.status.fault_reason.find("more points than the map holds"), std::string::npos)
           << data.status.fault_reason;
     } else {
-      EXPECT_TRUE(data.health.human_points_valid) << data.health.human_points_error;
+      EXPECT_TRUE(data.health.human_points[0].valid) << data.health.human_points[0].error;
     }
   }
 }

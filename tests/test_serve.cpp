@@ -555,17 +555,18 @@ TEST_F(ServePflPressure, TheSmallerOfForceAndPressureBinds) {
   EXPECT_LT(s->v_rel_max_m_per_s, v_rel_max(10, 280.0, s->reflected_mass_kg));
 }
 
-// PFL alone (`collaboration: pfl`): no separation is kept; the speed at every pair stays within
-// that region's v_rel,max less the human's speed towards it (standing still: the floor), at
-// contact. Computed here independently of the service's code path: the cloud's points
-// voxelized as the map does (4 cm grid in B), each capsule's exact pair with every voxel box,
-// and at each pair's robot point the speed bound sum_j |u^T J_P,j| qd_max,j (no velocities
-// published) and v_rel,max = F / sqrt(mu k) with the reflected mass there. A pair at contact
-// allows the scale (v_rel,max - v_H) / bound; one farther away allows more (the robot may
-// still brake down to its contact speed on the way), so the smallest over every pair is a lower
-// bound of the scale, and the scale stays below the smallest v_rel,max / bound (the robot's
-// share of the contact speed is less than all of it: the human's speed is subtracted). The
-// exact law, pair by pair, is tested in test_monitor. A head allows no contact.
+// PFL alone (`collaboration: pfl`): no separation is kept; the speed at each link's nearest
+// pair per body region stays within that region's v_rel,max less the human's speed towards
+// it (standing still: the floor). Computed here independently of the service's code path: the
+// cloud's points voxelized as the map does (4 cm grid in B), each capsule's exact pair with
+// every voxel box, and at each pair's robot point the speed bound sum_j |u^T J_P,j| qd_max,j
+// (no velocities published) and v_rel,max = F / sqrt(mu k) with the reflected mass there. The
+// scale lies between the smallest (v_rel,max - floor) / bound over every pair and the smallest
+// v_rel,max / bound (the robot's share of the contact speed is less than all of it: the
+// human's speed is subtracted). Not at the first: PFL alone judges each link's nearest pair
+// only, and here a farther pair of the forearm, which it moves at faster, allows less (0.176
+// against 0.218 at 0.08 m): the hole the cell's warning and docs/safety-case.md name. The
+// exact law at a pair is tested in test_monitor. A head allows no contact.
 class ServePflAlone : public ServePfl {
  protected:
   std::vector<std::pair<std::string, std::string>> edits() override {

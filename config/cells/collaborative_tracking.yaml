@@ -2,8 +2,9 @@
 # with the human speed measured by tracking the human points (docs/architecture.md, "Measured
 # human speed") instead of the ISO 13855 constants. The robot's share of a region's permitted
 # contact speed is v_rel,max less the human's speed towards it (issue 13 item 8): under the
-# constants that is 2.0 m/s, more than any bundled region's v_rel,max, so contact is permitted
-# only where the speed is measured (at least the 0.8 m/s floor).
+# constants that is 2.0 m/s, more than the hand's v_rel,max, so contact with a hand is permitted
+# only where the speed is measured (at least the 0.8 m/s floor; docs/architecture.md for what
+# the tracker does not cover).
 name: collaborative_tracking
 description: "The collaborative cell with the human speed measured by tracking the points"
 robot:

@@ -135,6 +135,7 @@ json to_json(const CellConfig& cell) {
   json sensors = json::array();
   for (const SensorConfig& s : cell.sensors) {
     sensors.push_back({{"name", s.name},
+                       {"topic", s.topic},
                        {"pose", pose(s.X_WS)},
                        {"resolution_px", {s.width_px, s.height_px}},
                        {"fov_deg", {s.fov_horizontal_deg, s.fov_vertical_deg}},

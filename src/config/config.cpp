@@ -507,6 +507,12 @@ HandGuidingConfig read_hand_guiding(Map m) {
 SensorConfig read_sensor(Map m) {
   SensorConfig s;
   s.name = m.string("name");
+  if (const auto topic = m.optional_string("topic")) {
+    s.topic = *topic;
+    if (s.topic.size() < 2 || s.topic[0] != '/' || s.topic.back() == '/' ||
+        s.topic.find_first_of(" \t") != std::string::npos)
+      m.fail("topic", "expected a topic name such as /cameras/side/points");
+  }
   s.X_WS = read_pose(m.map("pose"));
   const std::vector<double> res = m.numbers("resolution_px", 2, Range{1.0, 4096.0});
   s.width_px = static_cast<int>(res[0]);
@@ -688,12 +694,27 @@ CellConfig load_cell(const std::filesystem::path& file) {
   if (top.has("sensors")) {
     for (Map s : top.list("sensors"))
       cell.sensors.push_back(read_sensor(s));
-    // Fail safe until several cameras are fused (issue 14): the map is rebuilt from each cloud
-    // alone and one freshness clock serves all, so a second camera's frame would erase what
-    // the first saw, and a camera that sends nothing would go unnoticed.
-    if (cell.sensors.size() > 1)
-      top.fail("sensors", "exactly one camera is supported (several are not fused yet): " +
+    // Each sensor its own topic (its freshness and health are told apart by it): one sensor
+    // alone may keep /human/points; with several, every one names its own.
+    if (cell.sensors.size() > kMaxSensors)
+      top.fail("sensors", "at most " + std::to_string(kMaxSensors) + " sensors, " +
                               std::to_string(cell.sensors.size()) + " given");
+    for (std::size_t i = 0; i < cell.sensors.size(); ++i) {
+      SensorConfig& s = cell.sensors[i];
+      if (s.topic.empty()) {
+        if (cell.sensors.size() > 1)
+          top.fail("sensors",
+                   "sensor '" + s.name + "': with several sensors each needs its own `topic`");
+        s.topic = "/human/points";
+      }
+      for (std::size_t j = 0; j < i; ++j) {
+        if (cell.sensors[j].name == s.name)
+          top.fail("sensors", "two sensors named '" + s.name + "'");
+        if (cell.sensors[j].topic == s.topic)
+          top.fail("sensors", "sensors '" + cell.sensors[j].name + "' and '" + s.name +
+                                  "' share the topic " + s.topic);
+      }
+    }
   }
   Map scene = top.map("scene");
   cell.floor_z_m = scene.number("floor_z_m", Range::any());
@@ -769,6 +790,12 @@ CellConfig load_cell(const std::filesystem::path& file) {
         number_text(cell.safety.ssm.human_speed_floor_m_per_s) +
         " m/s (human_speed_floor_m_per_s), below ISO 13855's constants (iso_13855 is the safe "
         "choice)");
+  }
+  if (cell.safety.collaboration == Collaboration::kPfl) {
+    cell.warnings.push_back(
+        "safety.collaboration: pfl: each link judged at its nearest voxel per body region only, "
+        "so a farther voxel the link moves at faster, or a faster person behind, may get more "
+        "than its contact speed (docs/safety-case.md; ssm_pfl judges every pair)");
   }
   if (!cell.perception.occluded_behind_people_occupied) {
     cell.warnings.push_back(

@@ -11,6 +11,8 @@ namespace cobot_guard {
 
 /// Compile-time maximum joint count; buffers are sized with it so the cycle never allocates.
 inline constexpr std::size_t kMaxJoints = 16;
+/// Most depth sensors a cell may have (each its own topic, freshness and health).
+inline constexpr std::size_t kMaxSensors = 8;
 
 /// A joint-state sample as received on /joint_states.
 /// Counts are the received sequence lengths, even when they exceed kMaxJoints (then only the

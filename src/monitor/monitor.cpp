@@ -121,9 +121,20 @@ bool robot_at_rest(const RobotModel& robot, const MonitorData& data) noexcept {
 }
 
 /// False when the map could not hold every point seen (it would miss part of a person).
+/// When the map was true at the earliest: its oldest sensor's frame (kNeverTaken before every
+/// sensor has sent one; the input health stops the robot then).
+std::int64_t map_taken_ns(const MonitorModel& model, const MonitorData& data) noexcept {
+  std::int64_t taken = std::numeric_limits<std::int64_t>::max();
+  const std::size_t n = std::min(model.cell.sensors.size(), kMaxSensors);
+  for (std::size_t s = 0; s < n; ++s)
+    taken = std::min(taken, data.health.human_points[s].taken_ns);
+  return n == 0 ? kNeverTaken : taken;
+}
+
 bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSample& cloud,
-               const SensorConfig& sensor) {
+               std::size_t sensor_index) {
   const CellConfig& cell = model.cell;
+  const SensorConfig& sensor = cell.sensors[sensor_index];
   // The robot's own points are removed where the robot was when the frame was taken: the
   // joint states around the cloud's stamp, interpolated (docs/architecture.md).
   const std::span<double> qc(data.q_cloud.data(), cell.robot.dof());
@@ -140,8 +151,8 @@ bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSam
                    cell.hand_guiding.operator_zone_radius_m};
   const bool zone_on = data.guiding_active || (data.guiding_wanted && !data.guiding_blocked &&
                                                robot_at_rest(cell.robot, data));
-  const MapStats stats = data.map.build(data.decoded, sensor.X_WS, cell.X_WB, model.scene,
-                                        robot_then, zone_on ? &zone : nullptr);
+  const MapStats stats = data.map.build(sensor_index, data.decoded, sensor.X_WS, cell.X_WB,
+                                        model.scene, robot_then, zone_on ? &zone : nullptr);
   if (stats.dropped > 0)
     return false;
   if (!cell.safety.unlabelled.bands.empty()) {
@@ -159,8 +170,13 @@ bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSam
     (void)data.map.mark_clampable(model.scene, cell.X_WB, cell.safety.clamping.distance_m);
   if (cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured) {
     // The frame's own stamp (acquisition), not its reception: the fit needs the times the
-    // frames were taken; bogus stamps (all equal) make the estimate unknown.
-    data.tracker.add_frame(cloud.stamp_ns, data.map.voxels());
+    // frames were taken; bogus stamps (all equal) make the estimate unknown. A map of several
+    // sensors is as old as its oldest part: its nearest point may be a newer part's, so an
+    // approach reads faster, never slower, than it is.
+    std::int64_t taken = cloud.stamp_ns;
+    for (std::size_t s = 0; s < cell.sensors.size() && s < kMaxSensors; ++s)
+      taken = std::min(taken, data.cloud_stamp_ns[s]);
+    data.tracker.add_frame(taken, data.map.voxels());
     (void)data.tracker.estimate(data.capsules);
     data.v_H_fastest_m_per_s = fastest_human_speed(cell.safety.ssm, data.tracker);
   }
@@ -271,6 +287,8 @@ const char* limiting_rule_name(LimitingRule rule) noexcept {
 MonitorModel::MonitorModel(CellConfig cell_config) : cell(std::move(cell_config)) {
   limits.joint_state_timeout_ns = seconds_to_ns(cell.safety.timeouts.joint_state_s);
   limits.human_points_timeout_ns = seconds_to_ns(cell.safety.timeouts.human_points_s);
+  for (std::size_t s = 0; s < cell.sensors.size() && s < kMaxSensors; ++s)
+    limits.sensors.push_back({cell.sensors[s].name, cell.sensors[s].topic});
   clock_offset_max_ns = seconds_to_ns(cell.safety.timeouts.clock_offset_max_s);
 
   modes = ModeParams{seconds_to_ns(cell.safety.resume.hold_s), cell.safety.resume.margin_m};
@@ -322,7 +340,8 @@ MonitorModel::MonitorModel(CellConfig cell_config) : cell(std::move(cell_config)
 }
 
 MonitorData::MonitorData(const MonitorModel& model)
-    : map(model.cell.perception),
+    : map(model.cell.perception,
+          std::clamp<std::size_t>(model.cell.sensors.size(), 1, kMaxSensors)),
       tracker(HumanSpeedParams{model.cell.safety.ssm.tracking.window_frames,
                                model.cell.safety.ssm.tracking.confidence_k,
                                model.cell.safety.ssm.tracking.max_gap_s,
@@ -445,64 +464,73 @@ void monitor_take_joint_state(const MonitorModel& model, MonitorData& data,
   }
 }
 
-void monitor_take_cloud(const MonitorModel& model, MonitorData& data, const PointCloudSample& cloud,
-                        std::int64_t now_ns, std::int64_t stamp_clock_ns) noexcept {
+void monitor_take_cloud(const MonitorModel& model, MonitorData& data, std::size_t sensor_index,
+                        const PointCloudSample& cloud, std::int64_t now_ns,
+                        std::int64_t stamp_clock_ns) noexcept {
+  if (sensor_index >= model.cell.sensors.size() || sensor_index >= kMaxSensors)
+    return;  // no such sensor: nothing of it is trusted (its topic is not read)
+  InputHealthInputs::Sensor& health = data.health.human_points[sensor_index];
   // A frozen sensor re-sends the same image with new stamps: identical bytes do not count as
   // fresh data (a real depth image is never bit-identical to the previous one: range noise).
   const std::uint64_t hash = fingerprint(cloud.data);
-  if (hash == data.last_cloud_hash && !cloud.data.empty())
+  if (hash == data.last_cloud_hash[sensor_index] && !cloud.data.empty())
     return;
-  data.last_cloud_hash = hash;
+  data.last_cloud_hash[sensor_index] = hash;
   // Its age: since reception, or since its stamp (plus the clock-offset bound) when older: a
   // pipeline running 300 ms late looked fresh by reception alone (issue 13 item 12).
-  data.health.human_points_taken_ns =
+  health.taken_ns =
       data_taken_ns(now_ns, cloud.stamp_ns, stamp_clock_ns, model.clock_offset_max_ns);
-  data.health.human_points_valid = false;
+  health.valid = false;
   data.v_H_fastest_m_per_s = -1.0;
-  if (stamp_ahead_ns(cloud.stamp_ns, stamp_clock_ns) > model.clock_offset_max_ns) {
+  const auto fail = [&](const char* why) {
     data.tracker.clear();
-    data.health.human_points_error =
-        "stamped ahead of the monitor's clock by more than timeouts.clock_offset_max_s";
+    data.map.clear_sensor(sensor_index);
+    health.error = why;
+  };
+  if (stamp_ahead_ns(cloud.stamp_ns, stamp_clock_ns) > model.clock_offset_max_ns) {
+    fail("stamped ahead of the monitor's clock by more than timeouts.clock_offset_max_s");
     return;
   }
   const CloudLayoutCheck layout = check_cloud_layout(cloud);
   if (!layout.ok) {
-    data.tracker.clear();
-    data.health.human_points_error = layout.error;
+    fail(layout.error);
     return;
   }
-  const SensorConfig* sensor = nullptr;
-  for (const SensorConfig& s : model.cell.sensors) {
-    if (s.name == cloud.frame_id)
-      sensor = &s;
-  }
-  if (sensor == nullptr) {
-    data.tracker.clear();
-    data.health.human_points_error = "frame_id names no sensor of the cell";
+  // Each sensor's clouds come on its own topic, in its own frame: another's frame there (a
+  // misrouted camera) would be placed at the wrong pose.
+  const SensorConfig& sensor = model.cell.sensors[sensor_index];
+  if (cloud.frame_id != sensor.name) {
+    bool known = false;
+    for (const SensorConfig& s : model.cell.sensors)
+      known = known || s.name == cloud.frame_id;
+    fail(known ? "frame_id names another sensor of the cell than this topic's"
+               : "frame_id names no sensor of the cell");
     return;
   }
   const CloudDecodeCheck d = decode_cloud(
       cloud, layout.layout, model.cell.perception.max_non_finite_fraction, data.decoded);
   if (!d.ok) {
-    data.tracker.clear();
-    data.health.human_points_error = d.error;
+    fail(d.error);
     return;
   }
+  data.cloud_stamp_ns[sensor_index] = cloud.stamp_ns;
   try {
-    if (!build_map(model, data, cloud, *sensor)) {
-      data.tracker.clear();
-      data.health.human_points_error =
-          "more points than the map holds (perception.max_points): part of the view left out";
+    if (!build_map(model, data, cloud, sensor_index)) {
+      fail("more points than the map holds (perception.max_points): part of the view left out");
       return;
     }
   } catch (...) {
     // OctoMap allocates its nodes: out of memory (or any error there) is no map, so a stop.
-    data.tracker.clear();
-    data.health.human_points_error = "internal error while building the map";
+    fail("internal error while building the map");
     return;
   }
-  data.health.human_points_valid = true;
-  data.health.human_points_error = "";
+  health.valid = true;
+  health.error = "";
+}
+
+void monitor_take_cloud(const MonitorModel& model, MonitorData& data, const PointCloudSample& cloud,
+                        std::int64_t now_ns, std::int64_t stamp_clock_ns) noexcept {
+  monitor_take_cloud(model, data, 0, cloud, now_ns, stamp_clock_ns);
 }
 
 void monitor_take_reset(MonitorData& data, bool reset) noexcept {
@@ -641,8 +669,12 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   // regions' v_rel,max, so such contact is held to S_p.
   const double floor = cell.safety.ssm.human_speed_floor_m_per_s;
   const double iso_v_H = cell.safety.ssm.iso_human_speed_max_m_per_s();
-  const double v_robot_allowed = allowed_robot_speed(
-      j.v_rel_max, measures && in.v_H_m_per_s >= 0.0 ? std::max(in.v_H_m_per_s, floor) : iso_v_H);
+  // Unknown in a cell that measures: the ISO speed, or the floor if that is faster (review:
+  // a floor above 2.0 m/s gave a known still person less than an unknown one).
+  const double v_H_contact = !measures               ? iso_v_H
+                             : in.v_H_m_per_s >= 0.0 ? std::max(in.v_H_m_per_s, floor)
+                                                     : std::max(iso_v_H, floor);
+  const double v_robot_allowed = allowed_robot_speed(j.v_rel_max, v_H_contact);
   if (cell.safety.collaboration != Collaboration::kSsm)
     in.v_allowed_m_per_s = v_robot_allowed;
   in.monitor_latency_s = monitor_latency_s;
@@ -865,12 +897,12 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
     mi.fault = true;
     add_reason(status, "tool faster than safety.ssm.max_tool_speed_m_per_s");
   }
-  // Latency: the map is as old as the last cloud, the robot's placement as the last joint
-  // state (each by its stamp or reception, the older); the larger enters T_r for both S_h and
+  // Latency: the map is as old as the oldest cloud it rests on, the robot's placement as the last
+  // joint state (each by its stamp or reception, the older); the larger enters T_r for both S_h and
   // S_r. This cycle's own work adds to it (none in simulated time: the cell waits).
   const double data_age_s =
-      static_cast<double>(clock.now_ns - std::min(data.health.human_points_taken_ns,
-                                                  data.health.joint_state_taken_ns)) *
+      static_cast<double>(clock.now_ns -
+                          std::min(map_taken_ns(model, data), data.health.joint_state_taken_ns)) *
       1e-9;
   // Every link is its own constraint (a fast link a little farther away can bind before the
   // closest one): the law at each link's closest pair, the smallest alpha wins. With PFL,

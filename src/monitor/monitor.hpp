@@ -128,7 +128,9 @@ struct MonitorData {
   bool qd_from_positions = false;
   JointHistory history;  ///< recent joint states with their stamps
   DecodedCloud decoded;
-  std::uint64_t last_cloud_hash = 0;
+  /// Each sensor's last cloud's fingerprint (a frozen frame is no fresh data) and stamp.
+  std::array<std::uint64_t, kMaxSensors> last_cloud_hash{};
+  std::array<std::int64_t, kMaxSensors> cloud_stamp_ns{};
   bool reset_requested = false;
   bool new_joint_state = false;  ///< since the last evaluation
 
@@ -225,10 +227,16 @@ void monitor_take_joint_state(const MonitorModel& model, MonitorData& data,
                               const JointStateSample& sample, std::int64_t now_ns,
                               std::int64_t stamp_clock_ns) noexcept;
 
-/// Takes a /human/points sample received at `now_ns` (`stamp_clock_ns` as for joint states): a
-/// frozen (bit-identical) frame is ignored; otherwise the stamp, layout, sensor, decoding,
-/// filters and the map. Any failure makes the human data invalid with its reason (an internal
-/// error included: the map is OctoMap's, which allocates and may throw).
+/// Takes a cloud of sensor `sensor` (cell.sensors[sensor], from its topic) received at `now_ns`
+/// (`stamp_clock_ns` as for joint states): a frozen (bit-identical) frame is ignored; otherwise
+/// the stamp, layout, frame (that sensor's name), decoding, filters, and that sensor's part of
+/// the map, which fuses every sensor's latest frame. Any failure makes that sensor's human
+/// data invalid with its reason (an internal error included: the map is OctoMap's, which
+/// allocates and may throw). A sensor index beyond the cell's is ignored.
+void monitor_take_cloud(const MonitorModel& model, MonitorData& data, std::size_t sensor,
+                        const PointCloudSample& sample, std::int64_t now_ns,
+                        std::int64_t stamp_clock_ns) noexcept;
+/// The same for the cell's first sensor.
 void monitor_take_cloud(const MonitorModel& model, MonitorData& data,
                         const PointCloudSample& sample, std::int64_t now_ns,
                         std::int64_t stamp_clock_ns) noexcept;

@@ -98,17 +98,22 @@ void merge_region(const Ranks& m, Voxel& v, std::uint8_t c) noexcept {
 }  // namespace
 
 struct HumanMap::Impl {
-  explicit Impl(const PerceptionParams& p)
+  Impl(const PerceptionParams& p, std::size_t sensors)
       : params(p),
+        parts(std::max<std::size_t>(sensors, 1)),
         tree(std::make_shared<octomap::OcTree>(p.voxel_size_m)),
         fcl_tree(std::make_shared<fcl::OcTree<double>>(tree)),
         fcl_tree_object(fcl_tree) {
     // Shadows add up to occlusion_depth / (voxel / 2) samples per human point.
     const double shadow =
         p.occluded_behind_people_occupied ? 2.0 * p.occlusion_depth_m / p.voxel_size_m : 0.0;
-    keyed.reserve(std::min<std::size_t>(p.max_points * static_cast<std::size_t>(1.0 + shadow),
-                                        std::size_t{8} << 20));
-    voxels.reserve(keyed.capacity());
+    const std::size_t part = std::min<std::size_t>(
+        p.max_points * static_cast<std::size_t>(1.0 + shadow), std::size_t{8} << 20);
+    for (auto& k : parts)
+      k.reserve(part);
+    if (parts.size() > 1)  // one sensor's part is the map's own (no copy)
+      keyed.reserve(part * parts.size());
+    voxels.reserve(part * parts.size());
     for (std::size_t r = 0; r < rank_light.size(); ++r)
       rank_light[r] = rank_heavy[r] = static_cast<std::uint8_t>(r);
     for (std::size_t i = 0; i < kMaxCapsules; ++i) {
@@ -119,7 +124,9 @@ struct HumanMap::Impl {
 
   static constexpr std::size_t kMaxCapsules = 64;
   PerceptionParams params;
-  std::vector<std::pair<std::int64_t, std::uint8_t>> keyed;  // voxel key, region
+  // Each sensor's human points of its latest frame (voxel key, region), and all of them.
+  std::vector<std::vector<std::pair<std::int64_t, std::uint8_t>>> parts;
+  std::vector<std::pair<std::int64_t, std::uint8_t>> keyed;
   std::array<std::uint8_t, 256> rank_light{}, rank_heavy{};  // restrictiveness per region
   std::vector<Voxel> voxels;
   std::shared_ptr<octomap::OcTree> tree;
@@ -138,7 +145,17 @@ std::size_t nearest_slot(std::span<const MapDistance> row) noexcept {
   return nearest;
 }
 
-HumanMap::HumanMap(const PerceptionParams& params) : impl_(std::make_unique<Impl>(params)) {}
+HumanMap::HumanMap(const PerceptionParams& params, std::size_t sensors)
+    : impl_(std::make_unique<Impl>(params, sensors)) {}
+
+std::size_t HumanMap::sensors() const noexcept {
+  return impl_->parts.size();
+}
+
+void HumanMap::clear_sensor(std::size_t sensor) noexcept {
+  if (sensor < impl_->parts.size())
+    impl_->parts[sensor].clear();
+}
 HumanMap::~HumanMap() = default;
 
 std::size_t HumanMap::mark_clampable(const SceneW& scene, const Eigen::Isometry3d& X_WB,
@@ -186,11 +203,23 @@ void HumanMap::set_region_ranks(const std::array<std::uint8_t, 256>& light,
 MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_WS,
                          const Eigen::Isometry3d& X_WB, const SceneW& scene,
                          std::span<const CapsuleB> robot, const ZoneB* excluded) {
+  return build(0, cloud, X_WS, X_WB, scene, robot, excluded);
+}
+
+MapStats HumanMap::build(std::size_t sensor, const DecodedCloud& cloud,
+                         const Eigen::Isometry3d& X_WS, const Eigen::Isometry3d& X_WB,
+                         const SceneW& scene, std::span<const CapsuleB> robot,
+                         const ZoneB* excluded) {
   Impl& m = *impl_;
   const PerceptionParams& p = m.params;
   MapStats s;
   s.input = cloud.p_S.size();
-  m.keyed.clear();
+  if (sensor >= m.parts.size()) {
+    s.dropped = s.input;  // no part for it: nothing of it could be kept
+    return s;
+  }
+  std::vector<std::pair<std::int64_t, std::uint8_t>>& keyed = m.parts[sensor];
+  keyed.clear();
   const Eigen::Isometry3d X_BS = X_WB.inverse() * X_WS;
   const double inv = 1.0 / p.voxel_size_m;
   const auto key_of = [&](const Eigen::Vector3d& p_B) {
@@ -237,8 +266,8 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
       continue;
     }
     ++s.kept;
-    if (m.keyed.size() < m.keyed.capacity())
-      m.keyed.emplace_back(key_of(p_B), cloud.label[i]);
+    if (keyed.size() < keyed.capacity())
+      keyed.emplace_back(key_of(p_B), cloud.label[i]);
     else
       ++s.dropped;
     if (p.occluded_behind_people_occupied) {
@@ -249,34 +278,43 @@ MapStats HumanMap::build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_W
         const Eigen::Vector3d q_S = p_S + t * dir_S;
         if (!in_volume(X_WS * q_S))
           break;
-        if (m.keyed.size() >= m.keyed.capacity()) {
+        if (keyed.size() >= keyed.capacity()) {
           ++s.dropped;
           break;
         }
-        m.keyed.emplace_back(key_of(X_BS * q_S), cloud.label[i]);
+        keyed.emplace_back(key_of(X_BS * q_S), cloud.label[i]);
         ++s.shadow;
       }
     }
   }
-  // Voxel grid (equivalent of PCL's VoxelGrid, one point per voxel): sort keys, keep unique;
-  // a voxel holding points of several regions keeps the most restrictive (smallest rank; an
-  // unknown point, region 0, ranks first unless a rank says otherwise).
-  std::sort(m.keyed.begin(), m.keyed.end());
+  // Fused: every sensor's latest points (a voxel is occupied if any sensor's latest frame puts
+  // a human point there). Voxel grid (equivalent of PCL's VoxelGrid, one point per voxel):
+  // sort keys, keep unique; a voxel holding points of several regions keeps the most
+  // restrictive (smallest rank; an unknown point, region 0, ranks first unless a rank says
+  // otherwise).
+  std::vector<std::pair<std::int64_t, std::uint8_t>>& all =
+      m.parts.size() == 1 ? m.parts[0] : m.keyed;
+  if (m.parts.size() > 1) {
+    m.keyed.clear();
+    for (const auto& part : m.parts)
+      m.keyed.insert(m.keyed.end(), part.begin(), part.end());
+  }
+  std::sort(all.begin(), all.end());
   m.voxels.clear();
   m.tree->clear();
   const std::int64_t mask = (std::int64_t{1} << kKeyBits) - 1;
-  for (std::size_t i = 0; i < m.keyed.size(); ++i) {
-    if (i > 0 && m.keyed[i].first == m.keyed[i - 1].first) {
-      merge_region(m, m.voxels.back(), m.keyed[i].second);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (i > 0 && all[i].first == all[i - 1].first) {
+      merge_region(m, m.voxels.back(), all[i].second);
       continue;
     }
-    const std::int64_t k = m.keyed[i].first;
+    const std::int64_t k = all[i].first;
     const double x = static_cast<double>(((k >> (2 * kKeyBits)) & mask) - kKeyOffset);
     const double y = static_cast<double>(((k >> kKeyBits) & mask) - kKeyOffset);
     const double z = static_cast<double>((k & mask) - kKeyOffset);
     Voxel v;
     v.c_B = (Eigen::Vector3d(x, y, z) + Eigen::Vector3d::Constant(0.5)) * p.voxel_size_m;
-    v.region = m.keyed[i].second;
+    v.region = all[i].second;
     m.voxels.push_back(v);
     // One hit on a fresh tree: occupancy 0.7 > 0.5, occupied at once.
     m.tree->updateNode(

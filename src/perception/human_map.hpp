@@ -119,17 +119,29 @@ struct MapDistance {
 
 class HumanMap {
  public:
-  explicit HumanMap(const PerceptionParams& params);
+  /// `sensors`: how many sensors' frames the map fuses (at least 1).
+  explicit HumanMap(const PerceptionParams& params, std::size_t sensors = 1);
   ~HumanMap();
   HumanMap(const HumanMap&) = delete;
   HumanMap& operator=(const HumanMap&) = delete;
 
-  /// Rebuilds the map from a decoded cloud. X_WS: sensor in the cell frame; X_WB: robot base.
-  /// Points inside `excluded` (when given) are left out: during hand guiding, the operator's
-  /// own hands at the handle. OctoMap allocates its nodes here and may throw (std::bad_alloc).
+  /// Replaces sensor `sensor`'s part of the map with the human points of this decoded cloud
+  /// and rebuilds the map from every sensor's latest part (fused: a voxel is occupied when any
+  /// part puts a point there). X_WS: that sensor in the cell frame; X_WB: robot base; `robot`:
+  /// the capsules when that frame was taken. Points inside `excluded` (when given) are left
+  /// out: during hand guiding, the operator's own hands at the handle. The stats are this
+  /// cloud's (voxels: the fused map's). OctoMap allocates its nodes here and may throw
+  /// (std::bad_alloc).
+  MapStats build(std::size_t sensor, const DecodedCloud& cloud, const Eigen::Isometry3d& X_WS,
+                 const Eigen::Isometry3d& X_WB, const SceneW& scene,
+                 std::span<const CapsuleB> robot, const ZoneB* excluded = nullptr);
+  /// The same for sensor 0 (a map of one sensor: rebuilt from each cloud alone).
   MapStats build(const DecodedCloud& cloud, const Eigen::Isometry3d& X_WS,
                  const Eigen::Isometry3d& X_WB, const SceneW& scene,
                  std::span<const CapsuleB> robot, const ZoneB* excluded = nullptr);
+  /// Forgets sensor `sensor`'s part (its frame was bad); the map is rebuilt at the next build.
+  void clear_sensor(std::size_t sensor) noexcept;
+  [[nodiscard]] std::size_t sensors() const noexcept;
 
   [[nodiscard]] std::span<const Voxel> voxels() const noexcept;
 

@@ -68,13 +68,17 @@ void add_joint(std::string& reason, const char* text, const char* joint) noexcep
   reason += joint;
 }
 
-void add_age(std::string& reason, const char* text, std::int64_t age_ns) noexcept {
-  add(reason, text);
+void append_ms(std::string& reason, std::int64_t age_ns) noexcept {
   char buf[32];
   const auto ms = static_cast<long long>(age_ns / 1'000'000);
   auto [end, ec] = std::to_chars(buf, buf + sizeof buf, ms);
   if (ec == std::errc())
     reason.append(buf, end);
+}
+
+void add_age(std::string& reason, const char* text, std::int64_t age_ns) noexcept {
+  add(reason, text);
+  append_ms(reason, age_ns);
   reason += " ms old)";
 }
 
@@ -137,13 +141,34 @@ bool inputs_healthy(const RobotModel& model, const InputHealthLimits& limits,
         break;
     }
   }
-  if (in.human_points_taken_ns == kNeverTaken) {
-    add(reason, "human data missing (none received on /human/points)");
-  } else if (in.now_ns - in.human_points_taken_ns > limits.human_points_timeout_ns) {
-    add_age(reason, "human data stale (", in.now_ns - in.human_points_taken_ns);
-  } else if (!in.human_points_valid) {
-    add(reason, "human data malformed: ");
-    reason += in.human_points_error;
+  const std::size_t count = std::min(limits.sensors.size(), kMaxSensors);
+  if (count == 0)
+    add(reason, "human data missing (the cell has no sensor)");
+  for (std::size_t s = 0; s < count; ++s) {
+    const InputHealthInputs::Sensor& h = in.human_points[s];
+    const char* name = limits.sensors[s].name.c_str();
+    const char* topic = limits.sensors[s].topic.c_str();
+    // "; ", and with several sensors "sensor 'NAME': ", before the sensor's reason.
+    const auto start = [&](const char* what) {
+      add(reason, count > 1 ? "sensor '" : "");
+      if (count > 1) {
+        reason += name;
+        reason += "': ";
+      }
+      reason += what;
+    };
+    if (h.taken_ns == kNeverTaken) {
+      start("human data missing (none received on ");
+      reason += topic;
+      reason += ")";
+    } else if (in.now_ns - h.taken_ns > limits.human_points_timeout_ns) {
+      start("human data stale (");
+      append_ms(reason, in.now_ns - h.taken_ns);
+      reason += " ms old)";
+    } else if (!h.valid) {
+      start("human data malformed: ");
+      reason += h.error;
+    }
   }
   return reason.size() == before;
 }

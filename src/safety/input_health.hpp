@@ -2,10 +2,12 @@
 /// Input health law: decides from the age and validity of the inputs whether the monitor may
 /// compute anything at all. Pure: no DDS, no YAML, no allocation.
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "core/types.hpp"
 #include "model/robot_model.hpp"
@@ -84,15 +86,24 @@ struct InputHealthInputs {
   /// lie before the clock's epoch).
   std::int64_t joint_state_taken_ns = kNeverTaken;
   JointStateCheck joint_state;  ///< check of that sample
-  /// The same for the last cloud (kNeverTaken: none yet).
-  std::int64_t human_points_taken_ns = kNeverTaken;
-  bool human_points_valid = false;      ///< the last cloud passed its layout check
-  const char* human_points_error = "";  ///< why not, when invalid
+  /// The same for each sensor's last cloud (kNeverTaken: none yet), sensors 0 .. sensors - 1.
+  struct Sensor {
+    std::int64_t taken_ns = kNeverTaken;
+    bool valid = false;      ///< the last cloud passed every check and made its part of the map
+    const char* error = "";  ///< why not, when invalid
+  };
+  std::array<Sensor, kMaxSensors> human_points{};
 };
 
 struct InputHealthLimits {
   std::int64_t joint_state_timeout_ns = 0;
   std::int64_t human_points_timeout_ns = 0;
+  /// The cell's sensors (in.human_points[i] is sensors[i]'s, at most kMaxSensors), for the
+  /// reasons: with one sensor they name its topic, with several they start "sensor 'NAME': ".
+  struct Sensor {
+    std::string name, topic;
+  };
+  std::vector<Sensor> sensors;
 };
 
 /// Appends every reason the inputs forbid motion to `reason` (separated by "; ") and returns

@@ -37,7 +37,9 @@ namespace cobot_guard {
 
 /// Lucci et al.: the relative contact speed is the robot's plus the human's towards it, so the
 /// robot's own may be v_rel,max less the human's (a person moving away earns nothing):
-/// max(0, v_rel,max - max(0, v_H)) [m/s]. v_H NaN: 0 (nothing known, no contact).
+/// max(0, v_rel,max - max(0, v_H)) [m/s]. v_H NaN: 0 (nothing known, no contact). v_H is an
+/// approach speed (negative: moving away), not SsmInputs' "ISO constants" sentinel: a caller
+/// with no measurement passes the ISO 13855 speed.
 [[nodiscard]] double allowed_robot_speed(double v_rel_max_m_per_s,
                                          double v_H_measured_m_per_s) noexcept;
 

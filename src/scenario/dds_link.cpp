@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "core/clock.hpp"
 #include "scenario/monitor_link.hpp"
@@ -24,7 +26,6 @@ class DdsLink final : public MonitorLink {
         xml_(!options.dds_config.empty() ? options.dds_config : sc.cell.dds_config),
         p_(options.domain, xml_),
         joints_(p_, topics::kJointStates.name, topics::kJointStates.writer_qos()),
-        points_(p_, topics::kHumanPoints.name, topics::kHumanPoints.writer_qos()),
         scaling_(p_, topics::kSpeedScaling.name, topics::kSpeedScaling.reader_qos()),
         status_(p_, topics::kStatus.name, topics::kStatus.reader_qos()),
         enable_(p_, topics::kGuidingEnable.name, topics::kGuidingEnable.writer_qos()),
@@ -32,6 +33,10 @@ class DdsLink final : public MonitorLink {
         command_(p_, topics::kGuidingCommand.name, topics::kGuidingCommand.reader_qos()),
         clock_(p_, topics::kClock.name, topics::kClock.writer_qos()),
         answers_(p_) {
+    for (const SensorConfig& s : sc.cell.sensors) {
+      points_.push_back(std::make_unique<transport::Writer<PointCloudSample>>(
+          p_, s.topic, topics::kHumanPoints.writer_qos()));
+    }
     in_process_ = options.start_service;
     if (options.start_service) {
       ServiceOptions so;
@@ -45,8 +50,10 @@ class DdsLink final : public MonitorLink {
     const bool guiding = sc.guiding.present;
     const std::int64_t match_deadline = steady_now_ns() + 10 * kNsPerS;
     const auto matched = [&] {
-      return joints_.matched_subscribers() > 0 && points_.matched_subscribers() > 0 &&
-             scaling_.publishers().matched > 0 && status_.publishers().matched > 0 &&
+      const bool points = std::all_of(points_.begin(), points_.end(),
+                                      [](const auto& w) { return w->matched_subscribers() > 0; });
+      return joints_.matched_subscribers() > 0 && points && scaling_.publishers().matched > 0 &&
+             status_.publishers().matched > 0 &&
              (!guiding || (enable_.matched_subscribers() > 0 && wrench_.matched_subscribers() > 0));
     };
     while (steady_now_ns() < match_deadline && !matched())
@@ -95,8 +102,10 @@ class DdsLink final : public MonitorLink {
     (void)joints_.write(s);
     await_answer();
   }
-  void cloud(const PointCloudSample& s) override {
-    (void)points_.write(s);
+  void cloud(std::size_t sensor, const PointCloudSample& s) override {
+    if (sensor >= points_.size())
+      return;
+    (void)points_[sensor]->write(s);
     await_answer();
   }
   void wrench(const WrenchSample& s) override {
@@ -200,7 +209,7 @@ class DdsLink final : public MonitorLink {
   std::thread monitor_;
   transport::Participant p_;
   transport::Writer<JointStateSample> joints_;
-  transport::Writer<PointCloudSample> points_;
+  std::vector<std::unique_ptr<transport::Writer<PointCloudSample>>> points_;  ///< per sensor
   transport::Reader<transport::Float64Sample> scaling_;
   transport::Reader<SafetyStatusSample> status_;
   transport::Writer<transport::BoolSample> enable_;

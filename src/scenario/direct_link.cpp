@@ -25,8 +25,8 @@ class DirectLink final : public MonitorLink {
   void joint_state(const JointStateSample& s) override {
     input([&] { monitor_take_joint_state(model_, data_, s, now_ns_, now_ns_); });
   }
-  void cloud(const PointCloudSample& s) override {
-    input([&] { monitor_take_cloud(model_, data_, s, now_ns_, now_ns_); });
+  void cloud(std::size_t sensor, const PointCloudSample& s) override {
+    input([&] { monitor_take_cloud(model_, data_, sensor, s, now_ns_, now_ns_); });
   }
   void wrench(const WrenchSample& s) override {
     input([&] { monitor_take_wrench(model_, data_, s, now_ns_); });

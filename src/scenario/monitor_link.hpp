@@ -25,7 +25,8 @@ class MonitorLink {
   /// Simulated time now (lockstep: every input that follows carries it).
   virtual void clock(std::int64_t t_ns) = 0;
   virtual void joint_state(const JointStateSample& s) = 0;
-  virtual void cloud(const PointCloudSample& s) = 0;
+  /// A cloud of the cell's sensor `sensor` (on that sensor's topic).
+  virtual void cloud(std::size_t sensor, const PointCloudSample& s) = 0;
   virtual void wrench(const WrenchSample& s) = 0;
   virtual void enable(bool pressed) = 0;
   /// The newest speed scaling published since the last call, if any.

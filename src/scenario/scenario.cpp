@@ -204,6 +204,21 @@ Scenario load_scenario(const std::filesystem::path& file) {
         fm.fail("kind", "unknown fault kind (see docs/formats.md for the list)");
       fault.kind = *kind;
       fault.duration_s = fm.number("duration_s", Range::non_negative());
+      if (const auto name = fm.optional_string("sensor")) {
+        const bool cloud_fault = fault.kind == FaultKind::kDropPoints ||
+                                 fault.kind == FaultKind::kFreezePoints ||
+                                 fault.kind == FaultKind::kOversizedPoints;
+        if (!cloud_fault)
+          fm.fail("sensor",
+                  "only the cloud faults (drop_points, freeze_points, "
+                  "oversized_points) take a sensor");
+        for (std::size_t i = 0; i < sc.cell.sensors.size(); ++i) {
+          if (sc.cell.sensors[i].name == *name)
+            fault.sensor = static_cast<int>(i);
+        }
+        if (fault.sensor < 0)
+          fm.fail("sensor", "names no sensor of the cell: '" + *name + "'");
+      }
       fm.finish();
       sc.faults.push_back(fault);
     }

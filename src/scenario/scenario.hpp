@@ -36,7 +36,7 @@ struct ScenarioHuman {
 /// What a scheduled fault does (docs/formats.md, "faults").
 enum class FaultKind : std::uint8_t {
   kDropJointStates,   ///< no /joint_states
-  kDropPoints,        ///< no /human/points (every sensor)
+  kDropPoints,        ///< no clouds (of its sensor, or every sensor)
   kFreezePoints,      ///< the last cloud again, bit for bit, with fresh stamps
   kNanJointState,     ///< a NaN joint position
   kWrongJointCount,   ///< one joint too few
@@ -55,6 +55,8 @@ struct ScenarioFault {
   double t_s = 0.0;
   FaultKind kind = FaultKind::kDropPoints;
   double duration_s = 0.0;
+  /// The cell's sensor a cloud fault hits (index into cell.sensors); -1: every sensor.
+  int sensor = -1;
 };
 
 /// The hand-guiding operator of a scenario (key `hand_guiding`; the cell must configure it).

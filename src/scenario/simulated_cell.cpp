@@ -93,9 +93,12 @@ double max_tool_speed(const RobotModel& robot, const std::vector<sim::Trajectory
   return best;
 }
 
-bool fault_active(const Scenario& s, FaultKind kind, double t) {
+/// Whether a fault of `kind` is on at t (for a cloud fault, at `sensor`: one naming it or
+/// every sensor).
+bool fault_active(const Scenario& s, FaultKind kind, double t, int sensor = -1) {
   for (const ScenarioFault& f : s.faults) {
-    if (f.kind == kind && t >= f.t_s && t < f.t_s + f.duration_s)
+    if (f.kind == kind && t >= f.t_s && t < f.t_s + f.duration_s &&
+        (f.sensor < 0 || f.sensor == sensor))
       return true;
   }
   return false;
@@ -196,18 +199,18 @@ struct SimulatedCell::World {
       : sc(s),
         n(s.cell.robot.dof()),
         dt(1.0 / robot_rate_hz),
-        sensor_dt(1.0 / s.cell.sensors.at(0).rate_hz),
         simulated_stamps(simulated),
         pp(plant_params(s, trajectory_of(s))),
         plant(trajectory_of(s), pp),
         guided(s.trajectory_q.front(), guided_params(s)),
-        sensor(simulated_sensor(s.cell.sensors.at(0), s.labels.value_or(false))),
         geometry(simulated_scene(s.cell)),
         rng(s.seed),
         link_parameters(n),
         qd_prev(n, 0.0),
         qdd_now(n, 0.0) {
     link_params(s.cell.robot, link_parameters);
+    for (const SensorConfig& c : s.cell.sensors)
+      cameras.emplace_back(c, s.labels.value_or(false));
   }
 
   [[nodiscard]] std::int64_t stamp(double t) const {
@@ -216,17 +219,15 @@ struct SimulatedCell::World {
 
   const Scenario& sc;
   const std::size_t n;
-  const double dt, sensor_dt;
+  const double dt;
   const bool simulated_stamps;
   const sim::PlantParams pp;
   sim::RobotPlant plant;
   // A hand-guided robot integrates the monitor's joint velocity commands instead.
   sim::VelocityPlant guided;
-  const sim::SensorModel sensor;
   sim::SceneGeometry geometry;
   std::mt19937 rng;
   long steps = 0;
-  double next_cloud_t = 0.0;
   bool in_contact = false;
   double prev_sep = kNaN;
   bool enable_was = false;
@@ -235,13 +236,23 @@ struct SimulatedCell::World {
   std::vector<double> qd_prev, qdd_now;
   std::vector<sim::LabeledCapsule> prev_robot, prev_touchable;
   RobotData data;
-  PointCloudSample cloud, last_cloud;
-  bool have_last_cloud = false;
+  /// Every sensor of the cell, each at its own rate (all start at t = 0).
+  struct Camera {
+    Camera(const SensorConfig& c, bool labels)
+        : model(simulated_sensor(c, labels)), dt(1.0 / c.rate_hz) {}
+    sim::SensorModel model;
+    double dt = 0.0;
+    double next_t = 0.0;
+    PointCloudSample cloud, last_cloud;
+    bool have_last_cloud = false;
+  };
+  std::vector<Camera> cameras;
   struct InFlight {
     double deliver_s = 0.0;
+    std::size_t sensor = 0;
     PointCloudSample cloud;
   };
-  std::deque<InFlight> in_flight;  ///< captured, not yet delivered (sensor_latency_s)
+  std::deque<InFlight> in_flight;  ///< captured, not yet delivered (sensor_latency_s), in order
 };
 
 SimulatedCell::SimulatedCell(const Scenario& sc, double robot_rate_hz, bool simulated_stamps)
@@ -351,7 +362,11 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
     // Every pair of a robot capsule and a human capsule (the binding one need not be the
     // nearest): its true approach speeds, its S_p for the robot's true stop, its margin.
     const SsmParams& ssm = cell.safety.ssm;
-    const double detect_s = w.sensor_dt + sc.sensor_latency_s + sc.robot_command_delay_s;
+    // A person may be seen by one camera alone: the slowest camera's frame period.
+    double frame_s = 0.0;
+    for (const World::Camera& cam : w.cameras)
+      frame_s = std::max(frame_s, cam.dt);
+    const double detect_s = frame_s + sc.sensor_latency_s + sc.robot_command_delay_s;
     // Until the stop takes hold the robot may still gather speed (out of a corner, or under a
     // rising scale), as fast as it physically can: its rate r rises at the plant's limit, up to
     // 1, for detect_s. Every point moves at r times its nominal speed (path-consistent), so
@@ -424,27 +439,31 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
   w.in_contact = truth.distance_m <= 0.0;
   w.prev_sep = truth.distance_m;
 
-  // The camera captures at its rate; each frame reaches the monitor sensor_latency_s later,
+  // Each camera captures at its rate; each frame reaches the monitor sensor_latency_s later,
   // stamped with its capture time, as a real depth camera's does.
-  if (t + 1e-12 >= w.next_cloud_t) {
-    w.next_cloud_t += w.sensor_dt;
-    if (fault_active(sc, FaultKind::kFreezePoints, t) && w.have_last_cloud) {
-      w.last_cloud.stamp_ns = w.stamp(t);
-      w.in_flight.push_back({t + sc.sensor_latency_s, w.last_cloud});
-    } else if (!fault_active(sc, FaultKind::kDropPoints, t)) {
+  for (std::size_t c = 0; c < w.cameras.size(); ++c) {
+    World::Camera& cam = w.cameras[c];
+    const int id = static_cast<int>(c);
+    if (t + 1e-12 < cam.next_t)
+      continue;
+    cam.next_t += cam.dt;
+    if (fault_active(sc, FaultKind::kFreezePoints, t, id) && cam.have_last_cloud) {
+      cam.last_cloud.stamp_ns = w.stamp(t);
+      w.in_flight.push_back({t + sc.sensor_latency_s, c, cam.last_cloud});
+    } else if (!fault_active(sc, FaultKind::kDropPoints, t, id)) {
       w.geometry.capsules = people;
       w.geometry.capsules.insert(w.geometry.capsules.end(), robot.begin(), robot.end());
-      sim::render_depth(w.sensor, w.geometry, w.rng, w.stamp(t), w.cloud);
-      if (fault_active(sc, FaultKind::kOversizedPoints, t)) {
-        w.cloud.width += 1;  // sizes no longer add up
+      sim::render_depth(cam.model, w.geometry, w.rng, w.stamp(t), cam.cloud);
+      if (fault_active(sc, FaultKind::kOversizedPoints, t, id)) {
+        cam.cloud.width += 1;  // sizes no longer add up
       }
-      w.in_flight.push_back({t + sc.sensor_latency_s, w.cloud});
-      w.last_cloud = w.cloud;
-      w.have_last_cloud = true;
+      w.in_flight.push_back({t + sc.sensor_latency_s, c, cam.cloud});
+      cam.last_cloud = cam.cloud;
+      cam.have_last_cloud = true;
     }
   }
   while (!w.in_flight.empty() && w.in_flight.front().deliver_s <= t + 1e-12) {
-    link.cloud(w.in_flight.front().cloud);
+    link.cloud(w.in_flight.front().sensor, w.in_flight.front().cloud);
     w.in_flight.pop_front();
   }
   return out;

@@ -1,7 +1,9 @@
 #include "service/service.hpp"
 
 #include <algorithm>
+#include <memory>
 #include <optional>
+#include <vector>
 
 #include "core/clock.hpp"
 #include "monitor/monitor.hpp"
@@ -19,7 +21,6 @@ struct Service::Impl {
         options(o),
         participant(o.domain, o.dds_config),
         joint_reader(participant, topics::kJointStates.name, topics::kJointStates.reader_qos()),
-        cloud_reader(participant, topics::kHumanPoints.name, topics::kHumanPoints.reader_qos()),
         reset_reader(participant, topics::kReset.name, topics::kReset.reader_qos()),
         wrench_reader(participant, topics::kWrench.name, topics::kWrench.reader_qos()),
         enable_reader(participant, topics::kGuidingEnable.name,
@@ -32,7 +33,14 @@ struct Service::Impl {
                       topics::kStatus.writer_qos(o.heartbeat_ns)),
         waitset(participant) {
     waitset.attach(joint_reader.handle());
-    waitset.attach(cloud_reader.handle());
+    // One reader per sensor, on its own topic (the QoS of /human/points).
+    for (const SensorConfig& s : model.cell.sensors) {
+      if (cloud_readers.size() == kMaxSensors)
+        break;
+      cloud_readers.push_back(std::make_unique<transport::Reader<PointCloudSample>>(
+          participant, s.topic, topics::kHumanPoints.reader_qos()));
+      waitset.attach(cloud_readers.back()->handle());
+    }
     waitset.attach(reset_reader.handle());
     waitset.attach(enable_reader.handle());
     if (o.sim_time) {
@@ -56,7 +64,7 @@ struct Service::Impl {
   ServiceOptions options;
   transport::Participant participant;
   transport::Reader<JointStateSample> joint_reader;
-  transport::Reader<PointCloudSample> cloud_reader;
+  std::vector<std::unique_ptr<transport::Reader<PointCloudSample>>> cloud_readers;
   transport::Reader<transport::BoolSample> reset_reader;
   transport::Reader<WrenchSample> wrench_reader;
   transport::Reader<transport::BoolSample> enable_reader;
@@ -83,10 +91,14 @@ void Service::Impl::take_inputs(std::int64_t now, ServiceCounters& counters) {
     monitor_take_joint_state(model, data, joint_state, now, stamp_clock());
     counters.joint_states.fetch_add(1, std::memory_order_relaxed);
   }
-  const int clouds = cloud_reader.take_latest(cloud);
-  if (clouds > 0) {
-    monitor_take_cloud(model, data, cloud, now, stamp_clock());
-    counters.clouds.fetch_add(1, std::memory_order_relaxed);
+  int clouds = 0;
+  for (std::size_t s = 0; s < cloud_readers.size(); ++s) {
+    const int taken = cloud_readers[s]->take_latest(cloud);
+    if (taken > 0) {
+      monitor_take_cloud(model, data, s, cloud, now, stamp_clock());
+      counters.clouds.fetch_add(1, std::memory_order_relaxed);
+      clouds += taken;
+    }
   }
   transport::BoolSample reset;
   const int resets = reset_reader.take_latest(reset);
