@@ -280,12 +280,12 @@ TEST(CellConfig, EachBadFieldIsNamed) {
        "safety.ssm.human_speed_source: 'guess': expected iso_13855 or measured"},
       {"measured without tracking", "human_speed_source: iso_13855", "human_speed_source: measured",
        "safety.ssm.human_speed_tracking: required key is missing", "human_speed_m_per_s: 1.6"},
-      {"two cameras without topics", "scene:\n",
+      {"two cameras on the default topic", "scene:\n",
        "  - name: cam2\n    pose: {xyz_m: [1, 0, 2], rpy_deg: [180, 0, 0]}\n"
        "    resolution_px: [64, 48]\n    fov_deg: [80, 60]\n    rate_hz: 30\n"
        "    range_min_m: 0.2\n    range_max_m: 5\n    range_noise_m: 0.01\n"
        "    dropout: 0.0\nscene:\n",
-       "sensors: a list: sensor 'cam': with several sensors each needs its own `topic`",
+       "sensors: a list: sensors 'cam' and 'cam2' share the topic /human/points",
        "  - name: cam\n"},
       {"two cameras on one topic", "  - name: cam\n",
        "  - name: cam0\n    topic: /a\n"

@@ -112,7 +112,7 @@ TEST(Cycle, CountsMallocOutsideAsan) {
 }
 
 TEST(Cycle, SsmCellJointStateCycleDoesNotAllocate) {
-  Fixture f("config/cells/default.yaml");
+  Fixture f("config/cells/single_camera.yaml");
   EXPECT_EQ(count_cycles(f, kUr5eQ, 40, false), 0);
   EXPECT_EQ(f.data.status.limiting_rule, "ssm");
 }

@@ -284,7 +284,7 @@ TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
 // The law's own time is an input: with a reader of the clock the cycle's work is added to T_r
 // (a later reading means a longer S_p), without one (simulated time) nothing is.
 TEST(Monitor, OwnWorkEntersTheReactionTime) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   cg::MonitorData data(model);
   (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);
   const std::int64_t t = data.last_eval_ns + kPeriod;
@@ -306,11 +306,11 @@ TEST(Monitor, OwnWorkEntersTheReactionTime) {
 }
 
 namespace {
-/// The default cell with a second camera at the side, 2 m from the base along -y at 1.5 m,
+/// The single-camera cell with a second camera at the side, 2 m from the base along -y at 1.5 m,
 /// looking along +y (each camera on its own topic).
 cg::CellConfig two_camera_cell() {
   return cg::load_cell(cg::test::edited_cell(
-      "default.yaml", "two_cameras",
+      "single_camera.yaml", "two_cameras",
       {{"  - name: overhead\n", "  - name: overhead\n    topic: /cameras/overhead/points\n"},
        {"scene:\n",
         "  - name: side\n    topic: /cameras/side/points\n"
@@ -466,7 +466,7 @@ TEST(Monitor, ACloudInAnotherCamerasFrameIsRefused) {
 // stamp's age plus the cell's clock-offset bound. On the code before, a pipeline running late
 // looked fresh (age from reception only) and a stamp from the future went unnoticed.
 TEST(Monitor, DataAgeComesFromTheStampsToo) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   const std::int64_t offset_ns = cg::seconds_to_ns(model.cell.safety.timeouts.clock_offset_max_s);
   ASSERT_EQ(offset_ns, 2'000'000);  // the bundled cell's bound
   const cg::PointCloudSample person =
@@ -567,7 +567,7 @@ TEST(Monitor, DataAgeComesFromTheStampsToo) {
 TEST(Monitor, ARobotThatIgnoresTheScaleStopsAtItsMeasuredSpeed) {
   for (const bool with_velocities : {true, false}) {
     SCOPED_TRACE(with_velocities ? "velocities sent" : "no velocities");
-    const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+    const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
     cg::MonitorData data(model);
     const cg::SsmParams& p = model.cell.safety.ssm;
     std::vector<double> q = kUr5eQ;
@@ -621,7 +621,7 @@ TEST(Monitor, ARobotThatIgnoresTheScaleStopsAtItsMeasuredSpeed) {
 // when the whole S_p is at most 0.5 m): a stop decided now, with no grace (the reaction lag a
 // new scale needs is the law's, not the check's: a lag given in the inputs is ignored).
 TEST(Monitor, TheSeparationAtTheMeasuredSpeedInClosedForm) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   const cg::SsmParams& p = model.cell.safety.ssm;
   const double a = p.stopping.deceleration_m_per_s2, delay = p.stopping.delay_s;
   const double Z = p.intrusion_distance_m + p.human_uncertainty_m + p.robot_uncertainty_m;
@@ -651,7 +651,7 @@ TEST(Monitor, TheSeparationAtTheMeasuredSpeedInClosedForm) {
 // item 15): here a named deviation and hidden space counted as free, in the cell's order.
 TEST(Monitor, TheStatusCarriesTheCellsWarnings) {
   const auto file =
-      cg::test::edited_cell("default.yaml", "warned",
+      cg::test::edited_cell("single_camera.yaml", "warned",
                             {{"human_speed_m_per_s: 1.6 ", "human_speed_m_per_s: 1.4 "},
                              {"  body_regions:\n",
                               "  deviations:\n    - {parameter: ssm.human_speed_m_per_s, reason: "
@@ -670,7 +670,7 @@ TEST(Monitor, TheStatusCarriesTheCellsWarnings) {
 // A camera that resends its last frame bit for bit (frozen) is no fresh data: the human data go
 // stale after the cell's timeout and the monitor stops, though frames keep arriving.
 TEST(Monitor, AFrozenCameraGoesStale) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   cg::MonitorData data(model);
   const cg::PointCloudSample frame =
       cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, Eigen::Vector3d(0.85, 0, 0));
@@ -696,7 +696,7 @@ namespace {
 /// A monitor on the default cell in normal operation at rest, nobody in view, at time `t`.
 struct Running {
   Running()
-      : model(cg::load_cell(cg::test::source_path("config/cells/default.yaml"))), data(model) {
+      : model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml"))), data(model) {
     // Nobody in view (the person far outside the monitored volume): the scale may be 1.
     (void)run_at_rest(model, data, kUr5eQ, 40.0, 0.8);
     t = data.last_eval_ns;
@@ -799,7 +799,7 @@ TEST(Monitor, BadJointStatesStopAtOnceWithTheirReason) {
 // limit, positions and velocities consistent): the tool moves at 3 rad/s times its distance
 // from the joint's axis, beyond 2.0 m/s + 5 %.
 TEST(Monitor, ToolFasterThanItsSafetyRatedLimitIsAFault) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   cg::MonitorData data(model);
   std::vector<double> q{3.0, -0.3, 0.0, -1.57, 1.57, 0.0};  // reaching away from the person
   cg::RobotData fk;
@@ -1020,7 +1020,7 @@ TEST(Monitor, AFartherPersonInThePathBindsBeforeANearerOneBehind) {
   // The default cell's camera sees only B's feet there (review: the map was 0.17 m long, more
   // than the 0.05 m granted below); one straight above the arm sees both people whole.
   cg::MonitorModel model(cg::load_cell(
-      cg::test::edited_cell("default.yaml", "overhead_ab",
+      cg::test::edited_cell("single_camera.yaml", "overhead_ab",
                             {{"pose: {xyz_m: [1.2, 0.0, 2.6], rpy_deg: [180, 30, 0]}",
                               "pose: {xyz_m: [-0.9, -0.4, 3.2], rpy_deg: [180, 0, 90]}"}})));
   const TurningTool tool(model.cell);
@@ -1228,7 +1228,7 @@ PruningCases compare_pruning(cg::MonitorModel& model, std::uint32_t seed, int co
 // the reference) and the pruned law publish the same scale, the pruned one judging far fewer
 // pairs.
 TEST(Monitor, PruningThePairsLosesNothing) {
-  cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   const PruningCases r = compare_pruning(model, 20261215, 16, 0.4, 0.8, 1.0);
   // The cases exercise the law, not only full speed or a stop (the arm at full speed at once
   // near someone is often stopped by the check at the measured speed: the law's alpha counts).
@@ -1240,7 +1240,7 @@ TEST(Monitor, PruningThePairsLosesNothing) {
 // the arm slower, so that pairs lie where alpha is 0 within a new scale's reaction lag without
 // a stop, and near the ISO 13855 switch from 2.0 to 1.6 m/s.
 TEST(Monitor, PruningThePairsLosesNothingNearTheRobot) {
-  cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   const PruningCases r = compare_pruning(model, 20261217, 32, 0.1, 0.5, 0.8);
   EXPECT_GE(r.slowed, 3);
   EXPECT_GE(r.held, 2);  // alpha 0 inside a reaction lag, no stop
@@ -1258,7 +1258,7 @@ TEST(Monitor, PruningThePairsLosesNothingNearTheRobot) {
 // higher (asserted: the case tells the two apart; checked by hand, the law without the joint
 // floor published 0.61 here, above the bound 0.50; with it 0.35).
 TEST(Monitor, TheStopTakesAsLongAsTheSlowestJointNeeds) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/default.yaml")));
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   const cg::CellConfig& cell = model.cell;
   const cg::RobotModel& robot = cell.robot;
   const std::size_t n = robot.dof();
@@ -1490,7 +1490,7 @@ TEST(Monitor, AFullMapBufferIsAFaultNotASilentLoss) {
   constexpr std::uint32_t kPoints = 430000;
   for (const bool occlusion : {true, false}) {
     const cg::MonitorModel model(cg::load_cell(cg::test::edited_cell(
-        "default.yaml", occlusion ? "full_buffer" : "full_buffer_free",
+        "single_camera.yaml", occlusion ? "full_buffer" : "full_buffer_free",
         {{"max_points: 400000 ", "max_points: 430000 "},
          {"occluded_space: free",
           occlusion ? "occluded_space: occupied_behind_people\n  occlusion_depth_m: 0.4"

@@ -138,7 +138,7 @@ class Serve : public ::testing::Test {
   /// the monitor law (test_monitor) and end to end in the scenarios (joint_dropout,
   /// sensor_dropout, nan_joint, frozen_points, out_of_order_stamps).
   virtual std::filesystem::path cell_path() {
-    return cg::test::edited_cell("default.yaml", "serve_default", loose_timeouts());
+    return cg::test::edited_cell("single_camera.yaml", "serve_default", loose_timeouts());
   }
   void SetUp() override {
     cell_file = cell_path();
@@ -288,7 +288,7 @@ class ServeHeightBands : public Serve {
  protected:
   std::filesystem::path cell_path() override {
     return cg::test::edited_cell(
-        "default.yaml", "height_bands",
+        "single_camera.yaml", "height_bands",
         loose_timeouts({{"unlabelled_region: most_restrictive",
                          "unlabelled_region: {height_bands: [{below_m: 0.5, region: 12}, "
                          "{below_m: 1.0, region: 7}]}"}}));

@@ -1,13 +1,27 @@
-# The bundled default cell: a UR5e on a table, one depth camera looking down at the shared
-# workspace. Every safety parameter is required (no defaults); see docs/formats.md.
+# The bundled default cell: a UR5e on a table, two depth cameras looking down at the shared
+# workspace from opposite sides (x = +1.2 m and -1.2 m, 2.6 m up, tilted 30 degrees towards the
+# robot), so that the two together see the robot's reach from both sides: a person the arm or
+# another person hides from one is in the other's view. Each camera has its own topic and
+# freshness (docs/architecture.md). Every safety parameter is required (no defaults); see
+# docs/formats.md. cells/single_camera.yaml keeps the overhead camera alone, for comparison.
 name: default
-description: "UR5e on a 0.8 m table, one overhead depth camera"
+description: "UR5e on a 0.8 m table, two depth cameras from opposite sides"
 robot:
   model: ../robots/ur5e.yaml
   base_pose: {xyz_m: [0.0, 0.0, 0.8], rpy_deg: [0, 0, 0]}
 sensors:
   - name: overhead
     pose: {xyz_m: [1.2, 0.0, 2.6], rpy_deg: [180, 30, 0]}
+    resolution_px: [160, 120]
+    fov_deg: [87, 58]
+    rate_hz: 30
+    range_min_m: 0.3
+    range_max_m: 6.0
+    range_noise_m: 0.005
+    dropout: 0.01
+  - name: opposite
+    topic: /cameras/opposite/points
+    pose: {xyz_m: [-1.2, 0.0, 2.6], rpy_deg: [180, 30, 180]}
     resolution_px: [160, 120]
     fov_deg: [87, 58]
     rate_hz: 30

@@ -695,18 +695,14 @@ CellConfig load_cell(const std::filesystem::path& file) {
     for (Map s : top.list("sensors"))
       cell.sensors.push_back(read_sensor(s));
     // Each sensor its own topic (its freshness and health are told apart by it): one sensor
-    // alone may keep /human/points; with several, every one names its own.
+    // may keep /human/points (no `topic`); every other names its own.
     if (cell.sensors.size() > kMaxSensors)
       top.fail("sensors", "at most " + std::to_string(kMaxSensors) + " sensors, " +
                               std::to_string(cell.sensors.size()) + " given");
     for (std::size_t i = 0; i < cell.sensors.size(); ++i) {
       SensorConfig& s = cell.sensors[i];
-      if (s.topic.empty()) {
-        if (cell.sensors.size() > 1)
-          top.fail("sensors",
-                   "sensor '" + s.name + "': with several sensors each needs its own `topic`");
+      if (s.topic.empty())
         s.topic = "/human/points";
-      }
       for (std::size_t j = 0; j < i; ++j) {
         if (cell.sensors[j].name == s.name)
           top.fail("sensors", "two sensors named '" + s.name + "'");

@@ -20,7 +20,7 @@ namespace cobot_guard {
 /// A depth sensor of the cell.
 struct SensorConfig {
   std::string name;   ///< also the frame_id its clouds carry
-  std::string topic;  ///< the topic its clouds come on (one sensor alone: /human/points)
+  std::string topic;  ///< the topic its clouds come on (none given: /human/points)
   Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();  ///< sensor pose in the cell (world)
   int width_px = 0;
   int height_px = 0;
