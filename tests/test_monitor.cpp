@@ -284,7 +284,8 @@ TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
 // The law's own time is an input: with a reader of the clock the cycle's work is added to T_r
 // (a later reading means a longer S_p), without one (simulated time) nothing is.
 TEST(Monitor, OwnWorkEntersTheReactionTime) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
+  const cg::MonitorModel model(
+      cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   cg::MonitorData data(model);
   (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);
   const std::int64_t t = data.last_eval_ns + kPeriod;
@@ -466,7 +467,8 @@ TEST(Monitor, ACloudInAnotherCamerasFrameIsRefused) {
 // stamp's age plus the cell's clock-offset bound. On the code before, a pipeline running late
 // looked fresh (age from reception only) and a stamp from the future went unnoticed.
 TEST(Monitor, DataAgeComesFromTheStampsToo) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
+  const cg::MonitorModel model(
+      cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   const std::int64_t offset_ns = cg::seconds_to_ns(model.cell.safety.timeouts.clock_offset_max_s);
   ASSERT_EQ(offset_ns, 2'000'000);  // the bundled cell's bound
   const cg::PointCloudSample person =
@@ -567,7 +569,8 @@ TEST(Monitor, DataAgeComesFromTheStampsToo) {
 TEST(Monitor, ARobotThatIgnoresTheScaleStopsAtItsMeasuredSpeed) {
   for (const bool with_velocities : {true, false}) {
     SCOPED_TRACE(with_velocities ? "velocities sent" : "no velocities");
-    const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
+    const cg::MonitorModel model(
+        cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
     cg::MonitorData data(model);
     const cg::SsmParams& p = model.cell.safety.ssm;
     std::vector<double> q = kUr5eQ;
@@ -621,7 +624,8 @@ TEST(Monitor, ARobotThatIgnoresTheScaleStopsAtItsMeasuredSpeed) {
 // when the whole S_p is at most 0.5 m): a stop decided now, with no grace (the reaction lag a
 // new scale needs is the law's, not the check's: a lag given in the inputs is ignored).
 TEST(Monitor, TheSeparationAtTheMeasuredSpeedInClosedForm) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
+  const cg::MonitorModel model(
+      cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   const cg::SsmParams& p = model.cell.safety.ssm;
   const double a = p.stopping.deceleration_m_per_s2, delay = p.stopping.delay_s;
   const double Z = p.intrusion_distance_m + p.human_uncertainty_m + p.robot_uncertainty_m;
@@ -670,7 +674,8 @@ TEST(Monitor, TheStatusCarriesTheCellsWarnings) {
 // A camera that resends its last frame bit for bit (frozen) is no fresh data: the human data go
 // stale after the cell's timeout and the monitor stops, though frames keep arriving.
 TEST(Monitor, AFrozenCameraGoesStale) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
+  const cg::MonitorModel model(
+      cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   cg::MonitorData data(model);
   const cg::PointCloudSample frame =
       cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, Eigen::Vector3d(0.85, 0, 0));
@@ -696,7 +701,8 @@ namespace {
 /// A monitor on the default cell in normal operation at rest, nobody in view, at time `t`.
 struct Running {
   Running()
-      : model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml"))), data(model) {
+      : model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml"))),
+        data(model) {
     // Nobody in view (the person far outside the monitored volume): the scale may be 1.
     (void)run_at_rest(model, data, kUr5eQ, 40.0, 0.8);
     t = data.last_eval_ns;
@@ -799,7 +805,8 @@ TEST(Monitor, BadJointStatesStopAtOnceWithTheirReason) {
 // limit, positions and velocities consistent): the tool moves at 3 rad/s times its distance
 // from the joint's axis, beyond 2.0 m/s + 5 %.
 TEST(Monitor, ToolFasterThanItsSafetyRatedLimitIsAFault) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
+  const cg::MonitorModel model(
+      cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   cg::MonitorData data(model);
   std::vector<double> q{3.0, -0.3, 0.0, -1.57, 1.57, 0.0};  // reaching away from the person
   cg::RobotData fk;
@@ -1258,7 +1265,8 @@ TEST(Monitor, PruningThePairsLosesNothingNearTheRobot) {
 // higher (asserted: the case tells the two apart; checked by hand, the law without the joint
 // floor published 0.61 here, above the bound 0.50; with it 0.35).
 TEST(Monitor, TheStopTakesAsLongAsTheSlowestJointNeeds) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
+  const cg::MonitorModel model(
+      cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   const cg::CellConfig& cell = model.cell;
   const cg::RobotModel& robot = cell.robot;
   const std::size_t n = robot.dof();
