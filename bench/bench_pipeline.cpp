@@ -49,7 +49,8 @@ struct Scene {
 const Scene& scene() {
   static const Scene s = [] {
     Scene x;
-    x.cell = cg::load_cell(std::string(COBOT_GUARD_SOURCE_DIR) + "/config/cells/default.yaml");
+    x.cell =
+        cg::load_cell(std::string(COBOT_GUARD_SOURCE_DIR) + "/config/cells/single_camera.yaml");
     x.cell.robot =
         cg::load_robot_model(std::string(COBOT_GUARD_SOURCE_DIR) + "/config/robots/panda.yaml");
     // COBOT_GUARD_BENCH_OCCLUSION=1: the conservative occlusion mode (hidden space behind each
@@ -186,6 +187,8 @@ void BM_JointStateCycle(benchmark::State& state) {
 void BM_MonitorCycle(benchmark::State& state) {
   const bool pfl = state.range(0) >= 1;
   cg::CellConfig cell = scene().cell;
+  cell.sensors.at(0).width_px = 320;  // the camera of the figures (its reference background too)
+  cell.sensors.at(0).height_px = 240;
   if (pfl)
     cell.safety.collaboration = cg::Collaboration::kSsmPfl;
   cg::MonitorModel model(std::move(cell));
@@ -194,7 +197,7 @@ void BM_MonitorCycle(benchmark::State& state) {
   std::vector<Vector3d> people{Vector3d(0.85, 0.0, 0.0)};
   if (state.range(2) >= 2)
     people.emplace_back(0.1, -0.9, 0.0);
-  cg::PointCloudSample cloud = cg::bench::depth_cloud(model.cell.sensors.at(0), 320, 240, people);
+  cg::PointCloudSample cloud = cg::bench::depth_cloud(model.cell, 0, people);
   if (pfl) {
     for (std::size_t i = 0; i * cloud.point_step < cloud.data.size(); ++i)
       cloud.data[i * cloud.point_step + 12] = static_cast<std::uint8_t>(i % 13);

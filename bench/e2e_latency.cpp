@@ -28,8 +28,10 @@ int main(int argc, char** argv) {
   const int w = argc > 2 ? std::atoi(argv[2]) : 320;
   const int h = argc > 3 ? std::atoi(argv[3]) : 240;
   const std::string src = COBOT_GUARD_SOURCE_DIR;
-  cg::CellConfig cell = cg::load_cell(src + "/config/cells/default.yaml");
+  cg::CellConfig cell = cg::load_cell(src + "/config/cells/single_camera.yaml");
   cell.robot = cg::load_robot_model(src + "/config/robots/panda.yaml");
+  cell.sensors.at(0).width_px = w;  // its reference background at that resolution too
+  cell.sensors.at(0).height_px = h;
   cg::ServiceOptions options;
   options.domain = 91;
   options.dds_config = src + "/config/cyclonedds.xml";
@@ -59,10 +61,8 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::microseconds(2000));
     }
   });
-  const cg::PointCloudSample near =
-      cg::bench::depth_cloud(cell.sensors.at(0), w, h, Eigen::Vector3d(0.7, 0.0, 0.0));
-  const cg::PointCloudSample far =
-      cg::bench::depth_cloud(cell.sensors.at(0), w, h, Eigen::Vector3d(1.7, 0.0, 0.0));
+  const cg::PointCloudSample near = cg::bench::depth_cloud(cell, 0, Eigen::Vector3d(0.7, 0.0, 0.0));
+  const cg::PointCloudSample far = cg::bench::depth_cloud(cell, 0, Eigen::Vector3d(1.7, 0.0, 0.0));
   // Wait for matches and a first healthy status.
   cg::SafetyStatusSample s;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);

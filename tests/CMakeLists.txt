@@ -50,6 +50,7 @@ cobot_guard_test(test_cloud_layout LIBS cobot_guard::perception)
 cobot_guard_test(test_ssm LIBS cobot_guard::safety cobot_guard::monitor)
 cobot_guard_test(test_pfl LIBS cobot_guard::safety cobot_guard::model cobot_guard::config)
 cobot_guard_test(test_perception LIBS cobot_guard::perception)
+cobot_guard_test(test_background LIBS cobot_guard::config cobot_guard::scenario)
 cobot_guard_test(test_sim LIBS cobot_guard::sim cobot_guard::perception)
 # test_scenario runs every bundled scenario more than once (lockstep over DDS, replays, the
 # direct run of all of them): some 100 s alone, more beside the other ctest job.

@@ -58,6 +58,7 @@ sensors:
     range_max_m: 5
     range_noise_m: 0.01
     dropout: 0.0
+    background: {tolerance_m: 0.03, max_mismatch_fraction: 0.05}
 scene:
   floor_z_m: 0
 safety:
@@ -284,7 +285,8 @@ TEST(CellConfig, EachBadFieldIsNamed) {
        "  - name: cam2\n    pose: {xyz_m: [1, 0, 2], rpy_deg: [180, 0, 0]}\n"
        "    resolution_px: [64, 48]\n    fov_deg: [80, 60]\n    rate_hz: 30\n"
        "    range_min_m: 0.2\n    range_max_m: 5\n    range_noise_m: 0.01\n"
-       "    dropout: 0.0\nscene:\n",
+       "    dropout: 0.0\n    background: {tolerance_m: 0.03, max_mismatch_fraction: "
+       "0.05}\nscene:\n",
        "sensors: a list: sensors 'cam' and 'cam2' share the topic /human/points",
        "  - name: cam\n"},
       {"two cameras on one topic", "  - name: cam\n",
@@ -292,7 +294,7 @@ TEST(CellConfig, EachBadFieldIsNamed) {
        "    pose: {xyz_m: [1, 0, 2], rpy_deg: [180, 0, 0]}\n"
        "    resolution_px: [64, 48]\n    fov_deg: [80, 60]\n    rate_hz: 30\n"
        "    range_min_m: 0.2\n    range_max_m: 5\n    range_noise_m: 0.01\n"
-       "    dropout: 0.0\n"
+       "    dropout: 0.0\n    background: {tolerance_m: 0.03, max_mismatch_fraction: 0.05}\n"
        "  - name: cam\n    topic: /a\n",
        "sensors: a list: sensors 'cam0' and 'cam' share the topic /a", "  - name: cam0\n"},
       {"two cameras of one name", "  - name: cam\n",
@@ -300,9 +302,20 @@ TEST(CellConfig, EachBadFieldIsNamed) {
        "    pose: {xyz_m: [1, 0, 2], rpy_deg: [180, 0, 0]}\n"
        "    resolution_px: [64, 48]\n    fov_deg: [80, 60]\n    rate_hz: 30\n"
        "    range_min_m: 0.2\n    range_max_m: 5\n    range_noise_m: 0.01\n"
-       "    dropout: 0.0\n"
+       "    dropout: 0.0\n    background: {tolerance_m: 0.03, max_mismatch_fraction: 0.05}\n"
        "  - name: cam\n    topic: /b\n",
        "sensors: a list: two sensors named 'cam'", "  - name: cam\n    topic: /a\n"},
+      {"a sensor on the monitor's topic", "  - name: cam\n",
+       "  - name: cam\n    topic: /safety/speed_scaling\n",
+       "sensors: a list: sensor 'cam': topic /safety/speed_scaling is one of the monitor's own "
+       "topics",
+       "  - name: cam\n"},
+      {"a background tolerance below the noise", "background: {tolerance_m: 0.03,",
+       "background: {tolerance_m: 0.02,",
+       "sensors[0].background.tolerance_m: '0.02': below 3 range_noise_m"},
+      {"a background of another shape",
+       "background: {tolerance_m: 0.03, max_mismatch_fraction: 0.05}", "background: off",
+       "sensors[0].background: 'off': expected {tolerance_m, max_mismatch_fraction} or none"},
       {"a topic that is no topic", "  - name: cam\n", "  - name: cam\n    topic: points\n",
        "sensors[0].topic: 'points': expected a topic name such as /cameras/side/points",
        "    topic: points\n"},

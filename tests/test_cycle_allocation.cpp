@@ -58,8 +58,7 @@ long count_cycles(Fixture& f, const std::vector<double>& q0, int cycles, bool gu
     cg::test::take_joint_state(f.model, f.data, joint_state(cell.robot, q, 0.0, t), t);
     if (k % 17 == 0) {
       const Eigen::Vector3d person(person_x_m + 0.001 * frame++, 0.0, 0.0);
-      cg::test::take_cloud(f.model, f.data,
-                           cg::bench::depth_cloud(cell.sensors.at(0), 160, 120, person), t);
+      cg::test::take_cloud(f.model, f.data, cg::bench::depth_cloud(cell, 0, person), t);
     }
     if (guiding) {
       cg::monitor_take_enable(f.data, true, t);

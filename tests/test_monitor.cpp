@@ -56,8 +56,8 @@ cg::MonitorOutput run_at_rest(const cg::MonitorModel& model, cg::MonitorData& da
                               const std::vector<double>& q, double person_x_m, double seconds) {
   cg::MonitorOutput out;
   std::int64_t t = 1'000'000'000;
-  const cg::PointCloudSample cloud = cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120,
-                                                            Eigen::Vector3d(person_x_m, 0.0, 0.0));
+  const cg::PointCloudSample cloud =
+      cg::bench::depth_cloud(model.cell, 0, Eigen::Vector3d(person_x_m, 0.0, 0.0));
   for (int k = 0; k * kPeriod <= static_cast<std::int64_t>(seconds * 1e9); ++k, t += kPeriod) {
     cg::test::take_joint_state(model, data, joint_state(model.cell.robot, q, t), t);
     if (k % 17 == 0)
@@ -200,8 +200,14 @@ cg::HumanSpeedEstimate track_person_at(const cg::MonitorModel& model, cg::Monito
 /// The bundled collaborative cell that measures the human speed: under the ISO 13855 constants
 /// the human's 2.0 m/s at contact leaves the robot no contact speed at most regions (issue 13
 /// item 8), so a test of contact at a permitted speed measures it.
+/// The bundled cells' reference background (edited to `background: none` where a test sends
+/// unorganized clouds, which cannot be checked against it).
+constexpr const char* kBackground = "background: {tolerance_m: 0.03, max_mismatch_fraction: 0.05}";
+
+/// (Its clouds unorganized: no reference background.)
 cg::CellConfig measuring_collaborative_cell() {
-  return cg::load_cell(cg::test::source_path("config/cells/collaborative_tracking.yaml"));
+  return cg::load_cell(cg::test::edited_cell("collaborative_tracking.yaml", "pfl_measuring",
+                                             {{kBackground, "background: none"}}));
 }
 }  // namespace
 
@@ -308,17 +314,18 @@ TEST(Monitor, OwnWorkEntersTheReactionTime) {
 
 namespace {
 /// The single-camera cell with a second camera at the side, 2 m from the base along -y at 1.5 m,
-/// looking along +y (each camera on its own topic).
+/// looking along +y and 30 degrees down (each camera on its own topic).
 cg::CellConfig two_camera_cell() {
   return cg::load_cell(cg::test::edited_cell(
       "single_camera.yaml", "two_cameras",
       {{"  - name: overhead\n", "  - name: overhead\n    topic: /cameras/overhead/points\n"},
        {"scene:\n",
         "  - name: side\n    topic: /cameras/side/points\n"
-        "    pose: {xyz_m: [0.0, -2.0, 1.5], rpy_deg: [-90, 0, 0]}\n"
+        "    pose: {xyz_m: [0.0, -2.0, 1.5], rpy_deg: [-120, 0, 0]}\n"
         "    resolution_px: [160, 120]\n    fov_deg: [87, 58]\n    rate_hz: 30\n"
         "    range_min_m: 0.3\n    range_max_m: 6.0\n    range_noise_m: 0.005\n"
-        "    dropout: 0.01\nscene:\n"}}));
+        "    dropout: 0.01\n"
+        "    background: {tolerance_m: 0.03, max_mismatch_fraction: 0.05}\nscene:\n"}}));
 }
 
 /// Two cameras of two_camera_cell at rest, a joint state every 2 ms: the overhead camera (0)
@@ -329,9 +336,9 @@ void run_two_cameras(const cg::MonitorModel& model, cg::MonitorData& data, doubl
                      double seconds, double side_until_s,
                      const std::function<void(std::size_t, std::int64_t)>& each = {}) {
   const cg::PointCloudSample nobody =
-      cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, std::vector<Eigen::Vector3d>{});
-  const cg::PointCloudSample person = cg::bench::depth_cloud(model.cell.sensors.at(1), 160, 120,
-                                                             Eigen::Vector3d(person_x_m, 0.0, 0.0));
+      cg::bench::depth_cloud(model.cell, 0, std::vector<Eigen::Vector3d>{});
+  const cg::PointCloudSample person =
+      cg::bench::depth_cloud(model.cell, 1, Eigen::Vector3d(person_x_m, 0.0, 0.0));
   const std::int64_t t0 = 1'000'000'000;
   std::int64_t t = t0;
   int frames[2] = {0, 0};  // each camera's own, so that no two of its frames are identical
@@ -414,33 +421,35 @@ TEST(Monitor, ADeadCameraIsNoticedWhileTheOtherSends) {
 TEST(Monitor, AMapOfTwoCamerasIsAsOldAsItsOldestFrame) {
   const double kAtReach = 0.5;  // within S_p at standstill: the scale 0, S_p at it
   const cg::MonitorModel model(two_camera_cell());
-  const auto after = [&](cg::MonitorData& data, std::int64_t side_age_ns) {
+  const auto after = [&](cg::MonitorData& data, std::int64_t side_age_ns,
+                         std::int64_t overhead_age_ns) {
     run_two_cameras(model, data, kAtReach, 0.5, 10.0);
     const std::int64_t t = data.last_eval_ns + kPeriod;
-    cg::PointCloudSample side = cg::bench::depth_cloud(model.cell.sensors.at(1), 160, 120,
-                                                       Eigen::Vector3d(kAtReach, 0.0, 0.0));
+    cg::PointCloudSample side =
+        cg::bench::depth_cloud(model.cell, 1, Eigen::Vector3d(kAtReach, 0.0, 0.0));
     side = fresh_frame(fresh_frame(fresh_frame(side, 0), 0), 0);  // unlike every earlier one
     side.stamp_ns = t - side_age_ns;
     cg::monitor_take_cloud(model, data, 1, side, t, t);
     cg::PointCloudSample overhead = fresh_frame(
-        fresh_frame(fresh_frame(cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120,
-                                                       std::vector<Eigen::Vector3d>{}),
-                                0),
-                    0),
+        fresh_frame(
+            fresh_frame(cg::bench::depth_cloud(model.cell, 0, std::vector<Eigen::Vector3d>{}), 0),
+            0),
         0);
-    overhead.stamp_ns = t;
+    overhead.stamp_ns = t - overhead_age_ns;
     cg::monitor_take_cloud(model, data, 0, overhead, t, t);
     cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
     cg::monitor_refresh(model, data, t);
     (void)cg::monitor_evaluate(model, data, {t, nullptr});
     return data.status.protective_distance_m;
   };
-  cg::MonitorData fresh(model), late(model);
-  const double sp_fresh = after(fresh, 0);
-  const double sp_late = after(late, 40'000'000);
+  cg::MonitorData fresh(model), late(model), late_overhead(model);
+  const double sp_fresh = after(fresh, 0, 0);
+  const double sp_late = after(late, 40'000'000, 0);
   ASSERT_NE(late.status.mode, cg::Mode::kFaultStop) << late.status.fault_reason;
   ASSERT_LT(sp_late, model.cell.safety.ssm.close_distance_m);
   EXPECT_NEAR(sp_late - sp_fresh, 2.0 * 0.040, 1e-9) << sp_fresh << " " << sp_late;
+  // The other way round (the camera that sees nobody is the older): the same.
+  EXPECT_NEAR(after(late_overhead, 0, 40'000'000) - sp_fresh, 2.0 * 0.040, 1e-9);
 }
 
 // Issue 14: a camera's topic carries its own frame; another camera's frame there is placed at
@@ -450,8 +459,7 @@ TEST(Monitor, ACloudInAnotherCamerasFrameIsRefused) {
   cg::MonitorData data(model);
   run_two_cameras(model, data, 0.85, 0.3, 10.0);
   const std::int64_t t = data.last_eval_ns + kPeriod;
-  cg::PointCloudSample f =
-      cg::bench::depth_cloud(model.cell.sensors.at(1), 160, 120, std::vector<Eigen::Vector3d>{});
+  cg::PointCloudSample f = cg::bench::depth_cloud(model.cell, 1, std::vector<Eigen::Vector3d>{});
   f.stamp_ns = t;
   cg::monitor_take_cloud(model, data, 0, f, t, t);  // the side camera's frame on the overhead's
   cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
@@ -472,7 +480,7 @@ TEST(Monitor, DataAgeComesFromTheStampsToo) {
   const std::int64_t offset_ns = cg::seconds_to_ns(model.cell.safety.timeouts.clock_offset_max_s);
   ASSERT_EQ(offset_ns, 2'000'000);  // the bundled cell's bound
   const cg::PointCloudSample person =
-      cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, Eigen::Vector3d(0.85, 0.0, 0.0));
+      cg::bench::depth_cloud(model.cell, 0, Eigen::Vector3d(0.85, 0.0, 0.0));
   // Two monitors in the same state; the last cloud arrives at t, stamped at t in one and 40 ms
   // earlier in the other (the camera pipeline 40 ms late).
   const auto after_cloud = [&](cg::MonitorData& data, std::int64_t late_ns) {
@@ -578,7 +586,7 @@ TEST(Monitor, ARobotThatIgnoresTheScaleStopsAtItsMeasuredSpeed) {
     (void)run_at_rest(model, data, q, 0.85, 0.8);
     ASSERT_EQ(data.status.mode, cg::Mode::kNormal) << data.status.fault_reason;
     const cg::PointCloudSample person =
-        cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, Eigen::Vector3d(0.85, 0.0, 0.0));
+        cg::bench::depth_cloud(model.cell, 0, Eigen::Vector3d(0.85, 0.0, 0.0));
     constexpr double kQd1 = 1.5;  // rad/s, under the UR5e's pi
     std::int64_t t = data.last_eval_ns;
     int frame = 0;
@@ -678,7 +686,7 @@ TEST(Monitor, AFrozenCameraGoesStale) {
       cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   cg::MonitorData data(model);
   const cg::PointCloudSample frame =
-      cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, Eigen::Vector3d(0.85, 0, 0));
+      cg::bench::depth_cloud(model.cell, 0, Eigen::Vector3d(0.85, 0, 0));
   const auto timeout_ns =
       static_cast<std::int64_t>(model.cell.safety.timeouts.human_points_s * 1e9);
   std::int64_t t = 1'000'000'000;
@@ -908,10 +916,9 @@ MotionOutcome published_after_motion(const cg::MonitorModel& model, std::vector<
                                      const std::vector<Eigen::Vector3d>& people) {
   cg::MonitorData data(model);
   const cg::RobotModel& robot = model.cell.robot;
-  const cg::SensorConfig& cam = model.cell.sensors.at(0);
   const cg::PointCloudSample empty =
-      cg::bench::depth_cloud(cam, 160, 120, std::vector<Eigen::Vector3d>{});
-  const cg::PointCloudSample seen = cg::bench::depth_cloud(cam, 160, 120, people);
+      cg::bench::depth_cloud(model.cell, 0, std::vector<Eigen::Vector3d>{});
+  const cg::PointCloudSample seen = cg::bench::depth_cloud(model.cell, 0, people);
   std::int64_t t = 1'000'000'000;
   int frame = 0;
   for (int k = 0; k < 700; ++k, t += kPeriod) {
@@ -1079,14 +1086,13 @@ TEST(Monitor, AWalkerBehindAStandingPersonIsJudgedAtTheirOwnSpeed) {
   const double r_tool = tool.r_tool;
   const Eigen::Vector3d A = at(-1.30 - 2 * (kPersonRadius + r_tool));
   const double gap_end = 1.35, v_walker = 1.6;
-  const cg::SensorConfig& cam = cell.sensors.at(0);
   cg::MonitorData data(model);
   const cg::PointCloudSample empty =
-      cg::bench::depth_cloud(cam, 160, 120, std::vector<Eigen::Vector3d>{});
+      cg::bench::depth_cloud(cell, 0, std::vector<Eigen::Vector3d>{});
   std::int64_t t = 1'000'000'000;
   int frame = 0;
   const auto cloud_at = [&](const std::vector<Eigen::Vector3d>& people) {
-    cg::PointCloudSample c = fresh_frame(cg::bench::depth_cloud(cam, 160, 120, people), frame++);
+    cg::PointCloudSample c = fresh_frame(cg::bench::depth_cloud(cell, 0, people), frame++);
     c.stamp_ns = t;
     return c;
   };
@@ -1407,8 +1413,7 @@ TEST(MonitorGuiding, TheOperatorZoneNeedsGuidingOrTheRobotAtRest) {
   const Eigen::Vector3d person = Eigen::Vector3d(tool_W.x(), tool_W.y() + 0.35, 0.0);
   ASSERT_GT(tool_W.z(), 0.3);
   ASSERT_LT(tool_W.z(), 1.75);  // the cylinder reaches the tool's height
-  const cg::PointCloudSample seen =
-      cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, person);
+  const cg::PointCloudSample seen = cg::bench::depth_cloud(model.cell, 0, person);
   const cg::WrenchSample at_rest = cell.wrench(Eigen::Vector3d::Zero());
   // The map after one cloud taken with the arm at rest or moving, the enable pressed or not:
   // its voxel count (the zone removes the person's points within 0.6 m of the tool) and D.
@@ -1454,7 +1459,7 @@ TEST(MonitorGuiding, GuidingIsRefusedWhenTheTareIsNotTheToolAtRest) {
   const cg::RobotModel& robot = cell.robot;
   const std::vector<double>& q0 = cell.q0;
   const cg::PointCloudSample empty =
-      cg::bench::depth_cloud(model.cell.sensors.at(0), 160, 120, std::vector<Eigen::Vector3d>{});
+      cg::bench::depth_cloud(model.cell, 0, std::vector<Eigen::Vector3d>{});
   const auto run = [&](double push_n) {
     const cg::WrenchSample w = cell.wrench(Eigen::Vector3d(0.0, push_n, 0.0));
     cg::MonitorData data(model);
@@ -1500,6 +1505,7 @@ TEST(Monitor, AFullMapBufferIsAFaultNotASilentLoss) {
     const cg::MonitorModel model(cg::load_cell(cg::test::edited_cell(
         "single_camera.yaml", occlusion ? "full_buffer" : "full_buffer_free",
         {{"max_points: 400000 ", "max_points: 430000 "},
+         {kBackground, "background: none"},  // an unorganized cloud
          {"occluded_space: free",
           occlusion ? "occluded_space: occupied_behind_people\n  occlusion_depth_m: 0.4"
                     : "occluded_space: free"}})));
@@ -1559,8 +1565,8 @@ cg::PointCloudSample label_patch(const cg::MonitorModel& model, const Eigen::Vec
 // D = 0 the scale is 0 (a protective stop, with its reason), held while the chest stays, and
 // the robot resumes only once it has left (by more than a voxel) for the hold time.
 TEST(Monitor, ATouchStopsTheRobot) {
-  const cg::MonitorModel model(
-      cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
+  const cg::MonitorModel model(cg::load_cell(cg::test::edited_cell(
+      "collaborative.yaml", "touch", {{kBackground, "background: none"}})));  // unorganized
   cg::MonitorData data(model);
   std::int64_t t = 1'000'000'000;
   cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);

@@ -127,6 +127,9 @@ std::vector<std::pair<std::string, std::string>> loose_timeouts(
     std::vector<std::pair<std::string, std::string>> more = {}) {
   more.emplace_back("joint_state_s: 0.05", "joint_state_s: 0.5");
   more.emplace_back("human_points_s: 0.15", "human_points_s: 1.0");
+  // The feeder sends unorganized clusters, which a reference background cannot check.
+  more.emplace_back("background: {tolerance_m: 0.03, max_mismatch_fraction: 0.05}",
+                    "background: none");
   return more;
 }
 

@@ -15,6 +15,7 @@ sensors:
     range_max_m: 6.0
     range_noise_m: 0.005
     dropout: 0.01
+    background: {tolerance_m: 0.03, max_mismatch_fraction: 0.05}  # docs/architecture.md
 scene:
   floor_z_m: 0.0
   boxes:

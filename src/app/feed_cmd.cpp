@@ -3,11 +3,16 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <memory>
+#include <random>
 #include <thread>
+#include <vector>
 
 #include "app/cli.hpp"
 #include "core/clock.hpp"
 #include "model/dynamics.hpp"
+#include "scenario/cell_sim.hpp"
+#include "sim/raycast.hpp"
 #include "transport/topics.hpp"
 #include "transport/transport.hpp"
 
@@ -15,26 +20,15 @@ namespace cobot_guard::app {
 
 namespace cg = cobot_guard;
 
-/// The built-in person of `feed --walk`: points on a 0.2 m radius, 1.7 m tall cylinder
-/// standing at (x, y) in the cell frame, expressed in the sensor frame S, as a PointCloud2.
-void person_cloud(const cg::SensorConfig& sensor, double x, double y, cg::PointCloudSample& c) {
-  c.frame_id = sensor.name;
-  c.height = 1;
-  c.point_step = 12;
-  c.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}};
-  c.data.clear();
-  const Eigen::Isometry3d X_SW = sensor.X_WS.inverse();
-  for (double z = 0.1; z <= 1.7; z += 0.05) {
-    for (int k = 0; k < 24; ++k) {
-      const double a = 2 * M_PI * k / 24.0;
-      const Eigen::Vector3f p_S =
-          (X_SW * Eigen::Vector3d(x + 0.2 * std::cos(a), y + 0.2 * std::sin(a), z)).cast<float>();
-      const auto* bytes = reinterpret_cast<const std::uint8_t*>(p_S.data());
-      c.data.insert(c.data.end(), bytes, bytes + 12);
-    }
-  }
-  c.width = static_cast<std::uint32_t>(c.data.size() / 12);
-  c.row_step = c.width * 12;
+/// The built-in person of `feed --walk`: a 0.2 m radius, 1.7 m tall vertical capsule standing
+/// at (x, y) in the cell frame, with the cell's floor and boxes, as sensor `sensor` sees it
+/// (the simulated depth camera: an organized cloud at its resolution, noise and dropout).
+void person_cloud(const cg::CellConfig& cell, std::size_t sensor, double x, double y,
+                  std::mt19937& rng, std::int64_t stamp_ns, cg::PointCloudSample& c) {
+  cg::sim::SceneGeometry scene = cg::simulated_scene(cell);
+  scene.capsules.push_back({Eigen::Vector3d(x, y, cell.floor_z_m + 0.2),
+                            Eigen::Vector3d(x, y, cell.floor_z_m + 1.5), 0.2, 0});
+  cg::sim::render_depth(cg::simulated_sensor(cell.sensors[sensor], false), scene, rng, stamp_ns, c);
 }
 
 int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk) {
@@ -44,8 +38,15 @@ int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk) 
   namespace topics = cg::topics;
   cg::transport::Writer<cg::JointStateSample> writer(p, topics::kJointStates.name,
                                                      topics::kJointStates.writer_qos());
-  cg::transport::Writer<cg::PointCloudSample> points(p, topics::kHumanPoints.name,
-                                                     topics::kHumanPoints.writer_qos());
+  // One writer per sensor, on its topic (every sensor must send: each has its own health).
+  std::vector<std::unique_ptr<cg::transport::Writer<cg::PointCloudSample>>> points;
+  if (walk) {
+    for (const cg::SensorConfig& sensor : cell.sensors) {
+      points.push_back(std::make_unique<cg::transport::Writer<cg::PointCloudSample>>(
+          p, sensor.topic, topics::kHumanPoints.writer_qos()));
+    }
+  }
+  std::mt19937 rng(1);
   if (walk && cell.sensors.empty()) {
     throw cg::ConfigError(o.cell_file + ": feed --walk needs a sensor in the cell");
   }
@@ -85,17 +86,13 @@ int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk) 
     if (walk && next - start >= next_cloud) {
       // Walks along the cell's -x axis (where the arm reaches at mid-range joints) from 2.6 m
       // to 1.1 m from the robot base, then stands there.
+      // Every sensor at the rate of the first (its noise makes no two frames bit-identical).
       const double x = std::max(1.1, 2.6 - 1.5 * t / std::max(duration_s * 0.6, 1e-3));
-      person_cloud(cell.sensors[0], cell.X_WB.translation().x() - x, cell.X_WB.translation().y(),
-                   cloud);
-      cloud.stamp_ns = s.stamp_ns;
-      // A real sensor never sends two bit-identical frames (range noise); the monitor takes
-      // identical frames for a frozen sensor. Wobble the first point by 0.1 mm.
-      float x0;
-      std::memcpy(&x0, cloud.data.data(), 4);
-      x0 += (next_cloud / cloud_period) % 2 == 0 ? 1e-4f : -1e-4f;
-      std::memcpy(cloud.data.data(), &x0, 4);
-      (void)points.write(cloud);
+      for (std::size_t k = 0; k < points.size(); ++k) {
+        person_cloud(cell, k, cell.X_WB.translation().x() - x, cell.X_WB.translation().y(), rng,
+                     s.stamp_ns, cloud);
+        (void)points[k]->write(cloud);
+      }
       next_cloud += cloud_period;
     }
     std::this_thread::sleep_for(std::chrono::nanoseconds(next + period - cg::steady_now_ns()));

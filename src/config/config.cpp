@@ -530,11 +530,44 @@ SensorConfig read_sensor(Map m) {
     m.fail("range_max_m", "must exceed range_min_m");
   s.range_noise_m = m.number("range_noise_m", Range::non_negative());
   s.dropout = m.number("dropout", Range{0.0, 1.0, false, true});
+  // `background: none`: no reference check (an unorganized cloud, e.g. one filtered upstream):
+  // a blind, covered or moved camera then reads as an empty cell; warned about.
+  if (m.has("background") && m.raw("background").IsScalar()) {
+    if (m.string("background") != "none")
+      m.fail("background", "expected {tolerance_m, max_mismatch_fraction} or none");
+    s.background_check = false;
+    m.finish();
+    return s;
+  }
+  Map bg = m.map("background");
+  s.background_tolerance_m = bg.number("tolerance_m", Range::positive());
+  if (s.background_tolerance_m < 3.0 * s.range_noise_m)
+    bg.fail("tolerance_m", "below 3 range_noise_m: the sensor's own noise would count against it");
+  s.background_max_mismatch_fraction =
+      bg.number("max_mismatch_fraction", Range{0.0, 1.0, true, true});
+  if (s.background_max_mismatch_fraction <= s.dropout)
+    bg.fail("max_mismatch_fraction",
+            "at most the sensor's dropout: its missing returns alone "
+            "would make it unhealthy");
+  bg.finish();
   m.finish();
   return s;
 }
 
 }  // namespace
+
+BackgroundModel sensor_background(const CellConfig& cell, std::size_t i) {
+  const SensorConfig& s = cell.sensors.at(i);
+  BackgroundSensor sensor{
+      s.X_WS,        s.width_px,   s.height_px, s.fov_horizontal_deg, s.fov_vertical_deg,
+      s.range_min_m, s.range_max_m};
+  BackgroundScene scene;
+  scene.floor_z_m = cell.floor_z_m;
+  for (const BoxConfig& b : cell.boxes)
+    scene.boxes.emplace_back(b.center_m - 0.5 * b.size_m, b.center_m + 0.5 * b.size_m);
+  return make_background(sensor, scene,
+                         {s.background_tolerance_m, s.background_max_mismatch_fraction});
+}
 
 Eigen::Isometry3d pose_from_xyz_rpy(const Eigen::Vector3d& xyz_m, const Eigen::Vector3d& rpy_rad) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -703,6 +736,14 @@ CellConfig load_cell(const std::filesystem::path& file) {
       SensorConfig& s = cell.sensors[i];
       if (s.topic.empty())
         s.topic = "/human/points";
+      // Not one of the monitor's other topics (a cloud reader beside another type there).
+      for (const char* own : {"/joint_states", "/ft_sensor/wrench", "/hand_guiding/enable",
+                              "/hand_guiding/joint_velocity_cmd", "/safety/reset",
+                              "/safety/speed_scaling", "/safety/status", "/clock"}) {
+        if (s.topic == own)
+          top.fail("sensors", "sensor '" + s.name + "': topic " + s.topic +
+                                  " is one of the monitor's own topics");
+      }
       for (std::size_t j = 0; j < i; ++j) {
         if (cell.sensors[j].name == s.name)
           top.fail("sensors", "two sensors named '" + s.name + "'");
@@ -725,7 +766,29 @@ CellConfig load_cell(const std::filesystem::path& file) {
     }
   }
   scene.finish();
+  // Each sensor's background must hold something to check (a camera looking at nothing of the
+  // static cell within its range could be blind unnoticed).
+  if (top.has("sensors")) {
+    for (std::size_t i = 0; i < cell.sensors.size(); ++i) {
+      if (cell.sensors[i].background_check && sensor_background(cell, i).expected == 0)
+        top.fail("sensors", "sensor '" + cell.sensors[i].name +
+                                "': no pixel sees the floor or a box within its range: its "
+                                "reference background would hold nothing to check");
+    }
+  }
   cell.safety = read_safety(top.map("safety"));
+  // The tracker takes the fused map at its oldest frame's stamp: with several cameras
+  // consecutive maps share stamps, every track is cut and the speed falls back to the ISO
+  // constants, short of a runner's (review of issue 14): refused until each camera has its own
+  // tracker.
+  if (cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured &&
+      cell.sensors.size() > 1) {
+    Map safety = top.map("safety");
+    Map ssm = safety.map("ssm");
+    ssm.fail("human_speed_source",
+             "measured needs a cell of one sensor (the speed of several cameras' fused map is not "
+             "tracked yet)");
+  }
   // A stopping model the joints cannot deliver in any configuration (issue 13 item 2; the law
   // also takes at least the slowest joint's braking time in the configuration at hand).
   {
@@ -787,6 +850,16 @@ CellConfig load_cell(const std::filesystem::path& file) {
         " m/s (human_speed_floor_m_per_s), below ISO 13855's constants (iso_13855 is the safe "
         "choice)");
   }
+  for (const SensorConfig& s : cell.sensors) {
+    if (!s.background_check)
+      cell.warnings.push_back("sensors: '" + s.name +
+                              "': background: none: a blind, covered or moved camera reads as an "
+                              "empty cell (a reference background is the safe choice)");
+  }
+  if (cell.sensors.empty())
+    cell.warnings.push_back(
+        "sensors: none: the monitor has no human data and never lets the "
+        "robot move");
   if (cell.safety.collaboration == Collaboration::kPfl) {
     cell.warnings.push_back(
         "safety.collaboration: pfl: each link judged at its nearest voxel per body region only, "

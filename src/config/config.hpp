@@ -12,6 +12,7 @@
 #include "config/config_error.hpp"
 #include "guiding/hand_guiding.hpp"
 #include "model/robot_model.hpp"
+#include "perception/background.hpp"
 #include "perception/human_map.hpp"
 #include "safety/safety_params.hpp"
 
@@ -31,6 +32,12 @@ struct SensorConfig {
   double range_max_m = 0.0;
   double range_noise_m = 0.0;  ///< standard deviation
   double dropout = 0.0;        ///< fraction of pixels with no return, [0, 1)
+  /// The reference background check (perception/background.hpp): a return up to this beyond
+  /// a pixel's background is it; more than this fraction of the pixels that must see their
+  /// background not seeing it makes the sensor unhealthy.
+  double background_tolerance_m = 0.0;
+  double background_max_mismatch_fraction = 0.0;
+  bool background_check = true;  ///< false: `background: none` (warned about)
 };
 
 /// A static axis-aligned box of the scene, in the cell (world) frame.
@@ -86,6 +93,10 @@ void save_robot_model(const RobotModel& model, const std::filesystem::path& file
 
 /// Loads a cell YAML and the robot model it names. Throws ConfigError.
 [[nodiscard]] CellConfig load_cell(const std::filesystem::path& file);
+
+/// Sensor i's reference background, from its pose and intrinsics and the cell's floor and
+/// boxes (perception/background.hpp).
+[[nodiscard]] BackgroundModel sensor_background(const CellConfig& cell, std::size_t i);
 
 /// Tells a robot file (has `joints`) from a cell file (has `robot`). Throws ConfigError.
 [[nodiscard]] ConfigKind detect_config_kind(const std::filesystem::path& file);

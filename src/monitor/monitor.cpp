@@ -287,8 +287,10 @@ const char* limiting_rule_name(LimitingRule rule) noexcept {
 MonitorModel::MonitorModel(CellConfig cell_config) : cell(std::move(cell_config)) {
   limits.joint_state_timeout_ns = seconds_to_ns(cell.safety.timeouts.joint_state_s);
   limits.human_points_timeout_ns = seconds_to_ns(cell.safety.timeouts.human_points_s);
-  for (std::size_t s = 0; s < cell.sensors.size() && s < kMaxSensors; ++s)
+  for (std::size_t s = 0; s < cell.sensors.size() && s < kMaxSensors; ++s) {
     limits.sensors.push_back({cell.sensors[s].name, cell.sensors[s].topic});
+    backgrounds.push_back(sensor_background(cell, s));
+  }
   clock_offset_max_ns = seconds_to_ns(cell.safety.timeouts.clock_offset_max_s);
 
   modes = ModeParams{seconds_to_ns(cell.safety.resume.hold_s), cell.safety.resume.margin_m};
@@ -505,6 +507,16 @@ void monitor_take_cloud(const MonitorModel& model, MonitorData& data, std::size_
       known = known || s.name == cloud.frame_id;
     fail(known ? "frame_id names another sensor of the cell than this topic's"
                : "frame_id names no sensor of the cell");
+    return;
+  }
+  // A sensor that sees farther than its static cell, or nothing where it must see it (blind,
+  // covered, turned away, knocked), reads as an empty cell otherwise (issue 14).
+  const BackgroundCheck bg =
+      sensor.background_check
+          ? check_background(model.backgrounds[sensor_index], cloud, layout.layout)
+          : BackgroundCheck{true, 0, ""};
+  if (!bg.ok) {
+    fail(bg.error);
     return;
   }
   const CloudDecodeCheck d = decode_cloud(

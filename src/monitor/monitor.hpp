@@ -90,6 +90,8 @@ struct MonitorModel {
   std::int64_t enable_timeout_ns = 0;
   std::int64_t wrench_timeout_ns = 0;
   std::int64_t clock_offset_max_ns = 0;  ///< timeouts.clock_offset_max_s
+  /// Each sensor's reference background (cell.sensors order).
+  std::vector<BackgroundModel> backgrounds;
 
   PairSearch pair_search = PairSearch::kEveryPair;
 };

@@ -15,7 +15,7 @@ using yaml::Range;
 
 namespace {
 
-constexpr std::array<std::pair<FaultKind, const char*>, 11> kFaultNames{{
+constexpr std::array<std::pair<FaultKind, const char*>, 15> kFaultNames{{
     {FaultKind::kDropJointStates, "drop_joint_states"},
     {FaultKind::kDropPoints, "drop_points"},
     {FaultKind::kFreezePoints, "freeze_points"},
@@ -27,6 +27,10 @@ constexpr std::array<std::pair<FaultKind, const char*>, 11> kFaultNames{{
     {FaultKind::kNanWrench, "nan_wrench"},
     {FaultKind::kDropWrench, "drop_wrench"},
     {FaultKind::kDropEnable, "drop_enable"},
+    {FaultKind::kEmptyPoints, "empty_points"},
+    {FaultKind::kCoverSensor, "cover_sensor"},
+    {FaultKind::kBlindSensor, "blind_sensor"},
+    {FaultKind::kKnockSensor, "knock_sensor"},
 }};
 constexpr std::array<std::pair<ExpectationKind, const char*>, 16> kExpectationNames{{
     {ExpectationKind::kNoContact, "no_contact"},
@@ -203,15 +207,17 @@ Scenario load_scenario(const std::filesystem::path& file) {
       if (!kind)
         fm.fail("kind", "unknown fault kind (see docs/formats.md for the list)");
       fault.kind = *kind;
-      fault.duration_s = fm.number("duration_s", Range::non_negative());
+      const bool knock = fault.kind == FaultKind::kKnockSensor;
+      fault.duration_s = knock ? 0.0 : fm.number("duration_s", Range::non_negative());
+      if (knock)
+        fault.angle_deg = fm.number("angle_deg", Range{-90.0, 90.0});
       if (const auto name = fm.optional_string("sensor")) {
-        const bool cloud_fault = fault.kind == FaultKind::kDropPoints ||
-                                 fault.kind == FaultKind::kFreezePoints ||
-                                 fault.kind == FaultKind::kOversizedPoints;
+        const bool cloud_fault =
+            fault.kind == FaultKind::kDropPoints || fault.kind == FaultKind::kFreezePoints ||
+            fault.kind == FaultKind::kOversizedPoints || fault.kind == FaultKind::kEmptyPoints ||
+            fault.kind == FaultKind::kCoverSensor || fault.kind == FaultKind::kBlindSensor || knock;
         if (!cloud_fault)
-          fm.fail("sensor",
-                  "only the cloud faults (drop_points, freeze_points, "
-                  "oversized_points) take a sensor");
+          fm.fail("sensor", "only the cloud and sensor faults take a sensor");
         for (std::size_t i = 0; i < sc.cell.sensors.size(); ++i) {
           if (sc.cell.sensors[i].name == *name)
             fault.sensor = static_cast<int>(i);

@@ -46,6 +46,10 @@ enum class FaultKind : std::uint8_t {
   kNanWrench,         ///< a NaN force on /ft_sensor/wrench
   kDropWrench,        ///< no /ft_sensor/wrench
   kDropEnable,        ///< no /hand_guiding/enable
+  kEmptyPoints,       ///< clouds with no points at all (width and height 0)
+  kCoverSensor,       ///< every pixel a few cm from the lens (a hand or a cloth over it)
+  kBlindSensor,       ///< every pixel beyond the range (a hole, a camera turned to the ceiling)
+  kKnockSensor,       ///< the camera's pose turns by angle_deg about its x axis and stays
 };
 
 /// The name in scenario files ("drop_points").
@@ -57,6 +61,7 @@ struct ScenarioFault {
   double duration_s = 0.0;
   /// The cell's sensor a cloud fault hits (index into cell.sensors); -1: every sensor.
   int sensor = -1;
+  double angle_deg = 0.0;  ///< knock_sensor: the turn, from t_s on (its duration is ignored)
 };
 
 /// The hand-guiding operator of a scenario (key `hand_guiding`; the cell must configure it).

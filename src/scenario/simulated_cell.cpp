@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <deque>
 #include <limits>
 #include <random>
@@ -91,6 +92,27 @@ double max_tool_speed(const RobotModel& robot, const std::vector<sim::Trajectory
     }
   }
   return best;
+}
+
+/// Every pixel of an organized cloud of `sensor` at `range_m` along its ray, with the sensor's
+/// range noise (the covered lens, the blind camera: still a live camera, no two frames alike).
+void every_pixel_at(PointCloudSample& cloud, const sim::SensorModel& sensor, double range_m,
+                    std::mt19937& rng) {
+  std::normal_distribution<double> noise(0.0, std::max(sensor.range_noise_m, 1e-4));
+  const double tx = std::tan(0.5 * sensor.fov_horizontal_deg * M_PI / 180.0);
+  const double ty = std::tan(0.5 * sensor.fov_vertical_deg * M_PI / 180.0);
+  for (std::uint32_t v = 0; v < cloud.height; ++v) {
+    for (std::uint32_t u = 0; u < cloud.width; ++u) {
+      const Eigen::Vector3f p = (Eigen::Vector3d(tx * (2.0 * (u + 0.5) / cloud.width - 1.0),
+                                                 ty * (2.0 * (v + 0.5) / cloud.height - 1.0), 1.0)
+                                     .normalized() *
+                                 (range_m + noise(rng)))
+                                    .cast<float>();
+      std::memcpy(
+          cloud.data.data() + std::size_t{v} * cloud.row_step + std::size_t{u} * cloud.point_step,
+          p.data(), 12);
+    }
+  }
 }
 
 /// Whether a fault of `kind` is on at t (for a cloud fault, at `sensor`: one naming it or
@@ -453,9 +475,26 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
     } else if (!fault_active(sc, FaultKind::kDropPoints, t, id)) {
       w.geometry.capsules = people;
       w.geometry.capsules.insert(w.geometry.capsules.end(), robot.begin(), robot.end());
-      sim::render_depth(cam.model, w.geometry, w.rng, w.stamp(t), cam.cloud);
+      // A knocked camera stays turned from the knock on (the latest knock of it counts).
+      sim::SensorModel model = cam.model;
+      for (const ScenarioFault& f : sc.faults) {
+        if (f.kind == FaultKind::kKnockSensor && t >= f.t_s && (f.sensor < 0 || f.sensor == id))
+          model.X_WS.linear() =
+              cam.model.X_WS.linear() *
+              Eigen::AngleAxisd(f.angle_deg * M_PI / 180.0, Eigen::Vector3d::UnitX()).matrix();
+      }
+      sim::render_depth(model, w.geometry, w.rng, w.stamp(t), cam.cloud);
       if (fault_active(sc, FaultKind::kOversizedPoints, t, id)) {
         cam.cloud.width += 1;  // sizes no longer add up
+      }
+      if (fault_active(sc, FaultKind::kCoverSensor, t, id))
+        every_pixel_at(cam.cloud, model, 0.05, w.rng);
+      if (fault_active(sc, FaultKind::kBlindSensor, t, id))
+        every_pixel_at(cam.cloud, model, model.range_max_m + 34.0, w.rng);
+      if (fault_active(sc, FaultKind::kEmptyPoints, t, id)) {
+        cam.cloud.width = cam.cloud.height = 0;
+        cam.cloud.row_step = 0;
+        cam.cloud.data.clear();
       }
       w.in_flight.push_back({t + sc.sensor_latency_s, c, cam.cloud});
       cam.last_cloud = cam.cloud;

@@ -38,9 +38,10 @@ inline void set_point(cobot_guard::PointCloudSample& c, std::size_t i, const Eig
 
 /// An organized cloud from `sensor`: ray-cast floor and people (1.75 m cylinders of radius
 /// 0.2 m standing at `people` in the cell frame; none: an empty room).
-inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::SensorConfig& sensor, int w,
-                                                 int h,
-                                                 const std::vector<Eigen::Vector3d>& people) {
+inline cobot_guard::PointCloudSample depth_cloud(
+    const cobot_guard::SensorConfig& sensor, int w, int h,
+    const std::vector<Eigen::Vector3d>& people,
+    const std::vector<Eigen::AlignedBox3d>& boxes = {}) {
   namespace cg = cobot_guard;
   using Eigen::Vector3d;
   cg::PointCloudSample c =
@@ -50,9 +51,25 @@ inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::SensorConfig
   const Vector3d o = sensor.X_WS.translation();
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
-      const Vector3d d_S((2.0 * u / w - 1) * fx, (2.0 * v / h - 1) * fy, 1.0);
+      // Pixel centres, as a camera's (and the monitor's reference background, docs/topics.md).
+      const Vector3d d_S((2.0 * (u + 0.5) / w - 1) * fx, (2.0 * (v + 0.5) / h - 1) * fy, 1.0);
       const Vector3d d = (sensor.X_WS.linear() * d_S).normalized();
       double t = d.z() < 0 ? -o.z() / d.z() : 1e9;  // floor
+      for (const Eigen::AlignedBox3d& b : boxes) {  // slab method
+        double t0 = 0.0, t1 = 1e9;
+        for (int a = 0; a < 3; ++a) {
+          if (std::abs(d[a]) < 1e-12) {
+            if (o[a] < b.min()[a] || o[a] > b.max()[a])
+              t0 = 2e9;
+            continue;
+          }
+          const double ta = (b.min()[a] - o[a]) / d[a], tb = (b.max()[a] - o[a]) / d[a];
+          t0 = std::max(t0, std::min(ta, tb));
+          t1 = std::min(t1, std::max(ta, tb));
+        }
+        if (t0 <= t1 && t0 > 0.0)
+          t = std::min(t, t0);
+      }
       std::uint8_t label = 0;
       // Vertical cylinders (people).
       for (const Vector3d& person : people) {
@@ -69,12 +86,31 @@ inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::SensorConfig
           }
         }
       }
-      Eigen::Vector3f p =
-          (t < 1e8 ? Vector3d(d_S.normalized() * t) : Vector3d::Constant(NAN)).cast<float>();
+      Eigen::Vector3f p = (t < 1e8 && t >= sensor.range_min_m && t <= sensor.range_max_m
+                               ? Vector3d(d_S.normalized() * t)
+                               : Vector3d::Constant(NAN))
+                              .cast<float>();
       set_point(c, std::size_t(v) * c.width + std::size_t(u), p, label);
     }
   }
   return c;
+}
+
+/// The cell's sensor `sensor` at its resolution, seeing the cell's floor (at z = 0) and boxes
+/// and these people: a frame that matches its reference background.
+inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::CellConfig& cell,
+                                                 std::size_t sensor,
+                                                 const std::vector<Eigen::Vector3d>& people) {
+  std::vector<Eigen::AlignedBox3d> boxes;
+  for (const cobot_guard::BoxConfig& b : cell.boxes)
+    boxes.emplace_back(b.center_m - 0.5 * b.size_m, b.center_m + 0.5 * b.size_m);
+  const cobot_guard::SensorConfig& s = cell.sensors.at(sensor);
+  return depth_cloud(s, s.width_px, s.height_px, people, boxes);
+}
+inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::CellConfig& cell,
+                                                 std::size_t sensor,
+                                                 const Eigen::Vector3d& person) {
+  return depth_cloud(cell, sensor, std::vector<Eigen::Vector3d>{person});
 }
 
 /// One person standing at `person`.

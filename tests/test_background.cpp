@@ -1,0 +1,151 @@
+// The reference background of a depth sensor (perception/background.hpp, issue 14): every
+// frame of a sensor must show its static cell (floor, boxes) or something nearer. The frames
+// here come from the simulator's own ray caster (sim/raycast.hpp: its pixel model, noise and
+// dropout; written apart from the monitor's background), so both would have to share a
+// mistake for a test to pass wrongly.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+
+#include "config/config.hpp"
+#include "perception/background.hpp"
+#include "perception/cloud_layout.hpp"
+#include "scenario/cell_sim.hpp"
+#include "sim/raycast.hpp"
+#include "support/test_support.hpp"
+
+namespace cg = cobot_guard;
+
+namespace {
+
+struct Fixture {
+  cg::CellConfig cell = cg::load_cell(cg::test::source_path("config/cells/default.yaml"));
+  std::mt19937 rng{cg::test::test_seed()};
+
+  /// Sensor i's frame of the static cell plus `extra` (people, a cart), its pose turned by
+  /// `knock` (about the sensor's own axes) when given.
+  cg::PointCloudSample frame(std::size_t i, const cg::sim::SceneGeometry& extra = {},
+                             const Eigen::Matrix3d& knock = Eigen::Matrix3d::Identity()) {
+    cg::sim::SensorModel s = cg::simulated_sensor(cell.sensors.at(i), false);
+    s.X_WS.linear() = s.X_WS.linear() * knock;
+    cg::sim::SceneGeometry scene = cg::simulated_scene(cell);
+    scene.boxes.insert(scene.boxes.end(), extra.boxes.begin(), extra.boxes.end());
+    scene.capsules = extra.capsules;
+    cg::PointCloudSample c;
+    cg::sim::render_depth(s, scene, rng, 0, c);
+    return c;
+  }
+  /// The check of `c` against sensor i's background.
+  cg::BackgroundCheck check(std::size_t i, const cg::PointCloudSample& c) {
+    const cg::CloudLayoutCheck layout = cg::check_cloud_layout(c);
+    EXPECT_TRUE(layout.ok) << layout.error;
+    return cg::check_background(background(i), c, layout.layout);
+  }
+  cg::BackgroundModel background(std::size_t i) { return cg::sensor_background(cell, i); }
+  /// The fraction of sensor i's checked pixels that count against it.
+  double mismatch(std::size_t i, const cg::PointCloudSample& c) {
+    return static_cast<double>(check(i, c).mismatched) /
+           static_cast<double>(background(i).expected);
+  }
+};
+
+/// Every point of `c` moved along its own ray to `range_m` (NaN where there was no return
+/// stays NaN unless `fill`: then the pixel's ray, as the simulator casts it).
+void set_every_range(cg::PointCloudSample& c, const cg::SensorConfig& s, double range_m) {
+  const double tx = std::tan(0.5 * s.fov_horizontal_deg * M_PI / 180.0);
+  const double ty = std::tan(0.5 * s.fov_vertical_deg * M_PI / 180.0);
+  for (std::uint32_t v = 0; v < c.height; ++v) {
+    for (std::uint32_t u = 0; u < c.width; ++u) {
+      const Eigen::Vector3f p = (Eigen::Vector3d(tx * (2.0 * (u + 0.5) / c.width - 1.0),
+                                                 ty * (2.0 * (v + 0.5) / c.height - 1.0), 1.0)
+                                     .normalized() *
+                                 range_m)
+                                    .cast<float>();
+      std::memcpy(c.data.data() + v * c.row_step + u * c.point_step, p.data(), 12);
+    }
+  }
+}
+
+}  // namespace
+
+// The cell as it stands, through the sensor's own noise (5 mm) and dropout (1 %): its
+// background, within the tolerance, but for the pixels that drop out.
+TEST(Background, TheStaticCellMatchesItsBackground) {
+  Fixture f;
+  for (std::size_t i = 0; i < f.cell.sensors.size(); ++i) {
+    const cg::BackgroundModel bg = f.background(i);
+    EXPECT_GT(bg.expected, bg.range_m.size() / 2) << "most pixels see the floor or the table";
+    const cg::PointCloudSample c = f.frame(i);
+    EXPECT_TRUE(f.check(i, c).ok) << f.check(i, c).error;
+    EXPECT_LT(f.mismatch(i, c), 2.0 * f.cell.sensors[i].dropout) << f.cell.sensors[i].name;
+  }
+}
+
+// Something nearer than the background is allowed: a person at the table, a cart parked in
+// view (a box that is not in the cell's scene).
+TEST(Background, PeopleAndAParkedCartAreNearerNotBlind) {
+  Fixture f;
+  cg::sim::SceneGeometry extra;
+  extra.boxes.emplace_back(Eigen::Vector3d(-1.6, 0.6, 0.0), Eigen::Vector3d(-1.0, 1.2, 1.0));
+  extra.capsules.push_back(
+      {Eigen::Vector3d(0.9, 0.0, 0.2), Eigen::Vector3d(0.9, 0.0, 1.5), 0.2, 5});
+  for (std::size_t i = 0; i < f.cell.sensors.size(); ++i) {
+    const cg::PointCloudSample c = f.frame(i, extra);
+    EXPECT_TRUE(f.check(i, c).ok) << f.cell.sensors[i].name << ": " << f.check(i, c).error;
+  }
+}
+
+// What read as an empty cell before (scale 1.0 in `serve`): an empty cloud, no return at all,
+// a covered lens (every point 5 cm away, below range_min), a blind sensor (every point 40 m
+// away, beyond range_max), each a stop.
+TEST(Background, EmptyCoveredBlindAndDarkCamerasAreCaught) {
+  Fixture f;
+  const cg::SensorConfig& s = f.cell.sensors.at(0);
+  cg::PointCloudSample empty = f.frame(0);
+  empty.width = empty.height = 0;
+  empty.row_step = 0;
+  empty.data.clear();
+  EXPECT_FALSE(f.check(0, empty).ok);
+  EXPECT_NE(std::string(f.check(0, empty).error).find("not organized"), std::string::npos);
+  cg::PointCloudSample covered = f.frame(0), blind = f.frame(0), dark = f.frame(0);
+  set_every_range(covered, s, 0.05);
+  set_every_range(blind, s, 40.0);
+  set_every_range(dark, s, std::nan(""));
+  for (const auto* c : {&covered, &blind, &dark}) {
+    EXPECT_FALSE(f.check(0, *c).ok);
+    EXPECT_EQ(f.mismatch(0, *c), 1.0);
+  }
+}
+
+// A camera knocked by a few degrees sees its background shifted: the pixels whose view moved
+// farther count against it. Measured on both cameras of the default cell (threshold 0.05, the
+// fraction of mismatched pixels in brackets for the first camera): about the image x axis
+// either way 0.5 degrees passes (0.03), 1 degree is caught (0.10); about the y axis, turned so
+// that the view moves farther, 0.25 degrees is caught (0.13); turned so that it moves nearer
+// (steeper, towards the floor below), only the table's edges show it: 2 degrees passes (0.04),
+// 3 degrees is caught (0.10). So 3 degrees is caught in every direction (docs/architecture.md).
+TEST(Background, AKnockedCameraIsCaught) {
+  Fixture f;
+  for (std::size_t i = 0; i < f.cell.sensors.size(); ++i) {
+    const double limit = f.cell.sensors[i].background_max_mismatch_fraction;
+    for (const Eigen::Vector3d axis : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()}) {
+      for (const double sign : {1.0, -1.0}) {
+        const auto mismatch = [&](double deg) {
+          const Eigen::Matrix3d R = Eigen::AngleAxisd(sign * deg * M_PI / 180.0, axis).matrix();
+          return f.mismatch(i, f.frame(i, {}, R));
+        };
+        const std::string where =
+            f.cell.sensors[i].name + (axis.x() > 0 ? " x " : " y ") + (sign > 0 ? "+" : "-");
+        EXPECT_GT(mismatch(3.0), limit) << where;  // caught in every direction
+        EXPECT_LT(mismatch(0.1), limit) << where;  // no false alarm for a settling mount
+        if (axis.x() > 0) {
+          EXPECT_GT(mismatch(1.0), limit) << where;
+        }
+      }
+    }
+  }
+}
