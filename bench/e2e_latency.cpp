@@ -63,11 +63,28 @@ int main(int argc, char** argv) {
   });
   const cg::PointCloudSample near = cg::bench::depth_cloud(cell, 0, Eigen::Vector3d(0.7, 0.0, 0.0));
   const cg::PointCloudSample far = cg::bench::depth_cloud(cell, 0, Eigen::Vector3d(1.7, 0.0, 0.0));
+  // Like a real camera's, no frame is bit-identical to any of the last few (the monitor takes
+  // repeated frames for a frozen camera): the first finite point moves by n um.
+  int sent = 0;
+  // Stamped when sent (the monitor ages a cloud by its stamp too).
+  const auto fresh = [&sent](cg::PointCloudSample c) {
+    c.stamp_ns = cg::wall_now_ns();
+    for (std::size_t i = 0; i + 4 <= c.data.size(); i += c.point_step) {
+      float x;
+      std::memcpy(&x, c.data.data() + i, 4);
+      if (std::isfinite(x)) {
+        x += 1e-6f * static_cast<float>(++sent % 4093);
+        std::memcpy(c.data.data() + i, &x, 4);
+        break;
+      }
+    }
+    return c;
+  };
   // Wait for matches and a first healthy status.
   cg::SafetyStatusSample s;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   while (std::chrono::steady_clock::now() < deadline) {
-    (void)points.write(far);
+    (void)points.write(fresh(far));
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     if (status.take_latest(s) > 0 && std::isfinite(s.min_distance_m))
       break;
@@ -85,10 +102,12 @@ int main(int argc, char** argv) {
   std::vector<double> lat_ms;
   for (int k = 0; k < samples; ++k) {
     const bool use_near = k % 2 == 0;
+    cg::PointCloudSample frame = fresh(use_near ? near : far);
     while (status.take_latest(s) > 0) {
     }
     const std::int64_t t0 = cg::steady_now_ns();
-    (void)points.write(use_near ? near : far);
+    frame.stamp_ns = cg::wall_now_ns();
+    (void)points.write(frame);
     bool got = false;
     while (cg::steady_now_ns() - t0 < 2'000'000'000) {
       if (status.take_latest(s) > 0 && std::isfinite(s.min_distance_m) &&

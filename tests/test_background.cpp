@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -43,7 +44,9 @@ struct Fixture {
   cg::BackgroundCheck check(std::size_t i, const cg::PointCloudSample& c) {
     const cg::CloudLayoutCheck layout = cg::check_cloud_layout(c);
     EXPECT_TRUE(layout.ok) << layout.error;
-    return cg::check_background(background(i), c, layout.layout);
+    const cg::BackgroundModel bg = background(i);
+    std::vector<std::uint16_t> tiles(bg.tile_expected.size());
+    return cg::check_background(bg, c, layout.layout, tiles);
   }
   cg::BackgroundModel background(std::size_t i) { return cg::sensor_background(cell, i); }
   /// The fraction of sensor i's checked pixels that count against it.
@@ -148,4 +151,55 @@ TEST(Background, AKnockedCameraIsCaught) {
       }
     }
   }
+}
+
+// Review of the background check: a cover (a cloth, a bag) nearer than the background but in
+// range, in front of the monitored volume, passed (its points were then cropped: the map read
+// an empty cell). With range_min 0.04 m (a near-range camera), every pixel 8 cm from the lens.
+TEST(Background, ACoverInRangeInFrontOfTheVolumeIsCaught) {
+  Fixture f;
+  f.cell.sensors.at(0).range_min_m = 0.04;
+  cg::PointCloudSample covered = f.frame(0);
+  set_every_range(covered, f.cell.sensors.at(0), 0.08);
+  EXPECT_FALSE(f.check(0, covered).ok);
+  EXPECT_EQ(f.mismatch(0, covered), 1.0);
+}
+
+// Review: one budget for the whole frame hid a person-sized region with no returns (a person in
+// IR-absorbing clothes beside the table: 516 pixels, 3.2 % of the frame). A 24 x 24 block of
+// pixels without a return, 3.5 % of the frame, is caught by its tiles.
+TEST(Background, ABlindRegionThePersonsSizeIsCaught) {
+  Fixture f;
+  cg::PointCloudSample c = f.frame(0);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float none[3] = {nan, nan, nan};
+  for (std::uint32_t v = 60; v < 84; ++v) {
+    for (std::uint32_t u = 60; u < 84; ++u)
+      std::memcpy(c.data.data() + v * c.row_step + u * c.point_step, none, 12);
+  }
+  EXPECT_LT(f.mismatch(0, c), f.cell.sensors[0].background_max_mismatch_fraction);
+  const cg::BackgroundCheck check = f.check(0, c);
+  EXPECT_FALSE(check.ok);
+  EXPECT_NE(std::string(check.error).find("a region of its view"), std::string::npos)
+      << check.error;
+}
+
+// Review: ranges alone pass any image whose points leave their rays: a mirrored image (rows
+// reversed: the floor and table are symmetric, a person at y = +1 would be placed at y = -1)
+// and a camera whose real field of view is 90 % of the configured one.
+TEST(Background, PointsOffTheirRaysAreCaught) {
+  Fixture f;
+  const cg::PointCloudSample c = f.frame(0);
+  cg::PointCloudSample mirrored = c;
+  for (std::uint32_t v = 0; v < c.height; ++v) {
+    std::memcpy(mirrored.data.data() + v * c.row_step,
+                c.data.data() + (c.height - 1 - v) * c.row_step, c.row_step);
+  }
+  EXPECT_FALSE(f.check(0, mirrored).ok);
+  cg::sim::SensorModel narrow = cg::simulated_sensor(f.cell.sensors.at(0), false);
+  narrow.fov_horizontal_deg *= 0.9;
+  narrow.fov_vertical_deg *= 0.9;
+  cg::PointCloudSample n;
+  cg::sim::render_depth(narrow, cg::simulated_scene(f.cell), f.rng, 0, n);
+  EXPECT_FALSE(f.check(0, n).ok);
 }

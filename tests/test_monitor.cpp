@@ -35,16 +35,18 @@ cg::JointStateSample joint_state(const cg::RobotModel& robot, const std::vector<
   return cg::test::joint_state(robot, q, 0.0, stamp_ns);
 }
 
-/// The frame `k`: like a real sensor's, never bit-identical to the previous one (the monitor
-/// treats a repeated frame as a frozen camera): its first finite point wobbles by 0.1 mm.
+/// The frame `k`: like a real sensor's, never bit-identical to any of the last few (the
+/// monitor treats a repeated frame as a frozen camera): its first finite point wobbles by 0.1
+/// mm, its second by k um (modulo 4093).
 cg::PointCloudSample fresh_frame(cg::PointCloudSample cloud, int k) {
-  for (std::size_t i = 0; i + 4 <= cloud.data.size(); i += cloud.point_step) {
+  int moved = 0;
+  for (std::size_t i = 0; i + 4 <= cloud.data.size() && moved < 2; i += cloud.point_step) {
     float x;
     std::memcpy(&x, cloud.data.data() + i, 4);
     if (std::isfinite(x)) {
-      x += k % 2 == 0 ? 1e-4f : -1e-4f;
+      x += moved == 0 ? (k % 2 == 0 ? 1e-4f : -1e-4f) : 1e-6f * static_cast<float>(k % 4093);
       std::memcpy(cloud.data.data() + i, &x, 4);
-      break;
+      ++moved;
     }
   }
   return cloud;

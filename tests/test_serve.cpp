@@ -96,12 +96,12 @@ class Feeder {
           (void)joints_.write(sample_);
         }
         if (send_points) {
-          // Like a real sensor, no two frames are bit-identical (the monitor treats a repeated
-          // frame as a frozen sensor): the first point wobbles by 0.1 mm.
+          // Like a real sensor, no frame is bit-identical to any of the last few (the monitor
+          // treats a repeated frame as a frozen sensor): the first point creeps by 1 um a frame.
           if (cloud_.data.size() >= 4) {
             float x;
             std::memcpy(&x, cloud_.data.data(), 4);
-            x += (++frame_ % 2 == 0 ? 1e-4f : -1e-4f);
+            x += (++frame_ % 2 == 0 ? 1e-6f : 2e-6f);
             std::memcpy(cloud_.data.data(), &x, 4);
           }
           cloud_.stamp_ns = cg::wall_now_ns();  // its age is read from the stamp too

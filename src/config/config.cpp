@@ -539,6 +539,10 @@ SensorConfig read_sensor(Map m) {
     m.finish();
     return s;
   }
+  if (!(s.range_min_m > 0.0))
+    m.fail("range_min_m",
+           "must be above 0 with a reference background (an all-zero cloud, a "
+           "driver's \"no depth\", would sit within it)");
   Map bg = m.map("background");
   s.background_tolerance_m = bg.number("tolerance_m", Range::positive());
   if (s.background_tolerance_m < 3.0 * s.range_noise_m)
@@ -558,9 +562,16 @@ SensorConfig read_sensor(Map m) {
 
 BackgroundModel sensor_background(const CellConfig& cell, std::size_t i) {
   const SensorConfig& s = cell.sensors.at(i);
-  BackgroundSensor sensor{
-      s.X_WS,        s.width_px,   s.height_px, s.fov_horizontal_deg, s.fov_vertical_deg,
-      s.range_min_m, s.range_max_m};
+  BackgroundSensor sensor;
+  sensor.X_WS = s.X_WS;
+  sensor.width_px = s.width_px;
+  sensor.height_px = s.height_px;
+  sensor.fov_horizontal_deg = s.fov_horizontal_deg;
+  sensor.fov_vertical_deg = s.fov_vertical_deg;
+  sensor.range_min_m = s.range_min_m;
+  sensor.range_max_m = s.range_max_m;
+  sensor.volume_min_W = cell.perception.monitored_min_W;
+  sensor.volume_max_W = cell.perception.monitored_max_W;
   BackgroundScene scene;
   scene.floor_z_m = cell.floor_z_m;
   for (const BoxConfig& b : cell.boxes)

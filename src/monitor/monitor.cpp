@@ -351,6 +351,8 @@ MonitorData::MonitorData(const MonitorModel& model)
               kMaxTrackedVoxels, model.cell.robot.links.size() + 1),
       modes(model.modes) {
   map.set_region_ranks(model.region_rank_light, model.region_rank_heavy);
+  for (std::size_t s = 0; s < model.backgrounds.size(); ++s)
+    background_tiles[s].assign(model.backgrounds[s].tile_expected.size(), 0);
   const std::size_t count = model.capsule_count;
   capsules.reserve(count);
   cloud_capsules.reserve(count);
@@ -474,10 +476,13 @@ void monitor_take_cloud(const MonitorModel& model, MonitorData& data, std::size_
   InputHealthInputs::Sensor& health = data.health.human_points[sensor_index];
   // A frozen sensor re-sends the same image with new stamps: identical bytes do not count as
   // fresh data (a real depth image is never bit-identical to the previous one: range noise).
+  // Nor are frames equal to any of the last few (a driver alternating two old buffers).
   const std::uint64_t hash = fingerprint(cloud.data);
-  if (hash == data.last_cloud_hash[sensor_index] && !cloud.data.empty())
+  auto& recent = data.recent_cloud_hashes[sensor_index];
+  if (!cloud.data.empty() && std::find(recent.begin(), recent.end(), hash) != recent.end())
     return;
-  data.last_cloud_hash[sensor_index] = hash;
+  std::rotate(recent.rbegin(), recent.rbegin() + 1, recent.rend());
+  recent[0] = hash;
   // Its age: since reception, or since its stamp (plus the clock-offset bound) when older: a
   // pipeline running 300 ms late looked fresh by reception alone (issue 13 item 12).
   health.taken_ns =
@@ -512,9 +517,9 @@ void monitor_take_cloud(const MonitorModel& model, MonitorData& data, std::size_
   // A sensor that sees farther than its static cell, or nothing where it must see it (blind,
   // covered, turned away, knocked), reads as an empty cell otherwise (issue 14).
   const BackgroundCheck bg =
-      sensor.background_check
-          ? check_background(model.backgrounds[sensor_index], cloud, layout.layout)
-          : BackgroundCheck{true, 0, ""};
+      sensor.background_check ? check_background(model.backgrounds[sensor_index], cloud,
+                                                 layout.layout, data.background_tiles[sensor_index])
+                              : BackgroundCheck{true, 0, ""};
   if (!bg.ok) {
     fail(bg.error);
     return;

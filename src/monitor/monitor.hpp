@@ -130,9 +130,14 @@ struct MonitorData {
   bool qd_from_positions = false;
   JointHistory history;  ///< recent joint states with their stamps
   DecodedCloud decoded;
-  /// Each sensor's last cloud's fingerprint (a frozen frame is no fresh data) and stamp.
-  std::array<std::uint64_t, kMaxSensors> last_cloud_hash{};
+  /// Each sensor's last cloud's stamp.
   std::array<std::int64_t, kMaxSensors> cloud_stamp_ns{};
+  /// Each sensor's scratch of its background check (mismatches per tile), sized once.
+  std::array<std::vector<std::uint16_t>, kMaxSensors> background_tiles;
+  /// Each sensor's last kFrameHistory fingerprints: a frame equal to any of them is no fresh
+  /// data (a stalled double-buffered driver alternating two old frames; review).
+  static constexpr std::size_t kFrameHistory = 8;
+  std::array<std::array<std::uint64_t, kFrameHistory>, kMaxSensors> recent_cloud_hashes{};
   bool reset_requested = false;
   bool new_joint_state = false;  ///< since the last evaluation
 

@@ -28,7 +28,19 @@ struct BackgroundSensor {
   int width_px = 0, height_px = 0;
   double fov_horizontal_deg = 0.0, fov_vertical_deg = 0.0;
   double range_min_m = 0.0, range_max_m = 0.0;
+  /// The monitored volume (cell frame): a return nearer than the background but outside it,
+  /// with the volume between it and the background, hides space the map judges.
+  Eigen::Vector3d volume_min_W = Eigen::Vector3d::Zero(), volume_max_W = Eigen::Vector3d::Zero();
 };
+
+/// Side of the square tiles of pixels judged on their own [px]: more than kTileMaxFraction of a
+/// tile's pixels that must see their background not seeing it (a person who returns nothing,
+/// tape on part of the lens) is a blind region however small the frame's share.
+inline constexpr int kTilePx = 8;
+inline constexpr double kTileMaxFraction = 0.5;
+/// A return's direction may differ from its pixel's ray by this many pixels' angle (a point
+/// off its ray: a mirrored, rotated or transposed image, another field of view).
+inline constexpr double kRayTolerancePx = 1.5;
 
 struct BackgroundScene {
   double floor_z_m = 0.0;
@@ -46,7 +58,12 @@ struct BackgroundModel {
   BackgroundSensor sensor;
   BackgroundParams params;
   std::vector<float> range_m;
-  std::size_t expected = 0;  ///< pixels that must see their background
+  std::vector<Eigen::Vector3f> ray_S;  ///< each pixel's unit ray
+  /// Where each pixel's ray enters the monitored volume (+inf: never) [m].
+  std::vector<float> volume_in_m;
+  std::vector<std::uint16_t> tile_expected;  ///< pixels that must see their background, per tile
+  double ray_cos_min = 1.0;                  ///< cos of kRayTolerancePx pixels' angle
+  std::size_t expected = 0;                  ///< pixels that must see their background
 };
 
 /// Casts every pixel's ray against the floor and the boxes.
@@ -56,13 +73,16 @@ struct BackgroundModel {
 
 struct BackgroundCheck {
   bool ok = false;
-  std::size_t mismatched = 0;  ///< pixels farther than their background, or without a return
+  /// Pixels that count against the sensor: farther than their background, without a return
+  /// in range, nearer but outside the monitored volume in front of it, or off their ray.
+  std::size_t mismatched = 0;
   const char* error = "";
 };
 
 /// Checks one cloud (already accepted by check_cloud_layout) against the background.
-[[nodiscard]] BackgroundCheck check_background(const BackgroundModel& model,
-                                               const PointCloudSample& cloud,
-                                               const CloudLayout& layout) noexcept;
+/// `tile_mismatched`: scratch of model.tile_expected's size (the check allocates nothing).
+[[nodiscard]] BackgroundCheck check_background(
+    const BackgroundModel& model, const PointCloudSample& cloud, const CloudLayout& layout,
+    std::vector<std::uint16_t>& tile_mismatched) noexcept;
 
 }  // namespace cobot_guard
