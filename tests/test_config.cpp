@@ -498,6 +498,23 @@ TEST(CellConfig, HiddenSpaceCountedFreeIsAWarning) {
   EXPECT_EQ(cell.warnings[0].rfind("perception.occluded_space: free", 0), 0u) << cell.warnings[0];
 }
 
+// A camera without a reference background, or with a lax one, is warned about (issue 14).
+TEST(CellConfig, NoOrALaxBackgroundIsAWarning) {
+  cg::test::write_temp("cell_bg/robot.yaml", kRobot);
+  const std::string bg = "background: {tolerance_m: 0.03, max_mismatch_fraction: 0.05}";
+  for (const auto& [to, start] : std::vector<std::pair<std::string, std::string>>{
+           {"background: none", "sensors: 'cam': background: none"},
+           {"background: {tolerance_m: 0.2, max_mismatch_fraction: 0.05}",
+            "sensors: 'cam': background tolerance above 0.1 m"},
+           {"background: {tolerance_m: 0.03, max_mismatch_fraction: 0.3}",
+            "sensors: 'cam': background tolerance above 0.1 m or mismatch fraction above 0.1"}}) {
+    const cg::CellConfig cell =
+        cg::load_cell(cg::test::write_temp("cell_bg/cell.yaml", replace_once(kCell, bg, to)));
+    ASSERT_EQ(cell.warnings.size(), 1u) << to;
+    EXPECT_EQ(cell.warnings[0].rfind(start, 0), 0u) << cell.warnings[0];
+  }
+}
+
 // Less safe choices the standard allows are warnings (status, check-config, serve): unlabelled
 // points counted as a region that permits contact, and a measured human speed (it may go down
 // to its floor, below ISO 13855's constants).

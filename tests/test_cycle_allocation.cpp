@@ -56,9 +56,12 @@ long count_cycles(Fixture& f, const std::vector<double>& q0, int cycles, bool gu
   int frame = 0;
   for (std::int64_t k = 0; k <= 350; ++k, t += kPeriod) {
     cg::test::take_joint_state(f.model, f.data, joint_state(cell.robot, q, 0.0, t), t);
-    if (k % 17 == 0) {
+    if (k % 17 == 0) {  // every camera of the cell
       const Eigen::Vector3d person(person_x_m + 0.001 * frame++, 0.0, 0.0);
-      cg::test::take_cloud(f.model, f.data, cg::bench::depth_cloud(cell, 0, person), t);
+      for (std::size_t s = 0; s < cell.sensors.size(); ++s) {
+        const cg::PointCloudSample c = cg::bench::depth_cloud(cell, s, person);
+        cg::monitor_take_cloud(f.model, f.data, s, c, t, c.stamp_ns);
+      }
     }
     if (guiding) {
       cg::monitor_take_enable(f.data, true, t);
@@ -111,7 +114,7 @@ TEST(Cycle, CountsMallocOutsideAsan) {
 }
 
 TEST(Cycle, SsmCellJointStateCycleDoesNotAllocate) {
-  Fixture f("config/cells/single_camera.yaml");
+  Fixture f("config/cells/default.yaml");  // its two cameras
   EXPECT_EQ(count_cycles(f, kUr5eQ, 40, false), 0);
   EXPECT_EQ(f.data.status.limiting_rule, "ssm");
 }

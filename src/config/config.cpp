@@ -862,6 +862,11 @@ CellConfig load_cell(const std::filesystem::path& file) {
         "choice)");
   }
   for (const SensorConfig& s : cell.sensors) {
+    if (s.background_check &&
+        (s.background_tolerance_m > 0.1 || s.background_max_mismatch_fraction > 0.1))
+      cell.warnings.push_back("sensors: '" + s.name +
+                              "': background tolerance above 0.1 m or mismatch fraction above "
+                              "0.1: a covered or moved camera may pass its check");
     if (!s.background_check)
       cell.warnings.push_back("sensors: '" + s.name +
                               "': background: none: a blind, covered or moved camera reads as an "
