@@ -56,18 +56,13 @@ struct Fixture {
   }
 };
 
-/// Every point of `c` moved along its own ray to `range_m` (NaN where there was no return
-/// stays NaN unless `fill`: then the pixel's ray, as the simulator casts it).
+/// Every pixel of `c` (a frame of sensor `s`) at `range_m` along its ray (NaN: no return).
 void set_every_range(cg::PointCloudSample& c, const cg::SensorConfig& s, double range_m) {
-  const double tx = std::tan(0.5 * s.fov_horizontal_deg * M_PI / 180.0);
-  const double ty = std::tan(0.5 * s.fov_vertical_deg * M_PI / 180.0);
+  const cg::sim::PixelRays rays(cg::simulated_sensor(s, false));
   for (std::uint32_t v = 0; v < c.height; ++v) {
     for (std::uint32_t u = 0; u < c.width; ++u) {
-      const Eigen::Vector3f p = (Eigen::Vector3d(tx * (2.0 * (u + 0.5) / c.width - 1.0),
-                                                 ty * (2.0 * (v + 0.5) / c.height - 1.0), 1.0)
-                                     .normalized() *
-                                 range_m)
-                                    .cast<float>();
+      const Eigen::Vector3f p =
+          (rays.ray_S(static_cast<int>(u), static_cast<int>(v)) * range_m).cast<float>();
       std::memcpy(c.data.data() + v * c.row_step + u * c.point_step, p.data(), 12);
     }
   }

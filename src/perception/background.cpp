@@ -35,16 +35,6 @@ double ray_to_box(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eige
   return t_near > 0.0 ? t_near : kInf;  // from inside a box: no background there
 }
 
-float read_float(const std::uint8_t* p, bool swap) noexcept {
-  std::uint32_t u;
-  std::memcpy(&u, p, 4);
-  if (swap)
-    u = __builtin_bswap32(u);
-  float f;
-  std::memcpy(&f, &u, 4);
-  return f;
-}
-
 }  // namespace
 
 /// Entry distance of the ray o + t d (t >= 0) into the box [lo, hi], or +inf.
@@ -123,9 +113,9 @@ BackgroundCheck check_background(const BackgroundModel& model, const PointCloudS
     for (std::uint32_t col = 0; col < cloud.width; ++col, p += cloud.point_step) {
       const std::size_t i = std::size_t{row} * cloud.width + col;
       const float bg = model.range_m[i];
-      const double x = read_float(p + layout.x_offset, swap);
-      const double y = read_float(p + layout.y_offset, swap);
-      const double z = read_float(p + layout.z_offset, swap);
+      const double x = read_float32(p + layout.x_offset, swap);
+      const double y = read_float32(p + layout.y_offset, swap);
+      const double z = read_float32(p + layout.z_offset, swap);
       const double r = std::sqrt(x * x + y * y + z * z);
       const bool valid = r >= s.range_min_m && r <= s.range_max_m;  // NaN: false
       // A return off its pixel's ray: the image is not what the sensor's model says.

@@ -6,20 +6,6 @@
 
 namespace cobot_guard {
 
-namespace {
-
-float read_float(const std::uint8_t* p, bool swap) noexcept {
-  std::uint32_t u;
-  std::memcpy(&u, p, 4);
-  if (swap)
-    u = __builtin_bswap32(u);
-  float f;
-  std::memcpy(&f, &u, 4);
-  return f;
-}
-
-}  // namespace
-
 CloudDecodeCheck decode_cloud(const PointCloudSample& cloud, const CloudLayout& layout,
                               double max_non_finite_fraction, DecodedCloud& out) noexcept {
   CloudDecodeCheck c;
@@ -37,9 +23,9 @@ CloudDecodeCheck decode_cloud(const PointCloudSample& cloud, const CloudLayout& 
   for (std::uint32_t row = 0; row < cloud.height; ++row) {
     const std::uint8_t* p = data + std::size_t{row} * cloud.row_step;
     for (std::uint32_t col = 0; col < cloud.width; ++col, p += cloud.point_step) {
-      const float x = read_float(p + layout.x_offset, swap);
-      const float y = read_float(p + layout.y_offset, swap);
-      const float z = read_float(p + layout.z_offset, swap);
+      const float x = read_float32(p + layout.x_offset, swap);
+      const float y = read_float32(p + layout.y_offset, swap);
+      const float z = read_float32(p + layout.z_offset, swap);
       if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
         ++out.non_finite;
         continue;

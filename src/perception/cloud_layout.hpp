@@ -3,6 +3,7 @@
 /// and map come with the perception pipeline; this check is what the fail-safe stands on.
 
 #include <cstdint>
+#include <cstring>
 
 #include "core/types.hpp"
 
@@ -21,6 +22,17 @@ struct CloudLayoutCheck {
   const char* error = "";  ///< static text naming what does not add up
   CloudLayout layout;
 };
+
+/// A FLOAT32 field at `p`, byte-swapped when the cloud's endianness is not the host's.
+[[nodiscard]] inline float read_float32(const std::uint8_t* p, bool swap) noexcept {
+  std::uint32_t u;
+  std::memcpy(&u, p, 4);
+  if (swap)
+    u = __builtin_bswap32(u);
+  float f;
+  std::memcpy(&f, &u, 4);
+  return f;
+}
 
 /// Checks that sizes add up (point_step, row_step, width x height, data size) and that x, y, z
 /// are FLOAT32 fields (and label, if present, UINT8) inside a point. Allocates nothing.

@@ -99,15 +99,12 @@ double max_tool_speed(const RobotModel& robot, const std::vector<sim::Trajectory
 void every_pixel_at(PointCloudSample& cloud, const sim::SensorModel& sensor, double range_m,
                     std::mt19937& rng) {
   std::normal_distribution<double> noise(0.0, std::max(sensor.range_noise_m, 1e-4));
-  const double tx = std::tan(0.5 * sensor.fov_horizontal_deg * M_PI / 180.0);
-  const double ty = std::tan(0.5 * sensor.fov_vertical_deg * M_PI / 180.0);
+  const sim::PixelRays rays(sensor);
   for (std::uint32_t v = 0; v < cloud.height; ++v) {
     for (std::uint32_t u = 0; u < cloud.width; ++u) {
-      const Eigen::Vector3f p = (Eigen::Vector3d(tx * (2.0 * (u + 0.5) / cloud.width - 1.0),
-                                                 ty * (2.0 * (v + 0.5) / cloud.height - 1.0), 1.0)
-                                     .normalized() *
-                                 (range_m + noise(rng)))
-                                    .cast<float>();
+      const Eigen::Vector3f p =
+          (rays.ray_S(static_cast<int>(u), static_cast<int>(v)) * (range_m + noise(rng)))
+              .cast<float>();
       std::memcpy(
           cloud.data.data() + std::size_t{v} * cloud.row_step + std::size_t{u} * cloud.point_step,
           p.data(), 12);

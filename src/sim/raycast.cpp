@@ -65,6 +65,12 @@ double ray_box(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::
   return t0 > 0.0 ? t0 : kInf;
 }
 
+PixelRays::PixelRays(const SensorModel& sensor) noexcept
+    : tx(std::tan(0.5 * sensor.fov_horizontal_deg * M_PI / 180.0)),
+      ty(std::tan(0.5 * sensor.fov_vertical_deg * M_PI / 180.0)),
+      w(sensor.width_px),
+      h(sensor.height_px) {}
+
 void render_depth(const SensorModel& sensor, const SceneGeometry& scene, std::mt19937& rng,
                   std::int64_t stamp_ns, PointCloudSample& out) {
   out.stamp_ns = stamp_ns;
@@ -103,8 +109,7 @@ void render_depth(const SensorModel& sensor, const SceneGeometry& scene, std::mt
     groups.push_back(g);
   }
 
-  const double tx = std::tan(0.5 * sensor.fov_horizontal_deg * M_PI / 180.0);
-  const double ty = std::tan(0.5 * sensor.fov_vertical_deg * M_PI / 180.0);
+  const PixelRays rays(sensor);
   const Eigen::Vector3d o = sensor.X_WS.translation();
   const Eigen::Matrix3d R = sensor.X_WS.linear();
   // Per-pixel randomness must be cheap (76 800 pixels per frame): a table of 4096 normal
@@ -125,10 +130,7 @@ void render_depth(const SensorModel& sensor, const SceneGeometry& scene, std::mt
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int v = 0; v < sensor.height_px; ++v) {
     for (int u = 0; u < sensor.width_px; ++u) {
-      const Eigen::Vector3d d_S =
-          Eigen::Vector3d(tx * (2.0 * (u + 0.5) / sensor.width_px - 1.0),
-                          ty * (2.0 * (v + 0.5) / sensor.height_px - 1.0), 1.0)
-              .normalized();
+      const Eigen::Vector3d d_S = rays.ray_S(u, v);
       const Eigen::Vector3d d = R * d_S;
       double t = d.z() < 0.0 ? (scene.floor_z_m - o.z()) / d.z() : kInf;
       std::uint8_t label = 0;

@@ -38,6 +38,18 @@ struct SceneGeometry {
   std::vector<LabeledCapsule> capsules;
 };
 
+/// The sensor's pixel rays: a pinhole of its field of view, through each pixel's centre.
+struct PixelRays {
+  explicit PixelRays(const SensorModel& sensor) noexcept;
+  /// The unit ray of pixel (u, v) in the optical frame.
+  [[nodiscard]] Eigen::Vector3d ray_S(int u, int v) const noexcept {
+    return Eigen::Vector3d(tx * (2.0 * (u + 0.5) / w - 1.0), ty * (2.0 * (v + 0.5) / h - 1.0), 1.0)
+        .normalized();
+  }
+  double tx = 0.0, ty = 0.0;  ///< tan of the half fields of view
+  int w = 0, h = 0;
+};
+
 /// Renders one organized cloud (x, y, z float32 and, with labels, a uint8 label; NaN where a
 /// ray has no return) into `out`, reusing its buffers.
 void render_depth(const SensorModel& sensor, const SceneGeometry& scene, std::mt19937& rng,
