@@ -73,6 +73,27 @@ TEST(Scenario, BadFieldsAreNamedWithLineAndExitTwo) {
        "humans[0].keyframes[0].xy_m: a list: expected a list of 2 numbers"},
       {"too tall", "height_m: 1.7", "height_m: 3.0",
        "humans[0].height_m: '3.0': must be in [1, 2.2]"},
+      {"hidden from no sensor", "kind: no_contact",
+       "kind: hidden_from, sensor: side, human: a, from_s: 0, to_s: 1",
+       "expect[0].sensor: 'side': names no sensor of the cell: 'side'"},
+      {"seen by nobody", "kind: no_contact",
+       "kind: seen_by, sensor: overhead, human: b, from_s: 0, to_s: 1, pixels: 5",
+       "expect[0].human: 'b': no human with this id: 'b'"},
+      {"seen by, no pixels", "kind: no_contact",
+       "kind: seen_by, sensor: overhead, human: a, from_s: 0, to_s: 1",
+       "expect[0].pixels: required key is missing"},
+      {"an object kept clear that is not there", "kind: no_contact",
+       "kind: object_kept_clear, object: cart", "expect[0].object: 'cart': no object with this id"},
+      {"an object without a size", "faults:",
+       "objects:\n  - id: cart\n    keyframes:\n      - {t_s: 0.0, xy_m: [1, 1]}\nfaults:",
+       "objects[0].size_m: required key is missing"},
+      {"an object on a heading", "faults:",
+       "objects:\n  - id: cart\n    size_m: [0.5, 0.5, 1]\n    keyframes:\n"
+       "      - {t_s: 0.0, xy_m: [1, 1], yaw_deg: 0}\nfaults:",
+       "objects[0].keyframes[0].yaw_deg: unknown key"},
+      {"mode never, no such mode", "kind: no_contact",
+       "kind: mode_never, mode: asleep, from_s: 0, to_s: 1",
+       "expect[0].mode: 'asleep': unknown mode"},
   };
   for (const Case& c : cases) {
     std::string text = valid(cell);

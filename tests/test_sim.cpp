@@ -122,6 +122,76 @@ TEST(RayCast, FloorDepthPersonLabelsAndDropout) {
   EXPECT_NEAR(frac, 0.2, 3 * std::sqrt(0.2 * 0.8 / (64.0 * 48.0)));
 }
 
+TEST(Raycast, EachPixelNamesTheCapsuleItsReturnLiesOn) {
+  // The ground truth of what a camera saw (scenario expectations hidden_from and seen_by): a
+  // pixel names the capsule its return lies on, and none when a box in front hides it or the
+  // return is dropped. The camera looks straight down from 3 m; a horizontal capsule lies 1 m
+  // below it, across the image's centre row.
+  sim::SensorModel s;
+  s.name = "cam";
+  s.X_WS.translation() = Vector3d(0, 0, 3.0);
+  s.X_WS.linear() = Eigen::AngleAxisd(M_PI, Vector3d::UnitX()).toRotationMatrix();
+  s.width_px = 40;
+  s.height_px = 30;
+  s.fov_horizontal_deg = 60;
+  s.fov_vertical_deg = 45;
+  s.range_min_m = 0.1;
+  s.range_max_m = 10;
+  sim::SceneGeometry scene;
+  scene.capsules.push_back({Vector3d(-0.5, 0, 2.0), Vector3d(0.5, 0, 2.0), 0.1, 5});
+  std::mt19937 rng(cg::test::test_seed());
+  cg::PointCloudSample cloud;
+  std::vector<int> hit;
+  sim::render_depth(s, scene, rng, 0, cloud, &hit);
+  ASSERT_EQ(hit.size(), 40u * 30u);
+  // The capsule spans x in [-0.6, 0.6] and y in [-0.1, 0.1] at 1 m: tan 30 deg = 0.577 of the
+  // half width, so the pixel columns whose centres lie within |x| < 0.5 m, and the rows within
+  // |y| < 0.08 m (inside the radius there), all see it.
+  const sim::PixelRays rays(s);
+  int on = 0, expected_on = 0;
+  for (int v = 0; v < 30; ++v) {
+    for (int u = 0; u < 40; ++u) {
+      const Vector3d r = rays.ray_S(u, v) / rays.ray_S(u, v).z();  // at 1 m along z
+      const bool inside = std::abs(r.x()) < 0.5 && std::abs(r.y()) < 0.08;
+      const int h = hit[static_cast<std::size_t>(v * 40 + u)];
+      on += h == 0;
+      expected_on += inside;
+      if (inside) {
+        EXPECT_EQ(h, 0) << u << "," << v;
+      }
+      EXPECT_TRUE(h == 0 || h == -1);
+    }
+  }
+  EXPECT_GE(on, expected_on);
+  EXPECT_GT(expected_on, 0);
+  // A box between the camera and the capsule hides it: no pixel names it.
+  scene.boxes.emplace_back(Vector3d(-2, -2, 2.3), Vector3d(2, 2, 2.4));
+  sim::render_depth(s, scene, rng, 0, cloud, &hit);
+  EXPECT_EQ(std::count(hit.begin(), hit.end(), 0), 0);
+}
+
+TEST(GroundTruth, CapsuleBoxDistanceHasItsClosedForms) {
+  const Eigen::AlignedBox3d box(Vector3d(0, 0, 0), Vector3d(1, 1, 1));
+  // Parallel to the face x = 1, 0.5 m off, radius 0.1: 0.4.
+  EXPECT_NEAR(
+      sim::capsule_box_distance({Vector3d(1.5, 0.2, 0.5), Vector3d(1.5, 0.8, 0.5), 0.1, 0}, box),
+      0.4, 1e-9);
+  // Off the edge x = y = 1 at z = 0.5, the segment leaving it diagonally: its end (2, 2)
+  // is nearest at sqrt(2) from the edge, less the radius.
+  EXPECT_NEAR(sim::capsule_box_distance({Vector3d(3, 3, 0.5), Vector3d(2, 2, 0.5), 0.2, 0}, box),
+              std::sqrt(2.0) - 0.2, 1e-9);
+  // Passing over the corner (1, 1, 1) crosswise, 0.3 m above it: its nearest point is
+  // interior to the segment.
+  EXPECT_NEAR(sim::capsule_box_distance({Vector3d(2, 0, 1.3), Vector3d(0, 2, 1.3), 0.05, 0}, box),
+              0.3 - 0.05, 1e-9);
+  // Through the box, and touching: 0.
+  EXPECT_EQ(sim::capsule_box_distance({Vector3d(-1, 0.5, 0.5), Vector3d(2, 0.5, 0.5), 0.1, 0}, box),
+            0.0);
+  EXPECT_NEAR(
+      sim::capsule_box_distance({Vector3d(1.1, 0, 0.5), Vector3d(1.1, 1, 0.5), 0.1, 0}, box), 0.0,
+      1e-12);
+}
+
 TEST(GroundTruth, SegmentDistanceAgainstDenseSampling) {
   std::mt19937 rng(cg::test::test_seed());
   std::uniform_real_distribution<double> u(-1, 1);

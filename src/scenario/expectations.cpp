@@ -241,6 +241,56 @@ void evaluate_expectations(const Scenario& sc, RunResult& r) {
             std::to_string(worst_t) + " s)";
         break;
       }
+      case ExpectationKind::kHiddenFrom:
+      case ExpectationKind::kSeenBy: {
+        // The simulator's ground truth: frames of that sensor captured in the window.
+        const bool hidden = e.kind == ExpectationKind::kHiddenFrom;
+        std::size_t frames = 0;
+        int lo = std::numeric_limits<int>::max(), hi = 0;
+        for (const FrameSighting& f : r.sightings) {
+          if (f.sensor != static_cast<std::size_t>(e.sensor) || f.t_s < e.from_s || f.t_s > e.to_s)
+            continue;
+          ++frames;
+          const int p = f.pixels_per_human[static_cast<std::size_t>(e.human)];
+          lo = std::min(lo, p);
+          hi = std::max(hi, p);
+        }
+        if (frames == 0)
+          lo = 0;
+        x.measured = hidden ? hi : lo;
+        x.passed = frames > 0 && (hidden ? hi == 0 : lo >= e.pixels);
+        x.detail = "pixels on " + sc.humans[static_cast<std::size_t>(e.human)].id + " in " +
+                   std::to_string(frames) + " frame(s) of " +
+                   sc.cell.sensors[static_cast<std::size_t>(e.sensor)].name + ": " +
+                   std::to_string(lo) + " to " + std::to_string(hi) +
+                   (hidden ? "" : " (at least " + std::to_string(e.pixels) + " expected)");
+        break;
+      }
+      case ExpectationKind::kObjectKeptClear: {
+        const double limit_m = standstill_separation_lower_bound(sc.cell.safety);
+        x.measured = kInf;
+        for (const RunSample& s : r.timeline) {
+          if (s.robot_speed_m_per_s >= kAtRestMPerS)
+            x.measured =
+                std::min(x.measured, s.object_clearance_m[static_cast<std::size_t>(e.object)]);
+        }
+        x.passed = x.measured >= limit_m;
+        x.detail = "smallest true distance [m] of the moving robot to " +
+                   sc.objects[static_cast<std::size_t>(e.object)].id + " (S_p at standstill " +
+                   std::to_string(limit_m) + " m)";
+        break;
+      }
+      case ExpectationKind::kModeNever: {
+        double bad = 0;
+        for (const RunSample& s : r.timeline) {
+          if (s.t_s >= e.from_s && s.t_s <= e.to_s && s.mode == e.mode)
+            bad += 1;
+        }
+        x.measured = bad;
+        x.passed = bad == 0;
+        x.detail = "samples in mode " + e.mode;
+        break;
+      }
       case ExpectationKind::kTaskFinished:
         x.measured = r.task_time_s;
         x.passed = r.task_time_s >= 0.0 && (e.within_s <= 0.0 || r.task_time_s <= e.within_s);

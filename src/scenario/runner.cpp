@@ -111,6 +111,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     r.min_true_separation_m = std::min(r.min_true_separation_m, world.true_separation_m);
     if (world.contact)
       r.contacts.push_back(*world.contact);
+    r.sightings.insert(r.sightings.end(), world.sightings.begin(), world.sightings.end());
 
     // Lockstep: the newest status the monitor published, its answers to this step's inputs
     // included (live, the status read at the step's start goes with the scaling obeyed).
@@ -125,6 +126,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     s.robot_speed_m_per_s = world.robot_speed_m_per_s;
     s.physical_margin_m = world.physical_margin_m;
     s.tool_W = world.tool_W;
+    s.object_clearance_m = world.object_clearance_m;
     s.command_zero = command_zero;
     // The scaling the robot obeys: the last one received while fresh, else 0 (its own
     // timeout, as when the monitor is gone).

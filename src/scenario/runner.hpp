@@ -43,6 +43,14 @@ struct ContactEvent {
   double robot_speed_m_per_s = 0.0;
 };
 
+/// What one camera frame showed of each person (the simulator's ground truth): per human of
+/// the scenario, the pixels whose return lies on their body.
+struct FrameSighting {
+  double t_s = 0.0;  ///< capture time
+  std::size_t sensor = 0;
+  std::vector<int> pixels_per_human;
+};
+
 struct ExpectationResult {
   std::string kind;
   int line = 0;
@@ -71,7 +79,9 @@ struct RunSample {
   /// approach speed [m]. NaN while the robot is at rest or hand guided.
   double physical_margin_m = 0.0;
   std::array<double, 3> tool_W{};  ///< tool centre point in the cell frame [m]
-  bool command_zero = true;        ///< hand guiding: the last velocity command received was zero
+  /// Per object of the scenario, the true distance from the robot's capsules to it [m].
+  std::vector<double> object_clearance_m;
+  bool command_zero = true;  ///< hand guiding: the last velocity command received was zero
 };
 
 struct RunResult {
@@ -84,6 +94,7 @@ struct RunResult {
   double task_time_s = -1.0;  ///< -1: the trajectory did not finish
   double nominal_task_time_s = 0.0;
   std::vector<ContactEvent> contacts;
+  std::vector<FrameSighting> sightings;
   std::vector<ExpectationResult> expectations;
   double max_cycle_latency_ms = 0.0;
   std::vector<RunSample> timeline;

@@ -32,7 +32,7 @@ constexpr std::array<std::pair<FaultKind, const char*>, 15> kFaultNames{{
     {FaultKind::kBlindSensor, "blind_sensor"},
     {FaultKind::kKnockSensor, "knock_sensor"},
 }};
-constexpr std::array<std::pair<ExpectationKind, const char*>, 16> kExpectationNames{{
+constexpr std::array<std::pair<ExpectationKind, const char*>, 20> kExpectationNames{{
     {ExpectationKind::kNoContact, "no_contact"},
     {ExpectationKind::kNoMovingContact, "no_moving_contact"},
     {ExpectationKind::kContactWith, "contact_with"},
@@ -49,6 +49,10 @@ constexpr std::array<std::pair<ExpectationKind, const char*>, 16> kExpectationNa
     {ExpectationKind::kTaskFinished, "task_finished"},
     {ExpectationKind::kStopsWhenTooClose, "stops_when_too_close"},
     {ExpectationKind::kSeparationKept, "separation_kept"},
+    {ExpectationKind::kHiddenFrom, "hidden_from"},
+    {ExpectationKind::kSeenBy, "seen_by"},
+    {ExpectationKind::kModeNever, "mode_never"},
+    {ExpectationKind::kObjectKeptClear, "object_kept_clear"},
 }};
 
 /// The kind named `name` in `table`, if any.
@@ -82,6 +86,39 @@ void check_increasing(Map& m, const std::string& key, const std::vector<double>&
 }
 
 /// `from_s` and `to_s` of an expectation: a window within the scenario.
+/// A body's or an object's keyframes: at least one, increasing in time; a heading for a body.
+std::vector<ScenarioKeyframe> read_keyframes(Map& m, bool heading) {
+  std::vector<ScenarioKeyframe> out;
+  std::vector<double> times;
+  for (Map k : m.list("keyframes")) {
+    ScenarioKeyframe kf;
+    kf.t_s = k.number("t_s", Range::non_negative());
+    const std::vector<double> xy = k.numbers("xy_m", 2, Range{-50, 50});
+    kf.xy_m = Eigen::Vector2d(xy[0], xy[1]);
+    if (heading)
+      kf.yaw_deg = k.number("yaw_deg", Range{-360, 360});
+    k.finish();
+    times.push_back(kf.t_s);
+    out.push_back(kf);
+  }
+  if (out.empty())
+    m.fail("keyframes", "expected at least one keyframe");
+  check_increasing(m, "keyframes", times);
+  return out;
+}
+
+/// The index of the element of `items` whose `name` is the string at `key`; fails naming it.
+template <class T>
+int index_named(Map& m, const std::string& key, const std::vector<T>& items, std::string T::*name,
+                const std::string& none) {
+  const std::string wanted = m.string(key);
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (items[i].*name == wanted)
+      return static_cast<int>(i);
+  }
+  m.fail(key, none + ": '" + wanted + "'");
+}
+
 void read_window(Map& e, double duration_s, ScenarioExpectation& x) {
   x.from_s = e.number("from_s", Range{0.0, duration_s});
   x.to_s = e.number("to_s", Range{0.0, duration_s});
@@ -157,20 +194,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
       if (!ids.insert(human.id).second)
         h.fail("id", "duplicate human id");
       human.height_m = h.number("height_m", Range{1.0, 2.2});
-      std::vector<double> times;
-      for (Map k : h.list("keyframes")) {
-        ScenarioKeyframe kf;
-        kf.t_s = k.number("t_s", Range::non_negative());
-        const std::vector<double> xy = k.numbers("xy_m", 2, Range{-50, 50});
-        kf.xy_m = Eigen::Vector2d(xy[0], xy[1]);
-        kf.yaw_deg = k.number("yaw_deg", Range{-360, 360});
-        k.finish();
-        times.push_back(kf.t_s);
-        human.keyframes.push_back(kf);
-      }
-      if (human.keyframes.empty())
-        h.fail("keyframes", "expected at least one keyframe");
-      check_increasing(h, "keyframes", times);
+      human.keyframes = read_keyframes(h, true);
       if (h.has("reach")) {
         std::vector<double> rt;
         for (Map r : h.list("reach")) {
@@ -189,6 +213,20 @@ Scenario load_scenario(const std::filesystem::path& file) {
       }
       h.finish();
       sc.humans.push_back(std::move(human));
+    }
+  }
+  if (top.has("objects")) {
+    std::set<std::string> ids;
+    for (Map o : top.list("objects")) {
+      ScenarioObject object;
+      object.id = o.string("id");
+      if (!ids.insert(object.id).second)
+        o.fail("id", "duplicate object id");
+      const std::vector<double> size = o.numbers("size_m", 3, Range{0.05, 5.0});
+      object.size_m = Eigen::Vector3d(size[0], size[1], size[2]);
+      object.keyframes = read_keyframes(o, false);
+      o.finish();
+      sc.objects.push_back(std::move(object));
     }
   }
   if (top.has("sensor")) {
@@ -211,19 +249,15 @@ Scenario load_scenario(const std::filesystem::path& file) {
       fault.duration_s = knock ? 0.0 : fm.number("duration_s", Range::non_negative());
       if (knock)
         fault.angle_deg = fm.number("angle_deg", Range{-90.0, 90.0});
-      if (const auto name = fm.optional_string("sensor")) {
+      if (fm.has("sensor")) {
         const bool cloud_fault =
             fault.kind == FaultKind::kDropPoints || fault.kind == FaultKind::kFreezePoints ||
             fault.kind == FaultKind::kOversizedPoints || fault.kind == FaultKind::kEmptyPoints ||
             fault.kind == FaultKind::kCoverSensor || fault.kind == FaultKind::kBlindSensor || knock;
         if (!cloud_fault)
           fm.fail("sensor", "only the cloud and sensor faults take a sensor");
-        for (std::size_t i = 0; i < sc.cell.sensors.size(); ++i) {
-          if (sc.cell.sensors[i].name == *name)
-            fault.sensor = static_cast<int>(i);
-        }
-        if (fault.sensor < 0)
-          fm.fail("sensor", "names no sensor of the cell: '" + *name + "'");
+        fault.sensor = index_named(fm, "sensor", sc.cell.sensors, &SensorConfig::name,
+                                   "names no sensor of the cell");
       }
       fm.finish();
       sc.faults.push_back(fault);
@@ -315,6 +349,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
         x.within_s = e.number("within_s", Range::positive());
         break;
       case ExpectationKind::kModeIs:
+      case ExpectationKind::kModeNever:
         read_window(e, sc.duration_s, x);
         x.mode = e.string("mode");
         if (kModes.count(x.mode) == 0)
@@ -336,6 +371,23 @@ Scenario load_scenario(const std::filesystem::path& file) {
         if (sc.guiding.present)
           e.fail("kind", "not with hand_guiding (the operator's hands are close by design)");
         break;
+      case ExpectationKind::kHiddenFrom:
+      case ExpectationKind::kSeenBy: {
+        read_window(e, sc.duration_s, x);
+        x.sensor = index_named(e, "sensor", sc.cell.sensors, &SensorConfig::name,
+                               "names no sensor of the cell");
+        x.human = index_named(e, "human", sc.humans, &ScenarioHuman::id, "no human with this id");
+        if (x.kind == ExpectationKind::kSeenBy)
+          x.pixels = e.integer("pixels", 1, 1 << 22);
+        break;
+      }
+      case ExpectationKind::kObjectKeptClear: {
+        if (sc.cell.safety.collaboration != Collaboration::kSsm)
+          e.fail("kind", "needs a cell with collaboration: ssm (PFL allows contact)");
+        x.object =
+            index_named(e, "object", sc.objects, &ScenarioObject::id, "no object with this id");
+        break;
+      }
       case ExpectationKind::kTaskFinished:
         if (e.has("within_s"))
           x.within_s = e.number("within_s", Range::positive());

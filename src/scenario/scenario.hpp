@@ -33,6 +33,15 @@ struct ScenarioHuman {
   std::vector<ScenarioReach> reach;         ///< increasing t_s
 };
 
+/// An object that is not part of the cell's static scene (a cart, a box set down): an
+/// axis-aligned box standing on the floor, moved along its keyframes (yaw_deg unused). The
+/// cameras see it; the monitor knows nothing of it.
+struct ScenarioObject {
+  std::string id;
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+  std::vector<ScenarioKeyframe> keyframes;  ///< increasing t_s
+};
+
 /// What a scheduled fault does (docs/formats.md, "faults").
 enum class FaultKind : std::uint8_t {
   kDropJointStates,   ///< no /joint_states
@@ -108,6 +117,16 @@ enum class ExpectationKind : std::uint8_t {
   /// ISO/TS 15066 5.5.4 for the simulated robot's true stop: while the robot moves, at every
   /// robot-human pair D - S_p (RunSample::physical_margin_m) stays at or above -Z_d.
   kSeparationKept,
+  /// The scenario's premise, from the simulator's ground truth: in every frame `sensor`
+  /// captured in the window, no pixel's return lies on `human`.
+  kHiddenFrom,
+  /// ... and in every such frame at least `pixels` pixels' returns lie on `human`.
+  kSeenBy,
+  kModeNever,  ///< the monitor's mode is never `mode` over the window
+  /// An object the monitor does not know is held off as a person is: while the robot moves,
+  /// its true distance to `object` stays at or above S_p at standstill (the lower bound of
+  /// stops_when_too_close).
+  kObjectKeptClear,
 };
 
 /// The name in scenario files ("no_contact").
@@ -124,7 +143,11 @@ struct ScenarioExpectation {
   double speed_m_per_s = 0.0;
   Eigen::Vector3d displacement_m = Eigen::Vector3d::Zero();  ///< tool_moved, in W
   double tolerance_m = 0.0;                                  ///< tool_moved
-  int line = 0;                                              ///< where it was written, for reports
+  int sensor = -1;  ///< hidden_from, seen_by: index into the cell's sensors
+  int human = -1;   ///< ... and into the scenario's humans
+  int pixels = 0;   ///< seen_by
+  int object = -1;  ///< object_kept_clear: index into the scenario's objects
+  int line = 0;     ///< where it was written, for reports
 };
 
 struct Scenario {
@@ -138,6 +161,7 @@ struct Scenario {
   std::vector<std::vector<double>> trajectory_q;
   bool loop = false;
   std::vector<ScenarioHuman> humans;
+  std::vector<ScenarioObject> objects;
   std::optional<bool> labels;  ///< sensor override
   /// The simulated hardware's own delays (physics of the cell, not the monitor's parameters):
   /// a frame reaches the monitor this long after its capture (exposure, transfer, driver) [s]

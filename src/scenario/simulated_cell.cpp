@@ -27,24 +27,26 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+/// Floor position and heading [deg] at t, linear between keyframes, held before and after.
+std::pair<Eigen::Vector2d, double> keyframe_at(const std::vector<ScenarioKeyframe>& k, double t) {
+  if (t <= k.front().t_s)
+    return {k.front().xy_m, k.front().yaw_deg};
+  if (t >= k.back().t_s)
+    return {k.back().xy_m, k.back().yaw_deg};
+  std::size_t i = 1;
+  while (k[i].t_s < t)
+    ++i;
+  const double f = (t - k[i - 1].t_s) / (k[i].t_s - k[i - 1].t_s);
+  return {k[i - 1].xy_m + f * (k[i].xy_m - k[i - 1].xy_m),
+          k[i - 1].yaw_deg + f * (k[i].yaw_deg - k[i - 1].yaw_deg)};
+}
+
 sim::BodyPose pose_at(const ScenarioHuman& h, double t) {
   sim::BodyPose p;
   p.height_m = h.height_m;
-  const auto& k = h.keyframes;
-  if (t <= k.front().t_s) {
-    p.xy_m = k.front().xy_m;
-    p.yaw_rad = k.front().yaw_deg * M_PI / 180.0;
-  } else if (t >= k.back().t_s) {
-    p.xy_m = k.back().xy_m;
-    p.yaw_rad = k.back().yaw_deg * M_PI / 180.0;
-  } else {
-    std::size_t i = 1;
-    while (k[i].t_s < t)
-      ++i;
-    const double f = (t - k[i - 1].t_s) / (k[i].t_s - k[i - 1].t_s);
-    p.xy_m = k[i - 1].xy_m + f * (k[i].xy_m - k[i - 1].xy_m);
-    p.yaw_rad = (k[i - 1].yaw_deg + f * (k[i].yaw_deg - k[i - 1].yaw_deg)) * M_PI / 180.0;
-  }
+  const auto [xy, yaw_deg] = keyframe_at(h.keyframes, t);
+  p.xy_m = xy;
+  p.yaw_rad = yaw_deg * M_PI / 180.0;
   // The hand moves from where it was to the new target in kReachTime (a reach is a motion).
   constexpr double kReachTime = 0.5;
   const auto hand_tip = [](const sim::BodyPose& bp, sim::Hand hand) {
@@ -223,6 +225,7 @@ struct SimulatedCell::World {
         plant(trajectory_of(s), pp),
         guided(s.trajectory_q.front(), guided_params(s)),
         geometry(simulated_scene(s.cell)),
+        static_boxes(geometry.boxes.size()),
         rng(s.seed),
         link_parameters(n),
         qd_prev(n, 0.0),
@@ -245,6 +248,8 @@ struct SimulatedCell::World {
   // A hand-guided robot integrates the monitor's joint velocity commands instead.
   sim::VelocityPlant guided;
   sim::SceneGeometry geometry;
+  const std::size_t static_boxes;  ///< the cell's scene; the scenario's objects follow
+  std::vector<int> hit_capsule;    ///< per pixel of the last frame rendered
   std::mt19937 rng;
   long steps = 0;
   bool in_contact = false;
@@ -366,6 +371,18 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
                        cell.X_WB * (w.data.X_BL[i + 1] * c.p_LB), c.radius_m, 0});
     }
   }
+  // The scenario's objects at t, boxes on the floor, and the robot's true distance to each.
+  std::vector<Eigen::AlignedBox3d> objects;
+  for (const ScenarioObject& o : sc.objects) {
+    const Eigen::Vector2d xy = keyframe_at(o.keyframes, t).first;
+    const Eigen::Vector3d lo(xy.x() - 0.5 * o.size_m.x(), xy.y() - 0.5 * o.size_m.y(),
+                             cell.floor_z_m);
+    objects.emplace_back(lo, lo + o.size_m);
+    double clearance = std::numeric_limits<double>::infinity();
+    for (const sim::LabeledCapsule& r : robot)
+      clearance = std::min(clearance, sim::capsule_box_distance(r, objects.back()));
+    out.object_clearance_m.push_back(clearance);
+  }
   // Ground truth and contacts.
   const sim::TrueSeparation truth = sim::true_separation(touchable, robot);
   out.true_separation_m = truth.distance_m;
@@ -472,6 +489,8 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
     } else if (!fault_active(sc, FaultKind::kDropPoints, t, id)) {
       w.geometry.capsules = people;
       w.geometry.capsules.insert(w.geometry.capsules.end(), robot.begin(), robot.end());
+      w.geometry.boxes.resize(w.static_boxes);
+      w.geometry.boxes.insert(w.geometry.boxes.end(), objects.begin(), objects.end());
       // A knocked camera stays turned from the knock on (the latest knock of it counts).
       sim::SensorModel model = cam.model;
       for (const ScenarioFault& f : sc.faults) {
@@ -480,7 +499,17 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
               cam.model.X_WS.linear() *
               Eigen::AngleAxisd(f.angle_deg * M_PI / 180.0, Eigen::Vector3d::UnitX()).matrix();
       }
-      sim::render_depth(model, w.geometry, w.rng, w.stamp(t), cam.cloud);
+      sim::render_depth(model, w.geometry, w.rng, w.stamp(t), cam.cloud, &w.hit_capsule);
+      // Ground truth of what this frame shows of each person (none under a cloud fault).
+      FrameSighting seen{t, c, std::vector<int>(sc.humans.size(), 0)};
+      const bool replaced = fault_active(sc, FaultKind::kCoverSensor, t, id) ||
+                            fault_active(sc, FaultKind::kBlindSensor, t, id) ||
+                            fault_active(sc, FaultKind::kEmptyPoints, t, id);
+      for (const int hit : w.hit_capsule) {
+        if (!replaced && hit >= 0 && static_cast<std::size_t>(hit) < people.size())
+          ++seen.pixels_per_human[static_cast<std::size_t>(hit) / sim::kBodyCapsules];
+      }
+      out.sightings.push_back(std::move(seen));
       if (fault_active(sc, FaultKind::kOversizedPoints, t, id)) {
         cam.cloud.width += 1;  // sizes no longer add up
       }

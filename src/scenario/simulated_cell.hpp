@@ -24,10 +24,12 @@ struct CellStep {
   double true_separation_m = 0.0;
   /// Fastest robot capsule end point over the step [m/s].
   double robot_speed_m_per_s = 0.0;
-  double physical_margin_m = 0.0;       ///< RunSample::physical_margin_m
-  std::array<double, 3> tool_W{};       ///< tool centre point in the cell frame [m]
-  std::optional<ContactEvent> contact;  ///< a contact that began at this step
-  bool finished = false;                ///< the trajectory has reached its end
+  double physical_margin_m = 0.0;          ///< RunSample::physical_margin_m
+  std::array<double, 3> tool_W{};          ///< tool centre point in the cell frame [m]
+  std::optional<ContactEvent> contact;     ///< a contact that began at this step
+  std::vector<FrameSighting> sightings;    ///< one per camera frame captured at this step
+  std::vector<double> object_clearance_m;  ///< RunSample::object_clearance_m
+  bool finished = false;                   ///< the trajectory has reached its end
 };
 
 class SimulatedCell {

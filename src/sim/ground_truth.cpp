@@ -56,4 +56,21 @@ TrueSeparation true_separation(std::span<const LabeledCapsule> people,
   return best;
 }
 
+double capsule_box_distance(const LabeledCapsule& c, const Eigen::AlignedBox3d& box) noexcept {
+  const auto at = [&](double t) {
+    return box.exteriorDistance(Eigen::Vector3d(c.a + t * (c.b - c.a)));
+  };
+  const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
+  double lo = 0.0, hi = 1.0;
+  while (hi - lo > 1e-9) {
+    const double m1 = hi - phi * (hi - lo), m2 = lo + phi * (hi - lo);
+    if (at(m1) <= at(m2))
+      hi = m2;
+    else
+      lo = m1;
+  }
+  const double d = std::min({at(0.0), at(1.0), at(0.5 * (lo + hi))});
+  return std::max(0.0, d - c.radius_m);
+}
+
 }  // namespace cobot_guard::sim

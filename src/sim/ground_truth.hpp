@@ -1,7 +1,7 @@
 #pragma once
 /// Ground truth of the simulated cell: exact capsule-capsule distances between people and robot.
 
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <span>
 
 #include "sim/body.hpp"
@@ -28,5 +28,11 @@ struct TrueSeparation {
 };
 [[nodiscard]] TrueSeparation true_separation(std::span<const LabeledCapsule> people,
                                              std::span<const LabeledCapsule> robot) noexcept;
+
+/// Surface distance from a capsule to an axis-aligned box (0 when they touch or overlap): the
+/// distance from a point of the segment to the box is convex along it, minimised by golden-
+/// section search to 1e-9 of the segment, less the radius.
+[[nodiscard]] double capsule_box_distance(const LabeledCapsule& c,
+                                          const Eigen::AlignedBox3d& box) noexcept;
 
 }  // namespace cobot_guard::sim

@@ -72,7 +72,7 @@ PixelRays::PixelRays(const SensorModel& sensor) noexcept
       h(sensor.height_px) {}
 
 void render_depth(const SensorModel& sensor, const SceneGeometry& scene, std::mt19937& rng,
-                  std::int64_t stamp_ns, PointCloudSample& out) {
+                  std::int64_t stamp_ns, PointCloudSample& out, std::vector<int>* hit_capsule) {
   out.stamp_ns = stamp_ns;
   out.frame_id = sensor.name;
   out.width = static_cast<std::uint32_t>(sensor.width_px);
@@ -85,6 +85,8 @@ void render_depth(const SensorModel& sensor, const SceneGeometry& scene, std::mt
   if (sensor.labels)
     out.fields.push_back({"label", 12, 2, 1});
   out.data.assign(std::size_t{out.row_step} * out.height, 0);
+  if (hit_capsule)
+    hit_capsule->assign(std::size_t{out.width} * out.height, -1);
 
   // Bounding spheres of runs of up to 2 capsules (a thigh and shin, an arm): most rays miss.
   struct Group {
@@ -134,6 +136,7 @@ void render_depth(const SensorModel& sensor, const SceneGeometry& scene, std::mt
       const Eigen::Vector3d d = R * d_S;
       double t = d.z() < 0.0 ? (scene.floor_z_m - o.z()) / d.z() : kInf;
       std::uint8_t label = 0;
+      int hit = -1;
       for (const Eigen::AlignedBox3d& b : scene.boxes)
         t = std::min(t, ray_box(o, d, b.min(), b.max()));
       for (const Group& g : groups) {
@@ -146,6 +149,7 @@ void render_depth(const SensorModel& sensor, const SceneGeometry& scene, std::mt
           if (tc < t) {
             t = tc;
             label = scene.capsules[k].region;
+            hit = static_cast<int>(k);
           }
         }
       }
@@ -161,6 +165,8 @@ void render_depth(const SensorModel& sensor, const SceneGeometry& scene, std::mt
           xyz[0] = p.x();
           xyz[1] = p.y();
           xyz[2] = p.z();
+          if (hit_capsule)
+            (*hit_capsule)[std::size_t(v) * out.width + std::size_t(u)] = hit;
         } else {
           label = 0;
         }

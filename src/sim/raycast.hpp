@@ -51,8 +51,11 @@ struct PixelRays {
 };
 
 /// Renders one organized cloud (x, y, z float32 and, with labels, a uint8 label; NaN where a
-/// ray has no return) into `out`, reusing its buffers.
+/// ray has no return) into `out`, reusing its buffers. With `hit_capsule`, also which capsule of
+/// `scene.capsules` each pixel's return lies on (row-major, v * width + u; -1 for a floor or box
+/// return and for no return): the ground truth of what the camera saw.
 void render_depth(const SensorModel& sensor, const SceneGeometry& scene, std::mt19937& rng,
-                  std::int64_t stamp_ns, PointCloudSample& out);
+                  std::int64_t stamp_ns, PointCloudSample& out,
+                  std::vector<int>* hit_capsule = nullptr);
 
 }  // namespace cobot_guard::sim
