@@ -22,6 +22,7 @@
 #include "core/clock.hpp"
 #include "model/dynamics.hpp"
 #include "monitor/monitor.hpp"
+#include "perception/background.hpp"
 #include "perception/cloud_decode.hpp"
 #include "perception/geometry.hpp"
 #include "perception/human_map.hpp"
@@ -354,6 +355,164 @@ void BM_HumanSpeedPerCloud(benchmark::State& state) {
   timer.report(state);
 }
 
+/// Issue 14: the bundled two-camera cell (config/cells/default.yaml, its UR5e) with both
+/// cameras at 320 x 240, a person at (0.85, 0) seen by both, each camera's 16 frames distinct
+/// (a repeated one would be ignored as frozen); `background`: false is `background: none`.
+struct TwoCameraCell {
+  TwoCameraCell(bool background, const Vector3d& person)
+      : model([&] {
+          cg::CellConfig cell =
+              cg::load_cell(std::string(COBOT_GUARD_SOURCE_DIR) + "/config/cells/default.yaml");
+          for (cg::SensorConfig& c : cell.sensors) {
+            c.width_px = 320;
+            c.height_px = 240;
+            c.background_check = background;
+          }
+          return cell;
+        }()),
+        data(model) {
+    for (std::size_t c = 0; c < 2; ++c) {
+      const cg::PointCloudSample base =
+          cg::bench::depth_cloud(model.cell, c, std::vector<Vector3d>{person});
+      for (int k = 0; k < 16; ++k)
+        frames[c].push_back(cg::bench::fresh_frame(base, k));
+    }
+    const std::vector<double> q0 = {0.0, -1.2, 1.5, -1.9, -1.57, 0.0};
+    js.name_count = js.position_count = js.velocity_count = q0.size();
+    for (std::size_t i = 0; i < q0.size(); ++i) {
+      js.name[i] = model.cell.robot.joints[i].name;
+      js.position[i] = q0[i];
+    }
+  }
+  /// The next frame's joint state taken, both stamped `now` (the monitor's clock, as arrived
+  /// when stamped); the cloud, of camera `camera()`, for the caller to take. The cameras take
+  /// turns.
+  cg::PointCloudSample& next(std::int64_t now) {
+    const std::size_t k = count++;
+    stamp = now;
+    take_joint_state(now);
+    cg::PointCloudSample& cloud = frames[k % 2][(k / 2) % 16];
+    cloud.stamp_ns = stamp;
+    return cloud;
+  }
+  /// The joint state stamped `now`, joint 1 moved on at its velocity since the last stamp (its
+  /// position and velocity agree, as the monitor checks), taken.
+  void take_joint_state(std::int64_t now) {
+    if (js.stamp_ns > 0)
+      js.position[0] += js.velocity[0] * 1e-9 * static_cast<double>(now - js.stamp_ns);
+    js.stamp_ns = now;
+    cg::monitor_take_joint_state(model, data, js, now, now);
+  }
+  const cg::MonitorModel model;
+  cg::MonitorData data;
+  std::array<std::vector<cg::PointCloudSample>, 2> frames;
+  cg::JointStateSample js;
+  std::int64_t stamp = 0;
+  std::size_t count = 0;  ///< frames handed out
+  [[nodiscard]] std::size_t camera() const noexcept { return count % 2; }
+};
+
+/// Per frame as the service takes one (monitor_take_cloud: stamp, frozen-frame fingerprint,
+/// layout, the reference background, decoding, filters, that camera's part of the fused map),
+/// frames alternating between the cameras. range(0) = 0: without the background check.
+void BM_TwoCamerasPerFrame(benchmark::State& state) {
+  TwoCameraCell cell(state.range(0) != 0, Vector3d(0.85, 0.0, 0.0));
+  CallTimer timer;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    const std::size_t c = cell.camera();
+    const std::int64_t now = cg::steady_now_ns();
+    const cg::PointCloudSample& cloud = cell.next(now);
+    state.ResumeTiming();
+    timer.time([&] { cg::monitor_take_cloud(cell.model, cell.data, c, cloud, now, now); });
+    if (!cell.data.health.human_points[c].valid) {
+      state.SkipWithError(cell.data.health.human_points[c].error);
+      return;
+    }
+  }
+  timer.report(state);
+  state.counters["voxels"] = static_cast<double>(cell.data.map.voxels().size());
+}
+
+/// The per-joint-state cycle on the fused map of both cameras, a person at (0, 1.3) seen by
+/// both, joint 1 turning at 1 rad/s times the published scale, a frame of one camera or the
+/// other taken (untimed) every 8 cycles, each stamped when taken.
+void BM_TwoCamerasJointStateCycle(benchmark::State& state) {
+  TwoCameraCell cell(true, Vector3d(0.0, 0.9, 0.0));
+  const auto take_frame = [&cell] {
+    const std::int64_t now = cg::steady_now_ns();
+    const std::size_t c = cell.camera();
+    const cg::PointCloudSample& cloud = cell.next(now);
+    cg::monitor_take_cloud(cell.model, cell.data, c, cloud, now, now);
+  };
+  take_frame();
+  take_frame();
+  cg::monitor_refresh(cell.model, cell.data, cg::steady_now_ns());
+  cg::JointStateSample& js = cell.js;
+  double sign = 1.0;
+  std::size_t k = 0;
+  const auto cycle = [&](CallTimer* timer) {
+    if (++k % 100 == 0)
+      sign = -sign;
+    const double qd1 = sign * cell.data.status.speed_scaling;
+    if (k % 8 == 0)  // a camera's frame every 8 cycles, untimed, the cameras in turn
+      take_frame();
+    const auto run = [&] {
+      const std::int64_t now = cg::steady_now_ns();
+      cell.take_joint_state(now);
+      benchmark::DoNotOptimize(
+          cg::monitor_evaluate(cell.model, cell.data, {now, &cg::steady_now_ns}));
+    };
+    if (timer)
+      timer->time(run);
+    else
+      run();
+    js.velocity[0] = qd1;  // from this stamp on the arm turns at the scale just published
+  };
+  // Warm-up as BM_MonitorCycle's: the start-up stop's hold, then the scale's rise.
+  const std::int64_t warm_until = cg::steady_now_ns() + 1'200'000'000;
+  while (cg::steady_now_ns() < warm_until)
+    cycle(nullptr);
+  CallTimer timer;
+  for (auto _ : state)
+    cycle(&timer);
+  if (!std::isfinite(cell.data.status.min_distance_m) ||
+      cell.data.status.mode == cg::Mode::kFaultStop)
+    state.SkipWithError(
+        ("the cycle did not reach the law: " + cell.data.status.fault_reason).c_str());
+  timer.report(state);
+  state.counters["voxels"] = static_cast<double>(cell.data.map.voxels().size());
+  state.counters["scale"] = cell.data.status.speed_scaling;
+  state.counters["distance_m"] = cell.data.status.min_distance_m;
+  state.counters["mode"] = static_cast<double>(cell.data.status.mode);
+  state.counters["v_H"] = cell.data.status.human_speed_m_per_s;
+  state.counters["protective_m"] = cell.data.status.protective_distance_m;
+}
+
+/// The reference background check alone, per 320 x 240 frame of the default cell's overhead
+/// camera (layout checked outside), the person of BM_TwoCamerasPerFrame in view.
+void BM_BackgroundCheck(benchmark::State& state) {
+  cg::CellConfig cell =
+      cg::load_cell(std::string(COBOT_GUARD_SOURCE_DIR) + "/config/cells/default.yaml");
+  cell.sensors.at(0).width_px = 320;
+  cell.sensors.at(0).height_px = 240;
+  const cg::MonitorModel model(std::move(cell));
+  const cg::BackgroundModel& bg = model.backgrounds.at(0);
+  const cg::PointCloudSample cloud =
+      cg::bench::depth_cloud(model.cell, 0, std::vector<Vector3d>{Vector3d(0.85, 0.0, 0.0)});
+  const auto layout = cg::check_cloud_layout(cloud);
+  std::vector<std::uint16_t> scratch(bg.tile_expected.size());
+  CallTimer timer;
+  cg::BackgroundCheck result;
+  for (auto _ : state)
+    timer.time([&] { result = cg::check_background(bg, cloud, layout.layout, scratch); });
+  if (!result.ok)
+    state.SkipWithError(result.error);
+  timer.report(state);
+  state.counters["mismatched"] = static_cast<double>(result.mismatched);
+}
+
 /// The cell simulator's depth sensor: two people, the robot's capsules, the table, the floor.
 void BM_SimRenderDepth(benchmark::State& state) {
   const Scene& s = scene();
@@ -402,5 +561,8 @@ BENCHMARK(BM_FclChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PflTerms)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_HumanSpeedPerCloud)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LowerBound_CentreDistance)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TwoCamerasPerFrame)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BackgroundCheck)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TwoCamerasJointStateCycle)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

@@ -35,22 +35,7 @@ cg::JointStateSample joint_state(const cg::RobotModel& robot, const std::vector<
   return cg::test::joint_state(robot, q, 0.0, stamp_ns);
 }
 
-/// The frame `k`: like a real sensor's, never bit-identical to any of the last few (the
-/// monitor treats a repeated frame as a frozen camera): its first finite point wobbles by 0.1
-/// mm, its second by k um (modulo 4093).
-cg::PointCloudSample fresh_frame(cg::PointCloudSample cloud, int k) {
-  int moved = 0;
-  for (std::size_t i = 0; i + 4 <= cloud.data.size() && moved < 2; i += cloud.point_step) {
-    float x;
-    std::memcpy(&x, cloud.data.data() + i, 4);
-    if (std::isfinite(x)) {
-      x += moved == 0 ? (k % 2 == 0 ? 1e-4f : -1e-4f) : 1e-6f * static_cast<float>(k % 4093);
-      std::memcpy(cloud.data.data() + i, &x, 4);
-      ++moved;
-    }
-  }
-  return cloud;
-}
+using cg::bench::fresh_frame;
 
 /// Runs the monitor at rest with a person standing at x `person_x_m` for `seconds`, a joint
 /// state every 2 ms and a cloud every 34 ms. Returns the last output.

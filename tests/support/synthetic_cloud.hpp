@@ -119,4 +119,21 @@ inline cobot_guard::PointCloudSample depth_cloud(const cobot_guard::SensorConfig
   return depth_cloud(sensor, w, h, std::vector<Eigen::Vector3d>{person});
 }
 
+/// The frame `k`: like a real sensor's, never bit-identical to any of the last few (the
+/// monitor treats a repeated frame as a frozen camera): its first finite point wobbles by 0.1
+/// mm, its second by k um (modulo 4093).
+inline cobot_guard::PointCloudSample fresh_frame(cobot_guard::PointCloudSample cloud, int k) {
+  int moved = 0;
+  for (std::size_t i = 0; i + 4 <= cloud.data.size() && moved < 2; i += cloud.point_step) {
+    float x;
+    std::memcpy(&x, cloud.data.data() + i, 4);
+    if (std::isfinite(x)) {
+      x += moved == 0 ? (k % 2 == 0 ? 1e-4f : -1e-4f) : 1e-6f * static_cast<float>(k % 4093);
+      std::memcpy(cloud.data.data() + i, &x, 4);
+      ++moved;
+    }
+  }
+  return cloud;
+}
+
 }  // namespace cobot_guard::bench
