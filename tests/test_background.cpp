@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <random>
 #include <string>
@@ -197,4 +199,165 @@ TEST(Background, PointsOffTheirRaysAreCaught) {
   cg::PointCloudSample n;
   cg::sim::render_depth(narrow, cg::simulated_scene(f.cell), f.rng, 0, n);
   EXPECT_FALSE(f.check(0, n).ok);
+}
+
+namespace {
+
+/// `n` frames of sensor i of the fixture's cell plus `extra`, the sensor's noise and dropout.
+std::vector<cg::PointCloudSample> frames_of(Fixture& f, std::size_t i, int n,
+                                            const cg::sim::SceneGeometry& extra = {}) {
+  std::vector<cg::PointCloudSample> out;
+  for (int k = 0; k < n; ++k)
+    out.push_back(f.frame(i, extra));
+  return out;
+}
+
+/// An L of walls 2.5 m high behind the cell (x = -2.3 and y = -2.3), which the cell's geometry
+/// does not hold: fixtures a taught background learns.
+cg::sim::SceneGeometry walls() {
+  cg::sim::SceneGeometry g;
+  g.boxes.emplace_back(Eigen::Vector3d(-2.4, -2.5, 0.0), Eigen::Vector3d(-2.3, 2.5, 2.5));
+  g.boxes.emplace_back(Eigen::Vector3d(-2.5, -2.4, 0.0), Eigen::Vector3d(2.5, -2.3, 2.5));
+  return g;
+}
+
+}  // namespace
+
+// Taught from the simulator's frames of the cell as the geometry has it, the background is the
+// computed one: within 3 sigma of the median of 15 noisy ranges (sigma / sqrt(15 x 2 / pi)
+// for a median) at every pixel both have; a pixel the frames never show is none.
+TEST(Background, ATaughtBackgroundOfTheCellAsModelledIsTheComputedOne) {
+  Fixture f;
+  const cg::BackgroundModel computed = f.background(0);
+  const cg::TaughtBackground t = cg::teach_background(computed, frames_of(f, 0, 15));
+  ASSERT_TRUE(t.ok) << t.error;
+  const double sigma = f.cell.sensors[0].range_noise_m / std::sqrt(15.0 * 2.0 / M_PI);
+  std::size_t both = 0, near = 0;
+  for (std::size_t i = 0; i < computed.range_m.size(); ++i) {
+    if (std::isnan(computed.range_m[i]) || std::isnan(t.range_m[i]))
+      continue;
+    ++both;
+    near += std::abs(t.range_m[i] - computed.range_m[i]) <= 3.0 * sigma;
+  }
+  EXPECT_GE(both, computed.expected * 99 / 100);
+  EXPECT_GE(near, both * 99 / 100) << "3 sigma: 99.7 % expected";
+  EXPECT_EQ(t.farther_than_cell, computed.expected - both);
+  const cg::BackgroundModel from =
+      cg::background_from_ranges(computed.sensor, computed.range_m, computed.params);
+  EXPECT_EQ(from.expected, computed.expected);
+  EXPECT_EQ(from.tile_expected, computed.tile_expected);
+}
+
+// What teaching buys: walls the cell does not model. Turned about the vertical (a yaw), the
+// camera sees the flat floor unchanged and only the table's edges move: the computed
+// background misses 1 degree; the walls it was taught with move in its view and 1 degree is
+// caught. A camera taught while turned from where the cell puts it sees the floor farther:
+// refused. (The shifts the computed background catches are measured here too, as documented.)
+TEST(Background, ATaughtWallCatchesAYawTheFloorCannot) {
+  Fixture f;
+  const cg::sim::SceneGeometry extra = walls();
+  const cg::BackgroundModel computed = f.background(0);
+  const cg::TaughtBackground t = cg::teach_background(computed, frames_of(f, 0, 15, extra));
+  ASSERT_TRUE(t.ok) << t.error;
+  EXPECT_GT(t.nearer_than_cell, computed.expected / 20) << "the walls hide floor";
+  f.cell.sensors[0].background_taught_file = "taught.pcd";
+  f.cell.sensors[0].background_taught_range_m = t.range_m;
+  const cg::BackgroundModel taught = f.background(0);
+  const Eigen::Matrix3d R = f.cell.sensors[0].X_WS.linear();
+  // Turned about the vertical through the camera: the computed background catches 2 degrees
+  // (the table's edges fill a tile), not 1; the taught walls catch 1.
+  for (const double yaw_deg : {1.0, 2.0}) {
+    const Eigen::Matrix3d yaw =
+        R.transpose() *
+        Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R;
+    const cg::PointCloudSample c = f.frame(0, extra, yaw);
+    const cg::CloudLayout layout = cg::check_cloud_layout(c).layout;
+    std::vector<std::uint16_t> tiles(computed.tile_expected.size());
+    const cg::BackgroundCheck plain = cg::check_background(computed, c, layout, tiles);
+    EXPECT_EQ(plain.ok, yaw_deg < 1.5) << yaw_deg << " deg: " << plain.mismatched << " of "
+                                       << computed.expected << " " << plain.error;
+    const cg::BackgroundCheck caught = cg::check_background(taught, c, layout, tiles);
+    EXPECT_FALSE(caught.ok) << yaw_deg << " deg: " << caught.mismatched << " of "
+                            << taught.expected;
+  }
+  // Shifted (docs/architecture.md): the computed background catches 0.2 m towards the robot
+  // (not 0.1), 0.1 m sideways (not 0.05), 0.05 m up.
+  struct Shift {
+    Eigen::Vector3d by;
+    bool caught;
+  };
+  for (const Shift& s :
+       {Shift{{-0.1, 0, 0}, false}, Shift{{-0.2, 0, 0}, true}, Shift{{0, 0.05, 0}, false},
+        Shift{{0, 0.1, 0}, true}, Shift{{0, 0, 0.05}, true}}) {
+    cg::sim::SensorModel sm = cg::simulated_sensor(f.cell.sensors.at(0), false);
+    sm.X_WS.translation() += s.by;
+    cg::sim::SceneGeometry scene = cg::simulated_scene(f.cell);
+    cg::PointCloudSample c;
+    cg::sim::render_depth(sm, scene, f.rng, 0, c);
+    std::vector<std::uint16_t> tiles(computed.tile_expected.size());
+    const cg::BackgroundCheck r =
+        cg::check_background(computed, c, cg::check_cloud_layout(c).layout, tiles);
+    EXPECT_EQ(!r.ok, s.caught) << s.by.transpose() << ": " << r.mismatched;
+  }
+  // The still view, through fresh noise, is its taught background.
+  const cg::PointCloudSample still = f.frame(0, extra);
+  std::vector<std::uint16_t> tiles(taught.tile_expected.size());
+  EXPECT_TRUE(cg::check_background(taught, still, cg::check_cloud_layout(still).layout, tiles).ok);
+  // Taught while tilted 10 degrees: the floor farther than the cell puts it.
+  std::vector<cg::PointCloudSample> tilted;
+  for (int k = 0; k < 15; ++k)
+    tilted.push_back(f.frame(
+        0, extra, Eigen::AngleAxisd(10.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).matrix()));
+  const cg::TaughtBackground refused = cg::teach_background(computed, tilted);
+  EXPECT_FALSE(refused.ok);
+  EXPECT_NE(refused.error.find("not where the cell's pose puts it"), std::string::npos)
+      << refused.error;
+}
+
+// The file: a PCD (v0.7, binary, x y z) read back to the ranges written; each bad header line,
+// a short body and a point at infinity named with the file and what is wrong.
+TEST(Background, TheTaughtFileReadsBackAndBadFilesAreNamed) {
+  Fixture f;
+  const cg::BackgroundModel computed = f.background(0);
+  const int w = computed.sensor.width_px, h = computed.sensor.height_px;
+  const std::string file = cg::test::write_temp("taught.pcd", "").string();
+  cg::write_background_pcd(file, w, h, computed.range_m, computed.ray_S);
+  const std::vector<float> back = cg::read_background_pcd(file, w, h);
+  ASSERT_EQ(back.size(), computed.range_m.size());
+  for (std::size_t i = 0; i < back.size(); ++i) {
+    if (std::isnan(computed.range_m[i]))
+      EXPECT_TRUE(std::isnan(back[i])) << i;
+    else
+      EXPECT_NEAR(back[i], computed.range_m[i], 1e-5 * computed.range_m[i]) << i;
+  }
+  const auto error_of = [&](const std::string& text) {
+    const std::string bad = cg::test::write_temp("bad.pcd", text).string();
+    try {
+      (void)cg::read_background_pcd(bad, w, h);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::ifstream in(file, std::ios::binary);
+  const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto with = [&](const std::string& from, const std::string& to) {
+    std::string s = good;
+    s.replace(s.find(from), from.size(), to);
+    return s;
+  };
+  EXPECT_NE(error_of(with("WIDTH 160", "WIDTH 320")).find(":7: WIDTH is '320', expected '160'"),
+            std::string::npos)
+      << error_of(with("WIDTH 160", "WIDTH 320"));
+  EXPECT_NE(error_of(with("DATA binary", "DATA ascii")).find("DATA is 'ascii'"), std::string::npos);
+  EXPECT_NE(error_of(with("FIELDS x y z", "FIELDS x y z rgb")).find("FIELDS is 'x y z rgb'"),
+            std::string::npos);
+  EXPECT_NE(error_of(good.substr(0, good.size() - 12)).find("shorter than 19200 points"),
+            std::string::npos);
+  EXPECT_NE(error_of("VERSION 0.7\n").find("ends in its header (FIELDS missing)"),
+            std::string::npos);
+  std::string inf = good;
+  const float big = std::numeric_limits<float>::infinity();
+  std::memcpy(inf.data() + inf.size() - 12, &big, 4);
+  EXPECT_NE(error_of(inf).find("point 19199 is infinite"), std::string::npos);
 }

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "config/config.hpp"
+#include "perception/background.hpp"
 #include "support/test_support.hpp"
 
 namespace cg = cobot_guard;
@@ -24,7 +26,7 @@ std::string src(const char* p) {
 
 TEST(Cli, HelpOnEverySubcommand) {
   for (const char* sub : {"check-config", "model", "echo", "serve", "feed", "run", "replay",
-                          "reset", "identify", "calibrate"}) {
+                          "reset", "identify", "calibrate", "teach-background"}) {
     const auto r = run_command({bin(), sub, "--help"});
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage:"), std::string::npos) << sub;
@@ -177,4 +179,70 @@ TEST(Cli, InstalledCommandFindsItsBundledFiles) {
   EXPECT_NE(none.err.find("bundled scenarios/demo.yaml was not found"), std::string::npos)
       << none.err;
   std::filesystem::remove_all(prefix);
+}
+
+// `teach-background` end to end over DDS: `feed --walk` publishes the default cell's two
+// cameras (a person walking through); 30 frames of the overhead camera are taught, written as
+// a PCD file, and a cell naming it loads. Its ranges are the cell's floor and table within
+// 3 noise sigmas at 95 % of the pixels (the person and noise take the rest). A cell that names
+// a file of another resolution, or one taught with the camera elsewhere (every range 10 %
+// longer: higher up than the cell says), is refused with the file named; a sensor the cell
+// lacks is a usage error.
+TEST(Cli, TeachBackgroundWritesAFileTheCellLoads) {
+  const std::string cell = src("config/cells/default.yaml");
+  const std::string out =
+      (cg::test::write_temp("t/keep", "").parent_path() / "overhead.pcd").string();
+  {
+    cg::test::ChildProcess feed(
+        {bin(), "feed", "--config", cell, "--domain", "45", "--walk", "--duration", "20"});
+    const auto r = run_command({bin(), "teach-background", "--config", cell, "--domain", "45",
+                                "--sensor", "overhead", "--output", out, "--timeout", "15"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["frames"], 30);
+    EXPECT_EQ(j["farther_than_the_cell"], 0);
+    EXPECT_NE(r.err.find("taught: "), std::string::npos) << r.err;
+  }
+  const cg::CellConfig c = cg::load_cell(cell);
+  const cg::BackgroundModel computed = cg::sensor_background(c, 0);
+  const std::vector<float> taught = cg::read_background_pcd(out, 160, 120);
+  std::size_t close = 0;
+  for (std::size_t i = 0; i < taught.size(); ++i)
+    close += std::abs(taught[i] - computed.range_m[i]) <= 3.0 * c.sensors[0].range_noise_m;
+  EXPECT_GE(close, computed.expected * 95 / 100);
+  const auto with_taught = [&](const std::string& name, const std::string& file) {
+    return cg::test::edited_cell(
+        "default.yaml", name,
+        {{"background: {tolerance_m: 0.03, max_mismatch_fraction: 0.05}  # docs/architecture.md\n"
+          "  - name: opposite",
+          "background: {tolerance_m: 0.03, max_mismatch_fraction: 0.05, taught: " + file +
+              "}\n  - name: opposite"}});
+  };
+  const auto ok = run_command({bin(), "check-config", with_taught("taught_ok", out).string()});
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  // Another resolution.
+  const std::string small = (std::filesystem::path(out).parent_path() / "small.pcd").string();
+  cg::write_background_pcd(small, 2, 2, std::vector<float>(4, 1.0f),
+                           std::vector<Eigen::Vector3f>(4, Eigen::Vector3f::UnitZ()));
+  const auto bad_size =
+      run_command({bin(), "check-config", with_taught("taught_small", small).string()});
+  EXPECT_EQ(bad_size.exit_code, 2);
+  EXPECT_NE(bad_size.err.find("background.taught"), std::string::npos) << bad_size.err;
+  EXPECT_NE(bad_size.err.find("small.pcd:7: WIDTH is '2', expected '160'"), std::string::npos)
+      << bad_size.err;
+  // Taught higher up than the cell puts the camera: its floor farther everywhere.
+  std::vector<float> farther = computed.range_m;
+  for (float& r : farther)
+    r *= 1.1f;
+  const std::string wrong = (std::filesystem::path(out).parent_path() / "wrong.pcd").string();
+  cg::write_background_pcd(wrong, 160, 120, farther, computed.ray_S);
+  const auto elsewhere =
+      run_command({bin(), "check-config", with_taught("taught_wrong", wrong).string()});
+  EXPECT_EQ(elsewhere.exit_code, 2);
+  EXPECT_NE(elsewhere.err.find("sensor 'overhead': its taught background"), std::string::npos)
+      << elsewhere.err;
+  const auto missing = run_command({bin(), "teach-background", "--config", cell, "--sensor", "side",
+                                    "--output", out, "--timeout", "1"});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("no sensor 'side'"), std::string::npos) << missing.err;
 }

@@ -26,4 +26,11 @@ int cmd_replay(const std::string& scenario, bool json, int domain, bool realtime
 int cmd_calibrate(const std::string& robot_file, const std::string& measurements_file,
                   const std::string& output_file, double threshold);
 
+struct DdsOptions;
+/// `teach-background --config CELL --sensor NAME --output FILE.pcd [--frames N] [--timeout S]`:
+/// N frames of that sensor from its topic, their per-pixel median checked against the cell's
+/// geometry and written as a PCD file; exit 1 when the frames do not come or are refused.
+int cmd_teach_background(const DdsOptions& o, const std::string& sensor_name,
+                         const std::string& output, int frame_count, double timeout_s);
+
 }  // namespace cobot_guard::app

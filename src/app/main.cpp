@@ -77,6 +77,25 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 2000.0))
       ->capture_default_str();
 
+  DdsOptions teach_dds;
+  std::string teach_sensor, teach_output;
+  int teach_frames = 30;
+  double teach_timeout_s = 10.0;
+  auto* teach = app.add_subcommand(
+      "teach-background",
+      "Teach a sensor's reference background from its frames of the static cell (no people, "
+      "the robot parked): the per-pixel median, checked against the cell's floor and boxes, "
+      "written as a PCD file the cell's background.taught names");
+  add_dds_options(teach, teach_dds, true);
+  teach->add_option("--sensor", teach_sensor, "Sensor name in the cell")->required();
+  teach->add_option("--output", teach_output, "PCD file to write")->required();
+  teach->add_option("--frames", teach_frames, "Frames to take the median of")
+      ->check(CLI::Range(3, 1000))
+      ->capture_default_str();
+  teach->add_option("--timeout", teach_timeout_s, "Fail (exit 1) without them within this [s]")
+      ->check(CLI::Range(0.1, 600.0))
+      ->capture_default_str();
+
   std::vector<std::string> run_files;
   bool run_json = false;
   int run_domain = -1;
@@ -177,6 +196,10 @@ int main(int argc, char** argv) {
     }
     if (feed->parsed()) {
       return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz, feed_walk);
+    }
+    if (teach->parsed()) {
+      return cmd_teach_background(teach_dds, teach_sensor, teach_output, teach_frames,
+                                  teach_timeout_s);
     }
     if (run->parsed()) {
       return cg::app::cmd_run(run_files, run_json, run_domain, run_report, run_timeline,

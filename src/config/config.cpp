@@ -504,7 +504,7 @@ HandGuidingConfig read_hand_guiding(Map m) {
   return g;
 }
 
-SensorConfig read_sensor(Map m) {
+SensorConfig read_sensor(Map m, const std::filesystem::path& dir) {
   SensorConfig s;
   s.name = m.string("name");
   if (const auto topic = m.optional_string("topic")) {
@@ -553,6 +553,17 @@ SensorConfig read_sensor(Map m) {
     bg.fail("max_mismatch_fraction",
             "at most the sensor's dropout: its missing returns alone "
             "would make it unhealthy");
+  // Taught from recorded frames (`cobot-guard teach-background`): fixtures and walls the
+  // cell's geometry does not hold; checked against that geometry once the scene is read.
+  if (bg.has("taught")) {
+    s.background_taught_file = dir / bg.string("taught");
+    try {
+      s.background_taught_range_m =
+          read_background_pcd(s.background_taught_file.string(), s.width_px, s.height_px);
+    } catch (const std::runtime_error& e) {
+      bg.fail("taught", e.what());
+    }
+  }
   bg.finish();
   m.finish();
   return s;
@@ -576,8 +587,16 @@ BackgroundModel sensor_background(const CellConfig& cell, std::size_t i) {
   scene.floor_z_m = cell.floor_z_m;
   for (const BoxConfig& b : cell.boxes)
     scene.boxes.emplace_back(b.center_m - 0.5 * b.size_m, b.center_m + 0.5 * b.size_m);
-  return make_background(sensor, scene,
-                         {s.background_tolerance_m, s.background_max_mismatch_fraction});
+  const BackgroundParams params{s.background_tolerance_m, s.background_max_mismatch_fraction};
+  if (!s.background_taught_file.empty())
+    return background_from_ranges(sensor, s.background_taught_range_m, params);
+  return make_background(sensor, scene, params);
+}
+
+BackgroundModel sensor_background_of_cell(const CellConfig& cell, std::size_t i) {
+  CellConfig geometry_only = cell;
+  geometry_only.sensors.at(i).background_taught_file.clear();
+  return sensor_background(geometry_only, i);
 }
 
 Eigen::Isometry3d pose_from_xyz_rpy(const Eigen::Vector3d& xyz_m, const Eigen::Vector3d& rpy_rad) {
@@ -737,7 +756,7 @@ CellConfig load_cell(const std::filesystem::path& file) {
   cell.robot.g_B = cell.X_WB.linear().transpose() * Eigen::Vector3d(0.0, 0.0, -9.81);
   if (top.has("sensors")) {
     for (Map s : top.list("sensors"))
-      cell.sensors.push_back(read_sensor(s));
+      cell.sensors.push_back(read_sensor(s, dir));
     // Each sensor its own topic (its freshness and health are told apart by it): one sensor
     // may keep /human/points (no `topic`); every other names its own.
     if (cell.sensors.size() > kMaxSensors)
@@ -781,10 +800,23 @@ CellConfig load_cell(const std::filesystem::path& file) {
   // static cell within its range could be blind unnoticed).
   if (top.has("sensors")) {
     for (std::size_t i = 0; i < cell.sensors.size(); ++i) {
-      if (cell.sensors[i].background_check && sensor_background(cell, i).expected == 0)
-        top.fail("sensors", "sensor '" + cell.sensors[i].name +
+      const SensorConfig& s = cell.sensors[i];
+      if (s.background_check && sensor_background(cell, i).expected == 0)
+        top.fail("sensors", "sensor '" + s.name +
                                 "': no pixel sees the floor or a box within its range: its "
                                 "reference background would hold nothing to check");
+      if (s.background_check && !s.background_taught_file.empty()) {
+        const BackgroundModel computed = sensor_background_of_cell(cell, i);
+        if (!taught_agrees_with_cell(computed, s.background_taught_range_m))
+          top.fail("sensors",
+                   "sensor '" + s.name + "': its taught background " +
+                       s.background_taught_file.string() + " shows " +
+                       std::to_string(farther_than_cell(computed, s.background_taught_range_m)) +
+                       " of the " + std::to_string(computed.expected) +
+                       " pixels where the cell's floor and boxes must be seen farther or "
+                       "empty (beyond background.max_mismatch_fraction): taught with the camera "
+                       "elsewhere, or for another cell");
+      }
     }
   }
   cell.safety = read_safety(top.map("safety"));

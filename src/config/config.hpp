@@ -38,6 +38,10 @@ struct SensorConfig {
   double background_tolerance_m = 0.0;
   double background_max_mismatch_fraction = 0.0;
   bool background_check = true;  ///< false: `background: none` (warned about)
+  /// `background.taught`: the file it was taught to (empty: computed from the cell's floor and
+  /// boxes) and its range per pixel (row-major, NaN: nothing to be seen).
+  std::filesystem::path background_taught_file;
+  std::vector<float> background_taught_range_m;
 };
 
 /// A static axis-aligned box of the scene, in the cell (world) frame.
@@ -95,8 +99,11 @@ void save_robot_model(const RobotModel& model, const std::filesystem::path& file
 [[nodiscard]] CellConfig load_cell(const std::filesystem::path& file);
 
 /// Sensor i's reference background, from its pose and intrinsics and the cell's floor and
-/// boxes (perception/background.hpp).
+/// boxes (perception/background.hpp), or as taught (`background.taught`).
 [[nodiscard]] BackgroundModel sensor_background(const CellConfig& cell, std::size_t i);
+/// ... from the cell's floor and boxes alone, also where the sensor's background is taught
+/// (what a taught one is checked against).
+[[nodiscard]] BackgroundModel sensor_background_of_cell(const CellConfig& cell, std::size_t i);
 
 /// Tells a robot file (has `joints`) from a cell file (has `robot`). Throws ConfigError.
 [[nodiscard]] ConfigKind detect_config_kind(const std::filesystem::path& file);

@@ -4,7 +4,10 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace cobot_guard {
 
@@ -49,20 +52,32 @@ std::size_t tile_of(const BackgroundSensor& s, int u, int v) noexcept {
   return static_cast<std::size_t>((v / kTilePx) * tiles_u + u / kTilePx);
 }
 
-BackgroundModel make_background(const BackgroundSensor& sensor, const BackgroundScene& scene,
-                                const BackgroundParams& params) {
+namespace {
+
+/// Each pixel's unit ray in the optical frame (pinhole of the sensor's field of view).
+Eigen::Vector3d pixel_ray_S(const BackgroundSensor& s, int u, int v) noexcept {
+  const double tx = std::tan(0.5 * s.fov_horizontal_deg * M_PI / 180.0);
+  const double ty = std::tan(0.5 * s.fov_vertical_deg * M_PI / 180.0);
+  return Eigen::Vector3d(tx * (2.0 * (u + 0.5) / s.width_px - 1.0),
+                         ty * (2.0 * (v + 0.5) / s.height_px - 1.0), 1.0)
+      .normalized();
+}
+
+}  // namespace
+
+BackgroundModel background_from_ranges(const BackgroundSensor& sensor, std::vector<float> range_m,
+                                       const BackgroundParams& params) {
   BackgroundModel m;
   m.sensor = sensor;
   m.params = params;
   const int w = std::max(0, sensor.width_px), h = std::max(0, sensor.height_px);
   const auto pixels = static_cast<std::size_t>(w * h);
-  m.range_m.assign(pixels, std::numeric_limits<float>::quiet_NaN());
+  m.range_m = std::move(range_m);
+  m.range_m.resize(pixels, std::numeric_limits<float>::quiet_NaN());
   m.ray_S.assign(pixels, Eigen::Vector3f::UnitZ());
   m.volume_in_m.assign(pixels, std::numeric_limits<float>::infinity());
   m.tile_expected.assign(
       static_cast<std::size_t>(((w + kTilePx - 1) / kTilePx) * ((h + kTilePx - 1) / kTilePx)), 0);
-  const double tx = std::tan(0.5 * sensor.fov_horizontal_deg * M_PI / 180.0);
-  const double ty = std::tan(0.5 * sensor.fov_vertical_deg * M_PI / 180.0);
   const double pixel_rad = std::max(sensor.fov_horizontal_deg / std::max(w, 1),
                                     sensor.fov_vertical_deg / std::max(h, 1)) *
                            M_PI / 180.0;
@@ -72,24 +87,204 @@ BackgroundModel make_background(const BackgroundSensor& sensor, const Background
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       const std::size_t i = static_cast<std::size_t>(v * w + u);
-      const Eigen::Vector3d d_S =
-          Eigen::Vector3d(tx * (2.0 * (u + 0.5) / w - 1.0), ty * (2.0 * (v + 0.5) / h - 1.0), 1.0)
-              .normalized();
+      const Eigen::Vector3d d_S = pixel_ray_S(sensor, u, v);
       m.ray_S[i] = d_S.cast<float>();
-      const Eigen::Vector3d d = R * d_S;
       m.volume_in_m[i] =
-          static_cast<float>(ray_into_box(o, d, sensor.volume_min_W, sensor.volume_max_W));
-      double t = d.z() < 0.0 ? (scene.floor_z_m - o.z()) / d.z() : kInf;
-      for (const Eigen::AlignedBox3d& b : scene.boxes)
-        t = std::min(t, ray_to_box(o, d, b.min(), b.max()));
-      if (t >= sensor.range_min_m && t <= sensor.range_max_m) {
-        m.range_m[i] = static_cast<float>(t);
+          static_cast<float>(ray_into_box(o, R * d_S, sensor.volume_min_W, sensor.volume_max_W));
+      const float t = m.range_m[i];
+      if (t >= sensor.range_min_m && t <= sensor.range_max_m) {  // NaN: false
         ++m.expected;
         ++m.tile_expected[tile_of(sensor, u, v)];
+      } else {
+        m.range_m[i] = std::numeric_limits<float>::quiet_NaN();
       }
     }
   }
   return m;
+}
+
+BackgroundModel make_background(const BackgroundSensor& sensor, const BackgroundScene& scene,
+                                const BackgroundParams& params) {
+  const int w = std::max(0, sensor.width_px), h = std::max(0, sensor.height_px);
+  std::vector<float> range(static_cast<std::size_t>(w * h),
+                           std::numeric_limits<float>::quiet_NaN());
+  const Eigen::Vector3d o = sensor.X_WS.translation();
+  const Eigen::Matrix3d R = sensor.X_WS.linear();
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const Eigen::Vector3d d = R * pixel_ray_S(sensor, u, v);
+      double t = d.z() < 0.0 ? (scene.floor_z_m - o.z()) / d.z() : kInf;
+      for (const Eigen::AlignedBox3d& b : scene.boxes)
+        t = std::min(t, ray_to_box(o, d, b.min(), b.max()));
+      if (std::isfinite(t))
+        range[static_cast<std::size_t>(v * w + u)] = static_cast<float>(t);
+    }
+  }
+  return background_from_ranges(sensor, std::move(range), params);
+}
+
+TaughtBackground teach_background(const BackgroundModel& computed,
+                                  const std::vector<PointCloudSample>& frames) {
+  TaughtBackground t;
+  const BackgroundSensor& s = computed.sensor;
+  const auto pixels = static_cast<std::size_t>(std::max(0, s.width_px * s.height_px));
+  if (frames.empty()) {
+    t.error = "no frames to teach from";
+    return t;
+  }
+  std::vector<float> samples(pixels * frames.size(), std::numeric_limits<float>::quiet_NaN());
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const PointCloudSample& c = frames[f];
+    const CloudLayoutCheck lc = check_cloud_layout(c);
+    if (!lc.ok) {
+      t.error = "frame " + std::to_string(f) + ": " + lc.error;
+      return t;
+    }
+    if (c.width != static_cast<std::uint32_t>(s.width_px) ||
+        c.height != static_cast<std::uint32_t>(s.height_px)) {
+      t.error = "frame " + std::to_string(f) + ": " + std::to_string(c.width) + " x " +
+                std::to_string(c.height) + " points, not organized at the sensor's resolution_px";
+      return t;
+    }
+    const bool swap = c.is_bigendian != (std::endian::native == std::endian::big);
+    for (std::size_t i = 0; i < pixels; ++i) {
+      const std::uint8_t* p =
+          c.data.data() + (i / c.width) * c.row_step + (i % c.width) * c.point_step;
+      const double x = read_float32(p + lc.layout.x_offset, swap);
+      const double y = read_float32(p + lc.layout.y_offset, swap);
+      const double z = read_float32(p + lc.layout.z_offset, swap);
+      const double r = std::sqrt(x * x + y * y + z * z);
+      const Eigen::Vector3f& ray = computed.ray_S[i];
+      const bool on_ray = (x * ray.x() + y * ray.y() + z * ray.z()) >= computed.ray_cos_min * r;
+      if (r >= s.range_min_m && r <= s.range_max_m && on_ray)
+        samples[i * frames.size() + f] = static_cast<float>(r);
+    }
+  }
+  t.range_m.assign(pixels, std::numeric_limits<float>::quiet_NaN());
+  std::vector<float> valid;
+  valid.reserve(frames.size());
+  const double tol = computed.params.tolerance_m;
+  for (std::size_t i = 0; i < pixels; ++i) {
+    valid.clear();
+    for (std::size_t f = 0; f < frames.size(); ++f) {
+      const float r = samples[i * frames.size() + f];
+      if (!std::isnan(r))
+        valid.push_back(r);
+    }
+    if (2 * valid.size() >= frames.size()) {
+      std::nth_element(valid.begin(), valid.begin() + valid.size() / 2, valid.end());
+      t.range_m[i] = valid[valid.size() / 2];
+      ++t.taught;
+    }
+    const float cell = computed.range_m[i];
+    if (!std::isnan(cell) && !std::isnan(t.range_m[i]) && t.range_m[i] < cell - tol)
+      ++t.nearer_than_cell;
+  }
+  t.farther_than_cell = farther_than_cell(computed, t.range_m);
+  if (!taught_agrees_with_cell(computed, t.range_m)) {
+    t.error = std::to_string(t.farther_than_cell) + " of the " + std::to_string(computed.expected) +
+              " pixels where the cell's floor and boxes must be seen show something farther or "
+              "nothing (beyond background.max_mismatch_fraction): the camera is not where the "
+              "cell's pose puts it, or its view is blocked or blind; not taught";
+    return t;
+  }
+  t.ok = true;
+  return t;
+}
+
+std::size_t farther_than_cell(const BackgroundModel& computed, const std::vector<float>& range_m) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < computed.range_m.size(); ++i) {
+    const float cell = computed.range_m[i];
+    const float r = i < range_m.size() ? range_m[i] : std::numeric_limits<float>::quiet_NaN();
+    if (!std::isnan(cell) && (std::isnan(r) || r > cell + computed.params.tolerance_m))
+      ++n;
+  }
+  return n;
+}
+
+bool taught_agrees_with_cell(const BackgroundModel& computed, const std::vector<float>& range_m) {
+  return static_cast<double>(farther_than_cell(computed, range_m)) <=
+         computed.params.max_mismatch_fraction * static_cast<double>(computed.expected);
+}
+
+void write_background_pcd(const std::string& file, int width_px, int height_px,
+                          const std::vector<float>& range_m,
+                          const std::vector<Eigen::Vector3f>& ray_S) {
+  const auto pixels = static_cast<std::size_t>(width_px * height_px);
+  if (range_m.size() != pixels || ray_S.size() != pixels)
+    throw std::runtime_error(file + ": internal error: ranges and rays do not match the size");
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  if (!out)
+    throw std::runtime_error(file + ": cannot be written");
+  out << "# .PCD v0.7 - cobot-guard taught reference background (docs/formats.md)\n"
+      << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+      << "WIDTH " << width_px << "\nHEIGHT " << height_px << "\nVIEWPOINT 0 0 0 1 0 0 0\n"
+      << "POINTS " << pixels << "\nDATA binary\n";
+  for (std::size_t i = 0; i < pixels; ++i) {
+    const Eigen::Vector3f p = ray_S[i] * range_m[i];  // NaN stays NaN
+    static_assert(std::endian::native == std::endian::little, "PCD binary is little-endian here");
+    out.write(reinterpret_cast<const char*>(p.data()), 12);
+  }
+  out.flush();
+  if (!out)
+    throw std::runtime_error(file + ": write failed");
+}
+
+std::vector<float> read_background_pcd(const std::string& file, int width_px, int height_px) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+    throw std::runtime_error(file + ": cannot be read");
+  const auto pixels = static_cast<std::size_t>(width_px * height_px);
+  const std::vector<std::pair<std::string, std::string>> expected = {
+      {"VERSION", "0.7"},
+      {"FIELDS", "x y z"},
+      {"SIZE", "4 4 4"},
+      {"TYPE", "F F F"},
+      {"COUNT", "1 1 1"},
+      {"WIDTH", std::to_string(width_px)},
+      {"HEIGHT", std::to_string(height_px)},
+      {"VIEWPOINT", ""},
+      {"POINTS", std::to_string(pixels)},
+      {"DATA", "binary"}};
+  std::string line;
+  int line_no = 0;
+  std::size_t next = 0;
+  while (next < expected.size()) {
+    if (!std::getline(in, line))
+      throw std::runtime_error(file + ": ends in its header (" + expected[next].first +
+                               " missing)");
+    ++line_no;
+    if (line.empty() || line[0] == '#')
+      continue;
+    const std::string where = file + ":" + std::to_string(line_no) + ": ";
+    const std::size_t sp = line.find(' ');
+    const std::string key = line.substr(0, sp);
+    const std::string value = sp == std::string::npos ? "" : line.substr(sp + 1);
+    if (key != expected[next].first)
+      throw std::runtime_error(where + "expected " + expected[next].first + ", found '" + key +
+                               "'");
+    if (!expected[next].second.empty() && value != expected[next].second) {
+      throw std::runtime_error(where + key + " is '" + value + "', expected '" +
+                               expected[next].second +
+                               "' (x y z float32, organized at the sensor's resolution_px, "
+                               "binary)");
+    }
+    ++next;
+  }
+  std::vector<float> xyz(pixels * 3);
+  in.read(reinterpret_cast<char*>(xyz.data()), static_cast<std::streamsize>(xyz.size() * 4));
+  if (in.gcount() != static_cast<std::streamsize>(xyz.size() * 4))
+    throw std::runtime_error(file + ": its data is shorter than " + std::to_string(pixels) +
+                             " points");
+  std::vector<float> range(pixels);
+  for (std::size_t i = 0; i < pixels; ++i) {
+    const float x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
+    if (std::isinf(x) || std::isinf(y) || std::isinf(z))
+      throw std::runtime_error(file + ": point " + std::to_string(i) + " is infinite");
+    range[i] = std::sqrt(x * x + y * y + z * z);  // NaN stays NaN
+  }
+  return range;
 }
 
 BackgroundCheck check_background(const BackgroundModel& model, const PointCloudSample& cloud,

@@ -17,6 +17,9 @@
 #include <cstdint>
 #include <vector>
 
+#include <string>
+#include <vector>
+
 #include "core/types.hpp"
 #include "perception/cloud_layout.hpp"
 
@@ -70,6 +73,52 @@ struct BackgroundModel {
 [[nodiscard]] BackgroundModel make_background(const BackgroundSensor& sensor,
                                               const BackgroundScene& scene,
                                               const BackgroundParams& params);
+
+/// The same model with the expected range of each pixel given (row-major, NaN: nothing must be
+/// seen there), as taught from recorded frames (teach_background).
+[[nodiscard]] BackgroundModel background_from_ranges(const BackgroundSensor& sensor,
+                                                     std::vector<float> range_m,
+                                                     const BackgroundParams& params);
+
+/// A background taught from recorded frames of the static cell (`cobot-guard
+/// teach-background`): per pixel the median range of its returns in range, over the frames
+/// where at least half of them have one; otherwise nothing (NaN).
+struct TaughtBackground {
+  bool ok = false;
+  std::string error;           ///< why it was refused
+  std::vector<float> range_m;  ///< row-major
+  std::size_t taught = 0;      ///< pixels with a background
+  /// Pixels the cell's geometry expects that the frames show farther than it (beyond the
+  /// tolerance) or without a return: nothing can be farther than the floor and the boxes, so
+  /// beyond max_mismatch_fraction of them the camera is not where the cell says (refused).
+  std::size_t farther_than_cell = 0;
+  std::size_t nearer_than_cell = 0;  ///< fixtures, walls: what teaching adds
+};
+/// Teaches from `frames` (each accepted by check_cloud_layout, with its layout), checking the
+/// result against `computed` (the cell's own background of that sensor).
+[[nodiscard]] TaughtBackground teach_background(const BackgroundModel& computed,
+                                                const std::vector<PointCloudSample>& frames);
+
+/// Pixels where `computed` (the cell's floor and boxes) must be seen that `range_m` has
+/// farther than it (beyond the tolerance) or without anything: nothing can be farther than the
+/// floor and the boxes.
+[[nodiscard]] std::size_t farther_than_cell(const BackgroundModel& computed,
+                                            const std::vector<float>& range_m);
+/// Whether those are within computed.params.max_mismatch_fraction of its expected pixels: a
+/// taught background may add fixtures and walls, never remove the cell's own geometry.
+[[nodiscard]] bool taught_agrees_with_cell(const BackgroundModel& computed,
+                                           const std::vector<float>& range_m);
+
+/// A taught background as a PCD file (v0.7, binary, organized width x height, x y z float32 in
+/// the sensor's optical frame, NaN where nothing must be seen): readable by PCL's tools.
+/// `range_m` and `ray_S` as in BackgroundModel. Throws std::runtime_error naming the file.
+void write_background_pcd(const std::string& file, int width_px, int height_px,
+                          const std::vector<float>& range_m,
+                          const std::vector<Eigen::Vector3f>& ray_S);
+/// Reads one written by write_background_pcd (or any PCD of that exact layout) as ranges per
+/// pixel; throws std::runtime_error naming the file, the line and what is wrong.
+[[nodiscard]] std::vector<float> read_background_pcd(const std::string& file, int width_px,
+                                                     int height_px);
 
 struct BackgroundCheck {
   bool ok = false;
