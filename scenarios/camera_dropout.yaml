@@ -1,8 +1,9 @@
 # One of the default cell's two cameras (`opposite`) goes silent for 1 s while the other
 # (`overhead`) keeps sending (issue 14: each camera has its own freshness). Physics of the
 # monitor: that camera's data older than safety.timeouts.human_points_s (0.15 s) are stale,
-# whatever the other sends, so the scale must reach 0 within that timeout plus one heartbeat
-# (0.02 s) and delivery; the fault latches (no reset is sent). With one freshness for every
+# whatever the other sends; its last frame was captured before 2.0 s, so the scale must reach
+# 0 within that timeout plus one heartbeat (0.02 s) and the robot's next step (0.002 s):
+# 0.172 s (0.175 allowed); the fault latches (no reset is sent). With one freshness for every
 # camera (the code before) the overhead camera's frames kept the cell fresh: no stop.
 name: camera_dropout
 description: "One of two cameras silent for 1 s"
@@ -21,5 +22,5 @@ expect:
   - {kind: separation_kept}
   - {kind: stops_when_too_close}
   - {kind: scale_between, from_s: 1.5, to_s: 1.95, min: 1.0, max: 1.0}
-  - {kind: stopped_within, after_s: 2.0, within_s: 0.25}
+  - {kind: stopped_within, after_s: 2.0, within_s: 0.175}
   - {kind: mode_is, from_s: 2.3, to_s: 4.0, mode: fault_stop}

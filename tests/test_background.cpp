@@ -18,6 +18,7 @@
 #include "perception/background.hpp"
 #include "perception/cloud_layout.hpp"
 #include "scenario/cell_sim.hpp"
+#include "sim/body.hpp"
 #include "sim/raycast.hpp"
 #include "support/test_support.hpp"
 
@@ -160,6 +161,44 @@ TEST(Background, ACoverInRangeInFrontOfTheVolumeIsCaught) {
   set_every_range(covered, f.cell.sensors.at(0), 0.08);
   EXPECT_FALSE(f.check(0, covered).ok);
   EXPECT_EQ(f.mismatch(0, covered), 1.0);
+}
+
+// Review of issue 14: a cover 0.35 to 0.8 m in front of the lens is within range and inside
+// the monitored volume, so every pixel was nearer than its background, which is allowed: the
+// camera read as healthy while blind below it (on the single-camera cell the arm hit the
+// walker at 0.77 m/s). More than 60 % of the view nearer is a blocked view; a person cannot
+// make it: a 2.2 m person with an arm raised to the camera, at the worst place of a 0.1 m grid
+// in front of it (x = 0.8), makes 0.25. A cover over half the view passes (docs/safety-case.md).
+TEST(Background, ACoverInRangeIsCaughtAPersonIsNot) {
+  Fixture f;
+  for (const double range : {0.4, 0.8, 1.5}) {
+    cg::PointCloudSample covered = f.frame(0);
+    set_every_range(covered, f.cell.sensors.at(0), range);
+    const cg::BackgroundCheck c = f.check(0, covered);
+    EXPECT_FALSE(c.ok) << range;
+    EXPECT_NE(std::string(c.error).find("nearer than its reference background"), std::string::npos)
+        << c.error;
+  }
+  cg::sim::BodyPose pose;
+  pose.height_m = 2.2;
+  pose.xy_m = Eigen::Vector2d(0.8, 0.0);
+  pose.reach_target_W = Eigen::Vector3d(0.9, 0.0, 2.6);
+  const cg::sim::Body body = cg::sim::body_capsules(pose);
+  cg::sim::SceneGeometry person;
+  person.capsules.assign(body.begin(), body.end());
+  const cg::PointCloudSample tall = f.frame(0, person);
+  EXPECT_TRUE(f.check(0, tall).ok) << f.check(0, tall).error;
+  // Half the view covered at 0.4 m (the rows below the middle): passes, the known gap.
+  cg::PointCloudSample half = f.frame(0);
+  const cg::sim::PixelRays rays(cg::simulated_sensor(f.cell.sensors.at(0), false));
+  for (std::uint32_t v = half.height / 2; v < half.height; ++v) {
+    for (std::uint32_t u = 0; u < half.width; ++u) {
+      const Eigen::Vector3f p =
+          (rays.ray_S(static_cast<int>(u), static_cast<int>(v)) * 0.4).cast<float>();
+      std::memcpy(half.data.data() + v * half.row_step + u * half.point_step, p.data(), 12);
+    }
+  }
+  EXPECT_TRUE(f.check(0, half).ok) << "half a cover is now caught: update docs/safety-case.md";
 }
 
 // Review: one budget for the whole frame hid a person-sized region with no returns (a person in

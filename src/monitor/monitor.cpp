@@ -41,18 +41,22 @@ double fastest_human_speed(const SsmParams& ssm, const HumanSpeedTracker& tracke
   return std::max(0.0, fastest);
 }
 
-/// 64-bit FNV-1a over 8-byte words (and the tail bytes): cheap enough for a 5 MB cloud.
-std::uint64_t fingerprint(const std::vector<std::uint8_t>& data) noexcept {
+/// 64-bit FNV-1a over each point's x, y, z bytes (the depth the map rests on; labels, padding
+/// and other fields may change in a frozen depth image), with the cloud's size.
+std::uint64_t fingerprint(const PointCloudSample& cloud, const CloudLayout& layout) noexcept {
   std::uint64_t h = 1469598103934665603ull;
-  std::size_t i = 0;
-  for (; i + 8 <= data.size(); i += 8) {
-    std::uint64_t w;
-    std::memcpy(&w, data.data() + i, 8);
-    h = (h ^ w) * 1099511628211ull;
+  const std::size_t points = std::size_t{cloud.width} * cloud.height;
+  for (std::size_t i = 0; i < points; ++i) {
+    const std::uint8_t* p = cloud.data.data() + (i / cloud.width) * cloud.row_step +
+                            (i % cloud.width) * cloud.point_step;
+    std::uint32_t x, y, z;
+    std::memcpy(&x, p + layout.x_offset, 4);
+    std::memcpy(&y, p + layout.y_offset, 4);
+    std::memcpy(&z, p + layout.z_offset, 4);
+    h = (h ^ ((std::uint64_t{x} << 32) | y)) * 1099511628211ull;
+    h = (h ^ z) * 1099511628211ull;
   }
-  for (; i < data.size(); ++i)
-    h = (h ^ data[i]) * 1099511628211ull;
-  return h ^ data.size();
+  return h ^ points;
 }
 
 /// Appends a reason to the status's, `; ` between reasons (the buffer is reserved).
@@ -474,15 +478,19 @@ void monitor_take_cloud(const MonitorModel& model, MonitorData& data, std::size_
   if (sensor_index >= model.cell.sensors.size() || sensor_index >= kMaxSensors)
     return;  // no such sensor: nothing of it is trusted (its topic is not read)
   InputHealthInputs::Sensor& health = data.health.human_points[sensor_index];
-  // A frozen sensor re-sends the same image with new stamps: identical bytes do not count as
-  // fresh data (a real depth image is never bit-identical to the previous one: range noise).
-  // Nor are frames equal to any of the last few (a driver alternating two old buffers).
-  const std::uint64_t hash = fingerprint(cloud.data);
-  auto& recent = data.recent_cloud_hashes[sensor_index];
-  if (!cloud.data.empty() && std::find(recent.begin(), recent.end(), hash) != recent.end())
-    return;
-  std::rotate(recent.rbegin(), recent.rbegin() + 1, recent.rend());
-  recent[0] = hash;
+  const CloudLayoutCheck layout = check_cloud_layout(cloud);
+  // A frozen sensor re-sends the same image with new stamps: identical depth does not count as
+  // fresh data (a real depth image is never bit-identical to the previous one: range noise),
+  // whatever its other bytes. Nor are frames equal to any of the last few (a driver
+  // alternating two old buffers).
+  if (layout.ok && !cloud.data.empty()) {
+    const std::uint64_t hash = fingerprint(cloud, layout.layout);
+    auto& recent = data.recent_cloud_hashes[sensor_index];
+    if (std::find(recent.begin(), recent.end(), hash) != recent.end())
+      return;
+    std::rotate(recent.rbegin(), recent.rbegin() + 1, recent.rend());
+    recent[0] = hash;
+  }
   // Its age: since reception, or since its stamp (plus the clock-offset bound) when older: a
   // pipeline running 300 ms late looked fresh by reception alone (issue 13 item 12).
   health.taken_ns =
@@ -498,7 +506,6 @@ void monitor_take_cloud(const MonitorModel& model, MonitorData& data, std::size_
     fail("stamped ahead of the monitor's clock by more than timeouts.clock_offset_max_s");
     return;
   }
-  const CloudLayoutCheck layout = check_cloud_layout(cloud);
   if (!layout.ok) {
     fail(layout.error);
     return;

@@ -301,6 +301,7 @@ BackgroundCheck check_background(const BackgroundModel& model, const PointCloudS
     return c;
   }
   std::fill(tile_mismatched.begin(), tile_mismatched.end(), std::uint16_t{0});
+  std::size_t nearer = 0;
   const bool swap = cloud.is_bigendian != (std::endian::native == std::endian::big);
   const double tol = model.params.tolerance_m;
   for (std::uint32_t row = 0; row < cloud.height; ++row) {
@@ -323,6 +324,7 @@ BackgroundCheck check_background(const BackgroundModel& model, const PointCloudS
         // a cover the map would crop (it judges only the volume) hides space it judges.
         const bool hides_volume = valid && r < model.volume_in_m[i] && model.volume_in_m[i] < bg;
         against = against || !valid || r > bg + tol || hides_volume;
+        nearer += valid && r < bg - tol;
       }
       if (against) {
         ++c.mismatched;
@@ -336,6 +338,12 @@ BackgroundCheck check_background(const BackgroundModel& model, const PointCloudS
         "its view does not show its reference background (farther, no return, covered "
         "in front of the monitored volume or off its rays, beyond "
         "background.max_mismatch_fraction of its pixels): blind, covered or moved";
+    return c;
+  }
+  if (static_cast<double>(nearer) > kMaxNearerFraction * static_cast<double>(model.expected)) {
+    c.error =
+        "most of its view is nearer than its reference background (more than 60 % of its "
+        "pixels): covered or blocked in front of the lens";
     return c;
   }
   for (std::size_t t = 0; t < tile_mismatched.size(); ++t) {

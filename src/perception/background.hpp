@@ -41,6 +41,11 @@ struct BackgroundSensor {
 /// tape on part of the lens) is a blind region however small the frame's share.
 inline constexpr int kTilePx = 8;
 inline constexpr double kTileMaxFraction = 0.5;
+/// More than this fraction of the pixels that must see their background seeing something
+/// nearer is a blocked view (a cover in range in front of the lens: every pixel nearer, which a
+/// person cannot make): a 2.2 m person reaching up right in front of a camera of the default
+/// cell makes 0.25 (Background.ACoverInRangeIsCaughtAPersonIsNot).
+inline constexpr double kMaxNearerFraction = 0.6;
 /// A return's direction may differ from its pixel's ray by this many pixels' angle (a point
 /// off its ray: a mirrored, rotated or transposed image, another field of view).
 inline constexpr double kRayTolerancePx = 1.5;

@@ -249,6 +249,8 @@ Scenario load_scenario(const std::filesystem::path& file) {
       fault.duration_s = knock ? 0.0 : fm.number("duration_s", Range::non_negative());
       if (knock)
         fault.angle_deg = fm.number("angle_deg", Range{-90.0, 90.0});
+      if (fault.kind == FaultKind::kCoverSensor && fm.has("range_m"))
+        fault.range_m = fm.number("range_m", Range{0.0, 10.0, true, false});
       if (fm.has("sensor")) {
         const bool cloud_fault =
             fault.kind == FaultKind::kDropPoints || fault.kind == FaultKind::kFreezePoints ||

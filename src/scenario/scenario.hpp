@@ -71,6 +71,7 @@ struct ScenarioFault {
   /// The cell's sensor a cloud fault hits (index into cell.sensors); -1: every sensor.
   int sensor = -1;
   double angle_deg = 0.0;  ///< knock_sensor: the turn, from t_s on (its duration is ignored)
+  double range_m = 0.05;   ///< cover_sensor: how far in front of the lens the cover is
 };
 
 /// The hand-guiding operator of a scenario (key `hand_guiding`; the cell must configure it).

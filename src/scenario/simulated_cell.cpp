@@ -513,8 +513,11 @@ CellStep SimulatedCell::step(double t, MonitorLink& link) {
       if (fault_active(sc, FaultKind::kOversizedPoints, t, id)) {
         cam.cloud.width += 1;  // sizes no longer add up
       }
-      if (fault_active(sc, FaultKind::kCoverSensor, t, id))
-        every_pixel_at(cam.cloud, model, 0.05, w.rng);
+      for (const ScenarioFault& f : sc.faults) {
+        if (f.kind == FaultKind::kCoverSensor && t >= f.t_s && t < f.t_s + f.duration_s &&
+            (f.sensor < 0 || f.sensor == id))
+          every_pixel_at(cam.cloud, model, f.range_m, w.rng);
+      }
       if (fault_active(sc, FaultKind::kBlindSensor, t, id))
         every_pixel_at(cam.cloud, model, model.range_max_m + 34.0, w.rng);
       if (fault_active(sc, FaultKind::kEmptyPoints, t, id)) {
