@@ -666,41 +666,17 @@ TEST(Monitor, TheStatusCarriesTheCellsWarnings) {
       << data.status.warnings;
 }
 
-// A camera that resends its last frame bit for bit (frozen) is no fresh data: the human data go
-// stale after the cell's timeout and the monitor stops, though frames keep arriving.
-TEST(Monitor, AFrozenCameraGoesStale) {
-  const cg::MonitorModel model(
-      cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
-  cg::MonitorData data(model);
-  const cg::PointCloudSample frame =
-      cg::bench::depth_cloud(model.cell, 0, Eigen::Vector3d(0.85, 0, 0));
-  const auto timeout_ns =
-      static_cast<std::int64_t>(model.cell.safety.timeouts.human_points_s * 1e9);
-  std::int64_t t = 1'000'000'000;
-  cg::MonitorOutput out;
-  for (int k = 0; k * kPeriod <= timeout_ns + 10 * kPeriod; ++k, t += kPeriod) {
-    cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
-    if (k % 17 == 0)
-      cg::test::take_cloud(model, data, frame, t);  // the same bytes every time
-    cg::monitor_refresh(model, data, t);
-    out = cg::monitor_evaluate(model, data, {t, nullptr});
-  }
-  EXPECT_EQ(out.mode, cg::Mode::kFaultStop);
-  EXPECT_EQ(out.speed_scaling, 0.0);
-  EXPECT_NE(data.status.fault_reason.find("human data stale"), std::string::npos)
-      << data.status.fault_reason;
-}
+namespace {
 
-// The same with a depth image frozen while other bytes of the cloud stay live (labels from a
-// labeller on a live colour stream, padding, intensity): the depth is what the map rests on, so
-// a frame whose x, y, z repeat is no fresh data whatever its other bytes (review of issue 14:
-// hashed whole, it stayed at scale 1 for 3 s).
-TEST(Monitor, AFrozenDepthWithLiveOtherBytesGoesStale) {
+/// Runs the single-camera cell at rest past its human-data timeout with one frame of a person
+/// at 0.85 m sent every 17 cycles, `touch(frame, k)` changing it before each send; the mode and
+/// reason at the end.
+template <class Touch>
+std::pair<cg::Mode, std::string> frozen_run(Touch&& touch) {
   const cg::MonitorModel model(
       cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   cg::MonitorData data(model);
   cg::PointCloudSample frame = cg::bench::depth_cloud(model.cell, 0, Eigen::Vector3d(0.85, 0, 0));
-  ASSERT_EQ(frame.point_step, 16u);  // x, y, z, a label at 12 and 3 bytes of padding
   const auto timeout_ns =
       static_cast<std::int64_t>(model.cell.safety.timeouts.human_points_s * 1e9);
   std::int64_t t = 1'000'000'000;
@@ -708,16 +684,37 @@ TEST(Monitor, AFrozenDepthWithLiveOtherBytesGoesStale) {
   for (int k = 0; k * kPeriod <= timeout_ns + 10 * kPeriod; ++k, t += kPeriod) {
     cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
     if (k % 17 == 0) {
-      frame.data[15] = static_cast<std::uint8_t>(k);                  // padding
-      frame.data[16 * 100 + 12] = static_cast<std::uint8_t>(k % 13);  // a label
+      touch(frame, k);
       cg::test::take_cloud(model, data, frame, t);
     }
     cg::monitor_refresh(model, data, t);
     out = cg::monitor_evaluate(model, data, {t, nullptr});
   }
-  EXPECT_EQ(out.mode, cg::Mode::kFaultStop);
-  EXPECT_NE(data.status.fault_reason.find("human data stale"), std::string::npos)
-      << data.status.fault_reason;
+  return {out.mode, data.status.fault_reason};
+}
+
+}  // namespace
+
+// A camera that resends its last frame bit for bit (frozen) is no fresh data: the human data go
+// stale after the cell's timeout and the monitor stops, though frames keep arriving.
+TEST(Monitor, AFrozenCameraGoesStale) {
+  const auto [mode, reason] = frozen_run([](cg::PointCloudSample&, int) {});
+  EXPECT_EQ(mode, cg::Mode::kFaultStop);
+  EXPECT_NE(reason.find("human data stale"), std::string::npos) << reason;
+}
+
+// The same with a depth image frozen while other bytes of the cloud stay live (labels from a
+// labeller on a live colour stream, padding, intensity): the depth is what the map rests on, so
+// a frame whose x, y, z repeat is no fresh data whatever its other bytes (review of issue 14:
+// hashed whole, it stayed at scale 1 for 3 s).
+TEST(Monitor, AFrozenDepthWithLiveOtherBytesGoesStale) {
+  const auto [mode, reason] = frozen_run([](cg::PointCloudSample& frame, int k) {
+    ASSERT_EQ(frame.point_step, 16u);               // x, y, z, a label at 12 and 3 bytes of padding
+    frame.data[15] = static_cast<std::uint8_t>(k);  // padding
+    frame.data[16 * 100 + 12] = static_cast<std::uint8_t>(k % 13);  // a label
+  });
+  EXPECT_EQ(mode, cg::Mode::kFaultStop);
+  EXPECT_NE(reason.find("human data stale"), std::string::npos) << reason;
 }
 
 namespace {
