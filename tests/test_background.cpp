@@ -220,6 +220,24 @@ TEST(Background, ABlindRegionThePersonsSizeIsCaught) {
       << check.error;
 }
 
+// Second review: the tiles lie on a fixed grid, and a 10 x 10 pixel region without returns
+// centred on one of its corners (0.28 m at 3 m) put 25 pixels in each of four tiles: under half
+// of each, it passed. A second grid shifted by half a tile has that corner at a tile's centre.
+TEST(Background, ABlindRegionAcrossTileCornersIsCaught) {
+  Fixture f;
+  cg::PointCloudSample c = f.frame(0);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float none[3] = {nan, nan, nan};
+  for (std::uint32_t v = 59; v < 69; ++v) {  // the corner of tiles at (64, 64), 5 pixels round
+    for (std::uint32_t u = 59; u < 69; ++u)
+      std::memcpy(c.data.data() + v * c.row_step + u * c.point_step, none, 12);
+  }
+  const cg::BackgroundCheck check = f.check(0, c);
+  EXPECT_FALSE(check.ok) << check.mismatched;
+  EXPECT_NE(std::string(check.error).find("a region of its view"), std::string::npos)
+      << check.error;
+}
+
 // Review: ranges alone pass any image whose points leave their rays: a mirrored image (rows
 // reversed: the floor and table are symmetric, a person at y = +1 would be placed at y = -1)
 // and a camera whose real field of view is 90 % of the configured one.

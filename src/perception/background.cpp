@@ -47,9 +47,33 @@ double ray_into_box(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Ei
   return inside ? 0.0 : ray_to_box(o, d, lo, hi);
 }
 
+namespace {
+
+/// Tiles of the grid aligned with the image, then of the grid shifted by half a tile both ways
+/// (a region centred on a corner of one is centred in a tile of the other).
+int tiles_u(const BackgroundSensor& s, int shift) noexcept {
+  return (s.width_px + shift + kTilePx - 1) / kTilePx;
+}
+int tiles_v(const BackgroundSensor& s, int shift) noexcept {
+  return (s.height_px + shift + kTilePx - 1) / kTilePx;
+}
+constexpr int kShift = kTilePx / 2;
+
+std::size_t tile_count(const BackgroundSensor& s) noexcept {
+  return static_cast<std::size_t>(tiles_u(s, 0) * tiles_v(s, 0) +
+                                  tiles_u(s, kShift) * tiles_v(s, kShift));
+}
+
+}  // namespace
+
 std::size_t tile_of(const BackgroundSensor& s, int u, int v) noexcept {
-  const int tiles_u = (s.width_px + kTilePx - 1) / kTilePx;
-  return static_cast<std::size_t>((v / kTilePx) * tiles_u + u / kTilePx);
+  return static_cast<std::size_t>((v / kTilePx) * tiles_u(s, 0) + u / kTilePx);
+}
+
+std::size_t shifted_tile_of(const BackgroundSensor& s, int u, int v) noexcept {
+  return static_cast<std::size_t>(tiles_u(s, 0) * tiles_v(s, 0) +
+                                  ((v + kShift) / kTilePx) * tiles_u(s, kShift) +
+                                  (u + kShift) / kTilePx);
 }
 
 namespace {
@@ -76,8 +100,7 @@ BackgroundModel background_from_ranges(const BackgroundSensor& sensor, std::vect
   m.range_m.resize(pixels, std::numeric_limits<float>::quiet_NaN());
   m.ray_S.assign(pixels, Eigen::Vector3f::UnitZ());
   m.volume_in_m.assign(pixels, std::numeric_limits<float>::infinity());
-  m.tile_expected.assign(
-      static_cast<std::size_t>(((w + kTilePx - 1) / kTilePx) * ((h + kTilePx - 1) / kTilePx)), 0);
+  m.tile_expected.assign(tile_count(sensor), 0);
   const double pixel_rad = std::max(sensor.fov_horizontal_deg / std::max(w, 1),
                                     sensor.fov_vertical_deg / std::max(h, 1)) *
                            M_PI / 180.0;
@@ -95,6 +118,7 @@ BackgroundModel background_from_ranges(const BackgroundSensor& sensor, std::vect
       if (t >= sensor.range_min_m && t <= sensor.range_max_m) {  // NaN: false
         ++m.expected;
         ++m.tile_expected[tile_of(sensor, u, v)];
+        ++m.tile_expected[shifted_tile_of(sensor, u, v)];
       } else {
         m.range_m[i] = std::numeric_limits<float>::quiet_NaN();
       }
@@ -329,6 +353,7 @@ BackgroundCheck check_background(const BackgroundModel& model, const PointCloudS
       if (against) {
         ++c.mismatched;
         ++tile_mismatched[tile_of(s, static_cast<int>(col), static_cast<int>(row))];
+        ++tile_mismatched[shifted_tile_of(s, static_cast<int>(col), static_cast<int>(row))];
       }
     }
   }

@@ -38,7 +38,9 @@ struct BackgroundSensor {
 
 /// Side of the square tiles of pixels judged on their own [px]: more than kTileMaxFraction of a
 /// tile's pixels that must see their background not seeing it (a person who returns nothing,
-/// tape on part of the lens) is a blind region however small the frame's share.
+/// tape on part of the lens) is a blind region however small the frame's share. Two grids of
+/// tiles: one aligned with the image, one shifted by half a tile both ways (a region centred on
+/// a corner of one lies in a tile of the other); BackgroundModel::tile_expected holds both.
 inline constexpr int kTilePx = 8;
 inline constexpr double kTileMaxFraction = 0.5;
 /// More than this fraction of the pixels that must see their background seeing something
