@@ -1078,16 +1078,65 @@ TEST(Monitor, AFartherPersonInThePathBindsBeforeANearerOneBehind) {
   EXPECT_GT(nearest_only.published, 0.5);
 }
 
+// The measured speed with two cameras (cells/tracking.yaml): the fused map mixes capture
+// times, so it is tracked only at instants both cameras captured (synchronized, stamps within
+// 5 ms). A person walks at 1.0 m/s towards the robot from 2.6 m to 1.9 m from its base, both
+// cameras at 30 Hz. Synchronized: a measured v_H is in use, at or above the 0.8 m/s floor and
+// below ISO 13855's 1.6 m/s (a slow walker costs less speed). One camera half a frame late
+// (16 ms): no instant of both, the speed is unknown, the ISO 13855 constants (1.6 m/s, or
+// 2.0 within 0.5 m) apply.
+TEST(Monitor, TwoCamerasSpeedIsTrackedAtTheirCommonInstantsOnly) {
+  const cg::MonitorModel model(cg::load_cell(cg::test::source_path("config/cells/tracking.yaml")));
+  const cg::CellConfig& cell = model.cell;
+  ASSERT_EQ(cell.sensors.size(), 2u);
+  ASSERT_EQ(cell.safety.ssm.human_speed_source, cg::HumanSpeedSource::kMeasured);
+  const auto v_H_after_walk = [&](std::int64_t lag_ns) {
+    cg::MonitorData data(model);
+    std::int64_t t = 1'000'000'000;
+    int frame = 0;
+    double v_H = -1.0;
+    for (int k = 0; k < 17 * 24; ++k, t += kPeriod) {
+      cg::test::take_joint_state(model, data, joint_state(cell.robot, kUr5eQ, t), t);
+      if (k % 17 == 0) {
+        const double x = -2.6 + 1.0 * 1e-9 * static_cast<double>(t - 1'000'000'000);
+        for (std::size_t s = 0; s < 2; ++s) {
+          cg::PointCloudSample c = cg::bench::fresh_frame(
+              cg::bench::depth_cloud(cell, s, std::vector<Eigen::Vector3d>{{x, 0.0, 0.0}}),
+              frame++);
+          c.stamp_ns = t - (s == 1 ? lag_ns : 0);
+          cg::monitor_take_cloud(model, data, s, c, t, t);
+        }
+      }
+      cg::monitor_refresh(model, data, t);
+      (void)cg::monitor_evaluate(model, data, {t, nullptr});
+      v_H = data.status.human_speed_m_per_s;
+    }
+    EXPECT_NE(data.status.mode, cg::Mode::kFaultStop) << data.status.fault_reason;
+    return v_H;
+  };
+  const double synced = v_H_after_walk(0);
+  EXPECT_GE(synced, cell.safety.ssm.human_speed_floor_m_per_s);
+  EXPECT_LT(synced, cell.safety.ssm.human_speed_m_per_s);
+  const double late = v_H_after_walk(16'000'000);
+  EXPECT_GE(late, cell.safety.ssm.human_speed_m_per_s);
+}
+
 // Issue 13 item 8 at the monitor, in the cell that measures the human speed: someone walks in
 // at 1.6 m/s (B, towards the tool, which turns at them at 1.5 m/s) while another person stands
 // still nearer to the robot (A, behind the sweep). One global speed, the slope of the map's
 // nearest distance, read A (about 0, so the 0.8 m/s floor) for B's pairs too: S_p at B fell
 // short by 0.8 m/s x (T_r + T_s). B's own speed puts B within S_p: protective stop.
 TEST(Monitor, AWalkerBehindAStandingPersonIsJudgedAtTheirOwnSpeed) {
+  // One camera, moved to look straight down at both people (the cell's second camera left out).
+  const std::string text = cg::test::read_text(cg::test::source_path("config/cells/tracking.yaml"));
+  const std::size_t second = text.find("  - name: opposite");
+  ASSERT_NE(second, std::string::npos);
+  const std::string second_camera = text.substr(second, text.find("scene:") - second);
   cg::MonitorModel model(cg::load_cell(
       cg::test::edited_cell("tracking.yaml", "overhead_walker",
                             {{"pose: {xyz_m: [1.2, 0.0, 2.6], rpy_deg: [180, 30, 0]}",
-                              "pose: {xyz_m: [-0.9, -0.4, 3.2], rpy_deg: [180, 0, 90]}"}})));
+                              "pose: {xyz_m: [-0.9, -0.4, 3.2], rpy_deg: [180, 0, 90]}"},
+                             {second_camera, ""}})));
   const cg::CellConfig& cell = model.cell;
   ASSERT_EQ(cell.safety.ssm.human_speed_source, cg::HumanSpeedSource::kMeasured);
   const cg::RobotModel& robot = cell.robot;

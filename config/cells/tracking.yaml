@@ -1,4 +1,4 @@
-# The default cell (cells/default.yaml) with the human speed measured by tracking the human
+# The default cell (cells/default.yaml, both cameras) with the human speed measured by tracking the human
 # points (docs/architecture.md, "Measured human speed") instead of the ISO 13855 constants.
 name: tracking
 description: "The default cell with the human speed measured by tracking the points"
@@ -8,6 +8,17 @@ robot:
 sensors:
   - name: overhead
     pose: {xyz_m: [1.2, 0.0, 2.6], rpy_deg: [180, 30, 0]}
+    resolution_px: [160, 120]
+    fov_deg: [87, 58]
+    rate_hz: 30
+    range_min_m: 0.3
+    range_max_m: 6.0
+    range_noise_m: 0.005
+    dropout: 0.01
+    background: {tolerance_m: 0.03, max_mismatch_fraction: 0.05}  # docs/architecture.md
+  - name: opposite           # synchronized with overhead (the tracker needs one capture instant)
+    topic: /cameras/opposite/points
+    pose: {xyz_m: [-1.2, 0.0, 2.6], rpy_deg: [180, 30, 180]}
     resolution_px: [160, 120]
     fov_deg: [87, 58]
     rate_hz: 30

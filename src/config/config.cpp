@@ -820,18 +820,6 @@ CellConfig load_cell(const std::filesystem::path& file) {
     }
   }
   cell.safety = read_safety(top.map("safety"));
-  // The tracker takes the fused map at its oldest frame's stamp: with several cameras
-  // consecutive maps share stamps, every track is cut and the speed falls back to the ISO
-  // constants, short of a runner's (review of issue 14): refused until each camera has its own
-  // tracker.
-  if (cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured &&
-      cell.sensors.size() > 1) {
-    Map safety = top.map("safety");
-    Map ssm = safety.map("ssm");
-    ssm.fail("human_speed_source",
-             "measured needs a cell of one sensor (the speed of several cameras' fused map is not "
-             "tracked yet)");
-  }
   // A stopping model the joints cannot deliver in any configuration (issue 13 item 2; the law
   // also takes at least the slowest joint's braking time in the configuration at hand).
   {

@@ -175,14 +175,31 @@ bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSam
   if (cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured) {
     // The frame's own stamp (acquisition), not its reception: the fit needs the times the
     // frames were taken; bogus stamps (all equal) make the estimate unknown. A map of several
-    // sensors is as old as its oldest part: its nearest point may be a newer part's, so an
-    // approach reads faster, never slower, than it is.
-    std::int64_t taken = cloud.stamp_ns;
-    for (std::size_t s = 0; s < cell.sensors.size() && s < kMaxSensors; ++s)
-      taken = std::min(taken, data.cloud_stamp_ns[s]);
-    data.tracker.add_frame(taken, data.map.voxels());
-    (void)data.tracker.estimate(data.capsules);
-    data.v_H_fastest_m_per_s = fastest_human_speed(cell.safety.ssm, data.tracker);
+    // sensors mixes capture times: it is tracked only once every sensor's latest frame was
+    // captured at one instant (synchronized cameras, within kSyncToleranceNs), at that instant
+    // (review of issue 14: at its oldest frame's stamp, consecutive maps shared stamps and
+    // every track was cut). Cameras that are not synchronized leave the speed unknown.
+    const std::size_t sensors = std::min<std::size_t>(cell.sensors.size(), kMaxSensors);
+    std::int64_t oldest = cloud.stamp_ns, newest = cloud.stamp_ns;
+    for (std::size_t s = 0; s < sensors; ++s) {
+      oldest = std::min(oldest, data.cloud_stamp_ns[s]);
+      newest = std::max(newest, data.cloud_stamp_ns[s]);
+    }
+    if (sensors <= 1 || (newest - oldest <= kSyncToleranceNs && oldest > data.tracked_stamp_ns)) {
+      data.tracker.add_frame(oldest, data.map.voxels());
+      (void)data.tracker.estimate(data.capsules);
+      data.tracked_stamp_ns = oldest;
+    }
+    // Between two synchronized instants (a camera's frame in, the other's on its way) the
+    // tracked map is a frame behind the newest: still current. More, and the speed is unknown.
+    double period_s = 0.0;
+    for (std::size_t s = 0; s < sensors; ++s)
+      period_s = std::max(period_s, 1.0 / cell.sensors[s].rate_hz);
+    data.tracking_current =
+        newest - data.tracked_stamp_ns <= seconds_to_ns(period_s) + kSyncToleranceNs;
+    data.v_H_fastest_m_per_s = data.tracking_current
+                                   ? fastest_human_speed(cell.safety.ssm, data.tracker)
+                                   : std::max(0.0, cell.safety.ssm.iso_human_speed_max_m_per_s());
   }
   return true;
 }
@@ -499,6 +516,8 @@ void monitor_take_cloud(const MonitorModel& model, MonitorData& data, std::size_
   data.v_H_fastest_m_per_s = -1.0;
   const auto fail = [&](const char* why) {
     data.tracker.clear();
+    data.tracked_stamp_ns = std::numeric_limits<std::int64_t>::min();
+    data.tracking_current = false;
     data.map.clear_sensor(sensor_index);
     health.error = why;
   };
@@ -681,8 +700,9 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   // The person's own (issue 13 item 8: one global speed read someone walking in fast behind a
   // person standing still as the standing one's).
   const bool measures = cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured;
-  const HumanSpeedEstimate h =
-      measures ? data.tracker.person_at(pair.p_human_B, pair.link) : HumanSpeedEstimate{};
+  const HumanSpeedEstimate h = measures && data.tracking_current
+                                   ? data.tracker.person_at(pair.p_human_B, pair.link)
+                                   : HumanSpeedEstimate{};
   in.v_H_m_per_s = measured_v_H(cell.safety.ssm, h);
   // The robot's own share of the permitted contact speed: v_rel,max less the human's speed
   // towards it (issue 13 item 8: the relative contact speed is the sum of both), its upper

@@ -13,6 +13,7 @@
 #include <Eigen/Cholesky>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -59,6 +60,11 @@ enum class LimitingRule : std::uint8_t {
 /// capsule's nearest pair per region slot alone (the law before issue 13: it misses a farther
 /// person the robot moves at).
 enum class PairSearch : std::uint8_t { kEveryPair, kEveryPairUnpruned, kNearestOnly };
+
+/// Several sensors with a measured human speed: the fused map is tracked only at instants every
+/// sensor captured, their frames' stamps within this of each other (hardware-synchronized
+/// cameras); a person moves 1 cm at 2 m/s in that time, a quarter of a 4 cm voxel.
+inline constexpr std::int64_t kSyncToleranceNs = 5'000'000;
 
 struct MonitorModel {
   /// Throws std::invalid_argument when the hand-guiding parameters are rejected.
@@ -151,6 +157,12 @@ struct MonitorData {
   std::array<double, kMaxJoints> q_cloud{};
   HumanMap map;
   HumanSpeedTracker tracker;  ///< each person's speed in the latest map (measured v_H)
+  /// The capture time of the fused map the tracker last took (several sensors: only maps whose
+  /// frames were all captured within kSyncToleranceNs of each other), and whether that map is
+  /// recent enough to judge the latest one by (within a frame of the slowest sensor of its
+  /// newest frame): otherwise every person's speed is unknown (the ISO 13855 constants).
+  std::int64_t tracked_stamp_ns = std::numeric_limits<std::int64_t>::min();
+  bool tracking_current = false;
   /// v_H bounding every person of the latest map, for the pruning and the restore (SsmInputs
   /// convention: < 0 the ISO 13855 constants; see fastest_human_speed in monitor.cpp).
   double v_H_fastest_m_per_s = -1.0;
