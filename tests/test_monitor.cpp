@@ -84,7 +84,7 @@ TEST(MonitorRules, NominalSpeedIsTheMeasuredOverTheScaleOrTheBound) {
 // M = 0 (its moving mass was never set): a cell choosing `pfl_robot_mass: iso` got m_R = m_L,
 // here 0 kg, so mu = 0 and v_rel,max = 0 for every region.
 TEST(Monitor, IsoEffectiveMassIsHalfTheMovingMassPlusThePayload) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::edited_cell(
+  const cg::MonitorModel model(cg::load_cell(cg::test::one_camera_cell(
       "collaborative.yaml", "iso_mass", {{"pfl_robot_mass: reflected", "pfl_robot_mass: iso"}})));
   double M = 0.0;
   for (const cg::LinkModel& l : model.cell.robot.links)
@@ -117,7 +117,7 @@ TEST(Monitor, IsoEffectiveMassIsHalfTheMovingMassPlusThePayload) {
 // (280 N, 0.6 kg, 75 N/mm) and the pelvis (360 N, 40 kg, 25 N/mm) change order with the mass.
 TEST(Monitor, RegionsRankByTheirPermittedContactSpeed) {
   const cg::MonitorModel model(
-      cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
+      cg::load_cell(cg::test::one_camera_cell("collaborative.yaml", "collaborative_one")));
   const auto v_rel = [](double F, double m_H, double k_n_per_mm, double m_R) {
     const double mu = 1.0 / (1.0 / m_H + 1.0 / m_R);
     return F / std::sqrt(mu * k_n_per_mm * 1000.0);
@@ -193,8 +193,8 @@ constexpr const char* kBackground = "background: {tolerance_m: 0.03, max_mismatc
 
 /// (Its clouds unorganized: no reference background.)
 cg::CellConfig measuring_collaborative_cell() {
-  return cg::load_cell(cg::test::edited_cell("collaborative_tracking.yaml", "pfl_measuring",
-                                             {{kBackground, "background: none"}}));
+  return cg::load_cell(cg::test::one_camera_cell("collaborative_tracking.yaml", "pfl_measuring",
+                                                 {{kBackground, "background: none"}}));
 }
 }  // namespace
 
@@ -204,7 +204,7 @@ cg::CellConfig measuring_collaborative_cell() {
 // at 1 kg).
 TEST(Monitor, AVoxelOfTwoRegionsIsJudgedAtThePairsOwnMass) {
   const cg::MonitorModel model(
-      cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
+      cg::load_cell(cg::test::one_camera_cell("collaborative.yaml", "collaborative_one")));
   cg::MonitorData data(model);
   (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.8);  // B(q) factored, the arm placed
   cg::MapDistance pair = tool_pair(model, data, 7);
@@ -263,7 +263,7 @@ TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
   // last sentence): the ISO 13855 speed at contact, 2.0 m/s, is subtracted. Nothing was: the
   // robot alone was allowed the whole v_rel,max, as if the person stood still.
   const cg::MonitorModel iso_cell(
-      cg::load_cell(cg::test::source_path("config/cells/collaborative.yaml")));
+      cg::load_cell(cg::test::one_camera_cell("collaborative.yaml", "collaborative_one")));
   ASSERT_EQ(iso_cell.cell.safety.ssm.human_speed_source, cg::HumanSpeedSource::kIso13855);
   cg::MonitorData id(iso_cell);
   (void)run_at_rest(iso_cell, id, kUr5eQ, 0.85, 0.8);
@@ -1432,7 +1432,7 @@ namespace {
 /// wrench sensor reads for the tool at rest plus a push (in B).
 struct GuidingCell {
   GuidingCell()
-      : model(cg::load_cell(cg::test::source_path("config/cells/hand_guiding.yaml"))),
+      : model(cg::load_cell(cg::test::one_camera_cell("hand_guiding.yaml", "hand_guiding_one"))),
         robot(model.cell.robot) {
     cg::forward_kinematics(robot, rd, q0);
     X_BS = cg::sensor_pose_B(model.guiding, robot, rd);
@@ -1627,7 +1627,7 @@ cg::PointCloudSample label_patch(const cg::MonitorModel& model, const Eigen::Vec
 // D = 0 the scale is 0 (a protective stop, with its reason), held while the chest stays, and
 // the robot resumes only once it has left (by more than a voxel) for the hold time.
 TEST(Monitor, ATouchStopsTheRobot) {
-  const cg::MonitorModel model(cg::load_cell(cg::test::edited_cell(
+  const cg::MonitorModel model(cg::load_cell(cg::test::one_camera_cell(
       "collaborative.yaml", "touch", {{kBackground, "background: none"}})));  // unorganized
   cg::MonitorData data(model);
   std::int64_t t = 1'000'000'000;

@@ -541,9 +541,18 @@ TEST(Scenario, ZigzagCountsSlowRisesAndSuddenFalls) {
 // in and rises while it leaves, one turn at most, never a turn back and forth beyond 0.1 (a
 // limit cycle of the loop). With the rise limit of the published scale raised to 1000 per
 // second (checked by hand) this test counts reversals.
+// The loop is judged with one camera (the cell's second left out): with two, the fused map's
+// nearest voxel is the nearer of two noisy views, which moves by up to a voxel from frame to
+// frame (a ripple of about +-0.07 at 0.4, perception's, not the loop's).
 TEST(Scenario, ScaleDoesNotOscillateWhileTheArmCreepsIn) {
   const auto csv = cg::test::write_temp("creep.csv", "");
-  const auto scenario = cg::test::source_path("scenarios/pfl_hand_reach.yaml");
+  const std::filesystem::path one =
+      cg::test::one_camera_cell("collaborative_tracking.yaml", "creep_one_camera");
+  std::string text = cg::test::read_text(cg::test::source_path("scenarios/pfl_hand_reach.yaml"));
+  const std::string from = "cell: ../config/cells/collaborative_tracking.yaml";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "cell: " + one.string());
+  const auto scenario = cg::test::write_temp("creep_one_camera/pfl_hand_reach.yaml", text);
   const auto r = cg::test::run_command({cg::test::binary_path().string(), "run", scenario.string(),
                                         "--timeline", csv.string(), "--domain", "136"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;

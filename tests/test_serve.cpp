@@ -334,7 +334,8 @@ class ServePfl : public Serve {
   std::filesystem::path cell_path() override {
     std::vector<std::pair<std::string, std::string>> e = edits();
     e.emplace_back("window_frames: 6", "window_frames: 16");  // see still_human_speed()
-    return cg::test::edited_cell("collaborative_tracking.yaml", "pfl_regions", loose_timeouts(e));
+    return cg::test::one_camera_cell("collaborative_tracking.yaml", "pfl_regions",
+                                     loose_timeouts(e));
   }
   virtual std::vector<std::pair<std::string, std::string>> edits() { return {}; }
   void SetUp() override {

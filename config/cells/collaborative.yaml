@@ -16,6 +16,17 @@ sensors:
     range_noise_m: 0.005
     dropout: 0.01
     background: {tolerance_m: 0.03, max_mismatch_fraction: 0.05}  # docs/architecture.md
+  - name: opposite
+    topic: /cameras/opposite/points
+    pose: {xyz_m: [-1.2, 0.0, 2.6], rpy_deg: [180, 30, 180]}
+    resolution_px: [160, 120]
+    fov_deg: [87, 58]
+    rate_hz: 30
+    range_min_m: 0.3
+    range_max_m: 6.0
+    range_noise_m: 0.005
+    dropout: 0.01
+    background: {tolerance_m: 0.03, max_mismatch_fraction: 0.05}  # docs/architecture.md
 scene:
   floor_z_m: 0.0
   boxes:

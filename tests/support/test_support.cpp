@@ -170,4 +170,16 @@ std::filesystem::path edited_cell(const std::string& bundled, const std::string&
   return write_temp(name + "/cell.yaml", text);
 }
 
+std::filesystem::path one_camera_cell(const std::string& bundled, const std::string& name,
+                                      std::vector<std::pair<std::string, std::string>> edits) {
+  const std::string text = read_text(source_path("config/cells/" + bundled));
+  const std::size_t second = text.find("  - name: opposite");
+  if (second == std::string::npos) {
+    ADD_FAILURE() << "one_camera_cell: " << bundled << " has no second camera 'opposite'";
+    return edited_cell(bundled, name, std::move(edits));
+  }
+  edits.insert(edits.begin(), {text.substr(second, text.find("scene:") - second), ""});
+  return edited_cell(bundled, name, std::move(edits));
+}
+
 }  // namespace cobot_guard::test

@@ -61,6 +61,10 @@ std::filesystem::path write_temp(const std::string& name, const std::string& tex
 std::filesystem::path edited_cell(const std::string& bundled, const std::string& name,
                                   std::vector<std::pair<std::string, std::string>> edits);
 
+/// The same with the cell's second camera (`opposite`) left out, for tests that feed one.
+std::filesystem::path one_camera_cell(const std::string& bundled, const std::string& name,
+                                      std::vector<std::pair<std::string, std::string>> edits = {});
+
 /// Reads a whole file.
 std::string read_text(const std::filesystem::path& file);
 
