@@ -369,6 +369,20 @@ TEST(Background, ATaughtWallCatchesAYawTheFloorCannot) {
   EXPECT_FALSE(refused.ok);
   EXPECT_NE(refused.error.find("not where the cell's pose puts it"), std::string::npos)
       << refused.error;
+  // Taught while covered 0.5 m in front of the lens (third review: accepted, the cover then
+  // was the background and every covered frame passed): more than 60 % nearer, refused.
+  std::vector<cg::PointCloudSample> covered;
+  for (int k = 0; k < 15; ++k) {
+    cg::PointCloudSample c = f.frame(0);
+    set_every_range(c, f.cell.sensors.at(0), 0.5);
+    covered.push_back(c);
+  }
+  const cg::TaughtBackground cover = cg::teach_background(computed, covered);
+  EXPECT_FALSE(cover.ok);
+  EXPECT_EQ(cover.nearer_than_cell, computed.expected);
+  std::vector<float> near(computed.range_m.size(),
+                          static_cast<float>(f.cell.sensors[0].range_min_m + 0.01));
+  EXPECT_FALSE(cg::taught_agrees_with_cell(computed, near)) << "a file of a covered view";
 }
 
 // The file: a PCD (v0.7, binary, x y z) read back to the ranges written; each bad header line,

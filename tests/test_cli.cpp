@@ -241,6 +241,14 @@ TEST(Cli, TeachBackgroundWritesAFileTheCellLoads) {
   EXPECT_EQ(elsewhere.exit_code, 2);
   EXPECT_NE(elsewhere.err.find("sensor 'overhead': its taught background"), std::string::npos)
       << elsewhere.err;
+  // A file of a covered view: every range 0.31 m (just beyond range_min), refused at load.
+  const std::string covered = (std::filesystem::path(out).parent_path() / "covered.pcd").string();
+  cg::write_background_pcd(covered, 160, 120, std::vector<float>(computed.range_m.size(), 0.31f),
+                           computed.ray_S);
+  const auto cover =
+      run_command({bin(), "check-config", with_taught("taught_covered", covered).string()});
+  EXPECT_EQ(cover.exit_code, 2);
+  EXPECT_NE(cover.err.find("nearer of the"), std::string::npos) << cover.err;
   const auto missing = run_command({bin(), "teach-background", "--config", cell, "--sensor", "side",
                                     "--output", out, "--timeout", "1"});
   EXPECT_EQ(missing.exit_code, 2);

@@ -812,10 +812,12 @@ CellConfig load_cell(const std::filesystem::path& file) {
                    "sensor '" + s.name + "': its taught background " +
                        s.background_taught_file.string() + " shows " +
                        std::to_string(farther_than_cell(computed, s.background_taught_range_m)) +
-                       " of the " + std::to_string(computed.expected) +
-                       " pixels where the cell's floor and boxes must be seen farther or "
-                       "empty (beyond background.max_mismatch_fraction): taught with the camera "
-                       "elsewhere, or for another cell");
+                       " farther or empty and " +
+                       std::to_string(nearer_than_cell(computed, s.background_taught_range_m)) +
+                       " nearer of the " + std::to_string(computed.expected) +
+                       " pixels where the cell's floor and boxes must be seen (at most "
+                       "background.max_mismatch_fraction farther, 60 % nearer): taught with the "
+                       "camera elsewhere or covered, or for another cell");
       }
     }
   }

@@ -187,7 +187,6 @@ TaughtBackground teach_background(const BackgroundModel& computed,
   t.range_m.assign(pixels, std::numeric_limits<float>::quiet_NaN());
   std::vector<float> valid;
   valid.reserve(frames.size());
-  const double tol = computed.params.tolerance_m;
   for (std::size_t i = 0; i < pixels; ++i) {
     valid.clear();
     for (std::size_t f = 0; f < frames.size(); ++f) {
@@ -200,16 +199,16 @@ TaughtBackground teach_background(const BackgroundModel& computed,
       t.range_m[i] = valid[valid.size() / 2];
       ++t.taught;
     }
-    const float cell = computed.range_m[i];
-    if (!std::isnan(cell) && !std::isnan(t.range_m[i]) && t.range_m[i] < cell - tol)
-      ++t.nearer_than_cell;
   }
   t.farther_than_cell = farther_than_cell(computed, t.range_m);
+  t.nearer_than_cell = nearer_than_cell(computed, t.range_m);
   if (!taught_agrees_with_cell(computed, t.range_m)) {
-    t.error = std::to_string(t.farther_than_cell) + " of the " + std::to_string(computed.expected) +
-              " pixels where the cell's floor and boxes must be seen show something farther or "
-              "nothing (beyond background.max_mismatch_fraction): the camera is not where the "
-              "cell's pose puts it, or its view is blocked or blind; not taught";
+    t.error = std::to_string(t.farther_than_cell) + " farther or empty and " +
+              std::to_string(t.nearer_than_cell) + " nearer of the " +
+              std::to_string(computed.expected) +
+              " pixels where the cell's floor and boxes must be seen (at most "
+              "background.max_mismatch_fraction farther, 60 % nearer): the camera is not where "
+              "the cell's pose puts it, or its view is covered, blocked or blind; not taught";
     return t;
   }
   t.ok = true;
@@ -227,9 +226,20 @@ std::size_t farther_than_cell(const BackgroundModel& computed, const std::vector
   return n;
 }
 
+std::size_t nearer_than_cell(const BackgroundModel& computed, const std::vector<float>& range_m) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < computed.range_m.size() && i < range_m.size(); ++i) {
+    const float cell = computed.range_m[i];
+    n += !std::isnan(cell) && range_m[i] < cell - computed.params.tolerance_m;  // NaN: false
+  }
+  return n;
+}
+
 bool taught_agrees_with_cell(const BackgroundModel& computed, const std::vector<float>& range_m) {
+  const auto expected = static_cast<double>(computed.expected);
   return static_cast<double>(farther_than_cell(computed, range_m)) <=
-         computed.params.max_mismatch_fraction * static_cast<double>(computed.expected);
+             computed.params.max_mismatch_fraction * expected &&
+         static_cast<double>(nearer_than_cell(computed, range_m)) <= kMaxNearerFraction * expected;
 }
 
 void write_background_pcd(const std::string& file, int width_px, int height_px,

@@ -111,8 +111,13 @@ struct TaughtBackground {
 /// floor and the boxes.
 [[nodiscard]] std::size_t farther_than_cell(const BackgroundModel& computed,
                                             const std::vector<float>& range_m);
-/// Whether those are within computed.params.max_mismatch_fraction of its expected pixels: a
-/// taught background may add fixtures and walls, never remove the cell's own geometry.
+/// ... and those it has nearer than it (beyond the tolerance): walls, fixtures, or a cover.
+[[nodiscard]] std::size_t nearer_than_cell(const BackgroundModel& computed,
+                                           const std::vector<float>& range_m);
+/// Whether the farther ones are within computed.params.max_mismatch_fraction of its expected
+/// pixels and the nearer ones within kMaxNearerFraction: a taught background may add fixtures
+/// and walls, never remove the cell's own geometry, nor hide most of it (a background taught
+/// while covered would pass every covered frame; review of issue 14).
 [[nodiscard]] bool taught_agrees_with_cell(const BackgroundModel& computed,
                                            const std::vector<float>& range_m);
 
