@@ -196,6 +196,7 @@ bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSam
     for (std::size_t s = 0; s < sensors; ++s)
       period_s = std::max(period_s, 1.0 / cell.sensors[s].rate_hz);
     data.tracking_current =
+        data.tracked_stamp_ns != std::numeric_limits<std::int64_t>::min() &&
         newest - data.tracked_stamp_ns <= seconds_to_ns(period_s) + kSyncToleranceNs;
     data.v_H_fastest_m_per_s = data.tracking_current
                                    ? fastest_human_speed(cell.safety.ssm, data.tracker)
