@@ -233,6 +233,23 @@ TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
   const cg::MapDistance pair = tool_pair(measuring, md, 10);  // the hand: contact permitted
   const double floor = measuring.cell.safety.ssm.human_speed_floor_m_per_s;
   ASSERT_DOUBLE_EQ(floor, 0.8);
+  // The hand's permitted relative speed, computed here apart from the law (review: the test
+  // reused the law's own v_rel,max): ISO/TS 15066 A.3, v = F / sqrt(mu k) with the hand's
+  // transient 280 N, 0.6 kg and 75 N/mm, mu the reduced mass of the hand and the robot's mass
+  // reflected at the tool along the pair, 1 / (u^T J_P B^-1 J_P^T u), B and J_P from the model,
+  // solved by full-pivot LU (the law factors B by Cholesky).
+  cg::DynamicsData dyn;
+  cg::inertia_matrix(measuring.cell.robot, md.robot, dyn);
+  cg::Matrix6Xn J;
+  cg::point_jacobian(measuring.cell.robot, md.robot, pair.link, pair.p_robot_B, J);
+  const Eigen::Index n = static_cast<Eigen::Index>(measuring.cell.robot.dof());
+  const Eigen::MatrixXd B = dyn.B.topLeftCorner(n, n);
+  const Eigen::MatrixXd J_P = J.topLeftCorner(3, n);
+  const Eigen::Vector3d u = (pair.p_human_B - pair.p_robot_B).normalized();
+  const Eigen::VectorXd Jt_u = J_P.transpose() * u;
+  const double m_R = 1.0 / Jt_u.dot(B.fullPivLu().solve(Jt_u));
+  const double mu = 1.0 / (1.0 / 0.6 + 1.0 / m_R);
+  const double v_rel_hand = 280.0 / std::sqrt(mu * 75.0 * 1000.0);
   // The pair's own person's speed (issue 13 item 8), one below the floor and one above.
   for (const double speed : {0.3, 1.5}) {
     const cg::HumanSpeedEstimate h =
@@ -243,9 +260,10 @@ TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
     ASSERT_EQ(h.upper_m_per_s > floor, speed > floor) << h.upper_m_per_s;
     const cg::PairJudgement j =
         cg::monitor_judge_pair(measuring, md, pair, 0.3, true, 0.5, 0.0, 2.0);
-    ASSERT_GT(j.v_rel_max, 1.0);
+    ASSERT_NEAR(j.v_rel_max, v_rel_hand, 1e-9);
+    ASSERT_GT(v_rel_hand, 1.0);
     EXPECT_NEAR(j.in.v_allowed_m_per_s,
-                std::max(0.0, j.v_rel_max - std::max(floor, h.upper_m_per_s)), 1e-12)
+                std::max(0.0, v_rel_hand - std::max(floor, h.upper_m_per_s)), 1e-9)
         << "speed " << speed;
   }
   // The second review: a cell that measures, while its estimate is unknown (too few frames, a
@@ -258,7 +276,7 @@ TEST(Monitor, PflSubtractsTheFlooredHumanSpeed) {
   const double iso = std::max(measuring.cell.safety.ssm.human_speed_m_per_s,
                               measuring.cell.safety.ssm.human_speed_close_m_per_s);
   ASSERT_DOUBLE_EQ(iso, 2.0);
-  EXPECT_NEAR(unknown.in.v_allowed_m_per_s, std::max(0.0, unknown.v_rel_max - iso), 1e-12);
+  EXPECT_NEAR(unknown.in.v_allowed_m_per_s, std::max(0.0, v_rel_hand - iso), 1e-9);
   // Under the ISO constants the relative contact speed includes the human's too (item 8's
   // last sentence): the ISO 13855 speed at contact, 2.0 m/s, is subtracted. Nothing was: the
   // robot alone was allowed the whole v_rel,max, as if the person stood still.
