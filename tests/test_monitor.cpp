@@ -686,11 +686,11 @@ TEST(Monitor, TheStatusCarriesTheCellsWarnings) {
 
 namespace {
 
-/// Runs the single-camera cell at rest past its human-data timeout with one frame of a person
-/// at 0.85 m sent every 17 cycles, `touch(frame, k)` changing it before each send; the mode and
-/// reason at the end.
+/// Runs the single-camera cell at rest past its human-data timeout (or `seconds`) with one
+/// frame of a person at 0.85 m sent every 17 cycles, `touch(frame, k)` changing it before each
+/// send; the mode and reason at the end.
 template <class Touch>
-std::pair<cg::Mode, std::string> frozen_run(Touch&& touch) {
+std::pair<cg::Mode, std::string> frozen_run(Touch&& touch, double seconds = 0.0) {
   const cg::MonitorModel model(
       cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
   cg::MonitorData data(model);
@@ -699,7 +699,9 @@ std::pair<cg::Mode, std::string> frozen_run(Touch&& touch) {
       static_cast<std::int64_t>(model.cell.safety.timeouts.human_points_s * 1e9);
   std::int64_t t = 1'000'000'000;
   cg::MonitorOutput out;
-  for (int k = 0; k * kPeriod <= timeout_ns + 10 * kPeriod; ++k, t += kPeriod) {
+  const std::int64_t run_ns =
+      std::max(timeout_ns + 10 * kPeriod, static_cast<std::int64_t>(seconds * 1e9));
+  for (int k = 0; k * kPeriod <= run_ns; ++k, t += kPeriod) {
     cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
     if (k % 17 == 0) {
       touch(frame, k);
@@ -717,6 +719,24 @@ std::pair<cg::Mode, std::string> frozen_run(Touch&& touch) {
 // stale after the cell's timeout and the monitor stops, though frames keep arriving.
 TEST(Monitor, AFrozenCameraGoesStale) {
   const auto [mode, reason] = frozen_run([](cg::PointCloudSample&, int) {});
+  EXPECT_EQ(mode, cg::Mode::kFaultStop);
+  EXPECT_NE(reason.find("human data stale"), std::string::npos) << reason;
+}
+
+// A stalled driver replaying its ring of old frames: nine distinct frames in turn (second
+// review: with a history of 8 fingerprints, cycling 9 kept the scale at 1 for 3 s). The history
+// holds each camera's last 64 (2 s at 30 Hz): a ring of 9, or of up to 64, is no fresh data.
+TEST(Monitor, AReplayedRingOfOldFramesGoesStale) {
+  std::vector<cg::PointCloudSample> ring;
+  const auto [mode, reason] = frozen_run(
+      [&ring](cg::PointCloudSample& frame, int k) {
+        if (ring.empty()) {
+          for (int i = 0; i < 9; ++i)
+            ring.push_back(fresh_frame(frame, i));
+        }
+        frame = ring[static_cast<std::size_t>(k / 17) % ring.size()];
+      },
+      1.0);
   EXPECT_EQ(mode, cg::Mode::kFaultStop);
   EXPECT_NE(reason.find("human data stale"), std::string::npos) << reason;
 }

@@ -142,7 +142,7 @@ struct MonitorData {
   std::array<std::vector<std::uint16_t>, kMaxSensors> background_tiles;
   /// Each sensor's last kFrameHistory fingerprints: a frame equal to any of them is no fresh
   /// data (a stalled double-buffered driver alternating two old frames; review).
-  static constexpr std::size_t kFrameHistory = 8;
+  static constexpr std::size_t kFrameHistory = 64;  // 2 s at 30 Hz
   std::array<std::array<std::uint64_t, kFrameHistory>, kMaxSensors> recent_cloud_hashes{};
   bool reset_requested = false;
   bool new_joint_state = false;  ///< since the last evaluation
