@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # The checks CI runs after the test suite (.ci/run): the code is clang-formatted; the unit tests
 # pass under AddressSanitizer and UBSan (build-asan/: Debug at -O1, assertions and Eigen's
-# allocation check on); the benchmarks build in Release (build-release/, not run).
-# Usage: scripts/check.sh [format|sanitize|bench]...   (default: all three)
+# allocation check on); the benchmarks build in Release (build-release/, not run); the libFuzzer
+# targets run for 30 s each (scripts/fuzz.sh, clang).
+# Usage: scripts/check.sh [format|sanitize|bench|fuzz]...   (default: all four)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
 source scripts/ccache_env.sh
 steps=("$@")
-((${#steps[@]})) || steps=(format sanitize bench)
+((${#steps[@]})) || steps=(format sanitize bench fuzz)
 werror=OFF
 [[ "${CI:-}" == "true" ]] && werror=ON
 
@@ -38,8 +39,12 @@ for step in "${steps[@]}"; do
         -DCOBOT_GUARD_TESTS=OFF -DCOBOT_GUARD_WERROR="$werror" >/dev/null
       cmake --build build-release -j2 --target bench_model bench_pipeline e2e_latency
       ;;
+    fuzz)
+      echo "check: the fuzz targets, 30 s each (scripts/fuzz.sh)" >&2
+      bash scripts/fuzz.sh 30
+      ;;
     *)
-      echo "check: unknown step '$step' (format, sanitize, bench)" >&2
+      echo "check: unknown step '$step' (format, sanitize, bench, fuzz)" >&2
       exit 2
       ;;
   esac

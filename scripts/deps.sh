@@ -12,6 +12,7 @@ packages=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
   # tests and benchmarks (KDL is a test-only oracle)
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev
+  clang libclang-rt-14-dev  # the libFuzzer targets (scripts/fuzz.sh)
   bsdutils  # `script`: a pseudo terminal for the progress-bar test (essential, listed anyway)
 )
 
