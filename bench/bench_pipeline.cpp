@@ -185,6 +185,20 @@ void BM_JointStateCycle(benchmark::State& state) {
 /// person (0.85 m ahead) or two (the second 0.9 m to the side). The arm turns joint 1 at 1 rad/s
 /// back and forth (stamps 2 ms apart, positions consistent), so forward kinematics, the
 /// capsules and the speed towards every voxel are part of the cycle.
+/// Runs the closed loop `cycle(CallTimer*)` untimed for 1.2 s on the same clock (the start-up
+/// stop's 0.5 s hold, then the scale's rise at 2 per second to where the law holds it), then
+/// once per benchmark iteration timed; reports the per-call median and p99.
+template <class Cycle>
+void warm_up_and_time(benchmark::State& state, Cycle&& cycle) {
+  const std::int64_t warm_until = cg::steady_now_ns() + 1'200'000'000;
+  while (cg::steady_now_ns() < warm_until)
+    cycle(nullptr);
+  CallTimer timer;
+  for (auto _ : state)
+    cycle(&timer);
+  timer.report(state);
+}
+
 void BM_MonitorCycle(benchmark::State& state) {
   const bool pfl = state.range(0) >= 1;
   cg::CellConfig cell = scene().cell;
@@ -257,15 +271,7 @@ void BM_MonitorCycle(benchmark::State& state) {
     stopped +=
         data.status.mode == cg::Mode::kProtectiveStop || data.status.mode == cg::Mode::kFaultStop;
   };
-  // Warm-up, untimed: 1.2 s of the closed loop on the same clock (the start-up stop's 0.5 s
-  // hold, then the scale's rise at 2 per second to where the law holds it).
-  const std::int64_t warm_until = cg::steady_now_ns() + 1'200'000'000;
-  while (cg::steady_now_ns() < warm_until)
-    cycle(nullptr);
-  CallTimer timer;
-  for (auto _ : state)
-    cycle(&timer);
-  timer.report(state);
+  warm_up_and_time(state, cycle);
   if (!std::isfinite(data.status.min_distance_m))
     state.SkipWithError(("the cycle did not reach the law: " + data.status.fault_reason).c_str());
   state.counters["voxels"] = static_cast<double>(data.map.voxels().size());
@@ -356,8 +362,9 @@ void BM_HumanSpeedPerCloud(benchmark::State& state) {
 }
 
 /// Issue 14: the bundled two-camera cell (config/cells/default.yaml, its UR5e) with both
-/// cameras at 320 x 240, a person at (0.85, 0) seen by both, each camera's 16 frames distinct
-/// (a repeated one would be ignored as frozen); `background`: false is `background: none`.
+/// cameras at 320 x 240, a person seen by both, every frame distinct (a frame equal to one of
+/// the camera's last 64 is ignored as frozen: each is the camera's base frame wobbled anew,
+/// untimed); `background`: false is `background: none`.
 struct TwoCameraCell {
   TwoCameraCell(bool background, const Vector3d& person)
       : model([&] {
@@ -372,10 +379,7 @@ struct TwoCameraCell {
         }()),
         data(model) {
     for (std::size_t c = 0; c < 2; ++c) {
-      const cg::PointCloudSample base =
-          cg::bench::depth_cloud(model.cell, c, std::vector<Vector3d>{person});
-      for (int k = 0; k < 16; ++k)
-        frames[c].push_back(cg::bench::fresh_frame(base, k));
+      base[c] = cg::bench::depth_cloud(model.cell, c, std::vector<Vector3d>{person});
     }
     const std::vector<double> q0 = {0.0, -1.2, 1.5, -1.9, -1.57, 0.0};
     js.name_count = js.position_count = js.velocity_count = q0.size();
@@ -391,9 +395,9 @@ struct TwoCameraCell {
     const std::size_t k = count++;
     stamp = now;
     take_joint_state(now);
-    cg::PointCloudSample& cloud = frames[k % 2][(k / 2) % 16];
-    cloud.stamp_ns = stamp;
-    return cloud;
+    frame = cg::bench::fresh_frame(base[k % 2], static_cast<int>(k / 2));
+    frame.stamp_ns = stamp;
+    return frame;
   }
   /// The joint state stamped `now`, joint 1 moved on at its velocity since the last stamp (its
   /// position and velocity agree, as the monitor checks), taken.
@@ -405,7 +409,8 @@ struct TwoCameraCell {
   }
   const cg::MonitorModel model;
   cg::MonitorData data;
-  std::array<std::vector<cg::PointCloudSample>, 2> frames;
+  std::array<cg::PointCloudSample, 2> base;
+  cg::PointCloudSample frame;  ///< the latest handed out
   cg::JointStateSample js;
   std::int64_t stamp = 0;
   std::size_t count = 0;  ///< frames handed out
@@ -470,18 +475,11 @@ void BM_TwoCamerasJointStateCycle(benchmark::State& state) {
       run();
     js.velocity[0] = qd1;  // from this stamp on the arm turns at the scale just published
   };
-  // Warm-up as BM_MonitorCycle's: the start-up stop's hold, then the scale's rise.
-  const std::int64_t warm_until = cg::steady_now_ns() + 1'200'000'000;
-  while (cg::steady_now_ns() < warm_until)
-    cycle(nullptr);
-  CallTimer timer;
-  for (auto _ : state)
-    cycle(&timer);
+  warm_up_and_time(state, cycle);
   if (!std::isfinite(cell.data.status.min_distance_m) ||
       cell.data.status.mode == cg::Mode::kFaultStop)
     state.SkipWithError(
         ("the cycle did not reach the law: " + cell.data.status.fault_reason).c_str());
-  timer.report(state);
   state.counters["voxels"] = static_cast<double>(cell.data.map.voxels().size());
   state.counters["scale"] = cell.data.status.speed_scaling;
   state.counters["distance_m"] = cell.data.status.min_distance_m;

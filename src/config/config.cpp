@@ -571,7 +571,10 @@ SensorConfig read_sensor(Map m, const std::filesystem::path& dir) {
 
 }  // namespace
 
-BackgroundModel sensor_background(const CellConfig& cell, std::size_t i) {
+namespace {
+
+/// Sensor i's view as the reference background sees it, and its parameters.
+BackgroundSensor background_sensor(const CellConfig& cell, std::size_t i) {
   const SensorConfig& s = cell.sensors.at(i);
   BackgroundSensor sensor;
   sensor.X_WS = s.X_WS;
@@ -583,20 +586,28 @@ BackgroundModel sensor_background(const CellConfig& cell, std::size_t i) {
   sensor.range_max_m = s.range_max_m;
   sensor.volume_min_W = cell.perception.monitored_min_W;
   sensor.volume_max_W = cell.perception.monitored_max_W;
+  return sensor;
+}
+BackgroundParams background_params(const SensorConfig& s) {
+  return {s.background_tolerance_m, s.background_max_mismatch_fraction};
+}
+
+}  // namespace
+
+BackgroundModel sensor_background(const CellConfig& cell, std::size_t i) {
+  const SensorConfig& s = cell.sensors.at(i);
+  if (!s.background_taught_file.empty())
+    return background_from_ranges(background_sensor(cell, i), s.background_taught_range_m,
+                                  background_params(s));
+  return sensor_background_of_cell(cell, i);
+}
+
+BackgroundModel sensor_background_of_cell(const CellConfig& cell, std::size_t i) {
   BackgroundScene scene;
   scene.floor_z_m = cell.floor_z_m;
   for (const BoxConfig& b : cell.boxes)
     scene.boxes.emplace_back(b.center_m - 0.5 * b.size_m, b.center_m + 0.5 * b.size_m);
-  const BackgroundParams params{s.background_tolerance_m, s.background_max_mismatch_fraction};
-  if (!s.background_taught_file.empty())
-    return background_from_ranges(sensor, s.background_taught_range_m, params);
-  return make_background(sensor, scene, params);
-}
-
-BackgroundModel sensor_background_of_cell(const CellConfig& cell, std::size_t i) {
-  CellConfig geometry_only = cell;
-  geometry_only.sensors.at(i).background_taught_file.clear();
-  return sensor_background(geometry_only, i);
+  return make_background(background_sensor(cell, i), scene, background_params(cell.sensors.at(i)));
 }
 
 Eigen::Isometry3d pose_from_xyz_rpy(const Eigen::Vector3d& xyz_m, const Eigen::Vector3d& rpy_rad) {
