@@ -52,6 +52,7 @@ cobot_guard_test(test_pfl LIBS cobot_guard::safety cobot_guard::model cobot_guar
 cobot_guard_test(test_perception LIBS cobot_guard::perception)
 cobot_guard_test(test_background LIBS cobot_guard::config cobot_guard::scenario)
 cobot_guard_test(test_sim LIBS cobot_guard::sim cobot_guard::perception)
+cobot_guard_test(test_unseen_space LIBS cobot_guard::sim cobot_guard::perception)
 # test_scenario runs every bundled scenario more than once (lockstep over DDS, replays, the
 # direct run of all of them): some 100 s alone, more beside the other ctest job.
 cobot_guard_test(test_scenario TIMEOUT 300 LIBS cobot_guard::scenario nlohmann_json::nlohmann_json)

@@ -11,20 +11,13 @@
 
 namespace cobot_guard {
 
-namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-/// Distance along the unit ray o + t d (t > 0) to the box [lo, hi], or +inf: the slab method,
-/// written here apart from the simulator's own (the monitor and the simulated camera must not
-/// share a mistake).
-double ray_to_box(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo,
-                  const Eigen::Vector3d& hi) noexcept {
-  double t_near = 0.0, t_far = kInf;
+bool ray_box_span(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo,
+                  const Eigen::Vector3d& hi, double& t_in, double& t_out) noexcept {
+  double t_near = 0.0, t_far = std::numeric_limits<double>::infinity();
   for (int a = 0; a < 3; ++a) {
     if (std::abs(d[a]) < 1e-12) {
       if (o[a] < lo[a] || o[a] > hi[a])
-        return kInf;
+        return false;
       continue;
     }
     double t1 = (lo[a] - o[a]) / d[a], t2 = (hi[a] - o[a]) / d[a];
@@ -33,9 +26,24 @@ double ray_to_box(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eige
     t_near = std::max(t_near, t1);
     t_far = std::min(t_far, t2);
     if (t_near > t_far)
-      return kInf;
+      return false;
   }
-  return t_near > 0.0 ? t_near : kInf;  // from inside a box: no background there
+  t_in = t_near;
+  t_out = t_far;
+  return true;
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Distance along the unit ray o + t d (t > 0) to the box [lo, hi], or +inf.
+double ray_to_box(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo,
+                  const Eigen::Vector3d& hi) noexcept {
+  double t_in = 0.0, t_out = 0.0;
+  if (!ray_box_span(o, d, lo, hi, t_in, t_out))
+    return kInf;
+  return t_in > 0.0 ? t_in : kInf;  // from inside a box: no background there
 }
 
 }  // namespace

@@ -25,6 +25,13 @@
 
 namespace cobot_guard {
 
+/// Where the ray o + t d (t >= 0) runs through the box [lo, hi]: the slab method, written here
+/// apart from the simulator's own (the monitor and the simulated camera must not share a
+/// mistake). False when it misses.
+[[nodiscard]] bool ray_box_span(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                                const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double& t_in,
+                                double& t_out) noexcept;
+
 /// The sensor and the static scene the background is computed from (cell frame W).
 struct BackgroundSensor {
   Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();

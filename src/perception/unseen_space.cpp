@@ -1,0 +1,549 @@
+#include "perception/unseen_space.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+
+#include "perception/background.hpp"
+#include "perception/geometry.hpp"
+
+namespace cobot_guard {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// Dilates one line of `len` cells `stride` apart by n cells each way (a 1 within n of a cell
+/// sets it): two passes, O(len) whatever n.
+void dilate_line(const std::uint8_t* in, std::uint8_t* out, std::int64_t len, std::int64_t stride,
+                 std::int64_t n) noexcept {
+  std::int64_t since = std::numeric_limits<std::int64_t>::max() / 2;
+  for (std::int64_t i = 0; i < len; ++i) {
+    since = in[i * stride] != 0 ? 0 : since + 1;
+    out[i * stride] = since <= n ? 1 : 0;
+  }
+  since = std::numeric_limits<std::int64_t>::max() / 2;
+  for (std::int64_t i = len - 1; i >= 0; --i) {
+    since = in[i * stride] != 0 ? 0 : since + 1;
+    if (since <= n)
+      out[i * stride] = 1;
+  }
+}
+
+}  // namespace
+
+UnseenCamera unseen_camera(const BackgroundSensor& sensor, const BackgroundScene& scene) {
+  UnseenCamera c;
+  c.X_WS = sensor.X_WS;
+  c.width_px = sensor.width_px;
+  c.height_px = sensor.height_px;
+  c.tan_half_h = std::tan(0.5 * sensor.fov_horizontal_deg * kPi / 180.0);
+  c.tan_half_v = std::tan(0.5 * sensor.fov_vertical_deg * kPi / 180.0);
+  c.range_min_m = sensor.range_min_m;
+  c.range_max_m = sensor.range_max_m;
+  const std::size_t pixels =
+      static_cast<std::size_t>(std::max(0, c.width_px)) * std::max(0, c.height_px);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  c.surface_z_m.assign(pixels, nan);
+  c.solid_end_z_m.assign(pixels, nan);
+  const Eigen::Vector3d o = sensor.X_WS.translation();
+  for (int v = 0; v < c.height_px; ++v)
+    for (int u = 0; u < c.width_px; ++u) {
+      const Eigen::Vector3d ray_S =
+          Eigen::Vector3d(c.tan_half_h * (2.0 * (u + 0.5) / c.width_px - 1.0),
+                          c.tan_half_v * (2.0 * (v + 0.5) / c.height_px - 1.0), 1.0)
+              .normalized();
+      const Eigen::Vector3d d = sensor.X_WS.linear() * ray_S;
+      double t_hit = std::numeric_limits<double>::infinity();
+      double t_end = std::numeric_limits<double>::infinity();
+      if (d.z() < -1e-12) {
+        const double t = (scene.floor_z_m - o.z()) / d.z();
+        if (t > 0.0)
+          t_hit = t;
+      }
+      for (const Eigen::AlignedBox3d& b : scene.boxes) {
+        double t_in = 0.0, t_out = 0.0;
+        if (ray_box_span(o, d, b.min(), b.max(), t_in, t_out) && t_in > 0.0 && t_in < t_hit) {
+          t_hit = t_in;
+          t_end = t_out;
+        }
+      }
+      if (!(t_hit <= sensor.range_max_m))
+        continue;
+      if (std::isfinite(t_end) && (o + t_end * d).z() <= scene.floor_z_m + 1e-9)
+        t_end = std::numeric_limits<double>::infinity();  // out through its bottom: the floor
+      const std::size_t i = static_cast<std::size_t>(v) * c.width_px + u;
+      c.surface_z_m[i] = static_cast<float>(t_hit * ray_S.z());
+      c.solid_end_z_m[i] = static_cast<float>(t_end * ray_S.z());  // +inf stays +inf
+    }
+  return c;
+}
+
+bool depth_image(const BackgroundModel& model, const PointCloudSample& cloud,
+                 const CloudLayout& layout, std::span<float> out_z) noexcept {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::fill(out_z.begin(), out_z.end(), nan);
+  const BackgroundSensor& s = model.sensor;
+  const std::size_t pixels = static_cast<std::size_t>(s.width_px) * s.height_px;
+  if (cloud.width != static_cast<std::uint32_t>(s.width_px) ||
+      cloud.height != static_cast<std::uint32_t>(s.height_px) || out_z.size() != pixels ||
+      model.ray_S.size() != pixels)
+    return false;
+  const bool swap = cloud.is_bigendian != (std::endian::native == std::endian::big);
+  for (std::uint32_t row = 0; row < cloud.height; ++row) {
+    const std::uint8_t* p = cloud.data.data() + std::size_t{row} * cloud.row_step;
+    for (std::uint32_t col = 0; col < cloud.width; ++col, p += cloud.point_step) {
+      const std::size_t i = std::size_t{row} * cloud.width + col;
+      const Eigen::Vector3d q(read_float32(p + layout.x_offset, swap),
+                              read_float32(p + layout.y_offset, swap),
+                              read_float32(p + layout.z_offset, swap));
+      const double range = q.norm();
+      if (!std::isfinite(range) || range < s.range_min_m || range > s.range_max_m)
+        continue;
+      if (q.dot(model.ray_S[i].cast<double>()) < model.ray_cos_min * range)
+        continue;  // off its pixel's ray: says nothing about that ray
+      out_z[i] = static_cast<float>(q.z());
+    }
+  }
+  return true;
+}
+
+UnseenSpace::UnseenSpace(const UnseenParams& params, std::vector<UnseenCamera> cameras,
+                         const Eigen::Isometry3d& X_WB)
+    : p_(params) {
+  const double e = p_.voxel_size_m;
+  const double h = 0.5 * e;
+  const Eigen::Isometry3d X_BW = X_WB.inverse();
+  Eigen::Vector3d lo_B = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi_B = -lo_B;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d q_W((corner & 1) ? p_.volume_max_W.x() : p_.volume_min_W.x(),
+                              (corner & 2) ? p_.volume_max_W.y() : p_.volume_min_W.y(),
+                              (corner & 4) ? p_.volume_max_W.z() : p_.volume_min_W.z());
+    const Eigen::Vector3d q_B = X_BW * q_W;
+    lo_B = lo_B.cwiseMin(q_B);
+    hi_B = hi_B.cwiseMax(q_B);
+  }
+  for (int a = 0; a < 3; ++a) {
+    lo_[a] = static_cast<int>(std::floor(lo_B[a] / e));
+    const int hi = static_cast<int>(std::ceil(hi_B[a] / e));
+    (a == 0 ? nx_ : a == 1 ? ny_ : nz_) = std::max(1, hi - lo_[a]);
+  }
+  const std::size_t n = static_cast<std::size_t>(nx_ * ny_ * nz_);
+  space_.assign(n, 0);
+  visible_.assign(n, 0);
+  open_m_.assign(n, std::numeric_limits<float>::infinity());
+  r_.assign(n, 0);
+  scratch_.assign(n, 0);
+  occupied_.assign(n, 0);
+  visit_.assign(n, 0);
+  surface_.reserve(n);
+  surface_cells_.reserve(n);
+  const double v_min_cells = p_.min_person_volume_m3 / (e * e * e);
+  queue_.reserve(static_cast<std::size_t>(std::min(std::ceil(v_min_cells), 1e7)) + 32);
+
+  // A voxel's half extent along each axis of W (its box is a rotated cube there).
+  const Eigen::Matrix3d& R_WB = X_WB.linear();
+  const Eigen::Vector3d ext_W = h * R_WB.cwiseAbs().rowwise().sum();
+  const auto inside_box_wholly = [&](const Eigen::Vector3d& c_B, const Eigen::AlignedBox3d& b) {
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d d((corner & 1) ? h : -h, (corner & 2) ? h : -h, (corner & 4) ? h : -h);
+      if (!b.contains(X_WB * (c_B + d)))
+        return false;
+    }
+    return true;
+  };
+  for (auto& cam : cameras) {
+    Camera c;
+    c.X_SB = cam.X_WS.inverse() * X_WB;
+    c.X_BS = c.X_SB.inverse();
+    c.z_extent_m = h * c.X_SB.linear().row(2).cwiseAbs().sum();
+    // The static cell's own frame: each pixel sees its floor or box, clearing to its far side.
+    c.clear_z.resize(cam.surface_z_m.size());
+    for (std::size_t i = 0; i < c.clear_z.size(); ++i)
+      c.clear_z[i] = std::isnan(cam.surface_z_m[i]) ? -std::numeric_limits<float>::infinity()
+                                                    : cam.solid_end_z_m[i];
+    c.c = std::move(cam);
+    cameras_.push_back(std::move(c));
+  }
+  if (cameras_.size() > 8)
+    cameras_.resize(8);  // one bit each in visible_ (the cell refuses more; never here)
+  for (std::size_t c = 0; c < n; ++c) {
+    const Eigen::Vector3d c_B = centre_B(c);
+    const Eigen::Vector3d c_W = X_WB * c_B;
+    if (!((c_W.array() >= p_.volume_min_W.array()).all() &&
+          (c_W.array() <= p_.volume_max_W.array()).all()))
+      continue;
+    if (c_W.z() + ext_W.z() <= p_.floor_z_m)
+      continue;
+    bool solid = false;
+    for (const Eigen::AlignedBox3d& b : p_.solid_W)
+      solid = solid || inside_box_wholly(c_B, b);
+    if (solid)
+      continue;
+    space_[c] = 1;
+    float open = std::numeric_limits<float>::infinity();
+    for (int a = 0; a < 3; ++a) {
+      if (p_.open_face[2 * a])
+        open = std::min(open,
+                        static_cast<float>(std::max(0.0, c_W[a] - ext_W[a] - p_.volume_min_W[a])));
+      if (p_.open_face[2 * a + 1])
+        open = std::min(open,
+                        static_cast<float>(std::max(0.0, p_.volume_max_W[a] - c_W[a] - ext_W[a])));
+    }
+    open_m_[c] = open;
+    for (std::size_t s = 0; s < cameras_.size(); ++s) {
+      if (seen_free(cameras_[s], c_B, cameras_[s].clear_z))
+        visible_[c] |= static_cast<std::uint8_t>(1u << s);
+    }
+  }
+  restart();
+}
+
+void UnseenSpace::restart() noexcept {
+  std::copy(space_.begin(), space_.end(), r_.begin());
+  surface_.clear();
+  timed_ = false;
+}
+
+Eigen::Vector3d UnseenSpace::centre_B(std::size_t c) const noexcept {
+  const std::int64_t i = static_cast<std::int64_t>(c) % nx_;
+  const std::int64_t j = (static_cast<std::int64_t>(c) / nx_) % ny_;
+  const std::int64_t k = static_cast<std::int64_t>(c) / (nx_ * ny_);
+  return (Eigen::Vector3d(static_cast<double>(i + lo_.x()), static_cast<double>(j + lo_.y()),
+                          static_cast<double>(k + lo_.z())) +
+          Eigen::Vector3d::Constant(0.5)) *
+         p_.voxel_size_m;
+}
+
+bool UnseenSpace::cell_of(const Eigen::Vector3d& p_B, std::size_t& c) const noexcept {
+  const Eigen::Vector3d g = p_B / p_.voxel_size_m;
+  const std::int64_t i = static_cast<std::int64_t>(std::floor(g.x())) - lo_.x();
+  const std::int64_t j = static_cast<std::int64_t>(std::floor(g.y())) - lo_.y();
+  const std::int64_t k = static_cast<std::int64_t>(std::floor(g.z())) - lo_.z();
+  if (!std::isfinite(g.sum()) || i < 0 || j < 0 || k < 0 || i >= nx_ || j >= ny_ || k >= nz_)
+    return false;
+  c = index(i, j, k);
+  return true;
+}
+
+bool UnseenSpace::seen_free(const Camera& cam, const Eigen::Vector3d& c_B,
+                            std::span<const float> clear_z) const noexcept {
+  const UnseenCamera& k = cam.c;
+  const std::size_t w = static_cast<std::size_t>(k.width_px);
+  if (clear_z.size() != w * static_cast<std::size_t>(k.height_px))
+    return false;
+  const Eigen::Vector3d c = cam.X_SB * c_B;
+  const double z_far = c.z() + cam.z_extent_m;
+  if (c.z() - cam.z_extent_m < k.range_min_m)
+    return false;  // nearer than the camera can see
+  // The voxel's image lies within that of its bounding sphere, and that within the box of
+  // ratios x/z, y/z over [c - rho, c + rho] (z > 0 there).
+  const double rho = 0.5 * std::sqrt(3.0) * p_.voxel_size_m;
+  const double z_lo = c.z() - rho, z_hi = c.z() + rho;
+  if (z_lo <= 1e-6)
+    return false;
+  const auto pixel_span = [&](double centre, double tan_half, int px, int& first, int& last) {
+    const double lo = centre - rho, hi = centre + rho;
+    const double t_lo = std::min(lo / z_lo, lo / z_hi), t_hi = std::max(hi / z_lo, hi / z_hi);
+    const double s_lo = (t_lo / tan_half + 1.0) * 0.5 * px;
+    const double s_hi = (t_hi / tan_half + 1.0) * 0.5 * px;
+    if (!(s_lo >= 0.0) || !(s_hi < px))
+      return false;  // partly out of view (or not finite)
+    first = static_cast<int>(std::floor(s_lo));
+    last = static_cast<int>(std::floor(s_hi));
+    return true;
+  };
+  int u0 = 0, u1 = 0, v0 = 0, v1 = 0;
+  if (!pixel_span(c.x(), k.tan_half_h, k.width_px, u0, u1) ||
+      !pixel_span(c.y(), k.tan_half_v, k.height_px, v0, v1))
+    return false;
+  for (int v = v0; v <= v1; ++v) {
+    const float* row = clear_z.data() + static_cast<std::size_t>(v) * w;
+    for (int u = u0; u <= u1; ++u) {
+      if (!(z_far < row[u]))  // not seen through that far (NaN: nothing proven)
+        return false;
+    }
+  }
+  return true;
+}
+
+void UnseenSpace::clearing_depths(Camera& cam, std::span<const float> depth_z,
+                                  std::span<const CapsuleB> robot) const noexcept {
+  const UnseenCamera& k = cam.c;
+  const float neg = -std::numeric_limits<float>::infinity();
+  const double reach = p_.robot_margin_m;
+  // The capsules' bounding box (B): most returns are far from the robot.
+  Eigen::AlignedBox3d near_robot;
+  for (const CapsuleB& cap : robot) {
+    near_robot.extend(Eigen::Vector3d(cap.a.cwiseMin(cap.b).array() - cap.radius_m - reach));
+    near_robot.extend(Eigen::Vector3d(cap.a.cwiseMax(cap.b).array() + cap.radius_m + reach));
+  }
+  for (int v = 0; v < k.height_px; ++v)
+    for (int u = 0; u < k.width_px; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * k.width_px + u;
+      const double d = depth_z[i];
+      if (!(d > 0.0)) {
+        cam.clear_z[i] = neg;
+        continue;
+      }
+      double clear = d - p_.depth_margin_m;
+      if (std::abs(d - k.surface_z_m[i]) <= p_.scene_tolerance_m) {
+        clear = std::max(clear, static_cast<double>(k.solid_end_z_m[i]));
+      } else if (!robot.empty()) {
+        const Eigen::Vector3d ray(k.tan_half_h * (2.0 * (u + 0.5) / k.width_px - 1.0),
+                                  k.tan_half_v * (2.0 * (v + 0.5) / k.height_px - 1.0), 1.0);
+        const Eigen::Vector3d p_S = ray * d;  // on the pixel's ray at depth d
+        const Eigen::Vector3d p_B = cam.X_BS * p_S;
+        if (near_robot.contains(p_B)) {
+          const Eigen::Vector3d dir_B = cam.X_BS.linear() * ray.normalized();
+          for (const CapsuleB& cap : robot) {
+            const Eigen::Vector3d q = closest_on_segment(cap.a, cap.b, p_B);
+            const double R = cap.radius_m + reach;
+            const Eigen::Vector3d m = p_B - q;
+            const double c2 = m.squaredNorm() - R * R;
+            if (c2 > 0.0)
+              continue;
+            // Leaves the ball of radius R about q at t = -b + sqrt(b^2 - c) (p inside it).
+            const double b = m.dot(dir_B);
+            const double t_out = -b + std::sqrt(std::max(0.0, b * b - c2));
+            clear = std::max(clear, d + t_out * dir_B.dot(cam.X_BS.linear().col(2)));
+          }
+        }
+      }
+      cam.clear_z[i] = static_cast<float>(clear);
+    }
+}
+
+void UnseenSpace::dilate(std::vector<std::uint8_t>& a, std::int64_t n) noexcept {
+  if (n <= 0)
+    return;
+  // x lines into scratch, y lines back into a, z lines into scratch, then swap.
+  for (std::int64_t k = 0; k < nz_; ++k)
+    for (std::int64_t j = 0; j < ny_; ++j) {
+      const std::size_t o = index(0, j, k);
+      dilate_line(a.data() + o, scratch_.data() + o, nx_, 1, n);
+    }
+  for (std::int64_t k = 0; k < nz_; ++k)
+    for (std::int64_t i = 0; i < nx_; ++i) {
+      const std::size_t o = index(i, 0, k);
+      dilate_line(scratch_.data() + o, a.data() + o, ny_, nx_, n);
+    }
+  for (std::int64_t j = 0; j < ny_; ++j)
+    for (std::int64_t i = 0; i < nx_; ++i) {
+      const std::size_t o = index(i, j, 0);
+      dilate_line(a.data() + o, scratch_.data() + o, nz_, nx_ * ny_, n);
+    }
+  a.swap(scratch_);
+}
+
+UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth_z,
+                                std::int64_t stamp_ns, std::span<const CapsuleB> robot,
+                                std::span<const Voxel> occupied) noexcept {
+  UnseenStats s;
+  const double e = p_.voxel_size_m;
+  const std::size_t n = r_.size();
+  // 1. Growth since the time R stood for.
+  bool current = true;
+  if (!timed_) {
+    t_R_ns_ = stamp_ns;
+    timed_ = true;
+  } else if (stamp_ns >= t_R_ns_) {
+    const double r = p_.growth_speed_m_per_s * static_cast<double>(stamp_ns - t_R_ns_) * 1e-9;
+    t_R_ns_ = stamp_ns;
+    if (r > 0.0) {
+      const double cells = std::floor(r / e);
+      dilate(r_, 1 + static_cast<std::int64_t>(std::min(cells, 1e6)));
+      for (std::size_t c = 0; c < n; ++c) {
+        if (open_m_[c] <= r)
+          r_[c] = 1;
+        r_[c] &= space_[c];
+      }
+    }
+  } else {
+    current = false;  // older than R: its evidence is stale for it
+  }
+  // 3. The robot's body when the frame was taken holds nobody.
+  const double h = 0.5 * e;
+  for (const CapsuleB& cap : robot) {
+    const Eigen::Vector3d lo = cap.a.cwiseMin(cap.b).array() - cap.radius_m;
+    const Eigen::Vector3d hi = cap.a.cwiseMax(cap.b).array() + cap.radius_m;
+    const Eigen::Vector3d g_lo = lo / e, g_hi = hi / e;
+    if (!std::isfinite(g_lo.sum() + g_hi.sum()))
+      continue;
+    const std::int64_t i0 =
+        std::max<std::int64_t>(0, static_cast<std::int64_t>(g_lo.x()) - lo_.x());
+    const std::int64_t j0 =
+        std::max<std::int64_t>(0, static_cast<std::int64_t>(g_lo.y()) - lo_.y());
+    const std::int64_t k0 =
+        std::max<std::int64_t>(0, static_cast<std::int64_t>(g_lo.z()) - lo_.z());
+    const std::int64_t i1 =
+        std::min<std::int64_t>(nx_ - 1, static_cast<std::int64_t>(g_hi.x()) - lo_.x());
+    const std::int64_t j1 =
+        std::min<std::int64_t>(ny_ - 1, static_cast<std::int64_t>(g_hi.y()) - lo_.y());
+    const std::int64_t k1 =
+        std::min<std::int64_t>(nz_ - 1, static_cast<std::int64_t>(g_hi.z()) - lo_.z());
+    const double r2 = cap.radius_m * cap.radius_m;
+    for (std::int64_t k = k0; k <= k1; ++k)
+      for (std::int64_t j = j0; j <= j1; ++j)
+        for (std::int64_t i = i0; i <= i1; ++i) {
+          const std::size_t c = index(i, j, k);
+          if (r_[c] == 0)
+            continue;
+          const Eigen::Vector3d c_B = centre_B(c);
+          bool wholly = true;
+          for (int corner = 0; corner < 8 && wholly; ++corner) {
+            const Eigen::Vector3d q(c_B.x() + ((corner & 1) ? h : -h),
+                                    c_B.y() + ((corner & 2) ? h : -h),
+                                    c_B.z() + ((corner & 4) ? h : -h));
+            wholly = (q - closest_on_segment(cap.a, cap.b, q)).squaredNorm() <= r2;
+          }
+          if (wholly)
+            r_[c] = 0;
+        }
+  }
+  // 2. This frame's evidence.
+  if (current && camera < cameras_.size() && depth_z.size() == cameras_[camera].clear_z.size() &&
+      !depth_z.empty()) {
+    s.cut = true;
+    Camera& cam = cameras_[camera];
+    clearing_depths(cam, depth_z, robot);
+    const std::uint8_t bit = static_cast<std::uint8_t>(1u << camera);
+    for (std::size_t c = 0; c < n; ++c) {
+      if (r_[c] == 0 || (visible_[c] & bit) == 0)
+        continue;
+      ++s.tested;
+      if (seen_free(cam, centre_B(c), cam.clear_z)) {
+        r_[c] = 0;
+        ++s.cleared;
+      }
+    }
+  }
+  // 5. People in view are where they are.
+  for (const Voxel& v : occupied) {
+    std::size_t c = 0;
+    if (cell_of(v.c_B, c)) {
+      r_[c] = 1;
+      occupied_[c] = 1;
+    }
+  }
+  extract_surface(s);
+  clear_pockets(s);
+  for (const Voxel& v : occupied) {
+    std::size_t c = 0;
+    if (cell_of(v.c_B, c))
+      occupied_[c] = 0;
+  }
+  for (std::size_t c = 0; c < n; ++c)
+    s.possible += r_[c];
+  s.surface = surface_.size();
+  return s;
+}
+
+void UnseenSpace::extract_surface(UnseenStats&) noexcept {
+  // R with a 26-neighbour outside R, or on the grid's border; people in view are the map's.
+  surface_cells_.clear();
+  for (std::int64_t k = 0; k < nz_; ++k)
+    for (std::int64_t j = 0; j < ny_; ++j)
+      for (std::int64_t i = 0; i < nx_; ++i) {
+        const std::size_t c = index(i, j, k);
+        if (r_[c] == 0)
+          continue;
+        bool surface = i == 0 || j == 0 || k == 0 || i == nx_ - 1 || j == ny_ - 1 || k == nz_ - 1;
+        for (std::int64_t dk = -1; dk <= 1 && !surface; ++dk)
+          for (std::int64_t dj = -1; dj <= 1 && !surface; ++dj)
+            for (std::int64_t di = -1; di <= 1 && !surface; ++di)
+              surface = r_[index(i + di, j + dj, k + dk)] == 0;
+        if (surface)
+          surface_cells_.push_back(c);
+      }
+}
+
+void UnseenSpace::clear_pockets(UnseenStats& s) noexcept {
+  // Bounded searches from the surface: a part of R that grows to a person's volume, or
+  // reaches someone in view or an open face, is kept whole.
+  const double e = p_.voxel_size_m;
+  const std::size_t most = std::max<std::size_t>(1, queue_.capacity() - 32);
+  if (visit_stamp_ >= std::numeric_limits<std::uint32_t>::max() - 4) {
+    std::fill(visit_.begin(), visit_.end(), 0u);
+    visit_stamp_ = 0;
+  }
+  visit_stamp_ += 2;
+  const std::uint32_t keep = visit_stamp_, searching = visit_stamp_ + 1;
+  for (const std::size_t seed : surface_cells_) {
+    if (r_[seed] == 0 || visit_[seed] == keep)
+      continue;
+    queue_.clear();
+    queue_.push_back(seed);
+    visit_[seed] = searching;
+    bool kept = false;
+    for (std::size_t head = 0; head < queue_.size() && !kept; ++head) {
+      const std::size_t c = queue_[head];
+      const std::int64_t i = static_cast<std::int64_t>(c) % nx_;
+      const std::int64_t j = (static_cast<std::int64_t>(c) / nx_) % ny_;
+      const std::int64_t k = static_cast<std::int64_t>(c) / (nx_ * ny_);
+      if (occupied_[c] != 0 || open_m_[c] <= e) {
+        kept = true;
+        break;
+      }
+      // Outside the grid is outside the volume: people come from there through open faces only.
+      for (std::int64_t dk = -1; dk <= 1 && !kept; ++dk)
+        for (std::int64_t dj = -1; dj <= 1 && !kept; ++dj)
+          for (std::int64_t di = -1; di <= 1 && !kept; ++di) {
+            if (i + di < 0 || j + dj < 0 || k + dk < 0 || i + di >= nx_ || j + dj >= ny_ ||
+                k + dk >= nz_)
+              continue;
+            const std::size_t nc = index(i + di, j + dj, k + dk);
+            if (r_[nc] == 0 || visit_[nc] == searching)
+              continue;
+            if (visit_[nc] == keep || queue_.size() >= most) {
+              kept = true;
+              break;
+            }
+            visit_[nc] = searching;
+            queue_.push_back(nc);
+          }
+    }
+    for (const std::size_t c : queue_) {
+      if (kept) {
+        visit_[c] = keep;
+      } else {
+        r_[c] = 0;
+        ++s.pockets;
+      }
+    }
+  }
+  surface_.clear();
+  for (const std::size_t c : surface_cells_) {
+    if (r_[c] != 0 && occupied_[c] == 0) {
+      const std::int64_t i = static_cast<std::int64_t>(c) % nx_;
+      const std::int64_t j = (static_cast<std::int64_t>(c) / nx_) % ny_;
+      const std::int64_t k = static_cast<std::int64_t>(c) / (nx_ * ny_);
+      surface_.push_back(voxel_key(i + lo_.x(), j + lo_.y(), k + lo_.z()));
+    }
+  }
+}
+
+std::span<const std::int64_t> UnseenSpace::surface_keys() const noexcept {
+  return surface_;
+}
+
+bool UnseenSpace::possibly_occupied(const Eigen::Vector3d& p_B) const noexcept {
+  std::size_t c = 0;
+  return cell_of(p_B, c) && r_[c] != 0;
+}
+
+bool UnseenSpace::visible_to(std::size_t camera, const Eigen::Vector3d& p_B) const noexcept {
+  std::size_t c = 0;
+  return camera < cameras_.size() && cell_of(p_B, c) && (visible_[c] >> camera & 1u) != 0;
+}
+
+std::size_t UnseenSpace::possible_count() const noexcept {
+  std::size_t n = 0;
+  for (std::uint8_t v : r_)
+    n += v;
+  return n;
+}
+
+}  // namespace cobot_guard

@@ -1,0 +1,164 @@
+#pragma once
+/// Space no camera sees is possibly occupied (issue 15; docs/architecture.md, "Unseen space").
+///
+/// A grid over the monitored volume, aligned with the map's voxels (frame B, edge voxel_size_m),
+/// holds the set R of voxels a person could be in. Each accepted frame of a camera, at its
+/// capture time t:
+///  1. growth: R grows by r = v_H (t - t_R) (t_R: the time R stood for) into every voxel
+///     whose box lies within r of a box of R (on the grid: a cube of 1 + floor(r / edge) voxels
+///     each way, a superset; the 26 touching neighbours even for r below an edge), and takes
+///     every voxel within r of an open face of the volume (people enter there);
+///  2. evidence: a voxel leaves R when this frame saw through all of it: every pixel whose
+///     footprint its bounding sphere can reach clears the voxel's depth range. A pixel clears
+///     up to its return less depth_margin_m; when the return is the cell's floor or a box (within
+///     scene_tolerance_m of the geometry's depth there), up to where the ray leaves that solid
+///     (the floor: everything; a box: its far side, so space behind the table stays unseen); when
+///     it is on the robot (within robot_margin_m of a capsule then), up to where the ray leaves
+///     the ball of the capsule about the return (a lower bound of where it leaves the link). A
+///     pixel without a valid return (not finite, out of range, off its ray) clears nothing;
+///  3. what is no space: voxels wholly inside a static box, a guarded volume, below the floor,
+///     or inside the robot's capsules when the frame was taken, are never in R;
+///  4. pockets: a connected part of R (26-neighbours) that touches no occupied voxel and no
+///     open face, smaller than min_person_volume_m3, cannot hold a person (a body is connected
+///     and a part of it in view is occupied): it leaves R (the robot's own shadow at start-up).
+///  5. R takes the map's occupied voxels (a person is there now; they grow from there).
+/// A frame older than t_R cuts nothing (its evidence would be stale for R) but still counts
+/// as a frame. At start-up R is all space.
+///
+/// The map (HumanMap) takes R's surface: voxels of R with a 26-neighbour outside it. A robot
+/// outside R is nearest to R at its surface. Pure: no DDS, no FCL; buffers are sized at
+/// construction, the update allocates nothing.
+
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/types.hpp"
+#include "perception/cloud_layout.hpp"
+#include "perception/human_map.hpp"
+
+namespace cobot_guard {
+
+struct BackgroundModel;
+struct BackgroundSensor;
+struct BackgroundScene;
+
+/// Faces of the monitored volume, in the order of UnseenParams::open_face.
+enum class VolumeFace : std::uint8_t { kXMin, kXMax, kYMin, kYMax, kZMin, kZMax };
+
+struct UnseenParams {
+  double voxel_size_m = 0.0;
+  Eigen::Vector3d volume_min_W = Eigen::Vector3d::Zero(), volume_max_W = Eigen::Vector3d::Zero();
+  /// Faces people can enter through (x-, x+, y-, y+, z-, z+); the others are walls or fences.
+  std::array<bool, 6> open_face{};
+  double growth_speed_m_per_s = 0.0;  ///< v_H of a person no camera sees (the ISO 13855 largest)
+  double depth_margin_m = 0.0;        ///< a return must be this much beyond a voxel to clear it
+  double scene_tolerance_m = 0.0;     ///< a return this near the floor's or a box's depth is it
+  double robot_margin_m = 0.0;        ///< a return this near a capsule is the robot's
+  double min_person_volume_m3 = 0.0;  ///< the smallest person the cell admits
+  double floor_z_m = 0.0;
+  /// Static boxes and guarded volumes (cell frame): no person is wholly inside them.
+  std::vector<Eigen::AlignedBox3d> solid_W;
+};
+
+/// A camera as the evidence sees it: its pose and pinhole (as perception/background.hpp), and
+/// per pixel the depth (optical z) where its ray meets the cell's floor or a box and where it
+/// leaves that solid (+inf for the floor); NaN where it meets neither within range.
+struct UnseenCamera {
+  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
+  int width_px = 0, height_px = 0;
+  double tan_half_h = 0.0, tan_half_v = 0.0;
+  double range_min_m = 0.0, range_max_m = 0.0;
+  std::vector<float> surface_z_m, solid_end_z_m;
+};
+
+/// The camera of a sensor (its pinhole as in its reference background) over the cell's floor
+/// and boxes.
+[[nodiscard]] UnseenCamera unseen_camera(const BackgroundSensor& sensor,
+                                         const BackgroundScene& scene);
+
+/// The depth (optical z) of each pixel of an organized cloud at the camera's resolution: NaN
+/// where the return is not finite, outside [range_min, range_max], or off its pixel's ray
+/// (model.ray_cos_min). False (and all NaN) when the cloud is not organized at that
+/// resolution. `out_z` has width x height entries.
+bool depth_image(const BackgroundModel& model, const PointCloudSample& cloud,
+                 const CloudLayout& layout, std::span<float> out_z) noexcept;
+
+struct UnseenStats {
+  std::size_t possible = 0;  ///< voxels in R after the update
+  std::size_t tested = 0;    ///< voxels the evidence was tested on
+  std::size_t cleared = 0;   ///< left R by this frame's evidence
+  std::size_t pockets = 0;   ///< voxels left R as pockets too small for a person
+  std::size_t surface = 0;   ///< R's surface voxels given to the map
+  bool cut = false;          ///< the frame's evidence was used (false: stale or no depth)
+};
+
+class UnseenSpace {
+ public:
+  /// `X_WB`: the robot base (the map's frame B) in the cell frame.
+  UnseenSpace(const UnseenParams& params, std::vector<UnseenCamera> cameras,
+              const Eigen::Isometry3d& X_WB);
+
+  /// Start-up: every voxel of space possibly occupied, no time yet.
+  void restart() noexcept;
+
+  /// One accepted frame of camera `camera` taken at `stamp_ns`: `depth_z` as depth_image gives
+  /// (empty: no evidence, growth only); `robot` the capsules then; `occupied` the map's observed
+  /// voxels with this frame.
+  UnseenStats update(std::size_t camera, std::span<const float> depth_z, std::int64_t stamp_ns,
+                     std::span<const CapsuleB> robot, std::span<const Voxel> occupied) noexcept;
+
+  /// R's surface voxels (voxel_key of their grid indices in B), after the latest update.
+  [[nodiscard]] std::span<const std::int64_t> surface_keys() const noexcept;
+  /// Whether the voxel holding p_B is in R (false outside the grid).
+  [[nodiscard]] bool possibly_occupied(const Eigen::Vector3d& p_B) const noexcept;
+  /// Whether camera `camera` can see the voxel holding p_B free when its view shows only the
+  /// static background (in view, in range, in front of the scene).
+  [[nodiscard]] bool visible_to(std::size_t camera, const Eigen::Vector3d& p_B) const noexcept;
+  [[nodiscard]] std::size_t possible_count() const noexcept;
+  [[nodiscard]] std::size_t cameras() const noexcept { return cameras_.size(); }
+
+ private:
+  struct Camera {
+    UnseenCamera c;
+    Eigen::Isometry3d X_SB = Eigen::Isometry3d::Identity();
+    double z_extent_m = 0.0;  ///< a voxel's half extent along the optical axis
+    Eigen::Isometry3d X_BS = Eigen::Isometry3d::Identity();
+    std::vector<float> clear_z;  ///< this frame's clearing depth per pixel
+  };
+  [[nodiscard]] std::size_t index(std::int64_t i, std::int64_t j, std::int64_t k) const noexcept {
+    return static_cast<std::size_t>((k * ny_ + j) * nx_ + i);
+  }
+  [[nodiscard]] Eigen::Vector3d centre_B(std::size_t c) const noexcept;
+  [[nodiscard]] bool cell_of(const Eigen::Vector3d& p_B, std::size_t& c) const noexcept;
+  /// Whether every pixel the voxel at c_B can cover clears it (clear_z: per pixel, the depth
+  /// up to which the pixel's ray was seen through or runs in a solid).
+  [[nodiscard]] bool seen_free(const Camera& cam, const Eigen::Vector3d& c_B,
+                               std::span<const float> clear_z) const noexcept;
+  void clearing_depths(Camera& cam, std::span<const float> depth_z,
+                       std::span<const CapsuleB> robot) const noexcept;
+  void dilate(std::vector<std::uint8_t>& a, std::int64_t n) noexcept;
+  void clear_pockets(UnseenStats& s) noexcept;
+  void extract_surface(UnseenStats& s) noexcept;
+
+  UnseenParams p_;
+  std::vector<Camera> cameras_;
+  std::int64_t nx_ = 0, ny_ = 0, nz_ = 0;
+  Eigen::Vector3i lo_ = Eigen::Vector3i::Zero();  ///< grid index of cell (0, 0, 0) in B's keys
+  std::vector<std::uint8_t> space_;    ///< 1: a person may be there (in volume, not solid)
+  std::vector<std::uint8_t> visible_;  ///< bit s: camera s can see it free (static)
+  std::vector<float> open_m_;          ///< its box's distance to beyond an open face (+inf none)
+  std::vector<std::uint8_t> r_;        ///< R
+  std::vector<std::uint8_t> scratch_, occupied_;
+  std::vector<std::uint32_t> visit_;  ///< pocket search stamps
+  std::uint32_t visit_stamp_ = 0;
+  std::vector<std::size_t> queue_;
+  std::vector<std::int64_t> surface_;
+  std::vector<std::size_t> surface_cells_;
+  std::int64_t t_R_ns_ = 0;
+  bool timed_ = false;
+};
+
+}  // namespace cobot_guard

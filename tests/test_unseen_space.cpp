@@ -1,0 +1,315 @@
+// Unseen space as possibly occupied (perception/unseen_space.hpp, issue 15). The frames come
+// from the simulator's ray caster (sim/raycast.hpp, written apart from the monitor), and every
+// expected set is derived here from the geometry: the camera's view cone, the shadow line of an
+// occluder, a person's reach v_H t.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "perception/background.hpp"
+#include "perception/cloud_layout.hpp"
+#include "perception/unseen_space.hpp"
+#include "sim/raycast.hpp"
+
+namespace cg = cobot_guard;
+
+namespace {
+
+constexpr double kVoxel = 0.05;
+constexpr double kVH = 2.0;  // the ISO 13855 largest
+
+/// A 2 x 2 x 2 m cell with one camera 3 m above the floor centre looking down, 100 x 100 degrees:
+/// the whole volume is in view (at 2 m, 1 m below the camera, the view is 2.4 m wide).
+struct Cell {
+  cg::sim::SensorModel sensor;
+  cg::BackgroundSensor bg;
+  cg::BackgroundScene scene;
+  cg::UnseenParams params;
+  std::mt19937 rng{7};
+
+  explicit Cell(double fov_deg = 100.0) {
+    sensor.name = "top";
+    sensor.X_WS = Eigen::Isometry3d::Identity();
+    sensor.X_WS.translation() = Eigen::Vector3d(0.0, 0.0, 3.0);
+    sensor.X_WS.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    sensor.width_px = sensor.height_px = 96;
+    sensor.fov_horizontal_deg = sensor.fov_vertical_deg = fov_deg;
+    sensor.range_min_m = 0.3;
+    sensor.range_max_m = 6.0;
+    bg.X_WS = sensor.X_WS;
+    bg.width_px = sensor.width_px;
+    bg.height_px = sensor.height_px;
+    bg.fov_horizontal_deg = bg.fov_vertical_deg = fov_deg;
+    bg.range_min_m = sensor.range_min_m;
+    bg.range_max_m = sensor.range_max_m;
+    bg.volume_min_W = Eigen::Vector3d(-1.0, -1.0, 0.0);
+    bg.volume_max_W = Eigen::Vector3d(1.0, 1.0, 2.0);
+    params.voxel_size_m = kVoxel;
+    params.volume_min_W = bg.volume_min_W;
+    params.volume_max_W = bg.volume_max_W;
+    params.growth_speed_m_per_s = kVH;
+    params.depth_margin_m = 0.03;
+    params.scene_tolerance_m = 0.03;
+    params.robot_margin_m = 0.03;
+    params.min_person_volume_m3 = 0.03;
+  }
+  cg::UnseenSpace make() const {
+    cg::UnseenParams q = params;
+    q.floor_z_m = scene.floor_z_m;
+    q.solid_W = scene.boxes;
+    return cg::UnseenSpace(q, {cg::unseen_camera(bg, scene)}, Eigen::Isometry3d::Identity());
+  }
+  /// The camera's depth image of the cell's floor and boxes plus `extra` boxes and capsules.
+  std::vector<float> depth(const std::vector<Eigen::AlignedBox3d>& extra = {},
+                           const std::vector<cg::sim::LabeledCapsule>& capsules = {}) {
+    cg::sim::SceneGeometry g;
+    g.floor_z_m = scene.floor_z_m;
+    g.boxes = scene.boxes;
+    g.boxes.insert(g.boxes.end(), extra.begin(), extra.end());
+    g.capsules = capsules;
+    cg::PointCloudSample cloud;
+    cg::sim::render_depth(sensor, g, rng, 0, cloud);
+    const cg::CloudLayoutCheck layout = cg::check_cloud_layout(cloud);
+    EXPECT_TRUE(layout.ok);
+    const cg::BackgroundModel model = cg::make_background(bg, scene, {0.03, 0.05});
+    std::vector<float> z(static_cast<std::size_t>(bg.width_px * bg.height_px));
+    EXPECT_TRUE(cg::depth_image(model, cloud, layout.layout, z));
+    return z;
+  }
+};
+
+std::int64_t ns(double s) {
+  return static_cast<std::int64_t>(std::llround(s * 1e9));
+}
+
+/// The centre of the voxel holding p.
+Eigen::Vector3d voxel_centre(const Eigen::Vector3d& p) {
+  return ((p / kVoxel).array().floor() + 0.5).matrix() * kVoxel;
+}
+
+}  // namespace
+
+TEST(UnseenSpace, AtStartUpEverythingIsPossiblyOccupied) {
+  Cell cell;
+  const cg::UnseenSpace u = cell.make();
+  // 2 x 2 x 2 m in 0.05 m voxels: 40^3, all of it space (no boxes; the floor is its bottom).
+  EXPECT_EQ(u.possible_count(), 40u * 40u * 40u);
+  EXPECT_TRUE(u.possibly_occupied({0.3, -0.2, 1.0}));
+}
+
+TEST(UnseenSpace, AnEmptyCellInViewIsSeenFreeDownToTheFloor) {
+  Cell cell;
+  cg::UnseenSpace u = cell.make();
+  const cg::UnseenStats s = u.update(0, cell.depth(), ns(0.0), {}, {});
+  EXPECT_TRUE(s.cut);
+  // Every voxel of the volume lies in the 100 degree cone and in front of the floor, the layer
+  // on the floor included (the floor is the solid behind it): nothing stays possibly occupied,
+  // except the voxels nearer than range_min (none: the top is 1 m below the camera).
+  EXPECT_EQ(u.possible_count(), 0u);
+  EXPECT_FALSE(u.possibly_occupied({0.0, 0.0, 0.02}));
+  EXPECT_FALSE(u.possibly_occupied({0.97, 0.97, 1.97}));
+}
+
+TEST(UnseenSpace, SpaceOutOfViewStaysPossiblyOccupied) {
+  Cell cell(60.0);  // 30 degrees half-angle: at 1.5 m below the camera, 0.866 m off axis
+  cg::UnseenSpace u = cell.make();
+  (void)u.update(0, cell.depth(), ns(0.0), {}, {});
+  const double tan30 = std::tan(M_PI / 6.0);
+  // A voxel wholly inside the cone (its bounding sphere within) is seen; one wholly out is not.
+  const double z = 1.5, depth = 3.0 - z, rho = 0.5 * std::sqrt(3.0) * kVoxel;
+  const double edge = depth * tan30;
+  EXPECT_FALSE(u.possibly_occupied(voxel_centre({edge - 3 * rho, 0.0, z})));
+  EXPECT_TRUE(u.possibly_occupied(voxel_centre({edge + 3 * rho, 0.0, z})));
+  EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.95, 0.95, 1.9})));
+  EXPECT_FALSE(u.visible_to(0, voxel_centre({0.95, 0.95, 1.9})));
+}
+
+TEST(UnseenSpace, TheShadowOfAnOccluderStaysPossiblyOccupiedWhatIsInFrontIsFree) {
+  Cell cell;
+  cg::UnseenSpace u = cell.make();
+  // A person-sized box (not part of the static cell) 1.0 to 1.6 m high over the centre.
+  const Eigen::AlignedBox3d person(Eigen::Vector3d(-0.2, -0.2, 1.0),
+                                   Eigen::Vector3d(0.2, 0.2, 1.6));
+  (void)u.update(0, cell.depth({person}), ns(0.0), {}, {});
+  EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.0, 0.0, 1.8})));  // above it: seen
+  EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.0, 0.0, 0.5})));   // below it: its shadow
+  // The shadow's edge at the floor: the line from the camera over the box's lower edge at
+  // (0.2, 1.0) reaches the floor at x = 0.2 * 3 / 2 = 0.3; a voxel past it (its sphere clear of
+  // the line) is seen, one inside is not.
+  EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.22, 0.0, 0.3})));
+  EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.45, 0.0, 0.3})));
+}
+
+TEST(UnseenSpace, SpaceBehindATableStaysUnseenTheTableIsNoSpace) {
+  Cell cell;
+  // A table 0.8 m high; the camera looks down at it from above its centre.
+  cell.scene.boxes.emplace_back(Eigen::Vector3d(-0.4, -0.4, 0.0), Eigen::Vector3d(0.4, 0.4, 0.8));
+  cg::UnseenSpace u = cell.make();
+  // 40^3 voxels less the table's 16 x 16 x 16 (its faces lie on voxel faces).
+  EXPECT_EQ(u.possible_count(), 40u * 40u * 40u - 16u * 16u * 16u);
+  (void)u.update(0, cell.depth(), ns(0.0), {}, {});
+  EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.0, 0.0, 0.82})));  // on the table top
+  EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.0, 0.0, 0.4})));   // inside: no space
+  // Beside the table low down: the camera's line over the table's top edge (0.4, 0.8) meets
+  // z = 0.1 at x = 0.4 * 2.9 / 2.2 = 0.527: inside that, behind the table, unseen.
+  EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.43, 0.0, 0.1})));
+  EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.7, 0.0, 0.1})));
+}
+
+TEST(UnseenSpace, PossiblyOccupiedSpaceGrowsAtLeastAtTheHumanSpeed) {
+  Cell cell;
+  cg::UnseenSpace u = cell.make();
+  (void)u.update(0, cell.depth(), ns(0.0), {}, {});
+  ASSERT_EQ(u.possible_count(), 0u);
+  // A person in view at one voxel; then 0.1 s without evidence: a person there could be
+  // anywhere within v_H 0.1 = 0.2 m of that voxel's box.
+  cg::Voxel v;
+  v.c_B = voxel_centre({0.0, 0.0, 1.0});
+  (void)u.update(0, cell.depth(), ns(0.0), {}, std::span<const cg::Voxel>(&v, 1));
+  (void)u.update(0, {}, ns(0.1), {}, {});
+  const double r = kVH * 0.1;
+  const double half = 0.5 * kVoxel;
+  const std::array<Eigen::Vector3d, 3> dirs{Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                            Eigen::Vector3d(1, 1, 1).normalized()};
+  for (const Eigen::Vector3d& dir : dirs) {
+    // Physics: a point r - 1 mm from the box (off its face or its corner) is reachable.
+    const Eigen::Vector3d off = half * dir.cwiseSign() + dir * (r - 1e-3);
+    EXPECT_TRUE(u.possibly_occupied(v.c_B + off)) << dir.transpose();
+  }
+  // The grid's superset: a cube of 1 + floor(r / edge) = 5 voxels each way; 6 voxels off is out.
+  EXPECT_FALSE(u.possibly_occupied(v.c_B + Eigen::Vector3d(6 * kVoxel, 0, 0)));
+  EXPECT_TRUE(u.possibly_occupied(v.c_B + Eigen::Vector3d(5 * kVoxel, 5 * kVoxel, 5 * kVoxel)));
+  // A frame at 0.1 s again cuts it back to what it shows (nobody).
+  (void)u.update(0, cell.depth(), ns(0.1), {}, {});
+  EXPECT_EQ(u.possible_count(), 0u);
+}
+
+TEST(UnseenSpace, PeopleEnterThroughOpenFacesOnly) {
+  Cell cell;
+  cell.params.open_face[static_cast<int>(cg::VolumeFace::kXMax)] = true;
+  cg::UnseenSpace u = cell.make();
+  (void)u.update(0, cell.depth(), ns(0.0), {}, {});
+  ASSERT_EQ(u.possible_count(), 0u);
+  (void)u.update(0, {}, ns(0.05), {}, {});  // no evidence for 50 ms: 0.1 m in from x = 1
+  EXPECT_TRUE(u.possibly_occupied({1.0 - 0.1 + 1e-3, 0.0, 1.0}));
+  EXPECT_TRUE(u.possibly_occupied({0.99, -0.99, 0.02}));
+  EXPECT_FALSE(u.possibly_occupied({1.0 - 0.15 - 1e-3, 0.0, 1.0}));
+  EXPECT_FALSE(u.possibly_occupied({-0.99, 0.0, 1.0}));  // the wall at x = -1
+  EXPECT_FALSE(u.possibly_occupied({0.0, 0.99, 1.0}));
+}
+
+TEST(UnseenSpace, APocketTooSmallForAPersonIsClearedOneTouchingSomeoneIsNot) {
+  Cell cell;
+  // A shelf 0.3 x 0.3 x 0.05 m floating at 1.5 m hides a pocket below it from the camera: the
+  // shadow reaches the floor, so it holds 0.3 x 0.3 x ~1.5 m: too big. Lower the shelf onto
+  // 0.1 m legs (boxes): its shadow between it and the floor is ~0.3 x 0.3 x 0.1 = 9 litres,
+  // below the 30 litres of the smallest person, and closed on every side by seen space.
+  cell.scene.boxes.emplace_back(Eigen::Vector3d(-0.15, -0.15, 0.1),
+                                Eigen::Vector3d(0.15, 0.15, 0.15));
+  cg::UnseenSpace u = cell.make();
+  EXPECT_GT(u.update(0, cell.depth(), ns(0.0), {}, {}).pockets, 0u);
+  EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.0, 0.0, 0.05})));
+  // The same pocket, with a person's voxel in view touching it: kept.
+  cg::UnseenSpace w = cell.make();
+  cg::Voxel v;
+  v.c_B = voxel_centre({0.175, 0.0, 0.075});
+  (void)w.update(0, cell.depth(), ns(0.0), {}, std::span<const cg::Voxel>(&v, 1));
+  EXPECT_TRUE(w.possibly_occupied(voxel_centre({0.0, 0.0, 0.05})));
+  // And with a smallest person below 9 litres, kept too.
+  cell.params.min_person_volume_m3 = 0.002;
+  cg::UnseenSpace x = cell.make();
+  (void)x.update(0, cell.depth(), ns(0.0), {}, {});
+  EXPECT_TRUE(x.possibly_occupied(voxel_centre({0.0, 0.0, 0.05})));
+}
+
+TEST(UnseenSpace, TheRobotsBodyHoldsNobodyAndItsShadowSeenFreeStaysFree) {
+  Cell cell;
+  cg::UnseenSpace u = cell.make();
+  (void)u.update(0, cell.depth(), ns(0.0), {}, {});
+  ASSERT_EQ(u.possible_count(), 0u);
+  // An arm link moves in over the centre at 1.0 m: its shadow below is unseen now, but was seen
+  // free and touches nothing possibly occupied: it stays free, frame after frame.
+  cg::CapsuleB link{{-0.3, 0.0, 1.0}, {0.3, 0.0, 1.0}, 0.06, 1};
+  cg::sim::LabeledCapsule drawn{link.a, link.b, link.radius_m, 0};
+  for (int k = 1; k <= 10; ++k)
+    (void)u.update(0, cell.depth({}, {drawn}), ns(k / 30.0), std::span(&link, 1), {});
+  EXPECT_EQ(u.possible_count(), 0u);
+  // At start-up the same shadow is possibly occupied: it reaches the floor (0.12 x 0.6 x 1 m,
+  // 72 litres, more than a person) and stays so.
+  cg::UnseenSpace w = cell.make();
+  for (int k = 0; k <= 10; ++k)
+    (void)w.update(0, cell.depth({}, {drawn}), ns(k / 30.0), std::span(&link, 1), {});
+  EXPECT_TRUE(w.possibly_occupied(voxel_centre({0.0, 0.0, 0.5})));
+  EXPECT_FALSE(w.possibly_occupied(voxel_centre({0.0, 0.0, 1.0})));  // inside the link
+}
+
+TEST(UnseenSpace, AHandThatSlipsBehindTheArmStaysPossiblyOccupied) {
+  Cell cell;
+  cg::UnseenSpace u = cell.make();
+  cg::CapsuleB link{{-0.3, 0.0, 1.0}, {0.3, 0.0, 1.0}, 0.06, 1};
+  cg::sim::LabeledCapsule drawn{link.a, link.b, link.radius_m, 0};
+  (void)u.update(0, cell.depth({}, {drawn}), ns(0.0), std::span(&link, 1), {});
+  // A hand in view beside the shadow, at 0.9 m.
+  cg::Voxel hand;
+  hand.c_B = voxel_centre({0.0, 0.12, 0.9});
+  const Eigen::AlignedBox3d hand_box(hand.c_B.array() - 0.025, hand.c_B.array() + 0.025);
+  (void)u.update(0, cell.depth({hand_box}, {drawn}), ns(1 / 30.0), std::span(&link, 1),
+                 std::span<const cg::Voxel>(&hand, 1));
+  // Next frame it is gone from view: under the arm, at most v_H / 30 = 0.067 m away.
+  (void)u.update(0, cell.depth({}, {drawn}), ns(2 / 30.0), std::span(&link, 1), {});
+  EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.0, 0.06, 0.9})));
+  EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.0, 0.0, 0.9})));
+}
+
+TEST(UnseenSpace, AFrameOlderThanTheSetCutsNothing) {
+  Cell cell;
+  cg::UnseenSpace u = cell.make();
+  const cg::UnseenStats later = u.update(0, {}, ns(1.0), {}, {});
+  EXPECT_FALSE(later.cut);
+  const cg::UnseenStats older = u.update(0, cell.depth(), ns(0.9), {}, {});
+  EXPECT_FALSE(older.cut);
+  EXPECT_EQ(u.possible_count(), 40u * 40u * 40u);
+}
+
+TEST(UnseenSpace, APixelWithoutAReturnProvesNothing) {
+  Cell cell;
+  cg::UnseenSpace u = cell.make();
+  std::vector<float> z = cell.depth();
+  // The pixels around the optical axis lose their returns (NaN): the column below them stays.
+  for (int v = 44; v < 52; ++v)
+    for (int c = 44; c < 52; ++c)
+      z[static_cast<std::size_t>(v * 96 + c)] = std::numeric_limits<float>::quiet_NaN();
+  (void)u.update(0, z, ns(0.0), {}, {});
+  EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.0, 0.0, 1.0})));
+  EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.6, 0.0, 1.0})));
+}
+
+TEST(UnseenSpace, DepthImageDropsReturnsOffTheirRayOrOutOfRange) {
+  Cell cell;
+  cg::PointCloudSample cloud;
+  cg::sim::render_depth(cell.sensor, {}, cell.rng, 0, cloud);
+  const cg::CloudLayoutCheck layout = cg::check_cloud_layout(cloud);
+  ASSERT_TRUE(layout.ok);
+  // Pixel (10, 20)'s point moved onto pixel (60, 20)'s ray; pixel (30, 30)'s beyond range.
+  const auto at = [&](int u, int v) {
+    return reinterpret_cast<float*>(cloud.data.data() + v * cloud.row_step + u * cloud.point_step);
+  };
+  std::copy_n(at(60, 20), 3, at(10, 20));
+  for (int k = 0; k < 3; ++k)
+    at(30, 30)[k] *= 3.0f;  // 9 m
+  const cg::BackgroundModel model = cg::make_background(cell.bg, cell.scene, {0.03, 0.05});
+  std::vector<float> z(96 * 96);
+  ASSERT_TRUE(cg::depth_image(model, cloud, layout.layout, z));
+  EXPECT_TRUE(std::isnan(z[20 * 96 + 10]));
+  EXPECT_TRUE(std::isnan(z[30 * 96 + 30]));
+  EXPECT_NEAR(z[20 * 96 + 60], 3.0, 1e-3);  // the floor 3 m below
+  // Not organized at the camera's resolution: no depth at all.
+  cloud.height = 1;
+  cloud.width = 96 * 96;
+  cloud.row_step = cloud.width * cloud.point_step;
+  EXPECT_FALSE(cg::depth_image(model, cloud, layout.layout, z));
+}
