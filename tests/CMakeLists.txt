@@ -64,7 +64,7 @@ cobot_guard_test(test_serve LIBS cobot_guard::transport cobot_guard::config cobo
 target_include_directories(test_serve SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 # Under ASan (scripts/check.sh) about 2 minutes on the CI machine: the pruning checks judge
 # every pair of random cells unpruned.
-cobot_guard_test(test_monitor TIMEOUT 300 LIBS cobot_guard::monitor)
+cobot_guard_test(test_monitor TIMEOUT 300 LIBS cobot_guard::monitor cobot_guard::sim)
 cobot_guard_test(test_cli LIBS cobot_guard::config cobot_guard::perception nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE COBOT_GUARD_BUILD_DIR="${PROJECT_BINARY_DIR}"
                            COBOT_GUARD_CMAKE="${CMAKE_COMMAND}")

@@ -98,8 +98,8 @@ perception:
   max_non_finite_fraction: 0.6     # more NaN than this: a blind sensor, not an empty room
   max_points: 400000               # 640 x 480 with margin; buffers are sized to it
   channel_tolerance_m: 0.01        # FCL and the direct channel must agree to this
-  occluded_space: occupied_behind_people  # a hand may hide behind a body: count it occupied
-  occlusion_depth_m: 0.4           # ... this far behind each human point
+  occluded_space: possibly_occupied  # what no camera sees may hold a person
+  unseen: {open_faces: [x_min, x_max, y_min, y_max, z_max], min_person_volume_m3: 0.03, depth_margin_m: 0.03}
 dds:
   domain: 3
 )";
@@ -486,16 +486,45 @@ TEST(CellConfig, ANamedDeviationLoadsAndIsReported) {
   EXPECT_NE(r.out.find("\"warnings\""), std::string::npos);
 }
 
-// Space hidden from the camera counted as free is the less safe choice: a warning.
+// Space hidden from the camera counted as free, or free unless just behind a person, is the
+// less safe choice: a warning (issue 15: possibly_occupied is the safe one).
 TEST(CellConfig, HiddenSpaceCountedFreeIsAWarning) {
   cg::test::write_temp("cell_free/robot.yaml", kRobot);
-  std::string text =
-      replace_once(kCell, "occluded_space: occupied_behind_people", "occluded_space: free");
-  text = replace_once(text, "  occlusion_depth_m: 0.4", "  # no occlusion depth:");
-  const auto file = cg::test::write_temp("cell_free/cell.yaml", text);
-  const cg::CellConfig cell = cg::load_cell(file);
-  ASSERT_EQ(cell.warnings.size(), 1u);
-  EXPECT_EQ(cell.warnings[0].rfind("perception.occluded_space: free", 0), 0u) << cell.warnings[0];
+  const std::string unseen =
+      "occluded_space: possibly_occupied  # what no camera sees may hold a person\n"
+      "  unseen: {open_faces: [x_min, x_max, y_min, y_max, z_max], min_person_volume_m3: 0.03, "
+      "depth_margin_m: 0.03}";
+  for (const auto& [to, start] : std::vector<std::pair<std::string, std::string>>{
+           {"occluded_space: free", "perception.occluded_space: free"},
+           {"occluded_space: occupied_behind_people\n  occlusion_depth_m: 0.4",
+            "perception.occluded_space: occupied_behind_people"}}) {
+    const auto file = cg::test::write_temp("cell_free/cell.yaml", replace_once(kCell, unseen, to));
+    const cg::CellConfig cell = cg::load_cell(file);
+    ASSERT_EQ(cell.warnings.size(), 1u) << to;
+    EXPECT_EQ(cell.warnings[0].rfind(start, 0), 0u) << cell.warnings[0];
+  }
+}
+
+// The unseen-space model's keys are checked: a face that is none, a missing volume.
+TEST(CellConfig, UnseenSpaceKeysAreChecked) {
+  cg::test::write_temp("cell_unseen/robot.yaml", kRobot);
+  const auto fails = [&](const std::string& from, const std::string& to) {
+    const auto file = cg::test::write_temp("cell_unseen/cell.yaml", replace_once(kCell, from, to));
+    try {
+      (void)cg::load_cell(file);
+    } catch (const cg::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("loaded");
+  };
+  const std::string face = fails("z_max]", "ceiling]");
+  EXPECT_NE(face.find("perception.unseen.open_faces"), std::string::npos) << face;
+  EXPECT_NE(face.find("'ceiling' is no face"), std::string::npos) << face;
+  EXPECT_NE(fails("min_person_volume_m3: 0.03, ", "").find("min_person_volume_m3"),
+            std::string::npos);
+  EXPECT_NE(fails("open_faces: [x_min, x_max, y_min, y_max, z_max]", "open_faces: x_min")
+                .find("expected a list of faces"),
+            std::string::npos);
 }
 
 // A camera without a reference background, or with a lax one, is warned about (issue 14).
@@ -510,8 +539,17 @@ TEST(CellConfig, NoOrALaxBackgroundIsAWarning) {
             "sensors: 'cam': background tolerance above 0.1 m or mismatch fraction above 0.1"}}) {
     const cg::CellConfig cell =
         cg::load_cell(cg::test::write_temp("cell_bg/cell.yaml", replace_once(kCell, bg, to)));
-    ASSERT_EQ(cell.warnings.size(), 1u) << to;
+    // Without a background its frames show no space free either (possibly_occupied).
+    const bool none = to == "background: none";
+    ASSERT_EQ(cell.warnings.size(), none ? 2u : 1u) << to;
     EXPECT_EQ(cell.warnings[0].rfind(start, 0), 0u) << cell.warnings[0];
+    if (none) {
+      EXPECT_EQ(cell.warnings[1].rfind("sensors 'cam': background: none: its frames show no "
+                                       "space free",
+                                       0),
+                0u)
+          << cell.warnings[1];
+    }
   }
 }
 

@@ -18,6 +18,7 @@
 #include "model/dynamics.hpp"
 #include "monitor/monitor.hpp"
 #include "safety/pfl.hpp"
+#include "sim/ground_truth.hpp"
 #include "support/monitor_helpers.hpp"
 #include "support/robot_helpers.hpp"
 #include "support/synthetic_cloud.hpp"
@@ -1784,4 +1785,41 @@ TEST(Monitor, AHandOnTheTablePermitsNoContact) {
       EXPECT_EQ(d.status.mode, cg::Mode::kProtectiveStop);
     }
   }
+}
+
+// Issue 15: with perception.occluded_space: possibly_occupied, space no camera sees enters the
+// map as possibly occupied voxels (region 0, no measured speed), in both distance channels (a
+// voxel in one but not the other would make them disagree: a fault). The distance the status
+// reports is the closest of those voxels by the simulator's own capsule-to-box distance.
+TEST(Monitor, UnseenSpaceEntersBothDistanceChannels) {
+  const std::string unseen =
+      "  occluded_space: possibly_occupied\n"
+      "  unseen: {open_faces: [x_min, x_max, y_min, y_max, z_max], min_person_volume_m3: 0.03, "
+      "depth_margin_m: 0.03}\n";
+  const cg::MonitorModel model(cg::load_cell(cg::test::edited_cell(
+      "single_camera.yaml", "unseen_single", {{"  occluded_space: free\n", unseen}})));
+  ASSERT_TRUE(model.cell.perception.unseen_possibly_occupied);
+  cg::MonitorData data(model);
+  (void)run_at_rest(model, data, kUr5eQ, 40.0, 0.5);  // nobody in view
+  EXPECT_EQ(data.status.fault_reason.find("channel"), std::string::npos)
+      << data.status.fault_reason;
+  const std::span<const cg::Voxel> all = data.map.voxels();
+  ASSERT_GT(all.size(), data.map.observed_voxels().size());
+  const double half = 0.5 * model.cell.perception.voxel_size_m;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const cg::Voxel& v : all) {
+    EXPECT_TRUE(v.unseen);  // nobody in view: every voxel is unseen space
+    EXPECT_EQ(v.region, 0);
+    const Eigen::AlignedBox3d box(v.c_B.array() - half, v.c_B.array() + half);
+    for (const cg::CapsuleB& c : data.capsules)
+      nearest = std::min(nearest, cg::sim::capsule_box_distance({c.a, c.b, c.radius_m, 0}, box));
+  }
+  EXPECT_NEAR(data.status.min_distance_m, nearest, model.cell.perception.channel_tolerance_m);
+  // The same cell counting unseen space free sees nobody.
+  const cg::MonitorModel free_model(
+      cg::load_cell(cg::test::source_path("config/cells/single_camera.yaml")));
+  cg::MonitorData free_data(free_model);
+  (void)run_at_rest(free_model, free_data, kUr5eQ, 40.0, 0.5);
+  EXPECT_TRUE(free_data.map.voxels().empty());
+  EXPECT_FALSE(std::isfinite(free_data.status.min_distance_m));
 }

@@ -104,7 +104,7 @@ TEST(UnseenSpace, AtStartUpEverythingIsPossiblyOccupied) {
 TEST(UnseenSpace, AnEmptyCellInViewIsSeenFreeDownToTheFloor) {
   Cell cell;
   cg::UnseenSpace u = cell.make();
-  const cg::UnseenStats s = u.update(0, cell.depth(), ns(0.0), {}, {});
+  const cg::UnseenStats s = u.update(0, cell.depth(), ns(0.0), ns(0.0), {}, {});
   EXPECT_TRUE(s.cut);
   // Every voxel of the volume lies in the 100 degree cone and in front of the floor, the layer
   // on the floor included (the floor is the solid behind it): nothing stays possibly occupied,
@@ -117,12 +117,13 @@ TEST(UnseenSpace, AnEmptyCellInViewIsSeenFreeDownToTheFloor) {
 TEST(UnseenSpace, SpaceOutOfViewStaysPossiblyOccupied) {
   Cell cell(60.0);  // 30 degrees half-angle: at 1.5 m below the camera, 0.866 m off axis
   cg::UnseenSpace u = cell.make();
-  (void)u.update(0, cell.depth(), ns(0.0), {}, {});
+  (void)u.update(0, cell.depth(), ns(0.0), ns(0.0), {}, {});
   const double tan30 = std::tan(M_PI / 6.0);
   // A voxel wholly inside the cone (its bounding sphere within) is seen; one wholly out is not.
+  // The map's set reaches one voxel further (the budget beyond R).
   const double z = 1.5, depth = 3.0 - z, rho = 0.5 * std::sqrt(3.0) * kVoxel;
   const double edge = depth * tan30;
-  EXPECT_FALSE(u.possibly_occupied(voxel_centre({edge - 3 * rho, 0.0, z})));
+  EXPECT_FALSE(u.possibly_occupied(voxel_centre({edge - 3 * rho - kVoxel, 0.0, z})));
   EXPECT_TRUE(u.possibly_occupied(voxel_centre({edge + 3 * rho, 0.0, z})));
   EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.95, 0.95, 1.9})));
   EXPECT_FALSE(u.visible_to(0, voxel_centre({0.95, 0.95, 1.9})));
@@ -134,14 +135,14 @@ TEST(UnseenSpace, TheShadowOfAnOccluderStaysPossiblyOccupiedWhatIsInFrontIsFree)
   // A person-sized box (not part of the static cell) 1.0 to 1.6 m high over the centre.
   const Eigen::AlignedBox3d person(Eigen::Vector3d(-0.2, -0.2, 1.0),
                                    Eigen::Vector3d(0.2, 0.2, 1.6));
-  (void)u.update(0, cell.depth({person}), ns(0.0), {}, {});
+  (void)u.update(0, cell.depth({person}), ns(0.0), ns(0.0), {}, {});
   EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.0, 0.0, 1.8})));  // above it: seen
   EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.0, 0.0, 0.5})));   // below it: its shadow
   // The shadow's edge at the floor: the line from the camera over the box's lower edge at
   // (0.2, 1.0) reaches the floor at x = 0.2 * 3 / 2 = 0.3; a voxel past it (its sphere clear of
-  // the line) is seen, one inside is not.
+  // the line, and a voxel more for the map's budget) is seen, one inside is not.
   EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.22, 0.0, 0.3})));
-  EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.45, 0.0, 0.3})));
+  EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.5, 0.0, 0.3})));
 }
 
 TEST(UnseenSpace, SpaceBehindATableStaysUnseenTheTableIsNoSpace) {
@@ -151,7 +152,7 @@ TEST(UnseenSpace, SpaceBehindATableStaysUnseenTheTableIsNoSpace) {
   cg::UnseenSpace u = cell.make();
   // 40^3 voxels less the table's 16 x 16 x 16 (its faces lie on voxel faces).
   EXPECT_EQ(u.possible_count(), 40u * 40u * 40u - 16u * 16u * 16u);
-  (void)u.update(0, cell.depth(), ns(0.0), {}, {});
+  (void)u.update(0, cell.depth(), ns(0.0), ns(0.0), {}, {});
   EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.0, 0.0, 0.82})));  // on the table top
   EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.0, 0.0, 0.4})));   // inside: no space
   // Beside the table low down: the camera's line over the table's top edge (0.4, 0.8) meets
@@ -162,15 +163,17 @@ TEST(UnseenSpace, SpaceBehindATableStaysUnseenTheTableIsNoSpace) {
 
 TEST(UnseenSpace, PossiblyOccupiedSpaceGrowsAtLeastAtTheHumanSpeed) {
   Cell cell;
+  // A "person" of one voxel, so small a person that no pocket is too small for one.
+  cell.params.min_person_volume_m3 = 1e-6;
   cg::UnseenSpace u = cell.make();
-  (void)u.update(0, cell.depth(), ns(0.0), {}, {});
+  (void)u.update(0, cell.depth(), ns(0.0), ns(0.0), {}, {});
   ASSERT_EQ(u.possible_count(), 0u);
   // A person in view at one voxel; then 0.1 s without evidence: a person there could be
   // anywhere within v_H 0.1 = 0.2 m of that voxel's box.
   cg::Voxel v;
   v.c_B = voxel_centre({0.0, 0.0, 1.0});
-  (void)u.update(0, cell.depth(), ns(0.0), {}, std::span<const cg::Voxel>(&v, 1));
-  (void)u.update(0, {}, ns(0.1), {}, {});
+  (void)u.update(0, cell.depth(), ns(0.0), ns(0.0), {}, std::span<const cg::Voxel>(&v, 1));
+  (void)u.update(0, {}, ns(0.1), ns(0.1), {}, {});
   const double r = kVH * 0.1;
   const double half = 0.5 * kVoxel;
   const std::array<Eigen::Vector3d, 3> dirs{Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
@@ -180,11 +183,28 @@ TEST(UnseenSpace, PossiblyOccupiedSpaceGrowsAtLeastAtTheHumanSpeed) {
     const Eigen::Vector3d off = half * dir.cwiseSign() + dir * (r - 1e-3);
     EXPECT_TRUE(u.possibly_occupied(v.c_B + off)) << dir.transpose();
   }
-  // The grid's superset: a cube of 1 + floor(r / edge) = 5 voxels each way; 6 voxels off is out.
+  // The grid's superset: R a cube of floor(r / edge) = 4 voxels each way, the map's set one more
+  // (the budget left, under an edge); 6 voxels off is out.
   EXPECT_FALSE(u.possibly_occupied(v.c_B + Eigen::Vector3d(6 * kVoxel, 0, 0)));
   EXPECT_TRUE(u.possibly_occupied(v.c_B + Eigen::Vector3d(5 * kVoxel, 5 * kVoxel, 5 * kVoxel)));
+  // In steps of a thirtieth of a second (the budget carried from step to step), the same reach.
+  cg::UnseenSpace w = cell.make();
+  (void)w.update(0, cell.depth(), ns(0.0), ns(0.0), {}, std::span<const cg::Voxel>(&v, 1));
+  for (int k = 1; k <= 3; ++k)
+    (void)w.update(0, {}, ns(k / 30.0), ns(k / 30.0), {}, {});
+  for (const Eigen::Vector3d& dir : dirs)
+    EXPECT_TRUE(w.possibly_occupied(v.c_B + half * dir.cwiseSign() + dir * (r - 1e-3)));
+  EXPECT_FALSE(w.possibly_occupied(v.c_B + Eigen::Vector3d(6 * kVoxel, 0, 0)));
+  // Stamps that advance a tenth as fast as the frames arrive do not slow it: the monotonic
+  // clock of their arrival counts.
+  cg::UnseenSpace x = cell.make();
+  (void)x.update(0, cell.depth(), ns(0.0), ns(0.0), {}, std::span<const cg::Voxel>(&v, 1));
+  for (int k = 1; k <= 3; ++k)
+    (void)x.update(0, {}, ns(k / 300.0), ns(k / 30.0), {}, {});
+  for (const Eigen::Vector3d& dir : dirs)
+    EXPECT_TRUE(x.possibly_occupied(v.c_B + half * dir.cwiseSign() + dir * (r - 1e-3)));
   // A frame at 0.1 s again cuts it back to what it shows (nobody).
-  (void)u.update(0, cell.depth(), ns(0.1), {}, {});
+  (void)u.update(0, cell.depth(), ns(0.1), ns(0.1), {}, {});
   EXPECT_EQ(u.possible_count(), 0u);
 }
 
@@ -192,9 +212,9 @@ TEST(UnseenSpace, PeopleEnterThroughOpenFacesOnly) {
   Cell cell;
   cell.params.open_face[static_cast<int>(cg::VolumeFace::kXMax)] = true;
   cg::UnseenSpace u = cell.make();
-  (void)u.update(0, cell.depth(), ns(0.0), {}, {});
+  (void)u.update(0, cell.depth(), ns(0.0), ns(0.0), {}, {});
   ASSERT_EQ(u.possible_count(), 0u);
-  (void)u.update(0, {}, ns(0.05), {}, {});  // no evidence for 50 ms: 0.1 m in from x = 1
+  (void)u.update(0, {}, ns(0.05), ns(0.05), {}, {});  // no evidence for 50 ms: 0.1 m in from x = 1
   EXPECT_TRUE(u.possibly_occupied({1.0 - 0.1 + 1e-3, 0.0, 1.0}));
   EXPECT_TRUE(u.possibly_occupied({0.99, -0.99, 0.02}));
   EXPECT_FALSE(u.possibly_occupied({1.0 - 0.15 - 1e-3, 0.0, 1.0}));
@@ -204,45 +224,44 @@ TEST(UnseenSpace, PeopleEnterThroughOpenFacesOnly) {
 
 TEST(UnseenSpace, APocketTooSmallForAPersonIsClearedOneTouchingSomeoneIsNot) {
   Cell cell;
-  // A shelf 0.3 x 0.3 x 0.05 m floating at 1.5 m hides a pocket below it from the camera: the
-  // shadow reaches the floor, so it holds 0.3 x 0.3 x ~1.5 m: too big. Lower the shelf onto
-  // 0.1 m legs (boxes): its shadow between it and the floor is ~0.3 x 0.3 x 0.1 = 9 litres,
-  // below the 30 litres of the smallest person, and closed on every side by seen space.
-  cell.scene.boxes.emplace_back(Eigen::Vector3d(-0.15, -0.15, 0.1),
-                                Eigen::Vector3d(0.15, 0.15, 0.15));
+  // A shelf 0.2 x 0.2 x 0.05 m at 0.1 m above the floor hides a pocket below it from the
+  // camera: by the lines from the camera over its edges, about 0.21 x 0.21 x 0.1 m. With the
+  // budget's voxel around it (the set the map takes), at most 8 x 8 x 3 voxels of 0.05 m, 24
+  // litres: below the 30 litres of the smallest person, and closed on every side by seen space.
+  cell.scene.boxes.emplace_back(Eigen::Vector3d(-0.1, -0.1, 0.1), Eigen::Vector3d(0.1, 0.1, 0.15));
   cg::UnseenSpace u = cell.make();
-  EXPECT_GT(u.update(0, cell.depth(), ns(0.0), {}, {}).pockets, 0u);
+  EXPECT_GT(u.update(0, cell.depth(), ns(0.0), ns(0.0), {}, {}).pockets, 0u);
   EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.0, 0.0, 0.05})));
   // The same pocket, with a person's voxel in view touching it: kept.
   cg::UnseenSpace w = cell.make();
   cg::Voxel v;
-  v.c_B = voxel_centre({0.175, 0.0, 0.075});
-  (void)w.update(0, cell.depth(), ns(0.0), {}, std::span<const cg::Voxel>(&v, 1));
+  v.c_B = voxel_centre({0.125, 0.0, 0.075});
+  (void)w.update(0, cell.depth(), ns(0.0), ns(0.0), {}, std::span<const cg::Voxel>(&v, 1));
   EXPECT_TRUE(w.possibly_occupied(voxel_centre({0.0, 0.0, 0.05})));
-  // And with a smallest person below 9 litres, kept too.
+  // And with a smallest person below 4 litres, kept too.
   cell.params.min_person_volume_m3 = 0.002;
   cg::UnseenSpace x = cell.make();
-  (void)x.update(0, cell.depth(), ns(0.0), {}, {});
+  (void)x.update(0, cell.depth(), ns(0.0), ns(0.0), {}, {});
   EXPECT_TRUE(x.possibly_occupied(voxel_centre({0.0, 0.0, 0.05})));
 }
 
 TEST(UnseenSpace, TheRobotsBodyHoldsNobodyAndItsShadowSeenFreeStaysFree) {
   Cell cell;
   cg::UnseenSpace u = cell.make();
-  (void)u.update(0, cell.depth(), ns(0.0), {}, {});
+  (void)u.update(0, cell.depth(), ns(0.0), ns(0.0), {}, {});
   ASSERT_EQ(u.possible_count(), 0u);
   // An arm link moves in over the centre at 1.0 m: its shadow below is unseen now, but was seen
   // free and touches nothing possibly occupied: it stays free, frame after frame.
   cg::CapsuleB link{{-0.3, 0.0, 1.0}, {0.3, 0.0, 1.0}, 0.06, 1};
   cg::sim::LabeledCapsule drawn{link.a, link.b, link.radius_m, 0};
   for (int k = 1; k <= 10; ++k)
-    (void)u.update(0, cell.depth({}, {drawn}), ns(k / 30.0), std::span(&link, 1), {});
+    (void)u.update(0, cell.depth({}, {drawn}), ns(k / 30.0), ns(k / 30.0), std::span(&link, 1), {});
   EXPECT_EQ(u.possible_count(), 0u);
   // At start-up the same shadow is possibly occupied: it reaches the floor (0.12 x 0.6 x 1 m,
   // 72 litres, more than a person) and stays so.
   cg::UnseenSpace w = cell.make();
   for (int k = 0; k <= 10; ++k)
-    (void)w.update(0, cell.depth({}, {drawn}), ns(k / 30.0), std::span(&link, 1), {});
+    (void)w.update(0, cell.depth({}, {drawn}), ns(k / 30.0), ns(k / 30.0), std::span(&link, 1), {});
   EXPECT_TRUE(w.possibly_occupied(voxel_centre({0.0, 0.0, 0.5})));
   EXPECT_FALSE(w.possibly_occupied(voxel_centre({0.0, 0.0, 1.0})));  // inside the link
 }
@@ -252,15 +271,15 @@ TEST(UnseenSpace, AHandThatSlipsBehindTheArmStaysPossiblyOccupied) {
   cg::UnseenSpace u = cell.make();
   cg::CapsuleB link{{-0.3, 0.0, 1.0}, {0.3, 0.0, 1.0}, 0.06, 1};
   cg::sim::LabeledCapsule drawn{link.a, link.b, link.radius_m, 0};
-  (void)u.update(0, cell.depth({}, {drawn}), ns(0.0), std::span(&link, 1), {});
+  (void)u.update(0, cell.depth({}, {drawn}), ns(0.0), ns(0.0), std::span(&link, 1), {});
   // A hand in view beside the shadow, at 0.9 m.
   cg::Voxel hand;
   hand.c_B = voxel_centre({0.0, 0.12, 0.9});
   const Eigen::AlignedBox3d hand_box(hand.c_B.array() - 0.025, hand.c_B.array() + 0.025);
-  (void)u.update(0, cell.depth({hand_box}, {drawn}), ns(1 / 30.0), std::span(&link, 1),
-                 std::span<const cg::Voxel>(&hand, 1));
+  (void)u.update(0, cell.depth({hand_box}, {drawn}), ns(1 / 30.0), ns(1 / 30.0),
+                 std::span(&link, 1), std::span<const cg::Voxel>(&hand, 1));
   // Next frame it is gone from view: under the arm, at most v_H / 30 = 0.067 m away.
-  (void)u.update(0, cell.depth({}, {drawn}), ns(2 / 30.0), std::span(&link, 1), {});
+  (void)u.update(0, cell.depth({}, {drawn}), ns(2 / 30.0), ns(2 / 30.0), std::span(&link, 1), {});
   EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.0, 0.06, 0.9})));
   EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.0, 0.0, 0.9})));
 }
@@ -268,9 +287,9 @@ TEST(UnseenSpace, AHandThatSlipsBehindTheArmStaysPossiblyOccupied) {
 TEST(UnseenSpace, AFrameOlderThanTheSetCutsNothing) {
   Cell cell;
   cg::UnseenSpace u = cell.make();
-  const cg::UnseenStats later = u.update(0, {}, ns(1.0), {}, {});
+  const cg::UnseenStats later = u.update(0, {}, ns(1.0), ns(1.0), {}, {});
   EXPECT_FALSE(later.cut);
-  const cg::UnseenStats older = u.update(0, cell.depth(), ns(0.9), {}, {});
+  const cg::UnseenStats older = u.update(0, cell.depth(), ns(0.9), ns(0.9), {}, {});
   EXPECT_FALSE(older.cut);
   EXPECT_EQ(u.possible_count(), 40u * 40u * 40u);
 }
@@ -283,7 +302,7 @@ TEST(UnseenSpace, APixelWithoutAReturnProvesNothing) {
   for (int v = 44; v < 52; ++v)
     for (int c = 44; c < 52; ++c)
       z[static_cast<std::size_t>(v * 96 + c)] = std::numeric_limits<float>::quiet_NaN();
-  (void)u.update(0, z, ns(0.0), {}, {});
+  (void)u.update(0, z, ns(0.0), ns(0.0), {}, {});
   EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.0, 0.0, 1.0})));
   EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.6, 0.0, 1.0})));
 }

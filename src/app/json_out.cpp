@@ -1,5 +1,7 @@
 #include "app/json_out.hpp"
 
+#include <array>
+
 #include <cmath>
 
 namespace cobot_guard::app {
@@ -92,6 +94,23 @@ json to_json(const RobotModel& model) {
 
 namespace {
 /// The cell's hand-guiding section as read (null when the cell has none), keys as in the YAML.
+/// perception.unseen (null unless occluded_space is possibly_occupied).
+json unseen(const CellConfig& cell) {
+  const PerceptionParams& p = cell.perception;
+  if (!p.unseen_possibly_occupied)
+    return nullptr;
+  static constexpr std::array<const char*, 6> kFaces{"x_min", "x_max", "y_min",
+                                                     "y_max", "z_min", "z_max"};
+  json faces = json::array();
+  for (std::size_t f = 0; f < kFaces.size(); ++f) {
+    if (p.open_face[f])
+      faces.push_back(kFaces[f]);
+  }
+  return {{"open_faces", faces},
+          {"min_person_volume_m3", p.min_person_volume_m3},
+          {"depth_margin_m", p.unseen_depth_margin_m}};
+}
+
 json hand_guiding(const HandGuidingConfig& g) {
   if (!g.configured)
     return nullptr;
@@ -223,9 +242,12 @@ json to_json(const CellConfig& cell) {
             {"max_non_finite_fraction", cell.perception.max_non_finite_fraction},
             {"max_points", cell.perception.max_points},
             {"channel_tolerance_m", cell.perception.channel_tolerance_m},
-            {"occluded_space",
-             cell.perception.occluded_behind_people_occupied ? "occupied_behind_people" : "free"},
-            {"occlusion_depth_m", cell.perception.occlusion_depth_m}}},
+            {"occluded_space", cell.perception.unseen_possibly_occupied ? "possibly_occupied"
+                               : cell.perception.occluded_behind_people_occupied
+                                   ? "occupied_behind_people"
+                                   : "free"},
+            {"occlusion_depth_m", cell.perception.occlusion_depth_m},
+            {"unseen", unseen(cell)}}},
           {"hand_guiding", hand_guiding(cell.hand_guiding)},
           {"dds",
            {{"domain", cell.dds_domain},

@@ -3,6 +3,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -429,10 +431,32 @@ PerceptionParams read_perception(Map m) {
   p.max_non_finite_fraction = m.number("max_non_finite_fraction", Range{0.0, 1.0});
   p.max_points = static_cast<std::size_t>(m.integer("max_points", 1, 4'000'000));
   p.channel_tolerance_m = m.number("channel_tolerance_m", Range::positive());
-  p.occluded_behind_people_occupied =
-      m.choice("occluded_space", {"free", "occupied_behind_people"}) == 1;
+  const std::size_t occluded =
+      m.choice("occluded_space", {"free", "occupied_behind_people", "possibly_occupied"});
+  p.occluded_behind_people_occupied = occluded == 1;
   if (p.occluded_behind_people_occupied) {
     p.occlusion_depth_m = m.number("occlusion_depth_m", Range{0.0, 5.0, true, false});
+  }
+  p.unseen_possibly_occupied = occluded == 2;
+  if (p.unseen_possibly_occupied) {
+    Map u = m.map("unseen");
+    const YAML::Node faces = u.raw("open_faces");
+    if (!faces.IsSequence())
+      u.fail("open_faces", "expected a list of faces (x_min, x_max, y_min, y_max, z_min, z_max)");
+    static constexpr std::array<const char*, 6> kFaces{"x_min", "x_max", "y_min",
+                                                       "y_max", "z_min", "z_max"};
+    for (const YAML::Node& f : faces) {
+      const std::string name = f.IsScalar() ? f.as<std::string>() : std::string("?");
+      const auto it =
+          std::find_if(kFaces.begin(), kFaces.end(), [&](const char* k) { return name == k; });
+      if (it == kFaces.end())
+        u.fail("open_faces",
+               "'" + name + "' is no face (x_min, x_max, y_min, y_max, z_min, z_max)");
+      p.open_face[static_cast<std::size_t>(it - kFaces.begin())] = true;
+    }
+    p.min_person_volume_m3 = u.number("min_person_volume_m3", Range{0.0, 1.0, true, false});
+    p.unseen_depth_margin_m = u.number("depth_margin_m", Range{0.0, 0.5});
+    u.finish();
   }
   m.finish();
   return p;
@@ -608,6 +632,43 @@ BackgroundModel sensor_background_of_cell(const CellConfig& cell, std::size_t i)
   for (const BoxConfig& b : cell.boxes)
     scene.boxes.emplace_back(b.center_m - 0.5 * b.size_m, b.center_m + 0.5 * b.size_m);
   return make_background(background_sensor(cell, i), scene, background_params(cell.sensors.at(i)));
+}
+
+namespace {
+Eigen::AlignedBox3d box_of(const BoxConfig& b) {
+  return {b.center_m - 0.5 * b.size_m, b.center_m + 0.5 * b.size_m};
+}
+}  // namespace
+
+UnseenParams unseen_params(const CellConfig& cell) {
+  const PerceptionParams& p = cell.perception;
+  UnseenParams u;
+  u.voxel_size_m = p.voxel_size_m;
+  u.volume_min_W = p.monitored_min_W;
+  u.volume_max_W = p.monitored_max_W;
+  u.open_face = p.open_face;
+  u.growth_speed_m_per_s = cell.safety.ssm.iso_human_speed_max_m_per_s();
+  u.depth_margin_m = p.unseen_depth_margin_m;
+  u.scene_tolerance_m = p.scene_margin_m;
+  u.robot_margin_m = p.self_filter_margin_m;
+  u.min_person_volume_m3 = p.min_person_volume_m3;
+  u.floor_z_m = cell.floor_z_m;
+  for (const BoxConfig& b : cell.boxes)
+    u.solid_W.push_back(box_of(b));
+  for (const BoxConfig& b : cell.guarded)
+    u.solid_W.push_back(box_of(b));
+  return u;
+}
+
+std::vector<UnseenCamera> unseen_cameras(const CellConfig& cell) {
+  BackgroundScene scene;
+  scene.floor_z_m = cell.floor_z_m;
+  for (const BoxConfig& b : cell.boxes)
+    scene.boxes.push_back(box_of(b));
+  std::vector<UnseenCamera> cameras;
+  for (std::size_t i = 0; i < cell.sensors.size(); ++i)
+    cameras.push_back(unseen_camera(background_sensor(cell, i), scene));
+  return cameras;
 }
 
 Eigen::Isometry3d pose_from_xyz_rpy(const Eigen::Vector3d& xyz_m, const Eigen::Vector3d& rpy_rad) {
@@ -796,16 +857,21 @@ CellConfig load_cell(const std::filesystem::path& file) {
   }
   Map scene = top.map("scene");
   cell.floor_z_m = scene.number("floor_z_m", Range::any());
-  if (scene.has("boxes")) {
-    for (Map b : scene.list("boxes")) {
+  // Boxes (solid: the table) and guarded volumes (no person enters): named boxes alike.
+  const auto boxes = [&](const char* key, std::vector<BoxConfig>& out) {
+    if (!scene.has(key))
+      return;
+    for (Map b : scene.list(key)) {
       BoxConfig box;
       box.name = b.string("name");
       box.center_m = vec3(b, "center_m");
       box.size_m = vec3(b, "size_m", Range::positive());
       b.finish();
-      cell.boxes.push_back(box);
+      out.push_back(box);
     }
-  }
+  };
+  boxes("boxes", cell.boxes);
+  boxes("guarded", cell.guarded);
   scene.finish();
   // Each sensor's background must hold something to check (a camera looking at nothing of the
   // static cell within its range could be blind unnoticed).
@@ -915,10 +981,22 @@ CellConfig load_cell(const std::filesystem::path& file) {
         "so a farther voxel the link moves at faster, or a faster person behind, may get more "
         "than its contact speed (docs/safety-case.md; ssm_pfl judges every pair)");
   }
-  if (!cell.perception.occluded_behind_people_occupied) {
+  if (!cell.perception.unseen_possibly_occupied) {
     cell.warnings.push_back(
-        "perception.occluded_space: free: space no camera sees counts as free, so a person "
-        "hidden behind another is not judged (occupied_behind_people is the safe choice)");
+        cell.perception.occluded_behind_people_occupied
+            ? "perception.occluded_space: occupied_behind_people: space no camera sees counts as "
+              "free unless it lies just behind a person (possibly_occupied is the safe choice)"
+            : "perception.occluded_space: free: space no camera sees counts as free, so a person "
+              "hidden behind another is not judged (possibly_occupied is the safe choice)");
+  }
+  if (cell.perception.unseen_possibly_occupied) {
+    for (std::size_t i = 0; i < cell.sensors.size(); ++i) {
+      if (!cell.sensors[i].background_check)
+        cell.warnings.push_back("sensors '" + cell.sensors[i].name +
+                                "': background: none: its frames show no space free "
+                                "(perception.occluded_space: possibly_occupied needs a checked "
+                                "view), so space only it sees stays possibly occupied");
+    }
   }
   if (top.has("hand_guiding")) {
     cell.hand_guiding = read_hand_guiding(top.map("hand_guiding"));

@@ -14,6 +14,7 @@
 #include "model/robot_model.hpp"
 #include "perception/background.hpp"
 #include "perception/human_map.hpp"
+#include "perception/unseen_space.hpp"
 #include "safety/safety_params.hpp"
 
 namespace cobot_guard {
@@ -72,6 +73,9 @@ struct CellConfig {
   std::vector<SensorConfig> sensors;
   double floor_z_m = 0.0;  ///< floor height in the cell frame
   std::vector<BoxConfig> boxes;
+  /// Volumes no person can enter (inside a machine, behind a fence): never possibly occupied
+  /// (scene.guarded; not seen by the cameras' backgrounds, not solid for the map).
+  std::vector<BoxConfig> guarded;
   SafetyParams safety;
   PerceptionParams perception;
   HandGuidingConfig hand_guiding;
@@ -104,6 +108,12 @@ void save_robot_model(const RobotModel& model, const std::filesystem::path& file
 /// ... from the cell's floor and boxes alone, also where the sensor's background is taught
 /// (what a taught one is checked against).
 [[nodiscard]] BackgroundModel sensor_background_of_cell(const CellConfig& cell, std::size_t i);
+
+/// The unseen-space model of the cell (perception.occluded_space: possibly_occupied): its
+/// parameters (growth at the ISO 13855 largest speed; the boxes and guarded volumes solid) and
+/// each sensor's camera over the floor and boxes (perception/unseen_space.hpp).
+[[nodiscard]] UnseenParams unseen_params(const CellConfig& cell);
+[[nodiscard]] std::vector<UnseenCamera> unseen_cameras(const CellConfig& cell);
 
 /// Tells a robot file (has `joints`) from a cell file (has `robot`). Throws ConfigError.
 [[nodiscard]] ConfigKind detect_config_kind(const std::filesystem::path& file);

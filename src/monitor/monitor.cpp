@@ -136,7 +136,7 @@ std::int64_t map_taken_ns(const MonitorModel& model, const MonitorData& data) no
 }
 
 bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSample& cloud,
-               std::size_t sensor_index) {
+               const CloudLayout& layout, std::size_t sensor_index, std::int64_t now_ns) {
   const CellConfig& cell = model.cell;
   const SensorConfig& sensor = cell.sensors[sensor_index];
   // The robot's own points are removed where the robot was when the frame was taken: the
@@ -172,6 +172,20 @@ bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSam
   // A body part against the floor or a box cannot recoil: no contact there (issue 13 item 7).
   if (cell.safety.clamping.configured)
     (void)data.map.mark_clampable(model.scene, cell.X_WB, cell.safety.clamping.distance_m);
+  // Space no camera sees is possibly occupied (issue 15): this frame's evidence (only a view
+  // checked against its background shows space free), then the set's surface into the map.
+  if (data.unseen) {
+    std::span<const float> depth;
+    std::vector<float>& z = data.depth_z[sensor_index];
+    if (sensor.background_check && depth_image(model.backgrounds[sensor_index], cloud, layout, z))
+      depth = z;
+    data.unseen_stats = data.unseen->update(sensor_index, depth, cloud.stamp_ns, now_ns, robot_then,
+                                            data.map.observed_voxels());
+    bool full = false;
+    (void)data.map.add_unseen(data.unseen->surface_keys(), zone_on ? &zone : nullptr, full);
+    if (full)
+      return false;
+  }
   if (cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured) {
     // The frame's own stamp (acquisition), not its reception: the fit needs the times the
     // frames were taken; bogus stamps (all equal) make the estimate unknown. A map of several
@@ -186,7 +200,7 @@ bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSam
       newest = std::max(newest, data.cloud_stamp_ns[s]);
     }
     if (sensors <= 1 || (newest - oldest <= kSyncToleranceNs && oldest > data.tracked_stamp_ns)) {
-      data.tracker.add_frame(oldest, data.map.voxels());
+      data.tracker.add_frame(oldest, data.map.observed_voxels());
       (void)data.tracker.estimate(data.capsules);
       data.tracked_stamp_ns = oldest;
     }
@@ -198,7 +212,10 @@ bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSam
     data.tracking_current =
         data.tracked_stamp_ns != std::numeric_limits<std::int64_t>::min() &&
         newest - data.tracked_stamp_ns <= seconds_to_ns(period_s) + kSyncToleranceNs;
-    data.v_H_fastest_m_per_s = data.tracking_current
+    // Nobody measures a person no camera sees: with possibly occupied voxels in the map, the
+    // ISO 13855 speed bounds them.
+    const bool unseen_voxels = data.map.voxels().size() > data.map.observed_voxels().size();
+    data.v_H_fastest_m_per_s = data.tracking_current && !unseen_voxels
                                    ? fastest_human_speed(cell.safety.ssm, data.tracker)
                                    : std::max(0.0, cell.safety.ssm.iso_human_speed_max_m_per_s());
   }
@@ -375,6 +392,13 @@ MonitorData::MonitorData(const MonitorModel& model)
   map.set_region_ranks(model.region_rank_light, model.region_rank_heavy);
   for (std::size_t s = 0; s < model.backgrounds.size(); ++s)
     background_tiles[s].assign(model.backgrounds[s].tile_expected.size(), 0);
+  if (model.cell.perception.unseen_possibly_occupied) {
+    unseen.emplace(unseen_params(model.cell), unseen_cameras(model.cell), model.cell.X_WB);
+    for (std::size_t s = 0; s < model.cell.sensors.size() && s < kMaxSensors; ++s) {
+      const SensorConfig& c = model.cell.sensors[s];
+      depth_z[s].resize(static_cast<std::size_t>(c.width_px) * c.height_px);
+    }
+  }
   const std::size_t count = model.capsule_count;
   capsules.reserve(count);
   cloud_capsules.reserve(count);
@@ -559,7 +583,7 @@ void monitor_take_cloud(const MonitorModel& model, MonitorData& data, std::size_
   }
   data.cloud_stamp_ns[sensor_index] = cloud.stamp_ns;
   try {
-    if (!build_map(model, data, cloud, sensor_index)) {
+    if (!build_map(model, data, cloud, layout.layout, sensor_index, now_ns)) {
       fail("more points than the map holds (perception.max_points): part of the view left out");
       return;
     }
@@ -701,7 +725,7 @@ PairJudgement monitor_judge_pair(const MonitorModel& model, MonitorData& data,
   // The person's own (issue 13 item 8: one global speed read someone walking in fast behind a
   // person standing still as the standing one's).
   const bool measures = cell.safety.ssm.human_speed_source == HumanSpeedSource::kMeasured;
-  const HumanSpeedEstimate h = measures && data.tracking_current
+  const HumanSpeedEstimate h = measures && data.tracking_current && !pair.unseen
                                    ? data.tracker.person_at(pair.p_human_B, pair.link)
                                    : HumanSpeedEstimate{};
   in.v_H_m_per_s = measured_v_H(cell.safety.ssm, h);

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -26,6 +27,7 @@
 #include "perception/cloud_decode.hpp"
 #include "perception/human_map.hpp"
 #include "perception/human_speed.hpp"
+#include "perception/unseen_space.hpp"
 #include "safety/input_health.hpp"
 #include "safety/modes.hpp"
 #include "safety/ssm.hpp"
@@ -156,6 +158,11 @@ struct MonitorData {
   RobotData cloud_robot;
   std::array<double, kMaxJoints> q_cloud{};
   HumanMap map;
+  /// Space no camera sees, possibly occupied (perception.occluded_space: possibly_occupied;
+  /// empty otherwise), each sensor's depth image for it, and the last update's figures.
+  std::optional<UnseenSpace> unseen;
+  std::array<std::vector<float>, kMaxSensors> depth_z;
+  UnseenStats unseen_stats;
   HumanSpeedTracker tracker;  ///< each person's speed in the latest map (measured v_H)
   /// The capture time of the fused map the tracker last took (several sensors: only maps whose
   /// frames were all captured within kSyncToleranceNs of each other), and whether that map is

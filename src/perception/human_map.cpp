@@ -43,6 +43,7 @@ void set_witness(MapDistance& d, const CapsuleB& c, const Voxel& v,
   d.region = v.region;
   d.region_also = v.region_also;
   d.two_regions = v.two_regions;
+  d.unseen = v.unseen;
   d.p_human_B = sb.on_box;
   const Eigen::Vector3d dir = sb.on_box - sb.on_segment;
   const double n = dir.norm();
@@ -113,7 +114,13 @@ struct HumanMap::Impl {
       k.reserve(part);
     if (parts.size() > 1)  // one sensor's part is the map's own (no copy)
       keyed.reserve(part * parts.size());
-    voxels.reserve(part * parts.size());
+    // Possibly occupied voxels (add_unseen): at most the monitored volume's voxels.
+    const Eigen::Vector3d cells = (p.monitored_max_W - p.monitored_min_W) / p.voxel_size_m;
+    unseen_capacity = p.unseen_possibly_occupied
+                          ? static_cast<std::size_t>(std::min((cells.array() + 2.0).prod(),
+                                                              static_cast<double>(1u << 21)))
+                          : 0;
+    voxels.reserve(part * parts.size() + unseen_capacity);
     for (std::size_t r = 0; r < rank_light.size(); ++r)
       rank_light[r] = rank_heavy[r] = static_cast<std::uint8_t>(r);
     for (std::size_t i = 0; i < kMaxCapsules; ++i) {
@@ -129,6 +136,10 @@ struct HumanMap::Impl {
   std::vector<std::pair<std::int64_t, std::uint8_t>> keyed;
   std::array<std::uint8_t, 256> rank_light{}, rank_heavy{};  // restrictiveness per region
   std::vector<Voxel> voxels;
+  std::size_t observed = 0;  ///< voxels[0, observed) were seen; the rest are add_unseen's
+  std::size_t unseen_capacity = 0;
+  /// The sorted keys of the seen voxels (one sensor's part or all of them), after build.
+  const std::vector<std::pair<std::int64_t, std::uint8_t>>* observed_keys = nullptr;
   std::shared_ptr<octomap::OcTree> tree;
   std::shared_ptr<fcl::OcTree<double>> fcl_tree;
   fcl::CollisionObject<double> fcl_tree_object;
@@ -192,6 +203,52 @@ MapDistance capsule_voxel_pair(const CapsuleB& c, const Voxel& v, double voxel_s
 
 std::span<const Voxel> HumanMap::voxels() const noexcept {
   return impl_->voxels;
+}
+
+std::span<const Voxel> HumanMap::observed_voxels() const noexcept {
+  return std::span<const Voxel>(impl_->voxels.data(), impl_->observed);
+}
+
+std::size_t HumanMap::add_unseen(std::span<const std::int64_t> keys, const ZoneB* excluded,
+                                 bool& full) {
+  Impl& m = *impl_;
+  full = false;
+  const std::int64_t mask = (std::int64_t{1} << kKeyBits) - 1;
+  const double e = m.params.voxel_size_m;
+  std::size_t added = 0;
+  for (const std::int64_t k : keys) {
+    if (m.observed_keys != nullptr) {
+      const auto it = std::lower_bound(m.observed_keys->begin(), m.observed_keys->end(),
+                                       std::pair<std::int64_t, std::uint8_t>(k, 0));
+      if (it != m.observed_keys->end() && it->first == k)
+        continue;  // seen: the map has it with its region
+    }
+    Voxel v;
+    v.c_B = (Eigen::Vector3d(static_cast<double>(((k >> (2 * kKeyBits)) & mask) - kKeyOffset),
+                             static_cast<double>(((k >> kKeyBits) & mask) - kKeyOffset),
+                             static_cast<double>((k & mask) - kKeyOffset)) +
+             Eigen::Vector3d::Constant(0.5)) *
+            e;
+    if (excluded != nullptr &&
+        (v.c_B - excluded->c_B).squaredNorm() <= excluded->radius_m * excluded->radius_m)
+      continue;
+    if (m.voxels.size() >= m.voxels.capacity()) {
+      full = true;
+      break;
+    }
+    v.unseen = true;
+    m.voxels.push_back(v);
+    m.tree->updateNode(
+        octomap::point3d(static_cast<float>(v.c_B.x()), static_cast<float>(v.c_B.y()),
+                         static_cast<float>(v.c_B.z())),
+        true, true);
+    ++added;
+  }
+  if (added > 0) {
+    m.tree->updateInnerOccupancy();
+    m.fcl_tree_object.computeAABB();
+  }
+  return added;
 }
 
 void HumanMap::set_region_ranks(const std::array<std::uint8_t, 256>& light,
@@ -325,6 +382,8 @@ MapStats HumanMap::build(std::size_t sensor, const DecodedCloud& cloud,
   // FCL trusts inner-node occupancy (pitfall: without this it skips occupied leaves).
   m.tree->updateInnerOccupancy();
   m.fcl_tree_object.computeAABB();
+  m.observed = m.voxels.size();
+  m.observed_keys = &all;
   s.voxels = m.voxels.size();
   return s;
 }

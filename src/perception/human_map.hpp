@@ -44,6 +44,14 @@ struct PerceptionParams {
   /// hand may be there. Off: hidden space counts as free.
   bool occluded_behind_people_occupied = false;
   double occlusion_depth_m = 0.0;
+  /// Unseen space is possibly occupied (perception/unseen_space.hpp): the default of the
+  /// bundled cells. Faces of the monitored volume people can enter through (x-, x+, y-, y+,
+  /// z-, z+), the smallest person the cell admits, and how far beyond a voxel a return must
+  /// lie to show it free.
+  bool unseen_possibly_occupied = false;
+  std::array<bool, 6> open_face{};
+  double min_person_volume_m3 = 0.0;
+  double unseen_depth_margin_m = 0.0;
 };
 
 /// A robot collision capsule in the base frame.
@@ -72,6 +80,8 @@ struct Voxel {
   /// law takes the stricter at the pair's own mass).
   std::uint8_t region_also = 0;
   bool two_regions = false;
+  /// Possibly occupied, not seen (HumanMap::add_unseen): region 0, no measured speed.
+  bool unseen = false;
 };
 
 struct MapStats {
@@ -105,6 +115,7 @@ struct MapDistance {
   std::uint8_t region = 0;
   std::uint8_t region_also = 0;  ///< Voxel::region_also, when two_regions
   bool two_regions = false;
+  bool unseen = false;  ///< the voxel is possibly occupied, not seen (Voxel::unseen)
 };
 
 /// The exact pair of capsule c and voxel v's box (edge voxel_size_m): segment-to-box distance
@@ -143,7 +154,15 @@ class HumanMap {
   void clear_sensor(std::size_t sensor) noexcept;
   [[nodiscard]] std::size_t sensors() const noexcept;
 
+  /// Every voxel: those seen (build), then the possibly occupied ones (add_unseen).
   [[nodiscard]] std::span<const Voxel> voxels() const noexcept;
+  /// Only the voxels seen in the sensors' latest frames.
+  [[nodiscard]] std::span<const Voxel> observed_voxels() const noexcept;
+  /// Adds the possibly occupied voxels (voxel_key in B; perception/unseen_space.hpp) that no
+  /// seen voxel holds, outside `excluded` when given, as region 0 (unknown, the most
+  /// restrictive) with Voxel::unseen, to both channels. Call after build (which drops them).
+  /// Returns how many it added; false in `full` when its buffer could not hold them all.
+  std::size_t add_unseen(std::span<const std::int64_t> keys, const ZoneB* excluded, bool& full);
 
   /// How restrictive each body region is, by two rankings (the monitor's: by permitted contact
   /// speed at a very light and a very heavy robot, between which the order of two regions
@@ -174,7 +193,7 @@ class HumanMap {
   void label_unlabelled(RegionOf&& region_of) noexcept {
     const double half = 0.5 * voxel_size_m();
     for (Voxel& v : mutable_voxels()) {
-      if (v.region == 0)
+      if (v.region == 0 && !v.unseen)
         v.region = region_of(static_cast<const Eigen::Vector3d&>(v.c_B), half);
     }
   }

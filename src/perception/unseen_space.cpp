@@ -136,8 +136,12 @@ UnseenSpace::UnseenSpace(const UnseenParams& params, std::vector<UnseenCamera> c
   open_m_.assign(n, std::numeric_limits<float>::infinity());
   r_.assign(n, 0);
   scratch_.assign(n, 0);
+  not_r_.assign(n, 0);
+  emit_.assign(n, 0);
+  removed_.reserve(n);
   occupied_.assign(n, 0);
   visit_.assign(n, 0);
+  since_.assign(static_cast<std::size_t>(nx_ * ny_), 0);
   surface_.reserve(n);
   surface_cells_.reserve(n);
   const double v_min_cells = p_.min_person_volume_m3 / (e * e * e);
@@ -158,6 +162,7 @@ UnseenSpace::UnseenSpace(const UnseenParams& params, std::vector<UnseenCamera> c
     Camera c;
     c.X_SB = cam.X_WS.inverse() * X_WB;
     c.X_BS = c.X_SB.inverse();
+    c.footprint.resize(static_cast<std::size_t>(nx_ * ny_ * nz_));
     c.z_extent_m = h * c.X_SB.linear().row(2).cwiseAbs().sum();
     // The static cell's own frame: each pixel sees its floor or box, clearing to its far side.
     c.clear_z.resize(cam.surface_z_m.size());
@@ -193,11 +198,19 @@ UnseenSpace::UnseenSpace(const UnseenParams& params, std::vector<UnseenCamera> c
                         static_cast<float>(std::max(0.0, p_.volume_max_W[a] - c_W[a] - ext_W[a])));
     }
     open_m_[c] = open;
+    if (std::isfinite(open))
+      open_cells_.emplace_back(open, static_cast<std::uint32_t>(c));
     for (std::size_t s = 0; s < cameras_.size(); ++s) {
-      if (seen_free(cameras_[s], c_B, cameras_[s].clear_z))
+      Camera& cam = cameras_[s];
+      Footprint f;
+      if (footprint_of(cam, c_B, f) &&
+          clears(f, cam.clear_z.data(), static_cast<std::size_t>(cam.c.width_px))) {
         visible_[c] |= static_cast<std::uint8_t>(1u << s);
+        cam.footprint[c] = f;
+      }
     }
   }
+  std::sort(open_cells_.begin(), open_cells_.end());
   restart();
 }
 
@@ -205,6 +218,7 @@ void UnseenSpace::restart() noexcept {
   std::copy(space_.begin(), space_.end(), r_.begin());
   surface_.clear();
   timed_ = false;
+  budget_m_ = 0.0;
 }
 
 Eigen::Vector3d UnseenSpace::centre_B(std::size_t c) const noexcept {
@@ -228,14 +242,10 @@ bool UnseenSpace::cell_of(const Eigen::Vector3d& p_B, std::size_t& c) const noex
   return true;
 }
 
-bool UnseenSpace::seen_free(const Camera& cam, const Eigen::Vector3d& c_B,
-                            std::span<const float> clear_z) const noexcept {
+bool UnseenSpace::footprint_of(const Camera& cam, const Eigen::Vector3d& c_B,
+                               Footprint& f) const noexcept {
   const UnseenCamera& k = cam.c;
-  const std::size_t w = static_cast<std::size_t>(k.width_px);
-  if (clear_z.size() != w * static_cast<std::size_t>(k.height_px))
-    return false;
   const Eigen::Vector3d c = cam.X_SB * c_B;
-  const double z_far = c.z() + cam.z_extent_m;
   if (c.z() - cam.z_extent_m < k.range_min_m)
     return false;  // nearer than the camera can see
   // The voxel's image lies within that of its bounding sphere, and that within the box of
@@ -244,25 +254,32 @@ bool UnseenSpace::seen_free(const Camera& cam, const Eigen::Vector3d& c_B,
   const double z_lo = c.z() - rho, z_hi = c.z() + rho;
   if (z_lo <= 1e-6)
     return false;
-  const auto pixel_span = [&](double centre, double tan_half, int px, int& first, int& last) {
+  const auto pixel_span = [&](double centre, double tan_half, int px, std::uint16_t& first,
+                              std::uint16_t& last) {
     const double lo = centre - rho, hi = centre + rho;
     const double t_lo = std::min(lo / z_lo, lo / z_hi), t_hi = std::max(hi / z_lo, hi / z_hi);
     const double s_lo = (t_lo / tan_half + 1.0) * 0.5 * px;
     const double s_hi = (t_hi / tan_half + 1.0) * 0.5 * px;
-    if (!(s_lo >= 0.0) || !(s_hi < px))
+    if (!(s_lo >= 0.0) || !(s_hi < px) || px > 65535)
       return false;  // partly out of view (or not finite)
-    first = static_cast<int>(std::floor(s_lo));
-    last = static_cast<int>(std::floor(s_hi));
+    first = static_cast<std::uint16_t>(std::floor(s_lo));
+    last = static_cast<std::uint16_t>(std::floor(s_hi));
     return true;
   };
-  int u0 = 0, u1 = 0, v0 = 0, v1 = 0;
-  if (!pixel_span(c.x(), k.tan_half_h, k.width_px, u0, u1) ||
-      !pixel_span(c.y(), k.tan_half_v, k.height_px, v0, v1))
+  if (!pixel_span(c.x(), k.tan_half_h, k.width_px, f.u0, f.u1) ||
+      !pixel_span(c.y(), k.tan_half_v, k.height_px, f.v0, f.v1))
     return false;
-  for (int v = v0; v <= v1; ++v) {
-    const float* row = clear_z.data() + static_cast<std::size_t>(v) * w;
-    for (int u = u0; u <= u1; ++u) {
-      if (!(z_far < row[u]))  // not seen through that far (NaN: nothing proven)
+  // Rounded up to the next float: the comparison must not clear a voxel a double would not.
+  f.z_far_m = std::nextafter(static_cast<float>(c.z() + cam.z_extent_m),
+                             std::numeric_limits<float>::infinity());
+  return true;
+}
+
+bool UnseenSpace::clears(const Footprint& f, const float* clear_z, std::size_t width) noexcept {
+  for (std::size_t v = f.v0; v <= f.v1; ++v) {
+    const float* row = clear_z + v * width;
+    for (std::size_t u = f.u0; u <= f.u1; ++u) {
+      if (!(f.z_far_m < row[u]))  // not seen through that far (NaN: nothing proven)
         return false;
     }
   }
@@ -319,52 +336,134 @@ void UnseenSpace::clearing_depths(Camera& cam, std::span<const float> depth_z,
 void UnseenSpace::dilate(std::vector<std::uint8_t>& a, std::int64_t n) noexcept {
   if (n <= 0)
     return;
-  // x lines into scratch, y lines back into a, z lines into scratch, then swap.
+  if (n <= 3) {
+    // A few cells: that many dilations by one, each three ORs of shifted copies (vectorised).
+    for (std::int64_t step = 0; step < n; ++step)
+      dilate_one(a);
+    return;
+  }
+  // x: each line on its own (contiguous), into scratch_.
   for (std::int64_t k = 0; k < nz_; ++k)
     for (std::int64_t j = 0; j < ny_; ++j) {
       const std::size_t o = index(0, j, k);
       dilate_line(a.data() + o, scratch_.data() + o, nx_, 1, n);
     }
+  // y and z: whole rows (planes) at a time, a counter per column, so the inner loop runs along
+  // x (contiguous, vectorised): forward then backward.
+  const std::uint16_t far = static_cast<std::uint16_t>(std::min<std::int64_t>(n + 1, 65535));
+  const std::uint16_t reach = static_cast<std::uint16_t>(std::min<std::int64_t>(n, 65534));
+  const auto pass = [&](const std::uint8_t* in, std::uint8_t* out, std::int64_t lines,
+                        std::int64_t stride, std::int64_t width, std::int64_t outer,
+                        std::int64_t outer_stride) {
+    std::uint16_t* since = since_.data();
+    for (std::int64_t o = 0; o < outer; ++o) {
+      const std::int64_t base = o * outer_stride;
+      std::fill_n(since, width, far);
+      for (std::int64_t l = 0; l < lines; ++l) {
+        const std::uint8_t* src = in + base + l * stride;
+        std::uint8_t* dst = out + base + l * stride;
+        for (std::int64_t x = 0; x < width; ++x) {
+          since[x] = src[x] != 0 ? 0 : static_cast<std::uint16_t>(std::min<int>(since[x] + 1, far));
+          dst[x] = since[x] <= reach ? 1 : 0;
+        }
+      }
+      std::fill_n(since, width, far);
+      for (std::int64_t l = lines - 1; l >= 0; --l) {
+        const std::uint8_t* src = in + base + l * stride;
+        std::uint8_t* dst = out + base + l * stride;
+        for (std::int64_t x = 0; x < width; ++x) {
+          since[x] = src[x] != 0 ? 0 : static_cast<std::uint16_t>(std::min<int>(since[x] + 1, far));
+          dst[x] = static_cast<std::uint8_t>(dst[x] | (since[x] <= reach ? 1 : 0));
+        }
+      }
+    }
+  };
+  pass(scratch_.data(), a.data(), ny_, nx_, nx_, nz_, nx_ * ny_);    // y, plane by plane
+  pass(a.data(), scratch_.data(), nz_, nx_ * ny_, nx_ * ny_, 1, 0);  // z, the whole grid
+  a.swap(scratch_);
+}
+
+void UnseenSpace::dilate_one(std::vector<std::uint8_t>& a) noexcept {
+  std::uint8_t* const in = a.data();
+  std::uint8_t* const tmp = scratch_.data();
+  const std::int64_t row = nx_, plane = nx_ * ny_;
+  // x: neighbours in the row (the ends have one).
+  for (std::int64_t r = 0; r < ny_ * nz_; ++r) {
+    const std::uint8_t* src = in + r * row;
+    std::uint8_t* dst = tmp + r * row;
+    dst[0] = static_cast<std::uint8_t>(src[0] | (nx_ > 1 ? src[1] : 0));
+    for (std::int64_t i = 1; i + 1 < nx_; ++i)
+      dst[i] = static_cast<std::uint8_t>(src[i - 1] | src[i] | src[i + 1]);
+    if (nx_ > 1)
+      dst[nx_ - 1] = static_cast<std::uint8_t>(src[nx_ - 2] | src[nx_ - 1]);
+  }
+  // y: rows of the plane before and after.
   for (std::int64_t k = 0; k < nz_; ++k)
-    for (std::int64_t i = 0; i < nx_; ++i) {
-      const std::size_t o = index(i, 0, k);
-      dilate_line(scratch_.data() + o, a.data() + o, ny_, nx_, n);
+    for (std::int64_t j = 0; j < ny_; ++j) {
+      const std::uint8_t* mid = tmp + k * plane + j * row;
+      const std::uint8_t* before = j > 0 ? mid - row : mid;
+      const std::uint8_t* after = j + 1 < ny_ ? mid + row : mid;
+      std::uint8_t* dst = in + k * plane + j * row;
+      for (std::int64_t i = 0; i < nx_; ++i)
+        dst[i] = static_cast<std::uint8_t>(before[i] | mid[i] | after[i]);
     }
-  for (std::int64_t j = 0; j < ny_; ++j)
-    for (std::int64_t i = 0; i < nx_; ++i) {
-      const std::size_t o = index(i, j, 0);
-      dilate_line(a.data() + o, scratch_.data() + o, nz_, nx_ * ny_, n);
-    }
+  // z: planes before and after.
+  for (std::int64_t k = 0; k < nz_; ++k) {
+    const std::uint8_t* mid = in + k * plane;
+    const std::uint8_t* before = k > 0 ? mid - plane : mid;
+    const std::uint8_t* after = k + 1 < nz_ ? mid + plane : mid;
+    std::uint8_t* dst = tmp + k * plane;
+    for (std::int64_t i = 0; i < plane; ++i)
+      dst[i] = static_cast<std::uint8_t>(before[i] | mid[i] | after[i]);
+  }
   a.swap(scratch_);
 }
 
 UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth_z,
-                                std::int64_t stamp_ns, std::span<const CapsuleB> robot,
+                                std::int64_t stamp_ns, std::int64_t received_ns,
+                                std::span<const CapsuleB> robot,
                                 std::span<const Voxel> occupied) noexcept {
   UnseenStats s;
   const double e = p_.voxel_size_m;
   const std::size_t n = r_.size();
-  // 1. Growth since the time R stood for.
+  // 1. Growth. The invariant: a person is within budget_m_ (< one edge) of a box of R. The
+  // budget grows at v_H by the larger advance of the two clocks; each whole edge of it is one
+  // dilation by a cell (the boxes of D_1(R) hold every point within an edge of those of R).
   bool current = true;
+  const std::int64_t waited_ns = std::max<std::int64_t>(0, received_ns - t_R_received_ns_);
   if (!timed_) {
     t_R_ns_ = stamp_ns;
+    t_R_received_ns_ = received_ns;
     timed_ = true;
   } else if (stamp_ns >= t_R_ns_) {
-    const double r = p_.growth_speed_m_per_s * static_cast<double>(stamp_ns - t_R_ns_) * 1e-9;
+    budget_m_ += p_.growth_speed_m_per_s *
+                 static_cast<double>(std::max(stamp_ns - t_R_ns_, waited_ns)) * 1e-9;
     t_R_ns_ = stamp_ns;
-    if (r > 0.0) {
-      const double cells = std::floor(r / e);
-      dilate(r_, 1 + static_cast<std::int64_t>(std::min(cells, 1e6)));
-      for (std::size_t c = 0; c < n; ++c) {
-        if (open_m_[c] <= r)
-          r_[c] = 1;
-        r_[c] &= space_[c];
-      }
-    }
+    t_R_received_ns_ = received_ns;
   } else {
     current = false;  // older than R: its evidence is stale for it
   }
-  // 3. The robot's body when the frame was taken holds nobody.
+  if (budget_m_ >= e) {
+    const double cells = std::floor(budget_m_ / e);
+    const std::int64_t steps = static_cast<std::int64_t>(std::min(cells, 1e6));
+    dilate(r_, steps);
+    budget_m_ -= static_cast<double>(steps) * e;
+    for (std::size_t c = 0; c < n; ++c)
+      r_[c] &= space_[c];
+    grown_m_ = static_cast<double>(steps) * e;
+  } else {
+    grown_m_ = 0.0;
+  }
+  // People come in through the open faces: the outside is always possibly occupied.
+  for (const auto& [open, c] : open_cells_) {
+    if (open > budget_m_ + grown_m_)
+      break;
+    r_[c] = 1;  // in space: open_cells_ holds only those
+  }
+  // 3. The robot's body when the frame was taken holds nobody; 2. nor does what this frame saw
+  // through. A person within the budget of such a cell is in one of its 26 neighbours: those
+  // the frame does not show free join R (marked 2 while this frame's are settled).
+  removed_.clear();
   const double h = 0.5 * e;
   for (const CapsuleB& cap : robot) {
     const Eigen::Vector3d lo = cap.a.cwiseMin(cap.b).array() - cap.radius_m;
@@ -372,24 +471,18 @@ UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth
     const Eigen::Vector3d g_lo = lo / e, g_hi = hi / e;
     if (!std::isfinite(g_lo.sum() + g_hi.sum()))
       continue;
-    const std::int64_t i0 =
-        std::max<std::int64_t>(0, static_cast<std::int64_t>(g_lo.x()) - lo_.x());
-    const std::int64_t j0 =
-        std::max<std::int64_t>(0, static_cast<std::int64_t>(g_lo.y()) - lo_.y());
-    const std::int64_t k0 =
-        std::max<std::int64_t>(0, static_cast<std::int64_t>(g_lo.z()) - lo_.z());
-    const std::int64_t i1 =
-        std::min<std::int64_t>(nx_ - 1, static_cast<std::int64_t>(g_hi.x()) - lo_.x());
-    const std::int64_t j1 =
-        std::min<std::int64_t>(ny_ - 1, static_cast<std::int64_t>(g_hi.y()) - lo_.y());
-    const std::int64_t k1 =
-        std::min<std::int64_t>(nz_ - 1, static_cast<std::int64_t>(g_hi.z()) - lo_.z());
+    const auto first = [&](double g, int a) {
+      return std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(g)) - lo_[a]);
+    };
+    const auto last = [&](double g, int a, std::int64_t size) {
+      return std::min<std::int64_t>(size - 1, static_cast<std::int64_t>(std::floor(g)) - lo_[a]);
+    };
     const double r2 = cap.radius_m * cap.radius_m;
-    for (std::int64_t k = k0; k <= k1; ++k)
-      for (std::int64_t j = j0; j <= j1; ++j)
-        for (std::int64_t i = i0; i <= i1; ++i) {
+    for (std::int64_t k = first(g_lo.z(), 2); k <= last(g_hi.z(), 2, nz_); ++k)
+      for (std::int64_t j = first(g_lo.y(), 1); j <= last(g_hi.y(), 1, ny_); ++j)
+        for (std::int64_t i = first(g_lo.x(), 0); i <= last(g_hi.x(), 0, nx_); ++i) {
           const std::size_t c = index(i, j, k);
-          if (r_[c] == 0)
+          if (r_[c] != 1)
             continue;
           const Eigen::Vector3d c_B = centre_B(c);
           bool wholly = true;
@@ -399,27 +492,61 @@ UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth
                                     c_B.z() + ((corner & 4) ? h : -h));
             wholly = (q - closest_on_segment(cap.a, cap.b, q)).squaredNorm() <= r2;
           }
-          if (wholly)
-            r_[c] = 0;
+          if (wholly) {
+            r_[c] = 2;
+            removed_.push_back(c);
+          }
         }
   }
-  // 2. This frame's evidence.
-  if (current && camera < cameras_.size() && depth_z.size() == cameras_[camera].clear_z.size() &&
-      !depth_z.empty()) {
+  const bool evidence = current && camera < cameras_.size() && !depth_z.empty() &&
+                        depth_z.size() == cameras_[camera].clear_z.size();
+  Camera* cam = evidence ? &cameras_[camera] : nullptr;
+  const std::uint8_t bit = static_cast<std::uint8_t>(1u << std::min<std::size_t>(camera, 7));
+  const std::size_t width = cam != nullptr ? static_cast<std::size_t>(cam->c.width_px) : 0;
+  const auto free_now = [&](std::size_t c) {
+    return cam != nullptr && (visible_[c] & bit) != 0 &&
+           clears(cam->footprint[c], cam->clear_z.data(), width);
+  };
+  if (cam != nullptr) {
     s.cut = true;
-    Camera& cam = cameras_[camera];
-    clearing_depths(cam, depth_z, robot);
-    const std::uint8_t bit = static_cast<std::uint8_t>(1u << camera);
+    clearing_depths(*cam, depth_z, robot);
     for (std::size_t c = 0; c < n; ++c) {
-      if (r_[c] == 0 || (visible_[c] & bit) == 0)
+      if (r_[c] != 1 || (visible_[c] & bit) == 0)
         continue;
       ++s.tested;
-      if (seen_free(cam, centre_B(c), cam.clear_z)) {
-        r_[c] = 0;
+      if (clears(cam->footprint[c], cam->clear_z.data(), width)) {
+        r_[c] = 2;
+        removed_.push_back(c);
         ++s.cleared;
       }
     }
   }
+  const std::size_t removed = removed_.size();
+  for (std::size_t q = 0; q < removed; ++q) {
+    const std::size_t c = removed_[q];
+    const std::int64_t i = static_cast<std::int64_t>(c) % nx_;
+    const std::int64_t j = (static_cast<std::int64_t>(c) / nx_) % ny_;
+    const std::int64_t k = static_cast<std::int64_t>(c) / (nx_ * ny_);
+    for (std::int64_t dk = -1; dk <= 1; ++dk)
+      for (std::int64_t dj = -1; dj <= 1; ++dj)
+        for (std::int64_t di = -1; di <= 1; ++di) {
+          if (i + di < 0 || j + dj < 0 || k + dk < 0 || i + di >= nx_ || j + dj >= ny_ ||
+              k + dk >= nz_)
+            continue;
+          const std::size_t m = index(i + di, j + dj, k + dk);
+          if (r_[m] != 0 || space_[m] == 0)
+            continue;
+          ++s.tested;
+          if (free_now(m)) {
+            r_[m] = 2;  // seen free: settled for this frame
+            removed_.push_back(m);
+          } else {
+            r_[m] = 1;
+          }
+        }
+  }
+  for (const std::size_t c : removed_)
+    r_[c] = 0;
   // 5. People in view are where they are.
   for (const Voxel& v : occupied) {
     std::size_t c = 0;
@@ -428,8 +555,7 @@ UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth
       occupied_[c] = 1;
     }
   }
-  extract_surface(s);
-  clear_pockets(s);
+  emit(s);
   for (const Voxel& v : occupied) {
     std::size_t c = 0;
     if (cell_of(v.c_B, c))
@@ -441,39 +567,56 @@ UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth
   return s;
 }
 
-void UnseenSpace::extract_surface(UnseenStats&) noexcept {
-  // R with a 26-neighbour outside R, or on the grid's border; people in view are the map's.
+void UnseenSpace::emit(UnseenStats& s) noexcept {
+  // E = D_1(R): a person may be up to the budget (under an edge) beyond a box of R, so within
+  // the boxes of its 26-neighbourhood. Its surface (a 26-neighbour outside E, or the grid's
+  // border) seeds the pocket search, and what is left of it goes to the map.
+  const std::size_t n = r_.size();
+  std::copy(r_.begin(), r_.end(), emit_.begin());
+  dilate(emit_, 1);
+  for (std::size_t c = 0; c < n; ++c) {
+    emit_[c] &= space_[c];
+    not_r_[c] = static_cast<std::uint8_t>(emit_[c] ^ 1u);
+  }
+  dilate(not_r_, 1);
   surface_cells_.clear();
   for (std::int64_t k = 0; k < nz_; ++k)
-    for (std::int64_t j = 0; j < ny_; ++j)
+    for (std::int64_t j = 0; j < ny_; ++j) {
+      const bool border_row = k == 0 || j == 0 || k == nz_ - 1 || j == ny_ - 1;
+      const std::size_t o = index(0, j, k);
       for (std::int64_t i = 0; i < nx_; ++i) {
-        const std::size_t c = index(i, j, k);
-        if (r_[c] == 0)
-          continue;
-        bool surface = i == 0 || j == 0 || k == 0 || i == nx_ - 1 || j == ny_ - 1 || k == nz_ - 1;
-        for (std::int64_t dk = -1; dk <= 1 && !surface; ++dk)
-          for (std::int64_t dj = -1; dj <= 1 && !surface; ++dj)
-            for (std::int64_t di = -1; di <= 1 && !surface; ++di)
-              surface = r_[index(i + di, j + dj, k + dk)] == 0;
-        if (surface)
+        const std::size_t c = o + static_cast<std::size_t>(i);
+        if (emit_[c] != 0 && (not_r_[c] != 0 || border_row || i == 0 || i == nx_ - 1))
           surface_cells_.push_back(c);
       }
+    }
+  clear_pockets(s);
+  surface_.clear();
+  for (const std::size_t c : surface_cells_) {
+    if (emit_[c] != 0 && occupied_[c] == 0) {
+      const std::int64_t i = static_cast<std::int64_t>(c) % nx_;
+      const std::int64_t j = (static_cast<std::int64_t>(c) / nx_) % ny_;
+      const std::int64_t k = static_cast<std::int64_t>(c) / (nx_ * ny_);
+      surface_.push_back(voxel_key(i + lo_.x(), j + lo_.y(), k + lo_.z()));
+    }
+  }
 }
 
 void UnseenSpace::clear_pockets(UnseenStats& s) noexcept {
-  // Bounded searches from the surface: a part of R that grows to a person's volume, or
-  // reaches someone in view or an open face, is kept whole.
+  // Bounded searches over E from its surface: a part that grows to a person's volume, or
+  // reaches someone in view or an open face, is kept whole; a smaller one cannot hold a person
+  // (a body is connected, in view where occupied, otherwise within E) and leaves R.
   const double e = p_.voxel_size_m;
   const std::size_t most = std::max<std::size_t>(1, queue_.capacity() - 32);
-  if (visit_stamp_ >= std::numeric_limits<std::uint32_t>::max() - 4) {
+  if (visit_stamp_ >= std::numeric_limits<std::uint32_t>::max() - (surface_cells_.size() + 4)) {
     std::fill(visit_.begin(), visit_.end(), 0u);
     visit_stamp_ = 0;
   }
-  visit_stamp_ += 2;
-  const std::uint32_t keep = visit_stamp_, searching = visit_stamp_ + 1;
+  const std::uint32_t keep = ++visit_stamp_;
   for (const std::size_t seed : surface_cells_) {
-    if (r_[seed] == 0 || visit_[seed] == keep)
+    if (emit_[seed] == 0 || visit_[seed] == keep)
       continue;
+    const std::uint32_t searching = ++visit_stamp_;
     queue_.clear();
     queue_.push_back(seed);
     visit_[seed] = searching;
@@ -495,7 +638,7 @@ void UnseenSpace::clear_pockets(UnseenStats& s) noexcept {
                 k + dk >= nz_)
               continue;
             const std::size_t nc = index(i + di, j + dj, k + dk);
-            if (r_[nc] == 0 || visit_[nc] == searching)
+            if (emit_[nc] == 0 || visit_[nc] == searching)
               continue;
             if (visit_[nc] == keep || queue_.size() >= most) {
               kept = true;
@@ -509,18 +652,10 @@ void UnseenSpace::clear_pockets(UnseenStats& s) noexcept {
       if (kept) {
         visit_[c] = keep;
       } else {
+        s.pockets += r_[c];
         r_[c] = 0;
-        ++s.pockets;
+        emit_[c] = 0;
       }
-    }
-  }
-  surface_.clear();
-  for (const std::size_t c : surface_cells_) {
-    if (r_[c] != 0 && occupied_[c] == 0) {
-      const std::int64_t i = static_cast<std::int64_t>(c) % nx_;
-      const std::int64_t j = (static_cast<std::int64_t>(c) / nx_) % ny_;
-      const std::int64_t k = static_cast<std::int64_t>(c) / (nx_ * ny_);
-      surface_.push_back(voxel_key(i + lo_.x(), j + lo_.y(), k + lo_.z()));
     }
   }
 }
@@ -531,7 +666,7 @@ std::span<const std::int64_t> UnseenSpace::surface_keys() const noexcept {
 
 bool UnseenSpace::possibly_occupied(const Eigen::Vector3d& p_B) const noexcept {
   std::size_t c = 0;
-  return cell_of(p_B, c) && r_[c] != 0;
+  return cell_of(p_B, c) && (timed_ ? emit_[c] : r_[c]) != 0;
 }
 
 bool UnseenSpace::visible_to(std::size_t camera, const Eigen::Vector3d& p_B) const noexcept {

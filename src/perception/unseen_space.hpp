@@ -4,10 +4,11 @@
 /// A grid over the monitored volume, aligned with the map's voxels (frame B, edge voxel_size_m),
 /// holds the set R of voxels a person could be in. Each accepted frame of a camera, at its
 /// capture time t:
-///  1. growth: R grows by r = v_H (t - t_R) (t_R: the time R stood for) into every voxel
-///     whose box lies within r of a box of R (on the grid: a cube of 1 + floor(r / edge) voxels
-///     each way, a superset; the 26 touching neighbours even for r below an edge), and takes
-///     every voxel within r of an open face of the volume (people enter there);
+///  1. growth: the invariant is that a person lies within a budget b (under an edge) of a box
+///     of R. b grows by v_H (t - t_R) (t_R: the time R stood for; the larger of the stamps' and
+///     the arrivals' advance); each whole edge of it dilates R by a cell (the boxes of D_1(R)
+///     hold every point within an edge of those of R). R takes the voxels within b of an open
+///     face of the volume (people enter there);
 ///  2. evidence: a voxel leaves R when this frame saw through all of it: every pixel whose
 ///     footprint its bounding sphere can reach clears the voxel's depth range. A pixel clears
 ///     up to its return less depth_margin_m; when the return is the cell's floor or a box (within
@@ -18,16 +19,19 @@
 ///     pixel without a valid return (not finite, out of range, off its ray) clears nothing;
 ///  3. what is no space: voxels wholly inside a static box, a guarded volume, below the floor,
 ///     or inside the robot's capsules when the frame was taken, are never in R;
-///  4. pockets: a connected part of R (26-neighbours) that touches no occupied voxel and no
-///     open face, smaller than min_person_volume_m3, cannot hold a person (a body is connected
-///     and a part of it in view is occupied): it leaves R (the robot's own shadow at start-up).
+///  4. pockets: a connected part (26-neighbours) of D_1(R), the set the map takes, that
+///     touches no occupied voxel and no open face, smaller than min_person_volume_m3, cannot
+///     hold a person (a body is connected; what of it is in view is occupied, the rest lies
+///     within D_1(R)): it leaves R (the robot's own shadow at start-up).
 ///  5. R takes the map's occupied voxels (a person is there now; they grow from there).
 /// A frame older than t_R cuts nothing (its evidence would be stale for R) but still counts
 /// as a frame. At start-up R is all space.
 ///
-/// The map (HumanMap) takes R's surface: voxels of R with a 26-neighbour outside it. A robot
-/// outside R is nearest to R at its surface. Pure: no DDS, no FCL; buffers are sized at
-/// construction, the update allocates nothing.
+/// Steps 2 and 3 leave the invariant true: a person within b of a cell that leaves R is in one
+/// of its 26 neighbours, and those this frame does not show free join R.
+/// The map (HumanMap) takes the surface of D_1(R) (R and the budget beyond it): voxels with a
+/// 26-neighbour outside it. A robot outside the set is nearest to it at its surface. Pure: no DDS,
+/// no FCL; buffers are sized at construction, the update allocates nothing.
 
 #include <Eigen/Geometry>
 #include <array>
@@ -107,22 +111,33 @@ class UnseenSpace {
   /// One accepted frame of camera `camera` taken at `stamp_ns`: `depth_z` as depth_image gives
   /// (empty: no evidence, growth only); `robot` the capsules then; `occupied` the map's observed
   /// voxels with this frame.
+  /// `received_ns`: when it arrived (monotonic clock); R grows by the larger of the two clocks'
+  /// advance since the last update, so stamps that advance too slowly do not slow it.
   UnseenStats update(std::size_t camera, std::span<const float> depth_z, std::int64_t stamp_ns,
-                     std::span<const CapsuleB> robot, std::span<const Voxel> occupied) noexcept;
+                     std::int64_t received_ns, std::span<const CapsuleB> robot,
+                     std::span<const Voxel> occupied) noexcept;
 
   /// R's surface voxels (voxel_key of their grid indices in B), after the latest update.
   [[nodiscard]] std::span<const std::int64_t> surface_keys() const noexcept;
-  /// Whether the voxel holding p_B is in R (false outside the grid).
+  /// Whether the voxel holding p_B is possibly occupied: in R (at start-up) or, after an
+  /// update, in the set the map takes (D_1(R): R and the budget beyond it). False outside the grid.
   [[nodiscard]] bool possibly_occupied(const Eigen::Vector3d& p_B) const noexcept;
   /// Whether camera `camera` can see the voxel holding p_B free when its view shows only the
   /// static background (in view, in range, in front of the scene).
   [[nodiscard]] bool visible_to(std::size_t camera, const Eigen::Vector3d& p_B) const noexcept;
+  /// Voxels of R itself.
   [[nodiscard]] std::size_t possible_count() const noexcept;
   [[nodiscard]] std::size_t cameras() const noexcept { return cameras_.size(); }
 
  private:
+  /// The pixels a voxel's image can cover and its farthest depth, for one camera (static).
+  struct Footprint {
+    std::uint16_t u0 = 0, u1 = 0, v0 = 0, v1 = 0;
+    float z_far_m = 0.0f;
+  };
   struct Camera {
     UnseenCamera c;
+    std::vector<Footprint> footprint;  ///< per cell (meaningful where visible_ has its bit)
     Eigen::Isometry3d X_SB = Eigen::Isometry3d::Identity();
     double z_extent_m = 0.0;  ///< a voxel's half extent along the optical axis
     Eigen::Isometry3d X_BS = Eigen::Isometry3d::Identity();
@@ -133,15 +148,20 @@ class UnseenSpace {
   }
   [[nodiscard]] Eigen::Vector3d centre_B(std::size_t c) const noexcept;
   [[nodiscard]] bool cell_of(const Eigen::Vector3d& p_B, std::size_t& c) const noexcept;
-  /// Whether every pixel the voxel at c_B can cover clears it (clear_z: per pixel, the depth
-  /// up to which the pixel's ray was seen through or runs in a solid).
-  [[nodiscard]] bool seen_free(const Camera& cam, const Eigen::Vector3d& c_B,
-                               std::span<const float> clear_z) const noexcept;
+  /// The voxel at c_B's footprint in the camera; false when it is not wholly in view or nearer
+  /// than the camera's range.
+  [[nodiscard]] bool footprint_of(const Camera& cam, const Eigen::Vector3d& c_B,
+                                  Footprint& f) const noexcept;
+  /// Whether every pixel of the footprint clears it (clear_z: per pixel, the depth up to which
+  /// the pixel's ray was seen through or runs in a solid).
+  [[nodiscard]] static bool clears(const Footprint& f, const float* clear_z,
+                                   std::size_t width) noexcept;
   void clearing_depths(Camera& cam, std::span<const float> depth_z,
                        std::span<const CapsuleB> robot) const noexcept;
   void dilate(std::vector<std::uint8_t>& a, std::int64_t n) noexcept;
+  void dilate_one(std::vector<std::uint8_t>& a) noexcept;
   void clear_pockets(UnseenStats& s) noexcept;
-  void extract_surface(UnseenStats& s) noexcept;
+  void emit(UnseenStats& s) noexcept;
 
   UnseenParams p_;
   std::vector<Camera> cameras_;
@@ -150,14 +170,20 @@ class UnseenSpace {
   std::vector<std::uint8_t> space_;    ///< 1: a person may be there (in volume, not solid)
   std::vector<std::uint8_t> visible_;  ///< bit s: camera s can see it free (static)
   std::vector<float> open_m_;          ///< its box's distance to beyond an open face (+inf none)
-  std::vector<std::uint8_t> r_;        ///< R
-  std::vector<std::uint8_t> scratch_, occupied_;
+  /// Cells within reach of an open face, nearest first (the growth takes those within r).
+  std::vector<std::pair<float, std::uint32_t>> open_cells_;
+  std::vector<std::uint16_t> since_;  ///< dilation scratch: cells since the last set one
+  std::vector<std::uint8_t> r_;       ///< R
+  std::vector<std::uint8_t> scratch_, not_r_, emit_, occupied_;
+  std::vector<std::size_t> removed_;  ///< cells left R this frame (robot, seen free)
   std::vector<std::uint32_t> visit_;  ///< pocket search stamps
   std::uint32_t visit_stamp_ = 0;
   std::vector<std::size_t> queue_;
   std::vector<std::int64_t> surface_;
   std::vector<std::size_t> surface_cells_;
-  std::int64_t t_R_ns_ = 0;
+  std::int64_t t_R_ns_ = 0, t_R_received_ns_ = 0;
+  double budget_m_ = 0.0;  ///< how far beyond R's boxes a person may be (< one edge)
+  double grown_m_ = 0.0;   ///< this update's dilation
   bool timed_ = false;
 };
 
