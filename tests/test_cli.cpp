@@ -52,6 +52,15 @@ TEST(Cli, CheckConfigPrintsResolvedCell) {
   EXPECT_EQ(j["safety"]["body_regions"].size(), 12u);
   EXPECT_EQ(j["safety"]["body_regions"][0]["transient_force_n"], "not_permitted");
   EXPECT_EQ(j["safety"]["timeouts"]["joint_state_s"], 0.05);
+  // The cameras' coverage of the monitored volume (issue 15): the default cell's two cameras
+  // see less than half of its 5 x 5 x 2.5 m, and check-config says how much no camera sees.
+  // 126 x 126 x 63 voxels of 0.04 m have their centres in the volume (its faces pass through
+  // centres), less the table's 30 x 20 x 20.
+  EXPECT_EQ(j["coverage"]["voxels"], 126 * 126 * 63 - 30 * 20 * 20);
+  EXPECT_LT(j["coverage"]["seen_percent"].get<double>(), 50.0);
+  EXPECT_NE(r.err.find("% of the monitored volume is in no camera's view (counted free"),
+            std::string::npos)
+      << r.err;
 }
 
 TEST(Cli, CheckConfigBadFileExitsTwoWithTheMessage) {

@@ -332,3 +332,31 @@ TEST(UnseenSpace, DepthImageDropsReturnsOffTheirRayOrOutOfRange) {
   cloud.row_step = cloud.width * cloud.point_step;
   EXPECT_FALSE(cg::depth_image(model, cloud, layout.layout, z));
 }
+
+TEST(UnseenSpace, CoverageCountsTheVoxelsSomeCameraCanShowFree) {
+  // 100 degrees: the whole volume is in view (1 m below the camera the view is 2.4 m wide).
+  const cg::UnseenSpace::Coverage all = Cell().make().coverage();
+  EXPECT_EQ(all.space, 40u * 40u * 40u);
+  EXPECT_EQ(all.seen, all.space);
+  EXPECT_EQ(all.seen_twice, 0u);  // one camera
+  // 60 degrees: a voxel can be shown free only if it lies wholly in the view's pyramid; count
+  // those by their corners (the model's bounding sphere is stricter, but by less than a pixel's
+  // worth of the view's edge).
+  const cg::UnseenSpace::Coverage narrow = Cell(60.0).make().coverage();
+  const double t = std::tan(M_PI / 6.0);
+  std::size_t inside = 0;
+  for (int k = 0; k < 40; ++k)
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 40; ++i) {
+        bool in = true;
+        for (int corner = 0; corner < 8; ++corner) {
+          const double x = -1.0 + (i + (corner & 1)) * kVoxel;
+          const double y = -1.0 + (j + ((corner >> 1) & 1)) * kVoxel;
+          const double depth = 3.0 - (k + ((corner >> 2) & 1)) * kVoxel;
+          in = in && std::abs(x) < t * depth && std::abs(y) < t * depth;
+        }
+        inside += in ? 1 : 0;
+      }
+  EXPECT_LE(narrow.seen, inside);
+  EXPECT_GE(static_cast<double>(narrow.seen), 0.85 * static_cast<double>(inside));
+}

@@ -1,12 +1,14 @@
 // `check-config` and `model`.
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "app/cli.hpp"
 #include "app/json_out.hpp"
 #include "model/dynamics.hpp"
+#include "perception/unseen_space.hpp"
 
 namespace cobot_guard::app {
 
@@ -18,9 +20,31 @@ int cmd_check_config(const std::string& file) {
     std::cout << cg::app::to_json(cg::load_robot_model(file)).dump(2) << "\n";
   } else {
     const cg::CellConfig cell = cg::load_cell(file);
-    std::cout << cg::app::to_json(cell).dump(2) << "\n";
+    // How much of the monitored volume the cameras see (of the static cell; issue 15): what no
+    // camera sees counts as free unless occluded_space is possibly_occupied.
+    const cg::UnseenSpace space(cg::unseen_params(cell), cg::unseen_cameras(cell), cell.X_WB);
+    const cg::UnseenSpace::Coverage c = space.coverage();
+    const auto percent = [&](std::size_t k) {
+      return c.space == 0
+                 ? 0.0
+                 : std::round(1000.0 * static_cast<double>(k) / static_cast<double>(c.space)) /
+                       10.0;
+    };
+    json out = cg::app::to_json(cell);
+    out["coverage"] = {{"voxels", c.space},
+                       {"seen_percent", percent(c.seen)},
+                       {"seen_by_two_percent", percent(c.seen_twice)}};
+    std::cout << out.dump(2) << "\n";
     for (const std::string& w : cell.warnings)
       std::cerr << file << ": warning: " << w << "\n";
+    if (c.seen < c.space) {
+      std::cerr << file << ": warning: " << percent(c.space - c.seen)
+                << " % of the monitored volume is in no camera's view"
+                << (cell.perception.unseen_possibly_occupied
+                        ? " (possibly occupied: the robot keeps its distance from it)"
+                        : " (counted free: a person there is not seen)")
+                << "\n";
+    }
   }
   return 0;
 }

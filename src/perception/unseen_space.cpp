@@ -674,6 +674,19 @@ bool UnseenSpace::visible_to(std::size_t camera, const Eigen::Vector3d& p_B) con
   return camera < cameras_.size() && cell_of(p_B, c) && (visible_[c] >> camera & 1u) != 0;
 }
 
+UnseenSpace::Coverage UnseenSpace::coverage() const noexcept {
+  Coverage c;
+  for (std::size_t i = 0; i < space_.size(); ++i) {
+    if (space_[i] == 0)
+      continue;
+    ++c.space;
+    const int cameras = std::popcount(static_cast<unsigned>(visible_[i]));
+    c.seen += cameras >= 1 ? 1 : 0;
+    c.seen_twice += cameras >= 2 ? 1 : 0;
+  }
+  return c;
+}
+
 std::size_t UnseenSpace::possible_count() const noexcept {
   std::size_t n = 0;
   for (std::uint8_t v : r_)

@@ -125,6 +125,12 @@ class UnseenSpace {
   /// Whether camera `camera` can see the voxel holding p_B free when its view shows only the
   /// static background (in view, in range, in front of the scene).
   [[nodiscard]] bool visible_to(std::size_t camera, const Eigen::Vector3d& p_B) const noexcept;
+  /// The monitored volume's voxels of space, and those some camera (at least two cameras) can
+  /// see free when its view shows the static cell: the cameras' coverage of the volume.
+  struct Coverage {
+    std::size_t space = 0, seen = 0, seen_twice = 0;
+  };
+  [[nodiscard]] Coverage coverage() const noexcept;
   /// Voxels of R itself.
   [[nodiscard]] std::size_t possible_count() const noexcept;
   [[nodiscard]] std::size_t cameras() const noexcept { return cameras_.size(); }
