@@ -364,9 +364,10 @@ void BM_HumanSpeedPerCloud(benchmark::State& state) {
 /// Issue 14: the bundled two-camera cell (config/cells/default.yaml, its UR5e) with both
 /// cameras at 320 x 240, a person seen by both, every frame distinct (a frame equal to one of
 /// the camera's last 64 is ignored as frozen: each is the camera's base frame wobbled anew,
-/// untimed); `background`: false is `background: none`.
+/// untimed); `background`: false is `background: none`; `unseen`: unseen space possibly
+/// occupied (issue 15; every face open but the floor, 30 litres, 0.03 m) instead of free.
 struct TwoCameraCell {
-  TwoCameraCell(bool background, const Vector3d& person)
+  TwoCameraCell(bool background, const Vector3d& person, bool unseen = false)
       : model([&] {
           cg::CellConfig cell =
               cg::load_cell(std::string(COBOT_GUARD_SOURCE_DIR) + "/config/cells/default.yaml");
@@ -374,6 +375,13 @@ struct TwoCameraCell {
             c.width_px = 320;
             c.height_px = 240;
             c.background_check = background;
+          }
+          if (unseen) {
+            cg::PerceptionParams& p = cell.perception;
+            p.unseen_possibly_occupied = true;
+            p.open_face = {true, true, true, true, false, true};
+            p.min_person_volume_m3 = 0.03;
+            p.unseen_depth_margin_m = 0.03;
           }
           return cell;
         }()),
@@ -419,9 +427,10 @@ struct TwoCameraCell {
 
 /// Per frame as the service takes one (monitor_take_cloud: stamp, frozen-frame fingerprint,
 /// layout, the reference background, decoding, filters, that camera's part of the fused map),
-/// frames alternating between the cameras. range(0) = 0: without the background check.
+/// frames alternating between the cameras. range(0) = 0: without the background check; 2: with
+/// it and unseen space possibly occupied (the set's update and its voxels into the map).
 void BM_TwoCamerasPerFrame(benchmark::State& state) {
-  TwoCameraCell cell(state.range(0) != 0, Vector3d(0.85, 0.0, 0.0));
+  TwoCameraCell cell(state.range(0) != 0, Vector3d(0.85, 0.0, 0.0), state.range(0) == 2);
   CallTimer timer;
   std::size_t k = 0;
   for (auto _ : state) {
@@ -438,6 +447,80 @@ void BM_TwoCamerasPerFrame(benchmark::State& state) {
   }
   timer.report(state);
   state.counters["voxels"] = static_cast<double>(cell.data.map.voxels().size());
+  state.counters["unseen_voxels"] =
+      static_cast<double>(cell.data.map.voxels().size() - cell.data.map.observed_voxels().size());
+  state.counters["possibly_occupied"] = static_cast<double>(cell.data.unseen_stats.possible);
+}
+
+/// The unseen-space update alone (perception/unseen_space.hpp), per frame of the default
+/// cell's two cameras at 320 x 240 taking turns, the person of BM_TwoCamerasPerFrame in view,
+/// the robot at rest: growth, evidence, the robot's body, pockets, the set's surface.
+void BM_UnseenUpdate(benchmark::State& state) {
+  TwoCameraCell cell(true, Vector3d(0.85, 0.0, 0.0), true);
+  std::array<std::vector<float>, 2> depth;
+  std::array<cg::PointCloudSample, 2> frames;
+  for (std::size_t c = 0; c < 2; ++c) {
+    frames[c] = cell.next(cg::steady_now_ns());
+    const auto layout = cg::check_cloud_layout(frames[c]);
+    depth[c].resize(static_cast<std::size_t>(320 * 240));
+    (void)cg::depth_image(cell.model.backgrounds.at(c), frames[c], layout.layout, depth[c]);
+  }
+  cg::UnseenSpace& u = *cell.data.unseen;
+  std::int64_t t = 1'000'000'000;
+  std::size_t k = 0;
+  const auto step = [&](CallTimer* timer) {
+    const std::size_t c = k++ % 2;
+    t += 16'666'667;  // two cameras at 30 Hz, in turn
+    const auto run = [&] {
+      cell.data.unseen_stats =
+          u.update(c, depth[c], t, t, cell.data.capsules, cell.data.map.observed_voxels());
+    };
+    if (timer)
+      timer->time(run);
+    else
+      run();
+  };
+  warm_up_and_time(state, step);
+  state.counters["possibly_occupied"] = static_cast<double>(cell.data.unseen_stats.possible);
+  state.counters["surface"] = static_cast<double>(cell.data.unseen_stats.surface);
+  state.counters["tested"] = static_cast<double>(cell.data.unseen_stats.tested);
+}
+
+/// The per-joint-state cycle with unseen space possibly occupied, on a simulated clock (a
+/// joint state every 2 ms, a frame of one camera or the other every 17 cycles, untimed): the
+/// default cell's robot at rest and held (the unseen space reaches it), the law over every
+/// voxel of the map, seen and possibly occupied.
+void BM_UnseenJointStateCycle(benchmark::State& state) {
+  TwoCameraCell cell(true, Vector3d(0.0, 0.9, 0.0), true);
+  std::int64_t t = 1'000'000'000;
+  std::size_t k = 0;
+  const auto take_frame = [&] {
+    const std::size_t c = cell.camera();
+    const cg::PointCloudSample& cloud = cell.next(t);
+    cg::monitor_take_cloud(cell.model, cell.data, c, cloud, t, t);
+  };
+  take_frame();
+  take_frame();
+  const auto cycle = [&](CallTimer* timer) {
+    t += 2'000'000;
+    if (++k % 17 == 0)
+      take_frame();
+    const auto run = [&] {
+      cell.take_joint_state(t);
+      cg::monitor_refresh(cell.model, cell.data, t);
+      benchmark::DoNotOptimize(cg::monitor_evaluate(cell.model, cell.data, {t, nullptr}));
+    };
+    if (timer)
+      timer->time(run);
+    else
+      run();
+  };
+  warm_up_and_time(state, cycle);
+  if (!std::isfinite(cell.data.status.min_distance_m))
+    state.SkipWithError(("no distance: " + cell.data.status.fault_reason).c_str());
+  state.counters["voxels"] = static_cast<double>(cell.data.map.voxels().size());
+  state.counters["distance_m"] = cell.data.status.min_distance_m;
+  state.counters["scale"] = cell.data.status.speed_scaling;
 }
 
 /// The per-joint-state cycle on the fused map of both cameras, a person at (0, 1.3) seen by
@@ -559,7 +642,9 @@ BENCHMARK(BM_FclChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PflTerms)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_HumanSpeedPerCloud)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LowerBound_CentreDistance)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_TwoCamerasPerFrame)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TwoCamerasPerFrame)->Arg(1)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_UnseenUpdate)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_UnseenJointStateCycle)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BackgroundCheck)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TwoCamerasJointStateCycle)->Unit(benchmark::kMicrosecond);
 

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -359,4 +360,25 @@ TEST(UnseenSpace, CoverageCountsTheVoxelsSomeCameraCanShowFree) {
       }
   EXPECT_LE(narrow.seen, inside);
   EXPECT_GE(static_cast<double>(narrow.seen), 0.85 * static_cast<double>(inside));
+}
+
+TEST(UnseenSpace, ALinkInsideUnseenSpaceTouchesIt) {
+  // Nothing seen yet (no evidence): all space is possibly occupied, a link in the middle of it.
+  // Its surface is the volume's border, 0.9 m away; the link's own cells go to the map too.
+  Cell cell;
+  cg::UnseenSpace u = cell.make();
+  const cg::CapsuleB link{{-0.3, 0.0, 1.0}, {0.3, 0.0, 1.0}, 0.03, 1};
+  (void)u.update(0, {}, ns(0.0), ns(0.0), std::span(&link, 1), {});
+  const std::span<const std::int64_t> keys = u.surface_keys();
+  const auto has = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d g = (p / kVoxel).array().floor();
+    const std::int64_t k =
+        cg::voxel_key(static_cast<std::int64_t>(g.x()), static_cast<std::int64_t>(g.y()),
+                      static_cast<std::int64_t>(g.z()));
+    return std::find(keys.begin(), keys.end(), k) != keys.end();
+  };
+  EXPECT_TRUE(has({0.0, 0.0, 1.0}));
+  EXPECT_TRUE(has({-0.29, 0.0, 1.0}));
+  EXPECT_FALSE(has({0.0, 0.3, 1.0}));  // E's inside away from the link: not needed
+  EXPECT_TRUE(has({0.0, 0.99, 1.0}));  // its surface
 }

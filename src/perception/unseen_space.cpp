@@ -555,7 +555,7 @@ UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth
       occupied_[c] = 1;
     }
   }
-  emit(s);
+  emit(s, robot);
   for (const Voxel& v : occupied) {
     std::size_t c = 0;
     if (cell_of(v.c_B, c))
@@ -567,7 +567,7 @@ UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth
   return s;
 }
 
-void UnseenSpace::emit(UnseenStats& s) noexcept {
+void UnseenSpace::emit(UnseenStats& s, std::span<const CapsuleB> robot) noexcept {
   // E = D_1(R): a person may be up to the budget (under an edge) beyond a box of R, so within
   // the boxes of its 26-neighbourhood. Its surface (a 26-neighbour outside E, or the grid's
   // border) seeds the pocket search, and what is left of it goes to the map.
@@ -592,12 +592,31 @@ void UnseenSpace::emit(UnseenStats& s) noexcept {
     }
   clear_pockets(s);
   surface_.clear();
+  const auto key_of = [&](std::size_t c) {
+    const std::int64_t i = static_cast<std::int64_t>(c) % nx_;
+    const std::int64_t j = (static_cast<std::int64_t>(c) / nx_) % ny_;
+    const std::int64_t k = static_cast<std::int64_t>(c) / (nx_ * ny_);
+    return voxel_key(i + lo_.x(), j + lo_.y(), k + lo_.z());
+  };
   for (const std::size_t c : surface_cells_) {
-    if (emit_[c] != 0 && occupied_[c] == 0) {
-      const std::int64_t i = static_cast<std::int64_t>(c) % nx_;
-      const std::int64_t j = (static_cast<std::int64_t>(c) / nx_) % ny_;
-      const std::int64_t k = static_cast<std::int64_t>(c) / (nx_ * ny_);
-      surface_.push_back(voxel_key(i + lo_.x(), j + lo_.y(), k + lo_.z()));
+    if (emit_[c] != 0 && occupied_[c] == 0)
+      surface_.push_back(key_of(c));
+  }
+  // A robot outside E is nearest to it at its surface; one whose axis runs inside E (a link in
+  // unseen space) is not: the cells of E its axis passes through go too, at distance 0. Between
+  // frames the robot reaches E's inside only across its surface, which the law sees coming.
+  const double step = 0.5 * p_.voxel_size_m;
+  for (const CapsuleB& cap : robot) {
+    const double length = (cap.b - cap.a).norm();
+    const int samples = std::min(100000, 1 + static_cast<int>(std::ceil(length / step)));
+    std::size_t last = std::numeric_limits<std::size_t>::max();
+    for (int q = 0; q <= samples; ++q) {
+      const Eigen::Vector3d p = cap.a + (cap.b - cap.a) * (static_cast<double>(q) / samples);
+      std::size_t c = 0;
+      if (!cell_of(p, c) || c == last || emit_[c] == 0 || not_r_[c] != 0)
+        continue;  // outside the grid or E, or on E's surface (already there)
+      last = c;
+      surface_.push_back(key_of(c));
     }
   }
 }

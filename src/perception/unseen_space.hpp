@@ -30,8 +30,9 @@
 /// Steps 2 and 3 leave the invariant true: a person within b of a cell that leaves R is in one
 /// of its 26 neighbours, and those this frame does not show free join R.
 /// The map (HumanMap) takes the surface of D_1(R) (R and the budget beyond it): voxels with a
-/// 26-neighbour outside it. A robot outside the set is nearest to it at its surface. Pure: no DDS,
-/// no FCL; buffers are sized at construction, the update allocates nothing.
+/// 26-neighbour outside it. A robot outside the set is nearest to it at its surface; the cells
+/// of the set a capsule's axis passes through go too (a link inside unseen space touches it). Pure:
+/// no DDS, no FCL; buffers are sized at construction, the update allocates nothing.
 
 #include <Eigen/Geometry>
 #include <array>
@@ -167,7 +168,7 @@ class UnseenSpace {
   void dilate(std::vector<std::uint8_t>& a, std::int64_t n) noexcept;
   void dilate_one(std::vector<std::uint8_t>& a) noexcept;
   void clear_pockets(UnseenStats& s) noexcept;
-  void emit(UnseenStats& s) noexcept;
+  void emit(UnseenStats& s, std::span<const CapsuleB> robot) noexcept;
 
   UnseenParams p_;
   std::vector<Camera> cameras_;
