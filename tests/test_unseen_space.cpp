@@ -37,7 +37,7 @@ struct Cell {
     sensor.X_WS = Eigen::Isometry3d::Identity();
     sensor.X_WS.translation() = Eigen::Vector3d(0.0, 0.0, 3.0);
     sensor.X_WS.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-    sensor.width_px = sensor.height_px = 96;
+    sensor.width_px = sensor.height_px = 192;
     sensor.fov_horizontal_deg = sensor.fov_vertical_deg = fov_deg;
     sensor.range_min_m = 0.3;
     sensor.range_max_m = 6.0;
@@ -139,11 +139,14 @@ TEST(UnseenSpace, TheShadowOfAnOccluderStaysPossiblyOccupiedWhatIsInFrontIsFree)
   (void)u.update(0, cell.depth({person}), ns(0.0), ns(0.0), {}, {});
   EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.0, 0.0, 1.8})));  // above it: seen
   EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.0, 0.0, 0.5})));   // below it: its shadow
-  // The shadow's edge at the floor: the line from the camera over the box's lower edge at
-  // (0.2, 1.0) reaches the floor at x = 0.2 * 3 / 2 = 0.3; a voxel past it (its sphere clear of
-  // the line, and a voxel more for the map's budget) is seen, one inside is not.
-  EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.22, 0.0, 0.3})));
-  EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.5, 0.0, 0.3})));
+  // The shadow's edge: the line from the camera over the box's top edge at (0.2, 1.6) (its
+  // silhouette from above) passes z = 0.3 at x = 0.2 * 2.7 / 1.4 = 0.386. A voxel past it is
+  // seen once its sphere (0.043 m), the rounding of its image to pixels and the 3 x 3 minimum (a
+  // pixel each, 0.034 m at 2.7 m for 192 pixels over 100 degrees), the map's budget voxel and
+  // the centre's rounding (0.05 + 0.025 m) are clear of the line: beyond 0.386 + 0.186 = 0.57;
+  // one inside it is not.
+  EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.3, 0.0, 0.3})));
+  EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.6, 0.0, 0.3})));
 }
 
 TEST(UnseenSpace, SpaceBehindATableStaysUnseenTheTableIsNoSpace) {
@@ -157,9 +160,10 @@ TEST(UnseenSpace, SpaceBehindATableStaysUnseenTheTableIsNoSpace) {
   EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.0, 0.0, 0.82})));  // on the table top
   EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.0, 0.0, 0.4})));   // inside: no space
   // Beside the table low down: the camera's line over the table's top edge (0.4, 0.8) meets
-  // z = 0.1 at x = 0.4 * 2.9 / 2.2 = 0.527: inside that, behind the table, unseen.
+  // z = 0.1 at x = 0.4 * 2.9 / 2.2 = 0.527: inside that, behind the table, unseen; seen beyond
+  // it by the margins of the shadow above (pixels of 0.036 m at 2.9 m): 0.527 + 0.19 = 0.72.
   EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.43, 0.0, 0.1})));
-  EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.7, 0.0, 0.1})));
+  EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.75, 0.0, 0.1})));
 }
 
 TEST(UnseenSpace, PossiblyOccupiedSpaceGrowsAtLeastAtTheHumanSpeed) {
@@ -225,21 +229,23 @@ TEST(UnseenSpace, PeopleEnterThroughOpenFacesOnly) {
 
 TEST(UnseenSpace, APocketTooSmallForAPersonIsClearedOneTouchingSomeoneIsNot) {
   Cell cell;
-  // A shelf 0.2 x 0.2 x 0.05 m at 0.1 m above the floor hides a pocket below it from the
-  // camera: by the lines from the camera over its edges, about 0.21 x 0.21 x 0.1 m. With the
-  // budget's voxel around it (the set the map takes), at most 8 x 8 x 3 voxels of 0.05 m, 24
+  // A shelf 0.08 x 0.08 x 0.05 m at 0.1 m above the floor hides a pocket below it from the
+  // camera: by the lines from the camera over its edges about 0.085 m wide, a pixel (0.037 m at
+  // the floor) more each way for the 3 x 3 minimum and the voxels' spheres: at most 4 x 4 x 3
+  // voxels of 0.05 m; with the budget's voxel around it (the set the map takes) 6 x 6 x 4, 18
   // litres: below the 30 litres of the smallest person, and closed on every side by seen space.
-  cell.scene.boxes.emplace_back(Eigen::Vector3d(-0.1, -0.1, 0.1), Eigen::Vector3d(0.1, 0.1, 0.15));
+  cell.scene.boxes.emplace_back(Eigen::Vector3d(-0.04, -0.04, 0.1),
+                                Eigen::Vector3d(0.04, 0.04, 0.15));
   cg::UnseenSpace u = cell.make();
   EXPECT_GT(u.update(0, cell.depth(), ns(0.0), ns(0.0), {}, {}).pockets, 0u);
   EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.0, 0.0, 0.05})));
   // The same pocket, with a person's voxel in view touching it: kept.
   cg::UnseenSpace w = cell.make();
   cg::Voxel v;
-  v.c_B = voxel_centre({0.125, 0.0, 0.075});
+  v.c_B = voxel_centre({0.075, 0.0, 0.075});  // at the pocket's rim
   (void)w.update(0, cell.depth(), ns(0.0), ns(0.0), {}, std::span<const cg::Voxel>(&v, 1));
   EXPECT_TRUE(w.possibly_occupied(voxel_centre({0.0, 0.0, 0.05})));
-  // And with a smallest person below 4 litres, kept too.
+  // And with a smallest person below 2 litres, kept too.
   cell.params.min_person_volume_m3 = 0.002;
   cg::UnseenSpace x = cell.make();
   (void)x.update(0, cell.depth(), ns(0.0), ns(0.0), {}, {});
@@ -264,7 +270,8 @@ TEST(UnseenSpace, TheRobotsBodyHoldsNobodyAndItsShadowSeenFreeStaysFree) {
   for (int k = 0; k <= 10; ++k)
     (void)w.update(0, cell.depth({}, {drawn}), ns(k / 30.0), ns(k / 30.0), std::span(&link, 1), {});
   EXPECT_TRUE(w.possibly_occupied(voxel_centre({0.0, 0.0, 0.5})));
-  EXPECT_FALSE(w.possibly_occupied(voxel_centre({0.0, 0.0, 1.0})));  // inside the link
+  EXPECT_FALSE(w.reachable(voxel_centre({0.0, 0.0, 1.0})));         // inside the link: nobody
+  EXPECT_TRUE(w.possibly_occupied(voxel_centre({0.0, 0.0, 1.0})));  // but it touches the set
 }
 
 TEST(UnseenSpace, AHandThatSlipsBehindTheArmStaysPossiblyOccupied) {
@@ -300,9 +307,9 @@ TEST(UnseenSpace, APixelWithoutAReturnProvesNothing) {
   cg::UnseenSpace u = cell.make();
   std::vector<float> z = cell.depth();
   // The pixels around the optical axis lose their returns (NaN): the column below them stays.
-  for (int v = 44; v < 52; ++v)
-    for (int c = 44; c < 52; ++c)
-      z[static_cast<std::size_t>(v * 96 + c)] = std::numeric_limits<float>::quiet_NaN();
+  for (int v = 88; v < 104; ++v)
+    for (int c = 88; c < 104; ++c)
+      z[static_cast<std::size_t>(v * 192 + c)] = std::numeric_limits<float>::quiet_NaN();
   (void)u.update(0, z, ns(0.0), ns(0.0), {}, {});
   EXPECT_TRUE(u.possibly_occupied(voxel_centre({0.0, 0.0, 1.0})));
   EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.6, 0.0, 1.0})));
@@ -322,14 +329,14 @@ TEST(UnseenSpace, DepthImageDropsReturnsOffTheirRayOrOutOfRange) {
   for (int k = 0; k < 3; ++k)
     at(30, 30)[k] *= 3.0f;  // 9 m
   const cg::BackgroundModel model = cg::make_background(cell.bg, cell.scene, {0.03, 0.05});
-  std::vector<float> z(96 * 96);
+  std::vector<float> z(192 * 192);
   ASSERT_TRUE(cg::depth_image(model, cloud, layout.layout, z));
-  EXPECT_TRUE(std::isnan(z[20 * 96 + 10]));
-  EXPECT_TRUE(std::isnan(z[30 * 96 + 30]));
-  EXPECT_NEAR(z[20 * 96 + 60], 3.0, 1e-3);  // the floor 3 m below
+  EXPECT_TRUE(std::isnan(z[20 * 192 + 10]));
+  EXPECT_TRUE(std::isnan(z[30 * 192 + 30]));
+  EXPECT_NEAR(z[20 * 192 + 60], 3.0, 1e-3);  // the floor 3 m below
   // Not organized at the camera's resolution: no depth at all.
   cloud.height = 1;
-  cloud.width = 96 * 96;
+  cloud.width = 192 * 192;
   cloud.row_step = cloud.width * cloud.point_step;
   EXPECT_FALSE(cg::depth_image(model, cloud, layout.layout, z));
 }
@@ -381,4 +388,77 @@ TEST(UnseenSpace, ALinkInsideUnseenSpaceTouchesIt) {
   EXPECT_TRUE(has({-0.29, 0.0, 1.0}));
   EXPECT_FALSE(has({0.0, 0.3, 1.0}));  // E's inside away from the link: not needed
   EXPECT_TRUE(has({0.0, 0.99, 1.0}));  // its surface
+}
+
+namespace {
+
+/// Whether `keys` holds the voxel of p.
+bool holds(std::span<const std::int64_t> keys, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d g = (p / kVoxel).array().floor();
+  const std::int64_t k =
+      cg::voxel_key(static_cast<std::int64_t>(g.x()), static_cast<std::int64_t>(g.y()),
+                    static_cast<std::int64_t>(g.z()));
+  return std::find(keys.begin(), keys.end(), k) != keys.end();
+}
+
+}  // namespace
+
+// Review of issue 15: an older frame's robot left R where the robot had been (it had moved on,
+// a hand could follow it).
+TEST(UnseenSpace, AStaleFrameDoesNotTakeTheRobotOfItsTimeOutOfR) {
+  Cell cell;
+  cg::UnseenSpace u = cell.make();
+  (void)u.update(0, {}, ns(1.0), ns(1.0), {}, {});
+  const std::size_t before = u.possible_count();
+  const cg::CapsuleB link{{-0.3, 0.0, 1.0}, {0.3, 0.0, 1.0}, 0.08, 1};
+  const cg::UnseenStats older =
+      u.update(0, cell.depth(), ns(0.9), ns(1.0), std::span(&link, 1), {});
+  EXPECT_FALSE(older.cut);
+  EXPECT_EQ(u.possible_count(), before);
+  EXPECT_TRUE(u.reachable(voxel_centre({0.0, 0.0, 1.0})));
+}
+
+// Review of issue 15: a closed pocket exactly as large as the smallest person was cleared.
+TEST(UnseenSpace, APocketAsLargeAsTheSmallestPersonIsKept) {
+  Cell cell;
+  // A closed cavity of 2 x 2 x 2 voxels (1 litre) in walls 0.05 m thick: nothing sees into it.
+  const Eigen::Vector3d lo(0.0, 0.0, 1.0), hi(0.1, 0.1, 1.1);
+  const double t = 0.05;
+  for (int a = 0; a < 3; ++a) {
+    Eigen::Vector3d wall_lo = lo.array() - t, wall_hi = hi.array() + t;
+    wall_hi[a] = lo[a];
+    cell.scene.boxes.emplace_back(wall_lo, wall_hi);
+    wall_lo = lo.array() - t;
+    wall_hi = hi.array() + t;
+    wall_lo[a] = hi[a];
+    cell.scene.boxes.emplace_back(wall_lo, wall_hi);
+  }
+  for (const double litres : {0.9, 1.0, 1.01}) {
+    cell.params.min_person_volume_m3 = litres * 1e-3;
+    cg::UnseenSpace u = cell.make();
+    (void)u.update(0, cell.depth(), ns(0.0), ns(0.0), {}, {});
+    // 8 voxels of 0.125 litres: kept for a person of up to 1 litre, cleared for a larger one.
+    EXPECT_EQ(u.reachable({0.05, 0.05, 1.05}), litres <= 1.0) << litres;
+  }
+}
+
+// Review of issue 15: voxels whose centre lay just outside a face were never possibly occupied.
+TEST(UnseenSpace, EveryPointOfTheVolumeIsPossiblyOccupiedAtStartUp) {
+  Cell cell;
+  cell.params.volume_min_W.x() = -1.02;
+  cell.bg.volume_min_W.x() = -1.02;
+  const cg::UnseenSpace u = cell.make();
+  EXPECT_TRUE(u.possibly_occupied({-1.01, 0.0, 1.0}));
+  EXPECT_TRUE(u.possibly_occupied({0.99, 0.99, 1.99}));
+}
+
+// Review of issue 15: while guiding the map leaves out the operator zone; the set's surface must
+// run round it, or its inside beyond the zone has no voxel in the map.
+TEST(UnseenSpace, TheSetsSurfaceRunsRoundTheOperatorZone) {
+  Cell cell;
+  cg::UnseenSpace u = cell.make();
+  const cg::ZoneB zone{{0.0, 0.0, 1.0}, 0.2};
+  (void)u.update(0, {}, ns(0.0), ns(0.0), {}, {}, {}, &zone);
+  EXPECT_TRUE(holds(u.surface_keys(), {0.225, 0.025, 1.025}));   // just outside the zone
+  EXPECT_FALSE(holds(u.surface_keys(), {0.525, 0.025, 1.025}));  // E's inside, away from it
 }

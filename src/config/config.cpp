@@ -455,7 +455,7 @@ PerceptionParams read_perception(Map m) {
       p.open_face[static_cast<std::size_t>(it - kFaces.begin())] = true;
     }
     p.min_person_volume_m3 = u.number("min_person_volume_m3", Range{0.0, 1.0, true, false});
-    p.unseen_depth_margin_m = u.number("depth_margin_m", Range{0.0, 0.5});
+    p.unseen_depth_margin_m = u.number("depth_margin_m", Range{0.0, 0.5, true, false});
     u.finish();
   }
   m.finish();
@@ -990,6 +990,13 @@ CellConfig load_cell(const std::filesystem::path& file) {
               "hidden behind another is not judged (possibly_occupied is the safe choice)");
   }
   if (cell.perception.unseen_possibly_occupied) {
+    // The bands the map's filters drop are cleared with the surfaces they line; the pocket
+    // rule's premise (what of a person is in view is in the map) holds within a voxel only.
+    const PerceptionParams& p = cell.perception;
+    if (p.self_filter_margin_m >= p.voxel_size_m || p.scene_margin_m >= p.voxel_size_m)
+      cell.warnings.push_back(
+          "perception: self_filter_margin_m or scene_margin_m is a voxel or more: a hand that "
+          "close to the robot or the scene is neither seen nor kept possibly occupied");
     for (std::size_t i = 0; i < cell.sensors.size(); ++i) {
       if (!cell.sensors[i].background_check)
         cell.warnings.push_back("sensors '" + cell.sensors[i].name +

@@ -179,8 +179,11 @@ bool build_map(const MonitorModel& model, MonitorData& data, const PointCloudSam
     std::vector<float>& z = data.depth_z[sensor_index];
     if (sensor.background_check && depth_image(model.backgrounds[sensor_index], cloud, layout, z))
       depth = z;
-    data.unseen_stats = data.unseen->update(sensor_index, depth, cloud.stamp_ns, now_ns, robot_then,
-                                            data.map.observed_voxels());
+    // The robot's body at the frame's stamp only when the joint history placed it there.
+    data.unseen_stats = data.unseen->update(
+        sensor_index, depth, cloud.stamp_ns, now_ns,
+        placed ? std::span<const CapsuleB>(data.cloud_capsules) : std::span<const CapsuleB>{},
+        data.map.observed_voxels(), data.capsules, zone_on ? &zone : nullptr);
     bool full = false;
     (void)data.map.add_unseen(data.unseen->surface_keys(), zone_on ? &zone : nullptr, full);
     if (full)

@@ -403,4 +403,33 @@ BackgroundCheck check_background(const BackgroundModel& model, const PointCloudS
   return c;
 }
 
+bool depth_image(const BackgroundModel& model, const PointCloudSample& cloud,
+                 const CloudLayout& layout, std::span<float> out_z) noexcept {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::fill(out_z.begin(), out_z.end(), nan);
+  const BackgroundSensor& s = model.sensor;
+  const std::size_t pixels = static_cast<std::size_t>(s.width_px) * s.height_px;
+  if (cloud.width != static_cast<std::uint32_t>(s.width_px) ||
+      cloud.height != static_cast<std::uint32_t>(s.height_px) || out_z.size() != pixels ||
+      model.ray_S.size() != pixels)
+    return false;
+  const bool swap = cloud.is_bigendian != (std::endian::native == std::endian::big);
+  for (std::uint32_t row = 0; row < cloud.height; ++row) {
+    const std::uint8_t* p = cloud.data.data() + std::size_t{row} * cloud.row_step;
+    for (std::uint32_t col = 0; col < cloud.width; ++col, p += cloud.point_step) {
+      const std::size_t i = std::size_t{row} * cloud.width + col;
+      const Eigen::Vector3d q(read_float32(p + layout.x_offset, swap),
+                              read_float32(p + layout.y_offset, swap),
+                              read_float32(p + layout.z_offset, swap));
+      const double range = q.norm();
+      if (!std::isfinite(range) || range < s.range_min_m || range > s.range_max_m)
+        continue;
+      if (q.dot(model.ray_S[i].cast<double>()) < model.ray_cos_min * range)
+        continue;  // off its pixel's ray: says nothing about that ray
+      out_z[i] = static_cast<float>(q.z());
+    }
+  }
+  return true;
+}
+
 }  // namespace cobot_guard

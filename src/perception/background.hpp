@@ -15,6 +15,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <string>
@@ -152,5 +153,12 @@ struct BackgroundCheck {
 [[nodiscard]] BackgroundCheck check_background(
     const BackgroundModel& model, const PointCloudSample& cloud, const CloudLayout& layout,
     std::vector<std::uint16_t>& tile_mismatched) noexcept;
+
+/// The depth (optical z) of each pixel of an organized cloud at the camera's resolution: NaN
+/// where the return is not finite, outside [range_min, range_max], or off its pixel's ray
+/// (model.ray_cos_min). False (and all NaN) when the cloud is not organized at that
+/// resolution. `out_z` has width x height entries.
+bool depth_image(const BackgroundModel& model, const PointCloudSample& cloud,
+                 const CloudLayout& layout, std::span<float> out_z) noexcept;
 
 }  // namespace cobot_guard

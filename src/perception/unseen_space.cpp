@@ -80,35 +80,6 @@ UnseenCamera unseen_camera(const BackgroundSensor& sensor, const BackgroundScene
   return c;
 }
 
-bool depth_image(const BackgroundModel& model, const PointCloudSample& cloud,
-                 const CloudLayout& layout, std::span<float> out_z) noexcept {
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  std::fill(out_z.begin(), out_z.end(), nan);
-  const BackgroundSensor& s = model.sensor;
-  const std::size_t pixels = static_cast<std::size_t>(s.width_px) * s.height_px;
-  if (cloud.width != static_cast<std::uint32_t>(s.width_px) ||
-      cloud.height != static_cast<std::uint32_t>(s.height_px) || out_z.size() != pixels ||
-      model.ray_S.size() != pixels)
-    return false;
-  const bool swap = cloud.is_bigendian != (std::endian::native == std::endian::big);
-  for (std::uint32_t row = 0; row < cloud.height; ++row) {
-    const std::uint8_t* p = cloud.data.data() + std::size_t{row} * cloud.row_step;
-    for (std::uint32_t col = 0; col < cloud.width; ++col, p += cloud.point_step) {
-      const std::size_t i = std::size_t{row} * cloud.width + col;
-      const Eigen::Vector3d q(read_float32(p + layout.x_offset, swap),
-                              read_float32(p + layout.y_offset, swap),
-                              read_float32(p + layout.z_offset, swap));
-      const double range = q.norm();
-      if (!std::isfinite(range) || range < s.range_min_m || range > s.range_max_m)
-        continue;
-      if (q.dot(model.ray_S[i].cast<double>()) < model.ray_cos_min * range)
-        continue;  // off its pixel's ray: says nothing about that ray
-      out_z[i] = static_cast<float>(q.z());
-    }
-  }
-  return true;
-}
-
 UnseenSpace::UnseenSpace(const UnseenParams& params, std::vector<UnseenCamera> cameras,
                          const Eigen::Isometry3d& X_WB)
     : p_(params) {
@@ -145,7 +116,9 @@ UnseenSpace::UnseenSpace(const UnseenParams& params, std::vector<UnseenCamera> c
   surface_.reserve(n);
   surface_cells_.reserve(n);
   const double v_min_cells = p_.min_person_volume_m3 / (e * e * e);
-  queue_.reserve(static_cast<std::size_t>(std::min(std::ceil(v_min_cells), 1e7)) + 32);
+  pocket_cells_ = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::min(std::ceil(v_min_cells - 1e-9), 1e7)));
+  queue_.reserve(pocket_cells_ + 32);
 
   // A voxel's half extent along each axis of W (its box is a rotated cube there).
   const Eigen::Matrix3d& R_WB = X_WB.linear();
@@ -166,6 +139,7 @@ UnseenSpace::UnseenSpace(const UnseenParams& params, std::vector<UnseenCamera> c
     c.z_extent_m = h * c.X_SB.linear().row(2).cwiseAbs().sum();
     // The static cell's own frame: each pixel sees its floor or box, clearing to its far side.
     c.clear_z.resize(cam.surface_z_m.size());
+    c.clear_tmp.resize(cam.surface_z_m.size());
     for (std::size_t i = 0; i < c.clear_z.size(); ++i)
       c.clear_z[i] = std::isnan(cam.surface_z_m[i]) ? -std::numeric_limits<float>::infinity()
                                                     : cam.solid_end_z_m[i];
@@ -177,8 +151,11 @@ UnseenSpace::UnseenSpace(const UnseenParams& params, std::vector<UnseenCamera> c
   for (std::size_t c = 0; c < n; ++c) {
     const Eigen::Vector3d c_B = centre_B(c);
     const Eigen::Vector3d c_W = X_WB * c_B;
-    if (!((c_W.array() >= p_.volume_min_W.array()).all() &&
-          (c_W.array() <= p_.volume_max_W.array()).all()))
+    // Space when its box reaches into the volume (review: a voxel whose centre lay outside
+    // was never possibly occupied, a slab along every face); its cell-frame bounding box is
+    // the test, a superset for a turned base.
+    if (!((c_W.array() - ext_W.array() < p_.volume_max_W.array()).all() &&
+          (c_W.array() + ext_W.array() > p_.volume_min_W.array()).all()))
       continue;
     if (c_W.z() + ext_W.z() <= p_.floor_z_m)
       continue;
@@ -317,19 +294,39 @@ void UnseenSpace::clearing_depths(Camera& cam, std::span<const float> depth_z,
           const Eigen::Vector3d dir_B = cam.X_BS.linear() * ray.normalized();
           for (const CapsuleB& cap : robot) {
             const Eigen::Vector3d q = closest_on_segment(cap.a, cap.b, p_B);
-            const double R = cap.radius_m + reach;
             const Eigen::Vector3d m = p_B - q;
-            const double c2 = m.squaredNorm() - R * R;
-            if (c2 > 0.0)
-              continue;
-            // Leaves the ball of radius R about q at t = -b + sqrt(b^2 - c) (p inside it).
+            const double reach_r = cap.radius_m + reach;
+            if (m.squaredNorm() > reach_r * reach_r)
+              continue;  // not this capsule's return
+            // The ray leaves the ball of the link's own radius about q (inside the link) at
+            // t = -b + sqrt(b^2 - c); the band of the margin behind it is not seen (review).
+            const double c2 = m.squaredNorm() - cap.radius_m * cap.radius_m;
             const double b = m.dot(dir_B);
-            const double t_out = -b + std::sqrt(std::max(0.0, b * b - c2));
-            clear = std::max(clear, d + t_out * dir_B.dot(cam.X_BS.linear().col(2)));
+            const double disc = b * b - c2;
+            if (disc < 0.0)
+              continue;
+            const double t_out = -b + std::sqrt(disc);
+            if (t_out > 0.0)
+              clear = std::max(clear, d + t_out * dir_B.dot(cam.X_BS.linear().col(2)));
           }
         }
       }
-      cam.clear_z[i] = static_cast<float>(clear);
+      cam.clear_tmp[i] = static_cast<float>(clear);
+    }
+  // A pixel's return is a sample at its centre; between centres nothing is seen. The smallest
+  // clearing depth of the 3 x 3 pixels about each stands for its footprint (a sliver at a
+  // grazing edge, a flying pixel, a return up to the ray tolerance off its ray; review).
+  const int w = k.width_px, h = k.height_px;
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      float low = std::numeric_limits<float>::infinity();
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          const int uu = std::clamp(u + du, 0, w - 1), vv = std::clamp(v + dv, 0, h - 1);
+          const float z = cam.clear_tmp[static_cast<std::size_t>(vv) * w + uu];
+          low = z < low || std::isnan(z) ? z : low;
+        }
+      cam.clear_z[static_cast<std::size_t>(v) * w + u] = low;
     }
 }
 
@@ -421,8 +418,9 @@ void UnseenSpace::dilate_one(std::vector<std::uint8_t>& a) noexcept {
 
 UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth_z,
                                 std::int64_t stamp_ns, std::int64_t received_ns,
-                                std::span<const CapsuleB> robot,
-                                std::span<const Voxel> occupied) noexcept {
+                                std::span<const CapsuleB> robot, std::span<const Voxel> occupied,
+                                std::span<const CapsuleB> robot_now,
+                                const ZoneB* excluded) noexcept {
   UnseenStats s;
   const double e = p_.voxel_size_m;
   const std::size_t n = r_.size();
@@ -465,7 +463,9 @@ UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth
   // the frame does not show free join R (marked 2 while this frame's are settled).
   removed_.clear();
   const double h = 0.5 * e;
-  for (const CapsuleB& cap : robot) {
+  // Only for a frame of R's own time (review: an older frame's robot left cells it had
+  // vacated since; robot empty: not known at the frame's stamp).
+  for (const CapsuleB& cap : current ? robot : std::span<const CapsuleB>{}) {
     const Eigen::Vector3d lo = cap.a.cwiseMin(cap.b).array() - cap.radius_m;
     const Eigen::Vector3d hi = cap.a.cwiseMax(cap.b).array() + cap.radius_m;
     const Eigen::Vector3d g_lo = lo / e, g_hi = hi / e;
@@ -555,7 +555,7 @@ UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth
       occupied_[c] = 1;
     }
   }
-  emit(s, robot);
+  emit(s, robot_now.empty() ? robot : robot_now, excluded);
   for (const Voxel& v : occupied) {
     std::size_t c = 0;
     if (cell_of(v.c_B, c))
@@ -567,17 +567,40 @@ UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth
   return s;
 }
 
-void UnseenSpace::emit(UnseenStats& s, std::span<const CapsuleB> robot) noexcept {
+void UnseenSpace::emit(UnseenStats& s, std::span<const CapsuleB> robot,
+                       const ZoneB* excluded) noexcept {
   // E = D_1(R): a person may be up to the budget (under an edge) beyond a box of R, so within
   // the boxes of its 26-neighbourhood. Its surface (a 26-neighbour outside E, or the grid's
   // border) seeds the pocket search, and what is left of it goes to the map.
   const std::size_t n = r_.size();
   std::copy(r_.begin(), r_.end(), emit_.begin());
   dilate(emit_, 1);
-  for (std::size_t c = 0; c < n; ++c) {
+  for (std::size_t c = 0; c < n; ++c)
     emit_[c] &= space_[c];
-    not_r_[c] = static_cast<std::uint8_t>(emit_[c] ^ 1u);
+  // The map leaves out the voxels in the operator zone while guiding: the zone is a hole in E,
+  // so that E's surface runs round it (review: E's inside beyond the zone had no voxel).
+  if (excluded != nullptr) {
+    const double r = excluded->radius_m;
+    const Eigen::Vector3d g_lo = (excluded->c_B.array() - r) / p_.voxel_size_m;
+    const Eigen::Vector3d g_hi = (excluded->c_B.array() + r) / p_.voxel_size_m;
+    if (std::isfinite(g_lo.sum() + g_hi.sum())) {
+      const auto first = [&](double g, int a) {
+        return std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(g)) - lo_[a]);
+      };
+      const auto last = [&](double g, int a, std::int64_t size) {
+        return std::min<std::int64_t>(size - 1, static_cast<std::int64_t>(std::floor(g)) - lo_[a]);
+      };
+      for (std::int64_t k = first(g_lo.z(), 2); k <= last(g_hi.z(), 2, nz_); ++k)
+        for (std::int64_t j = first(g_lo.y(), 1); j <= last(g_hi.y(), 1, ny_); ++j)
+          for (std::int64_t i = first(g_lo.x(), 0); i <= last(g_hi.x(), 0, nx_); ++i) {
+            const std::size_t c = index(i, j, k);
+            if ((centre_B(c) - excluded->c_B).squaredNorm() <= r * r)
+              emit_[c] = 0;
+          }
+    }
   }
+  for (std::size_t c = 0; c < n; ++c)
+    not_r_[c] = static_cast<std::uint8_t>(emit_[c] ^ 1u);
   dilate(not_r_, 1);
   surface_cells_.clear();
   for (std::int64_t k = 0; k < nz_; ++k)
@@ -626,7 +649,7 @@ void UnseenSpace::clear_pockets(UnseenStats& s) noexcept {
   // reaches someone in view or an open face, is kept whole; a smaller one cannot hold a person
   // (a body is connected, in view where occupied, otherwise within E) and leaves R.
   const double e = p_.voxel_size_m;
-  const std::size_t most = std::max<std::size_t>(1, queue_.capacity() - 32);
+  const std::size_t most = pocket_cells_;
   if (visit_stamp_ >= std::numeric_limits<std::uint32_t>::max() - (surface_cells_.size() + 4)) {
     std::fill(visit_.begin(), visit_.end(), 0u);
     visit_stamp_ = 0;
@@ -667,6 +690,7 @@ void UnseenSpace::clear_pockets(UnseenStats& s) noexcept {
             queue_.push_back(nc);
           }
     }
+    kept = kept || queue_.size() >= most;  // as large as a person: kept (review: was cleared)
     for (const std::size_t c : queue_) {
       if (kept) {
         visit_[c] = keep;
@@ -686,6 +710,11 @@ std::span<const std::int64_t> UnseenSpace::surface_keys() const noexcept {
 bool UnseenSpace::possibly_occupied(const Eigen::Vector3d& p_B) const noexcept {
   std::size_t c = 0;
   return cell_of(p_B, c) && (timed_ ? emit_[c] : r_[c]) != 0;
+}
+
+bool UnseenSpace::reachable(const Eigen::Vector3d& p_B) const noexcept {
+  std::size_t c = 0;
+  return cell_of(p_B, c) && r_[c] != 0;
 }
 
 bool UnseenSpace::visible_to(std::size_t camera, const Eigen::Vector3d& p_B) const noexcept {

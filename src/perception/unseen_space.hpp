@@ -84,13 +84,6 @@ struct UnseenCamera {
 [[nodiscard]] UnseenCamera unseen_camera(const BackgroundSensor& sensor,
                                          const BackgroundScene& scene);
 
-/// The depth (optical z) of each pixel of an organized cloud at the camera's resolution: NaN
-/// where the return is not finite, outside [range_min, range_max], or off its pixel's ray
-/// (model.ray_cos_min). False (and all NaN) when the cloud is not organized at that
-/// resolution. `out_z` has width x height entries.
-bool depth_image(const BackgroundModel& model, const PointCloudSample& cloud,
-                 const CloudLayout& layout, std::span<float> out_z) noexcept;
-
 struct UnseenStats {
   std::size_t possible = 0;  ///< voxels in R after the update
   std::size_t tested = 0;    ///< voxels the evidence was tested on
@@ -110,19 +103,25 @@ class UnseenSpace {
   void restart() noexcept;
 
   /// One accepted frame of camera `camera` taken at `stamp_ns`: `depth_z` as depth_image gives
-  /// (empty: no evidence, growth only); `robot` the capsules then; `occupied` the map's observed
-  /// voxels with this frame.
+  /// (empty: no evidence, growth only); `robot` the capsules at the frame's stamp (empty when
+  /// not known there: its body then leaves nothing); `occupied` the map's seen voxels with this
+  /// frame; `robot_now` the capsules the law judges (empty: `robot`), whose axis cells inside
+  /// the set go to the map; `excluded` the operator zone the map leaves out (a hole in the set's
+  /// surface).
   /// `received_ns`: when it arrived (monotonic clock); R grows by the larger of the two clocks'
   /// advance since the last update, so stamps that advance too slowly do not slow it.
   UnseenStats update(std::size_t camera, std::span<const float> depth_z, std::int64_t stamp_ns,
                      std::int64_t received_ns, std::span<const CapsuleB> robot,
-                     std::span<const Voxel> occupied) noexcept;
+                     std::span<const Voxel> occupied, std::span<const CapsuleB> robot_now = {},
+                     const ZoneB* excluded = nullptr) noexcept;
 
   /// R's surface voxels (voxel_key of their grid indices in B), after the latest update.
   [[nodiscard]] std::span<const std::int64_t> surface_keys() const noexcept;
   /// Whether the voxel holding p_B is possibly occupied: in R (at start-up) or, after an
   /// update, in the set the map takes (D_1(R): R and the budget beyond it). False outside the grid.
   [[nodiscard]] bool possibly_occupied(const Eigen::Vector3d& p_B) const noexcept;
+  /// Whether the voxel holding p_B is in R itself (a person may be in it).
+  [[nodiscard]] bool reachable(const Eigen::Vector3d& p_B) const noexcept;
   /// Whether camera `camera` can see the voxel holding p_B free when its view shows only the
   /// static background (in view, in range, in front of the scene).
   [[nodiscard]] bool visible_to(std::size_t camera, const Eigen::Vector3d& p_B) const noexcept;
@@ -148,7 +147,8 @@ class UnseenSpace {
     Eigen::Isometry3d X_SB = Eigen::Isometry3d::Identity();
     double z_extent_m = 0.0;  ///< a voxel's half extent along the optical axis
     Eigen::Isometry3d X_BS = Eigen::Isometry3d::Identity();
-    std::vector<float> clear_z;  ///< this frame's clearing depth per pixel
+    std::vector<float> clear_z;    ///< this frame's clearing depth per pixel
+    std::vector<float> clear_tmp;  ///< ... before the 3 x 3 minimum
   };
   [[nodiscard]] std::size_t index(std::int64_t i, std::int64_t j, std::int64_t k) const noexcept {
     return static_cast<std::size_t>((k * ny_ + j) * nx_ + i);
@@ -168,7 +168,7 @@ class UnseenSpace {
   void dilate(std::vector<std::uint8_t>& a, std::int64_t n) noexcept;
   void dilate_one(std::vector<std::uint8_t>& a) noexcept;
   void clear_pockets(UnseenStats& s) noexcept;
-  void emit(UnseenStats& s, std::span<const CapsuleB> robot) noexcept;
+  void emit(UnseenStats& s, std::span<const CapsuleB> robot, const ZoneB* excluded) noexcept;
 
   UnseenParams p_;
   std::vector<Camera> cameras_;
@@ -185,6 +185,7 @@ class UnseenSpace {
   std::vector<std::size_t> removed_;  ///< cells left R this frame (robot, seen free)
   std::vector<std::uint32_t> visit_;  ///< pocket search stamps
   std::uint32_t visit_stamp_ = 0;
+  std::size_t pocket_cells_ = 1;  ///< the smallest person's volume in cells (rounded up)
   std::vector<std::size_t> queue_;
   std::vector<std::int64_t> surface_;
   std::vector<std::size_t> surface_cells_;
