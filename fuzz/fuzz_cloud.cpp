@@ -1,5 +1,6 @@
-// libFuzzer target (issue 17, a first one): the PointCloud2 layout check, the decoder and the
-// reference background check on arbitrary clouds, under ASan and UBSan (scripts/fuzz.sh).
+// libFuzzer target (issue 17, a first one): the PointCloud2 layout check, the decoder, the
+// reference background check and the depth image of the unseen-space evidence on arbitrary
+// clouds, under ASan and UBSan (scripts/fuzz.sh).
 // Input: a 12-byte header, up to 8 field descriptors of 10 bytes, then the data bytes:
 //   [0..1] width, [2..3] height, [4..5] point_step (u16 LE), [6..9] row_step (u32 LE),
 //   [10] is_bigendian, [11] field count (mod 9);
@@ -84,5 +85,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* d, std::size_t n) {
   (void)cg::decode_cloud(c, layout.layout, 0.6, decoded);
   std::vector<std::uint16_t> tiles(background().tile_expected.size());
   (void)cg::check_background(background(), c, layout.layout, tiles);
+  // The depth image the unseen-space evidence reads (issue 15), any cloud, any layout.
+  static std::vector<float> z(16 * 12);
+  (void)cg::depth_image(background(), c, layout.layout, z);
   return 0;
 }
