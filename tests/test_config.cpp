@@ -525,6 +525,11 @@ TEST(CellConfig, UnseenSpaceKeysAreChecked) {
   EXPECT_NE(fails("open_faces: [x_min, x_max, y_min, y_max, z_max]", "open_faces: x_min")
                 .find("expected a list of faces"),
             std::string::npos);
+  EXPECT_NE(fails("depth_margin_m: 0.03", "depth_margin_m: 0").find("depth_margin_m"),
+            std::string::npos);
+  // A grid the model cannot hold is refused, not allocated (5 mm voxels over the volume).
+  const std::string huge = fails("voxel_size_m: ", "voxel_size_m: 0.005  # ");
+  EXPECT_NE(huge.find("more than 16 million"), std::string::npos) << huge;
 }
 
 // A camera without a reference background, or with a lax one, is warned about (issue 14).

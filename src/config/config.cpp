@@ -457,6 +457,15 @@ PerceptionParams read_perception(Map m) {
     p.min_person_volume_m3 = u.number("min_person_volume_m3", Range{0.0, 1.0, true, false});
     p.unseen_depth_margin_m = u.number("depth_margin_m", Range{0.0, 0.5, true, false});
     u.finish();
+    // The model keeps several bytes per voxel of the volume and per camera (unseen_space.hpp).
+    const double voxels =
+        ((p.monitored_max_W - p.monitored_min_W) / p.voxel_size_m).array().ceil().prod();
+    if (voxels > 16e6) {
+      m.fail("occluded_space", "possibly_occupied keeps a grid of the monitored volume: " +
+                                   std::to_string(static_cast<long long>(voxels)) +
+                                   " voxels, more than 16 million (a coarser voxel_size_m or a "
+                                   "smaller volume)");
+    }
   }
   m.finish();
   return p;
