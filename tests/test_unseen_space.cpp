@@ -462,3 +462,36 @@ TEST(UnseenSpace, TheSetsSurfaceRunsRoundTheOperatorZone) {
   EXPECT_TRUE(holds(u.surface_keys(), {0.225, 0.025, 1.025}));   // just outside the zone
   EXPECT_FALSE(holds(u.surface_keys(), {0.525, 0.025, 1.025}));  // E's inside, away from it
 }
+
+// Each camera's cut re-added the neighbours that camera could not show free, though another
+// camera had just seen them: a layer or two of flicker wherever the views differ. Two cameras at
+// one pose; the second's frame (t = 0) shows everything, the first's (16.7 ms later) has no
+// returns in the pixel columns 128 to 131 (lines of sight x / depth in 0.40 to 0.44). An open
+// face at x = 1 puts its layer of voxels back in R each frame; the first camera sees that layer
+// (x / depth about 0.49 at 1 m height) and clears it, but not its inner neighbour at x 0.925
+// (0.44 to 0.485, within a pixel of the columns, the 3 x 3 minimum). The second camera saw that
+// neighbour free 16.7 ms before, grown by v_H times that (0.033 m): nobody can be there.
+TEST(UnseenSpace, AnotherCamerasRecentFrameKeepsItsNeighboursFree) {
+  Cell cell;
+  cell.params.open_face[static_cast<int>(cg::VolumeFace::kXMax)] = true;
+  cg::UnseenParams q = cell.params;
+  q.floor_z_m = cell.scene.floor_z_m;
+  const cg::UnseenCamera camera = cg::unseen_camera(cell.bg, cell.scene);
+  cg::UnseenSpace u(q, {camera, camera}, Eigen::Isometry3d::Identity());
+  const std::vector<float> full = cell.depth();
+  std::vector<float> holed = full;
+  for (int v = 0; v < 192; ++v)
+    for (int c = 128; c <= 131; ++c)
+      holed[static_cast<std::size_t>(v * 192 + c)] = std::numeric_limits<float>::quiet_NaN();
+  (void)u.update(1, full, ns(0.0), ns(0.0), {}, {});
+  ASSERT_FALSE(u.reachable({0.925, 0.0, 1.0}));
+  (void)u.update(0, holed, ns(1 / 60.0), ns(1 / 60.0), {}, {});
+  EXPECT_FALSE(u.reachable({0.975, 0.0, 1.0}));  // the face's layer, seen and cleared
+  EXPECT_FALSE(u.reachable({0.925, 0.0, 1.0}));  // its neighbour, seen by the other camera
+  // Alone, the first camera leaves that neighbour possibly occupied (a person at the face
+  // could have stepped in where it cannot see).
+  cg::UnseenSpace alone(q, {camera}, Eigen::Isometry3d::Identity());
+  (void)alone.update(0, full, ns(0.0), ns(0.0), {}, {});
+  (void)alone.update(0, holed, ns(1 / 60.0), ns(1 / 60.0), {}, {});
+  EXPECT_TRUE(alone.reachable({0.925, 0.0, 1.0}));
+}

@@ -196,6 +196,8 @@ void UnseenSpace::restart() noexcept {
   surface_.clear();
   timed_ = false;
   budget_m_ = 0.0;
+  for (Camera& c : cameras_)
+    c.has_evidence = false;
 }
 
 Eigen::Vector3d UnseenSpace::centre_B(std::size_t c) const noexcept {
@@ -219,15 +221,15 @@ bool UnseenSpace::cell_of(const Eigen::Vector3d& p_B, std::size_t& c) const noex
   return true;
 }
 
-bool UnseenSpace::footprint_of(const Camera& cam, const Eigen::Vector3d& c_B,
-                               Footprint& f) const noexcept {
+bool UnseenSpace::footprint_of(const Camera& cam, const Eigen::Vector3d& c_B, Footprint& f,
+                               double extra_m) const noexcept {
   const UnseenCamera& k = cam.c;
   const Eigen::Vector3d c = cam.X_SB * c_B;
-  if (c.z() - cam.z_extent_m < k.range_min_m)
+  if (c.z() - cam.z_extent_m - extra_m < k.range_min_m)
     return false;  // nearer than the camera can see
-  // The voxel's image lies within that of its bounding sphere, and that within the box of
-  // ratios x/z, y/z over [c - rho, c + rho] (z > 0 there).
-  const double rho = 0.5 * std::sqrt(3.0) * p_.voxel_size_m;
+  // The voxel's image (grown by extra_m all round) lies within that of its bounding sphere,
+  // and that within the box of ratios x/z, y/z over [c - rho, c + rho] (z > 0 there).
+  const double rho = 0.5 * std::sqrt(3.0) * p_.voxel_size_m + extra_m;
   const double z_lo = c.z() - rho, z_hi = c.z() + rho;
   if (z_lo <= 1e-6)
     return false;
@@ -247,7 +249,7 @@ bool UnseenSpace::footprint_of(const Camera& cam, const Eigen::Vector3d& c_B,
       !pixel_span(c.y(), k.tan_half_v, k.height_px, f.v0, f.v1))
     return false;
   // Rounded up to the next float: the comparison must not clear a voxel a double would not.
-  f.z_far_m = std::nextafter(static_cast<float>(c.z() + cam.z_extent_m),
+  f.z_far_m = std::nextafter(static_cast<float>(c.z() + cam.z_extent_m + extra_m),
                              std::numeric_limits<float>::infinity());
   return true;
 }
@@ -279,7 +281,7 @@ void UnseenSpace::clearing_depths(Camera& cam, std::span<const float> depth_z,
       const std::size_t i = static_cast<std::size_t>(v) * k.width_px + u;
       const double d = depth_z[i];
       if (!(d > 0.0)) {
-        cam.clear_z[i] = neg;
+        cam.clear_tmp[i] = neg;
         continue;
       }
       double clear = d - p_.depth_margin_m;
@@ -507,6 +509,25 @@ UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth
     return cam != nullptr && (visible_[c] & bit) != 0 &&
            clears(cam->footprint[c], cam->clear_z.data(), width);
   };
+  // A neighbour the other cameras' latest frames saw free, grown by how far a person could
+  // have come since (v_H times their age, by the larger advance of the two clocks), holds
+  // nobody either: nobody was that near it then (without this, each camera's cut re-added the
+  // neighbours only the others see, a layer or two of flicker where the views differ).
+  const auto free_before = [&](std::size_t c) {
+    for (std::size_t o = 0; o < cameras_.size(); ++o) {
+      const Camera& other = cameras_[o];
+      if (o == camera || !other.has_evidence || (visible_[c] >> o & 1u) == 0)
+        continue;
+      const std::int64_t age_ns = std::max<std::int64_t>(
+          0, std::max(stamp_ns - other.t_ns, received_ns - other.received_ns));
+      const double reach_m = p_.growth_speed_m_per_s * static_cast<double>(age_ns) * 1e-9;
+      Footprint f;
+      if (footprint_of(other, centre_B(c), f, reach_m) &&
+          clears(f, other.clear_z.data(), static_cast<std::size_t>(other.c.width_px)))
+        return true;
+    }
+    return false;
+  };
   if (cam != nullptr) {
     s.cut = true;
     clearing_depths(*cam, depth_z, robot);
@@ -522,6 +543,11 @@ UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth
     }
   }
   const std::size_t removed = removed_.size();
+  if (cam != nullptr) {
+    cam->has_evidence = true;
+    cam->t_ns = stamp_ns;
+    cam->received_ns = received_ns;
+  }
   for (std::size_t q = 0; q < removed; ++q) {
     const std::size_t c = removed_[q];
     const std::int64_t i = static_cast<std::int64_t>(c) % nx_;
@@ -537,7 +563,7 @@ UnseenStats UnseenSpace::update(std::size_t camera, std::span<const float> depth
           if (r_[m] != 0 || space_[m] == 0)
             continue;
           ++s.tested;
-          if (free_now(m)) {
+          if (free_now(m) || (current && free_before(m))) {
             r_[m] = 2;  // seen free: settled for this frame
             removed_.push_back(m);
           } else {

@@ -28,7 +28,8 @@
 /// as a frame. At start-up R is all space.
 ///
 /// Steps 2 and 3 leave the invariant true: a person within b of a cell that leaves R is in one
-/// of its 26 neighbours, and those this frame does not show free join R.
+/// of its 26 neighbours, and those neither this frame nor another camera's latest (the voxel
+/// grown by v_H times that frame's age) shows free join R.
 /// The map (HumanMap) takes the surface of D_1(R) (R and the budget beyond it): voxels with a
 /// 26-neighbour outside it. A robot outside the set is nearest to it at its surface; the cells
 /// of the set a capsule's axis passes through go too (a link inside unseen space touches it). Pure:
@@ -149,6 +150,8 @@ class UnseenSpace {
     Eigen::Isometry3d X_BS = Eigen::Isometry3d::Identity();
     std::vector<float> clear_z;    ///< this frame's clearing depth per pixel
     std::vector<float> clear_tmp;  ///< ... before the 3 x 3 minimum
+    bool has_evidence = false;     ///< clear_z holds a frame of it, taken at t_ns
+    std::int64_t t_ns = 0, received_ns = 0;
   };
   [[nodiscard]] std::size_t index(std::int64_t i, std::int64_t j, std::int64_t k) const noexcept {
     return static_cast<std::size_t>((k * ny_ + j) * nx_ + i);
@@ -157,8 +160,8 @@ class UnseenSpace {
   [[nodiscard]] bool cell_of(const Eigen::Vector3d& p_B, std::size_t& c) const noexcept;
   /// The voxel at c_B's footprint in the camera; false when it is not wholly in view or nearer
   /// than the camera's range.
-  [[nodiscard]] bool footprint_of(const Camera& cam, const Eigen::Vector3d& c_B,
-                                  Footprint& f) const noexcept;
+  [[nodiscard]] bool footprint_of(const Camera& cam, const Eigen::Vector3d& c_B, Footprint& f,
+                                  double extra_m = 0.0) const noexcept;
   /// Whether every pixel of the footprint clears it (clear_z: per pixel, the depth up to which
   /// the pixel's ray was seen through or runs in a solid).
   [[nodiscard]] static bool clears(const Footprint& f, const float* clear_z,
