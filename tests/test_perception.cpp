@@ -165,6 +165,36 @@ class Distance : public ::testing::Test {
     scene.floor_z_m = -100;  // no floor here
     map.build(d, Eigen::Isometry3d::Identity(), X_WB, scene, {});
   }
+  /// `count` random capsules of radius `radius_m`, their first ends within `reach` of B's
+  /// origin, links 1, 2, ...
+  template <std::size_t N>
+  static std::array<cg::CapsuleB, N> random_capsules(std::mt19937& rng, double reach,
+                                                     double radius_m) {
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::array<cg::CapsuleB, N> robot{};
+    for (std::size_t c = 0; c < N; ++c) {
+      robot[c].a = reach * Vector3d(u(rng), u(rng), u(rng));
+      robot[c].b = robot[c].a + 0.5 * Vector3d(u(rng), u(rng), u(rng));
+      robot[c].radius_m = radius_m;
+      robot[c].link = static_cast<std::uint16_t>(c + 1);
+    }
+    return robot;
+  }
+  /// The brute force: capsule c's distance to the nearest voxel box of each slot (+inf none).
+  template <std::size_t Slots>
+  static std::array<double, Slots> brute_per_slot(const cg::HumanMap& map, const cg::CapsuleB& c,
+                                                  const std::array<std::uint8_t, 256>& slot) {
+    std::array<double, Slots> brute;
+    brute.fill(std::numeric_limits<double>::infinity());
+    const Vector3d h = Vector3d::Constant(kRes / 2);
+    for (const cg::Voxel& v : map.voxels()) {
+      const double dist =
+          cg::segment_box_distance(c.a, c.b, v.c_B - h, v.c_B + h).distance - c.radius_m;
+      double& b = brute[slot[v.region]];
+      b = std::min(b, std::max(0.0, dist));
+    }
+    return brute;
+  }
   /// Voxel centre nearest to p (grid of the map in B).
   static Vector3d centre(const Vector3d& p) {
     return ((p / kRes).array().floor() + 0.5).matrix() * kRes;
@@ -478,26 +508,11 @@ TEST_F(Distance, PerRegionPairsMatchBruteForce) {
     }
     cg::HumanMap map(params(kRes));
     build(map, pts, Eigen::Isometry3d::Identity(), labels);
-    std::array<cg::CapsuleB, 3> robot{};
-    for (std::size_t c = 0; c < robot.size(); ++c) {
-      robot[c].a = 0.5 * Vector3d(u(rng), u(rng), u(rng));
-      robot[c].b = robot[c].a + 0.5 * Vector3d(u(rng), u(rng), u(rng));
-      robot[c].radius_m = 0.04;
-      robot[c].link = static_cast<std::uint16_t>(c + 1);
-    }
+    const std::array<cg::CapsuleB, 3> robot = random_capsules<3>(rng, 0.3, 0.04);
     std::array<cg::MapDistance, 3 * kSlots> per{};
     map.distance_direct_by_region(robot, slot, kSlots, per);
     for (std::size_t c = 0; c < robot.size(); ++c) {
-      std::array<double, kSlots> brute;
-      brute.fill(std::numeric_limits<double>::infinity());
-      for (const cg::Voxel& v : map.voxels()) {
-        const Vector3d h = Vector3d::Constant(kRes / 2);
-        const double dist =
-            cg::segment_box_distance(robot[c].a, robot[c].b, v.c_B - h, v.c_B + h).distance -
-            robot[c].radius_m;
-        double& b = brute[slot[v.region]];
-        b = std::min(b, std::max(0.0, dist));
-      }
+      const std::array<double, kSlots> brute = brute_per_slot<kSlots>(map, robot[c], slot);
       for (std::size_t k = 0; k < kSlots; ++k) {
         const cg::MapDistance& d = per[c * kSlots + k];
         EXPECT_EQ(d.valid, std::isfinite(brute[k])) << "trial " << trial;
@@ -506,6 +521,75 @@ TEST_F(Distance, PerRegionPairsMatchBruteForce) {
           EXPECT_EQ(slot[d.region], k);
           EXPECT_EQ(d.link, c + 1);
         }
+      }
+    }
+  }
+}
+
+// The block index the distance searches skip by (HumanMap::voxel_blocks): every voxel in
+// exactly one block, of the same kVoxelBlockEdge^3 cube of grid cells, within its ball; and on
+// a map of thousands of voxels in clusters on both sides of B's origin (negative grid indices)
+// with possibly occupied ones added, the per-slot search finds the brute force's distance in
+// every slot, its witness in a voxel at that distance.
+TEST_F(Distance, TheBlocksSkipNoNearerVoxel) {
+  std::mt19937 rng(cg::test::test_seed());
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> label(0, 12);
+  std::array<std::uint8_t, 256> slot{};
+  for (int r = 0; r <= 12; ++r)
+    slot[static_cast<std::size_t>(r)] = static_cast<std::uint8_t>(r % 3);
+  constexpr std::size_t kSlots = 3;
+  for (int trial = 0; trial < 12; ++trial) {
+    std::vector<Vector3d> pts;
+    std::vector<std::uint8_t> labels;
+    for (int cluster = 0; cluster < 6; ++cluster) {
+      const Vector3d c(1.5 * u(rng), 1.5 * u(rng), 1.5 * u(rng));
+      for (int k = 0; k < 500; ++k) {
+        pts.push_back(centre(c + 0.25 * Vector3d(u(rng), u(rng), u(rng))));
+        labels.push_back(static_cast<std::uint8_t>(label(rng)));
+      }
+    }
+    cg::PerceptionParams pp = params(kRes);
+    pp.unseen_possibly_occupied = true;
+    cg::HumanMap map(pp);
+    build(map, pts, Eigen::Isometry3d::Identity(), labels);
+    std::vector<std::int64_t> keys;  // a slab of possibly occupied voxels
+    for (int i = -40; i < 40; ++i)
+      for (int j = -40; j < 40; ++j)
+        keys.push_back(cg::voxel_key(i, j, -30 + trial));
+    std::sort(keys.begin(), keys.end());
+    bool full = false;
+    ASSERT_GT(map.add_unseen(keys, nullptr, full), 0u);
+    ASSERT_FALSE(full);
+    // The index: a partition of the voxels into blocks of one cube, each within its ball.
+    const auto voxels = map.voxels();
+    std::vector<int> seen(voxels.size(), 0);
+    for (const cg::VoxelBlock& b : map.voxel_blocks()) {
+      ASSERT_LT(b.begin, b.end);
+      const Vector3d first = voxels[map.block_members()[b.begin]].c_B;
+      const Eigen::Array3d cube = (first / kRes / cg::kVoxelBlockEdge).array().floor();
+      for (std::uint32_t k = b.begin; k < b.end; ++k) {
+        const cg::Voxel& v = voxels[map.block_members()[k]];
+        ++seen[map.block_members()[k]];
+        EXPECT_TRUE(((v.c_B / kRes / cg::kVoxelBlockEdge).array().floor() == cube).all());
+        EXPECT_LE((v.c_B - b.c_B).norm(), b.radius_m);
+      }
+    }
+    EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), static_cast<long>(voxels.size()));
+    const std::array<cg::CapsuleB, 4> robot = random_capsules<4>(rng, 1.5, 0.05);
+    std::array<cg::MapDistance, 4 * kSlots> per{};
+    map.distance_direct_by_region(robot, slot, kSlots, per);
+    for (std::size_t c = 0; c < robot.size(); ++c) {
+      const std::array<double, kSlots> brute = brute_per_slot<kSlots>(map, robot[c], slot);
+      for (std::size_t k = 0; k < kSlots; ++k) {
+        const cg::MapDistance& d = per[c * kSlots + k];
+        ASSERT_TRUE(d.valid) << "trial " << trial << " slot " << k;
+        EXPECT_EQ(d.distance_m, brute[k]) << "trial " << trial << " slot " << k;
+        // The witness on the voxel's side is at that distance from the capsule.
+        const Vector3d& w = d.p_human_B;
+        const double dw =
+            (w - cg::closest_on_segment(robot[c].a, robot[c].b, w)).norm() - robot[c].radius_m;
+        EXPECT_NEAR(std::max(0.0, dw), brute[k], 1e-9) << "trial " << trial << " slot " << k;
       }
     }
   }

@@ -1105,53 +1105,67 @@ void evaluate_separation(const MonitorModel& model, MonitorData& data, const Mon
       // A stopping model that cannot answer prunes nothing: every voxel judged in full.
       const bool prunable =
           prune && at_reach.known && std::isfinite(reach) && std::isfinite(reach_now);
-      for (const Voxel& vx : data.map.voxels()) {
-        if (model.region_slot[vx.region] >= model.region_slots)
-          continue;
-        const Eigen::Vector3d p_c = closest_on_segment(c.a, c.b, vx.c_B);
-        const Eigen::Vector3d gap = vx.c_B - p_c;
-        const double rho = gap.norm();
-        const double D_low = rho - half_diag - c.radius_m;
-        if (prunable && D_low >= (data.stop_margin_m >= 0.0 ? std::max(reach, reach_now) : reach))
-          continue;
-        if (prunable && D_low > 1e-3) {
-          const Eigen::Vector3d u = gap / rho;
-          const double turn = 2.0 * half_diag / (rho - half_diag);
-          const double t = length > 0.0 ? (p_c - c.a).dot(c.b - c.a) / (length * length) : 0.0;
-          const double shift = length > 0.0 ? half_diag / length : 0.0;
-          double v_towards = 0.0;
-          if (use_measured) {
-            const Eigen::Vector3d v_p = v_a + t * (v_b - v_a);
-            v_towards = std::max(0.0, u.dot(v_p) / scale) + turn * v_point_max + shift * v_change;
-          } else {
-            for (std::size_t k = 0; k < n; ++k) {
-              const auto ka = static_cast<Eigen::Index>(k);
-              const Eigen::Vector3d ja = data.J_a.block<3, 1>(0, ka);
-              const Eigen::Vector3d jb = data.J_b.block<3, 1>(0, ka);
-              v_towards += std::abs(u.dot(ja + t * (jb - ja))) * cell.robot.joints[k].velocity_max;
-            }
-            v_towards += turn * v_point_max + shift * v_change;
-          }
-          in.distance_m = D_low;
-          in.v_R_nominal_m_per_s = std::min(v_towards, v_largest);
-          // The check at the measured speed, with the measured speed towards the voxel bounded
-          // the same way (unscaled).
-          bool measured_ok = true;
-          if (check_on && data.stop_margin_m >= 0.0 && D_low < reach_now) {
-            const Eigen::Vector3d v_p = v_a + t * (v_b - v_a);
-            const double v_now = std::max(0.0, u.dot(v_p)) +
-                                 turn * std::max(v_a.norm(), v_b.norm()) +
-                                 shift * (v_b - v_a).norm();
-            measured_ok = D_low >= separation_at_measured_speed_up_to(cell.safety.ssm, v_now, in,
-                                                                      data.v_tool_stop_measured);
-          }
-          if (measured_ok && ssm_permits(cell.safety.ssm, in, alpha_star))
+      // By blocks (HumanMap::voxel_blocks): a block whose ball bounds every voxel's D_low at
+      // or beyond the reach is skipped whole, the same test as each of its voxels' below.
+      const std::span<const Voxel> voxels = data.map.voxels();
+      const std::span<const std::uint32_t> members = data.map.block_members();
+      for (const VoxelBlock& blk : data.map.voxel_blocks()) {
+        if (prunable) {
+          const double rho_b = (blk.c_B - closest_on_segment(c.a, c.b, blk.c_B)).norm();
+          if (rho_b - blk.radius_m - half_diag - c.radius_m >=
+              (data.stop_margin_m >= 0.0 ? std::max(reach, reach_now) : reach))
             continue;
         }
-        // Its exact pair, judged in full; it replaces the limiting pair only by a smaller alpha.
-        const MapDistance pair = capsule_voxel_pair(c, vx, cell.perception.voxel_size_m);
-        ++data.pairs_judged;
-        judge(pair, kInf, /*strictly_lower=*/true);
+        for (std::uint32_t m_k = blk.begin; m_k < blk.end; ++m_k) {
+          const Voxel& vx = voxels[members[m_k]];
+          if (model.region_slot[vx.region] >= model.region_slots)
+            continue;
+          const Eigen::Vector3d p_c = closest_on_segment(c.a, c.b, vx.c_B);
+          const Eigen::Vector3d gap = vx.c_B - p_c;
+          const double rho = gap.norm();
+          const double D_low = rho - half_diag - c.radius_m;
+          if (prunable && D_low >= (data.stop_margin_m >= 0.0 ? std::max(reach, reach_now) : reach))
+            continue;
+          if (prunable && D_low > 1e-3) {
+            const Eigen::Vector3d u = gap / rho;
+            const double turn = 2.0 * half_diag / (rho - half_diag);
+            const double t = length > 0.0 ? (p_c - c.a).dot(c.b - c.a) / (length * length) : 0.0;
+            const double shift = length > 0.0 ? half_diag / length : 0.0;
+            double v_towards = 0.0;
+            if (use_measured) {
+              const Eigen::Vector3d v_p = v_a + t * (v_b - v_a);
+              v_towards = std::max(0.0, u.dot(v_p) / scale) + turn * v_point_max + shift * v_change;
+            } else {
+              for (std::size_t k = 0; k < n; ++k) {
+                const auto ka = static_cast<Eigen::Index>(k);
+                const Eigen::Vector3d ja = data.J_a.block<3, 1>(0, ka);
+                const Eigen::Vector3d jb = data.J_b.block<3, 1>(0, ka);
+                v_towards +=
+                    std::abs(u.dot(ja + t * (jb - ja))) * cell.robot.joints[k].velocity_max;
+              }
+              v_towards += turn * v_point_max + shift * v_change;
+            }
+            in.distance_m = D_low;
+            in.v_R_nominal_m_per_s = std::min(v_towards, v_largest);
+            // The check at the measured speed, with the measured speed towards the voxel bounded
+            // the same way (unscaled).
+            bool measured_ok = true;
+            if (check_on && data.stop_margin_m >= 0.0 && D_low < reach_now) {
+              const Eigen::Vector3d v_p = v_a + t * (v_b - v_a);
+              const double v_now = std::max(0.0, u.dot(v_p)) +
+                                   turn * std::max(v_a.norm(), v_b.norm()) +
+                                   shift * (v_b - v_a).norm();
+              measured_ok = D_low >= separation_at_measured_speed_up_to(cell.safety.ssm, v_now, in,
+                                                                        data.v_tool_stop_measured);
+            }
+            if (measured_ok && ssm_permits(cell.safety.ssm, in, alpha_star))
+              continue;
+          }
+          // Its exact pair, judged in full; it replaces the limiting pair only by a smaller alpha.
+          const MapDistance pair = capsule_voxel_pair(c, vx, cell.perception.voxel_size_m);
+          ++data.pairs_judged;
+          judge(pair, kInf, /*strictly_lower=*/true);
+        }
       }
     }
   }

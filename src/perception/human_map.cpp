@@ -121,6 +121,17 @@ struct HumanMap::Impl {
                                                               static_cast<double>(1u << 21)))
                           : 0;
     voxels.reserve(part * parts.size() + unseen_capacity);
+    block_members.reserve(voxels.capacity());
+    voxel_block.reserve(voxels.capacity());
+    // Blocks: the voxels lie in the monitored volume, whose box in B (any rotation) fits in a
+    // cube of its diagonal; the dense grid of blocks over their span is sized to that.
+    const double diag = (p.monitored_max_W - p.monitored_min_W).norm();
+    const auto per_axis = static_cast<std::size_t>(
+        std::ceil(std::min(diag, 1e3) / (static_cast<double>(kVoxelBlockEdge) * p.voxel_size_m)) +
+        2.0);
+    block_grid.resize(std::min<std::size_t>(per_axis * per_axis * per_axis, std::size_t{1} << 22));
+    blocks.reserve(std::min(block_grid.size(), voxels.capacity()) + 1);
+    lower_bound_m.reserve(blocks.capacity());
     for (std::size_t r = 0; r < rank_light.size(); ++r)
       rank_light[r] = rank_heavy[r] = static_cast<std::uint8_t>(r);
     for (std::size_t i = 0; i < kMaxCapsules; ++i) {
@@ -138,6 +149,14 @@ struct HumanMap::Impl {
   std::vector<Voxel> voxels;
   std::size_t observed = 0;  ///< voxels[0, observed) were seen; the rest are add_unseen's
   std::size_t unseen_capacity = 0;
+  /// The voxels by block (index_blocks): each block's members in block_members[begin, end);
+  /// block_grid and voxel_block are the counting sort's scratch, lower_bound_m the searches'.
+  std::vector<VoxelBlock> blocks;
+  std::vector<std::uint32_t> block_members, voxel_block, block_grid;
+  mutable std::vector<double> lower_bound_m;
+  mutable std::array<std::uint32_t, kMaxRegionSlots> best_index{};
+  mutable std::array<bool, kMaxRegionSlots> slot_present{};
+  void index_blocks() noexcept;
   /// The sorted keys of the seen voxels (one sensor's part or all of them), after build.
   const std::vector<std::pair<std::int64_t, std::uint8_t>>* observed_keys = nullptr;
   std::shared_ptr<octomap::OcTree> tree;
@@ -146,6 +165,77 @@ struct HumanMap::Impl {
   std::array<std::shared_ptr<fcl::Capsule<double>>, kMaxCapsules> capsule_shapes;
   std::array<std::unique_ptr<fcl::CollisionObject<double>>, kMaxCapsules> capsule_objects;
 };
+
+void HumanMap::Impl::index_blocks() noexcept {
+  // A counting sort of the voxels by the block of kVoxelBlockEdge^3 grid cells they lie in,
+  // over the dense grid of blocks their span covers (one block of everything if it were
+  // larger than the grid: correct, without the skipping).
+  blocks.clear();
+  block_members.clear();
+  voxel_block.clear();
+  const std::size_t n = voxels.size();
+  if (n == 0)
+    return;
+  const double inv = 1.0 / params.voxel_size_m;
+  const auto block_of = [&](const Eigen::Vector3d& c_B) {
+    // Centres at (i + 0.5) e: the floor is the grid index i, then its block (floored).
+    const auto f = [&](double x) {
+      const auto i = static_cast<std::int64_t>(std::floor(x * inv));
+      return i >= 0 ? i / kVoxelBlockEdge : -((kVoxelBlockEdge - 1 - i) / kVoxelBlockEdge);
+    };
+    return Eigen::Array<std::int64_t, 3, 1>(f(c_B.x()), f(c_B.y()), f(c_B.z()));
+  };
+  Eigen::Array<std::int64_t, 3, 1> lo = block_of(voxels[0].c_B), hi = lo;
+  for (const Voxel& v : voxels) {
+    const Eigen::Array<std::int64_t, 3, 1> b = block_of(v.c_B);
+    lo = lo.min(b);
+    hi = hi.max(b);
+  }
+  const Eigen::Array<std::int64_t, 3, 1> dims = hi - lo + 1;
+  const auto cells = static_cast<std::size_t>(dims.prod());
+  const bool dense = cells <= block_grid.size() && cells <= (std::size_t{1} << 31);
+  voxel_block.resize(n);  // within the reserved capacity
+  block_members.resize(n);
+  if (dense) {
+    std::fill_n(block_grid.begin(), cells, 0u);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Array<std::int64_t, 3, 1> b = block_of(voxels[i].c_B) - lo;
+      const auto cell = static_cast<std::uint32_t>((b.z() * dims.y() + b.y()) * dims.x() + b.x());
+      voxel_block[i] = cell;
+      ++block_grid[cell];
+    }
+    std::uint32_t at = 0;
+    for (std::size_t cell = 0; cell < cells; ++cell) {
+      const std::uint32_t count = block_grid[cell];
+      if (count == 0)
+        continue;
+      VoxelBlock b;
+      b.begin = at;
+      b.end = at + count;
+      blocks.push_back(b);
+      block_grid[cell] = at;  // now the write cursor of its block
+      at += count;
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      block_members[block_grid[voxel_block[i]]++] = static_cast<std::uint32_t>(i);
+  } else {
+    VoxelBlock b;
+    b.end = static_cast<std::uint32_t>(n);
+    blocks.push_back(b);
+    for (std::size_t i = 0; i < n; ++i)
+      block_members[i] = static_cast<std::uint32_t>(i);
+  }
+  // Each block's ball: the middle of its centres' box, and half that box's diagonal.
+  for (VoxelBlock& b : blocks) {
+    Eigen::Vector3d c_lo = voxels[block_members[b.begin]].c_B, c_hi = c_lo;
+    for (std::uint32_t k = b.begin; k < b.end; ++k) {
+      c_lo = c_lo.cwiseMin(voxels[block_members[k]].c_B);
+      c_hi = c_hi.cwiseMax(voxels[block_members[k]].c_B);
+    }
+    b.c_B = 0.5 * (c_lo + c_hi);
+    b.radius_m = 0.5 * (c_hi - c_lo).norm() * (1.0 + 1e-12) + 1e-12;
+  }
+}
 
 std::size_t nearest_slot(std::span<const MapDistance> row) noexcept {
   std::size_t nearest = 0;
@@ -209,6 +299,14 @@ std::span<const Voxel> HumanMap::observed_voxels() const noexcept {
   return std::span<const Voxel>(impl_->voxels.data(), impl_->observed);
 }
 
+std::span<const VoxelBlock> HumanMap::voxel_blocks() const noexcept {
+  return impl_->blocks;
+}
+
+std::span<const std::uint32_t> HumanMap::block_members() const noexcept {
+  return impl_->block_members;
+}
+
 std::size_t HumanMap::add_unseen(std::span<const std::int64_t> keys, const ZoneB* excluded,
                                  bool& full) {
   Impl& m = *impl_;
@@ -247,6 +345,7 @@ std::size_t HumanMap::add_unseen(std::span<const std::int64_t> keys, const ZoneB
   if (added > 0) {
     m.tree->updateInnerOccupancy();
     m.fcl_tree_object.computeAABB();
+    m.index_blocks();
   }
   return added;
 }
@@ -384,6 +483,7 @@ MapStats HumanMap::build(std::size_t sensor, const DecodedCloud& cloud,
   m.fcl_tree_object.computeAABB();
   m.observed = m.voxels.size();
   m.observed_keys = &all;
+  m.index_blocks();
   s.voxels = m.voxels.size();
   return s;
 }
@@ -444,7 +544,16 @@ void HumanMap::distance_direct_by_region(std::span<const CapsuleB> robot,
   const double half = 0.5 * m.params.voxel_size_m;
   const double half_diag = half * std::sqrt(3.0);
   const Eigen::Vector3d h = Eigen::Vector3d::Constant(half);
-  std::array<double, kMaxRegionSlots> ub{};
+  // The slots some voxel of the map falls in: a block is skipped when it cannot improve any of
+  // them (a slot without voxels stays at +inf and must not keep every block in).
+  std::fill_n(m.slot_present.begin(), slots, false);
+  for (const Voxel& v : m.voxels) {
+    const std::size_t s = slot_of[v.region];
+    if (s < slots)
+      m.slot_present[s] = true;
+  }
+  const std::span<const VoxelBlock> blocks = m.blocks;
+  m.lower_bound_m.resize(blocks.size());  // within the reserved capacity
   for (std::size_t i = 0; i < robot.size() && (i + 1) * slots <= out.size(); ++i) {
     const CapsuleB& c = robot[i];
     MapDistance* o = out.data() + i * slots;
@@ -453,29 +562,57 @@ void HumanMap::distance_direct_by_region(std::span<const CapsuleB> robot,
       o[s].empty = m.voxels.empty();
       o[s].valid = o[s].empty;
       o[s].distance_m = inf;
-      ub[s] = inf;
+      m.best_index[s] = std::numeric_limits<std::uint32_t>::max();
     }
-    // Pass 1, per slot: the centre distance bounds the box distance within half a diagonal.
-    for (const Voxel& v : m.voxels) {
-      const std::size_t s = slot_of[v.region];
-      if (s < slots)
-        ub[s] = std::min(ub[s], (v.c_B - closest_on_segment(c.a, c.b, v.c_B)).norm());
-    }
-    // Pass 2: exact segment-box distance for the voxels that can still win their slot.
-    for (const Voxel& v : m.voxels) {
-      const std::size_t s = slot_of[v.region];
-      if (s >= slots)
-        continue;
-      const double centre = (v.c_B - closest_on_segment(c.a, c.b, v.c_B)).norm();
-      if (centre - half_diag > ub[s] || centre - half_diag - c.radius_m >= o[s].distance_m)
-        continue;
-      const SegmentBoxDistance sb = segment_box_distance(c.a, c.b, v.c_B - h, v.c_B + h);
-      const double dist = std::max(0.0, sb.distance - c.radius_m);
-      if (dist < o[s].distance_m) {
-        o[s].distance_m = dist;
-        o[s].valid = true;
-        set_witness(o[s], c, v, sb);
+    // The largest of the present slots' best distances: no voxel farther can change a result.
+    const auto worst = [&] {
+      double w = 0.0;
+      for (std::size_t s = 0; s < slots; ++s) {
+        if (m.slot_present[s])
+          w = std::max(w, o[s].distance_m);
       }
+      return w;
+    };
+    // Each voxel's exact pair; ties go to the smaller index (the order of a plain scan).
+    const auto judge_block = [&](const VoxelBlock& b) {
+      for (std::uint32_t k = b.begin; k < b.end; ++k) {
+        const std::uint32_t idx = m.block_members[k];
+        const Voxel& v = m.voxels[idx];
+        const std::size_t s = slot_of[v.region];
+        if (s >= slots)
+          continue;
+        const double centre = (v.c_B - closest_on_segment(c.a, c.b, v.c_B)).norm();
+        if (centre - half_diag - c.radius_m > o[s].distance_m)
+          continue;
+        const SegmentBoxDistance sb = segment_box_distance(c.a, c.b, v.c_B - h, v.c_B + h);
+        const double dist = std::max(0.0, sb.distance - c.radius_m);
+        if (dist < o[s].distance_m || (dist == o[s].distance_m && idx < m.best_index[s])) {
+          o[s].distance_m = dist;
+          o[s].valid = true;
+          m.best_index[s] = idx;
+          set_witness(o[s], c, v, sb);
+        }
+      }
+    };
+    // Every voxel of a block is at least its ball's distance less the half diagonal away: the
+    // nearest block first (a good bound at once), then every block that may still do better.
+    std::size_t first = 0;
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+      const VoxelBlock& blk = blocks[b];
+      const double rho = (blk.c_B - closest_on_segment(c.a, c.b, blk.c_B)).norm();
+      m.lower_bound_m[b] = rho - blk.radius_m - half_diag - c.radius_m;
+      if (m.lower_bound_m[b] < m.lower_bound_m[first])
+        first = b;
+    }
+    if (blocks.empty())
+      continue;
+    judge_block(blocks[first]);
+    double w = worst();
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+      if (b == first || m.lower_bound_m[b] > w)
+        continue;
+      judge_block(blocks[b]);
+      w = worst();
     }
   }
 }

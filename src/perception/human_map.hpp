@@ -124,6 +124,18 @@ struct MapDistance {
 [[nodiscard]] MapDistance capsule_voxel_pair(const CapsuleB& c, const Voxel& v,
                                              double voxel_size_m) noexcept;
 
+/// A block of the map's voxels (HumanMap::voxel_blocks): those of one cube of
+/// kVoxelBlockEdge^3 grid cells, as a ball that holds their centres (`c_B`, `radius_m`) and
+/// their indices in HumanMap::voxels() (`HumanMap::block_members()[begin, end)`, ascending). A
+/// point at distance rho from c_B is at least rho - radius_m from every centre in it: one test
+/// bounds every voxel of the block.
+struct VoxelBlock {
+  Eigen::Vector3d c_B = Eigen::Vector3d::Zero();
+  double radius_m = 0.0;
+  std::uint32_t begin = 0, end = 0;
+};
+inline constexpr std::int64_t kVoxelBlockEdge = 8;
+
 /// Index of the nearest valid pair in one capsule's row of distance_direct_by_region (0 when
 /// none is valid).
 [[nodiscard]] std::size_t nearest_slot(std::span<const MapDistance> row) noexcept;
@@ -158,6 +170,10 @@ class HumanMap {
   [[nodiscard]] std::span<const Voxel> voxels() const noexcept;
   /// Only the voxels seen in the sensors' latest frames.
   [[nodiscard]] std::span<const Voxel> observed_voxels() const noexcept;
+  /// The voxels grouped by blocks (VoxelBlock), rebuilt with them (build, add_unseen): the
+  /// distance searches skip a whole block that cannot hold a nearer or binding voxel.
+  [[nodiscard]] std::span<const VoxelBlock> voxel_blocks() const noexcept;
+  [[nodiscard]] std::span<const std::uint32_t> block_members() const noexcept;
   /// Adds the possibly occupied voxels (voxel_key in B; perception/unseen_space.hpp) that no
   /// seen voxel holds, outside `excluded` when given, as region 0 (unknown, the most
   /// restrictive) with Voxel::unseen, to both channels. Call after build (which drops them).
