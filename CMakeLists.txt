@@ -5,6 +5,7 @@ option(COBOT_GUARD_TESTS "Build the tests" ON)
 option(COBOT_GUARD_BENCHMARKS "Build the benchmarks (use Release)" OFF)
 option(COBOT_GUARD_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(COBOT_GUARD_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(COBOT_GUARD_FUZZ "Build the libFuzzer targets (clang; scripts/fuzz.sh)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -24,6 +25,15 @@ if(COBOT_GUARD_SANITIZE)
   # Eigen's run-time allocation check (set_is_malloc_allowed): the allocation test forbids heap
   # use in the cycle; with assertions on (no NDEBUG), Eigen aborts on any allocation then.
   add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
+endif()
+if(COBOT_GUARD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "COBOT_GUARD_FUZZ needs clang for libFuzzer: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage for libFuzzer in every library, ASan and UBSan (a UBSan finding aborts).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # Every dependency comes from Debian 12 packages (scripts/deps.sh); nothing is downloaded.
@@ -61,4 +71,17 @@ if(COBOT_GUARD_TESTS)
 endif()
 if(COBOT_GUARD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(COBOT_GUARD_FUZZ)
+  # The law's numeric loops gain nothing from comparison tracing and cost most of a joint-state
+  # input's time with it; the parsers and checks keep it.
+  set(numeric_sources monitor/monitor.cpp safety/ssm.cpp safety/pfl.cpp perception/human_map.cpp
+      perception/human_speed.cpp perception/unseen_space.cpp perception/geometry.cpp
+      model/robot_model.cpp model/dynamics.cpp)
+  foreach(f ${numeric_sources})
+    get_filename_component(dir ${f} DIRECTORY)
+    set_source_files_properties(src/${f} DIRECTORY src/${dir} PROPERTIES COMPILE_OPTIONS
+                                -fno-sanitize-coverage=trace-cmp)
+  endforeach()
+  add_subdirectory(fuzz)
 endif()

@@ -5,16 +5,15 @@
 #include <stdexcept>
 
 #include "app/commands.hpp"
+#include "app/csv_inputs.hpp"
 #include "config/config.hpp"
 #include "config/csv.hpp"
 #include "model/calibration.hpp"
 
 namespace cobot_guard::app {
 
-int cmd_calibrate(const std::string& robot_file, const std::string& measurements_file,
-                  const std::string& output_file, double threshold) {
-  const RobotModel model = load_robot_model(robot_file);
-  const CsvTable csv = CsvTable::read(measurements_file);
+std::vector<PoseMeasurement> pose_measurements(const RobotModel& model, const CsvTable& csv,
+                                               bool& orientation) {
   const std::size_t n = model.dof();
   std::vector<std::size_t> cq(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -22,7 +21,7 @@ int cmd_calibrate(const std::string& robot_file, const std::string& measurements
     cq[i] = csv.column("q" + std::to_string(i + 1) + "_" + u);
   }
   const std::size_t cx = csv.column("x_m"), cy = csv.column("y_m"), cz = csv.column("z_m");
-  const bool orientation = csv.has("rx_rad") || csv.has("ry_rad") || csv.has("rz_rad");
+  orientation = csv.has("rx_rad") || csv.has("ry_rad") || csv.has("rz_rad");
   std::size_t crx = 0, cry = 0, crz = 0;
   if (orientation) {
     crx = csv.column("rx_rad");
@@ -43,6 +42,15 @@ int cmd_calibrate(const std::string& robot_file, const std::string& measurements
     }
     meas.push_back(std::move(m));
   }
+  return meas;
+}
+
+int cmd_calibrate(const std::string& robot_file, const std::string& measurements_file,
+                  const std::string& output_file, double threshold) {
+  const RobotModel model = load_robot_model(robot_file);
+  const CsvTable csv = CsvTable::read(measurements_file);
+  bool orientation = false;
+  const std::vector<PoseMeasurement> meas = pose_measurements(model, csv, orientation);
   CalibrationOptions options;
   options.use_orientation = orientation;
   options.threshold = threshold;

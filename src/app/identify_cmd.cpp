@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "app/commands.hpp"
+#include "app/csv_inputs.hpp"
 #include "config/config.hpp"
 #include "config/csv.hpp"
 #include "model/identification.hpp"
@@ -23,9 +24,8 @@ std::string torque_unit(const JointModel& j) {
 
 }  // namespace
 
-int cmd_identify(const std::string& robot_file, const std::string& log_file, int half_window) {
-  const RobotModel model = load_robot_model(robot_file);
-  const CsvTable csv = CsvTable::read(log_file);
+std::vector<DynamicsSample> identification_samples(const RobotModel& model, const CsvTable& csv,
+                                                   int half_window, std::string& rates) {
   const std::size_t n = model.dof();
   std::vector<std::size_t> cq(n), cqd(n), cqdd(n), ctau(n);
   bool logged_rates = true;
@@ -37,7 +37,6 @@ int cmd_identify(const std::string& robot_file, const std::string& log_file, int
                    csv.has("qdd" + k + "_" + u + "_per_s2");
   }
   std::vector<DynamicsSample> samples;
-  std::string rates;
   if (logged_rates) {
     rates = "logged";
     for (std::size_t i = 0; i < n; ++i) {
@@ -94,6 +93,16 @@ int cmd_identify(const std::string& robot_file, const std::string& log_file, int
       samples.push_back(std::move(s));
     }
   }
+  return samples;
+}
+
+int cmd_identify(const std::string& robot_file, const std::string& log_file, int half_window) {
+  const RobotModel model = load_robot_model(robot_file);
+  const CsvTable csv = CsvTable::read(log_file);
+  const std::size_t n = model.dof();
+  std::string rates;
+  const std::vector<DynamicsSample> samples =
+      identification_samples(model, csv, half_window, rates);
   const BaseParameters base = base_parameters(model);
   IdentificationResult result;
   try {
