@@ -744,3 +744,85 @@ TEST(Occlusion, SpaceBehindAPersonCountsAsOccupied) {
     }
   }
 }
+
+// The blocks' review (helper-20): distance_direct_by_region against a plain scan in index order
+// (the pre-change code's result: the first voxel of the smallest distance per slot), every
+// field, on maps with exact ties (a point capsule between voxels placed symmetrically through
+// B's origin, block order != index order), capsules inside clusters (many ties at 0), regions
+// left out (slot >= slots), a short `out`, slots 0, no capsules, an empty map.
+TEST_F(Distance, TheBlocksGiveAPlainScansPairFieldByField) {
+  std::mt19937 rng(cg::test::test_seed() + 17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> label(0, 12);
+  std::array<std::uint8_t, 256> slot{};
+  for (int r = 0; r <= 12; ++r)
+    slot[static_cast<std::size_t>(r)] = static_cast<std::uint8_t>(r % 5);  // 4: left out below
+  constexpr std::size_t kSlots = 4;
+  const auto plain = [&](const cg::HumanMap& map, const cg::CapsuleB& c, std::size_t s) {
+    cg::MapDistance best;
+    best.valid = false;
+    best.empty = map.voxels().empty();
+    best.distance_m = std::numeric_limits<double>::infinity();
+    for (const cg::Voxel& v : map.voxels()) {
+      if (slot[v.region] != s)
+        continue;
+      const cg::MapDistance d = cg::capsule_voxel_pair(c, v, kRes);
+      if (d.distance_m < best.distance_m) {
+        best = d;
+        best.empty = false;
+      }
+    }
+    return best;
+  };
+  for (int trial = 0; trial < 30; ++trial) {
+    std::vector<Vector3d> pts;
+    std::vector<std::uint8_t> labels;
+    for (int k = 0; k < 400; ++k) {
+      const Vector3d p = centre(0.8 * Vector3d(u(rng), u(rng), u(rng)));
+      const auto l = static_cast<std::uint8_t>(label(rng));
+      pts.push_back(p);
+      labels.push_back(l);
+      pts.push_back(-p);  // its mirror through the origin: an exact tie for a point capsule there
+      labels.push_back(l);
+    }
+    cg::HumanMap map(params(kRes));
+    build(map, pts, Eigen::Isometry3d::Identity(), labels);
+    std::array<cg::CapsuleB, 4> robot = random_capsules<4>(rng, 0.8, 0.05);
+    robot[0].a = robot[0].b = Vector3d::Zero();  // a point: ties between mirrored voxels
+    robot[1].radius_m = 0.3;                     // inside the clusters: ties at 0
+    std::array<cg::MapDistance, 4 * kSlots> per{};
+    map.distance_direct_by_region(robot, slot, kSlots, per);
+    for (std::size_t c = 0; c < robot.size(); ++c) {
+      for (std::size_t s = 0; s < kSlots; ++s) {
+        const cg::MapDistance want = plain(map, robot[c], s);
+        const cg::MapDistance& got = per[c * kSlots + s];
+        ASSERT_EQ(got.valid, want.valid) << trial << " " << c << " " << s;
+        if (!want.valid)
+          continue;
+        EXPECT_EQ(got.distance_m, want.distance_m) << trial << " " << c << " " << s;
+        EXPECT_EQ(got.p_human_B, want.p_human_B) << trial << " " << c << " " << s;
+        EXPECT_EQ(got.p_robot_B, want.p_robot_B) << trial << " " << c << " " << s;
+        EXPECT_EQ(got.region, want.region);
+        EXPECT_EQ(got.link, want.link);
+      }
+    }
+    // A short out: only whole rows are written, the rest untouched.
+    std::array<cg::MapDistance, 4 * kSlots - 1> short_out{};
+    for (auto& d : short_out)
+      d.distance_m = -7.0;
+    map.distance_direct_by_region(robot, slot, kSlots, short_out);
+    for (std::size_t k = 3 * kSlots; k < short_out.size(); ++k)
+      EXPECT_EQ(short_out[k].distance_m, -7.0);
+    for (std::size_t k = 0; k < 3 * kSlots; ++k)
+      EXPECT_EQ(short_out[k].distance_m, per[k].distance_m);
+    map.distance_direct_by_region(robot, slot, 0, std::span<cg::MapDistance>{});
+    map.distance_direct_by_region(std::span<const cg::CapsuleB>{}, slot, kSlots, per);
+  }
+  cg::HumanMap empty(params(kRes));
+  std::array<cg::CapsuleB, 1> one = {capsule_B()};
+  std::array<cg::MapDistance, kSlots> row{};
+  empty.distance_direct_by_region(one, slot, kSlots, row);
+  for (const cg::MapDistance& d : row) {
+    EXPECT_TRUE(d.valid && d.empty && std::isinf(d.distance_m));
+  }
+}

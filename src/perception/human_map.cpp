@@ -314,6 +314,9 @@ std::size_t HumanMap::add_unseen(std::span<const std::int64_t> keys, const ZoneB
   const std::int64_t mask = (std::int64_t{1} << kKeyBits) - 1;
   const double e = m.params.voxel_size_m;
   std::size_t added = 0;
+  // As in build: no index over voxels it may not cover, should OctoMap throw.
+  m.blocks.clear();
+  m.block_members.clear();
   for (const std::int64_t k : keys) {
     if (m.observed_keys != nullptr) {
       const auto it = std::lower_bound(m.observed_keys->begin(), m.observed_keys->end(),
@@ -345,8 +348,8 @@ std::size_t HumanMap::add_unseen(std::span<const std::int64_t> keys, const ZoneB
   if (added > 0) {
     m.tree->updateInnerOccupancy();
     m.fcl_tree_object.computeAABB();
-    m.index_blocks();
   }
+  m.index_blocks();
   return added;
 }
 
@@ -456,6 +459,10 @@ MapStats HumanMap::build(std::size_t sensor, const DecodedCloud& cloud,
       m.keyed.insert(m.keyed.end(), part.begin(), part.end());
   }
   std::sort(all.begin(), all.end());
+  // The index first: should OctoMap throw below, an empty index over voxels fails channel B
+  // (every slot invalid) instead of pointing at voxels that are gone (review).
+  m.blocks.clear();
+  m.block_members.clear();
   m.voxels.clear();
   m.tree->clear();
   const std::int64_t mask = (std::int64_t{1} << kKeyBits) - 1;
