@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -464,6 +465,29 @@ TEST(Scenario, WalkByIsFasterThanAFixedDistanceRule) {
   fixed /= static_cast<double>(count);
   EXPECT_DOUBLE_EQ(ssm, 1.0);
   EXPECT_LT(fixed, 0.5) << "the fixed rule would have kept the robot going: a weak comparison";
+  // The timeline's closest pair (robot base frame B, the base 0.8 m up on the table): the two
+  // points are D apart, and the human's lies on the walker (1.75 m tall: from the floor, 0.8 m
+  // below B's origin, to 0.95 m above it, within its voxel's 0.04 m).
+  const std::vector<double> d = timeline_column(csv, "measured_distance_m");
+  std::array<std::vector<double>, 6> p;
+  const char* names[6] = {"closest_robot_x_m", "closest_robot_y_m", "closest_robot_z_m",
+                          "closest_human_x_m", "closest_human_y_m", "closest_human_z_m"};
+  for (std::size_t a = 0; a < 6; ++a)
+    p[a] = timeline_column(csv, names[a]);
+  std::size_t pairs = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (!std::isfinite(d[i]) || !std::isfinite(p[3][i]))
+      continue;
+    const Eigen::Vector3d r(p[0][i], p[1][i], p[2][i]), h(p[3][i], p[4][i], p[5][i]);
+    EXPECT_NEAR((r - h).norm(), d[i], 1e-6) << "at t = " << t[i];
+    EXPECT_GE(h.z(), -0.8 - 0.04);
+    EXPECT_LE(h.z(), 0.95 + 0.04);
+    ++pairs;
+  }
+  EXPECT_GT(pairs, 1000u);
+  const std::vector<std::string> link = timeline_text(csv, "limiting_link");
+  EXPECT_TRUE(
+      std::any_of(link.begin(), link.end(), [](const std::string& l) { return !l.empty(); }));
 }
 
 // The simulated robot's /joint_states carry efforts from the model's dynamics (Newton-Euler in

@@ -102,7 +102,9 @@ void write_timeline(const std::string& file, const std::vector<ReportEntry>& ent
   std::ofstream out(file);
   out << "scenario,t_s,true_separation_m,measured_distance_m,protective_distance_m,"
          "speed_scaling,mode,tool_x_m,tool_y_m,tool_z_m,guiding_command_zero,human_speed_m_per_s,"
-         "robot_speed_m_per_s,measured_speed_margin_m,physical_margin_m\n";
+         "robot_speed_m_per_s,measured_speed_margin_m,physical_margin_m,closest_robot_x_m,"
+         "closest_robot_y_m,closest_robot_z_m,closest_human_x_m,closest_human_y_m,"
+         "closest_human_z_m,limiting_link\n";
   out.precision(9);
   for (const ReportEntry& e : entries) {
     for (const RunSample& s : e.result.timeline) {
@@ -110,8 +112,13 @@ void write_timeline(const std::string& file, const std::vector<ReportEntry>& ent
           << s.measured_distance_m << ',' << s.protective_distance_m << ',' << s.speed_scaling
           << ',' << s.mode << ',' << s.tool_W[0] << ',' << s.tool_W[1] << ',' << s.tool_W[2] << ','
           << (s.command_zero ? 1 : 0) << ',' << s.human_speed_m_per_s << ','
-          << s.robot_speed_m_per_s << ',' << s.measured_speed_margin_m << ',' << s.physical_margin_m
-          << '\n';
+          << s.robot_speed_m_per_s << ',' << s.measured_speed_margin_m << ','
+          << s.physical_margin_m;
+      for (const double x : s.closest_robot_B)
+        out << ',' << x;
+      for (const double x : s.closest_human_B)
+        out << ',' << x;
+      out << ',' << s.limiting_link << '\n';
     }
   }
   if (!out)

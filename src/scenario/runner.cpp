@@ -136,6 +136,12 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
     s.protective_distance_m = have_status ? st.protective_distance_m : kNaN;
     s.measured_speed_margin_m = have_status ? st.measured_speed_margin_m : kNaN;
     s.human_speed_m_per_s = have_status ? st.human_speed_m_per_s : kNaN;
+    for (std::size_t a = 0; a < 3; ++a) {
+      s.closest_robot_B[a] = have_status ? st.closest_point_robot_m[a] : kNaN;
+      s.closest_human_B[a] = have_status ? st.closest_point_human_m[a] : kNaN;
+    }
+    if (have_status)
+      s.limiting_link = st.limiting_link;
     const bool monitor_alive = options.start_service ? monitor_running : fresh;
     s.mode = have_status && monitor_alive ? mode_name(st.mode) : "none";
     if (have_status)

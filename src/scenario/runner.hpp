@@ -82,6 +82,9 @@ struct RunSample {
   /// Per object of the scenario, the true distance from the robot's capsules to it [m].
   std::vector<double> object_clearance_m;
   bool command_zero = true;  ///< hand guiding: the last velocity command received was zero
+  /// The status's closest pair (robot base frame B; NaN when not reported) and limiting link.
+  std::array<double, 3> closest_robot_B{}, closest_human_B{};
+  std::string limiting_link;
 };
 
 struct RunResult {
