@@ -315,6 +315,32 @@ TEST(UnseenSpace, APixelWithoutAReturnProvesNothing) {
   EXPECT_FALSE(u.possibly_occupied(voxel_centre({0.6, 0.0, 1.0})));
 }
 
+TEST(UnseenSpace, AnIsolatedPixelWithoutAReturnHidesNobodyAPairOfThemMay) {
+  // Real depth cameras (and the simulator's, `dropout`) lose single pixels at random. One pixel
+  // in every 3 x 3 lost, each with its 8 neighbours' returns: what its ray alone could hide
+  // passes between theirs (under two pixel pitches: 2 x 2 tan(50 deg) / 192 x 2 m = 0.025 m at
+  // 1 m above the floor), so the empty cell is still seen free everywhere, as without them.
+  Cell cell;
+  cg::UnseenSpace u = cell.make();
+  std::vector<float> z = cell.depth();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int v = 1; v < 191; v += 3)
+    for (int c = 1; c < 191; c += 3)
+      z[static_cast<std::size_t>(v * 192 + c)] = nan;
+  (void)u.update(0, z, ns(0.0), ns(0.0), {}, {});
+  EXPECT_EQ(u.possible_count(), 0u);
+  // Two neighbouring pixels without returns (a dark object wider than a pixel pitch) prove
+  // nothing: the voxel their rays cross 1 m above the floor stays. Pixels (96, 96) and
+  // (97, 96): rays x = +-(u + 0.5 - 96) 2 tan(50 deg) / 192 per metre of depth, 2 m deep at
+  // z = 1 m: x in [0.012, 0.037], y = -0.012, inside the voxel [0, 0.05] x [-0.05, 0].
+  cg::UnseenSpace pair = cell.make();
+  z = cell.depth();
+  z[96 * 192 + 96] = z[96 * 192 + 97] = nan;
+  (void)pair.update(0, z, ns(0.0), ns(0.0), {}, {});
+  EXPECT_TRUE(pair.reachable(voxel_centre({0.02, -0.02, 1.0})));
+  EXPECT_FALSE(pair.reachable(voxel_centre({0.6, 0.0, 1.0})));
+}
+
 TEST(UnseenSpace, DepthImageDropsReturnsOffTheirRayOrOutOfRange) {
   Cell cell;
   cg::PointCloudSample cloud;

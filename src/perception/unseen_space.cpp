@@ -315,10 +315,36 @@ void UnseenSpace::clearing_depths(Camera& cam, std::span<const float> depth_z,
       }
       cam.clear_tmp[i] = static_cast<float>(clear);
     }
+  const int w = k.width_px, h = k.height_px;
+  // An isolated pixel without a return (its 8 neighbours all have one) clears as far as the
+  // nearest of theirs: what its ray alone could hide passes between the rays of its neighbours,
+  // narrower than two pixel pitches there, and touches only what they show (a body part in view,
+  // occupied: R holds it and grows from it). A pair or a stripe of such pixels (a dark sleeve),
+  // or one at the image's edge, clears nothing (docs/architecture.md, "Unseen space").
+  for (int v = 1; v + 1 < h; ++v)
+    for (int u = 1; u + 1 < w; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * w + u;
+      if (depth_z[i] > 0.0f)
+        continue;
+      float low = std::numeric_limits<float>::infinity();
+      bool isolated = true;
+      for (int dv = -1; dv <= 1 && isolated; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          if (du == 0 && dv == 0)
+            continue;
+          const std::size_t n = static_cast<std::size_t>(v + dv) * w + (u + du);
+          if (!(depth_z[n] > 0.0f)) {
+            isolated = false;
+            break;
+          }
+          low = std::min(low, cam.clear_tmp[n]);
+        }
+      if (isolated)
+        cam.clear_tmp[i] = low;
+    }
   // A pixel's return is a sample at its centre; between centres nothing is seen. The smallest
   // clearing depth of the 3 x 3 pixels about each stands for its footprint (a sliver at a
   // grazing edge, a flying pixel, a return up to the ray tolerance off its ray; review).
-  const int w = k.width_px, h = k.height_px;
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
       float low = std::numeric_limits<float>::infinity();
