@@ -478,8 +478,8 @@ TEST(Scenario, WalkByIsFasterThanAFixedDistanceRule) {
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (!std::isfinite(d[i]) || !std::isfinite(p[3][i]))
       continue;
-    const Eigen::Vector3d r(p[0][i], p[1][i], p[2][i]), h(p[3][i], p[4][i], p[5][i]);
-    EXPECT_NEAR((r - h).norm(), d[i], 1e-6) << "at t = " << t[i];
+    const Eigen::Vector3d rp(p[0][i], p[1][i], p[2][i]), h(p[3][i], p[4][i], p[5][i]);
+    EXPECT_NEAR((rp - h).norm(), d[i], 1e-6) << "at t = " << t[i];
     EXPECT_GE(h.z(), -0.8 - 0.04);
     EXPECT_LE(h.z(), 0.95 + 0.04);
     ++pairs;

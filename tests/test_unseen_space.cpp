@@ -317,10 +317,11 @@ TEST(UnseenSpace, APixelWithoutAReturnProvesNothing) {
 
 TEST(UnseenSpace, AnIsolatedPixelWithoutAReturnHidesNobodyAPairOfThemMay) {
   // Real depth cameras (and the simulator's, `dropout`) lose single pixels at random. One pixel
-  // in every 3 x 3 lost, each with its 8 neighbours' returns: what its ray alone could hide
-  // passes between theirs (under two pixel pitches: 2 x 2 tan(50 deg) / 192 x 2 m = 0.025 m at
-  // 1 m above the floor), so the empty cell is still seen free everywhere, as without them.
+  // in every 3 x 3 lost, each with its 8 neighbours on the floor: what its ray alone could hide
+  // passes between theirs (under two pixel pitches, 2 x 2 tan(50 deg) / 192 x 2 m = 0.050 m
+  // at 1 m above the floor), so the empty cell is still seen free everywhere, as without them.
   Cell cell;
+  cell.params.min_person_volume_m3 = 1e-9;  // no pocket is cleared: the evidence alone counts
   cg::UnseenSpace u = cell.make();
   std::vector<float> z = cell.depth();
   const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -331,7 +332,7 @@ TEST(UnseenSpace, AnIsolatedPixelWithoutAReturnHidesNobodyAPairOfThemMay) {
   EXPECT_EQ(u.possible_count(), 0u);
   // Two neighbouring pixels without returns (a dark object wider than a pixel pitch) prove
   // nothing: the voxel their rays cross 1 m above the floor stays. Pixels (96, 96) and
-  // (97, 96): rays x = +-(u + 0.5 - 96) 2 tan(50 deg) / 192 per metre of depth, 2 m deep at
+  // (97, 96): rays x = (u + 0.5 - 96) 2 tan(50 deg) / 192 per metre of depth, 2 m deep at
   // z = 1 m: x in [0.012, 0.037], y = -0.012, inside the voxel [0, 0.05] x [-0.05, 0].
   cg::UnseenSpace pair = cell.make();
   z = cell.depth();
@@ -339,6 +340,25 @@ TEST(UnseenSpace, AnIsolatedPixelWithoutAReturnHidesNobodyAPairOfThemMay) {
   (void)pair.update(0, z, ns(0.0), ns(0.0), {}, {});
   EXPECT_TRUE(pair.reachable(voxel_centre({0.02, -0.02, 1.0})));
   EXPECT_FALSE(pair.reachable(voxel_centre({0.6, 0.0, 1.0})));
+}
+
+TEST(UnseenSpace, ALostPixelAmongReturnsOnAnObjectClearsNothing) {
+  // Review: a dark hand with its fingers pointing at the camera loses the one pixel it covers,
+  // while its neighbours return the forearm behind it. Here the forearm is a box not in the
+  // scene, 0.6 x 0.6 m and 0.8 m tall under the camera, and pixel (96, 96), whose ray crosses
+  // the voxel [0, 0.05] x [-0.05, 0] x [1.0, 1.05] (0.2 m above the box: x = 0.012, y = -0.012
+  // 2 m deep), has no return. Its neighbours are not the static scene, so it clears nothing
+  // (filled from them it would clear its ray down to the box, 2.2 m deep); the voxel stays,
+  // while one 0.2 m above the box off that ray is seen free.
+  Cell cell;
+  cell.params.min_person_volume_m3 = 1e-9;
+  cg::UnseenSpace u = cell.make();
+  std::vector<float> z = cell.depth(
+      {Eigen::AlignedBox3d(Eigen::Vector3d(-0.3, -0.3, 0.0), Eigen::Vector3d(0.3, 0.3, 0.8))});
+  z[96 * 192 + 96] = std::numeric_limits<float>::quiet_NaN();
+  (void)u.update(0, z, ns(0.0), ns(0.0), {}, {});
+  EXPECT_TRUE(u.reachable(voxel_centre({0.02, -0.02, 1.0})));
+  EXPECT_FALSE(u.reachable(voxel_centre({0.2, -0.2, 1.0})));
 }
 
 TEST(UnseenSpace, DepthImageDropsReturnsOffTheirRayOrOutOfRange) {

@@ -316,24 +316,27 @@ void UnseenSpace::clearing_depths(Camera& cam, std::span<const float> depth_z,
       cam.clear_tmp[i] = static_cast<float>(clear);
     }
   const int w = k.width_px, h = k.height_px;
-  // An isolated pixel without a return (its 8 neighbours all have one) clears as far as the
-  // nearest of theirs: what its ray alone could hide passes between the rays of its neighbours,
-  // narrower than two pixel pitches there, and touches only what they show (a body part in view,
-  // occupied: R holds it and grows from it). A pair or a stripe of such pixels (a dark sleeve),
-  // or one at the image's edge, clears nothing (docs/architecture.md, "Unseen space").
+  // A pixel without a return whose 8 neighbours all return the cell's own floor or boxes (not
+  // the robot, not a person; not at the image's edge) clears as far as the nearest of their
+  // clearing depths, and no farther than its own ray's static solid ends: anything in its ray
+  // that touches anything else crosses a neighbour's ray or passes between their centres, the
+  // sensor's resolution, as for any pixel (review: a dark hand pointing at the camera, its
+  // neighbours on the forearm behind it, is not cleared). A pair or a stripe of such pixels (a
+  // dark sleeve) clears nothing (docs/architecture.md, "Unseen space").
   for (int v = 1; v + 1 < h; ++v)
     for (int u = 1; u + 1 < w; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * w + u;
-      if (depth_z[i] > 0.0f)
+      if (depth_z[i] > 0.0f || !(k.surface_z_m[i] > 0.0f))
         continue;
-      float low = std::numeric_limits<float>::infinity();
+      float low = k.solid_end_z_m[i];
       bool isolated = true;
       for (int dv = -1; dv <= 1 && isolated; ++dv)
         for (int du = -1; du <= 1; ++du) {
           if (du == 0 && dv == 0)
             continue;
           const std::size_t n = static_cast<std::size_t>(v + dv) * w + (u + du);
-          if (!(depth_z[n] > 0.0f)) {
+          if (!(depth_z[n] > 0.0f) ||
+              !(std::abs(depth_z[n] - k.surface_z_m[n]) <= p_.scene_tolerance_m)) {
             isolated = false;
             break;
           }
