@@ -530,6 +530,22 @@ TEST(CellConfig, UnseenSpaceKeysAreChecked) {
   // A grid the model cannot hold is refused, not allocated (5 mm voxels over the volume).
   const std::string huge = fails("voxel_size_m: ", "voxel_size_m: 0.005  # ");
   EXPECT_NE(huge.find("more than 16 million"), std::string::npos) << huge;
+  // The restart interlock: off unless the cell says so, a boolean, and warned about when on.
+  const auto load = [&](const std::string& from, const std::string& to) {
+    return cg::load_cell(
+        cg::test::write_temp("cell_unseen/cell.yaml", replace_once(kCell, from, to)));
+  };
+  EXPECT_FALSE(load("", "").perception.unseen_reset_confirms_clear);
+  const cg::CellConfig on =
+      load("depth_margin_m: 0.03", "depth_margin_m: 0.03, reset_confirms_clear: true");
+  EXPECT_TRUE(on.perception.unseen_reset_confirms_clear);
+  EXPECT_TRUE(std::any_of(on.warnings.begin(), on.warnings.end(), [](const std::string& w) {
+    return w.find("perception.unseen.reset_confirms_clear") != std::string::npos &&
+           w.find("outside the cell") != std::string::npos;
+  }));
+  const std::string word =
+      fails("depth_margin_m: 0.03", "depth_margin_m: 0.03, reset_confirms_clear: maybe");
+  EXPECT_NE(word.find("perception.unseen.reset_confirms_clear"), std::string::npos) << word;
 }
 
 // A camera without a reference background, or with a lax one, is warned about (issue 14).

@@ -1791,6 +1791,81 @@ TEST(Monitor, AHandOnTheTablePermitsNoContact) {
 // map as possibly occupied voxels (region 0, no measured speed), in both distance channels (a
 // voxel in one but not the other would make them disagree: a fault). The distance the status
 // reports is the closest of those voxels by the simulator's own capsule-to-box distance.
+// The restart interlock (perception.unseen.reset_confirms_clear): at start-up everything
+// unseen is possibly occupied, so the single camera's cell holds the UR5e by its own shadow. A
+// reset while it is held is the operator's word that nobody is in unseen space: the set starts
+// again from the open faces, and after t seconds it can reach no nearer the robot than the
+// faces less v_H t (2.0 m/s, ISO 13855) and two voxels (the map's budget cell and rounding to
+// whole voxels), computed here from the faces' planes and the capsules. Without the option, or
+// while the robot moves, a reset confirms nothing.
+TEST(Monitor, AResetWhileHeldConfirmsUnseenSpaceEmptyOnlyWhenTheCellSaysSo) {
+  const auto make = [](bool confirms) {
+    const std::string unseen = std::string(
+                                   "  occluded_space: possibly_occupied\n"
+                                   "  unseen: {open_faces: [x_min, x_max, y_min, y_max, z_max], "
+                                   "min_person_volume_m3: 0.03, depth_margin_m: 0.03") +
+                               (confirms ? ", reset_confirms_clear: true}\n" : "}\n");
+    return cg::load_cell(cg::test::edited_cell("single_camera.yaml",
+                                               confirms ? "unseen_confirm" : "unseen_no_confirm",
+                                               {{"  occluded_space: free\n", unseen}}));
+  };
+  for (const bool confirms : {true, false}) {
+    const cg::MonitorModel model(make(confirms));
+    ASSERT_EQ(model.cell.perception.unseen_reset_confirms_clear, confirms);
+    cg::MonitorData data(model);
+    std::int64_t t = 1'000'000'000;
+    int k = 0;
+    const cg::PointCloudSample cloud =
+        cg::bench::depth_cloud(model.cell, 0, Eigen::Vector3d(40.0, 0.0, 0.0));  // nobody
+    const auto run = [&](double seconds) {
+      const std::int64_t end = t + static_cast<std::int64_t>(seconds * 1e9);
+      for (; t < end; ++k, t += kPeriod) {
+        cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
+        if (k % 17 == 0)
+          cg::test::take_cloud(model, data, fresh_frame(cloud, k / 17), t);
+        cg::monitor_refresh(model, data, t);
+        (void)cg::monitor_evaluate(model, data, {t, nullptr});
+      }
+    };
+    run(0.05);
+    ASSERT_EQ(data.status.speed_scaling, 0.0);
+    EXPECT_LT(data.status.min_distance_m, 0.1) << "not held by its shadow: a weak premise";
+    cg::monitor_take_reset(data, true);
+    const std::int64_t t_reset = t;
+    run(0.1);
+    if (!confirms) {
+      EXPECT_EQ(data.unseen_confirmations, 0u);
+      EXPECT_LT(data.status.min_distance_m, 0.1);
+      continue;
+    }
+    EXPECT_EQ(data.unseen_confirmations, 1u);
+    // The open faces in B (the base 0.8 m up), and each capsule's distance to their planes.
+    const Eigen::Vector3d lo = model.cell.X_WB.inverse() * model.cell.perception.monitored_min_W;
+    const Eigen::Vector3d hi = model.cell.X_WB.inverse() * model.cell.perception.monitored_max_W;
+    double to_faces = std::numeric_limits<double>::infinity();
+    for (const cg::CapsuleB& c : data.capsules) {
+      for (int a = 0; a < 2; ++a) {  // x, y: both faces open
+        to_faces = std::min({to_faces, std::min(c.a[a], c.b[a]) - lo[a] - c.radius_m,
+                             hi[a] - std::max(c.a[a], c.b[a]) - c.radius_m});
+      }
+      to_faces = std::min(to_faces, hi.z() - std::max(c.a.z(), c.b.z()) - c.radius_m);
+    }
+    const double e = model.cell.perception.voxel_size_m;
+    // The set stands for its time before the reset (t_R: the last frame), so its growth
+    // counts from there: one frame period (17 cycles) more than since the reset.
+    const double grown = 2.0 * (1e-9 * static_cast<double>(t - t_reset) + 17 * 0.002);
+    EXPECT_GE(data.status.min_distance_m, to_faces - grown - 2.0 * e);
+    EXPECT_GT(data.status.min_distance_m, 0.5);  // the faces 0.8 m from the arm and more
+    // While the robot may move (the last scale published above 0), a reset confirms nothing.
+    // (This cell's one camera leaves most of the volume unseen: the set grows back from the
+    // faces at v_H and holds the robot again before its hold and ramp would let it move.)
+    data.status.speed_scaling = 0.5;
+    cg::monitor_take_reset(data, true);
+    (void)cg::monitor_evaluate(model, data, {t, nullptr});
+    EXPECT_EQ(data.unseen_confirmations, 1u);
+  }
+}
+
 TEST(Monitor, UnseenSpaceEntersBothDistanceChannels) {
   const std::string unseen =
       "  occluded_space: possibly_occupied\n"

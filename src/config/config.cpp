@@ -456,6 +456,8 @@ PerceptionParams read_perception(Map m) {
     }
     p.min_person_volume_m3 = u.number("min_person_volume_m3", Range{0.0, 1.0, true, false});
     p.unseen_depth_margin_m = u.number("depth_margin_m", Range{0.0, 0.5, true, false});
+    if (u.has("reset_confirms_clear"))
+      p.unseen_reset_confirms_clear = u.boolean("reset_confirms_clear");
     u.finish();
     // The model keeps several bytes per voxel of the volume and per camera (unseen_space.hpp).
     const double voxels =
@@ -1006,6 +1008,11 @@ CellConfig load_cell(const std::filesystem::path& file) {
       cell.warnings.push_back(
           "perception: self_filter_margin_m or scene_margin_m is a voxel or more: a hand that "
           "close to the robot or the scene is neither seen nor kept possibly occupied");
+    if (p.unseen_reset_confirms_clear)
+      cell.warnings.push_back(
+          "perception.unseen.reset_confirms_clear: a reset while the robot is held also "
+          "declares unseen space empty (a restart interlock): the reset must be sent from "
+          "outside the cell by someone who sees all of it (ISO 13849-1 5.2.2)");
     for (std::size_t i = 0; i < cell.sensors.size(); ++i) {
       if (!cell.sensors[i].background_check)
         cell.warnings.push_back("sensors '" + cell.sensors[i].name +

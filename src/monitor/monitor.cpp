@@ -1232,6 +1232,14 @@ MonitorOutput monitor_evaluate(const MonitorModel& model, MonitorData& data,
   mi.now_ns = now;
   mi.inputs_valid = inputs_ok;
   mi.reset_requested = data.reset_requested;
+  // The restart interlock (perception.unseen.reset_confirms_clear): a reset while the robot is
+  // held (the last scale published 0) is the operator's word that nobody is in unseen space.
+  // The map keeps the set's surface until the next frame; the restore's hold follows anyway.
+  if (data.reset_requested && data.unseen && cell.perception.unseen_reset_confirms_clear &&
+      status.speed_scaling == 0.0) {
+    data.unseen->confirm_clear();
+    ++data.unseen_confirmations;
+  }
   data.reset_requested = false;
   status.min_distance_m = kNaN;
   status.measured_speed_margin_m = kNaN;

@@ -147,6 +147,8 @@ struct MonitorData {
   static constexpr std::size_t kFrameHistory = 64;  // 2 s at 30 Hz
   std::array<std::array<std::uint64_t, kFrameHistory>, kMaxSensors> recent_cloud_hashes{};
   bool reset_requested = false;
+  /// Resets taken as the operator's word that unseen space is empty (restart interlock).
+  std::uint64_t unseen_confirmations = 0;
   bool new_joint_state = false;  ///< since the last evaluation
 
   // Kinematics, dynamics, the map and the distance channels.

@@ -52,6 +52,10 @@ struct PerceptionParams {
   std::array<bool, 6> open_face{};
   double min_person_volume_m3 = 0.0;
   double unseen_depth_margin_m = 0.0;
+  /// A reset (/safety/reset) while the robot is held also confirms that nobody is in unseen
+  /// space (the restart interlock of ISO 13849-1 5.2.2: the operator resets from outside with a
+  /// view of the cell): the set restarts from the open faces. Off: a reset clears faults only.
+  bool unseen_reset_confirms_clear = false;
 };
 
 /// A robot collision capsule in the base frame.

@@ -200,6 +200,14 @@ void UnseenSpace::restart() noexcept {
     c.has_evidence = false;
 }
 
+void UnseenSpace::confirm_clear() noexcept {
+  // R stands for the same time as before (t_R unchanged): the next growth from the open faces
+  // counts from then, not from the confirmation (conservative).
+  std::fill(r_.begin(), r_.end(), std::uint8_t{0});
+  std::fill(emit_.begin(), emit_.end(), std::uint8_t{0});
+  budget_m_ = 0.0;
+}
+
 Eigen::Vector3d UnseenSpace::centre_B(std::size_t c) const noexcept {
   const std::int64_t i = static_cast<std::int64_t>(c) % nx_;
   const std::int64_t j = (static_cast<std::int64_t>(c) / nx_) % ny_;

@@ -29,6 +29,7 @@ class DdsLink final : public MonitorLink {
         scaling_(p_, topics::kSpeedScaling.name, topics::kSpeedScaling.reader_qos()),
         status_(p_, topics::kStatus.name, topics::kStatus.reader_qos()),
         enable_(p_, topics::kGuidingEnable.name, topics::kGuidingEnable.writer_qos()),
+        reset_(p_, topics::kReset.name, topics::kReset.writer_qos()),
         wrench_(p_, topics::kWrench.name, topics::kWrench.writer_qos()),
         command_(p_, topics::kGuidingCommand.name, topics::kGuidingCommand.reader_qos()),
         clock_(p_, topics::kClock.name, topics::kClock.writer_qos()),
@@ -48,13 +49,15 @@ class DdsLink final : public MonitorLink {
     }
     // Wait until the monitor is matched both ways (discovery), at most 10 s.
     const bool guiding = sc.guiding.present;
+    const bool resets = !sc.resets_s.empty();
     const std::int64_t match_deadline = steady_now_ns() + 10 * kNsPerS;
     const auto matched = [&] {
       const bool points = std::all_of(points_.begin(), points_.end(),
                                       [](const auto& w) { return w->matched_subscribers() > 0; });
       return joints_.matched_subscribers() > 0 && points && scaling_.publishers().matched > 0 &&
              status_.publishers().matched > 0 &&
-             (!guiding || (enable_.matched_subscribers() > 0 && wrench_.matched_subscribers() > 0));
+             (!guiding || (enable_.matched_subscribers() > 0 && wrench_.matched_subscribers() > 0)) &&
+             (!resets || reset_.matched_subscribers() > 0);
     };
     while (steady_now_ns() < match_deadline && !matched())
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -114,6 +117,10 @@ class DdsLink final : public MonitorLink {
   }
   void enable(bool pressed) override {
     (void)enable_.write(transport::BoolSample{pressed});
+    await_answer();
+  }
+  void reset() override {
+    (void)reset_.write(transport::BoolSample{true});
     await_answer();
   }
   std::optional<double> take_scaling() override {
@@ -213,6 +220,7 @@ class DdsLink final : public MonitorLink {
   transport::Reader<transport::Float64Sample> scaling_;
   transport::Reader<SafetyStatusSample> status_;
   transport::Writer<transport::BoolSample> enable_;
+  transport::Writer<transport::BoolSample> reset_;
   transport::Writer<WrenchSample> wrench_;
   transport::Reader<transport::Float64ArraySample> command_;
   transport::Writer<transport::ClockSample> clock_;

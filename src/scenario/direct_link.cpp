@@ -34,6 +34,9 @@ class DirectLink final : public MonitorLink {
   void enable(bool pressed) override {
     input([&] { monitor_take_enable(data_, pressed, now_ns_); });
   }
+  void reset() override {
+    input([&] { monitor_take_reset(data_, true); });
+  }
   std::optional<double> take_scaling() override { return take(scaling_); }
   std::optional<SafetyStatusSample> take_status() override { return take(status_); }
   std::optional<std::vector<double>> take_command() override { return take(command_); }

@@ -29,6 +29,8 @@ class MonitorLink {
   virtual void cloud(std::size_t sensor, const PointCloudSample& s) = 0;
   virtual void wrench(const WrenchSample& s) = 0;
   virtual void enable(bool pressed) = 0;
+  /// The operator's reset (/safety/reset, true).
+  virtual void reset() = 0;
   /// The newest speed scaling published since the last call, if any.
   virtual std::optional<double> take_scaling() = 0;
   /// The newest status published since the last call, if any.

@@ -62,6 +62,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
   bool monitor_was_alive = false;
   SafetyStatusSample st;
   bool have_status = false;
+  std::size_t next_reset = 0;
 
   const std::int64_t start = steady_now_ns();
   const auto steps = static_cast<long>(std::llround(sc.duration_s / dt));
@@ -78,6 +79,12 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
         std::this_thread::sleep_for(std::chrono::microseconds(100));
     }
 
+    // The operator's resets, each at the first step at or after its time.
+    while (next_reset < sc.resets_s.size() && sc.resets_s[next_reset] <= t + 1e-9) {
+      if (monitor_running)
+        link->reset();
+      ++next_reset;
+    }
     if (monitor_running && fault_started(sc, FaultKind::kKillMonitor, t)) {
       link->kill();  // the monitor goes: its outputs and their liveliness end
       monitor_running = false;

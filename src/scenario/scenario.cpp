@@ -229,6 +229,12 @@ Scenario load_scenario(const std::filesystem::path& file) {
       sc.objects.push_back(std::move(object));
     }
   }
+  if (top.has("resets")) {
+    sc.resets_s = top.numbers("resets", -1, Range{0.0, sc.duration_s});
+    for (std::size_t i = 1; i < sc.resets_s.size(); ++i)
+      if (!(sc.resets_s[i] > sc.resets_s[i - 1]))
+        top.fail("resets", "the times must increase");
+  }
   if (top.has("sensor")) {
     Map s = top.map("sensor");
     if (s.has("labels"))

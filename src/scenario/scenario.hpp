@@ -163,6 +163,8 @@ struct Scenario {
   bool loop = false;
   std::vector<ScenarioHuman> humans;
   std::vector<ScenarioObject> objects;
+  /// Times at which the operator sends a reset on /safety/reset [s], increasing.
+  std::vector<double> resets_s;
   std::optional<bool> labels;  ///< sensor override
   /// The simulated hardware's own delays (physics of the cell, not the monitor's parameters):
   /// a frame reaches the monitor this long after its capture (exposure, transfer, driver) [s]

@@ -115,7 +115,7 @@ safety:
 perception:
   voxel_size_m: 0.04               # map resolution; a voxel counts as occupied whole
   self_filter_margin_m: 0.02       # robot capsules grow by this before removing its points
-  scene_margin_m: 0.02             # floor and boxes grow by this
+  scene_margin_m: 0.03             # floor and boxes grow by this (5 sigma of the range noise)
   monitored_volume: {min_m: [-1.6, -1.6, 0.0], max_m: [1.6, 1.6, 2.2]}
   max_non_finite_fraction: 0.6     # more NaN than this: a blind sensor, not an empty room
   max_points: 400000               # 640 x 480 with margin; buffers are sized to it
@@ -123,7 +123,8 @@ perception:
   # Space no camera sees is possibly occupied (docs/architecture.md, "Unseen space"); people
   # enter through the four walls; the smallest person the cell admits is 30 litres.
   occluded_space: possibly_occupied
-  unseen: {open_faces: [x_min, x_max, y_min, y_max], min_person_volume_m3: 0.03, depth_margin_m: 0.03}
+  unseen: {open_faces: [x_min, x_max, y_min, y_max], min_person_volume_m3: 0.03, depth_margin_m: 0.03,
+           reset_confirms_clear: true}
 dds:
   domain: 0
   config: ../../../config/cyclonedds.xml
