@@ -92,8 +92,8 @@ TEST(Scenario, BadFieldsAreNamedWithLineAndExitTwo) {
        "objects:\n  - id: cart\n    size_m: [0.5, 0.5, 1]\n    keyframes:\n"
        "      - {t_s: 0.0, xy_m: [1, 1], yaw_deg: 0}\nfaults:",
        "objects[0].keyframes[0].yaw_deg: unknown key"},
-      {"resets out of order", "faults:", "resets: [0.5, 0.2]\nfaults:",
-       "resets: a list: the times must increase"},
+      {"resets out of order",
+       "faults:", "resets: [0.5, 0.2]\nfaults:", "resets: a list: the times must increase"},
       {"a reset after the end", "faults:", "resets: [99]\nfaults:", "resets"},
       {"mode never, no such mode", "kind: no_contact",
        "kind: mode_never, mode: asleep, from_s: 0, to_s: 1",

@@ -56,7 +56,8 @@ class DdsLink final : public MonitorLink {
                                       [](const auto& w) { return w->matched_subscribers() > 0; });
       return joints_.matched_subscribers() > 0 && points && scaling_.publishers().matched > 0 &&
              status_.publishers().matched > 0 &&
-             (!guiding || (enable_.matched_subscribers() > 0 && wrench_.matched_subscribers() > 0)) &&
+             (!guiding ||
+              (enable_.matched_subscribers() > 0 && wrench_.matched_subscribers() > 0)) &&
              (!resets || reset_.matched_subscribers() > 0);
     };
     while (steady_now_ns() < match_deadline && !matched())
