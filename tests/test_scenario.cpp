@@ -366,25 +366,30 @@ TEST(Scenario, AMonitorThatAssumesAnInstantReactionIsCaughtAtTheMeasuredSpeed) {
 }
 
 namespace {
+/// The fields of one CSV line (the timeline's: no quoting), an empty last one included.
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> out;
+  std::istringstream l(line);
+  for (std::string c; std::getline(l, c, ',');)
+    out.push_back(c);
+  if (!line.empty() && line.back() == ',')
+    out.emplace_back();
+  return out;
+}
 /// Column `name` of a timeline CSV written by `run --timeline`, as text.
 std::vector<std::string> timeline_text(const std::filesystem::path& csv, const std::string& name) {
   std::istringstream lines(cg::test::read_text(csv));
   std::string header;
   std::getline(lines, header);
-  std::size_t column = 0;
-  {
-    std::istringstream h(header);
-    std::string cell;
-    while (std::getline(h, cell, ',') && cell != name)
-      ++column;
-  }
+  const std::vector<std::string> names = csv_fields(header);
+  const auto column =
+      static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+  EXPECT_LT(column, names.size()) << "no column " << name;
   std::vector<std::string> out;
   for (std::string line; std::getline(lines, line);) {
-    std::istringstream l(line);
-    std::string cell;
-    for (std::size_t i = 0; i <= column; ++i)
-      std::getline(l, cell, ',');
-    out.push_back(cell);
+    const std::vector<std::string> cells = csv_fields(line);
+    EXPECT_EQ(cells.size(), names.size()) << line;
+    out.push_back(column < cells.size() ? cells[column] : std::string());
   }
   return out;
 }
@@ -635,12 +640,7 @@ TEST(Scenario, EveryBundledScenarioKeepsTheSeparationAtTheMeasuredSpeed) {
   std::istringstream lines(cg::test::read_text(csv));
   std::string line;
   std::getline(lines, line);
-  std::vector<std::string> header;
-  {
-    std::istringstream h(line);
-    for (std::string c; std::getline(h, c, ',');)
-      header.push_back(c);
-  }
+  const std::vector<std::string> header = csv_fields(line);
   const auto at = [&](const char* name) {
     return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
   };
@@ -650,10 +650,7 @@ TEST(Scenario, EveryBundledScenarioKeepsTheSeparationAtTheMeasuredSpeed) {
   std::size_t judged = 0;
   std::map<std::string, std::size_t> per_scenario;
   while (std::getline(lines, line)) {
-    std::vector<std::string> cell;
-    std::istringstream l(line);
-    for (std::string c; std::getline(l, c, ',');)
-      cell.push_back(c);
+    const std::vector<std::string> cell = csv_fields(line);
     ASSERT_EQ(cell.size(), header.size()) << line;
     const double v = std::strtod(cell[c_v].c_str(), nullptr);
     const double margin = std::strtod(cell[c_margin].c_str(), nullptr);
