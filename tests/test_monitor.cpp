@@ -1827,11 +1827,19 @@ TEST(Monitor, AResetWhileHeldConfirmsUnseenSpaceEmptyOnlyWhenTheCellSaysSo) {
         (void)cg::monitor_evaluate(model, data, {t, nullptr});
       }
     };
+    // A reset before any frame is no all-clear (no evidence; the inputs are not valid yet).
+    cg::monitor_take_reset(data, true);
+    (void)cg::monitor_evaluate(model, data, {t, nullptr});
+    EXPECT_EQ(data.unseen_confirmations, 0u);
     run(0.05);
     ASSERT_EQ(data.status.speed_scaling, 0.0);
     EXPECT_LT(data.status.min_distance_m, 0.1) << "not held by its shadow: a weak premise";
     cg::monitor_take_reset(data, true);
     const std::int64_t t_reset = t;
+    (void)cg::monitor_evaluate(model, data, {t, nullptr});
+    EXPECT_EQ(data.status.fault_reason.find("reset taken as the all-clear") != std::string::npos,
+              confirms)
+        << data.status.fault_reason;
     run(0.1);
     if (!confirms) {
       EXPECT_EQ(data.unseen_confirmations, 0u);
@@ -1863,7 +1871,19 @@ TEST(Monitor, AResetWhileHeldConfirmsUnseenSpaceEmptyOnlyWhenTheCellSaysSo) {
     cg::monitor_take_reset(data, true);
     (void)cg::monitor_evaluate(model, data, {t, nullptr});
     EXPECT_EQ(data.unseen_confirmations, 1u);
+    EXPECT_NE(data.status.fault_reason.find("the robot is not stopped"), std::string::npos);
   }
+  // Somebody in view: the cell is not seen empty, and the set would drop them (review).
+  const cg::MonitorModel model(make(true));
+  cg::MonitorData data(model);
+  (void)run_at_rest(model, data, kUr5eQ, 0.85, 0.2);
+  ASSERT_FALSE(data.map.observed_voxels().empty());
+  ASSERT_EQ(data.status.speed_scaling, 0.0);
+  cg::monitor_take_reset(data, true);
+  (void)cg::monitor_evaluate(model, data, {1'200'000'000, nullptr});
+  EXPECT_EQ(data.unseen_confirmations, 0u);
+  EXPECT_NE(data.status.fault_reason.find("somebody is in view"), std::string::npos)
+      << data.status.fault_reason;
 }
 
 TEST(Monitor, UnseenSpaceEntersBothDistanceChannels) {

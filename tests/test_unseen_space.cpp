@@ -227,6 +227,29 @@ TEST(UnseenSpace, PeopleEnterThroughOpenFacesOnly) {
   EXPECT_FALSE(u.possibly_occupied({0.0, 0.99, 1.0}));
 }
 
+// The restart interlock's all-clear (UnseenSpace::confirm_clear): refused until the camera has
+// shown evidence; then R is empty, and it grows again from the open face as before, from the
+// time the set stood for (the last frame, not the confirmation): 50 ms later, the 0.1 m band
+// at x = 1 as in PeopleEnterThroughOpenFacesOnly, and what was out of view before stays clear
+// (nobody could have got there without crossing seen space).
+TEST(UnseenSpace, AnAllClearEmptiesTheSetWhichGrowsAgainFromTheOpenFaces) {
+  Cell cell(60.0);  // 30 degrees half-angle: the volume's outer parts are out of view
+  cell.params.open_face[static_cast<int>(cg::VolumeFace::kXMax)] = true;
+  cg::UnseenSpace u = cell.make();
+  EXPECT_FALSE(u.confirm_clear());  // no frame yet: no time to grow from
+  (void)u.update(0, {}, ns(0.0), ns(0.0), {}, {});
+  EXPECT_FALSE(u.confirm_clear());  // a frame without depth shows nothing
+  EXPECT_EQ(u.possible_count(), 40u * 40u * 40u);
+  (void)u.update(0, cell.depth(), ns(0.01), ns(0.01), {}, {});
+  ASSERT_TRUE(u.possibly_occupied({0.95, 0.95, 1.9}));  // out of view
+  ASSERT_TRUE(u.confirm_clear());
+  EXPECT_EQ(u.possible_count(), 0u);
+  (void)u.update(0, {}, ns(0.06), ns(0.06), {}, {});  // 50 ms after the last frame
+  EXPECT_TRUE(u.reachable({1.0 - 0.1 + 1e-3, 0.0, 1.0}));
+  EXPECT_FALSE(u.reachable({1.0 - 0.15 - 1e-3, 0.0, 1.0}));
+  EXPECT_FALSE(u.reachable({-0.95, -0.95, 1.9}));  // out of view, but behind the wall x = -1
+}
+
 TEST(UnseenSpace, APocketTooSmallForAPersonIsClearedOneTouchingSomeoneIsNot) {
   Cell cell;
   // A shelf 0.08 x 0.08 x 0.05 m at 0.1 m above the floor hides a pocket below it from the

@@ -1233,12 +1233,30 @@ MonitorOutput monitor_evaluate(const MonitorModel& model, MonitorData& data,
   mi.inputs_valid = inputs_ok;
   mi.reset_requested = data.reset_requested;
   // The restart interlock (perception.unseen.reset_confirms_clear): a reset while the robot is
-  // held (the last scale published 0) is the operator's word that nobody is in unseen space.
-  // The map keeps the set's surface until the next frame; the restore's hold follows anyway.
-  if (data.reset_requested && data.unseen && cell.perception.unseen_reset_confirms_clear &&
-      status.speed_scaling == 0.0) {
-    data.unseen->confirm_clear();
-    ++data.unseen_confirmations;
+  // held is the operator's word that nobody is in unseen space, taken only when every input is
+  // valid, the robot is in a stop (the last scale published 0), nobody is in view (the cell is
+  // seen empty: the set would drop people in view) and every camera has shown its evidence
+  // (before that the set has no time to grow from). The map keeps the set's surface until the
+  // next frame, and the restore's hold starts again (below). Review (helper-22).
+  const char* confirm_note = nullptr;
+  bool confirmed = false;
+  if (data.reset_requested && data.unseen && cell.perception.unseen_reset_confirms_clear) {
+    if (!inputs_ok)
+      confirm_note = "reset not taken as the all-clear of unseen space: inputs not valid";
+    else if (status.speed_scaling != 0.0 ||
+             (status.mode != Mode::kProtectiveStop && status.mode != Mode::kFaultStop))
+      confirm_note = "reset not taken as the all-clear of unseen space: the robot is not stopped";
+    else if (!data.map.observed_voxels().empty())
+      confirm_note = "reset not taken as the all-clear of unseen space: somebody is in view";
+    else if (!data.unseen->confirm_clear())
+      confirm_note =
+          "reset not taken as the all-clear of unseen space: not every camera has "
+          "shown a frame yet";
+    else {
+      confirmed = true;
+      ++data.unseen_confirmations;
+      confirm_note = "reset taken as the all-clear of unseen space (restart interlock)";
+    }
   }
   data.reset_requested = false;
   status.min_distance_m = kNaN;
@@ -1256,6 +1274,8 @@ MonitorOutput monitor_evaluate(const MonitorModel& model, MonitorData& data,
   data.rule = LimitingRule::kInputHealth;
   if (inputs_ok)
     evaluate_separation(model, data, clock, mi);
+  if (confirmed)
+    mi.restored = false;  // the hold counts from the confirmation's next frames
   bool guiding_reason = false;
   if (data.guiding_wanted && !data.guiding_blocked && !check_guiding_inputs(model, data, now)) {
     mi.fault = true;  // a bad wrench while guiding is a fault (latched, reset needed)
@@ -1285,6 +1305,11 @@ MonitorOutput monitor_evaluate(const MonitorModel& model, MonitorData& data,
   }
   if (data.enable_pressed && !cell.hand_guiding.configured && status.fault_reason.empty())
     status.fault_reason = "hand guiding enable ignored: the cell has no hand_guiding section";
+  if (confirm_note != nullptr) {  // an operator's reset, rare: the status says what it did
+    if (!status.fault_reason.empty())
+      status.fault_reason += "; ";
+    status.fault_reason += confirm_note;
+  }
   guide(model, data, moving, guiding_reason);
   status.limiting_rule = limiting_rule_name(data.rule);
   data.last_scale = status.speed_scaling;

@@ -200,12 +200,19 @@ void UnseenSpace::restart() noexcept {
     c.has_evidence = false;
 }
 
-void UnseenSpace::confirm_clear() noexcept {
+bool UnseenSpace::confirm_clear() noexcept {
+  // Before every camera has shown a frame there is no time for the set to grow from (the
+  // first frame would set t_R to its own stamp, and the time since the confirmation would be
+  // lost; review, helper-22).
+  if (!timed_ || !std::all_of(cameras_.begin(), cameras_.end(),
+                              [](const Camera& c) { return c.has_evidence; }))
+    return false;
   // R stands for the same time as before (t_R unchanged): the next growth from the open faces
   // counts from then, not from the confirmation (conservative).
   std::fill(r_.begin(), r_.end(), std::uint8_t{0});
   std::fill(emit_.begin(), emit_.end(), std::uint8_t{0});
   budget_m_ = 0.0;
+  return true;
 }
 
 Eigen::Vector3d UnseenSpace::centre_B(std::size_t c) const noexcept {

@@ -103,9 +103,11 @@ class UnseenSpace {
   /// Start-up: every voxel of space possibly occupied, no time yet.
   void restart() noexcept;
   /// The operator confirms that nobody is in unseen space (a restart interlock's reset): R is
-  /// emptied, and the next update grows it again from the open faces and the people in view.
-  /// The map keeps the set's last surface until that update.
-  void confirm_clear() noexcept;
+  /// emptied, and the next update grows it again from the open faces and the people in view,
+  /// from t_R (the time the set stood for, before the confirmation). Refused (false, R kept)
+  /// until every camera has given a frame of evidence. The map keeps the set's last surface
+  /// until the next update.
+  [[nodiscard]] bool confirm_clear() noexcept;
 
   /// One accepted frame of camera `camera` taken at `stamp_ns`: `depth_z` as depth_image gives
   /// (empty: no evidence, growth only); `robot` the capsules at the frame's stamp (empty when
