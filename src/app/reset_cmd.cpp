@@ -40,10 +40,11 @@ int cmd_reset(const DdsOptions& o, double timeout_s) {
   }
   spdlog::info("reset: sent; a latched fault clears only if the inputs are valid again");
   if (cell && cell->perception.unseen_reset_confirms_clear)
-    spdlog::warn("reset: cell '{}' takes a reset while the robot is held, every input valid and "
-                 "nobody in view as the all-clear of unseen space (the status says whether it "
-                 "did): send it only from outside the cell, seeing all of it",
-                 cell->name);
+    spdlog::warn(
+        "reset: cell '{}' takes a reset while the robot is held, every input valid and "
+        "nobody in view as the all-clear of unseen space (the status says whether it "
+        "did): send it only from outside the cell, seeing all of it",
+        cell->name);
   return 0;
 }
 
