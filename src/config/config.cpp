@@ -1010,9 +1010,10 @@ CellConfig load_cell(const std::filesystem::path& file) {
           "close to the robot or the scene is neither seen nor kept possibly occupied");
     if (p.unseen_reset_confirms_clear)
       cell.warnings.push_back(
-          "perception.unseen.reset_confirms_clear: a reset while the robot is held also "
-          "declares unseen space empty (a restart interlock): the reset must be sent from "
-          "outside the cell by someone who sees all of it (ISO 13849-1 5.2.2)");
+          "perception.unseen.reset_confirms_clear: a reset while the robot is held, every "
+          "input valid and nobody in view, also declares unseen space empty (a restart "
+          "interlock): the reset must be sent from outside the cell by someone who sees all "
+          "of it (ISO 13849-1 5.2.2)");
     for (std::size_t i = 0; i < cell.sensors.size(); ++i) {
       if (!cell.sensors[i].background_check)
         cell.warnings.push_back("sensors '" + cell.sensors[i].name +
