@@ -22,6 +22,7 @@
 #include <string>
 
 #include "config/config.hpp"
+#include "fuzz_input.hpp"
 #include "monitor/monitor.hpp"
 #include "safety/input_health.hpp"
 #include "support/synthetic_cloud.hpp"
@@ -91,19 +92,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* d, std::size_t n) {
     }
     const bool raw = (r[7] & 1) != 0;
     const auto value = [&](double& out) {
-      if (raw) {
-        if (at + 8 > n)
-          return;
-        std::memcpy(&out, d + at, 8);
-        at += 8;
-      } else {
-        if (at + 2 > n)
-          return;
-        std::uint16_t u;
-        std::memcpy(&u, d + at, 2);
-        at += 2;
-        out = -4.0 + 8.0 * static_cast<double>(u) / 65535.0;
-      }
+      (void)cg::fuzz::take_value(d, n, at, raw, -4.0, 4.0, out);
     };
     for (std::size_t i = 0; i < std::min(s.position_count, cg::kMaxJoints); ++i)
       value(s.position[i]);

@@ -15,6 +15,7 @@
 #include <cstring>
 
 #include "config/config.hpp"
+#include "fuzz_input.hpp"
 #include "guiding/wrench.hpp"
 #include "monitor/monitor.hpp"
 
@@ -51,19 +52,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* d, std::size_t n) {
     const std::uint8_t form = d[at++];
     double v[6] = {};
     for (double& x : v) {
-      if ((form & 1) != 0) {
-        if (at + 8 > n)
-          break;
-        std::memcpy(&x, d + at, 8);
-        at += 8;
-      } else {
-        if (at + 2 > n)
-          break;
-        std::uint16_t u;
-        std::memcpy(&u, d + at, 2);
-        at += 2;
-        x = -300.0 + 600.0 * static_cast<double>(u) / 65535.0;
-      }
+      if (!cg::fuzz::take_value(d, n, at, (form & 1) != 0, -300.0, 300.0, x))
+        break;
     }
     const cg::Wrench raw{Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Vector3d(v[3], v[4], v[5])};
     Eigen::Isometry3d X_BS = Eigen::Isometry3d::Identity();

@@ -7,6 +7,7 @@
 #include <octomap/OcTree.h>
 
 #include <algorithm>
+#include <bitset>
 #include <cmath>
 #include <limits>
 
@@ -156,6 +157,9 @@ struct HumanMap::Impl {
   mutable std::vector<double> lower_bound_m;
   mutable std::array<std::uint32_t, kMaxRegionSlots> best_index{};
   mutable std::array<bool, kMaxRegionSlots> slot_present{};
+  /// The regions some voxel of the map has (index_blocks): a search finds its slots from them,
+  /// not by scanning every voxel each cycle.
+  std::bitset<256> regions_present;
   void index_blocks() noexcept;
   /// The sorted keys of the seen voxels (one sensor's part or all of them), after build.
   const std::vector<std::pair<std::int64_t, std::uint8_t>>* observed_keys = nullptr;
@@ -173,6 +177,9 @@ void HumanMap::Impl::index_blocks() noexcept {
   blocks.clear();
   block_members.clear();
   voxel_block.clear();
+  regions_present.reset();
+  for (const Voxel& v : voxels)
+    regions_present.set(v.region);
   const std::size_t n = voxels.size();
   if (n == 0)
     return;
@@ -317,6 +324,7 @@ std::size_t HumanMap::add_unseen(std::span<const std::int64_t> keys, const ZoneB
   // As in build: no index over voxels it may not cover, should OctoMap throw.
   m.blocks.clear();
   m.block_members.clear();
+  m.regions_present.reset();
   for (const std::int64_t k : keys) {
     if (m.observed_keys != nullptr) {
       const auto it = std::lower_bound(m.observed_keys->begin(), m.observed_keys->end(),
@@ -463,6 +471,7 @@ MapStats HumanMap::build(std::size_t sensor, const DecodedCloud& cloud,
   // (every slot invalid) instead of pointing at voxels that are gone (review).
   m.blocks.clear();
   m.block_members.clear();
+  m.regions_present.reset();
   m.voxels.clear();
   m.tree->clear();
   const std::int64_t mask = (std::int64_t{1} << kKeyBits) - 1;
@@ -554,9 +563,9 @@ void HumanMap::distance_direct_by_region(std::span<const CapsuleB> robot,
   // The slots some voxel of the map falls in: a block is skipped when it cannot improve any of
   // them (a slot without voxels stays at +inf and must not keep every block in).
   std::fill_n(m.slot_present.begin(), slots, false);
-  for (const Voxel& v : m.voxels) {
-    const std::size_t s = slot_of[v.region];
-    if (s < slots)
+  for (std::size_t r = 0; r < m.regions_present.size(); ++r) {
+    const std::size_t s = slot_of[r];
+    if (m.regions_present.test(r) && s < slots)
       m.slot_present[s] = true;
   }
   const std::span<const VoxelBlock> blocks = m.blocks;
