@@ -366,17 +366,19 @@ void BM_HumanSpeedPerCloud(benchmark::State& state) {
 /// the camera's last 64 is ignored as frozen: each is the camera's base frame wobbled anew,
 /// untimed); `background`: false is `background: none`; `unseen`: unseen space possibly
 /// occupied (issue 15; every face open but the floor, 30 litres, 0.03 m) instead of free.
+/// `cell_file` (from the source tree) instead of the default cell: that cell's own unseen space.
 struct TwoCameraCell {
-  TwoCameraCell(bool background, const Vector3d& person, bool unseen = false)
+  TwoCameraCell(bool background, const Vector3d& person, bool unseen = false,
+                const char* cell_file = "config/cells/default.yaml")
       : model([&] {
           cg::CellConfig cell =
-              cg::load_cell(std::string(COBOT_GUARD_SOURCE_DIR) + "/config/cells/default.yaml");
+              cg::load_cell(std::string(COBOT_GUARD_SOURCE_DIR) + "/" + cell_file);
           for (cg::SensorConfig& c : cell.sensors) {
             c.width_px = 320;
             c.height_px = 240;
             c.background_check = background;
           }
-          if (unseen) {
+          if (unseen && !cell.perception.unseen_possibly_occupied) {
             cg::PerceptionParams& p = cell.perception;
             p.unseen_possibly_occupied = true;
             p.open_face = {true, true, true, true, false, true};
@@ -427,16 +429,39 @@ struct TwoCameraCell {
 
 /// Per frame as the service takes one (monitor_take_cloud: stamp, frozen-frame fingerprint,
 /// layout, the reference background, decoding, filters, that camera's part of the fused map),
-/// frames alternating between the cameras. range(0) = 0: without the background check; 2: with
-/// it and unseen space possibly occupied (the set's update and its voxels into the map).
+/// frames alternating between the cameras, each at 30 Hz on a simulated clock (the unseen set
+/// grows by the time between frames, not by how long the benchmark takes). range(0) = 0:
+/// without the background check; 2: with it and unseen space possibly occupied (the set's
+/// update and its voxels into the map); 3: the same in bench/cells/two_corners.yaml, whose two
+/// cameras see 91 % of the volume, the set emptied by the operator's reset after 1 s and
+/// grown back for 3 s before the timing (into the person's, the table's and the arm's shadows
+/// and the walls' bands): the realistic scene of issue 15's numbers.
 void BM_TwoCamerasPerFrame(benchmark::State& state) {
-  TwoCameraCell cell(state.range(0) != 0, Vector3d(0.85, 0.0, 0.0), state.range(0) == 2);
+  const bool corners = state.range(0) == 3;
+  TwoCameraCell cell(state.range(0) != 0, Vector3d(0.85, 0.0, 0.0), state.range(0) >= 2,
+                     corners ? "bench/cells/two_corners.yaml" : "config/cells/default.yaml");
   CallTimer timer;
   std::size_t k = 0;
+  std::int64_t now = 1'000'000'000;
+  if (corners) {
+    const auto frames = [&](int n) {
+      for (int i = 0; i < n; ++i) {
+        now += 16'666'667;
+        const std::size_t c = cell.camera();
+        cg::monitor_take_cloud(cell.model, cell.data, c, cell.next(now), now, now);
+      }
+    };
+    frames(60);
+    if (!cell.data.unseen->confirm_clear()) {
+      state.SkipWithError("the reset was not taken as the all-clear");
+      return;
+    }
+    frames(180);
+  }
   for (auto _ : state) {
     state.PauseTiming();
     const std::size_t c = cell.camera();
-    const std::int64_t now = cg::steady_now_ns();
+    now += 16'666'667;  // two cameras at 30 Hz, in turn
     const cg::PointCloudSample& cloud = cell.next(now);
     state.ResumeTiming();
     timer.time([&] { cg::monitor_take_cloud(cell.model, cell.data, c, cloud, now, now); });
@@ -642,7 +667,7 @@ BENCHMARK(BM_FclChannelOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PflTerms)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_HumanSpeedPerCloud)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LowerBound_CentreDistance)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_TwoCamerasPerFrame)->Arg(1)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TwoCamerasPerFrame)->Arg(1)->Arg(0)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UnseenUpdate)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UnseenJointStateCycle)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BackgroundCheck)->Unit(benchmark::kMicrosecond);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <set>
 
 #include "perception/cloud_decode.hpp"
 #include "perception/geometry.hpp"
@@ -592,6 +593,116 @@ TEST_F(Distance, TheBlocksSkipNoNearerVoxel) {
         EXPECT_NEAR(std::max(0.0, dw), brute[k], 1e-9) << "trial " << trial << " slot " << k;
       }
     }
+  }
+}
+
+// Channel A's OctoMap is patched from frame to frame (the leaves that went set free, those that
+// came added) and rebuilt when most of it changed. Over frames that move a few voxels, replace
+// them all, leave one far voxel or none, and add possibly occupied voxels after the seen ones,
+// FCL's distance is each capsule's exact distance to the voxels of that frame's input alone
+// (computed here from the input, not from the map): a leaf left behind would make it nearer,
+// one missing farther. Between build and add_unseen in a map of possibly occupied voxels the
+// tree is not current, and channel A says so.
+TEST_F(Distance, TheOctoMapHoldsExactlyEachFramesVoxels) {
+  for (const bool unseen : {false, true}) {
+    std::mt19937 rng(cg::test::test_seed() + (unseen ? 1u : 0u));
+    std::uniform_int_distribution<int> cell(-20, 20), step(-1, 1);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    cg::PerceptionParams pp = params(kRes);
+    pp.unseen_possibly_occupied = unseen;
+    cg::HumanMap map(pp);
+    using Cell = std::array<int, 3>;
+    std::set<Cell> seen, possible;
+    const auto random_set = [&](std::set<Cell>& s, int n) {
+      s.clear();
+      for (int i = 0; i < n; ++i)
+        s.insert({cell(rng), cell(rng), cell(rng)});
+    };
+    const auto mutate = [&](std::set<Cell>& s) {
+      std::set<Cell> next;
+      for (const Cell& c : s) {
+        if (u01(rng) < 0.04)
+          continue;  // went
+        next.insert(c);
+        if (u01(rng) < 0.04)
+          next.insert({c[0] + step(rng), c[1] + step(rng), c[2] + step(rng)});  // came
+      }
+      s = next;
+    };
+    const auto centre_of = [](const Cell& c) {
+      return Vector3d((c[0] + 0.5) * kRes, (c[1] + 0.5) * kRes, (c[2] + 0.5) * kRes);
+    };
+    int patched_frames = 0;
+    for (int frame = 0; frame < 90; ++frame) {
+      const int kind = frame % 15;
+      if (kind == 0) {
+        random_set(seen, 400);
+        random_set(possible, unseen ? 1500 : 0);
+      } else if (kind == 7) {
+        seen = {{60, 60, 60}};  // one voxel 1.2 m out
+        possible.clear();
+      } else if (kind == 11) {
+        seen.clear();
+        possible.clear();
+      } else {
+        mutate(seen);
+        mutate(possible);
+        ++patched_frames;
+      }
+      // Eight sibling leaves of the tree (cells 24 and 25 on each axis, keys 2k and 2k + 1),
+      // away from the rest: come, go together (pruned into one free node), one comes back.
+      if (kind == 3)
+        for (int i = 0; i < 8; ++i)
+          seen.insert({24 + (i & 1), 24 + ((i >> 1) & 1), 24 + (i >> 2)});
+      if (kind == 4)
+        for (int i = 0; i < 8; ++i)
+          seen.erase({24 + (i & 1), 24 + ((i >> 1) & 1), 24 + (i >> 2)});
+      if (kind == 5)
+        seen.insert({24, 24, 24});
+      std::vector<Vector3d> pts;
+      for (const Cell& c : seen)
+        pts.push_back(centre_of(c));
+      build(map, pts, Eigen::Isometry3d::Identity());
+      if (unseen) {
+        const std::array<cg::CapsuleB, 1> probe{capsule_B()};
+        EXPECT_FALSE(map.distance_fcl(probe).valid) << "frame " << frame;
+        std::vector<std::int64_t> keys;
+        for (const Cell& c : possible)
+          keys.push_back(cg::voxel_key(c[0], c[1], c[2]));
+        std::shuffle(keys.begin(), keys.end(), rng);  // in no particular order
+        bool full = false;
+        (void)map.add_unseen(keys, nullptr, full);
+        ASSERT_FALSE(full);
+      }
+      const std::array<cg::CapsuleB, 4> random = random_capsules<4>(rng, 0.4, 0.03);
+      // The fifth just under the siblings, nearer to them than to any other voxel.
+      std::array<cg::CapsuleB, 5> robot{random[0], random[1], random[2], random[3], {}};
+      robot[4].a = Vector3d(0.49, 0.49, 0.3);
+      robot[4].b = Vector3d(0.49, 0.49, 0.4);
+      robot[4].radius_m = 0.03;
+      robot[4].link = 5;
+      std::array<double, 5> each{};
+      const cg::MapDistance fcl = map.distance_fcl(robot, {}, each);
+      ASSERT_TRUE(fcl.valid) << "frame " << frame;
+      const Vector3d h = Vector3d::Constant(kRes / 2);
+      for (std::size_t i = 0; i < robot.size(); ++i) {
+        double exact = std::numeric_limits<double>::infinity();
+        for (const std::set<Cell>* s : {&seen, &possible})
+          for (const Cell& c : *s) {
+            const Vector3d m = centre_of(c);
+            exact = std::min(
+                exact,
+                std::max(0.0,
+                         cg::segment_box_distance(robot[i].a, robot[i].b, m - h, m + h).distance -
+                             robot[i].radius_m));
+          }
+        if (std::isinf(exact))
+          EXPECT_TRUE(std::isinf(each[i])) << "frame " << frame << " capsule " << i;
+        else
+          EXPECT_NEAR(each[i], exact, 1e-4) << "frame " << frame << " capsule " << i;
+      }
+    }
+    EXPECT_GT(patched_frames, 60);
   }
 }
 

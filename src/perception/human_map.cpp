@@ -32,6 +32,20 @@ bool near_scene(const SceneW& scene, const Eigen::Vector3d& p_W, double margin_m
   return false;
 }
 
+/// The centre of the voxel whose voxel_key is k, for a grid of edge e.
+Eigen::Vector3d key_centre(std::int64_t k, double e) noexcept {
+  const std::int64_t mask = (std::int64_t{1} << kKeyBits) - 1;
+  return (Eigen::Vector3d(static_cast<double>(((k >> (2 * kKeyBits)) & mask) - kKeyOffset),
+                          static_cast<double>(((k >> kKeyBits) & mask) - kKeyOffset),
+                          static_cast<double>((k & mask) - kKeyOffset)) +
+          Eigen::Vector3d::Constant(0.5)) *
+         e;
+}
+
+octomap::point3d octomap_point(const Eigen::Vector3d& c_B) noexcept {
+  return {static_cast<float>(c_B.x()), static_cast<float>(c_B.y()), static_cast<float>(c_B.z())};
+}
+
 bool inside_capsule(const Eigen::Vector3d& p, const CapsuleB& c, double margin) noexcept {
   const double r = c.radius_m + margin;
   return (p - closest_on_segment(c.a, c.b, p)).squaredNorm() <= r * r;
@@ -122,6 +136,10 @@ struct HumanMap::Impl {
                                                               static_cast<double>(1u << 21)))
                           : 0;
     voxels.reserve(part * parts.size() + unseen_capacity);
+    voxel_keys.reserve(voxels.capacity());
+    tree_keys.reserve(voxels.capacity());
+    next_keys.reserve(voxels.capacity());
+    key_changes.reserve(2 * voxels.capacity());  // what went and what came, at most
     block_members.reserve(voxels.capacity());
     voxel_block.reserve(voxels.capacity());
     // Blocks: the voxels lie in the monitored volume, whose box in B (any rotation) fits in a
@@ -133,6 +151,7 @@ struct HumanMap::Impl {
     block_grid.resize(std::min<std::size_t>(per_axis * per_axis * per_axis, std::size_t{1} << 22));
     blocks.reserve(std::min(block_grid.size(), voxels.capacity()) + 1);
     lower_bound_m.reserve(blocks.capacity());
+    tree_follows_unseen = p.unseen_possibly_occupied;
     for (std::size_t r = 0; r < rank_light.size(); ++r)
       rank_light[r] = rank_heavy[r] = static_cast<std::uint8_t>(r);
     for (std::size_t i = 0; i < kMaxCapsules; ++i) {
@@ -148,6 +167,17 @@ struct HumanMap::Impl {
   std::vector<std::pair<std::int64_t, std::uint8_t>> keyed;
   std::array<std::uint8_t, 256> rank_light{}, rank_heavy{};  // restrictiveness per region
   std::vector<Voxel> voxels;
+  std::vector<std::int64_t> voxel_keys;  ///< each voxel's voxel_key, in the order of voxels
+  /// The OctoMap's leaves, sorted (tree_keys_valid: unless an update of it threw midway), and
+  /// sync_tree's scratch: the keys it is to hold, and those to delete then add.
+  std::vector<std::int64_t> tree_keys, next_keys, key_changes;
+  bool tree_keys_valid = true;
+  /// In a map with possibly occupied voxels the OctoMap follows add_unseen, not build: build
+  /// would drop the set's surface from it and add_unseen put the same back (tens of thousands
+  /// of nodes each frame). Between the two it is stale, and channel A fails if asked.
+  bool tree_follows_unseen = false;
+  bool tree_stale = false;
+  void sync_tree();
   std::size_t observed = 0;  ///< voxels[0, observed) were seen; the rest are add_unseen's
   std::size_t unseen_capacity = 0;
   /// The voxels by block (index_blocks): each block's members in block_members[begin, end);
@@ -244,6 +274,60 @@ void HumanMap::Impl::index_blocks() noexcept {
   }
 }
 
+void HumanMap::Impl::sync_tree() {
+  // The keys the tree is to hold: the seen voxels' are sorted already (build), the possibly
+  // occupied ones come in the set's order.
+  next_keys.assign(voxel_keys.begin(), voxel_keys.end());
+  const auto seen_end = next_keys.begin() + static_cast<std::ptrdiff_t>(observed);
+  std::sort(seen_end, next_keys.end());
+  if (!std::is_sorted(next_keys.begin(), next_keys.end())) {
+    key_changes.clear();
+    std::merge(next_keys.begin(), seen_end, seen_end, next_keys.end(),
+               std::back_inserter(key_changes));
+    next_keys.assign(key_changes.begin(), key_changes.end());  // each keeps its buffer
+  }
+  next_keys.erase(std::unique(next_keys.begin(), next_keys.end()), next_keys.end());
+  // What changed since the last frame: the leaves that went, then those that came, set in the
+  // tree (lazily: no pruning, nothing freed), and then every inner node's occupancy from its
+  // children, against rebuilding all of it. A leaf that went is set free, not deleted:
+  // OctoMap 1.9.7's deleteNode leaks the child array of every inner node it empties (and
+  // asserts on it in a debug build; OctoMap issues #287, #288), and leaves the root behind,
+  // occupied, when it empties the tree (#307). A free leaf is no voxel to FCL, which skips it
+  // and every subtree whose occupancy (the largest of its children's) is free; a key that
+  // comes back finds its node and allocates nothing, which is most of the saving, since the
+  // set's surface flickers between the cameras' frames. The tree is rebuilt when it holds many
+  // more nodes than voxels (or after OctoMap threw midway), so free leaves stay bounded.
+  key_changes.clear();
+  std::size_t went = 0;
+  if (tree_keys_valid) {
+    std::set_difference(tree_keys.begin(), tree_keys.end(), next_keys.begin(), next_keys.end(),
+                        std::back_inserter(key_changes));
+    went = key_changes.size();
+    std::set_difference(next_keys.begin(), next_keys.end(), tree_keys.begin(), tree_keys.end(),
+                        std::back_inserter(key_changes));
+  }
+  const double e = params.voxel_size_m;
+  // One hit's occupancy (0.7 > 0.5): occupied at once; free at the clamping minimum.
+  const float occupied = tree->getProbHitLog(), vacant = tree->getClampingThresMinLog();
+  const bool patch = tree_keys_valid && tree->size() <= 4 * (next_keys.size() + 4096);
+  tree_keys_valid = false;  // until the tree holds next_keys (OctoMap may throw)
+  if (patch) {
+    for (std::size_t i = 0; i < key_changes.size(); ++i)
+      tree->setNodeValue(octomap_point(key_centre(key_changes[i], e)), i < went ? vacant : occupied,
+                         true);
+  } else {
+    tree->clear();
+    for (const std::int64_t k : next_keys)
+      tree->setNodeValue(octomap_point(key_centre(k, e)), occupied, true);
+  }
+  // FCL trusts inner-node occupancy (pitfall: without this it skips occupied leaves).
+  tree->updateInnerOccupancy();
+  fcl_tree_object.computeAABB();
+  tree_keys.swap(next_keys);
+  tree_keys_valid = true;
+  tree_stale = false;
+}
+
 std::size_t nearest_slot(std::span<const MapDistance> row) noexcept {
   std::size_t nearest = 0;
   for (std::size_t k = 1; k < row.size(); ++k) {
@@ -318,7 +402,6 @@ std::size_t HumanMap::add_unseen(std::span<const std::int64_t> keys, const ZoneB
                                  bool& full) {
   Impl& m = *impl_;
   full = false;
-  const std::int64_t mask = (std::int64_t{1} << kKeyBits) - 1;
   const double e = m.params.voxel_size_m;
   std::size_t added = 0;
   // As in build: no index over voxels it may not cover, should OctoMap throw.
@@ -333,11 +416,7 @@ std::size_t HumanMap::add_unseen(std::span<const std::int64_t> keys, const ZoneB
         continue;  // seen: the map has it with its region
     }
     Voxel v;
-    v.c_B = (Eigen::Vector3d(static_cast<double>(((k >> (2 * kKeyBits)) & mask) - kKeyOffset),
-                             static_cast<double>(((k >> kKeyBits) & mask) - kKeyOffset),
-                             static_cast<double>((k & mask) - kKeyOffset)) +
-             Eigen::Vector3d::Constant(0.5)) *
-            e;
+    v.c_B = key_centre(k, e);
     if (excluded != nullptr &&
         (v.c_B - excluded->c_B).squaredNorm() <= excluded->radius_m * excluded->radius_m)
       continue;
@@ -347,16 +426,11 @@ std::size_t HumanMap::add_unseen(std::span<const std::int64_t> keys, const ZoneB
     }
     v.unseen = true;
     m.voxels.push_back(v);
-    m.tree->updateNode(
-        octomap::point3d(static_cast<float>(v.c_B.x()), static_cast<float>(v.c_B.y()),
-                         static_cast<float>(v.c_B.z())),
-        true, true);
+    m.voxel_keys.push_back(k);
     ++added;
   }
-  if (added > 0) {
-    m.tree->updateInnerOccupancy();
-    m.fcl_tree_object.computeAABB();
-  }
+  if (added > 0 || m.tree_stale)
+    m.sync_tree();
   m.index_blocks();
   return added;
 }
@@ -473,32 +547,23 @@ MapStats HumanMap::build(std::size_t sensor, const DecodedCloud& cloud,
   m.block_members.clear();
   m.regions_present.reset();
   m.voxels.clear();
-  m.tree->clear();
-  const std::int64_t mask = (std::int64_t{1} << kKeyBits) - 1;
+  m.voxel_keys.clear();
+  m.tree_stale = true;
   for (std::size_t i = 0; i < all.size(); ++i) {
     if (i > 0 && all[i].first == all[i - 1].first) {
       merge_region(m, m.voxels.back(), all[i].second);
       continue;
     }
-    const std::int64_t k = all[i].first;
-    const double x = static_cast<double>(((k >> (2 * kKeyBits)) & mask) - kKeyOffset);
-    const double y = static_cast<double>(((k >> kKeyBits) & mask) - kKeyOffset);
-    const double z = static_cast<double>((k & mask) - kKeyOffset);
     Voxel v;
-    v.c_B = (Eigen::Vector3d(x, y, z) + Eigen::Vector3d::Constant(0.5)) * p.voxel_size_m;
+    v.c_B = key_centre(all[i].first, p.voxel_size_m);
     v.region = all[i].second;
     m.voxels.push_back(v);
-    // One hit on a fresh tree: occupancy 0.7 > 0.5, occupied at once.
-    m.tree->updateNode(
-        octomap::point3d(static_cast<float>(v.c_B.x()), static_cast<float>(v.c_B.y()),
-                         static_cast<float>(v.c_B.z())),
-        true, true);
+    m.voxel_keys.push_back(all[i].first);
   }
-  // FCL trusts inner-node occupancy (pitfall: without this it skips occupied leaves).
-  m.tree->updateInnerOccupancy();
-  m.fcl_tree_object.computeAABB();
   m.observed = m.voxels.size();
   m.observed_keys = &all;
+  if (!m.tree_follows_unseen)
+    m.sync_tree();
   m.index_blocks();
   s.voxels = m.voxels.size();
   return s;
@@ -641,6 +706,8 @@ MapDistance HumanMap::distance_fcl(std::span<const CapsuleB> robot,
   d.empty = m.voxels.empty();
   for (double& e : each_m)
     e = std::numeric_limits<double>::quiet_NaN();
+  if (m.tree_stale)
+    return d;  // built, its possibly occupied voxels not added yet, or OctoMap threw: invalid
   if (d.empty || robot.empty()) {
     d.valid = true;
     d.distance_m = std::numeric_limits<double>::infinity();

@@ -3,10 +3,12 @@
 ///
 /// Per cloud (build): decoded points -> cell frame W -> crop to the monitored volume -> drop
 /// the floor and the static boxes (padded) -> robot base frame B -> drop the robot's own points
-/// (capsules padded) -> voxel grid (one point per occupied voxel) -> OctoMap, rebuilt from
-/// scratch each cloud: a voxel seen in this cloud is occupied now, one not seen is not (no
-/// three-hit delay of OctoMap's default sensor model, no decay lag; the sensor's rate and the
-/// input timeout bound how old the map can be).
+/// (capsules padded) -> voxel grid (one point per occupied voxel) -> OctoMap, whose leaves are
+/// exactly the map's voxels after each cloud: a voxel seen in this cloud is occupied now, one
+/// not seen is not (no three-hit delay of OctoMap's default sensor model, no decay lag; the
+/// sensor's rate and the input timeout bound how old the map can be). The tree is brought to
+/// the voxels by setting free the leaves that went and occupied those that came, then every
+/// inner node's occupancy (HumanMap::Impl::sync_tree says why not deleting).
 ///
 /// Per joint state (distance): channel A is FCL 0.7 (capsule vs fcl::OcTree, unsigned
 /// distance, inner occupancy updated after every build); channel B, written here, is the exact
@@ -158,7 +160,9 @@ class HumanMap {
   /// the capsules when that frame was taken. Points inside `excluded` (when given) are left
   /// out: during hand guiding, the operator's own hands at the handle. The stats are this
   /// cloud's (voxels: the fused map's). OctoMap allocates its nodes here and may throw
-  /// (std::bad_alloc).
+  /// (std::bad_alloc). In a map of possibly occupied voxels (PerceptionParams::
+  /// unseen_possibly_occupied) the OctoMap is brought up to date by add_unseen, which must
+  /// follow; until then channel A is invalid.
   MapStats build(std::size_t sensor, const DecodedCloud& cloud, const Eigen::Isometry3d& X_WS,
                  const Eigen::Isometry3d& X_WB, const SceneW& scene,
                  std::span<const CapsuleB> robot, const ZoneB* excluded = nullptr);
