@@ -309,7 +309,7 @@ void HumanMap::Impl::sync_tree() {
   const double e = params.voxel_size_m;
   // One hit's occupancy (0.7 > 0.5): occupied at once; free at the clamping minimum.
   const float occupied = tree->getProbHitLog(), vacant = tree->getClampingThresMinLog();
-  const bool patch = tree_keys_valid && tree->size() <= 4 * (next_keys.size() + 4096);
+  const bool patch = tree_keys_valid && tree->size() <= 2 * (next_keys.size() + 4096);
   tree_keys_valid = false;  // until the tree holds next_keys (OctoMap may throw)
   if (patch) {
     for (std::size_t i = 0; i < key_changes.size(); ++i)
