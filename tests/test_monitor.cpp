@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -1884,6 +1885,59 @@ TEST(Monitor, AResetWhileHeldConfirmsUnseenSpaceEmptyOnlyWhenTheCellSaysSo) {
   EXPECT_EQ(data.unseen_confirmations, 0u);
   EXPECT_NE(data.status.fault_reason.find("somebody is in view"), std::string::npos)
       << data.status.fault_reason;
+}
+
+// After a reset taken as the all-clear of unseen space the robot resumes as after any
+// protective stop: only once the separation has been restored for resume.hold_s, counted from
+// the frames after the reset, and then within a frame. A cell whose faces are all closed
+// (nobody enters, nobody in view) keeps the set empty after the all-clear, so the hold is the
+// only wait.
+TEST(Monitor, AfterTheAllClearTheRobotWaitsTheHoldAndThenResumes) {
+  const std::string unseen =
+      "  occluded_space: possibly_occupied\n"
+      "  unseen: {open_faces: [], min_person_volume_m3: 0.03, depth_margin_m: 0.03, "
+      "reset_confirms_clear: true}\n";
+  const cg::MonitorModel model(cg::load_cell(cg::test::edited_cell(
+      "single_camera.yaml", "unseen_closed", {{"  occluded_space: free\n", unseen}})));
+  ASSERT_TRUE(model.cell.perception.unseen_reset_confirms_clear);
+  cg::MonitorData data(model);
+  std::int64_t t = 1'000'000'000;
+  int k = 0;
+  const cg::PointCloudSample cloud =
+      cg::bench::depth_cloud(model.cell, 0, Eigen::Vector3d(40.0, 0.0, 0.0));  // nobody
+  const double frame_s = 17 * 1e-9 * static_cast<double>(kPeriod);
+  double first_moving_s = -1.0;
+  std::int64_t t_reset = -1;
+  const auto run = [&](double seconds) {
+    const std::int64_t end = t + static_cast<std::int64_t>(seconds * 1e9);
+    for (; t < end; ++k, t += kPeriod) {
+      cg::test::take_joint_state(model, data, joint_state(model.cell.robot, kUr5eQ, t), t);
+      if (k % 17 == 0)
+        cg::test::take_cloud(model, data, fresh_frame(cloud, k / 17), t);
+      cg::monitor_refresh(model, data, t);
+      (void)cg::monitor_evaluate(model, data, {t, nullptr});
+      if (t_reset >= 0 && first_moving_s < 0.0 && data.status.speed_scaling > 0.0)
+        first_moving_s = 1e-9 * static_cast<double>(t - t_reset);
+    }
+  };
+  run(0.3);
+  ASSERT_EQ(data.status.speed_scaling, 0.0) << "start-up: everything unseen is possibly occupied";
+  ASSERT_LT(data.status.min_distance_m, 0.1) << "not held by its shadow: a weak premise";
+  cg::monitor_take_reset(data, true);
+  t_reset = t;
+  (void)cg::monitor_evaluate(model, data, {t, nullptr});
+  ASSERT_NE(data.status.fault_reason.find("reset taken as the all-clear"), std::string::npos)
+      << data.status.fault_reason;
+  run(1.2);
+  EXPECT_EQ(data.unseen_confirmations, 1u);
+  EXPECT_FALSE(std::isfinite(data.status.min_distance_m)) << "the set grew back, no face open";
+  const double hold_s = model.cell.safety.resume.hold_s;
+  ASSERT_GT(first_moving_s, 0.0) << "never resumed";
+  std::printf("[ info     ] moving %.4f s after the reset (hold %.2f s)\n", first_moving_s, hold_s);
+  EXPECT_GE(first_moving_s, hold_s);
+  // The next frame shows the robot clear, the hold runs from it, and the scale rises in the
+  // cycle after the hold ends.
+  EXPECT_LE(first_moving_s, hold_s + frame_s + 2e-9 * static_cast<double>(kPeriod));
 }
 
 TEST(Monitor, UnseenSpaceEntersBothDistanceChannels) {
