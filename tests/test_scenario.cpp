@@ -224,6 +224,25 @@ TEST(Scenario, LockstepRunsAreIdentical) {
   EXPECT_TRUE(timelines[0] == timelines[1]) << "lockstep runs differ";
 }
 
+// replay sends the operator's resets to the serve it drives: a latched fault after a camera
+// dropout ends with the reset as it does in one process (replay never sent them: the monitor
+// counted as not running when it ran in another process, and the fault stayed latched).
+TEST(Scenario, ReplaySendsTheOperatorsResets) {
+  const std::string scenario = cg::test::source_path("scenarios/reset_after_dropout.yaml").string();
+  const auto in_process = cg::test::run_command(
+      {cg::test::binary_path().string(), "run", scenario, "--json", "--domain", "147"});
+  ASSERT_EQ(in_process.exit_code, 0) << in_process.out << in_process.err;
+  cg::test::ChildProcess serve(
+      {cg::test::binary_path().string(), "serve", "--sim-time", "--config",
+       cg::test::source_path("config/cells/default.yaml").string(), "--domain", "147"},
+      ::testing::TempDir() + "replay_reset_serve.log");
+  const auto r = cg::test::run_command(
+      {cg::test::binary_path().string(), "replay", scenario, "--json", "--domain", "147"});
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(summary_without_latency(r.out), summary_without_latency(in_process.out));
+  EXPECT_EQ(serve.terminate(), 0);
+}
+
 // replay: the simulated cell against a separately running serve (another process). In lockstep
 // (serve --sim-time) it gives exactly what `run` gives in one process; against a live serve it
 // needs --realtime and says so otherwise.

@@ -47,7 +47,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
   SimulatedCell cell(sc, options.robot_rate_hz, options.lockstep);
   const std::unique_ptr<MonitorLink> link =
       options.direct ? make_direct_link(sc) : make_dds_link(sc, options);
-  bool monitor_running = options.start_service;
+  // The monitor runs, in this process (run) or in another (replay, against serve): the
+  // operator's resets go to it either way (replay never sent them, review of the soak). Only a
+  // monitor of this process can be killed.
+  bool monitor_running = true;
   bool command_zero = true;
 
   RunResult r;
@@ -85,7 +88,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& options) {
         link->reset();
       ++next_reset;
     }
-    if (monitor_running && fault_started(sc, FaultKind::kKillMonitor, t)) {
+    if (monitor_running && options.start_service && fault_started(sc, FaultKind::kKillMonitor, t)) {
       link->kill();  // the monitor goes: its outputs and their liveliness end
       monitor_running = false;
     }
