@@ -268,6 +268,10 @@ TEST(CellConfig, EachBadFieldIsNamed) {
        "perception.monitored_volume.max_m: a list: must exceed min_m on every axis"},
       {"voxel too small", "voxel_size_m: 0.04", "voxel_size_m: 0.001",
        "perception.voxel_size_m: '0.001': must be in [0.005, 0.5]"},
+      {"volume beyond the octree", "{min_m: [-2, -2, 0], max_m: [2, 2, 2.5]}",
+       "{min_m: [1396, -2, 0], max_m: [1400, 2, 2.5]}",
+       "perception.monitored_volume.max_m: a list: reaches 1400 m from the robot's base on an "
+       "axis: more than 32000 voxels of perception.voxel_size_m, beyond the map's octree"},
       {"missing resume hold", "    hold_s: 0.5\n", "    hold: 0.5\n",
        "safety.resume.hold_s: required key is missing", "hold: 0.5"},
       {"fractional resolution", "resolution_px: [64, 48]", "resolution_px: [64.5, 48]",

@@ -650,7 +650,7 @@ TEST_F(Distance, TheOctoMapHoldsExactlyEachFramesVoxels) {
         ++patched_frames;
       }
       // Eight sibling leaves of the tree (cells 24 and 25 on each axis, keys 2k and 2k + 1),
-      // away from the rest: come, go together (pruned into one free node), one comes back.
+      // away from the rest: come, go together (their parent's occupancy free), one comes back.
       if (kind == 3)
         for (int i = 0; i < 8; ++i)
           seen.insert({24 + (i & 1), 24 + ((i >> 1) & 1), 24 + (i >> 2)});
@@ -669,7 +669,12 @@ TEST_F(Distance, TheOctoMapHoldsExactlyEachFramesVoxels) {
         std::vector<std::int64_t> keys;
         for (const Cell& c : possible)
           keys.push_back(cg::voxel_key(c[0], c[1], c[2]));
-        std::shuffle(keys.begin(), keys.end(), rng);  // in no particular order
+        // In no particular order, some twice (the set's surface and the cells of a link's
+        // axis may repeat a voxel: a key the tree lists twice would be set free when it goes,
+        // and again when only one of the two goes).
+        for (std::size_t i = 0; i < keys.size(); i += 7)
+          keys.push_back(keys[i]);
+        std::shuffle(keys.begin(), keys.end(), rng);
         bool full = false;
         (void)map.add_unseen(keys, nullptr, full);
         ASSERT_FALSE(full);
@@ -704,6 +709,22 @@ TEST_F(Distance, TheOctoMapHoldsExactlyEachFramesVoxels) {
     }
     EXPECT_GT(patched_frames, 60);
   }
+}
+
+// A voxel beyond OctoMap's keys (32768 voxels from B's origin) is left out of its tree: with
+// nothing else in the map the tree has no root, and channel A says it failed instead of FCL
+// reading a tree without one (review: it crashed). Cells cannot ask for such a volume
+// (CellConfig.EachBadFieldIsNamed, "volume beyond the octree").
+TEST_F(Distance, AVoxelBeyondTheOctreeFailsChannelA) {
+  cg::PerceptionParams pp = params(0.005);
+  pp.monitored_min_W = Vector3d(-200, -200, -200);
+  pp.monitored_max_W = Vector3d(200, 200, 200);
+  cg::HumanMap map(pp);
+  build(map, {Vector3d(170.0025, 0.0025, 0.0025)}, Eigen::Isometry3d::Identity());
+  ASSERT_EQ(map.voxels().size(), 1u);
+  const std::array<cg::CapsuleB, 1> robot{capsule_B()};
+  EXPECT_TRUE(map.distance_direct(robot).valid);
+  EXPECT_FALSE(map.distance_fcl(robot).valid);
 }
 
 // The cell's rule for unlabelled points reaches the map: unlabelled voxels take the region the

@@ -937,6 +937,27 @@ CellConfig load_cell(const std::filesystem::path& file) {
     }
   }
   cell.perception = read_perception(top.map("perception"));
+  {
+    // The map's voxels are indexed in B, and OctoMap's keys (16 levels) reach 32768 voxels from
+    // B's origin: a voxel beyond is silently left out of channel A (review of the patched tree:
+    // a volume far from the base crashed FCL on a tree without a root).
+    const Eigen::Isometry3d X_BW = cell.X_WB.inverse();
+    const Eigen::Vector3d lo = cell.perception.monitored_min_W,
+                          hi = cell.perception.monitored_max_W;
+    double reach = 0.0;
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(),
+                                   (c & 4) ? hi.z() : lo.z());
+      reach = std::max(reach, (X_BW * corner).cwiseAbs().maxCoeff());
+    }
+    if (reach / cell.perception.voxel_size_m >= 32000.0) {
+      Map perception = top.map("perception");
+      Map vol = perception.map("monitored_volume");
+      vol.fail("max_m", "reaches " + number_text(reach) +
+                            " m from the robot's base on an axis: more than 32000 voxels of "
+                            "perception.voxel_size_m, beyond the map's octree");
+    }
+  }
   // The clamping distance must reach past what the scene filter removes and a voxel: a body
   // part lying on the table shows only above scene_margin_m, in voxels of voxel_size_m, so a
   // smaller distance marks almost nothing (the second review of item 7).

@@ -275,6 +275,9 @@ void HumanMap::Impl::index_blocks() noexcept {
 }
 
 void HumanMap::Impl::sync_tree() {
+  // Stale until it holds every voxel, whoever calls (review: add_unseen after a build that had
+  // synced the tree left it half patched, and channel A valid, when OctoMap threw midway).
+  tree_stale = true;
   // The keys the tree is to hold: the seen voxels' are sorted already (build), the possibly
   // occupied ones come in the set's order.
   next_keys.assign(voxel_keys.begin(), voxel_keys.end());
@@ -708,6 +711,8 @@ MapDistance HumanMap::distance_fcl(std::span<const CapsuleB> robot,
     e = std::numeric_limits<double>::quiet_NaN();
   if (m.tree_stale)
     return d;  // built, its possibly occupied voxels not added yet, or OctoMap threw: invalid
+  if (!d.empty && m.tree->getRoot() == nullptr)
+    return d;  // voxels the octree cannot hold (FCL would read a tree without a root): invalid
   if (d.empty || robot.empty()) {
     d.valid = true;
     d.distance_m = std::numeric_limits<double>::infinity();
