@@ -2,14 +2,15 @@
 # The checks CI runs after the test suite (.ci/run): the code is clang-formatted; the unit tests
 # pass under AddressSanitizer and UBSan (build-asan/: Debug at -O1, assertions and Eigen's
 # allocation check on); the benchmarks build in Release (build-release/, not run); the libFuzzer
-# targets run for 30 s each (scripts/fuzz.sh, clang).
-# Usage: scripts/check.sh [format|sanitize|bench|fuzz]...   (default: all four)
+# targets run for 30 s each (scripts/fuzz.sh, clang); the ten-minute soak runs against `serve`
+# (scripts/soak.py; needs build/ from scripts/test.sh).
+# Usage: scripts/check.sh [format|sanitize|bench|fuzz|soak]...   (default: all five)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
 source scripts/ccache_env.sh
 steps=("$@")
-((${#steps[@]})) || steps=(format sanitize bench fuzz)
+((${#steps[@]})) || steps=(format sanitize bench fuzz soak)
 werror=OFF
 [[ "${CI:-}" == "true" ]] && werror=ON
 
@@ -43,8 +44,13 @@ for step in "${steps[@]}"; do
       echo "check: the fuzz targets, 30 s each (scripts/fuzz.sh)" >&2
       bash scripts/fuzz.sh 30
       ;;
+    soak)
+      echo "check: the ten-minute soak (scripts/soak.py)" >&2
+      [[ -x build/src/app/cobot-guard ]] || { echo "check: soak needs build/ (scripts/test.sh)" >&2; exit 2; }
+      python3 scripts/soak.py --minutes 10 --seed 11 --out build/soak
+      ;;
     *)
-      echo "check: unknown step '$step' (format, sanitize, bench, fuzz)" >&2
+      echo "check: unknown step '$step' (format, sanitize, bench, fuzz, soak)" >&2
       exit 2
       ;;
   esac

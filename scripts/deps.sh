@@ -14,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev
   clang libclang-rt-14-dev  # the libFuzzer targets (scripts/fuzz.sh)
   bsdutils  # `script`: a pseudo terminal for the progress-bar test (essential, listed anyway)
+  python3   # the soak (scripts/soak.py) and the productivity table (scripts/productivity.py)
 )
 
 missing=()
