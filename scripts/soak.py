@@ -5,17 +5,19 @@ Each segment is one generated scenario (docs/formats.md) of up to 600 s of simul
 the bundled default cell: the demo's sweep on a loop, people walking in from outside the
 monitored volume to random places beside the robot, standing, reaching into the sweep and
 walking out again (seeded), and faults of every kind the scenario format has for a cell
-without hand guiding, at random times, each followed by the operator's reset. The scenario
-asserts what the standard asks of every moment (no contact while the robot moves, the
-separation kept against the simulated robot's true stop, a stop whenever a person is within
-S_p at standstill) and, for each fault, the stop within the bound its bundled scenario derives.
+without hand guiding, of every sensor or of one, at random times, each followed by the
+operator's reset. The scenario asserts what the standard asks of every moment (no contact while
+the robot moves, the separation kept against the simulated robot's true stop, a stop whenever a
+person is within S_p at standstill) and, for each fault, the stop within the bound its bundled
+scenario derives, a latched fault stop until the reset and none after it until the next fault.
 
 `serve --sim-time` runs as its own process on a private DDS domain and `replay` drives the
 segment against it; the monitor's resident memory (VmRSS of the serve process) is sampled
-every few seconds of wall time. A segment passes when replay's expectations all hold, serve
-stays up, and serve's resident memory over the last three quarters of the segment grows by at
-most --rss-growth-kib (a leak grows linearly; the first quarter is the warm-up: the map's and
-the tracker's buffers are sized at start, but pages are touched as they are first used).
+every few seconds of wall time. A segment passes when replay's expectations all hold and it
+exits 0, serve stays up, and serve's resident memory over the last three quarters of the
+segment grows by at most --rss-growth-kib (a leak grows linearly; the first quarter is the
+warm-up: the map's and the tracker's buffers are sized at start, but pages are touched as they
+are first used); the slope of VmRSS over that part is printed.
 
 Usage:
   scripts/soak.py [--minutes 60] [--segment-s 600] [--seed 1] [--out build/soak]
@@ -41,20 +43,22 @@ TABLE_HALF = (0.6, 0.4)
 KEEP_OFF_TABLE_M = 0.3
 
 # Fault kinds and the stop bound each bundled scenario derives (scenarios/<file>.yaml: the
-# input's timeout, a frame or a cycle, the robot's step). Faults hit every sensor.
+# input's timeout, a frame or a heartbeat, the robot's step), for a fault of every sensor and,
+# for the cloud and sensor faults, of one sensor (None: the kind has no sensor).
 FAULTS = {
-    "drop_joint_states": 0.15,    # joint_dropout.yaml
-    "drop_points": 0.25,          # sensor_dropout.yaml
-    "freeze_points": 0.25,        # frozen_points.yaml
-    "nan_joint_state": 0.05,      # nan_joint.yaml
-    "wrong_joint_count": 0.05,    # refused on arrival as nan_joint_state is
-    "out_of_order_stamps": 0.05,  # out_of_order_stamps.yaml
-    "oversized_points": 0.1,      # refused on arrival as empty_points is
-    "empty_points": 0.1,          # empty_points.yaml
-    "cover_sensor": 0.1,          # cover_sensor.yaml
-    "blind_sensor": 0.1,          # blind_sensor.yaml
+    # kind: (every sensor, one sensor)
+    "drop_joint_states": (0.15, None),    # joint_dropout.yaml
+    "nan_joint_state": (0.05, None),      # nan_joint.yaml
+    "wrong_joint_count": (0.05, None),    # refused on arrival as a NaN is (validate_joint_state)
+    "out_of_order_stamps": (0.05, None),  # out_of_order_stamps.yaml
+    "drop_points": (0.25, 0.175),         # sensor_dropout.yaml; camera_dropout.yaml
+    "freeze_points": (0.25, 0.175),       # frozen_points.yaml; camera_frozen.yaml
+    "empty_points": (0.1, 0.1),           # empty_points.yaml (one sensor; every one is no later)
+    "oversized_points": (0.1, 0.1),       # a frame refused when it arrives, as empty_points'
+    "cover_sensor": (0.1, 0.1),           # cover_sensor.yaml (one sensor; likewise)
+    "blind_sensor": (0.1, 0.1),           # blind_sensor.yaml (one sensor; likewise)
 }
-
+SENSORS = ("overhead", "opposite")  # the default cell's
 
 def outside_point(rng):
     """A point 0.3 m outside the monitored volume on a random side."""
@@ -152,8 +156,12 @@ def scenario(seed, duration_s, people):
     ]
     for p in range(people):
         out += person(rng, f"p{p}", duration_s)
-    # Faults every 20 to 60 s, each kind in turn in a shuffled order, then a reset 0.5 s
-    # after the fault ends (a latched fault needs it; the inputs are good again by then).
+    # Faults every 20 to 60 s, each kind in turn in a shuffled order, of every sensor or of one
+    # (half and half where the kind has a sensor), then a reset 0.5 s after the fault ends (a
+    # latched fault needs it; the inputs are good again by then). Each fault must stop the
+    # robot within its bound and latch: fault_stop from the bound until the reset, whether or
+    # not somebody near the robot had it stopped already (a protective stop is another mode),
+    # and no fault_stop from just after the reset until the next fault (the reset is taken).
     faults, resets, expects = [], [], []
     kinds = list(FAULTS)
     t = rng.uniform(15.0, 30.0)
@@ -162,12 +170,24 @@ def scenario(seed, duration_s, people):
         if i % len(kinds) == 0:
             rng.shuffle(kinds)
         kind = kinds[i % len(kinds)]
+        every, one = FAULTS[kind]
+        sensor = rng.choice(SENSORS) if one is not None and rng.random() < 0.5 else None
+        bound = one if sensor else every
         dur = rng.uniform(0.2, 1.5)
-        faults.append(f"  - {{t_s: {t:.3f}, kind: {kind}, duration_s: {dur:.3f}}}")
-        resets.append(t + dur + 0.5)
-        expects.append(f"  - {{kind: stopped_within, after_s: {t:.3f}, "
-                       f"within_s: {FAULTS[kind]}}}  # {kind}")
-        t += dur + rng.uniform(20.0, 60.0)
+        extra = f", sensor: {sensor}" if sensor else ""
+        faults.append(f"  - {{t_s: {t:.3f}, kind: {kind}, duration_s: {dur:.3f}{extra}}}")
+        reset = t + dur + 0.5
+        resets.append(reset)
+        note = f"{kind} of {sensor}" if sensor else kind
+        expects.append(f"  - {{kind: stopped_within, after_s: {t:.3f}, within_s: {bound}}}"
+                       f"  # {note}")
+        expects.append(f"  - {{kind: mode_is, from_s: {t + bound:.3f}, to_s: {reset - 0.01:.3f}, "
+                       f"mode: fault_stop}}")
+        t_next = t + dur + rng.uniform(20.0, 60.0)
+        quiet_to = min(t_next, duration_s) - 0.01
+        expects.append(f"  - {{kind: mode_never, from_s: {reset + 0.05:.3f}, "
+                       f"to_s: {quiet_to:.3f}, mode: fault_stop}}")
+        t = t_next
         i += 1
     if resets:
         out.append("resets: [" + ", ".join(f"{r:.3f}" for r in resets) + "]")
@@ -229,17 +249,26 @@ def run_segment(path, domain, sample_s, rss_growth_kib):
     else:
         result["passed"] = False
         result["error"] = (err or "")[-2000:]
-    if samples:
+    if len(samples) >= 8:
+        # After the warm-up quarter: the growth from its first tenth's least to the peak, and
+        # the least-squares slope of VmRSS over wall time (a leak's rate).
         quarter = samples[len(samples) // 4:]
         base = min(r for _, r in quarter[: max(1, len(quarter) // 10)])
         peak = max(r for _, r in quarter)
+        n = len(quarter)
+        mt = sum(t for t, _ in quarter) / n
+        mr = sum(r for _, r in quarter) / n
+        var = sum((t - mt) ** 2 for t, _ in quarter)
+        slope = sum((t - mt) * (r - mr) for t, r in quarter) / var if var > 0 else 0.0
         result["rss_kib_after_warmup"] = base
         result["rss_kib_peak"] = peak
         result["rss_growth_kib"] = peak - base
+        result["rss_slope_kib_per_min"] = round(60.0 * slope, 2)
         result["rss_ok"] = peak - base <= rss_growth_kib
     else:
         result["rss_ok"] = False
-    result["ok"] = bool(result["passed"]) and serve_alive and result["rss_ok"]
+    result["ok"] = (bool(result["passed"]) and replay.returncode == 0 and serve_alive and
+                    result["rss_ok"])
     if not result["ok"] and serve_err:
         result["serve_stderr"] = serve_err[-2000:]
     return result
@@ -254,7 +283,7 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "soak"))
     ap.add_argument("--domain", type=int, default=97)
     ap.add_argument("--rss-sample-s", type=float, default=2.0)
-    ap.add_argument("--rss-growth-kib", type=int, default=8192,
+    ap.add_argument("--rss-growth-kib", type=int, default=2048,
                     help="largest growth of serve's VmRSS after the warm-up quarter")
     ap.add_argument("--generate-only", action="store_true")
     a = ap.parse_args()

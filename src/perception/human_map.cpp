@@ -169,7 +169,7 @@ struct HumanMap::Impl {
   std::vector<Voxel> voxels;
   std::vector<std::int64_t> voxel_keys;  ///< each voxel's voxel_key, in the order of voxels
   /// The OctoMap's leaves, sorted (tree_keys_valid: unless an update of it threw midway), and
-  /// sync_tree's scratch: the keys it is to hold, and those to delete then add.
+  /// sync_tree's scratch: the keys it is to hold, and those that went then came.
   std::vector<std::int64_t> tree_keys, next_keys, key_changes;
   bool tree_keys_valid = true;
   /// In a map with possibly occupied voxels the OctoMap follows add_unseen, not build: build
