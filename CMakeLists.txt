@@ -43,6 +43,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CycloneDDS REQUIRED)
+find_package(OpenSSL REQUIRED)  # SHA-256 of the configuration in the audit log
+find_package(Threads REQUIRED)
 # Geometry stack of the perception pipeline (FCL distance over an OctoMap): found here so a
 # missing package fails at configure time. PCL is not used: the filters and the voxel grid are
 # the project's own (docs/architecture.md, "Dependencies"); it comes back with the recorded

@@ -9,6 +9,7 @@ packages=(
   # libraries (see docs/architecture.md for who links what)
   libeigen3-dev libfcl-dev liboctomap-dev
   cyclonedds-dev cyclonedds-tools
+  libssl-dev  # SHA-256 of the configuration in the audit log
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
   # tests and benchmarks (KDL is a test-only oracle)
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev

@@ -211,10 +211,53 @@ def rss_kib(pid):
     return None
 
 
-def run_segment(path, domain, sample_s, rss_growth_kib):
+def audit_check(log_path, faults, name):
+    """The audit log of a segment (docs/formats.md): whole lines of JSON, start first and stop
+    last, the modes chained (each change from the one before), one fault event per injected
+    fault (plus start-up's, from none: every fault latches and every reset is taken, so none
+    other), one reset event per reset, each from the scenario's operator, taken (out of
+    fault_stop)."""
+    r = {"audit_ok": False}
+    try:
+        with open(log_path, "rb") as f:
+            text = f.read().decode()
+    except OSError as e:
+        r["audit_error"] = str(e)
+        return r
+    if not text.endswith("\n"):
+        r["audit_error"] = "the log ends in a cut line"
+        return r
+    try:
+        ev = [json.loads(line) for line in text.splitlines()]
+    except ValueError as e:
+        r["audit_error"] = f"a line is not JSON: {e}"
+        return r
+    mode, chained = "none", True
+    for e in ev:
+        if e["event"] in ("mode", "fault"):
+            chained = chained and e["from"] == mode and e["to"] != mode
+            mode = e["to"]
+    fault_events = [e for e in ev if e["event"] == "fault" and e["from"] != "none"]
+    resets = [e for e in ev if e["event"] == "reset"]
+    operator = f"cobot-guard scenario '{name}': operator"
+    r.update({
+        "audit_events": len(ev), "audit_faults": len(fault_events), "audit_resets": len(resets),
+        "audit_chained": chained,
+        "audit_ok": (bool(ev) and ev[0]["event"] == "start" and ev[-1]["event"] == "stop" and
+                     chained and len(fault_events) == faults and len(resets) == faults and
+                     all(e["writer_user_data"] == operator and e["mode_before"] == "fault_stop"
+                         and e["mode_after"] != "fault_stop" for e in resets)),
+    })
+    return r
+
+
+def run_segment(path, domain, sample_s, rss_growth_kib, faults):
+    log_path = path[:-len(".yaml")] + ".audit.jsonl"
+    if os.path.exists(log_path):
+        os.remove(log_path)
     serve = subprocess.Popen([CLI, "serve", "--config",
                               os.path.join(ROOT, "config", "cells", "default.yaml"),
-                              "--sim-time", "--domain", str(domain)],
+                              "--sim-time", "--domain", str(domain), "--audit-log", log_path],
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     time.sleep(1.0)
     start = time.monotonic()
@@ -267,8 +310,10 @@ def run_segment(path, domain, sample_s, rss_growth_kib):
         result["rss_ok"] = peak - base <= rss_growth_kib
     else:
         result["rss_ok"] = False
+    name = os.path.basename(path)[:-len(".yaml")]
+    result.update(audit_check(log_path, faults, name))
     result["ok"] = (bool(result["passed"]) and replay.returncode == 0 and serve_alive and
-                    result["rss_ok"])
+                    result["rss_ok"] and result["audit_ok"])
     if not result["ok"] and serve_err:
         result["serve_stderr"] = serve_err[-2000:]
     return result
@@ -303,7 +348,7 @@ def main():
         print(f"soak: segment {k + 1}/{n}: {path} ({dur:.0f} s, {nfaults} faults)", flush=True)
         if a.generate_only:
             continue
-        r = run_segment(path, a.domain, a.rss_sample_s, a.rss_growth_kib)
+        r = run_segment(path, a.domain, a.rss_sample_s, a.rss_growth_kib, nfaults)
         print(json.dumps(r), flush=True)
         ok = ok and r["ok"]
     print("soak: " + ("PASS" if ok else "FAIL"))

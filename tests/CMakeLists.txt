@@ -60,7 +60,7 @@ cobot_guard_test(test_cycle_allocation LIBS cobot_guard::monitor)
 target_link_libraries(test_cycle_allocation PRIVATE cobot_guard_allocation_counter)
 cobot_guard_test(test_transport LIBS cobot_guard::transport)
 cobot_guard_test(test_serve LIBS cobot_guard::transport cobot_guard::config cobot_guard::perception
-                 ${orocos_kdl_LIBRARIES})
+                 nlohmann_json::nlohmann_json ${orocos_kdl_LIBRARIES})
 target_include_directories(test_serve SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 # Under ASan (scripts/check.sh) about 2 minutes on the CI machine: the pruning checks judge
 # every pair of random cells unpruned.
@@ -88,3 +88,4 @@ cobot_guard_test(test_human_speed LIBS cobot_guard::perception)
 target_link_libraries(test_human_speed PRIVATE cobot_guard_allocation_counter)
 cobot_guard_test(test_joint_history LIBS cobot_guard::model)
 target_link_libraries(test_joint_history PRIVATE cobot_guard_allocation_counter)
+cobot_guard_test(test_audit LIBS cobot_guard::service nlohmann_json::nlohmann_json)

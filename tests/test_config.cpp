@@ -235,6 +235,19 @@ TEST(CellConfig, ValidFileLoadsWithItsRobot) {
   EXPECT_NEAR((cell.robot.g_B - Eigen::Vector3d(0, 0, -9.81)).norm(), 0.0, 1e-12);
 }
 
+TEST(CellConfig, TheAuditLogIsRelativeToTheCellWithItsDefaults) {
+  cg::test::write_temp("cell_audit/robot.yaml", kRobot);
+  const auto file = cg::test::write_temp(
+      "cell_audit/cell.yaml",
+      replace_once(kCell, "domain: 3", "domain: 3\naudit: {path: log/a.jsonl}"));
+  const cg::CellConfig cell = cg::load_cell(file);
+  EXPECT_EQ(cell.audit.path, file.parent_path() / "log/a.jsonl");
+  EXPECT_EQ(cell.audit.max_bytes, 10'000'000u);
+  EXPECT_EQ(cell.audit.keep, 5);
+  const auto none = cg::test::write_temp("cell_audit/none.yaml", kCell);
+  EXPECT_TRUE(cg::load_cell(none).audit.path.empty());
+}
+
 TEST(CellConfig, GravityFollowsATiltedBase) {
   cg::test::write_temp("cell_tilt/robot.yaml", kRobot);
   const auto file = cg::test::write_temp(
@@ -272,6 +285,13 @@ TEST(CellConfig, EachBadFieldIsNamed) {
        "{min_m: [1396, -2, 0], max_m: [1400, 2, 2.5]}",
        "perception.monitored_volume.max_m: a list: reaches 1400 m from the robot's base on an "
        "axis: more than 32000 voxels of perception.voxel_size_m, beyond the map's octree"},
+      {"audit log too small to rotate", "domain: 3",
+       "domain: 3\naudit: {path: a.jsonl, max_bytes: 100}",
+       "audit.max_bytes: '100': must be in [4096, 1e+12]", "audit:"},
+      {"audit log without a file", "domain: 3", "domain: 3\naudit: {path: '', keep: 2}",
+       "audit.path: '': expected a non-empty string", "audit:"},
+      {"audit log keeping none", "domain: 3", "domain: 3\naudit: {path: a.jsonl, keep: 0}",
+       "audit.keep: '0': must be an integer in [1, 100]", "audit:"},
       {"missing resume hold", "    hold_s: 0.5\n", "    hold: 0.5\n",
        "safety.resume.hold_s: required key is missing", "hold: 0.5"},
       {"fractional resolution", "resolution_px: [64, 48]", "resolution_px: [64.5, 48]",

@@ -7,6 +7,10 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
 #include <thread>
 
 #include "config/config.hpp"
@@ -143,6 +147,10 @@ class Serve : public ::testing::Test {
   virtual std::filesystem::path cell_path() {
     return cg::test::edited_cell("single_camera.yaml", "serve_default", loose_timeouts());
   }
+  virtual std::vector<std::string> serve_argv() {
+    return {cg::test::binary_path().string(), "serve", "--config", cell_file.string(), "--domain",
+            std::to_string(kDomain)};
+  }
   void SetUp() override {
     cell_file = cell_path();
     cell = cg::load_cell(cell_file);
@@ -153,10 +161,8 @@ class Serve : public ::testing::Test {
     scaling = std::make_unique<t::Reader<t::Float64Sample>>(
         *participant, cg::topics::kSpeedScaling.name, cg::topics::kSpeedScaling.reader_qos());
     feeder = std::make_unique<Feeder>(*participant, cell);
-    service = std::make_unique<cg::test::ChildProcess>(
-        std::vector<std::string>{cg::test::binary_path().string(), "serve", "--config",
-                                 cell_file.string(), "--domain", std::to_string(kDomain)},
-        ::testing::TempDir() + "serve.log");
+    service =
+        std::make_unique<cg::test::ChildProcess>(serve_argv(), ::testing::TempDir() + "serve.log");
     ASSERT_TRUE(cg::test::wait_for([&] { return status->publishers().matched > 0; }, 15s))
         << "serve never matched; log: " << cg::test::read_text(::testing::TempDir() + "serve.log");
   }
@@ -678,4 +684,228 @@ TEST_F(Serve, MalformedCloudGivesScaleZeroWithTheReason) {
   EXPECT_EQ(s->speed_scaling, 0.0);
   EXPECT_EQ(s->mode, cg::Mode::kFaultStop);
   EXPECT_TRUE(service->running());  // no crash
+}
+
+/// serve keeping its safety record (issue 17, "An audit log").
+class ServeAudit : public Serve {
+ protected:
+  std::vector<std::string> serve_argv() override {
+    audit_file = std::filesystem::path(::testing::TempDir()) / "serve_audit" / "audit.jsonl";
+    std::filesystem::remove_all(audit_file.parent_path());
+    std::filesystem::create_directories(audit_file.parent_path());
+    std::vector<std::string> argv = Serve::serve_argv();
+    argv.insert(argv.end(), {"--audit-log", audit_file.string()});
+    return argv;
+  }
+  /// Every complete line of the log, parsed (a line that is not JSON fails the test);
+  /// `cut` is set when the file does not end with a newline (its last line is left out).
+  std::vector<nlohmann::json> events(bool* cut = nullptr) {
+    const std::string text = cg::test::read_text(audit_file);
+    std::vector<nlohmann::json> out;
+    std::size_t at = 0;
+    for (std::size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1) {
+      try {
+        out.push_back(nlohmann::json::parse(text.substr(at, nl - at)));
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "line " << out.size() + 1 << " is not JSON: " << e.what();
+      }
+    }
+    if (cut != nullptr)
+      *cut = at != text.size();
+    else
+      EXPECT_EQ(at, text.size()) << "the log ends in a cut line";
+    return out;
+  }
+  /// The first event from `from` on satisfying `match`; events.size() when none.
+  static std::size_t find(const std::vector<nlohmann::json>& ev, std::size_t from,
+                          const std::function<bool(const nlohmann::json&)>& match) {
+    for (std::size_t i = from; i < ev.size(); ++i)
+      if (match(ev[i]))
+        return i;
+    return ev.size();
+  }
+  /// A fault of the joint states (stopped), then the reset that clears it.
+  void fault_and_reset() {
+    feeder->send_joints = false;
+    ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kFaultStop; }));
+    feeder->send_joints = true;
+    ASSERT_TRUE(wait_status([](const auto& st) {
+      return st.fault_reason.find("fault latched") != std::string::npos ||
+             st.fault_reason.find("audit log") != std::string::npos;
+    }));
+    const auto r = cg::test::run_command({cg::test::binary_path().string(), "reset", "--domain",
+                                          std::to_string(kDomain), "--timeout", "10"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  std::filesystem::path audit_file;
+};
+
+std::string sha256sum(const std::filesystem::path& file) {  // coreutils: an independent digest
+  const auto r = cg::test::run_command({"/usr/bin/sha256sum", file.string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return r.out.substr(0, 64);
+}
+
+TEST_F(ServeAudit, EveryEventIsInTheLogBeforeItsStatusAndSurvivesSigkill) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  fault_and_reset();
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  // At once after the status that shows the reset taken: the process gets no chance to write
+  // anything more. The event must be in the file already, whole.
+  service->kill_hard();
+  service.reset();
+  const std::vector<nlohmann::json> ev = events();
+  ASSERT_GE(ev.size(), 5u);
+
+  const nlohmann::json& start = ev.front();
+  EXPECT_EQ(start["event"], "start");
+  EXPECT_EQ(start["program"], "cobot-guard 0.1.0");
+  EXPECT_EQ(start["cell_sha256"], sha256sum(cell_file));
+  EXPECT_EQ(start["robot_sha256"], sha256sum(cell.robot_file));
+  EXPECT_EQ(start["cell"], cell.name);
+  EXPECT_EQ(start["sim_time"], false);
+
+  for (std::size_t i = 1; i < ev.size(); ++i) {
+    EXPECT_LE(ev[i - 1]["t_mono_ns"].get<std::int64_t>(), ev[i]["t_mono_ns"].get<std::int64_t>());
+    EXPECT_NE(ev[i]["event"], "stop") << "SIGKILL runs no stop";
+  }
+  // The modes chain: each change starts from the one before (none before the first).
+  std::string mode = "none";
+  for (const auto& j : ev) {
+    if (j["event"] == "mode" || j["event"] == "fault") {
+      EXPECT_EQ(j["from"], mode);
+      EXPECT_NE(j["to"], mode);
+      mode = j["to"];
+    }
+  }
+  // Start-up (no inputs: a fault stop, not latched), normal, the stale joint states, the
+  // operator's reset, the restore's hold (a protective stop) and normal again.
+  const std::size_t first_normal =
+      find(ev, 1, [](const auto& j) { return j["event"] == "mode" && j["to"] == "normal"; });
+  ASSERT_LT(first_normal, ev.size());
+  const std::size_t fault = find(ev, first_normal, [](const auto& j) {
+    return j["event"] == "fault" && j["from"] == "normal";
+  });
+  ASSERT_LT(fault, ev.size());
+  EXPECT_EQ(ev[fault]["to"], "fault_stop");
+  EXPECT_NE(ev[fault]["reason"].get<std::string>().find("joint states stale"), std::string::npos)
+      << ev[fault]["reason"];
+  EXPECT_EQ(ev[fault]["speed_scaling"], 0.0);
+  const std::size_t reset = find(ev, fault, [](const auto& j) { return j["event"] == "reset"; });
+  ASSERT_LT(reset, ev.size());
+  EXPECT_EQ(ev[reset]["mode_before"], "fault_stop");
+  EXPECT_NE(ev[reset]["mode_after"], "fault_stop") << "the reset was taken";
+  EXPECT_EQ(ev[reset]["writer_guid"].get<std::string>().size(), 32u);
+  EXPECT_EQ(ev[reset]["writer_user_data"].get<std::string>().rfind("cobot-guard reset: ", 0), 0u)
+      << ev[reset]["writer_user_data"];
+  ASSERT_LT(reset + 1, ev.size());
+  EXPECT_EQ(ev[reset + 1]["from"], "fault_stop");
+  EXPECT_EQ(ev[reset + 1]["to"], ev[reset]["mode_after"]);
+  // The kill came right after the status showed normal: that change is the last line.
+  EXPECT_EQ(ev.back()["event"], "mode");
+  EXPECT_EQ(ev.back()["to"], "normal");
+  EXPECT_GT(ev.size(), reset + 1);
+
+  // `log` prints it, filtered.
+  const std::string bin = cg::test::binary_path().string();
+  auto r = cg::test::run_command({bin, "log", audit_file.string(), "--kind", "reset"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  EXPECT_NE(r.out.find("cobot-guard reset: "), std::string::npos) << r.out;
+  r = cg::test::run_command({bin, "log", audit_file.string(), "--json", "--kind", "fault"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::vector<nlohmann::json> faults;
+  for (const auto& j : ev)
+    if (j["event"] == "fault")
+      faults.push_back(j);
+  std::vector<nlohmann::json> printed;
+  std::istringstream lines(r.out);
+  for (std::string l; std::getline(lines, l);)
+    printed.push_back(nlohmann::json::parse(l));
+  EXPECT_EQ(printed, faults);
+  // --since the reset's own time: the reset and every event after it; --until it: those
+  // before it.
+  r = cg::test::run_command({bin, "log", audit_file.string(), "--json", "--since",
+                             ev[reset]["t_wall"].get<std::string>()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'),
+            static_cast<std::ptrdiff_t>(ev.size() - reset))
+      << r.out;
+  r = cg::test::run_command({bin, "log", audit_file.string(), "--json", "--until",
+                             ev[reset]["t_wall"].get<std::string>()});
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), static_cast<std::ptrdiff_t>(reset))
+      << r.out;
+}
+
+/// A file system that fills up: serve may write 4096 bytes (ulimit -f 8, in 512-byte blocks;
+/// SIGXFSZ ignored, so a write beyond the limit fails with EFBIG as on a full disk).
+class ServeAuditFull : public ServeAudit {
+ protected:
+  std::vector<std::string> serve_argv() override {
+    std::vector<std::string> argv = {"/bin/sh", "-c", "trap '' XFSZ; ulimit -f 8; exec \"$@\"",
+                                     "sh"};
+    for (std::string& a : ServeAudit::serve_argv())
+      argv.push_back(std::move(a));
+    return argv;
+  }
+};
+
+TEST_F(ServeAuditFull, ALogThatCannotBeWrittenStopsTheRobotForGood) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  // Each fault and reset writes three lines of some 400 bytes: the 4096 bytes run out within a
+  // few.
+  std::optional<cg::SafetyStatusSample> failed;
+  for (int round = 0; round < 12 && !failed; ++round) {
+    fault_and_reset();
+    failed = wait_status(
+        [](const auto& st) {
+          return st.mode == cg::Mode::kNormal ||
+                 st.fault_reason.find("audit log") != std::string::npos;
+        },
+        10s);
+    if (failed && failed->fault_reason.find("audit log") == std::string::npos)
+      failed.reset();
+  }
+  ASSERT_TRUE(failed) << "the log never failed";
+  EXPECT_EQ(failed->mode, cg::Mode::kFaultStop);
+  EXPECT_EQ(failed->speed_scaling, 0.0);
+  EXPECT_NE(failed->fault_reason.find(audit_file.string()), std::string::npos)
+      << failed->fault_reason;
+  EXPECT_NE(failed->fault_reason.find("File too large"), std::string::npos) << failed->fault_reason;
+  // A reset does not clear it, with every other input valid.
+  const auto r = cg::test::run_command({cg::test::binary_path().string(), "reset", "--domain",
+                                        std::to_string(kDomain), "--timeout", "10"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::this_thread::sleep_for(500ms);
+  const auto after = wait_status([](const auto&) { return true; });
+  ASSERT_TRUE(after);
+  EXPECT_EQ(after->mode, cg::Mode::kFaultStop);
+  EXPECT_EQ(after->speed_scaling, 0.0);
+  EXPECT_NE(after->fault_reason.find("audit log"), std::string::npos) << after->fault_reason;
+  EXPECT_TRUE(service->running());
+  EXPECT_LE(std::filesystem::file_size(audit_file), 4096u);
+  // What was written whole parses; `log` says so of a cut last line (exit 1).
+  bool cut = false;
+  const auto ev = events(&cut);
+  ASSERT_FALSE(ev.empty());
+  EXPECT_EQ(ev.front()["event"], "start");
+  const auto printed =
+      cg::test::run_command({cg::test::binary_path().string(), "log", audit_file.string()});
+  EXPECT_EQ(printed.exit_code, cut ? 1 : 0) << printed.err;
+}
+
+TEST(ServeAuditStart, AMonitorWithoutItsRecordDoesNotStart) {
+  const std::filesystem::path cell =
+      cg::test::edited_cell("single_camera.yaml", "serve_audit_start", {});
+  for (const char* path : {"/nonexistent-dir-cobot-guard/audit.jsonl", "/dev/full"}) {
+    const auto r =
+        cg::test::run_command({cg::test::binary_path().string(), "serve", "--config", cell.string(),
+                               "--domain", std::to_string(kDomain), "--audit-log", path});
+    EXPECT_EQ(r.exit_code, 2) << path;
+    EXPECT_NE(r.err.find(std::string("audit log ") + path), std::string::npos) << r.err;
+  }
 }

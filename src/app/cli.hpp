@@ -20,6 +20,9 @@ namespace cobot_guard::app {
 inline constexpr int kExitRuntime = 1;
 inline constexpr int kExitConfig = 2;
 
+/// What --version prints and the audit log's start line names.
+inline constexpr const char* kProgramVersion = "cobot-guard 0.1.0";
+
 /// Set by SIGINT or SIGTERM once install_signal_handlers() ran.
 std::atomic<bool>& stop_flag() noexcept;
 void install_signal_handlers();
@@ -62,8 +65,17 @@ int cmd_model(const std::string& file, const std::string& q_text, const std::str
               const std::string& qdd_text);
 /// `echo [TOPIC]`: one JSON object per sample.
 int cmd_echo(const std::string& topic, const EchoOptions& e, const DdsOptions& o);
-/// `serve --config CELL [--sim-time]`: the monitor until SIGINT or SIGTERM.
-int cmd_serve(const DdsOptions& o, bool sim_time);
+/// `serve --config CELL [--sim-time] [--audit-log FILE]`: the monitor until SIGINT or SIGTERM.
+int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log);
+
+/// What `log` prints.
+struct LogFilter {
+  std::vector<std::string> kinds;  ///< empty: every kind
+  std::string since, until;        ///< UTC ISO 8601 prefixes; empty: open
+  bool json = false;
+};
+/// `log FILE...`: an audit log, filtered. Exit 1 when a line is not a complete event.
+int cmd_log(const std::vector<std::string>& files, const LogFilter& filter);
 /// `feed --config CELL`: a built-in joint-state feed, with `--walk` a walking person.
 int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk);
 /// `reset`: asks the monitor to clear a latched fault (/safety/reset).

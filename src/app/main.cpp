@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
 
   CLI::App app{"cobot-guard: ISO/TS 15066 safety monitor for collaborative robots"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "cobot-guard 0.1.0");
+  app.set_version_flag("--version", kProgramVersion);
 
   std::string check_file;
   auto* check = app.add_subcommand("check-config",
@@ -59,6 +59,25 @@ int main(int argc, char** argv) {
   serve->add_flag("--sim-time", serve_sim_time,
                   "Follow simulated time on /clock (for `replay` in lockstep): timeouts count "
                   "it and every input is answered; never on a real cell");
+  std::string serve_audit_log;
+  serve->add_option("--audit-log", serve_audit_log,
+                    "Keep the safety record in this file (JSON lines), instead of the cell's "
+                    "audit.path; a log that cannot be written stops the robot");
+
+  std::vector<std::string> log_files;
+  LogFilter log_filter;
+  auto* log = app.add_subcommand(
+      "log", "Print an audit log (serve's JSON lines), oldest first, optionally filtered");
+  log->add_option("files", log_files, "Audit log files (FILE.2 FILE.1 FILE: oldest first)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  log->add_option("--kind", log_filter.kinds,
+                  "Only these events (start, stop, mode, fault, reset); repeatable");
+  log->add_option("--since", log_filter.since,
+                  "Only events at or after this UTC time (2026-12-25T11:00:00, a prefix is "
+                  "enough)");
+  log->add_option("--until", log_filter.until, "Only events before this UTC time (as --since)");
+  log->add_flag("--json", log_filter.json, "Print the selected lines as they are (JSON lines)");
 
   DdsOptions feed_dds;
   double feed_duration_s = 3.0, feed_rate_hz = 100.0;
@@ -192,7 +211,10 @@ int main(int argc, char** argv) {
       return cmd_echo(topic, echo_opts, echo_dds);
     }
     if (serve->parsed()) {
-      return cmd_serve(serve_dds, serve_sim_time);
+      return cmd_serve(serve_dds, serve_sim_time, serve_audit_log);
+    }
+    if (log->parsed()) {
+      return cmd_log(log_files, log_filter);
     }
     if (feed->parsed()) {
       return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz, feed_walk);

@@ -2,6 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <pwd.h>
+#include <unistd.h>
+
 #include <thread>
 
 #include "app/cli.hpp"
@@ -19,8 +22,14 @@ int cmd_reset(const DdsOptions& o, double timeout_s) {
     cell = cg::load_cell(o.cell_file);
   const DdsSetup dds = resolve_dds(o, cell ? &*cell : nullptr);
   cg::transport::Participant p(dds.domain, dds.xml);
-  cg::transport::Writer<cg::transport::BoolSample> writer(p, cg::topics::kReset.name,
-                                                          cg::topics::kReset.writer_qos());
+  // Who resets, for the monitor's audit log: the writer's USER_DATA.
+  cg::transport::Qos qos = cg::topics::kReset.writer_qos();
+  char host[256] = "?";
+  (void)gethostname(host, sizeof host - 1);
+  const passwd* user = getpwuid(geteuid());
+  qos.user_data = std::string("cobot-guard reset: ") + (user != nullptr ? user->pw_name : "?") +
+                  "@" + host + " pid " + std::to_string(getpid());
+  cg::transport::Writer<cg::transport::BoolSample> writer(p, cg::topics::kReset.name, qos);
   const std::int64_t start = cg::steady_now_ns();
   while (writer.matched_subscribers() == 0) {
     if (cg::steady_now_ns() - start > cg::seconds_to_ns(timeout_s)) {

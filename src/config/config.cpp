@@ -1058,6 +1058,18 @@ CellConfig load_cell(const std::filesystem::path& file) {
     }
   }
   dds.finish();
+  if (top.has("audit")) {
+    Map audit = top.map("audit");
+    const std::string log_file = audit.string("path");
+    if (log_file.empty())
+      audit.fail("path", "must name a file");
+    cell.audit.path = dir / log_file;
+    if (const auto mb = audit.optional_number("max_bytes", yaml::Range::closed(4096, 1e12)))
+      cell.audit.max_bytes = static_cast<std::uint64_t>(*mb);
+    if (audit.has("keep"))
+      cell.audit.keep = audit.integer("keep", 1, 100);
+    audit.finish();
+  }
   top.finish();
   return cell;
 }

@@ -4,6 +4,7 @@
 /// cycle.
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -64,6 +65,13 @@ struct HandGuidingConfig {
   double operator_zone_radius_m = 0.0;
 };
 
+/// The cell's `audit` section: where the monitor keeps its safety record (docs/formats.md).
+struct AuditConfig {
+  std::filesystem::path path;            ///< resolved; empty: no audit log
+  std::uint64_t max_bytes = 10'000'000;  ///< rotate before a line would take the file beyond
+  int keep = 5;                          ///< rotated files kept (FILE.1 .. FILE.keep), >= 1
+};
+
 struct CellConfig {
   std::string name;
   std::filesystem::path file;        ///< where it was read from
@@ -81,6 +89,7 @@ struct CellConfig {
   HandGuidingConfig hand_guiding;
   int dds_domain = 0;
   std::filesystem::path dds_config;  ///< Cyclone XML, resolved; empty: the bundled default
+  AuditConfig audit;
   /// What the cell runs with that is less safe than the standard or the safe choice: its
   /// named deviations and less safe options, one line each. The status carries them
   /// (`warnings`), check-config and serve print them.

@@ -609,6 +609,11 @@ void monitor_take_reset(MonitorData& data, bool reset) noexcept {
     data.reset_requested = true;
 }
 
+void monitor_take_record_failure(MonitorData& data, const char* why) noexcept {
+  if (why != nullptr && data.record_failure == nullptr)
+    data.record_failure = why;
+}
+
 void monitor_take_wrench(const MonitorModel& model, MonitorData& data, const WrenchSample& sample,
                          std::int64_t now_ns) noexcept {
   data.wrench_S = {Eigen::Vector3d(sample.force_n.data()),
@@ -1227,7 +1232,11 @@ MonitorOutput monitor_evaluate(const MonitorModel& model, MonitorData& data,
   data.health.now_ns = now;
   status.fault_reason.clear();
   status.limiting_link.clear();
-  const bool inputs_ok = inputs_healthy(cell.robot, model.limits, data.health, status.fault_reason);
+  bool inputs_ok = inputs_healthy(cell.robot, model.limits, data.health, status.fault_reason);
+  if (data.record_failure != nullptr) {  // the safety record is an input too
+    add_reason(status, data.record_failure);
+    inputs_ok = false;
+  }
   ModeInputs mi;
   mi.now_ns = now;
   mi.inputs_valid = inputs_ok;

@@ -147,6 +147,9 @@ struct MonitorData {
   static constexpr std::size_t kFrameHistory = 64;  // 2 s at 30 Hz
   std::array<std::array<std::uint64_t, kFrameHistory>, kMaxSensors> recent_cloud_hashes{};
   bool reset_requested = false;
+  /// Why the service's safety record cannot be kept (its audit log failed): an invalid input
+  /// for good, so the robot stops and no reset clears it. Null: the record is kept (or none).
+  const char* record_failure = nullptr;
   /// Resets taken as the operator's word that unseen space is empty (restart interlock).
   std::uint64_t unseen_confirmations = 0;
   bool new_joint_state = false;  ///< since the last evaluation
@@ -271,6 +274,10 @@ void monitor_take_cloud(const MonitorModel& model, MonitorData& data,
 
 /// A /safety/reset sample: a true asks to clear a latched fault at the next evaluation.
 void monitor_take_reset(MonitorData& data, bool reset) noexcept;
+
+/// The service's safety record (the audit log) can no longer be kept: `why` (it must outlive
+/// `data`) is an input fault from the next evaluation on, for good (a reset does not clear it).
+void monitor_take_record_failure(MonitorData& data, const char* why) noexcept;
 
 /// A /ft_sensor/wrench sample received at `now_ns`.
 void monitor_take_wrench(const MonitorModel& model, MonitorData& data, const WrenchSample& sample,

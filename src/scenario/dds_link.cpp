@@ -19,6 +19,13 @@ namespace cobot_guard {
 
 namespace {
 
+/// The scenario's operator, as the monitor's audit log names the sender of a reset.
+transport::Qos reset_qos(const Scenario& sc) {
+  transport::Qos q = topics::kReset.writer_qos();
+  q.user_data = "cobot-guard scenario '" + sc.name + "': operator";
+  return q;
+}
+
 class DdsLink final : public MonitorLink {
  public:
   DdsLink(const Scenario& sc, const RunOptions& options)
@@ -29,7 +36,7 @@ class DdsLink final : public MonitorLink {
         scaling_(p_, topics::kSpeedScaling.name, topics::kSpeedScaling.reader_qos()),
         status_(p_, topics::kStatus.name, topics::kStatus.reader_qos()),
         enable_(p_, topics::kGuidingEnable.name, topics::kGuidingEnable.writer_qos()),
-        reset_(p_, topics::kReset.name, topics::kReset.writer_qos()),
+        reset_(p_, topics::kReset.name, reset_qos(sc)),
         wrench_(p_, topics::kWrench.name, topics::kWrench.writer_qos()),
         command_(p_, topics::kGuidingCommand.name, topics::kGuidingCommand.reader_qos()),
         clock_(p_, topics::kClock.name, topics::kClock.writer_qos()),

@@ -5,8 +5,11 @@
 #include <optional>
 #include <vector>
 
+#include <unistd.h>
+
 #include "core/clock.hpp"
 #include "monitor/monitor.hpp"
+#include "service/audit_log.hpp"
 #include "transport/topics.hpp"
 #include "transport/transport.hpp"
 
@@ -56,6 +59,14 @@ struct Service::Impl {
   }
 
   void take_inputs(std::int64_t now, ServiceCounters& counters);
+  /// The record's line for what the evaluation at `now` changed (a reset taken, a new mode),
+  /// written before the status that shows it is published. False when the log failed.
+  bool record_changes(std::int64_t now);
+  void record_start();
+  void record_stop(const ServiceCounters& counters);
+  [[nodiscard]] AuditLine line(std::string_view event, std::int64_t now) const noexcept {
+    return AuditLine(event, steady_now_ns(), wall_now_ns(), options.sim_time ? now : -1);
+  }
   void publish(std::int64_t wall_start_ns, ServiceCounters& counters);
   void cycle(ServiceCounters& counters);
 
@@ -78,7 +89,11 @@ struct Service::Impl {
   PointCloudSample cloud;
   WrenchSample wrench;
   transport::Float64ArraySample command;
-  std::int64_t sim_now_ns = 0;  ///< latest /clock (sim_time)
+  std::int64_t sim_now_ns = 0;      ///< latest /clock (sim_time)
+  std::unique_ptr<AuditLog> audit;  ///< null: no record kept
+  transport::SampleSource reset_source;
+  bool reset_pending = false;         ///< a reset taken, not yet evaluated (its line waits for it)
+  std::optional<Mode> recorded_mode;  ///< the mode the record last wrote
   std::int64_t last_publish_ns = std::numeric_limits<std::int64_t>::min() / 2;
 };
 
@@ -101,9 +116,12 @@ void Service::Impl::take_inputs(std::int64_t now, ServiceCounters& counters) {
     }
   }
   transport::BoolSample reset;
-  const int resets = reset_reader.take_latest(reset);
-  if (resets > 0)
+  const int resets =
+      audit ? reset_reader.take_latest(reset, reset_source) : reset_reader.take_latest(reset);
+  if (resets > 0) {
     monitor_take_reset(data, reset.data);
+    reset_pending = reset_pending || reset.data;
+  }
   const int wrenches = wrench_reader.take_latest(wrench);
   if (wrenches > 0)
     monitor_take_wrench(model, data, wrench, now);
@@ -132,7 +150,15 @@ void Service::Impl::cycle(ServiceCounters& counters) {
   take_inputs(start_ns, counters);
   if (monitor_due(data, start_ns, options.heartbeat_ns)) {
     const MonitorClock clock{start_ns, options.sim_time ? nullptr : &steady_now_ns};
+    if (audit)
+      monitor_take_record_failure(data, audit->error());
     (void)monitor_evaluate(model, data, clock);
+    if (audit && audit->error() == nullptr && !record_changes(start_ns)) {
+      // The record of this evaluation could not be kept: it is not published; the law
+      // decides again with the failure as an input (a stop).
+      monitor_take_record_failure(data, audit->error());
+      (void)monitor_evaluate(model, data, clock);
+    }
   } else if (!options.sim_time ||
              counters.inputs.load(std::memory_order_relaxed) == inputs_before) {
     return;
@@ -162,8 +188,78 @@ void Service::Impl::publish(std::int64_t wall_start_ns, ServiceCounters& counter
   counters.cycles.fetch_add(1, std::memory_order_relaxed);
 }
 
+bool Service::Impl::record_changes(std::int64_t now) {
+  const SafetyStatusSample& st = data.status;
+  if (reset_pending) {
+    reset_pending = false;
+    AuditLine l = line("reset", now);
+    l.text("writer_guid", reset_source.writer_guid)
+        .text("writer_user_data", reset_source.user_data)
+        .text("mode_before", recorded_mode ? mode_name(*recorded_mode) : "none")
+        .text("mode_after", mode_name(st.mode))
+        .text("reason", st.fault_reason);
+    if (!audit->append(l.finish()))
+      return false;
+  }
+  if (recorded_mode == st.mode)
+    return true;
+  AuditLine l = line(st.mode == Mode::kFaultStop ? "fault" : "mode", now);
+  l.text("from", recorded_mode ? mode_name(*recorded_mode) : "none")
+      .text("to", mode_name(st.mode))
+      .text("reason", st.fault_reason)
+      .number("speed_scaling", st.speed_scaling)
+      .number("min_distance_m", st.min_distance_m)
+      .number("protective_distance_m", st.protective_distance_m)
+      .text("limiting_rule", st.limiting_rule)
+      .text("limiting_link", st.limiting_link);
+  if (!audit->append(l.finish()))
+    return false;
+  recorded_mode = st.mode;
+  return true;
+}
+
+void Service::Impl::record_start() {
+  const CellConfig& cell = model.cell;
+  std::string warnings;
+  for (const std::string& w : cell.warnings)
+    warnings += (warnings.empty() ? "" : "; ") + w;
+  AuditLine l = line("start", sim_now_ns);
+  l.text("program", options.program)
+      .integer("pid", ::getpid())
+      .text("cell", cell.name)
+      .text("cell_file", std::filesystem::absolute(cell.file).string())
+      .text("cell_sha256", file_sha256(cell.file))
+      .text("robot_file", std::filesystem::absolute(cell.robot_file).string())
+      .text("robot_sha256", file_sha256(cell.robot_file))
+      .text("dds_config", options.dds_config.string())
+      .text("dds_config_sha256",
+            options.dds_config.empty() ? std::string() : file_sha256(options.dds_config))
+      .integer("dds_domain", options.domain)
+      .boolean("sim_time", options.sim_time)
+      .text("warnings", warnings);
+  if (!audit->append(l.finish()) || !audit->flush())
+    throw AuditError(audit->error() != nullptr ? audit->error()
+                                               : "audit log: the start line was not synced");
+}
+
+void Service::Impl::record_stop(const ServiceCounters& counters) {
+  AuditLine l = line("stop", sim_now_ns);
+  l.integer("cycles", static_cast<std::int64_t>(counters.cycles.load()))
+      .integer("joint_states", static_cast<std::int64_t>(counters.joint_states.load()))
+      .integer("clouds", static_cast<std::int64_t>(counters.clouds.load()))
+      .integer("publish_failures", static_cast<std::int64_t>(counters.publish_failures.load()))
+      .text("last_mode", recorded_mode ? mode_name(*recorded_mode) : "none");
+  (void)audit->append(l.finish());
+  (void)audit->flush();
+}
+
 Service::Service(CellConfig cell, const ServiceOptions& options)
-    : impl_(std::make_unique<Impl>(std::move(cell), options)) {}
+    : impl_(std::make_unique<Impl>(std::move(cell), options)) {
+  if (!options.audit.path.empty()) {
+    impl_->audit = std::make_unique<AuditLog>(options.audit);
+    impl_->record_start();
+  }
+}
 
 Service::~Service() = default;
 
@@ -177,6 +273,8 @@ void Service::run(const std::atomic<bool>& stop) {
     (void)impl_->waitset.wait(wait_ns);
     impl_->cycle(counters_);
   }
+  if (impl_->audit)
+    impl_->record_stop(counters_);
 }
 
 }  // namespace cobot_guard

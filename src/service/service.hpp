@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <string>
 
 #include "config/config.hpp"
 
@@ -24,6 +25,10 @@ struct ServiceOptions {
   /// status whose `inputs_taken` counts it, so a player can run in lockstep. Off: every timeout
   /// counts CLOCK_MONOTONIC.
   bool sim_time = false;
+  /// The safety record (the cell's `audit`, or serve's --audit-log); empty path: none.
+  AuditConfig audit;
+  /// The program and its version, for the record's start line.
+  std::string program = "cobot-guard";
 };
 
 /// Counters a test or the log can read while the service runs.
@@ -38,7 +43,8 @@ struct ServiceCounters {
 class Service {
  public:
   /// Takes its own copy of the cell and creates every DDS entity; throws transport::DdsError
-  /// when that fails.
+  /// when that fails, AuditError when the audit log cannot be opened or its start line
+  /// written.
   Service(CellConfig cell, const ServiceOptions& options);
   ~Service();
   Service(const Service&) = delete;

@@ -61,7 +61,33 @@ dds_qos_t* make_qos(const Qos& q) {
                           ? DDS_LIVELINESS_MANUAL_BY_TOPIC
                           : DDS_LIVELINESS_AUTOMATIC,
                       q.liveliness_lease_ns > 0 ? q.liveliness_lease_ns : DDS_INFINITY);
+  if (!q.user_data.empty())
+    dds_qset_userdata(qos, q.user_data.data(), q.user_data.size());
   return qos;
+}
+
+/// The matched writer `writer` of `reader`: its GUID and USER_DATA.
+SampleSource source_of(dds_entity_t reader, dds_instance_handle_t writer) {
+  SampleSource s;
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, writer);
+  if (ep == nullptr)
+    return s;
+  static constexpr char kHex[] = "0123456789abcdef";
+  for (const unsigned char b : ep->key.v) {
+    s.writer_guid += kHex[b >> 4];
+    s.writer_guid += kHex[b & 15];
+  }
+  void* value = nullptr;
+  std::size_t size = 0;
+  if (ep->qos != nullptr && dds_qget_userdata(ep->qos, &value, &size) && value != nullptr) {
+    for (std::size_t i = 0; i < size && i < 256; ++i) {
+      const char c = static_cast<const char*>(value)[i];
+      s.user_data += (c >= 0x20 && c < 0x7f) ? c : '?';
+    }
+    dds_free(value);
+  }
+  dds_builtintopic_free_endpoint(ep);
+  return s;
 }
 
 template <class T>
@@ -231,6 +257,26 @@ Reader<T>::~Reader() {
 
 template <class T>
 int Reader<T>::take_latest(T& out) noexcept {
+  dds_instance_handle_t writer = 0;
+  return take_newest(out, writer);
+}
+
+template <class T>
+int Reader<T>::take_latest(T& out, SampleSource& source) noexcept {
+  dds_instance_handle_t writer = 0;
+  const int valid = take_newest(out, writer);
+  if (valid > 0) {
+    try {
+      source = source_of(reader_, writer);
+    } catch (...) {  // allocation failure: the source stays unknown
+      source = SampleSource{};
+    }
+  }
+  return valid;
+}
+
+template <class T>
+int Reader<T>::take_newest(T& out, std::uint64_t& writer) noexcept {
   constexpr int kBatch = 8;
   int valid = 0;
   dds_return_t n = kBatch;
@@ -248,6 +294,7 @@ int Reader<T>::take_latest(T& out) noexcept {
       }
     }
     if (newest >= 0) {
+      writer = infos[newest].publication_handle;
       try {
         Wire<T>::from_wire(*static_cast<const typename Wire<T>::Type*>(samples[newest]), out);
       } catch (...) {  // allocation failure copying a sample: report nothing taken

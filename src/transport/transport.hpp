@@ -50,6 +50,15 @@ struct Qos {
   std::int64_t deadline_ns = 0;  ///< 0: infinite (never 0 on the wire: it crashes 0.10)
   Liveliness liveliness = Liveliness::kAutomatic;
   std::int64_t liveliness_lease_ns = 0;  ///< 0: infinite
+  /// USER_DATA of a writer (who it is, for the reader's record); empty: none.
+  std::string user_data;
+};
+
+/// Who wrote a sample: the writer's GUID and its USER_DATA (as matched; empty when the
+/// writer is gone or sent none). Read only for rare samples (resets): it allocates.
+struct SampleSource {
+  std::string writer_guid;  ///< 32 hex digits (participant prefix, entity id)
+  std::string user_data;    ///< printable ASCII only; others as '?'
 };
 
 /// The project's profiles.
@@ -134,12 +143,15 @@ class Reader {
   /// Takes every sample waiting and keeps the newest valid one in `out`; returns how many
   /// valid samples were taken (0: `out` untouched).
   [[nodiscard]] int take_latest(T& out) noexcept;
+  /// The same, and who wrote the newest valid sample (allocates: for rare samples only).
+  [[nodiscard]] int take_latest(T& out, SampleSource& source) noexcept;
   [[nodiscard]] PublisherStatus publishers() const noexcept;
   [[nodiscard]] std::string wire_topic() const;
   [[nodiscard]] std::string wire_type() const;
   [[nodiscard]] std::int32_t handle() const noexcept { return reader_; }
 
  private:
+  int take_newest(T& out, std::uint64_t& writer) noexcept;
   std::int32_t topic_;
   std::int32_t reader_;
 };

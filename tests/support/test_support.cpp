@@ -147,6 +147,14 @@ int ChildProcess::terminate(std::chrono::milliseconds grace) {
   return WIFEXITED(status_) ? WEXITSTATUS(status_) : 128 + WTERMSIG(status_);
 }
 
+void ChildProcess::kill_hard() {
+  if (pid_ < 0 || reaped_)
+    return;
+  kill(pid_, SIGKILL);
+  waitpid(pid_, &status_, 0);
+  reaped_ = true;
+}
+
 ChildProcess::~ChildProcess() {
   terminate();
 }

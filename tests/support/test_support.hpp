@@ -45,6 +45,8 @@ class ChildProcess {
   /// Sends SIGTERM and waits; returns the exit code (128 + signal if killed).
   int terminate(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
   [[nodiscard]] bool running();
+  /// SIGKILL at once (no handler runs) and waits.
+  void kill_hard();
 
  private:
   int pid_ = -1;

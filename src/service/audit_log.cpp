@@ -1,0 +1,354 @@
+#include "service/audit_log.hpp"
+
+#include <fcntl.h>
+#include <openssl/evp.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <vector>
+
+namespace cobot_guard {
+
+namespace {
+
+/// "2026-12-25T11:30:00.123456Z" (UTC, microseconds) into `out`; returns its length.
+std::size_t format_wall(char* out, std::size_t cap, std::int64_t wall_ns) noexcept {
+  const std::time_t secs = static_cast<std::time_t>(wall_ns / 1'000'000'000);
+  const long micros = static_cast<long>((wall_ns % 1'000'000'000) / 1000);
+  std::tm tm{};
+  if (gmtime_r(&secs, &tm) == nullptr)
+    return 0;
+  const int n = std::snprintf(out, cap, "%04d-%02d-%02dT%02d:%02d:%02d.%06ldZ", tm.tm_year + 1900,
+                              tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, micros);
+  return n > 0 ? static_cast<std::size_t>(n) : 0;
+}
+
+bool sync_directory(const std::filesystem::path& file) noexcept {
+  const std::filesystem::path dir = file.has_parent_path() ? file.parent_path() : ".";
+  const int d = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (d < 0)
+    return false;
+  const bool ok = ::fsync(d) == 0;
+  ::close(d);
+  return ok;
+}
+
+}  // namespace
+
+AuditLine::AuditLine(std::string_view event, std::int64_t mono_ns, std::int64_t wall_ns,
+                     std::int64_t sim_ns) noexcept {
+  raw("{");
+  integer("t_mono_ns", mono_ns);
+  key("t_wall");
+  char wall[40];
+  raw("\"");
+  raw(std::string_view(wall, format_wall(wall, sizeof wall, wall_ns)));
+  raw("\"");
+  if (sim_ns >= 0)
+    integer("t_sim_ns", sim_ns);
+  text("event", event);
+}
+
+void AuditLine::raw(std::string_view s) noexcept {
+  if (truncated_)
+    return;
+  const std::size_t room = kCapacity - kReserve - size_;
+  if (s.size() > room) {
+    truncated_ = true;
+    return;
+  }
+  std::memcpy(buf_.data() + size_, s.data(), s.size());
+  size_ += s.size();
+}
+
+void AuditLine::key(std::string_view k) noexcept {
+  if (size_ > 1)
+    raw(",");
+  raw("\"");
+  raw(k);
+  raw("\":");
+}
+
+AuditLine& AuditLine::text(std::string_view k, std::string_view value) noexcept {
+  key(k);
+  raw("\"");
+  for (const char c : value) {
+    if (truncated_)
+      break;
+    char esc[8];
+    std::string_view piece;
+    if (c == '"' || c == '\\') {
+      esc[0] = '\\';
+      esc[1] = c;
+      piece = std::string_view(esc, 2);
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      const int n = std::snprintf(esc, sizeof esc, "\\u%04x", static_cast<unsigned char>(c));
+      piece = std::string_view(esc, static_cast<std::size_t>(n));
+    } else {
+      esc[0] = c;
+      piece = std::string_view(esc, 1);
+    }
+    if (piece.size() + 4 > kCapacity - kReserve - size_) {  // room for the cut's `..."`
+      std::memcpy(buf_.data() + size_, "...\"", 4);
+      size_ += 4;
+      truncated_ = true;
+      return *this;
+    }
+    raw(piece);
+  }
+  raw("\"");
+  return *this;
+}
+
+AuditLine& AuditLine::number(std::string_view k, double value) noexcept {
+  key(k);
+  if (!std::isfinite(value)) {
+    raw("null");
+    return *this;
+  }
+  char num[40];
+  const int n = std::snprintf(num, sizeof num, "%.9g", value);
+  raw(std::string_view(num, static_cast<std::size_t>(n)));
+  return *this;
+}
+
+AuditLine& AuditLine::integer(std::string_view k, std::int64_t value) noexcept {
+  key(k);
+  char num[32];
+  const int n = std::snprintf(num, sizeof num, "%" PRId64, value);
+  raw(std::string_view(num, static_cast<std::size_t>(n)));
+  return *this;
+}
+
+AuditLine& AuditLine::boolean(std::string_view k, bool value) noexcept {
+  key(k);
+  raw(value ? "true" : "false");
+  return *this;
+}
+
+std::string_view AuditLine::finish() noexcept {
+  // The reserve always holds the close.
+  const std::string_view close = truncated_ ? std::string_view(",\"truncated\":true}\n") : "}\n";
+  std::memcpy(buf_.data() + size_, close.data(), close.size());
+  size_ += close.size();
+  return {buf_.data(), size_};
+}
+
+AuditLog::AuditLog(const AuditOptions& options) : options_(options) {
+  path_text_ = options_.path.string();
+  if (options_.keep < 1)
+    throw AuditError("audit log " + path_text_ + ": keep must be at least 1");
+  fd_ = ::open(options_.path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0640);
+  if (fd_ < 0)
+    throw AuditError("audit log " + path_text_ + ": cannot open: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    const int err = errno;
+    ::close(fd_);
+    throw AuditError("audit log " + path_text_ + ": " +
+                     (S_ISREG(st.st_mode) ? std::strerror(err) : "not a regular file"));
+  }
+  size_ = static_cast<std::uint64_t>(st.st_size);
+  const int sync_fd = ::dup(fd_);
+  if (sync_fd < 0) {
+    ::close(fd_);
+    throw AuditError("audit log " + path_text_ + ": dup: " + std::strerror(errno));
+  }
+  (void)sync_directory(options_.path);
+  handed_fd_ = sync_fd;
+  sync_thread_ = std::thread([this] { sync_loop(); });
+}
+
+AuditLog::~AuditLog() {
+  (void)flush();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  sync_thread_.join();
+  if (fd_ >= 0)
+    ::close(fd_);
+}
+
+const char* AuditLog::error() const noexcept {
+  return state_.load(std::memory_order_acquire) == 2 ? error_text_.data() : nullptr;
+}
+
+void AuditLog::fail(const char* what, int err) noexcept {
+  int healthy = 0;
+  if (!state_.compare_exchange_strong(healthy, 1, std::memory_order_acq_rel))
+    return;
+  char reason[128];
+  const char* why = strerror_r(err, reason, sizeof reason);  // GNU: returns the text
+  std::snprintf(error_text_.data(), error_text_.size(), "audit log %s: %s: %s", path_text_.c_str(),
+                what, why);
+  state_.store(2, std::memory_order_release);
+  synced_.notify_all();
+}
+
+bool AuditLog::rotate() noexcept {
+  try {
+    const std::string base = path_text_;
+    for (int i = options_.keep - 1; i >= 1; --i) {
+      const std::string from = base + "." + std::to_string(i);
+      const std::string to = base + "." + std::to_string(i + 1);
+      if (::rename(from.c_str(), to.c_str()) != 0 && errno != ENOENT) {
+        fail("rotate", errno);
+        return false;
+      }
+    }
+    if (::rename(base.c_str(), (base + ".1").c_str()) != 0) {
+      fail("rotate", errno);
+      return false;
+    }
+  } catch (...) {  // allocation of a name
+    fail("rotate", ENOMEM);
+    return false;
+  }
+  const int fresh = ::open(options_.path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0640);
+  if (fresh < 0) {
+    fail("open after rotation", errno);
+    return false;
+  }
+  const int for_sync = ::dup(fresh);
+  if (for_sync < 0) {
+    ::close(fresh);
+    fail("dup", errno);
+    return false;
+  }
+  ::close(fd_);
+  fd_ = fresh;
+  size_ = 0;
+  int previous = -1;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    previous = handed_fd_;  // the sync thread has not picked up the last rotation's file yet
+    handed_fd_ = for_sync;
+    sync_dir_ = true;
+  }
+  if (previous >= 0) {  // rotated twice before one sync: sync that file here
+    if (::fdatasync(previous) != 0)
+      fail("fdatasync", errno);
+    ::close(previous);
+  }
+  wake_.notify_one();
+  return error() == nullptr;
+}
+
+bool AuditLog::append(std::string_view line) noexcept {
+  if (state_.load(std::memory_order_acquire) != 0)
+    return false;
+  if (size_ > 0 && size_ + line.size() > options_.max_bytes && !rotate())
+    return false;
+  std::size_t done = 0;
+  while (done < line.size()) {  // a short write means a full file system (or a limit)
+    const ssize_t n = ::write(fd_, line.data() + done, line.size() - done);
+    if (n < 0 && errno == EINTR)
+      continue;
+    if (n <= 0) {
+      fail(done > 0 ? "write (the line is cut)" : "write", n < 0 ? errno : ENOSPC);
+      return false;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  size_ += line.size();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++appended_;
+  }
+  wake_.notify_one();
+  return true;
+}
+
+bool AuditLog::flush() noexcept {
+  std::unique_lock<std::mutex> lock(mutex_);
+  const std::uint64_t target = appended_;
+  (void)synced_.wait_for(lock, std::chrono::seconds(5), [&] {
+    return synced_upto_ >= target || state_.load(std::memory_order_acquire) != 0;
+  });
+  return synced_upto_ >= target && state_.load(std::memory_order_acquire) == 0;
+}
+
+void AuditLog::sync_loop() noexcept {
+  int sync_fd = -1;
+  for (;;) {
+    std::uint64_t target = 0;
+    int handed = -1;
+    bool dir = false;
+    bool stop = false;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [&] { return stopping_ || appended_ > synced_upto_ || handed_fd_ >= 0; });
+      target = appended_;
+      handed = handed_fd_;
+      handed_fd_ = -1;
+      dir = sync_dir_;
+      sync_dir_ = false;
+      stop = stopping_ && appended_ == synced_upto_ && handed < 0;
+    }
+    if (stop)
+      break;
+    if (handed >= 0) {  // a rotation: the renamed file's last lines first
+      if (sync_fd >= 0 && ::fdatasync(sync_fd) != 0)
+        fail("fdatasync", errno);
+      if (sync_fd >= 0)
+        ::close(sync_fd);
+      sync_fd = handed;
+    }
+    if (sync_fd >= 0 && ::fdatasync(sync_fd) != 0)
+      fail("fdatasync", errno);
+    if (dir && !sync_directory(options_.path))
+      fail("fsync of the directory", errno);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      synced_upto_ = target;
+    }
+    synced_.notify_all();
+  }
+  if (sync_fd >= 0)
+    ::close(sync_fd);
+}
+
+std::string file_sha256(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+    return {};
+  EVP_MD_CTX* ctx = EVP_MD_CTX_new();
+  if (ctx == nullptr || EVP_DigestInit_ex(ctx, EVP_sha256(), nullptr) != 1) {
+    EVP_MD_CTX_free(ctx);
+    return {};
+  }
+  std::vector<char> chunk(1 << 16);
+  bool ok = true;
+  while (in) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    if (in.gcount() > 0 &&
+        EVP_DigestUpdate(ctx, chunk.data(), static_cast<std::size_t>(in.gcount())) != 1)
+      ok = false;
+  }
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  if (!in.eof() || EVP_DigestFinal_ex(ctx, digest, &len) != 1)
+    ok = false;
+  EVP_MD_CTX_free(ctx);
+  if (!ok)
+    return {};
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string hex;
+  for (unsigned int i = 0; i < len; ++i) {
+    hex += kHex[digest[i] >> 4];
+    hex += kHex[digest[i] & 15];
+  }
+  return hex;
+}
+
+}  // namespace cobot_guard

@@ -1,0 +1,102 @@
+#pragma once
+/// The audit log: the monitor's safety record (docs/formats.md, "The audit log"). One JSON
+/// object per line: every start and stop, mode change, fault (with its reason) and reset (with
+/// its sender), with CLOCK_MONOTONIC and wall-clock stamps, the program's version and the
+/// configuration's hashes. Each line is one write(2) from the safety cycle, so it is in the
+/// kernel (and survives the process's death, SIGKILL included) before the status that shows the
+/// event is published; a thread of its own syncs it to the disk (fdatasync) right after, so the
+/// cycle never waits for the disk. Rotated by size: FILE becomes FILE.1, FILE.1 FILE.2, and so
+/// on up to FILE.keep. A write or sync that fails (a full disk, an I/O error) makes the log
+/// failed for good: error() says why, and the service stops the robot (a record that cannot be
+/// kept is a fault).
+
+#include <array>
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <filesystem>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <thread>
+
+#include "config/config.hpp"
+
+namespace cobot_guard {
+
+using AuditOptions = AuditConfig;  ///< the cell's `audit` (config/config.hpp)
+
+/// The log cannot be opened or its first line written; the message names the file.
+class AuditError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One line being composed: a fixed buffer (no allocation in the cycle). Values that do not
+/// fit are cut (a string ends in "...") and the line says "truncated": true.
+class AuditLine {
+ public:
+  /// Starts {"t_mono_ns":..., "t_wall":"...Z", "event":"kind"; `sim_ns` >= 0 adds "t_sim_ns".
+  AuditLine(std::string_view event, std::int64_t mono_ns, std::int64_t wall_ns,
+            std::int64_t sim_ns) noexcept;
+  AuditLine& text(std::string_view key, std::string_view value) noexcept;
+  AuditLine& number(std::string_view key, double value) noexcept;  ///< null when not finite
+  AuditLine& integer(std::string_view key, std::int64_t value) noexcept;
+  AuditLine& boolean(std::string_view key, bool value) noexcept;
+  /// Closes the object with "\n"; the view stays valid while this line lives.
+  [[nodiscard]] std::string_view finish() noexcept;
+
+ private:
+  void raw(std::string_view s) noexcept;
+  void key(std::string_view k) noexcept;
+  static constexpr std::size_t kCapacity = 8192;
+  static constexpr std::size_t kReserve = 32;  ///< for ',"truncated":true}\n'
+  std::array<char, kCapacity> buf_{};
+  std::size_t size_ = 0;
+  bool truncated_ = false;
+};
+
+class AuditLog {
+ public:
+  /// Opens (creates, mode 0640, or appends to) the file; throws AuditError naming it.
+  explicit AuditLog(const AuditOptions& options);
+  /// Syncs what was written and stops the sync thread.
+  ~AuditLog();
+  AuditLog(const AuditLog&) = delete;
+  AuditLog& operator=(const AuditLog&) = delete;
+
+  /// Appends one line (one write(2)), rotating first when it would take the file beyond
+  /// max_bytes, and wakes the sync thread. False once the log has failed (error() says why).
+  bool append(std::string_view line) noexcept;
+  /// Null while the log is healthy; else why it failed ("audit log FILE: write: ..."), for
+  /// the life of this object.
+  [[nodiscard]] const char* error() const noexcept;
+  /// Blocks until every line appended so far is synced (or the log failed); for tests and
+  /// the stop.
+  bool flush() noexcept;
+  [[nodiscard]] const std::filesystem::path& path() const noexcept { return options_.path; }
+
+ private:
+  void fail(const char* what, int err) noexcept;
+  bool rotate() noexcept;
+  void sync_loop() noexcept;
+
+  AuditOptions options_;
+  std::string path_text_;
+  int fd_ = -1;
+  std::uint64_t size_ = 0;
+  std::array<char, 512> error_text_{};
+  std::atomic<int> state_{0};  ///< 0 healthy, 1 failing (error_text_ being written), 2 failed
+  std::mutex mutex_;           ///< guards what the sync thread is handed (never held over a sync)
+  std::condition_variable wake_, synced_;
+  std::uint64_t appended_ = 0, synced_upto_ = 0;  ///< lines
+  int handed_fd_ = -1;  ///< a dup of the current file for the sync thread, after a rotation
+  bool sync_dir_ = false, stopping_ = false;
+  std::thread sync_thread_;
+};
+
+/// SHA-256 of a file's bytes as 64 hex digits; "" when it cannot be read.
+[[nodiscard]] std::string file_sha256(const std::filesystem::path& file);
+
+}  // namespace cobot_guard

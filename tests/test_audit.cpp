@@ -1,0 +1,148 @@
+// The audit log's writer (src/service/audit_log.hpp): lines that parse back to what was
+// given, cut lines that stay JSON, rotation by size that keeps the newest lines, appending
+// across restarts. End to end (serve, SIGKILL, a full disk): test_serve's ServeAudit.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "service/audit_log.hpp"
+
+namespace cg = cobot_guard;
+
+namespace {
+
+std::vector<nlohmann::json> read_lines(const std::filesystem::path& file) {
+  std::vector<nlohmann::json> out;
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line))
+    out.push_back(nlohmann::json::parse(line));  // throws on a line that is not JSON
+  return out;
+}
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace
+
+TEST(AuditLine, ParsesBackToWhatWasGiven) {
+  const std::string reason = "sensor \"left\": stale\n\tno frame\x01 for 0.5 s \\ (limit)";
+  cg::AuditLine l("fault", 123456789, 1'798'200'000'123'456'789, 42);
+  l.text("reason", reason)
+      .number("d", 0.25)
+      .number("nan", std::nan(""))
+      .integer("n", -7)
+      .boolean("b", true);
+  const std::string_view text = l.finish();
+  ASSERT_EQ(text.back(), '\n');
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << "one line";
+  const nlohmann::json j = nlohmann::json::parse(text);
+  EXPECT_EQ(j["event"], "fault");
+  EXPECT_EQ(j["reason"], reason);
+  EXPECT_EQ(j["t_mono_ns"], 123456789);
+  EXPECT_EQ(j["t_sim_ns"], 42);
+  // 1798200000 s after the epoch is 2026-12-25T12:00:00 UTC (date -u -d @1798200000).
+  EXPECT_EQ(j["t_wall"], "2026-12-25T12:00:00.123456Z");
+  EXPECT_EQ(j["d"], 0.25);
+  EXPECT_TRUE(j["nan"].is_null());
+  EXPECT_EQ(j["n"], -7);
+  EXPECT_EQ(j["b"], true);
+  EXPECT_FALSE(j.contains("truncated"));
+}
+
+TEST(AuditLine, AValueTooLongIsCutAndTheLineStaysJson) {
+  const std::string reason(20000, '"');  // each escapes to two characters
+  cg::AuditLine l("mode", 1, 0, -1);
+  l.text("reason", reason).text("after", "dropped");
+  const std::string_view text = l.finish();
+  EXPECT_LE(text.size(), 8192u);
+  const nlohmann::json j = nlohmann::json::parse(text);
+  EXPECT_EQ(j["truncated"], true);
+  EXPECT_FALSE(j.contains("after"));
+  EXPECT_FALSE(j.contains("t_sim_ns"));
+  const std::string cut = j["reason"];
+  EXPECT_GT(cut.size(), 3000u);
+  EXPECT_EQ(cut.substr(cut.size() - 3), "...");
+}
+
+TEST(AuditLog, RotatesBySizeAndKeepsTheNewestLines) {
+  const std::filesystem::path dir = fresh_dir("audit_rotate");
+  cg::AuditOptions o;
+  o.path = dir / "audit.jsonl";
+  o.max_bytes = 4096;
+  o.keep = 2;
+  constexpr int kLines = 100;
+  {
+    cg::AuditLog log(o);
+    for (int i = 0; i < kLines; ++i) {
+      cg::AuditLine l("mode", i, 0, -1);
+      l.integer("i", i).text("pad", std::string(150, 'x'));
+      ASSERT_TRUE(log.append(l.finish())) << log.error();
+    }
+    EXPECT_TRUE(log.flush());
+    EXPECT_EQ(log.error(), nullptr);
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "audit.jsonl.3")) << "keep: 2";
+  // Oldest first: .2, .1, the file; the lines run on without a gap and end with the last.
+  std::vector<int> seen;
+  for (const char* name : {"audit.jsonl.2", "audit.jsonl.1", "audit.jsonl"}) {
+    ASSERT_TRUE(std::filesystem::exists(dir / name)) << name;
+    EXPECT_LE(std::filesystem::file_size(dir / name), o.max_bytes) << name;
+    for (const nlohmann::json& j : read_lines(dir / name))
+      seen.push_back(j["i"]);
+  }
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.back(), kLines - 1);
+  for (std::size_t k = 1; k < seen.size(); ++k)
+    EXPECT_EQ(seen[k], seen[k - 1] + 1) << "at " << k;
+  // The two full rotated files hold max_bytes / line lines each, the current one at least one.
+  const std::size_t line_bytes =
+      std::filesystem::file_size(dir / "audit.jsonl.1") / read_lines(dir / "audit.jsonl.1").size();
+  EXPECT_GE(seen.size(), 2 * (o.max_bytes / line_bytes) + 1);
+}
+
+TEST(AuditLog, ARestartAppends) {
+  const std::filesystem::path dir = fresh_dir("audit_append");
+  cg::AuditOptions o;
+  o.path = dir / "audit.jsonl";
+  for (int run = 0; run < 2; ++run) {
+    cg::AuditLog log(o);
+    cg::AuditLine l("start", run, 0, -1);
+    ASSERT_TRUE(log.append(l.integer("run", run).finish()));
+  }
+  const auto lines = read_lines(o.path);
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0]["run"], 0);
+  EXPECT_EQ(lines[1]["run"], 1);
+}
+
+TEST(AuditLog, ALogThatCannotBeOpenedNamesTheFile) {
+  cg::AuditOptions o;
+  o.path = "/nonexistent-dir-cobot-guard/audit.jsonl";
+  try {
+    cg::AuditLog log(o);
+    FAIL() << "opened";
+  } catch (const cg::AuditError& e) {
+    EXPECT_NE(std::string(e.what()).find(o.path.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("No such file"), std::string::npos) << e.what();
+  }
+  o.path = "/dev/full";
+  EXPECT_THROW(cg::AuditLog{o}, cg::AuditError) << "not a regular file";
+}
+
+TEST(FileSha256, MatchesTheStandardsTestVector) {
+  // FIPS 180-2, appendix B.1: SHA-256("abc").
+  const std::filesystem::path f = fresh_dir("audit_sha") / "abc";
+  std::ofstream(f, std::ios::binary) << "abc";
+  EXPECT_EQ(cg::file_sha256(f), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(cg::file_sha256("/nonexistent"), "");
+}
