@@ -45,6 +45,9 @@ find_package(spdlog REQUIRED)
 find_package(CycloneDDS REQUIRED)
 find_package(OpenSSL REQUIRED)  # SHA-256 of the configuration in the audit log
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+# sd_notify: readiness and the watchdog when serve runs as a systemd service (systemd/)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 # Geometry stack of the perception pipeline (FCL distance over an OctoMap): found here so a
 # missing package fails at configure time. PCL is not used: the filters and the voxel grid are
 # the project's own (docs/architecture.md, "Dependencies"); it comes back with the recorded

@@ -187,6 +187,22 @@ TEST(Cli, InstalledCommandFindsItsBundledFiles) {
   EXPECT_EQ(none.exit_code, 2);
   EXPECT_NE(none.err.find("bundled scenarios/demo.yaml was not found"), std::string::npos)
       << none.err;
+  // The systemd unit, its ExecStart at this prefix; systemd's own checker accepts an instance
+  // of it (a template itself cannot be verified).
+  const std::filesystem::path unit = prefix / "lib/systemd/system/cobot-guard@.service";
+  ASSERT_TRUE(std::filesystem::exists(unit));
+  const std::string text = cg::test::read_text(unit);
+  EXPECT_NE(text.find("Type=notify\n"), std::string::npos);
+  EXPECT_NE(text.find("WatchdogSec=1s\n"), std::string::npos);
+  EXPECT_NE(text.find("ExecStart=" + installed + " serve --config /etc/cobot-guard/%i.yaml"),
+            std::string::npos)
+      << text;
+  const std::filesystem::path instance = prefix / "cobot-guard@default.service";
+  std::filesystem::copy_file(unit, instance);
+  const auto verify = run_command({"/usr/bin/systemd-analyze", "verify", instance.string()});
+  EXPECT_EQ(verify.exit_code, 0) << verify.out << verify.err;
+  EXPECT_EQ(verify.err.find(instance.filename().string()), std::string::npos)
+      << "a complaint about the unit: " << verify.err;
   std::filesystem::remove_all(prefix);
 }
 

@@ -3,9 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -908,4 +913,99 @@ TEST(ServeAuditStart, AMonitorWithoutItsRecordDoesNotStart) {
     EXPECT_EQ(r.exit_code, 2) << path;
     EXPECT_NE(r.err.find(std::string("audit log ") + path), std::string::npos) << r.err;
   }
+}
+
+/// serve under a stand-in for systemd: NOTIFY_SOCKET names a datagram socket this test reads,
+/// WATCHDOG_USEC asks for the watchdog (1 s, as the bundled unit's WatchdogSec).
+class ServeSystemd : public Serve {
+ protected:
+  static constexpr std::int64_t kWatchdogUs = 1'000'000;
+  std::vector<std::string> serve_argv() override {
+    const std::string path = ::testing::TempDir() + "notify.sock";
+    ::unlink(path.c_str());
+    sock = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    std::strncpy(addr.sun_path, path.c_str(), sizeof addr.sun_path - 1);
+    EXPECT_EQ(::bind(sock, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
+    std::vector<std::string> argv = {"/usr/bin/env", "NOTIFY_SOCKET=" + path,
+                                     "WATCHDOG_USEC=" + std::to_string(kWatchdogUs)};
+    for (std::string& a : Serve::serve_argv())
+      argv.push_back(std::move(a));
+    return argv;
+  }
+  void TearDown() override {
+    Serve::TearDown();
+    if (sock >= 0)
+      ::close(sock);
+  }
+  struct Note {
+    std::string text;
+    std::int64_t at_ns = 0;  ///< CLOCK_MONOTONIC at reception
+  };
+  /// The next notification within `timeout`.
+  std::optional<Note> next(std::chrono::milliseconds timeout) {
+    pollfd p{sock, POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(timeout.count())) != 1)
+      return std::nullopt;
+    char buf[4096];
+    const ssize_t n = ::recv(sock, buf, sizeof buf, 0);
+    if (n < 0)
+      return std::nullopt;
+    return Note{std::string(buf, static_cast<std::size_t>(n)), cg::steady_now_ns()};
+  }
+  /// Every notification for `span`.
+  std::vector<Note> notes_for(std::chrono::milliseconds span) {
+    std::vector<Note> out;
+    const std::int64_t end = cg::steady_now_ns() + span.count() * 1'000'000;
+    while (cg::steady_now_ns() < end) {
+      const auto left = std::chrono::milliseconds((end - cg::steady_now_ns()) / 1'000'000 + 1);
+      if (auto n = next(left))
+        out.push_back(*n);
+    }
+    return out;
+  }
+  int sock = -1;
+};
+
+TEST_F(ServeSystemd, ReadyThenTheWatchdogIsFedByTheCycleUntilItStops) {
+  // SetUp waited for serve's status: READY=1 came first, with the status line.
+  const auto ready = next(5s);
+  ASSERT_TRUE(ready);
+  EXPECT_EQ(ready->text, "READY=1\nSTATUS=monitoring");
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  // Fed at half the period: in 3 s some six feeds, never 1 s (the period) apart.
+  const std::vector<Note> notes = notes_for(3s);
+  std::vector<std::int64_t> feeds;
+  bool told_normal = false;
+  for (const Note& n : notes) {
+    if (n.text == "WATCHDOG=1")
+      feeds.push_back(n.at_ns);
+    told_normal = told_normal || n.text == "STATUS=mode normal";
+  }
+  EXPECT_TRUE(told_normal) << "the mode goes to systemd's status";
+  ASSERT_GE(feeds.size(), 4u);
+  EXPECT_LE(feeds.size(), 8u);
+  for (std::size_t i = 1; i < feeds.size(); ++i)
+    EXPECT_LT(feeds[i] - feeds[i - 1], kWatchdogUs * 1000) << "feed " << i;
+  // A cycle that does not run (the process stopped): no feed, so systemd would kill it after
+  // the period; running again, fed again within half of it (and a cycle).
+  ASSERT_EQ(::kill(service->pid(), SIGSTOP), 0);
+  for (const Note& n : notes_for(1500ms))
+    EXPECT_NE(n.text, "WATCHDOG=1") << "fed while stopped";
+  ASSERT_EQ(::kill(service->pid(), SIGCONT), 0);
+  std::optional<Note> fed;
+  for (auto n = next(1s); n && !fed; n = next(1s))
+    if (n->text == "WATCHDOG=1")
+      fed = n;
+  EXPECT_TRUE(fed) << "not fed after SIGCONT";
+  // SIGTERM: STOPPING=1 before it exits.
+  feeder.reset();
+  EXPECT_EQ(service->terminate(), 0);
+  service.reset();
+  bool stopping = false;
+  for (auto n = next(1s); n && !stopping; n = next(1s))
+    stopping = n->text == "STOPPING=1";
+  EXPECT_TRUE(stopping);
 }

@@ -12,3 +12,11 @@ target_link_libraries(cobot-guard PRIVATE cobot_guard_app_json cobot_guard::serv
 install(TARGETS cobot-guard RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config ${PROJECT_SOURCE_DIR}/scenarios
         DESTINATION share/cobot-guard)
+# The systemd unit (systemd/cobot-guard@.service.in), its ExecStart at the prefix installed to.
+install(CODE "
+  set(COBOT_GUARD_BINDIR \"\${CMAKE_INSTALL_PREFIX}/bin\")
+  configure_file(\"${PROJECT_SOURCE_DIR}/systemd/cobot-guard@.service.in\"
+                 \"${CMAKE_BINARY_DIR}/cobot-guard@.service\" @ONLY)
+  file(INSTALL \"${CMAKE_BINARY_DIR}/cobot-guard@.service\"
+       DESTINATION \"\${CMAKE_INSTALL_PREFIX}/lib/systemd/system\")
+")

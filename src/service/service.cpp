@@ -5,6 +5,7 @@
 #include <optional>
 #include <vector>
 
+#include <systemd/sd-daemon.h>
 #include <unistd.h>
 
 #include "core/clock.hpp"
@@ -263,7 +264,38 @@ Service::Service(CellConfig cell, const ServiceOptions& options)
 
 Service::~Service() = default;
 
+namespace {
+
+/// systemd's STATUS= line for a mode (fixed strings: nothing is formatted in the cycle).
+const char* systemd_status(Mode mode) noexcept {
+  switch (mode) {
+    case Mode::kNormal:
+      return "STATUS=mode normal";
+    case Mode::kReduced:
+      return "STATUS=mode reduced";
+    case Mode::kProtectiveStop:
+      return "STATUS=mode protective_stop";
+    case Mode::kFaultStop:
+      return "STATUS=mode fault_stop";
+    case Mode::kHandGuiding:
+      return "STATUS=mode hand_guiding";
+  }
+  return "STATUS=mode unknown";
+}
+
+}  // namespace
+
 void Service::run(const std::atomic<bool>& stop) {
+  // systemd (Type=notify): ready once every DDS entity exists; with WatchdogSec, the watchdog
+  // is fed from this loop, after a cycle, at half its period: a cycle that hangs stops the
+  // feed and systemd restarts the service (the robot meanwhile sees the outputs' liveliness
+  // end, and stops). Without systemd (no NOTIFY_SOCKET) each call does nothing.
+  std::uint64_t watchdog_us = 0;
+  const bool watchdog = sd_watchdog_enabled(0, &watchdog_us) > 0 && watchdog_us > 0;
+  const std::int64_t feed_every_ns = static_cast<std::int64_t>(watchdog_us) * 1000 / 2;
+  std::int64_t fed_ns = steady_now_ns();
+  std::optional<Mode> told_mode;
+  (void)sd_notify(0, "READY=1\nSTATUS=monitoring");
   while (!stop.load(std::memory_order_relaxed)) {
     // Simulated time: the heartbeat is counted in it, the waitset only wakes the loop.
     const std::int64_t since =
@@ -272,7 +304,17 @@ void Service::run(const std::atomic<bool>& stop) {
                                                           impl_->options.heartbeat_ns);
     (void)impl_->waitset.wait(wait_ns);
     impl_->cycle(counters_);
+    const Mode mode = impl_->data.status.mode;
+    if (told_mode != mode) {
+      (void)sd_notify(0, systemd_status(mode));
+      told_mode = mode;
+    }
+    if (watchdog && steady_now_ns() - fed_ns >= feed_every_ns) {
+      (void)sd_notify(0, "WATCHDOG=1");
+      fed_ns = steady_now_ns();
+    }
   }
+  (void)sd_notify(0, "STOPPING=1");
   if (impl_->audit)
     impl_->record_stop(counters_);
 }

@@ -47,6 +47,7 @@ class ChildProcess {
   [[nodiscard]] bool running();
   /// SIGKILL at once (no handler runs) and waits.
   void kill_hard();
+  [[nodiscard]] int pid() const noexcept { return pid_; }
 
  private:
   int pid_ = -1;
