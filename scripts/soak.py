@@ -216,7 +216,7 @@ def audit_check(log_path, faults, name):
     last, the modes chained (each change from the one before), one fault event per injected
     fault (plus start-up's, from none: every fault latches and every reset is taken, so none
     other), one reset event per reset, each from the scenario's operator, taken (out of
-    fault_stop)."""
+    fault_stop). Faults that start while another is latched are recorded too (not counted)."""
     r = {"audit_ok": False}
     try:
         with open(log_path, "rb") as f:
@@ -235,9 +235,14 @@ def audit_check(log_path, faults, name):
     mode, chained = "none", True
     for e in ev:
         if e["event"] in ("mode", "fault"):
-            chained = chained and e["from"] == mode and e["to"] != mode
+            # a fault may start while another is latched (no change of mode)
+            chained = chained and e["from"] == mode and (e["event"] == "fault" or
+                                                         e["to"] != mode)
             mode = e["to"]
-    fault_events = [e for e in ev if e["event"] == "fault" and e["from"] != "none"]
+    # Into fault_stop from another mode: once per injected fault (a fault whose input flickers
+    # may add faults from fault_stop, which are recorded but not counted here).
+    fault_events = [e for e in ev if e["event"] == "fault" and
+                    e["from"] not in ("none", "fault_stop")]
     resets = [e for e in ev if e["event"] == "reset"]
     operator = f"cobot-guard scenario '{name}': operator"
     r.update({

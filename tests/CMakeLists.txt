@@ -89,3 +89,10 @@ target_link_libraries(test_human_speed PRIVATE cobot_guard_allocation_counter)
 cobot_guard_test(test_joint_history LIBS cobot_guard::model)
 target_link_libraries(test_joint_history PRIVATE cobot_guard_allocation_counter)
 cobot_guard_test(test_audit LIBS cobot_guard::service nlohmann_json::nlohmann_json)
+# LD_PRELOADed into serve by test_serve's ServeAuditFaults: a slow or failing audit log file.
+add_library(cobot_guard_audit_fault_shim SHARED support/audit_fault_shim.cpp)
+set_target_properties(cobot_guard_audit_fault_shim PROPERTIES COMPILE_OPTIONS "" LINK_OPTIONS "")
+target_link_libraries(cobot_guard_audit_fault_shim PRIVATE ${CMAKE_DL_LIBS})
+add_dependencies(test_serve cobot_guard_audit_fault_shim)
+target_compile_definitions(test_serve PRIVATE
+  COBOT_GUARD_AUDIT_SHIM="$<TARGET_FILE:cobot_guard_audit_fault_shim>")

@@ -3,6 +3,7 @@
 // across restarts. End to end (serve, SIGKILL, a full disk): test_serve's ServeAudit.
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "service/audit_log.hpp"
+#include "support/test_support.hpp"
 
 namespace cg = cobot_guard;
 
@@ -74,6 +76,33 @@ TEST(AuditLine, AValueTooLongIsCutAndTheLineStaysJson) {
   EXPECT_EQ(cut.substr(cut.size() - 3), "...");
 }
 
+// Review (helper-25): a cut could land inside a key or before a number, or split a UTF-8
+// character; bytes that are not UTF-8 went through. Every length of a reason around the
+// buffer's size, of ASCII, two-, three- and four-byte characters and stray bytes, with fields
+// after it: each line parses as JSON (nlohmann checks UTF-8).
+TEST(AuditLine, EveryCutIsValidJson) {
+  const std::string pieces[] = {"a",  "\xc3\xa9", "\xe2\x82\xac", "\xf0\x9f\x98\x80",
+                                "\"", "\xff",     "\xc3",         "\xed\xa0\x80"};
+  for (const std::string& piece : pieces) {
+    std::string reason;
+    for (std::size_t n = 3900; n < 8300; n += 1) {  // quotes escape to two bytes: from 3900
+      while (reason.size() < n)
+        reason += piece;
+      cg::AuditLine l("mode", 1, 0, -1);
+      l.text("reason", reason).number("speed_scaling", 0.5).integer("n", 7).text("x", "y");
+      const std::string line(l.finish());
+      nlohmann::json j;
+      ASSERT_NO_THROW(j = nlohmann::json::parse(line)) << "piece " << piece << ", n " << n;
+      ASSERT_EQ(line.back(), '\n');
+      ASSERT_LE(line.size(), 8192u);
+    }
+  }
+  cg::AuditLine l("mode", 1, 0, -1);
+  l.text("reason", "caf\xc3\xa9 \xff\xfe ok");
+  const nlohmann::json j = nlohmann::json::parse(l.finish());
+  EXPECT_EQ(j["reason"], "caf\xc3\xa9 ?? ok");
+}
+
 TEST(AuditLog, RotatesBySizeAndKeepsTheNewestLines) {
   const std::filesystem::path dir = fresh_dir("audit_rotate");
   cg::AuditOptions o;
@@ -125,6 +154,23 @@ TEST(AuditLog, ARestartAppends) {
   EXPECT_EQ(lines[1]["run"], 1);
 }
 
+TEST(AuditLog, AfterACutLineTheNextRunStartsALineOfItsOwn) {
+  const std::filesystem::path dir = fresh_dir("audit_cut");
+  cg::AuditOptions o;
+  o.path = dir / "audit.jsonl";
+  std::ofstream(o.path, std::ios::binary) << "{\"t_mono_ns\":1,\"event\":\"mo";  // a full disk
+  {
+    cg::AuditLog log(o);
+    cg::AuditLine l("start", 2, 0, -1);
+    ASSERT_TRUE(log.append(l.finish()));
+  }
+  const std::string text = cg::test::read_text(o.path);
+  const std::size_t nl = text.find('\n');
+  ASSERT_NE(nl, std::string::npos);
+  EXPECT_EQ(text.substr(0, nl), "{\"t_mono_ns\":1,\"event\":\"mo");
+  EXPECT_EQ(nlohmann::json::parse(text.substr(nl + 1))["event"], "start");
+}
+
 TEST(AuditLog, ALogThatCannotBeOpenedNamesTheFile) {
   cg::AuditOptions o;
   o.path = "/nonexistent-dir-cobot-guard/audit.jsonl";
@@ -137,6 +183,16 @@ TEST(AuditLog, ALogThatCannotBeOpenedNamesTheFile) {
   }
   o.path = "/dev/full";
   EXPECT_THROW(cg::AuditLog{o}, cg::AuditError) << "not a regular file";
+  // A FIFO nobody reads: refused at once (review: serve hung in open).
+  o.path = fresh_dir("audit_fifo") / "fifo";
+  ASSERT_EQ(::mkfifo(o.path.c_str(), 0600), 0);
+  try {
+    cg::AuditLog log(o);
+    FAIL() << "opened a FIFO";
+  } catch (const cg::AuditError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(o.path.string()), std::string::npos) << e.what();
+  }
 }
 
 TEST(FileSha256, MatchesTheStandardsTestVector) {

@@ -287,7 +287,7 @@ TEST(CellConfig, EachBadFieldIsNamed) {
        "axis: more than 32000 voxels of perception.voxel_size_m, beyond the map's octree"},
       {"audit log too small to rotate", "domain: 3",
        "domain: 3\naudit: {path: a.jsonl, max_bytes: 100}",
-       "audit.max_bytes: '100': must be in [4096, 1e+12]", "audit:"},
+       "audit.max_bytes: '100': must be in [65536, 1e+12]", "audit:"},
       {"audit log without a file", "domain: 3", "domain: 3\naudit: {path: '', keep: 2}",
        "audit.path: '': expected a non-empty string", "audit:"},
       {"audit log keeping none", "domain: 3", "domain: 3\naudit: {path: a.jsonl, keep: 0}",

@@ -11,7 +11,9 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -742,6 +744,18 @@ class ServeAudit : public Serve {
                                           std::to_string(kDomain), "--timeout", "10"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
+  /// A reset, with every input valid: the record's fault stays, the robot stopped.
+  void expect_a_reset_leaves_it_stopped() {
+    const auto r = cg::test::run_command({cg::test::binary_path().string(), "reset", "--domain",
+                                          std::to_string(kDomain), "--timeout", "10"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::this_thread::sleep_for(500ms);
+    const auto after = wait_status([](const auto&) { return true; });
+    ASSERT_TRUE(after);
+    EXPECT_EQ(after->mode, cg::Mode::kFaultStop);
+    EXPECT_EQ(after->speed_scaling, 0.0);
+    EXPECT_NE(after->fault_reason.find("audit log"), std::string::npos) << after->fault_reason;
+  }
   std::filesystem::path audit_file;
 };
 
@@ -781,7 +795,9 @@ TEST_F(ServeAudit, EveryEventIsInTheLogBeforeItsStatusAndSurvivesSigkill) {
   for (const auto& j : ev) {
     if (j["event"] == "mode" || j["event"] == "fault") {
       EXPECT_EQ(j["from"], mode);
-      EXPECT_NE(j["to"], mode);
+      if (j["event"] == "mode") {
+        EXPECT_NE(j["to"], mode);  // a fault may come while another is latched
+      }
       mode = j["to"];
     }
   }
@@ -844,6 +860,137 @@ TEST_F(ServeAudit, EveryEventIsInTheLogBeforeItsStatusAndSurvivesSigkill) {
       << r.out;
 }
 
+TEST_F(ServeAudit, AFaultWhileAnotherIsLatchedIsRecorded) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  feeder->send_joints = false;
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kFaultStop; }));
+  feeder->send_joints = true;
+  ASSERT_TRUE(wait_status(
+      [](const auto& st) { return st.fault_reason.find("fault latched") != std::string::npos; }));
+  // The camera stops while the joint states' fault is latched: no mode changes, but it is a
+  // fault of its own and the record must hold it (it may be over before anyone resets).
+  feeder->send_points = false;
+  ASSERT_TRUE(wait_status([](const auto& st) {
+    return st.fault_reason.find("human data stale") != std::string::npos;
+  }));
+  const auto ev = events();
+  const std::size_t second = find(ev, 0, [](const auto& j) {
+    return j["event"] == "fault" && j["from"] == "fault_stop" && j["to"] == "fault_stop";
+  });
+  ASSERT_LT(second, ev.size()) << cg::test::read_text(audit_file);
+  EXPECT_NE(ev[second]["reason"].get<std::string>().find("human data stale"), std::string::npos)
+      << ev[second]["reason"];
+}
+
+TEST_F(ServeAudit, AResetIsCreditedToWhoAskedForIt) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  // A asks for a reset; B, a moment later, publishes false (no reset): the record names A.
+  t::Qos qa = cg::topics::kReset.writer_qos(), qb = qa;
+  qa.user_data = "tool A";
+  qb.user_data = "tool B";
+  t::Writer<t::BoolSample> a(*participant, cg::topics::kReset.name, qa);
+  t::Writer<t::BoolSample> b(*participant, cg::topics::kReset.name, qb);
+  ASSERT_TRUE(cg::test::wait_for(
+      [&] { return a.matched_subscribers() > 0 && b.matched_subscribers() > 0; }, 10s));
+  ASSERT_TRUE(a.write(t::BoolSample{true}));
+  std::this_thread::sleep_for(3ms);
+  ASSERT_TRUE(b.write(t::BoolSample{false}));
+  std::vector<nlohmann::json> ev;
+  std::size_t reset = 0;
+  ASSERT_TRUE(cg::test::wait_for(
+      [&] {
+        ev = events();
+        reset = find(ev, 0, [](const auto& j) { return j["event"] == "reset"; });
+        return reset < ev.size();
+      },
+      10s));
+  EXPECT_EQ(ev[reset]["writer_user_data"], "tool A");
+  EXPECT_EQ(ev[reset]["resets"], 1);
+  EXPECT_EQ(find(ev, reset + 1, [](const auto& j) { return j["event"] == "reset"; }), ev.size());
+}
+
+/// serve with the audit log's file made slow or failing on demand (tests/support/
+/// audit_fault_shim.cpp, preloaded): armed while `trigger` exists.
+class ServeAuditFaults : public ServeAudit {
+ protected:
+  virtual const char* shim_mode() = 0;
+  std::vector<std::string> serve_argv() override {
+    trigger = std::filesystem::path(::testing::TempDir()) / "audit_shim.trigger";
+    std::filesystem::remove(trigger);
+    const char* asan = std::getenv("ASAN_OPTIONS");
+    std::vector<std::string> argv = {
+        "/usr/bin/env", std::string("LD_PRELOAD=") + COBOT_GUARD_AUDIT_SHIM,
+        std::string("COBOT_SHIM_MODE=") + shim_mode(), "COBOT_SHIM_SUFFIX=audit.jsonl",
+        "COBOT_SHIM_TRIGGER=" + trigger.string(),
+        // The shim comes before a sanitized binary's runtime in the library list.
+        std::string("ASAN_OPTIONS=") + (asan != nullptr ? std::string(asan) + ":" : "") +
+            "verify_asan_link_order=0"};
+    for (std::string& a : ServeAudit::serve_argv())
+      argv.push_back(std::move(a));
+    return argv;
+  }
+  /// Runs to normal, arms the shim, and stops the joint states: the fault's line meets it.
+  void arm_and_fault() {
+    feeder->send_joints = true;
+    feeder->send_points = true;
+    ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+    std::ofstream(trigger) << "armed\n";
+    feeder->send_joints = false;
+  }
+  void TearDown() override {
+    ServeAudit::TearDown();
+    std::filesystem::remove(trigger);
+  }
+  std::filesystem::path trigger;
+};
+
+class ServeAuditSlowDisk : public ServeAuditFaults {
+  const char* shim_mode() override { return "slow_write"; }
+};
+
+// Each write of the log takes 300 ms: were the status published before the line is written,
+// the kill at the status would find no line. (Fails with the record written after publish().)
+TEST_F(ServeAuditSlowDisk, TheEventIsWrittenBeforeTheStatusThatShowsIt) {
+  ASSERT_NO_FATAL_FAILURE(arm_and_fault());
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kFaultStop; }));
+  service->kill_hard();
+  service.reset();
+  bool cut = false;
+  const auto ev = events(&cut);
+  EXPECT_FALSE(cut);
+  EXPECT_LT(find(ev, 0,
+                 [](const nlohmann::json& j) {
+                   return j["event"] == "fault" && j["from"] != "none" &&
+                          j["reason"].get<std::string>().find("joint states stale") !=
+                              std::string::npos;
+                 }),
+            ev.size())
+      << cg::test::read_text(audit_file);
+}
+
+class ServeAuditSyncFails : public ServeAuditFaults {
+  const char* shim_mode() override { return "eio_sync"; }
+};
+
+// The disk refuses to sync (EIO): the record is not kept, so the robot stops for good.
+TEST_F(ServeAuditSyncFails, AFailedSyncStopsTheRobotForGood) {
+  // The next line (a fault of the joint states) is written, and its sync fails.
+  ASSERT_NO_FATAL_FAILURE(arm_and_fault());
+  const auto failed = wait_status([](const auto& st) {
+    return st.fault_reason.find("fdatasync: Input/output error") != std::string::npos;
+  });
+  ASSERT_TRUE(failed);
+  EXPECT_EQ(failed->mode, cg::Mode::kFaultStop);
+  EXPECT_EQ(failed->speed_scaling, 0.0);
+  std::filesystem::remove(trigger);  // the disk is well again: the record has a hole anyway
+  feeder->send_joints = true;
+  ASSERT_NO_FATAL_FAILURE(expect_a_reset_leaves_it_stopped());
+}
+
 /// A file system that fills up: serve may write 4096 bytes (ulimit -f 8, in 512-byte blocks;
 /// SIGXFSZ ignored, so a write beyond the limit fails with EFBIG as on a full disk).
 class ServeAuditFull : public ServeAudit {
@@ -882,15 +1029,7 @@ TEST_F(ServeAuditFull, ALogThatCannotBeWrittenStopsTheRobotForGood) {
       << failed->fault_reason;
   EXPECT_NE(failed->fault_reason.find("File too large"), std::string::npos) << failed->fault_reason;
   // A reset does not clear it, with every other input valid.
-  const auto r = cg::test::run_command({cg::test::binary_path().string(), "reset", "--domain",
-                                        std::to_string(kDomain), "--timeout", "10"});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  std::this_thread::sleep_for(500ms);
-  const auto after = wait_status([](const auto&) { return true; });
-  ASSERT_TRUE(after);
-  EXPECT_EQ(after->mode, cg::Mode::kFaultStop);
-  EXPECT_EQ(after->speed_scaling, 0.0);
-  EXPECT_NE(after->fault_reason.find("audit log"), std::string::npos) << after->fault_reason;
+  ASSERT_NO_FATAL_FAILURE(expect_a_reset_leaves_it_stopped());
   EXPECT_TRUE(service->running());
   EXPECT_LE(std::filesystem::file_size(audit_file), 4096u);
   // What was written whole parses; `log` says so of a cut last line (exit 1).

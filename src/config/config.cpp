@@ -1064,7 +1064,7 @@ CellConfig load_cell(const std::filesystem::path& file) {
     if (log_file.empty())
       audit.fail("path", "must name a file");
     cell.audit.path = dir / log_file;
-    if (const auto mb = audit.optional_number("max_bytes", yaml::Range::closed(4096, 1e12)))
+    if (const auto mb = audit.optional_number("max_bytes", yaml::Range::closed(65536, 1e12)))
       cell.audit.max_bytes = static_cast<std::uint64_t>(*mb);
     if (audit.has("keep"))
       cell.audit.keep = audit.integer("keep", 1, 100);

@@ -610,7 +610,7 @@ void monitor_take_reset(MonitorData& data, bool reset) noexcept {
 }
 
 void monitor_take_record_failure(MonitorData& data, const char* why) noexcept {
-  if (why != nullptr && data.record_failure == nullptr)
+  if (why != nullptr)
     data.record_failure = why;
 }
 
@@ -1292,6 +1292,10 @@ MonitorOutput monitor_evaluate(const MonitorModel& model, MonitorData& data,
     guiding_reason = true;
   }
   status.mode = data.modes.update(mi);
+  const bool faulty = !mi.inputs_valid || mi.fault;
+  if (faulty && !data.fault_active)
+    ++data.fault_onsets;
+  data.fault_active = faulty;
   if (data.modes.latched() && status.fault_reason.empty())
     status.fault_reason = "fault latched: send a reset (cobot-guard reset) once inputs are valid";
   if (status.mode == Mode::kProtectiveStop && status.fault_reason.empty())

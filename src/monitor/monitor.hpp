@@ -150,6 +150,11 @@ struct MonitorData {
   /// Why the service's safety record cannot be kept (its audit log failed): an invalid input
   /// for good, so the robot stops and no reset clears it. Null: the record is kept (or none).
   const char* record_failure = nullptr;
+  /// Evaluations that found a fault where the one before found none (an input invalid, the
+  /// channels disagreeing, an internal error): the start of each fault, latched or not, for
+  /// the service's record (a fault while another is latched changes no mode).
+  std::uint64_t fault_onsets = 0;
+  bool fault_active = false;  ///< the last evaluation found a fault
   /// Resets taken as the operator's word that unseen space is empty (restart interlock).
   std::uint64_t unseen_confirmations = 0;
   bool new_joint_state = false;  ///< since the last evaluation
@@ -276,7 +281,8 @@ void monitor_take_cloud(const MonitorModel& model, MonitorData& data,
 void monitor_take_reset(MonitorData& data, bool reset) noexcept;
 
 /// The service's safety record (the audit log) can no longer be kept: `why` (it must outlive
-/// `data`) is an input fault from the next evaluation on, for good (a reset does not clear it).
+/// `data`) is an input fault from the next evaluation on, for good (a reset does not clear it);
+/// a later call replaces the text (a more precise one), never the fault.
 void monitor_take_record_failure(MonitorData& data, const char* why) noexcept;
 
 /// A /ft_sensor/wrench sample received at `now_ns`.

@@ -45,92 +45,135 @@ bool sync_directory(const std::filesystem::path& file) noexcept {
 
 AuditLine::AuditLine(std::string_view event, std::int64_t mono_ns, std::int64_t wall_ns,
                      std::int64_t sim_ns) noexcept {
-  raw("{");
+  put("{");
   integer("t_mono_ns", mono_ns);
-  key("t_wall");
-  char wall[40];
-  raw("\"");
-  raw(std::string_view(wall, format_wall(wall, sizeof wall, wall_ns)));
-  raw("\"");
+  char wall[48];
+  wall[0] = '"';
+  const std::size_t n = format_wall(wall + 1, sizeof wall - 2, wall_ns);
+  wall[n + 1] = '"';
+  field("t_wall", std::string_view(wall, n + 2));
   if (sim_ns >= 0)
     integer("t_sim_ns", sim_ns);
   text("event", event);
 }
 
-void AuditLine::raw(std::string_view s) noexcept {
-  if (truncated_)
-    return;
-  const std::size_t room = kCapacity - kReserve - size_;
-  if (s.size() > room) {
-    truncated_ = true;
-    return;
-  }
+std::size_t AuditLine::room() const noexcept {
+  return truncated_ ? 0 : kCapacity - kReserve - size_;
+}
+
+void AuditLine::put(std::string_view s) noexcept {  // the caller made room
   std::memcpy(buf_.data() + size_, s.data(), s.size());
   size_ += s.size();
 }
 
-void AuditLine::key(std::string_view k) noexcept {
+bool AuditLine::begin_field(std::string_view k, std::size_t value_bytes) noexcept {
+  const std::size_t need = (size_ > 1 ? 1 : 0) + k.size() + 3 + value_bytes;
+  if (need > room()) {
+    truncated_ = true;  // this field and every later one are left out
+    return false;
+  }
   if (size_ > 1)
-    raw(",");
-  raw("\"");
-  raw(k);
-  raw("\":");
+    put(",");
+  put("\"");
+  put(k);
+  put("\":");
+  return true;
 }
 
+void AuditLine::field(std::string_view k, std::string_view json_value) noexcept {
+  if (begin_field(k, json_value.size()))
+    put(json_value);
+}
+
+namespace {
+
+/// The length of the valid UTF-8 sequence at s[i] (RFC 3629, table 3-7 of Unicode: no
+/// overlong forms, no surrogates, nothing beyond U+10FFFF), 0 when it is not one.
+std::size_t utf8_length(std::string_view s, std::size_t i) noexcept {
+  const auto at = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = at(i);
+  std::size_t len = 0;
+  unsigned char lo = 0x80, hi = 0xBF;  // the second byte's range
+  if (c >= 0xC2 && c <= 0xDF) {
+    len = 2;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    len = 3;
+    lo = c == 0xE0 ? 0xA0 : 0x80;
+    hi = c == 0xED ? 0x9F : 0xBF;
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    len = 4;
+    lo = c == 0xF0 ? 0x90 : 0x80;
+    hi = c == 0xF4 ? 0x8F : 0xBF;
+  } else {
+    return 0;
+  }
+  if (i + len > s.size() || at(i + 1) < lo || at(i + 1) > hi)
+    return 0;
+  for (std::size_t k = 2; k < len; ++k)
+    if (at(i + k) < 0x80 || at(i + k) > 0xBF)
+      return 0;
+  return len;
+}
+
+}  // namespace
+
 AuditLine& AuditLine::text(std::string_view k, std::string_view value) noexcept {
-  key(k);
-  raw("\"");
-  for (const char c : value) {
-    if (truncated_)
-      break;
+  constexpr std::string_view kCut = "...\"";
+  if (!begin_field(k, 2 + kCut.size()))  // room for at least `"..."`
+    return *this;
+  put("\"");
+  for (std::size_t i = 0; i < value.size();) {
+    const char c = value[i];
     char esc[8];
     std::string_view piece;
+    std::size_t used = 1;
     if (c == '"' || c == '\\') {
       esc[0] = '\\';
       esc[1] = c;
       piece = std::string_view(esc, 2);
-    } else if (static_cast<unsigned char>(c) < 0x20) {
+    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
       const int n = std::snprintf(esc, sizeof esc, "\\u%04x", static_cast<unsigned char>(c));
       piece = std::string_view(esc, static_cast<std::size_t>(n));
+    } else if (static_cast<unsigned char>(c) < 0x80) {
+      piece = value.substr(i, 1);
+    } else if (const std::size_t len = utf8_length(value, i); len > 0) {
+      piece = value.substr(i, len);  // whole: a cut never splits a character
+      used = len;
     } else {
-      esc[0] = c;
-      piece = std::string_view(esc, 1);
+      piece = "?";  // not UTF-8: JSON text must be
     }
-    if (piece.size() + 4 > kCapacity - kReserve - size_) {  // room for the cut's `..."`
-      std::memcpy(buf_.data() + size_, "...\"", 4);
-      size_ += 4;
+    if (piece.size() + kCut.size() > room()) {
+      put(kCut);  // the room checked at the start and kept since holds it
       truncated_ = true;
       return *this;
     }
-    raw(piece);
+    put(piece);
+    i += used;
   }
-  raw("\"");
+  put("\"");
   return *this;
 }
 
 AuditLine& AuditLine::number(std::string_view k, double value) noexcept {
-  key(k);
   if (!std::isfinite(value)) {
-    raw("null");
+    field(k, "null");
     return *this;
   }
   char num[40];
   const int n = std::snprintf(num, sizeof num, "%.9g", value);
-  raw(std::string_view(num, static_cast<std::size_t>(n)));
+  field(k, std::string_view(num, static_cast<std::size_t>(n)));
   return *this;
 }
 
 AuditLine& AuditLine::integer(std::string_view k, std::int64_t value) noexcept {
-  key(k);
   char num[32];
   const int n = std::snprintf(num, sizeof num, "%" PRId64, value);
-  raw(std::string_view(num, static_cast<std::size_t>(n)));
+  field(k, std::string_view(num, static_cast<std::size_t>(n)));
   return *this;
 }
 
 AuditLine& AuditLine::boolean(std::string_view k, bool value) noexcept {
-  key(k);
-  raw(value ? "true" : "false");
+  field(k, value ? "true" : "false");
   return *this;
 }
 
@@ -144,26 +187,40 @@ std::string_view AuditLine::finish() noexcept {
 
 AuditLog::AuditLog(const AuditOptions& options) : options_(options) {
   path_text_ = options_.path.string();
+  const auto refuse = [&](const std::string& what) {
+    if (fd_ >= 0)
+      ::close(fd_);
+    throw AuditError("audit log " + path_text_ + ": " + what);
+  };
   if (options_.keep < 1)
-    throw AuditError("audit log " + path_text_ + ": keep must be at least 1");
-  fd_ = ::open(options_.path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0640);
+    refuse("keep must be at least 1");
+  // Non-blocking to open: a FIFO must not hang the start (it is refused below). Read and
+  // write: the last byte is read back.
+  fd_ = ::open(options_.path.c_str(), O_RDWR | O_CREAT | O_APPEND | O_CLOEXEC | O_NONBLOCK, 0640);
   if (fd_ < 0)
-    throw AuditError("audit log " + path_text_ + ": cannot open: " + std::strerror(errno));
+    refuse(std::string("cannot open: ") + std::strerror(errno));
   struct stat st {};
-  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
-    const int err = errno;
-    ::close(fd_);
-    throw AuditError("audit log " + path_text_ + ": " +
-                     (S_ISREG(st.st_mode) ? std::strerror(err) : "not a regular file"));
-  }
+  if (::fstat(fd_, &st) != 0)
+    refuse(std::string("fstat: ") + std::strerror(errno));
+  if (!S_ISREG(st.st_mode))
+    refuse("not a regular file");
+  const int flags = ::fcntl(fd_, F_GETFL);
+  if (flags < 0 || ::fcntl(fd_, F_SETFL, flags & ~O_NONBLOCK) != 0)
+    refuse(std::string("fcntl: ") + std::strerror(errno));
   size_ = static_cast<std::uint64_t>(st.st_size);
-  const int sync_fd = ::dup(fd_);
-  if (sync_fd < 0) {
-    ::close(fd_);
-    throw AuditError("audit log " + path_text_ + ": dup: " + std::strerror(errno));
+  // A file whose last line was cut (a full disk, a crash in a write) gets its newline first,
+  // so this run's lines start lines of their own.
+  char last = '\n';
+  if (size_ > 0 && ::pread(fd_, &last, 1, static_cast<off_t>(size_ - 1)) == 1 && last != '\n') {
+    if (::write(fd_, "\n", 1) != 1)
+      refuse(std::string("write: ") + std::strerror(errno));
+    ++size_;
   }
+  const int sync_fd = ::dup(fd_);
+  if (sync_fd < 0)
+    refuse(std::string("dup: ") + std::strerror(errno));
   (void)sync_directory(options_.path);
-  handed_fd_ = sync_fd;
+  handed_[handed_count_++] = sync_fd;
   sync_thread_ = std::thread([this] { sync_loop(); });
 }
 
@@ -192,6 +249,9 @@ void AuditLog::fail(const char* what, int err) noexcept {
   std::snprintf(error_text_.data(), error_text_.size(), "audit log %s: %s: %s", path_text_.c_str(),
                 what, why);
   state_.store(2, std::memory_order_release);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);  // flush() waits under it: no lost wake-up
+  }
   synced_.notify_all();
 }
 
@@ -228,20 +288,22 @@ bool AuditLog::rotate() noexcept {
   ::close(fd_);
   fd_ = fresh;
   size_ = 0;
-  int previous = -1;
+  bool queued = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    previous = handed_fd_;  // the sync thread has not picked up the last rotation's file yet
-    handed_fd_ = for_sync;
-    sync_dir_ = true;
+    if (handed_count_ < handed_.size()) {
+      handed_[handed_count_++] = for_sync;
+      sync_dir_ = true;
+      queued = true;
+    }
   }
-  if (previous >= 0) {  // rotated twice before one sync: sync that file here
-    if (::fdatasync(previous) != 0)
-      fail("fdatasync", errno);
-    ::close(previous);
+  if (!queued) {  // the disk syncs slower than the log rotates: the record is not kept
+    ::close(for_sync);
+    fail("rotate", EAGAIN);
+    return false;
   }
   wake_.notify_one();
-  return error() == nullptr;
+  return true;
 }
 
 bool AuditLog::append(std::string_view line) noexcept {
@@ -282,27 +344,32 @@ void AuditLog::sync_loop() noexcept {
   int sync_fd = -1;
   for (;;) {
     std::uint64_t target = 0;
-    int handed = -1;
+    std::array<int, kHanded> handed{};
+    std::size_t count = 0;
     bool dir = false;
     bool stop = false;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      wake_.wait(lock, [&] { return stopping_ || appended_ > synced_upto_ || handed_fd_ >= 0; });
+      wake_.wait(lock, [&] { return stopping_ || appended_ > synced_upto_ || handed_count_ > 0; });
       target = appended_;
-      handed = handed_fd_;
-      handed_fd_ = -1;
+      handed = handed_;
+      count = handed_count_;
+      handed_count_ = 0;
       dir = sync_dir_;
       sync_dir_ = false;
-      stop = stopping_ && appended_ == synced_upto_ && handed < 0;
+      stop = stopping_ && appended_ == synced_upto_ && count == 0;
     }
     if (stop)
       break;
-    if (handed >= 0) {  // a rotation: the renamed file's last lines first
-      if (sync_fd >= 0 && ::fdatasync(sync_fd) != 0)
-        fail("fdatasync", errno);
-      if (sync_fd >= 0)
+    // Rotations (oldest first): the files renamed away get their last lines synced, then the
+    // newest is the one written now.
+    for (std::size_t i = 0; i < count; ++i) {
+      if (sync_fd >= 0) {
+        if (::fdatasync(sync_fd) != 0)
+          fail("fdatasync", errno);
         ::close(sync_fd);
-      sync_fd = handed;
+      }
+      sync_fd = handed[i];
     }
     if (sync_fd >= 0 && ::fdatasync(sync_fd) != 0)
       fail("fdatasync", errno);

@@ -33,8 +33,10 @@ class AuditError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// One line being composed: a fixed buffer (no allocation in the cycle). Values that do not
-/// fit are cut (a string ends in "...") and the line says "truncated": true.
+/// One line being composed: a fixed buffer (no allocation in the cycle), always valid JSON: a
+/// string is cut (ending in "...", never inside a UTF-8 character) when it does not fit, the
+/// fields after it are left out and the line says "truncated": true; bytes that are not UTF-8
+/// are written as '?'.
 class AuditLine {
  public:
   /// Starts {"t_mono_ns":..., "t_wall":"...Z", "event":"kind"; `sim_ns` >= 0 adds "t_sim_ns".
@@ -48,8 +50,11 @@ class AuditLine {
   [[nodiscard]] std::string_view finish() noexcept;
 
  private:
-  void raw(std::string_view s) noexcept;
-  void key(std::string_view k) noexcept;
+  [[nodiscard]] std::size_t room() const noexcept;
+  void put(std::string_view s) noexcept;
+  /// Writes `,"key":` if the key and `value_bytes` more fit; else marks the line truncated.
+  bool begin_field(std::string_view k, std::size_t value_bytes) noexcept;
+  void field(std::string_view k, std::string_view json_value) noexcept;
   static constexpr std::size_t kCapacity = 8192;
   static constexpr std::size_t kReserve = 32;  ///< for ',"truncated":true}\n'
   std::array<char, kCapacity> buf_{};
@@ -91,7 +96,11 @@ class AuditLog {
   std::mutex mutex_;           ///< guards what the sync thread is handed (never held over a sync)
   std::condition_variable wake_, synced_;
   std::uint64_t appended_ = 0, synced_upto_ = 0;  ///< lines
-  int handed_fd_ = -1;  ///< a dup of the current file for the sync thread, after a rotation
+  /// Dups of the files written since the sync thread last looked (a rotation each, the first
+  /// the constructor's), for it to sync, oldest first; full: the log fails.
+  static constexpr std::size_t kHanded = 8;
+  std::array<int, kHanded> handed_{};
+  std::size_t handed_count_ = 0;
   bool sync_dir_ = false, stopping_ = false;
   std::thread sync_thread_;
 };

@@ -16,6 +16,10 @@
 
 namespace cobot_guard {
 
+namespace {
+constexpr const char* kAuditFailed = "audit log: a write or sync failed";
+}  // namespace
+
 /// Plumbing only: DDS readers and writers, the waitset, the clock. Every decision is the
 /// monitor law's (src/monitor).
 struct Service::Impl {
@@ -90,10 +94,11 @@ struct Service::Impl {
   PointCloudSample cloud;
   WrenchSample wrench;
   transport::Float64ArraySample command;
-  std::int64_t sim_now_ns = 0;      ///< latest /clock (sim_time)
-  std::unique_ptr<AuditLog> audit;  ///< null: no record kept
-  transport::SampleSource reset_source;
-  bool reset_pending = false;         ///< a reset taken, not yet evaluated (its line waits for it)
+  std::int64_t sim_now_ns = 0;                         ///< latest /clock (sim_time)
+  std::unique_ptr<AuditLog> audit;                     ///< null: no record kept
+  transport::SampleSource taken_source, reset_source;  ///< the last sample's; the last reset's
+  int resets_pending = 0;             ///< resets taken, not yet evaluated (their line waits for it)
+  std::uint64_t recorded_onsets = 0;  ///< data.fault_onsets the record last wrote
   std::optional<Mode> recorded_mode;  ///< the mode the record last wrote
   std::int64_t last_publish_ns = std::numeric_limits<std::int64_t>::min() / 2;
 };
@@ -118,10 +123,13 @@ void Service::Impl::take_inputs(std::int64_t now, ServiceCounters& counters) {
   }
   transport::BoolSample reset;
   const int resets =
-      audit ? reset_reader.take_latest(reset, reset_source) : reset_reader.take_latest(reset);
+      audit ? reset_reader.take_latest(reset, taken_source) : reset_reader.take_latest(reset);
   if (resets > 0) {
     monitor_take_reset(data, reset.data);
-    reset_pending = reset_pending || reset.data;
+    if (reset.data && audit) {  // the record names who asked (a later false sample did not)
+      reset_source = taken_source;
+      ++resets_pending;
+    }
   }
   const int wrenches = wrench_reader.take_latest(wrench);
   if (wrenches > 0)
@@ -151,13 +159,15 @@ void Service::Impl::cycle(ServiceCounters& counters) {
   take_inputs(start_ns, counters);
   if (monitor_due(data, start_ns, options.heartbeat_ns)) {
     const MonitorClock clock{start_ns, options.sim_time ? nullptr : &steady_now_ns};
-    if (audit)
+    const bool record_failed = audit && audit->error() != nullptr;
+    if (record_failed)
       monitor_take_record_failure(data, audit->error());
     (void)monitor_evaluate(model, data, clock);
-    if (audit && audit->error() == nullptr && !record_changes(start_ns)) {
-      // The record of this evaluation could not be kept: it is not published; the law
-      // decides again with the failure as an input (a stop).
-      monitor_take_record_failure(data, audit->error());
+    if (audit && !record_failed && (audit->error() != nullptr || !record_changes(start_ns))) {
+      // The log failed during this evaluation, or its record could not be written: that
+      // evaluation is not published; the law decides again with the failure as an input (a
+      // stop). The log's text may still be being written: a fixed one until it is.
+      monitor_take_record_failure(data, audit->error() != nullptr ? audit->error() : kAuditFailed);
       (void)monitor_evaluate(model, data, clock);
     }
   } else if (!options.sim_time ||
@@ -191,20 +201,23 @@ void Service::Impl::publish(std::int64_t wall_start_ns, ServiceCounters& counter
 
 bool Service::Impl::record_changes(std::int64_t now) {
   const SafetyStatusSample& st = data.status;
-  if (reset_pending) {
-    reset_pending = false;
+  if (resets_pending > 0) {
     AuditLine l = line("reset", now);
-    l.text("writer_guid", reset_source.writer_guid)
+    l.integer("resets", resets_pending)  // taken since the last evaluation: the last one named
+        .text("writer_guid", reset_source.writer_guid)
         .text("writer_user_data", reset_source.user_data)
         .text("mode_before", recorded_mode ? mode_name(*recorded_mode) : "none")
         .text("mode_after", mode_name(st.mode))
         .text("reason", st.fault_reason);
     if (!audit->append(l.finish()))
       return false;
+    resets_pending = 0;
   }
-  if (recorded_mode == st.mode)
+  // A fault's start is recorded even when the mode stays (another fault latched already).
+  const bool onset = data.fault_onsets != recorded_onsets;
+  if (recorded_mode == st.mode && !onset)
     return true;
-  AuditLine l = line(st.mode == Mode::kFaultStop ? "fault" : "mode", now);
+  AuditLine l = line(st.mode == Mode::kFaultStop || onset ? "fault" : "mode", now);
   l.text("from", recorded_mode ? mode_name(*recorded_mode) : "none")
       .text("to", mode_name(st.mode))
       .text("reason", st.fault_reason)
@@ -216,6 +229,7 @@ bool Service::Impl::record_changes(std::int64_t now) {
   if (!audit->append(l.finish()))
     return false;
   recorded_mode = st.mode;
+  recorded_onsets = data.fault_onsets;
   return true;
 }
 
