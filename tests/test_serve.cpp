@@ -860,6 +860,72 @@ TEST_F(ServeAudit, EveryEventIsInTheLogBeforeItsStatusAndSurvivesSigkill) {
       << r.out;
 }
 
+// Issue 17: "Killing and restarting serve: the robot stays stopped until the new monitor is
+// healthy and reset." The record tells how the last monitor ended.
+TEST_F(ServeAudit, AMonitorRestartedAfterAKillHoldsTheRobotUntilAReset) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  service->kill_hard();
+  const std::vector<std::string> argv = {cg::test::binary_path().string(),
+                                         "serve",
+                                         "--config",
+                                         cell_file.string(),
+                                         "--domain",
+                                         std::to_string(kDomain),
+                                         "--audit-log",
+                                         audit_file.string()};
+  const std::string err = ::testing::TempDir() + "serve_restarted.log";
+  service = std::make_unique<cg::test::ChildProcess>(argv, err);
+  const auto held = wait_status([](const auto& st) {
+    return st.fault_reason.find("ended without a stop") != std::string::npos;
+  });
+  ASSERT_TRUE(held) << cg::test::read_text(err);
+  // Every input valid (the feeder never stopped), and still held for a second: no status of
+  // the new monitor lets the robot move.
+  const std::int64_t until = cg::steady_now_ns() + 1'000'000'000;
+  cg::SafetyStatusSample st;
+  while (cg::steady_now_ns() < until) {
+    if (status->take_latest(st) > 0) {
+      ASSERT_EQ(st.mode, cg::Mode::kFaultStop) << st.fault_reason;
+      ASSERT_EQ(st.speed_scaling, 0.0);
+    }
+    std::this_thread::sleep_for(5ms);
+  }
+  const auto r = cg::test::run_command({cg::test::binary_path().string(), "reset", "--domain",
+                                        std::to_string(kDomain), "--timeout", "10"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_TRUE(wait_status([](const auto& s) { return s.mode == cg::Mode::kNormal; }));
+  // A clean stop (SIGTERM): the next monitor starts as any does, without a reset.
+  EXPECT_EQ(service->terminate(), 0);
+  service = std::make_unique<cg::test::ChildProcess>(argv, err);
+  // Normal with no reset sent, as its record shows (the status reader may still hold the last
+  // process's).
+  std::vector<nlohmann::json> starts;
+  const bool third_normal = cg::test::wait_for(
+      [&] {
+        starts.clear();
+        bool normal = false;
+        for (const auto& j : events()) {
+          if (j["event"] == "start")
+            starts.push_back(j);
+          else if (starts.size() == 3)
+            normal = normal || (j["event"] == "mode" && j["to"] == "normal");
+          EXPECT_FALSE(starts.size() == 3 && j["event"] == "reset");
+        }
+        return normal;
+      },
+      15s);
+  EXPECT_TRUE(third_normal) << cg::test::read_text(audit_file);
+  EXPECT_EQ(service->terminate(), 0);
+  service.reset();
+  ASSERT_EQ(starts.size(), 3u);
+  EXPECT_EQ(starts[0]["previous_end"], "none");
+  EXPECT_EQ(starts[1]["previous_end"], "unclean");
+  EXPECT_EQ(starts[1]["previous_last_event"], "mode");
+  EXPECT_EQ(starts[2]["previous_end"], "stopped");
+}
+
 TEST_F(ServeAudit, AFaultWhileAnotherIsLatchedIsRecorded) {
   feeder->send_joints = true;
   feeder->send_points = true;

@@ -614,6 +614,11 @@ void monitor_take_record_failure(MonitorData& data, const char* why) noexcept {
     data.record_failure = why;
 }
 
+void monitor_latch_at_start(MonitorData& data, const char* why) noexcept {
+  data.modes.latch();
+  data.start_latch_reason = why;
+}
+
 void monitor_take_wrench(const MonitorModel& model, MonitorData& data, const WrenchSample& sample,
                          std::int64_t now_ns) noexcept {
   data.wrench_S = {Eigen::Vector3d(sample.force_n.data()),
@@ -1297,7 +1302,12 @@ MonitorOutput monitor_evaluate(const MonitorModel& model, MonitorData& data,
     ++data.fault_onsets;
   data.fault_active = faulty;
   if (data.modes.latched() && status.fault_reason.empty())
-    status.fault_reason = "fault latched: send a reset (cobot-guard reset) once inputs are valid";
+    status.fault_reason =
+        data.start_latch_reason != nullptr
+            ? data.start_latch_reason
+            : "fault latched: send a reset (cobot-guard reset) once inputs are valid";
+  if (!data.modes.latched())
+    data.start_latch_reason = nullptr;
   if (status.mode == Mode::kProtectiveStop && status.fault_reason.empty())
     status.fault_reason = "protective stop: waiting for the separation to be restored";
   const bool moving = status.mode == Mode::kNormal || status.mode == Mode::kReduced;

@@ -154,6 +154,8 @@ struct MonitorData {
   /// channels disagreeing, an internal error): the start of each fault, latched or not, for
   /// the service's record (a fault while another is latched changes no mode).
   std::uint64_t fault_onsets = 0;
+  /// Why the mode machine was latched at start (monitor_latch_at_start), while it stays so.
+  const char* start_latch_reason = nullptr;
   bool fault_active = false;  ///< the last evaluation found a fault
   /// Resets taken as the operator's word that unseen space is empty (restart interlock).
   std::uint64_t unseen_confirmations = 0;
@@ -284,6 +286,11 @@ void monitor_take_reset(MonitorData& data, bool reset) noexcept;
 /// `data`) is an input fault from the next evaluation on, for good (a reset does not clear it);
 /// a later call replaces the text (a more precise one), never the fault.
 void monitor_take_record_failure(MonitorData& data, const char* why) noexcept;
+
+/// Before the first evaluation: the monitor starts latched (fault_stop until a reset taken
+/// while the inputs are valid), `why` (it must outlive `data`) its reason until then. The
+/// service's choice when the monitor before it ended without a stop (its audit log says so).
+void monitor_latch_at_start(MonitorData& data, const char* why) noexcept;
 
 /// A /ft_sensor/wrench sample received at `now_ns`.
 void monitor_take_wrench(const MonitorModel& model, MonitorData& data, const WrenchSample& sample,

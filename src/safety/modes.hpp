@@ -38,6 +38,12 @@ class ModeMachine {
   Mode update(const ModeInputs& in) noexcept;
 
   [[nodiscard]] bool latched() const noexcept { return latched_; }
+  /// Latched from the start (a monitor restarted after its predecessor ended without a stop):
+  /// fault_stop until a reset while the inputs are valid.
+  void latch() noexcept {
+    latched_ = true;
+    had_valid_inputs_ = true;
+  }
   [[nodiscard]] Mode mode() const noexcept { return mode_; }
 
  private:

@@ -41,6 +41,27 @@ bool sync_directory(const std::filesystem::path& file) noexcept {
   return ok;
 }
 
+/// The event of the last line of the file open at `fd` (size `size` > 0): "a cut line" when it
+/// does not end in a newline, "" when no event can be read from it.
+std::string last_event(int fd, std::uint64_t size) {
+  constexpr std::uint64_t kTail = 16384;  // more than a line (8 KiB)
+  const std::uint64_t from = size > kTail ? size - kTail : 0;
+  std::string tail(static_cast<std::size_t>(size - from), '\0');
+  const ssize_t n = ::pread(fd, tail.data(), tail.size(), static_cast<off_t>(from));
+  if (n != static_cast<ssize_t>(tail.size()))
+    return "";
+  if (tail.empty() || tail.back() != '\n')
+    return "a cut line";
+  const std::size_t begin = tail.rfind('\n', tail.size() - 2);
+  const std::string line = tail.substr(begin == std::string::npos ? 0 : begin + 1);
+  constexpr std::string_view kKey = "\"event\":\"";
+  const std::size_t at = line.find(kKey);
+  if (at == std::string::npos)
+    return "";
+  const std::size_t end = line.find('"', at + kKey.size());
+  return end == std::string::npos ? "" : line.substr(at + kKey.size(), end - at - kKey.size());
+}
+
 }  // namespace
 
 AuditLine::AuditLine(std::string_view event, std::int64_t mono_ns, std::int64_t wall_ns,
@@ -208,6 +229,18 @@ AuditLog::AuditLog(const AuditOptions& options) : options_(options) {
   if (flags < 0 || ::fcntl(fd_, F_SETFL, flags & ~O_NONBLOCK) != 0)
     refuse(std::string("fcntl: ") + std::strerror(errno));
   size_ = static_cast<std::uint64_t>(st.st_size);
+  if (size_ > 0) {
+    previous_last_event_ = last_event(fd_, size_);
+  } else {  // rotated just before the end, or new: the rotated file's last line, if any
+    const int older = ::open((path_text_ + ".1").c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    struct stat ost {};
+    if (older >= 0 && ::fstat(older, &ost) == 0 && S_ISREG(ost.st_mode) && ost.st_size > 0)
+      previous_last_event_ = last_event(older, static_cast<std::uint64_t>(ost.st_size));
+    if (older >= 0)
+      ::close(older);
+  }
+  if (size_ > 0 || !previous_last_event_.empty())
+    previous_end_ = previous_last_event_ == "stop" ? PreviousEnd::kStopped : PreviousEnd::kUnclean;
   // A file whose last line was cut (a full disk, a crash in a write) gets its newline first,
   // so this run's lines start lines of their own.
   char last = '\n';

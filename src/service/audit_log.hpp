@@ -82,6 +82,16 @@ class AuditLog {
   bool flush() noexcept;
   [[nodiscard]] const std::filesystem::path& path() const noexcept { return options_.path; }
 
+  /// How the run before this one ended, by the file's last line when it was opened (FILE.1's
+  /// if FILE was empty): no record at all, a `stop` line (SIGINT or SIGTERM), or anything
+  /// else: another event or a cut line (killed, crashed, a watchdog's abort, a full disk).
+  enum class PreviousEnd { kNone, kStopped, kUnclean };
+  [[nodiscard]] PreviousEnd previous_end() const noexcept { return previous_end_; }
+  /// The previous run's last event ("mode", "fault", ...; "a cut line"), empty without one.
+  [[nodiscard]] const std::string& previous_last_event() const noexcept {
+    return previous_last_event_;
+  }
+
  private:
   void fail(const char* what, int err) noexcept;
   bool rotate() noexcept;
@@ -89,6 +99,8 @@ class AuditLog {
 
   AuditOptions options_;
   std::string path_text_;
+  PreviousEnd previous_end_ = PreviousEnd::kNone;
+  std::string previous_last_event_;
   int fd_ = -1;
   std::uint64_t size_ = 0;
   std::array<char, 512> error_text_{};

@@ -18,6 +18,10 @@ namespace cobot_guard {
 
 namespace {
 constexpr const char* kAuditFailed = "audit log: a write or sync failed";
+constexpr const char* kUncleanStart =
+    "the monitor before this one ended without a stop (killed, crashed or a watchdog's abort: "
+    "its audit log ends without a stop line): send a reset (cobot-guard reset) once inputs "
+    "are valid";
 }  // namespace
 
 /// Plumbing only: DDS readers and writers, the waitset, the clock. Every decision is the
@@ -251,6 +255,10 @@ void Service::Impl::record_start() {
             options.dds_config.empty() ? std::string() : file_sha256(options.dds_config))
       .integer("dds_domain", options.domain)
       .boolean("sim_time", options.sim_time)
+      .text("previous_end", audit->previous_end() == AuditLog::PreviousEnd::kNone      ? "none"
+                            : audit->previous_end() == AuditLog::PreviousEnd::kStopped ? "stopped"
+                                                                                       : "unclean")
+      .text("previous_last_event", audit->previous_last_event())
       .text("warnings", warnings);
   if (!audit->append(l.finish()) || !audit->flush())
     throw AuditError(audit->error() != nullptr ? audit->error()
@@ -272,6 +280,10 @@ Service::Service(CellConfig cell, const ServiceOptions& options)
     : impl_(std::make_unique<Impl>(std::move(cell), options)) {
   if (!options.audit.path.empty()) {
     impl_->audit = std::make_unique<AuditLog>(options.audit);
+    // The monitor before this one ended without a stop: it may have been killed while the
+    // robot was held (a latched fault, somebody close); this one starts held until a reset.
+    if (impl_->audit->previous_end() == AuditLog::PreviousEnd::kUnclean)
+      monitor_latch_at_start(impl_->data, kUncleanStart);
     impl_->record_start();
   }
 }
