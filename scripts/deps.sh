@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev libfcl-dev liboctomap-dev
   cyclonedds-dev cyclonedds-tools
   libssl-dev  # SHA-256 of the configuration in the audit log
+  openssl  # `security init` makes the DDS Security keystore with its command line
   libsystemd-dev  # sd_notify: serve as a systemd service (Type=notify, watchdog)
   systemd  # systemd-analyze verifies the installed unit in a test
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev

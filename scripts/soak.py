@@ -162,7 +162,9 @@ def scenario(seed, duration_s, people):
     # robot within its bound and latch: fault_stop from the bound until the reset, whether or
     # not somebody near the robot had it stopped already (a protective stop is another mode),
     # and no fault_stop from just after the reset until the next fault (the reset is taken).
-    faults, resets, expects = [], [], []
+    # The operator's reset of serve's start interlock (its audit log is new: no record of how a
+    # monitor before it ended), once every input has arrived.
+    faults, resets, expects = [], [1.0], []
     kinds = list(FAULTS)
     t = rng.uniform(15.0, 30.0)
     i = 0
@@ -189,8 +191,8 @@ def scenario(seed, duration_s, people):
                        f"to_s: {quiet_to:.3f}, mode: fault_stop}}")
         t = t_next
         i += 1
-    if resets:
-        out.append("resets: [" + ", ".join(f"{r:.3f}" for r in resets) + "]")
+    out.append("resets: [" + ", ".join(f"{r:.3f}" for r in resets) + "]")
+    if faults:
         out.append("faults:")
         out += faults
     out.append("expect:")
@@ -215,7 +217,8 @@ def audit_check(log_path, faults, name):
     """The audit log of a segment (docs/formats.md): whole lines of JSON, start first and stop
     last, the modes chained (each change from the one before), one fault event per injected
     fault (plus start-up's, from none: every fault latches and every reset is taken, so none
-    other), one reset event per reset, each from the scenario's operator, taken (out of
+    other), one reset event per reset (the start interlock's and each fault's), each from the
+    scenario's operator, taken (out of
     fault_stop). Faults that start while another is latched are recorded too (not counted)."""
     r = {"audit_ok": False}
     try:
@@ -249,7 +252,7 @@ def audit_check(log_path, faults, name):
         "audit_events": len(ev), "audit_faults": len(fault_events), "audit_resets": len(resets),
         "audit_chained": chained,
         "audit_ok": (bool(ev) and ev[0]["event"] == "start" and ev[-1]["event"] == "stop" and
-                     chained and len(fault_events) == faults and len(resets) == faults and
+                     chained and len(fault_events) == faults and len(resets) == faults + 1 and
                      all(e["writer_user_data"] == operator and e["mode_before"] == "fault_stop"
                          and e["mode_after"] != "fault_stop" for e in resets)),
     })

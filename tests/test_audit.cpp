@@ -171,6 +171,40 @@ TEST(AuditLog, AfterACutLineTheNextRunStartsALineOfItsOwn) {
   EXPECT_EQ(nlohmann::json::parse(text.substr(nl + 1))["event"], "start");
 }
 
+// How the run before ended (the restart latch's input; review helper-26's cases).
+TEST(AuditLog, ThePreviousRunsEndIsReadFromItsLastLine) {
+  using End = cg::AuditLog::PreviousEnd;
+  const std::filesystem::path dir = fresh_dir("audit_end");
+  cg::AuditOptions o;
+  o.path = dir / "audit.jsonl";
+  const auto end_with = [&](const std::string& text, const std::string& older = "") {
+    std::filesystem::remove(o.path);
+    std::filesystem::remove(dir / "audit.jsonl.1");
+    if (!text.empty() || !older.empty())
+      std::ofstream(o.path, std::ios::binary) << text;
+    if (!older.empty())
+      std::ofstream(dir / "audit.jsonl.1", std::ios::binary) << older;
+    const cg::AuditLog log(o);
+    return std::make_pair(log.previous_end(), log.previous_last_event());
+  };
+  const std::string start = "{\"t_mono_ns\":1,\"event\":\"start\"}\n";
+  const std::string clean = "{\"t_mono_ns\":2,\"event\":\"stop\",\"latched\":false}\n";
+  const std::string held = "{\"t_mono_ns\":2,\"event\":\"stop\",\"latched\":true}\n";
+  EXPECT_EQ(end_with("").first, End::kNone);
+  EXPECT_EQ(end_with(start + clean), std::make_pair(End::kStopped, std::string("stop")));
+  EXPECT_EQ(end_with(start + held), std::make_pair(End::kUnclean, std::string("stop")));
+  EXPECT_EQ(end_with(start), std::make_pair(End::kUnclean, std::string("start")));
+  EXPECT_EQ(end_with(start + "{\"t_mono_ns\":3,\"event\":\"mo"),
+            std::make_pair(End::kUnclean, std::string("a cut line")));
+  // A cut line that got its newline at a later start, and that start died before its own.
+  EXPECT_EQ(end_with(start + "{\"t_mono_ns\":3,\"event\":\"stop\",\"latch\n").second, "a cut line");
+  EXPECT_EQ(end_with("{\"no_event\":1}\n"),
+            std::make_pair(End::kUnclean, std::string("an unreadable line")));
+  // Rotated just before the end: the rotated file speaks.
+  EXPECT_EQ(end_with("", start + clean).first, End::kStopped);
+  EXPECT_EQ(end_with("", start).first, End::kUnclean);
+}
+
 TEST(AuditLog, ALogThatCannotBeOpenedNamesTheFile) {
   cg::AuditOptions o;
   o.path = "/nonexistent-dir-cobot-guard/audit.jsonl";

@@ -25,8 +25,9 @@ std::string src(const char* p) {
 }  // namespace
 
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"check-config", "model", "echo", "serve", "feed", "run", "replay",
-                          "reset", "identify", "calibrate", "teach-background"}) {
+  for (const char* sub :
+       {"check-config", "model", "echo", "serve", "feed", "run", "replay", "reset", "identify",
+        "calibrate", "teach-background", "log", "security"}) {
     const auto r = run_command({bin(), sub, "--help"});
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage:"), std::string::npos) << sub;
@@ -194,9 +195,13 @@ TEST(Cli, InstalledCommandFindsItsBundledFiles) {
   const std::string text = cg::test::read_text(unit);
   EXPECT_NE(text.find("Type=notify\n"), std::string::npos);
   EXPECT_NE(text.find("WatchdogSec=1s\n"), std::string::npos);
-  EXPECT_NE(text.find("ExecStart=" + installed + " serve --config /etc/cobot-guard/%i.yaml"),
+  // The audit log is what holds a restarted monitor until a reset: it must be there.
+  EXPECT_NE(text.find("ExecStart=" + installed +
+                      " serve --config /etc/cobot-guard/%i.yaml --audit-log "
+                      "/var/log/cobot-guard/%i.audit.jsonl\n"),
             std::string::npos)
       << text;
+  EXPECT_NE(text.find("RestartPreventExitStatus=2\n"), std::string::npos);
   const std::filesystem::path instance = prefix / "cobot-guard@default.service";
   std::filesystem::copy_file(unit, instance);
   const auto verify = run_command({"/usr/bin/systemd-analyze", "verify", instance.string()});
@@ -204,6 +209,84 @@ TEST(Cli, InstalledCommandFindsItsBundledFiles) {
   EXPECT_EQ(verify.err.find(instance.filename().string()), std::string::npos)
       << "a complaint about the unit: " << verify.err;
   std::filesystem::remove_all(prefix);
+}
+
+// `security init` (issue 16): two authorities, each role's certificate from the identity CA
+// only, its permissions (and the governance) signed by the permissions CA only, keys for the
+// owner alone; checked with openssl's own verification, not the command's.
+TEST(Cli, SecurityInitMakesTwoAuthoritiesAndSignedDocuments) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "keystore";
+  std::filesystem::remove_all(dir);
+  const std::string cell = cg::test::source_path("config/cells/default.yaml").string();
+  const auto r = run_command({bin(), "security", "init", dir.string(), "--config", cell});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::filesystem::path pub = dir / "public", priv = dir / "private";
+  const std::string id_ca = (pub / "identity_ca.cert.pem").string();
+  const std::string perm_ca = (pub / "permissions_ca.cert.pem").string();
+  const auto mode = [](const std::filesystem::path& p) {
+    return static_cast<unsigned>(std::filesystem::status(p).permissions()) & 0777u;
+  };
+  EXPECT_EQ(mode(priv), 0700u);
+  EXPECT_EQ(mode(priv / "identity_ca.key.pem") & 077u, 0u);
+  EXPECT_EQ(mode(priv / "permissions_ca.key.pem") & 077u, 0u);
+  const auto enclave = [&](const std::string& role) { return dir / "enclaves/cobot_guard" / role; };
+  // The default cell's cameras are 'overhead' and 'opposite'.
+  for (const char* role :
+       {"monitor", "robot_driver", "camera_overhead", "camera_opposite", "ft_sensor",
+        "enabling_device", "operator", "observer", "simulated_cell"}) {
+    const std::filesystem::path e = enclave(role);
+    SCOPED_TRACE(role);
+    for (const char* f : {"cert.pem", "key.pem", "identity_ca.cert.pem", "permissions_ca.cert.pem",
+                          "governance.p7s", "permissions.xml", "permissions.p7s"})
+      ASSERT_TRUE(std::filesystem::exists(e / f)) << f;
+    EXPECT_EQ(mode(e / "key.pem") & 077u, 0u);
+    const std::string cert = (e / "cert.pem").string();
+    EXPECT_EQ(run_command({"/usr/bin/openssl", "verify", "-CAfile", id_ca, cert}).exit_code, 0);
+    EXPECT_NE(run_command({"/usr/bin/openssl", "verify", "-CAfile", perm_ca, cert}).exit_code, 0)
+        << "the permissions CA must not vouch for identities";
+    const std::string p7s = (e / "permissions.p7s").string();
+    const auto ok = run_command(
+        {"/usr/bin/openssl", "smime", "-verify", "-in", p7s, "-CAfile", perm_ca, "-text"});
+    EXPECT_EQ(ok.exit_code, 0) << ok.err;
+    std::string signed_text = ok.out;  // S/MIME's text mode signs the CRLF form
+    std::erase(signed_text, '\r');
+    EXPECT_EQ(signed_text, cg::test::read_text(e / "permissions.xml"));
+    EXPECT_NE(
+        run_command({"/usr/bin/openssl", "smime", "-verify", "-in", p7s, "-CAfile", id_ca, "-text"})
+            .exit_code,
+        0)
+        << "the identity CA must not vouch for permissions";
+    // The certificate's subject is the grant's subject_name (RFC 2253 prints it last first).
+    const auto subj = run_command(
+        {"/usr/bin/openssl", "x509", "-in", cert, "-noout", "-subject", "-nameopt", "RFC2253"});
+    EXPECT_EQ(subj.out, std::string("subject=OU=cell default,O=cobot-guard,CN=") + role + "\n");
+    EXPECT_NE(ok.out.find(std::string("<subject_name>CN=") + role +
+                          ",O=cobot-guard,OU=cell default</subject_name>"),
+              std::string::npos);
+  }
+  EXPECT_EQ(run_command({"/usr/bin/openssl", "smime", "-verify", "-in",
+                         (dir / "enclaves/governance.p7s").string(), "-CAfile", perm_ca, "-text"})
+                .exit_code,
+            0);
+  // Only the operator (and the simulated cell) may reset; the observer publishes nothing.
+  const std::string op = cg::test::read_text(enclave("operator") / "permissions.xml");
+  const std::string mon = cg::test::read_text(enclave("monitor") / "permissions.xml");
+  const std::string obs = cg::test::read_text(enclave("observer") / "permissions.xml");
+  const auto publishes = [](const std::string& xml, const std::string& topic) {
+    const std::size_t a = xml.find("<publish>"), b = xml.find("</publish>");
+    return a != std::string::npos &&
+           xml.substr(a, b - a).find("<topic>" + topic + "</topic>") != std::string::npos;
+  };
+  EXPECT_TRUE(publishes(op, "rt/safety/reset"));
+  EXPECT_FALSE(publishes(mon, "rt/safety/reset"));
+  EXPECT_TRUE(publishes(mon, "rt/safety/speed_scaling"));
+  EXPECT_FALSE(publishes(op, "rt/safety/speed_scaling"));
+  EXPECT_EQ(obs.find("<publish>"), std::string::npos);
+  // A keystore is never overwritten.
+  const auto again = run_command({bin(), "security", "init", dir.string(), "--config", cell});
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("never overwritten"), std::string::npos) << again.err;
+  std::filesystem::remove_all(dir);
 }
 
 // `teach-background` end to end over DDS: `feed --walk` publishes the default cell's two

@@ -731,6 +731,22 @@ class ServeAudit : public Serve {
         return i;
     return ev.size();
   }
+  /// Every input, then the operator's reset of the start interlock (a new log holds no record
+  /// of how a monitor before ended), then normal.
+  void start_moving() {
+    feeder->send_joints = true;
+    feeder->send_points = true;
+    ASSERT_TRUE(wait_status([](const auto& st) {
+      return st.fault_reason.find("start interlock") != std::string::npos;
+    }));
+    send_reset();
+    ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  }
+  void send_reset() {
+    const auto r = cg::test::run_command({cg::test::binary_path().string(), "reset", "--domain",
+                                          std::to_string(kDomain), "--timeout", "10"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
   /// A fault of the joint states (stopped), then the reset that clears it.
   void fault_and_reset() {
     feeder->send_joints = false;
@@ -740,15 +756,11 @@ class ServeAudit : public Serve {
       return st.fault_reason.find("fault latched") != std::string::npos ||
              st.fault_reason.find("audit log") != std::string::npos;
     }));
-    const auto r = cg::test::run_command({cg::test::binary_path().string(), "reset", "--domain",
-                                          std::to_string(kDomain), "--timeout", "10"});
-    ASSERT_EQ(r.exit_code, 0) << r.err;
+    send_reset();
   }
   /// A reset, with every input valid: the record's fault stays, the robot stopped.
   void expect_a_reset_leaves_it_stopped() {
-    const auto r = cg::test::run_command({cg::test::binary_path().string(), "reset", "--domain",
-                                          std::to_string(kDomain), "--timeout", "10"});
-    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ASSERT_NO_FATAL_FAILURE(send_reset());
     std::this_thread::sleep_for(500ms);
     const auto after = wait_status([](const auto&) { return true; });
     ASSERT_TRUE(after);
@@ -766,10 +778,8 @@ std::string sha256sum(const std::filesystem::path& file) {  // coreutils: an ind
 }
 
 TEST_F(ServeAudit, EveryEventIsInTheLogBeforeItsStatusAndSurvivesSigkill) {
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
-  fault_and_reset();
+  ASSERT_NO_FATAL_FAILURE(start_moving());
+  ASSERT_NO_FATAL_FAILURE(fault_and_reset());
   ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
   // At once after the status that shows the reset taken: the process gets no chance to write
   // anything more. The event must be in the file already, whole.
@@ -785,6 +795,7 @@ TEST_F(ServeAudit, EveryEventIsInTheLogBeforeItsStatusAndSurvivesSigkill) {
   EXPECT_EQ(start["robot_sha256"], sha256sum(cell.robot_file));
   EXPECT_EQ(start["cell"], cell.name);
   EXPECT_EQ(start["sim_time"], false);
+  EXPECT_EQ(start["previous_end"], "none");
 
   for (std::size_t i = 1; i < ev.size(); ++i) {
     EXPECT_LE(ev[i - 1]["t_mono_ns"].get<std::int64_t>(), ev[i]["t_mono_ns"].get<std::int64_t>());
@@ -833,7 +844,9 @@ TEST_F(ServeAudit, EveryEventIsInTheLogBeforeItsStatusAndSurvivesSigkill) {
   const std::string bin = cg::test::binary_path().string();
   auto r = cg::test::run_command({bin, "log", audit_file.string(), "--kind", "reset"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2) << "the start interlock's and "
+                                                                "the fault's: "
+                                                             << r.out;
   EXPECT_NE(r.out.find("cobot-guard reset: "), std::string::npos) << r.out;
   r = cg::test::run_command({bin, "log", audit_file.string(), "--json", "--kind", "fault"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
@@ -863,9 +876,7 @@ TEST_F(ServeAudit, EveryEventIsInTheLogBeforeItsStatusAndSurvivesSigkill) {
 // Issue 17: "Killing and restarting serve: the robot stays stopped until the new monitor is
 // healthy and reset." The record tells how the last monitor ended.
 TEST_F(ServeAudit, AMonitorRestartedAfterAKillHoldsTheRobotUntilAReset) {
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  ASSERT_NO_FATAL_FAILURE(start_moving());
   service->kill_hard();
   const std::vector<std::string> argv = {cg::test::binary_path().string(),
                                          "serve",
@@ -878,23 +889,24 @@ TEST_F(ServeAudit, AMonitorRestartedAfterAKillHoldsTheRobotUntilAReset) {
   const std::string err = ::testing::TempDir() + "serve_restarted.log";
   service = std::make_unique<cg::test::ChildProcess>(argv, err);
   const auto held = wait_status([](const auto& st) {
-    return st.fault_reason.find("ended without a stop") != std::string::npos;
+    return st.fault_reason.find("did not stop cleanly") != std::string::npos;
   });
   ASSERT_TRUE(held) << cg::test::read_text(err);
   // Every input valid (the feeder never stopped), and still held for a second: no status of
   // the new monitor lets the robot move.
   const std::int64_t until = cg::steady_now_ns() + 1'000'000'000;
   cg::SafetyStatusSample st;
+  int seen = 0;
   while (cg::steady_now_ns() < until) {
     if (status->take_latest(st) > 0) {
       ASSERT_EQ(st.mode, cg::Mode::kFaultStop) << st.fault_reason;
       ASSERT_EQ(st.speed_scaling, 0.0);
+      ++seen;
     }
     std::this_thread::sleep_for(5ms);
   }
-  const auto r = cg::test::run_command({cg::test::binary_path().string(), "reset", "--domain",
-                                        std::to_string(kDomain), "--timeout", "10"});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_GE(seen, 20) << "the monitor published (at least every 20 ms heartbeat)";
+  ASSERT_NO_FATAL_FAILURE(send_reset());
   ASSERT_TRUE(wait_status([](const auto& s) { return s.mode == cg::Mode::kNormal; }));
   // A clean stop (SIGTERM): the next monitor starts as any does, without a reset.
   EXPECT_EQ(service->terminate(), 0);
@@ -917,19 +929,47 @@ TEST_F(ServeAudit, AMonitorRestartedAfterAKillHoldsTheRobotUntilAReset) {
       },
       15s);
   EXPECT_TRUE(third_normal) << cg::test::read_text(audit_file);
+  // Stopped cleanly but holding a latched fault (review helper-26: a `systemctl restart` of a
+  // monitor that refused a reset forgot the fault): the next start is held.
+  feeder->send_joints = false;
+  ASSERT_TRUE(cg::test::wait_for(
+      [&] {
+        const auto ev = events();
+        return !ev.empty() && ev.back()["event"] == "fault" && ev.back()["from"] == "normal";
+      },
+      10s));
+  feeder->send_joints = true;
+  EXPECT_EQ(service->terminate(), 0);
+  service = std::make_unique<cg::test::ChildProcess>(argv, err);
+  ASSERT_TRUE(wait_status([](const auto& s) {
+    return s.fault_reason.find("did not stop cleanly") != std::string::npos;
+  }));
   EXPECT_EQ(service->terminate(), 0);
   service.reset();
-  ASSERT_EQ(starts.size(), 3u);
+  starts.clear();
+  for (const auto& j : events())
+    if (j["event"] == "start")
+      starts.push_back(j);
+  ASSERT_EQ(starts.size(), 4u);
   EXPECT_EQ(starts[0]["previous_end"], "none");
   EXPECT_EQ(starts[1]["previous_end"], "unclean");
   EXPECT_EQ(starts[1]["previous_last_event"], "mode");
   EXPECT_EQ(starts[2]["previous_end"], "stopped");
+  EXPECT_EQ(starts[3]["previous_end"], "unclean");
+  EXPECT_EQ(starts[3]["previous_last_event"], "stop");
+}
+
+TEST_F(ServeAudit, ASecondMonitorOnTheSameLogIsRefused) {
+  ASSERT_TRUE(cg::test::wait_for([&] { return std::filesystem::exists(audit_file); }, 10s));
+  const auto r = cg::test::run_command({cg::test::binary_path().string(), "serve", "--config",
+                                        cell_file.string(), "--domain", "149", "--audit-log",
+                                        audit_file.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("in use by another monitor"), std::string::npos) << r.err;
 }
 
 TEST_F(ServeAudit, AFaultWhileAnotherIsLatchedIsRecorded) {
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  ASSERT_NO_FATAL_FAILURE(start_moving());
   feeder->send_joints = false;
   ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kFaultStop; }));
   feeder->send_joints = true;
@@ -951,9 +991,7 @@ TEST_F(ServeAudit, AFaultWhileAnotherIsLatchedIsRecorded) {
 }
 
 TEST_F(ServeAudit, AResetIsCreditedToWhoAskedForIt) {
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  ASSERT_NO_FATAL_FAILURE(start_moving());
   // A asks for a reset; B, a moment later, publishes false (no reset): the record names A.
   t::Qos qa = cg::topics::kReset.writer_qos(), qb = qa;
   qa.user_data = "tool A";
@@ -970,7 +1008,10 @@ TEST_F(ServeAudit, AResetIsCreditedToWhoAskedForIt) {
   ASSERT_TRUE(cg::test::wait_for(
       [&] {
         ev = events();
-        reset = find(ev, 0, [](const auto& j) { return j["event"] == "reset"; });
+        // After the start interlock's reset and the normal it gave.
+        const std::size_t normal =
+            find(ev, 0, [](const auto& j) { return j["event"] == "mode" && j["to"] == "normal"; });
+        reset = find(ev, normal, [](const auto& j) { return j["event"] == "reset"; });
         return reset < ev.size();
       },
       10s));
@@ -1001,9 +1042,7 @@ class ServeAuditFaults : public ServeAudit {
   }
   /// Runs to normal, arms the shim, and stops the joint states: the fault's line meets it.
   void arm_and_fault() {
-    feeder->send_joints = true;
-    feeder->send_points = true;
-    ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+    ASSERT_NO_FATAL_FAILURE(start_moving());
     std::ofstream(trigger) << "armed\n";
     feeder->send_joints = false;
   }
@@ -1071,9 +1110,7 @@ class ServeAuditFull : public ServeAudit {
 };
 
 TEST_F(ServeAuditFull, ALogThatCannotBeWrittenStopsTheRobotForGood) {
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  ASSERT_TRUE(wait_status([](const auto& st) { return st.mode == cg::Mode::kNormal; }));
+  ASSERT_NO_FATAL_FAILURE(start_moving());
   // Each fault and reset writes three lines of some 400 bytes: the 4096 bytes run out within a
   // few.
   std::optional<cg::SafetyStatusSample> failed;
@@ -1122,9 +1159,14 @@ TEST(ServeAuditStart, AMonitorWithoutItsRecordDoesNotStart) {
 
 /// serve under a stand-in for systemd: NOTIFY_SOCKET names a datagram socket this test reads,
 /// WATCHDOG_USEC asks for the watchdog (1 s, as the bundled unit's WatchdogSec).
-class ServeSystemd : public Serve {
+/// serve under a stand-in for systemd: NOTIFY_SOCKET names a datagram socket this test reads,
+/// WATCHDOG_USEC asks for the watchdog (1 s, as the bundled unit's WatchdogSec). With the audit
+/// log's shim: armed, each write of the log takes 1.5 s, which hangs the safety cycle (it
+/// writes the line) while every other thread runs.
+class ServeSystemd : public ServeAuditFaults {
  protected:
   static constexpr std::int64_t kWatchdogUs = 1'000'000;
+  const char* shim_mode() override { return "slow_write"; }
   std::vector<std::string> serve_argv() override {
     const std::string path = ::testing::TempDir() + "notify.sock";
     ::unlink(path.c_str());
@@ -1133,14 +1175,14 @@ class ServeSystemd : public Serve {
     addr.sun_family = AF_UNIX;
     std::strncpy(addr.sun_path, path.c_str(), sizeof addr.sun_path - 1);
     EXPECT_EQ(::bind(sock, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
-    std::vector<std::string> argv = {"/usr/bin/env", "NOTIFY_SOCKET=" + path,
-                                     "WATCHDOG_USEC=" + std::to_string(kWatchdogUs)};
-    for (std::string& a : Serve::serve_argv())
-      argv.push_back(std::move(a));
+    std::vector<std::string> argv = ServeAuditFaults::serve_argv();  // "/usr/bin/env", ...
+    argv.insert(argv.begin() + 1,
+                {"NOTIFY_SOCKET=" + path, "WATCHDOG_USEC=" + std::to_string(kWatchdogUs),
+                 "COBOT_SHIM_SLEEP_MS=1500"});
     return argv;
   }
   void TearDown() override {
-    Serve::TearDown();
+    ServeAuditFaults::TearDown();
     if (sock >= 0)
       ::close(sock);
   }
@@ -1170,6 +1212,13 @@ class ServeSystemd : public Serve {
     }
     return out;
   }
+  static std::vector<std::int64_t> feeds(const std::vector<Note>& notes) {
+    std::vector<std::int64_t> out;
+    for (const Note& n : notes)
+      if (n.text == "WATCHDOG=1")
+        out.push_back(n.at_ns);
+    return out;
+  }
   int sock = -1;
 };
 
@@ -1178,33 +1227,30 @@ TEST_F(ServeSystemd, ReadyThenTheWatchdogIsFedByTheCycleUntilItStops) {
   const auto ready = next(5s);
   ASSERT_TRUE(ready);
   EXPECT_EQ(ready->text, "READY=1\nSTATUS=monitoring");
-  feeder->send_joints = true;
-  feeder->send_points = true;
+  ASSERT_NO_FATAL_FAILURE(start_moving());
+  bool told_normal = false;  // queued while start_moving ran
+  for (auto n = next(0ms); n; n = next(0ms))
+    told_normal = told_normal || n->text == "STATUS=mode normal";
+  EXPECT_TRUE(told_normal) << "the mode goes to systemd's status";
   // Fed at half the period: in 3 s some six feeds, never 1 s (the period) apart.
   const std::vector<Note> notes = notes_for(3s);
-  std::vector<std::int64_t> feeds;
-  bool told_normal = false;
-  for (const Note& n : notes) {
-    if (n.text == "WATCHDOG=1")
-      feeds.push_back(n.at_ns);
-    told_normal = told_normal || n.text == "STATUS=mode normal";
-  }
-  EXPECT_TRUE(told_normal) << "the mode goes to systemd's status";
-  ASSERT_GE(feeds.size(), 4u);
-  EXPECT_LE(feeds.size(), 8u);
-  for (std::size_t i = 1; i < feeds.size(); ++i)
-    EXPECT_LT(feeds[i] - feeds[i - 1], kWatchdogUs * 1000) << "feed " << i;
-  // A cycle that does not run (the process stopped): no feed, so systemd would kill it after
-  // the period; running again, fed again within half of it (and a cycle).
-  ASSERT_EQ(::kill(service->pid(), SIGSTOP), 0);
-  for (const Note& n : notes_for(1500ms))
-    EXPECT_NE(n.text, "WATCHDOG=1") << "fed while stopped";
-  ASSERT_EQ(::kill(service->pid(), SIGCONT), 0);
-  std::optional<Note> fed;
-  for (auto n = next(1s); n && !fed; n = next(1s))
-    if (n->text == "WATCHDOG=1")
-      fed = n;
-  EXPECT_TRUE(fed) << "not fed after SIGCONT";
+  const std::vector<std::int64_t> fed = feeds(notes);
+  ASSERT_GE(fed.size(), 4u);
+  EXPECT_LE(fed.size(), 8u);
+  for (std::size_t i = 1; i < fed.size(); ++i)
+    EXPECT_LT(fed[i] - fed[i - 1], kWatchdogUs * 1000) << "feed " << i;
+  // The cycle hangs for 1.5 s (it writes the fault's line to a log that takes that long) while
+  // DDS's threads and the log's own run on: no feed for longer than the period, so systemd
+  // would abort and restart it. A feed from any other thread would go on.
+  std::ofstream(trigger) << "armed\n";
+  feeder->send_joints = false;
+  const std::vector<std::int64_t> hung = feeds(notes_for(3s));
+  std::filesystem::remove(trigger);
+  ASSERT_FALSE(hung.empty()) << "fed again after the hang";
+  std::int64_t gap = hung.front() - fed.back();
+  for (std::size_t i = 1; i < hung.size(); ++i)
+    gap = std::max(gap, hung[i] - hung[i - 1]);
+  EXPECT_GT(gap, kWatchdogUs * 1000) << "the watchdog was fed while the cycle hung";
   // SIGTERM: STOPPING=1 before it exits.
   feeder.reset();
   EXPECT_EQ(service->terminate(), 0);

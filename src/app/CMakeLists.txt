@@ -4,7 +4,8 @@ target_link_libraries(cobot_guard_app_json
   PRIVATE cobot_guard_warnings)
 
 add_executable(cobot-guard main.cpp cli.cpp bundled.cpp model_cmd.cpp echo_cmd.cpp serve_cmd.cpp
-               feed_cmd.cpp teach_cmd.cpp reset_cmd.cpp identify_cmd.cpp calibrate_cmd.cpp run_cmd.cpp report.cpp log_cmd.cpp)
+               feed_cmd.cpp teach_cmd.cpp reset_cmd.cpp identify_cmd.cpp calibrate_cmd.cpp run_cmd.cpp report.cpp log_cmd.cpp
+               security_cmd.cpp)
 target_link_libraries(cobot-guard PRIVATE cobot_guard_app_json cobot_guard::service cobot_guard::scenario
                       cobot_guard::model CLI11::CLI11 spdlog::spdlog cobot_guard_warnings)
 # No source-tree path is compiled in: the bundled files are found beside the executable

@@ -68,6 +68,9 @@ int cmd_echo(const std::string& topic, const EchoOptions& e, const DdsOptions& o
 /// `serve --config CELL [--sim-time] [--audit-log FILE]`: the monitor until SIGINT or SIGTERM.
 int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log);
 
+/// `security init DIR --config CELL [--days N]`: a DDS Security keystore for the cell's roles.
+int cmd_security_init(const std::string& dir, const std::string& cell_file, int days);
+
 /// What `log` prints.
 struct LogFilter {
   std::vector<std::string> kinds;  ///< empty: every kind

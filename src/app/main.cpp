@@ -64,6 +64,21 @@ int main(int argc, char** argv) {
                     "Keep the safety record in this file (JSON lines), instead of the cell's "
                     "audit.path; a log that cannot be written stops the robot");
 
+  auto* security = app.add_subcommand("security", "DDS Security for a cell (docs/security.md)");
+  security->require_subcommand(1);
+  std::string security_dir, security_cell;
+  int security_days = 365;
+  auto* security_init = security->add_subcommand(
+      "init",
+      "Create a keystore: an identity CA and a permissions CA, a certificate, key and signed "
+      "permissions per role, the signed governance (never overwrites)");
+  security_init->add_option("dir", security_dir, "Keystore folder (new or empty)")->required();
+  security_init->add_option("--config", security_cell, "The cell (its sensors, DDS domain)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  security_init->add_option("--days", security_days, "Validity of certificates and permissions")
+      ->check(CLI::Range(1, 3650));
+
   std::vector<std::string> log_files;
   LogFilter log_filter;
   auto* log = app.add_subcommand(
@@ -212,6 +227,9 @@ int main(int argc, char** argv) {
     }
     if (serve->parsed()) {
       return cmd_serve(serve_dds, serve_sim_time, serve_audit_log);
+    }
+    if (security_init->parsed()) {
+      return cmd_security_init(security_dir, security_cell, security_days);
     }
     if (log->parsed()) {
       return cmd_log(log_files, log_filter);

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <openssl/evp.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -41,25 +42,30 @@ bool sync_directory(const std::filesystem::path& file) noexcept {
   return ok;
 }
 
-/// The event of the last line of the file open at `fd` (size `size` > 0): "a cut line" when it
-/// does not end in a newline, "" when no event can be read from it.
-std::string last_event(int fd, std::uint64_t size) {
+/// The last line of the file open at `fd` (size `size` > 0), without its newline; "" when it
+/// is cut (no newline at the end, or not a whole object: a line cut before an earlier fix-up).
+std::string last_line(int fd, std::uint64_t size) {
   constexpr std::uint64_t kTail = 16384;  // more than a line (8 KiB)
   const std::uint64_t from = size > kTail ? size - kTail : 0;
   std::string tail(static_cast<std::size_t>(size - from), '\0');
   const ssize_t n = ::pread(fd, tail.data(), tail.size(), static_cast<off_t>(from));
-  if (n != static_cast<ssize_t>(tail.size()))
+  if (n != static_cast<ssize_t>(tail.size()) || tail.size() < 3 || tail.back() != '\n' ||
+      tail[tail.size() - 2] != '}')
     return "";
-  if (tail.empty() || tail.back() != '\n')
-    return "a cut line";
   const std::size_t begin = tail.rfind('\n', tail.size() - 2);
-  const std::string line = tail.substr(begin == std::string::npos ? 0 : begin + 1);
-  constexpr std::string_view kKey = "\"event\":\"";
-  const std::size_t at = line.find(kKey);
+  const std::size_t start = begin == std::string::npos ? 0 : begin + 1;
+  const std::string line = tail.substr(start, tail.size() - 1 - start);
+  return line.empty() || line.front() != '{' ? "" : line;
+}
+
+/// The value of `"key":"..."` in one of our lines, "" without it.
+std::string text_value(const std::string& line, std::string_view key) {
+  const std::string k = "\"" + std::string(key) + "\":\"";
+  const std::size_t at = line.find(k);
   if (at == std::string::npos)
     return "";
-  const std::size_t end = line.find('"', at + kKey.size());
-  return end == std::string::npos ? "" : line.substr(at + kKey.size(), end - at - kKey.size());
+  const std::size_t end = line.find('"', at + k.size());
+  return end == std::string::npos ? "" : line.substr(at + k.size(), end - at - k.size());
 }
 
 }  // namespace
@@ -211,10 +217,26 @@ AuditLog::AuditLog(const AuditOptions& options) : options_(options) {
   const auto refuse = [&](const std::string& what) {
     if (fd_ >= 0)
       ::close(fd_);
+    if (lock_fd_ >= 0)
+      ::close(lock_fd_);
     throw AuditError("audit log " + path_text_ + ": " + what);
   };
   if (options_.keep < 1)
     refuse("keep must be at least 1");
+  // One monitor per log: a second one's lines would interleave and its stop would speak for
+  // the other. Held for this object's life.
+  lock_fd_ = ::open((path_text_ + ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0640);
+  if (lock_fd_ < 0)
+    refuse(std::string("cannot open its lock file ") + path_text_ +
+           ".lock: " + std::strerror(errno));
+  if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+    refuse(err == EWOULDBLOCK ? std::string("in use by another monitor (its lock file ") +
+                                    path_text_ + ".lock is held)"
+                              : std::string("flock: ") + std::strerror(err));
+  }
   // Non-blocking to open: a FIFO must not hang the start (it is refused below). Read and
   // write: the last byte is read back.
   fd_ = ::open(options_.path.c_str(), O_RDWR | O_CREAT | O_APPEND | O_CLOEXEC | O_NONBLOCK, 0640);
@@ -229,22 +251,35 @@ AuditLog::AuditLog(const AuditOptions& options) : options_(options) {
   if (flags < 0 || ::fcntl(fd_, F_SETFL, flags & ~O_NONBLOCK) != 0)
     refuse(std::string("fcntl: ") + std::strerror(errno));
   size_ = static_cast<std::uint64_t>(st.st_size);
+  // How the run before ended: this file's last line, or the rotated one's if this is empty.
+  bool any = size_ > 0;
+  std::string last;
   if (size_ > 0) {
-    previous_last_event_ = last_event(fd_, size_);
-  } else {  // rotated just before the end, or new: the rotated file's last line, if any
+    last = last_line(fd_, size_);
+  } else {
     const int older = ::open((path_text_ + ".1").c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
     struct stat ost {};
-    if (older >= 0 && ::fstat(older, &ost) == 0 && S_ISREG(ost.st_mode) && ost.st_size > 0)
-      previous_last_event_ = last_event(older, static_cast<std::uint64_t>(ost.st_size));
+    if (older >= 0 && ::fstat(older, &ost) == 0 && S_ISREG(ost.st_mode) && ost.st_size > 0) {
+      any = true;
+      last = last_line(older, static_cast<std::uint64_t>(ost.st_size));
+    }
     if (older >= 0)
       ::close(older);
   }
-  if (size_ > 0 || !previous_last_event_.empty())
-    previous_end_ = previous_last_event_ == "stop" ? PreviousEnd::kStopped : PreviousEnd::kUnclean;
+  if (any) {
+    previous_last_event_ = last.empty() ? "a cut line" : text_value(last, "event");
+    if (previous_last_event_.empty())
+      previous_last_event_ = "an unreadable line";
+    // Stopped cleanly: a stop line that says the monitor held no latched fault.
+    const bool clean =
+        previous_last_event_ == "stop" && last.find("\"latched\":false") != std::string::npos;
+    previous_end_ = clean ? PreviousEnd::kStopped : PreviousEnd::kUnclean;
+  }
   // A file whose last line was cut (a full disk, a crash in a write) gets its newline first,
   // so this run's lines start lines of their own.
-  char last = '\n';
-  if (size_ > 0 && ::pread(fd_, &last, 1, static_cast<off_t>(size_ - 1)) == 1 && last != '\n') {
+  char last_byte = '\n';
+  if (size_ > 0 && ::pread(fd_, &last_byte, 1, static_cast<off_t>(size_ - 1)) == 1 &&
+      last_byte != '\n') {
     if (::write(fd_, "\n", 1) != 1)
       refuse(std::string("write: ") + std::strerror(errno));
     ++size_;
@@ -267,6 +302,8 @@ AuditLog::~AuditLog() {
   sync_thread_.join();
   if (fd_ >= 0)
     ::close(fd_);
+  if (lock_fd_ >= 0)
+    ::close(lock_fd_);
 }
 
 const char* AuditLog::error() const noexcept {

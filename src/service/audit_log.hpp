@@ -64,7 +64,8 @@ class AuditLine {
 
 class AuditLog {
  public:
-  /// Opens (creates, mode 0640, or appends to) the file; throws AuditError naming it.
+  /// Opens (creates, mode 0640, or appends to) the file and locks FILE.lock; throws AuditError
+  /// naming it (also when another monitor holds the lock).
   explicit AuditLog(const AuditOptions& options);
   /// Syncs what was written and stops the sync thread.
   ~AuditLog();
@@ -83,11 +84,13 @@ class AuditLog {
   [[nodiscard]] const std::filesystem::path& path() const noexcept { return options_.path; }
 
   /// How the run before this one ended, by the file's last line when it was opened (FILE.1's
-  /// if FILE was empty): no record at all, a `stop` line (SIGINT or SIGTERM), or anything
-  /// else: another event or a cut line (killed, crashed, a watchdog's abort, a full disk).
+  /// if FILE was empty): no record at all; a `stop` line saying it held no latched fault
+  /// (SIGINT or SIGTERM); or anything else: a stop while latched, another event, a cut or
+  /// unreadable line (killed, crashed, a watchdog's abort, a full disk).
   enum class PreviousEnd { kNone, kStopped, kUnclean };
   [[nodiscard]] PreviousEnd previous_end() const noexcept { return previous_end_; }
-  /// The previous run's last event ("mode", "fault", ...; "a cut line"), empty without one.
+  /// The previous run's last event ("mode", "fault", ...; "a cut line", "an unreadable
+  /// line"), empty without one.
   [[nodiscard]] const std::string& previous_last_event() const noexcept {
     return previous_last_event_;
   }
@@ -102,6 +105,7 @@ class AuditLog {
   PreviousEnd previous_end_ = PreviousEnd::kNone;
   std::string previous_last_event_;
   int fd_ = -1;
+  int lock_fd_ = -1;  ///< FILE.lock, flock'ed: one monitor per log
   std::uint64_t size_ = 0;
   std::array<char, 512> error_text_{};
   std::atomic<int> state_{0};  ///< 0 healthy, 1 failing (error_text_ being written), 2 failed

@@ -19,9 +19,12 @@ namespace cobot_guard {
 namespace {
 constexpr const char* kAuditFailed = "audit log: a write or sync failed";
 constexpr const char* kUncleanStart =
-    "the monitor before this one ended without a stop (killed, crashed or a watchdog's abort: "
-    "its audit log ends without a stop line): send a reset (cobot-guard reset) once inputs "
-    "are valid";
+    "the monitor before this one did not stop cleanly (killed, crashed, a watchdog's abort, or "
+    "stopped holding a latched fault: its audit log ends so): send a reset (cobot-guard reset) "
+    "once inputs are valid";
+constexpr const char* kNoRecordStart =
+    "start interlock: the audit log holds no record of how the monitor before this one ended "
+    "(a new or emptied log): send a reset (cobot-guard reset) once inputs are valid";
 }  // namespace
 
 /// Plumbing only: DDS readers and writers, the waitset, the clock. Every decision is the
@@ -100,6 +103,7 @@ struct Service::Impl {
   transport::Float64ArraySample command;
   std::int64_t sim_now_ns = 0;                         ///< latest /clock (sim_time)
   std::unique_ptr<AuditLog> audit;                     ///< null: no record kept
+  std::uint64_t published_ok = 0;                      ///< publications whose every write DDS took
   transport::SampleSource taken_source, reset_source;  ///< the last sample's; the last reset's
   int resets_pending = 0;             ///< resets taken, not yet evaluated (their line waits for it)
   std::uint64_t recorded_onsets = 0;  ///< data.fault_onsets the record last wrote
@@ -126,8 +130,10 @@ void Service::Impl::take_inputs(std::int64_t now, ServiceCounters& counters) {
     }
   }
   transport::BoolSample reset;
-  const int resets =
-      audit ? reset_reader.take_latest(reset, taken_source) : reset_reader.take_latest(reset);
+  // Any true asks for a reset, whatever follows it in the same take.
+  const int resets = reset_reader.take_preferring(
+      reset, [](const transport::BoolSample& b) { return b.data; },
+      audit ? &taken_source : nullptr);
   if (resets > 0) {
     monitor_take_reset(data, reset.data);
     if (reset.data && audit) {  // the record names who asked (a later false sample did not)
@@ -200,6 +206,8 @@ void Service::Impl::publish(std::int64_t wall_start_ns, ServiceCounters& counter
   }
   if (!ok_scale || !ok_status || !ok_command)
     counters.publish_failures.fetch_add(1, std::memory_order_relaxed);
+  else
+    ++published_ok;
   counters.cycles.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -271,7 +279,8 @@ void Service::Impl::record_stop(const ServiceCounters& counters) {
       .integer("joint_states", static_cast<std::int64_t>(counters.joint_states.load()))
       .integer("clouds", static_cast<std::int64_t>(counters.clouds.load()))
       .integer("publish_failures", static_cast<std::int64_t>(counters.publish_failures.load()))
-      .text("last_mode", recorded_mode ? mode_name(*recorded_mode) : "none");
+      .text("last_mode", recorded_mode ? mode_name(*recorded_mode) : "none")
+      .boolean("latched", data.modes.latched());  // the next start is held if true
   (void)audit->append(l.finish());
   (void)audit->flush();
 }
@@ -280,10 +289,13 @@ Service::Service(CellConfig cell, const ServiceOptions& options)
     : impl_(std::make_unique<Impl>(std::move(cell), options)) {
   if (!options.audit.path.empty()) {
     impl_->audit = std::make_unique<AuditLog>(options.audit);
-    // The monitor before this one ended without a stop: it may have been killed while the
-    // robot was held (a latched fault, somebody close); this one starts held until a reset.
+    // Held until a reset unless the record shows the monitor before this one stopped cleanly,
+    // holding no latched fault: it may have been killed while it held the robot (a fault,
+    // somebody close), and without a record nothing says otherwise (a start interlock).
     if (impl_->audit->previous_end() == AuditLog::PreviousEnd::kUnclean)
       monitor_latch_at_start(impl_->data, kUncleanStart);
+    else if (impl_->audit->previous_end() == AuditLog::PreviousEnd::kNone)
+      monitor_latch_at_start(impl_->data, kNoRecordStart);
     impl_->record_start();
   }
 }
@@ -313,13 +325,16 @@ const char* systemd_status(Mode mode) noexcept {
 
 void Service::run(const std::atomic<bool>& stop) {
   // systemd (Type=notify): ready once every DDS entity exists; with WatchdogSec, the watchdog
-  // is fed from this loop, after a cycle, at half its period: a cycle that hangs stops the
-  // feed and systemd restarts the service (the robot meanwhile sees the outputs' liveliness
-  // end, and stops). Without systemd (no NOTIFY_SOCKET) each call does nothing.
+  // is fed from this loop, after a cycle that published, at half its period: a cycle that
+  // hangs stops the feed and systemd restarts the service (the robot meanwhile sees the
+  // outputs' liveliness end, and stops). Without systemd (no NOTIFY_SOCKET) each call does
+  // nothing. sd_notify sends a datagram from this thread (open: it could block were systemd's
+  // socket full).
   std::uint64_t watchdog_us = 0;
   const bool watchdog = sd_watchdog_enabled(0, &watchdog_us) > 0 && watchdog_us > 0;
   const std::int64_t feed_every_ns = static_cast<std::int64_t>(watchdog_us) * 1000 / 2;
   std::int64_t fed_ns = steady_now_ns();
+  std::uint64_t fed_publications = 0;
   std::optional<Mode> told_mode;
   (void)sd_notify(0, "READY=1\nSTATUS=monitoring");
   while (!stop.load(std::memory_order_relaxed)) {
@@ -335,9 +350,13 @@ void Service::run(const std::atomic<bool>& stop) {
       (void)sd_notify(0, systemd_status(mode));
       told_mode = mode;
     }
-    if (watchdog && steady_now_ns() - fed_ns >= feed_every_ns) {
+    // Fed only when the monitor published since the last feed: a loop that turns without
+    // publishing (writes refused, simulated time stalled) is as dead to the robot.
+    if (watchdog && steady_now_ns() - fed_ns >= feed_every_ns &&
+        impl_->published_ok != fed_publications) {
       (void)sd_notify(0, "WATCHDOG=1");
       fed_ns = steady_now_ns();
+      fed_publications = impl_->published_ok;
     }
   }
   (void)sd_notify(0, "STOPPING=1");

@@ -276,6 +276,49 @@ int Reader<T>::take_latest(T& out, SampleSource& source) noexcept {
 }
 
 template <class T>
+int Reader<T>::take_preferring(T& out, bool (*prefer)(const T&), SampleSource* source) noexcept {
+  constexpr int kBatch = 8;
+  int valid = 0;
+  bool preferred = false;
+  dds_instance_handle_t writer = 0;
+  dds_return_t n = kBatch;
+  while (n == kBatch) {
+    void* samples[kBatch] = {};
+    dds_sample_info_t infos[kBatch];
+    n = dds_take(reader_, samples, infos, kBatch, kBatch);
+    if (n <= 0)
+      break;
+    for (int i = 0; i < n; ++i) {
+      if (!infos[i].valid_data)
+        continue;
+      ++valid;
+      try {
+        T sample{};
+        Wire<T>::from_wire(*static_cast<const typename Wire<T>::Type*>(samples[i]), sample);
+        const bool p = prefer(sample);
+        if (p || !preferred) {  // oldest first: a later one of the same kind replaces it
+          out = std::move(sample);
+          writer = infos[i].publication_handle;
+          preferred = preferred || p;
+        }
+      } catch (...) {  // allocation failure copying a sample: report nothing taken
+        valid = 0;
+        preferred = false;
+      }
+    }
+    dds_return_loan(reader_, samples, n);
+  }
+  if (valid > 0 && source != nullptr) {
+    try {
+      *source = source_of(reader_, writer);
+    } catch (...) {
+      *source = SampleSource{};
+    }
+  }
+  return valid;
+}
+
+template <class T>
 int Reader<T>::take_newest(T& out, std::uint64_t& writer) noexcept {
   constexpr int kBatch = 8;
   int valid = 0;

@@ -145,6 +145,12 @@ class Reader {
   [[nodiscard]] int take_latest(T& out) noexcept;
   /// The same, and who wrote the newest valid sample (allocates: for rare samples only).
   [[nodiscard]] int take_latest(T& out, SampleSource& source) noexcept;
+  /// Takes every sample waiting; `out` is the newest valid one `prefer` holds for, else the
+  /// newest valid one (for /safety/reset: a true followed by a false in one take still asks);
+  /// `source`, when given, who wrote it (allocates: for rare samples only). Converts every
+  /// sample: not for large types.
+  [[nodiscard]] int take_preferring(T& out, bool (*prefer)(const T&),
+                                    SampleSource* source) noexcept;
   [[nodiscard]] PublisherStatus publishers() const noexcept;
   [[nodiscard]] std::string wire_topic() const;
   [[nodiscard]] std::string wire_type() const;

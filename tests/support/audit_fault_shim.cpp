@@ -2,7 +2,7 @@
 // test_serve's ServeAuditFaults: the file system as a safety record meets it (a slow disk, an
 // I/O error), without root or a broken disk. It acts only on descriptors whose path ends with
 // $COBOT_SHIM_SUFFIX, and only while the file $COBOT_SHIM_TRIGGER exists:
-//   COBOT_SHIM_MODE=slow_write  each write(2) waits 300 ms first (then writes);
+//   COBOT_SHIM_MODE=slow_write  each write(2) waits $COBOT_SHIM_SLEEP_MS (default 300) first;
 //   COBOT_SHIM_MODE=eio_sync    fdatasync(2) fails with EIO.
 // Built without sanitizers (it is preloaded into sanitized binaries too).
 
@@ -43,7 +43,9 @@ extern "C" ssize_t write(int fd, const void* buf, size_t count) {
   using Write = ssize_t (*)(int, const void*, size_t);
   static Write real = reinterpret_cast<Write>(dlsym(RTLD_NEXT, "write"));
   if (armed(fd, "slow_write")) {
-    const timespec wait{0, 300'000'000};
+    const char* ms_text = getenv("COBOT_SHIM_SLEEP_MS");
+    const long ms = ms_text != nullptr ? atol(ms_text) : 300;
+    const timespec wait{ms / 1000, (ms % 1000) * 1'000'000};
     nanosleep(&wait, nullptr);
   }
   return real(fd, buf, count);

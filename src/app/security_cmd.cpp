@@ -1,0 +1,270 @@
+// `security init DIR --config CELL`: a DDS Security keystore for a cell (issue 16), made with
+// Debian's openssl command line. Two certificate authorities: the identity CA signs each role's
+// certificate, the permissions CA signs the governance and every permissions document (one CA
+// for both lets a participant forge its own permissions: the CVE-2023-24011 class). The layout
+// follows SROS2's keystore (docs/security.md).
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/cli.hpp"
+#include "transport/topics.hpp"
+#include "transport/transport.hpp"
+
+extern char** environ;
+
+namespace cobot_guard::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace cg = cobot_guard;
+
+/// A role: who it is, what it may publish and subscribe (DDS topic names, "rt/...").
+struct Role {
+  std::string name;  ///< the enclave's last part and the certificate's CN
+  std::vector<std::string> publish, subscribe;
+};
+
+std::string dds(std::string_view ros) {
+  return cg::transport::wire_topic_name(ros);
+}
+
+/// The roles of a cell (docs/security.md, "Roles").
+std::vector<Role> roles_of(const cg::CellConfig& cell) {
+  namespace t = cg::topics;
+  std::vector<std::string> inputs = {dds(t::kJointStates.name), dds(t::kReset.name),
+                                     dds(t::kWrench.name), dds(t::kGuidingEnable.name),
+                                     dds(t::kClock.name)};
+  for (const cg::SensorConfig& s : cell.sensors)
+    inputs.push_back(dds(s.topic));
+  const std::vector<std::string> outputs = {dds(t::kSpeedScaling.name), dds(t::kStatus.name),
+                                            dds(t::kGuidingCommand.name)};
+  const std::vector<std::string> watch = {dds(t::kSpeedScaling.name), dds(t::kStatus.name)};
+  std::vector<Role> roles;
+  roles.push_back({"monitor", outputs, inputs});
+  roles.push_back({"robot_driver", {dds(t::kJointStates.name)}, outputs});
+  for (const cg::SensorConfig& s : cell.sensors)
+    roles.push_back({"camera_" + s.name, {dds(s.topic)}, {}});
+  roles.push_back({"ft_sensor", {dds(t::kWrench.name)}, {}});
+  roles.push_back({"enabling_device", {dds(t::kGuidingEnable.name)}, watch});
+  roles.push_back({"operator", {dds(t::kReset.name)}, watch});
+  roles.push_back({"observer", {}, watch});
+  // The simulated cell of `run`/`replay` (every simulated part, and its clock).
+  std::vector<std::string> sim_publish = {dds(t::kJointStates.name), dds(t::kWrench.name),
+                                          dds(t::kGuidingEnable.name), dds(t::kReset.name),
+                                          dds(t::kClock.name)};
+  for (const cg::SensorConfig& s : cell.sensors)
+    sim_publish.push_back(dds(s.topic));
+  roles.push_back({"simulated_cell", sim_publish, outputs});
+  return roles;
+}
+
+std::string subject(const std::string& cell, const std::string& role) {
+  return "CN=" + role + ",O=cobot-guard,OU=cell " + cell;
+}
+
+/// Runs openssl with `args`; false (its stderr passed through) when it fails.
+bool openssl(const std::vector<std::string>& args) {
+  std::vector<std::string> argv = {"openssl"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<char*> c;
+  for (std::string& a : argv)
+    c.push_back(a.data());
+  c.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, "openssl", &actions, nullptr, c.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) {
+    std::cerr << "security: cannot run openssl (apt-get install openssl): " << std::strerror(rc)
+              << "\n";
+    return false;
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::cerr << "security: openssl " << args.front() << " failed\n";
+    return false;
+  }
+  return true;
+}
+
+void write_file(const fs::path& file, const std::string& text, mode_t mode) {
+  {
+    std::ofstream out(file, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out)
+      throw std::runtime_error("cannot write " + file.string());
+  }
+  fs::permissions(file, static_cast<fs::perms>(mode), fs::perm_options::replace);
+}
+
+std::string utc(std::chrono::system_clock::time_point t) {
+  const std::time_t s = std::chrono::system_clock::to_time_t(t);
+  std::tm tm{};
+  gmtime_r(&s, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  return buf;
+}
+
+/// The governance: who may join the cell's domain and how each topic is protected
+/// (docs/security.md, "Governance").
+std::string governance(int domain) {
+  std::ostringstream g;
+  g << R"(<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
+  <domain_access_rules>
+    <domain_rule>
+      <domains><id>)"
+    << domain << R"(</id></domains>
+      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
+      <enable_join_access_control>true</enable_join_access_control>
+      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
+      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
+      <rtps_protection_kind>NONE</rtps_protection_kind>
+      <topic_access_rules>
+        <topic_rule>
+          <topic_expression>*</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>SIGN</metadata_protection_kind>
+          <data_protection_kind>ENCRYPT</data_protection_kind>
+        </topic_rule>
+      </topic_access_rules>
+    </domain_rule>
+  </domain_access_rules>
+</dds>
+)";
+  return g.str();
+}
+
+std::string permissions(const std::string& cell, int domain, const Role& role,
+                        std::chrono::system_clock::time_point from,
+                        std::chrono::system_clock::time_point until) {
+  std::ostringstream p;
+  p << R"(<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd">
+  <permissions>
+    <grant name=")"
+    << role.name << R"(">
+      <subject_name>)"
+    << subject(cell, role.name) << R"(</subject_name>
+      <validity><not_before>)"
+    << utc(from) << "</not_before><not_after>" << utc(until) << R"(</not_after></validity>
+)";
+  if (!role.publish.empty() || !role.subscribe.empty()) {
+    p << "      <allow_rule>\n        <domains><id>" << domain << "</id></domains>\n";
+    const auto list = [&](const char* what, const std::vector<std::string>& topics) {
+      if (topics.empty())
+        return;
+      p << "        <" << what << "><topics>\n";
+      for (const std::string& t : topics)
+        p << "          <topic>" << t << "</topic>\n";
+      p << "        </topics></" << what << ">\n";
+    };
+    list("publish", role.publish);
+    list("subscribe", role.subscribe);
+    p << "      </allow_rule>\n";
+  }
+  p << R"(      <default>DENY</default>
+    </grant>
+  </permissions>
+</dds>
+)";
+  return p.str();
+}
+
+}  // namespace
+
+int cmd_security_init(const std::string& dir_text, const std::string& cell_file, int days) {
+  const cg::CellConfig cell = cg::load_cell(cell_file);
+  const fs::path dir(dir_text);
+  if (fs::exists(dir) && !fs::is_empty(dir)) {
+    std::cerr << "security: " << dir.string()
+              << " exists and is not empty: a keystore is never overwritten (remove it first)\n";
+    return kExitConfig;
+  }
+  const int domain = cell.dds_domain;
+  const fs::path pub = dir / "public", priv = dir / "private", enclaves = dir / "enclaves";
+  for (const fs::path& d : {dir, pub, priv, enclaves})
+    fs::create_directories(d);
+  fs::permissions(dir, fs::perms::owner_all, fs::perm_options::replace);
+  fs::permissions(priv, fs::perms::owner_all, fs::perm_options::replace);
+  const std::string days_text = std::to_string(days);
+  const auto now = std::chrono::system_clock::now();
+  const auto until = now + std::chrono::hours(24) * days;
+  // EC P-256 keys (Cyclone's PKI-DH accepts RSA 2048 and EC prime256v1).
+  const std::vector<std::string> ec = {"-newkey", "ec", "-pkeyopt", "ec_paramgen_curve:prime256v1",
+                                       "-nodes"};
+  const auto make_ca = [&](const std::string& name, const std::string& cn) {
+    std::vector<std::string> a = {"req", "-x509"};
+    a.insert(a.end(), ec.begin(), ec.end());
+    a.insert(a.end(), {"-keyout", (priv / (name + ".key.pem")).string(), "-out",
+                       (pub / (name + ".cert.pem")).string(), "-days", days_text, "-subj",
+                       "/CN=" + cn + "/O=cobot-guard/OU=cell " + cell.name});
+    return openssl(a);
+  };
+  ::umask(077);  // every key is the owner's alone
+  if (!make_ca("identity_ca", "cobot-guard identity CA") ||
+      !make_ca("permissions_ca", "cobot-guard permissions CA"))
+    return kExitRuntime;
+  const fs::path id_ca = pub / "identity_ca.cert.pem", id_key = priv / "identity_ca.key.pem";
+  const fs::path perm_ca = pub / "permissions_ca.cert.pem",
+                 perm_key = priv / "permissions_ca.key.pem";
+  const auto sign = [&](const fs::path& in, const fs::path& out) {
+    return openssl({"smime", "-sign", "-text", "-in", in.string(), "-out", out.string(), "-signer",
+                    perm_ca.string(), "-inkey", perm_key.string()});
+  };
+  write_file(enclaves / "governance.xml", governance(domain), 0644);
+  if (!sign(enclaves / "governance.xml", enclaves / "governance.p7s"))
+    return kExitRuntime;
+  for (const Role& role : roles_of(cell)) {
+    const fs::path e = enclaves / "cobot_guard" / role.name;
+    fs::create_directories(e);
+    fs::permissions(e, fs::perms::owner_all, fs::perm_options::replace);
+    std::vector<std::string> req = {"req"};
+    req.insert(req.end(), ec.begin(), ec.end());
+    // The subject in the order the permissions' subject_name gives it.
+    req.insert(req.end(), {"-keyout", (e / "key.pem").string(), "-out", (e / "req.csr").string(),
+                           "-subj", "/CN=" + role.name + "/O=cobot-guard/OU=cell " + cell.name});
+    if (!openssl(req) || !openssl({"x509", "-req", "-in", (e / "req.csr").string(), "-CA",
+                                   id_ca.string(), "-CAkey", id_key.string(), "-CAcreateserial",
+                                   "-out", (e / "cert.pem").string(), "-days", days_text}))
+      return kExitRuntime;
+    fs::remove(e / "req.csr");
+    write_file(e / "permissions.xml", permissions(cell.name, domain, role, now, until), 0644);
+    if (!sign(e / "permissions.xml", e / "permissions.p7s"))
+      return kExitRuntime;
+    fs::copy_file(id_ca, e / "identity_ca.cert.pem");
+    fs::copy_file(perm_ca, e / "permissions_ca.cert.pem");
+    fs::copy_file(enclaves / "governance.p7s", e / "governance.p7s");
+  }
+  fs::remove(pub / "identity_ca.cert.srl");
+  std::cout << "security: keystore for cell '" << cell.name << "' (DDS domain " << domain << ") in "
+            << dir.string() << ": " << roles_of(cell).size()
+            << " roles under enclaves/cobot_guard/, the CA keys in private/ (keep them off the "
+               "cell's machines)\n";
+  return 0;
+}
+
+}  // namespace cobot_guard::app
