@@ -26,6 +26,7 @@ Exit code 0 only if every segment passes. Needs a built build/src/app/cobot-guar
 """
 
 import argparse
+import glob
 import json
 import math
 import os
@@ -261,8 +262,8 @@ def audit_check(log_path, faults, name):
 
 def run_segment(path, domain, sample_s, rss_growth_kib, faults):
     log_path = path[:-len(".yaml")] + ".audit.jsonl"
-    if os.path.exists(log_path):
-        os.remove(log_path)
+    for old in glob.glob(log_path + "*"):  # the log, its rotated files and its lock
+        os.remove(old)
     serve = subprocess.Popen([CLI, "serve", "--config",
                               os.path.join(ROOT, "config", "cells", "default.yaml"),
                               "--sim-time", "--domain", str(domain), "--audit-log", log_path],

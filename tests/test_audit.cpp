@@ -188,8 +188,10 @@ TEST(AuditLog, ThePreviousRunsEndIsReadFromItsLastLine) {
     return std::make_pair(log.previous_end(), log.previous_last_event());
   };
   const std::string start = "{\"t_mono_ns\":1,\"event\":\"start\"}\n";
-  const std::string clean = "{\"t_mono_ns\":2,\"event\":\"stop\",\"latched\":false}\n";
-  const std::string held = "{\"t_mono_ns\":2,\"event\":\"stop\",\"latched\":true}\n";
+  const std::string clean =
+      "{\"t_mono_ns\":2,\"event\":\"stop\",\"latched\":false,\"cell_sha256\":\"ab\"}\n";
+  const std::string held =
+      "{\"t_mono_ns\":2,\"event\":\"stop\",\"latched\":true,\"cell_sha256\":\"ab\"}\n";
   EXPECT_EQ(end_with("").first, End::kNone);
   EXPECT_EQ(end_with(start + clean), std::make_pair(End::kStopped, std::string("stop")));
   EXPECT_EQ(end_with(start + held), std::make_pair(End::kUnclean, std::string("stop")));

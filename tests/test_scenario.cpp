@@ -233,7 +233,7 @@ TEST(Scenario, ReplaySendsTheOperatorsResets) {
       {cg::test::binary_path().string(), "run", scenario, "--json", "--domain", "147"});
   ASSERT_EQ(in_process.exit_code, 0) << in_process.out << in_process.err;
   cg::test::ChildProcess serve(
-      {cg::test::binary_path().string(), "serve", "--sim-time", "--config",
+      {cg::test::binary_path().string(), "serve", "--no-audit-log", "--sim-time", "--config",
        cg::test::source_path("config/cells/default.yaml").string(), "--domain", "147"},
       ::testing::TempDir() + "replay_reset_serve.log");
   const auto r = cg::test::run_command(
@@ -253,7 +253,7 @@ TEST(Scenario, ReplayAgainstARunningServe) {
   ASSERT_EQ(in_process.exit_code, 0) << in_process.err;
   {
     cg::test::ChildProcess serve(
-        {cg::test::binary_path().string(), "serve", "--sim-time", "--config",
+        {cg::test::binary_path().string(), "serve", "--no-audit-log", "--sim-time", "--config",
          cg::test::source_path("config/cells/default.yaml").string(), "--domain", "146"},
         ::testing::TempDir() + "replay_sim_serve.log");
     const auto r = cg::test::run_command(
@@ -267,8 +267,8 @@ TEST(Scenario, ReplayAgainstARunningServe) {
   const auto live_cell = cg::test::edited_cell("default.yaml", "replay_live",
                                                {{"joint_state_s: 0.05", "joint_state_s: 0.5"},
                                                 {"human_points_s: 0.15", "human_points_s: 1.0"}});
-  cg::test::ChildProcess serve({cg::test::binary_path().string(), "serve", "--config",
-                                live_cell.string(), "--domain", "146"},
+  cg::test::ChildProcess serve({cg::test::binary_path().string(), "serve", "--no-audit-log",
+                                "--config", live_cell.string(), "--domain", "146"},
                                ::testing::TempDir() + "replay_serve.log");
   const auto live = cg::test::run_command(
       {cg::test::binary_path().string(), "replay", scenario, "--domain", "146"});
@@ -314,9 +314,10 @@ std::map<std::string, Verdict> demo_against(const std::string& name,
                                             std::vector<std::pair<std::string, std::string>> edits,
                                             int domain, int exit_code = 1) {
   const auto cell = cg::test::edited_cell("default.yaml", name, std::move(edits));
-  cg::test::ChildProcess serve({cg::test::binary_path().string(), "serve", "--sim-time", "--config",
-                                cell.string(), "--domain", std::to_string(domain)},
-                               ::testing::TempDir() + name + "_serve.log");
+  cg::test::ChildProcess serve(
+      {cg::test::binary_path().string(), "serve", "--no-audit-log", "--sim-time", "--config",
+       cell.string(), "--domain", std::to_string(domain)},
+      ::testing::TempDir() + name + "_serve.log");
   const auto r = cg::test::run_command({cg::test::binary_path().string(), "replay",
                                         cg::test::source_path("scenarios/demo.yaml").string(),
                                         "--json", "--domain", std::to_string(domain)});

@@ -155,8 +155,13 @@ class Serve : public ::testing::Test {
     return cg::test::edited_cell("single_camera.yaml", "serve_default", loose_timeouts());
   }
   virtual std::vector<std::string> serve_argv() {
-    return {cg::test::binary_path().string(), "serve", "--config", cell_file.string(), "--domain",
-            std::to_string(kDomain)};
+    return {cg::test::binary_path().string(),
+            "serve",
+            "--config",
+            cell_file.string(),
+            "--domain",
+            std::to_string(kDomain),
+            "--no-audit-log"};
   }
   void SetUp() override {
     cell_file = cell_path();
@@ -701,6 +706,7 @@ class ServeAudit : public Serve {
     std::filesystem::remove_all(audit_file.parent_path());
     std::filesystem::create_directories(audit_file.parent_path());
     std::vector<std::string> argv = Serve::serve_argv();
+    std::erase(argv, std::string("--no-audit-log"));
     argv.insert(argv.end(), {"--audit-log", audit_file.string()});
     return argv;
   }
@@ -944,13 +950,28 @@ TEST_F(ServeAudit, AMonitorRestartedAfterAKillHoldsTheRobotUntilAReset) {
   ASSERT_TRUE(wait_status([](const auto& s) {
     return s.fault_reason.find("did not stop cleanly") != std::string::npos;
   }));
+  // Reset, a clean stop, and the next start with another configuration (the cell file
+  // changed): held, as the stop spoke for another (review helper-27).
+  ASSERT_NO_FATAL_FAILURE(send_reset());
+  ASSERT_TRUE(wait_status([](const auto& s) { return s.mode == cg::Mode::kNormal; }));
+  EXPECT_EQ(service->terminate(), 0);
+  const std::filesystem::path edited = cell_file.parent_path() / "cell_edited.yaml";
+  std::filesystem::copy_file(cell_file, edited, std::filesystem::copy_options::overwrite_existing);
+  std::ofstream(edited, std::ios::app) << "# edited\n";
+  std::vector<std::string> argv_edited = argv;
+  argv_edited[3] = edited.string();
+  service = std::make_unique<cg::test::ChildProcess>(argv_edited, err);
+  ASSERT_TRUE(wait_status([](const auto& s) {
+    return s.fault_reason.find("another configuration") != std::string::npos;
+  }));
   EXPECT_EQ(service->terminate(), 0);
   service.reset();
   starts.clear();
   for (const auto& j : events())
     if (j["event"] == "start")
       starts.push_back(j);
-  ASSERT_EQ(starts.size(), 4u);
+  ASSERT_EQ(starts.size(), 5u);
+  EXPECT_EQ(starts[4]["previous_end"], "stopped");
   EXPECT_EQ(starts[0]["previous_end"], "none");
   EXPECT_EQ(starts[1]["previous_end"], "unclean");
   EXPECT_EQ(starts[1]["previous_last_event"], "mode");
@@ -1148,17 +1169,24 @@ TEST_F(ServeAuditFull, ALogThatCannotBeWrittenStopsTheRobotForGood) {
 TEST(ServeAuditStart, AMonitorWithoutItsRecordDoesNotStart) {
   const std::filesystem::path cell =
       cg::test::edited_cell("single_camera.yaml", "serve_audit_start", {});
+  // Neither a log nor the explicit choice to run without one; both.
+  const std::string bin = cg::test::binary_path().string();
+  auto r = cg::test::run_command(
+      {bin, "serve", "--config", cell.string(), "--domain", std::to_string(kDomain)});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no audit log"), std::string::npos) << r.err;
+  r = cg::test::run_command({bin, "serve", "--config", cell.string(), "--domain",
+                             std::to_string(kDomain), "--no-audit-log", "--audit-log", "/tmp/x"});
+  EXPECT_EQ(r.exit_code, 2);
   for (const char* path : {"/nonexistent-dir-cobot-guard/audit.jsonl", "/dev/full"}) {
-    const auto r =
+    const auto bad =
         cg::test::run_command({cg::test::binary_path().string(), "serve", "--config", cell.string(),
                                "--domain", std::to_string(kDomain), "--audit-log", path});
-    EXPECT_EQ(r.exit_code, 2) << path;
-    EXPECT_NE(r.err.find(std::string("audit log ") + path), std::string::npos) << r.err;
+    EXPECT_EQ(bad.exit_code, 2) << path;
+    EXPECT_NE(bad.err.find(std::string("audit log ") + path), std::string::npos) << bad.err;
   }
 }
 
-/// serve under a stand-in for systemd: NOTIFY_SOCKET names a datagram socket this test reads,
-/// WATCHDOG_USEC asks for the watchdog (1 s, as the bundled unit's WatchdogSec).
 /// serve under a stand-in for systemd: NOTIFY_SOCKET names a datagram socket this test reads,
 /// WATCHDOG_USEC asks for the watchdog (1 s, as the bundled unit's WatchdogSec). With the audit
 /// log's shim: armed, each write of the log takes 1.5 s, which hangs the safety cycle (it

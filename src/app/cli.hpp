@@ -65,8 +65,10 @@ int cmd_model(const std::string& file, const std::string& q_text, const std::str
               const std::string& qdd_text);
 /// `echo [TOPIC]`: one JSON object per sample.
 int cmd_echo(const std::string& topic, const EchoOptions& e, const DdsOptions& o);
-/// `serve --config CELL [--sim-time] [--audit-log FILE]`: the monitor until SIGINT or SIGTERM.
-int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log);
+/// `serve --config CELL [--sim-time] [--audit-log FILE | --no-audit-log]`: the monitor until
+/// SIGINT or SIGTERM. An audit log (the cell's or --audit-log) is required unless
+/// --no-audit-log says otherwise (a warning).
+int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log, bool no_audit_log);
 
 /// `security init DIR --config CELL [--days N]`: a DDS Security keystore for the cell's roles.
 int cmd_security_init(const std::string& dir, const std::string& cell_file, int days);

@@ -63,6 +63,10 @@ int main(int argc, char** argv) {
   serve->add_option("--audit-log", serve_audit_log,
                     "Keep the safety record in this file (JSON lines), instead of the cell's "
                     "audit.path; a log that cannot be written stops the robot");
+  bool serve_no_audit_log = false;
+  serve->add_flag("--no-audit-log", serve_no_audit_log,
+                  "Run without a safety record, and so without the restart interlock (a "
+                  "warning); without it, serve needs an audit log");
 
   auto* security = app.add_subcommand("security", "DDS Security for a cell (docs/security.md)");
   security->require_subcommand(1);
@@ -226,7 +230,7 @@ int main(int argc, char** argv) {
       return cmd_echo(topic, echo_opts, echo_dds);
     }
     if (serve->parsed()) {
-      return cmd_serve(serve_dds, serve_sim_time, serve_audit_log);
+      return cmd_serve(serve_dds, serve_sim_time, serve_audit_log, serve_no_audit_log);
     }
     if (security_init->parsed()) {
       return cmd_security_init(security_dir, security_cell, security_days);

@@ -30,10 +30,19 @@ int cmd_reset(const DdsOptions& o, double timeout_s) {
   qos.user_data = std::string("cobot-guard reset: ") + (user != nullptr ? user->pw_name : "?") +
                   "@" + host + " pid " + std::to_string(getpid());
   cg::transport::Writer<cg::transport::BoolSample> writer(p, cg::topics::kReset.name, qos);
+  // Only to a monitor that is up and publishing (its status seen here): a monitor ignores
+  // resets from before its first status, so that a reset typed while it was down does not
+  // release the one that starts next without its state seen.
+  cg::transport::Reader<cg::SafetyStatusSample> status(p, cg::topics::kStatus.name,
+                                                       cg::topics::kStatus.reader_qos());
+  cg::SafetyStatusSample seen;
   const std::int64_t start = cg::steady_now_ns();
-  while (writer.matched_subscribers() == 0) {
+  while (writer.matched_subscribers() == 0 || status.take_latest(seen) == 0) {
     if (cg::steady_now_ns() - start > cg::seconds_to_ns(timeout_s)) {
-      spdlog::error("reset: no monitor subscribed to /safety/reset within {} s", timeout_s);
+      spdlog::error(
+          "reset: no monitor subscribed to /safety/reset and publishing its status "
+          "within {} s",
+          timeout_s);
       return kExitRuntime;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -47,6 +56,11 @@ int cmd_reset(const DdsOptions& o, double timeout_s) {
     spdlog::error("reset: the monitor did not acknowledge within {} s", timeout_s);
     return kExitRuntime;
   }
+  // Stay until the monitor has evaluated it (a status after the ack, within a heartbeat or so),
+  // so that its audit log can still name this writer.
+  const std::int64_t acked = cg::steady_now_ns();
+  while (status.take_latest(seen) == 0 && cg::steady_now_ns() - acked < 1'000'000'000)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   spdlog::info("reset: sent; a latched fault clears only if the inputs are valid again");
   if (cell && cell->perception.unseen_reset_confirms_clear)
     spdlog::warn(

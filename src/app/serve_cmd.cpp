@@ -10,8 +10,22 @@ namespace cobot_guard::app {
 
 namespace cg = cobot_guard;
 
-int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log) {
-  const cg::CellConfig cell = cg::load_cell(o.cell_file);
+int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log, bool no_audit_log) {
+  cg::CellConfig cell = cg::load_cell(o.cell_file);
+  if (no_audit_log && !audit_log.empty()) {
+    spdlog::error("serve: --audit-log and --no-audit-log contradict each other");
+    return kExitConfig;
+  }
+  if (!no_audit_log && audit_log.empty() && cell.audit.path.empty()) {
+    spdlog::error(
+        "serve: no audit log: name one (the cell's audit.path, or --audit-log FILE), or run "
+        "without the safety record and the restart interlock it gives with --no-audit-log");
+    return kExitConfig;
+  }
+  if (no_audit_log)
+    cell.warnings.push_back(
+        "serve --no-audit-log: no safety record, and a monitor restarted after a crash or a "
+        "kill lets the robot go without a reset");
   const DdsSetup dds = resolve_dds(o, &cell);
   cg::ServiceOptions options;
   options.domain = dds.domain;
@@ -20,6 +34,8 @@ int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log) 
   options.audit = cell.audit;
   if (!audit_log.empty())
     options.audit.path = audit_log;
+  if (no_audit_log)
+    options.audit.path.clear();
   options.program = kProgramVersion;
   spdlog::info("serve: cell '{}', robot '{}' ({} joints), DDS domain {}, config {}, {}", cell.name,
                cell.robot.name, cell.robot.dof(), dds.domain,
@@ -27,11 +43,7 @@ int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log) 
                sim_time ? "simulated time from /clock" : "CLOCK_MONOTONIC");
   for (const std::string& w : cell.warnings)
     spdlog::warn("serve: {}", w);
-  if (options.audit.path.empty())
-    spdlog::warn(
-        "serve: no audit log (the cell's audit.path or --audit-log): mode changes, faults and "
-        "resets are not recorded");
-  else
+  if (!options.audit.path.empty())
     spdlog::info("serve: audit log {} (rotated at {} bytes, {} kept)", options.audit.path.string(),
                  options.audit.max_bytes, options.audit.keep);
   std::unique_ptr<cg::Service> service;

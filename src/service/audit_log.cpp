@@ -58,14 +58,14 @@ std::string last_line(int fd, std::uint64_t size) {
   return line.empty() || line.front() != '{' ? "" : line;
 }
 
-/// The value of `"key":"..."` in one of our lines, "" without it.
-std::string text_value(const std::string& line, std::string_view key) {
-  const std::string k = "\"" + std::string(key) + "\":\"";
-  const std::size_t at = line.find(k);
+/// The text after `needle` (`"key":"`) up to the next quote in one of our lines, "" without it.
+std::string text_after(const std::string& line, std::string_view needle) {
+  const std::size_t at = line.find(needle);
   if (at == std::string::npos)
     return "";
-  const std::size_t end = line.find('"', at + k.size());
-  return end == std::string::npos ? "" : line.substr(at + k.size(), end - at - k.size());
+  const std::size_t from = at + needle.size();
+  const std::size_t end = line.find('"', from);
+  return end == std::string::npos ? std::string() : line.substr(from, end - from);
 }
 
 }  // namespace
@@ -267,7 +267,8 @@ AuditLog::AuditLog(const AuditOptions& options) : options_(options) {
       ::close(older);
   }
   if (any) {
-    previous_last_event_ = last.empty() ? "a cut line" : text_value(last, "event");
+    previous_last_line_ = last;
+    previous_last_event_ = last.empty() ? "a cut line" : text_after(last, "\"event\":\"");
     if (previous_last_event_.empty())
       previous_last_event_ = "an unreadable line";
     // Stopped cleanly: a stop line that says the monitor held no latched fault.

@@ -94,6 +94,10 @@ class AuditLog {
   [[nodiscard]] const std::string& previous_last_event() const noexcept {
     return previous_last_event_;
   }
+  /// That last line itself (empty when cut or absent).
+  [[nodiscard]] const std::string& previous_last_line() const noexcept {
+    return previous_last_line_;
+  }
 
  private:
   void fail(const char* what, int err) noexcept;
@@ -103,7 +107,7 @@ class AuditLog {
   AuditOptions options_;
   std::string path_text_;
   PreviousEnd previous_end_ = PreviousEnd::kNone;
-  std::string previous_last_event_;
+  std::string previous_last_event_, previous_last_line_;
   int fd_ = -1;
   int lock_fd_ = -1;  ///< FILE.lock, flock'ed: one monitor per log
   std::uint64_t size_ = 0;

@@ -17,6 +17,16 @@
 namespace cobot_guard {
 
 namespace {
+/// /safety/reset's reader keeps 32 samples: with the newest only, a true followed by a false
+/// before the take was lost (the newest replaced it in the reader).
+transport::Qos reset_reader_qos() {
+  transport::Qos q = topics::kReset.reader_qos();
+  q.history_depth = 32;
+  return q;
+}
+constexpr const char* kOtherConfigStart =
+    "the audit log's last stop was written with another configuration (the cell file changed, "
+    "or another cell's log): send a reset (cobot-guard reset) once inputs are valid";
 constexpr const char* kAuditFailed = "audit log: a write or sync failed";
 constexpr const char* kUncleanStart =
     "the monitor before this one did not stop cleanly (killed, crashed, a watchdog's abort, or "
@@ -36,7 +46,7 @@ struct Service::Impl {
         options(o),
         participant(o.domain, o.dds_config),
         joint_reader(participant, topics::kJointStates.name, topics::kJointStates.reader_qos()),
-        reset_reader(participant, topics::kReset.name, topics::kReset.reader_qos()),
+        reset_reader(participant, topics::kReset.name, reset_reader_qos()),
         wrench_reader(participant, topics::kWrench.name, topics::kWrench.reader_qos()),
         enable_reader(participant, topics::kGuidingEnable.name,
                       topics::kGuidingEnable.reader_qos()),
@@ -101,9 +111,11 @@ struct Service::Impl {
   PointCloudSample cloud;
   WrenchSample wrench;
   transport::Float64ArraySample command;
-  std::int64_t sim_now_ns = 0;                         ///< latest /clock (sim_time)
-  std::unique_ptr<AuditLog> audit;                     ///< null: no record kept
-  std::uint64_t published_ok = 0;                      ///< publications whose every write DDS took
+  std::int64_t sim_now_ns = 0;      ///< latest /clock (sim_time)
+  std::unique_ptr<AuditLog> audit;  ///< null: no record kept
+  bool published_once = false;
+  std::string cell_sha256;         ///< of the cell file, for the record's start and stop lines
+  std::uint64_t published_ok = 0;  ///< publications whose every write DDS took
   transport::SampleSource taken_source, reset_source;  ///< the last sample's; the last reset's
   int resets_pending = 0;             ///< resets taken, not yet evaluated (their line waits for it)
   std::uint64_t recorded_onsets = 0;  ///< data.fault_onsets the record last wrote
@@ -134,7 +146,9 @@ void Service::Impl::take_inputs(std::int64_t now, ServiceCounters& counters) {
   const int resets = reset_reader.take_preferring(
       reset, [](const transport::BoolSample& b) { return b.data; },
       audit ? &taken_source : nullptr);
-  if (resets > 0) {
+  // A reset taken before this monitor published anything was sent without its state seen
+  // (typed while it was down, say): ignored.
+  if (resets > 0 && published_once) {
     monitor_take_reset(data, reset.data);
     if (reset.data && audit) {  // the record names who asked (a later false sample did not)
       reset_source = taken_source;
@@ -204,6 +218,7 @@ void Service::Impl::publish(std::int64_t wall_start_ns, ServiceCounters& counter
     std::copy(cmd.begin(), cmd.end(), command.data.begin());
     ok_command = command_writer.write(command);
   }
+  published_once = true;
   if (!ok_scale || !ok_status || !ok_command)
     counters.publish_failures.fetch_add(1, std::memory_order_relaxed);
   else
@@ -255,7 +270,7 @@ void Service::Impl::record_start() {
       .integer("pid", ::getpid())
       .text("cell", cell.name)
       .text("cell_file", std::filesystem::absolute(cell.file).string())
-      .text("cell_sha256", file_sha256(cell.file))
+      .text("cell_sha256", cell_sha256)
       .text("robot_file", std::filesystem::absolute(cell.robot_file).string())
       .text("robot_sha256", file_sha256(cell.robot_file))
       .text("dds_config", options.dds_config.string())
@@ -280,7 +295,8 @@ void Service::Impl::record_stop(const ServiceCounters& counters) {
       .integer("clouds", static_cast<std::int64_t>(counters.clouds.load()))
       .integer("publish_failures", static_cast<std::int64_t>(counters.publish_failures.load()))
       .text("last_mode", recorded_mode ? mode_name(*recorded_mode) : "none")
-      .boolean("latched", data.modes.latched());  // the next start is held if true
+      .boolean("latched", data.modes.latched())  // the next start is held if true
+      .text("cell_sha256", cell_sha256);         // and if the next runs another configuration
   (void)audit->append(l.finish());
   (void)audit->flush();
 }
@@ -289,6 +305,15 @@ Service::Service(CellConfig cell, const ServiceOptions& options)
     : impl_(std::make_unique<Impl>(std::move(cell), options)) {
   if (!options.audit.path.empty()) {
     impl_->audit = std::make_unique<AuditLog>(options.audit);
+    impl_->cell_sha256 = file_sha256(impl_->model.cell.file);
+    const std::string& last = impl_->audit->previous_last_line();
+    constexpr std::string_view kKey = "\"cell_sha256\":\"";
+    const std::size_t at = last.find(kKey);
+    const bool same_config = at != std::string::npos && !impl_->cell_sha256.empty() &&
+                             last.compare(at + kKey.size(), impl_->cell_sha256.size(),
+                                          impl_->cell_sha256) == 0 &&
+                             last.size() > at + kKey.size() + impl_->cell_sha256.size() &&
+                             last[at + kKey.size() + impl_->cell_sha256.size()] == '"';
     // Held until a reset unless the record shows the monitor before this one stopped cleanly,
     // holding no latched fault: it may have been killed while it held the robot (a fault,
     // somebody close), and without a record nothing says otherwise (a start interlock).
@@ -296,6 +321,8 @@ Service::Service(CellConfig cell, const ServiceOptions& options)
       monitor_latch_at_start(impl_->data, kUncleanStart);
     else if (impl_->audit->previous_end() == AuditLog::PreviousEnd::kNone)
       monitor_latch_at_start(impl_->data, kNoRecordStart);
+    else if (!same_config)
+      monitor_latch_at_start(impl_->data, kOtherConfigStart);
     impl_->record_start();
   }
 }
@@ -360,6 +387,17 @@ void Service::run(const std::atomic<bool>& stop) {
     }
   }
   (void)sd_notify(0, "STOPPING=1");
+  if (impl_->audit) {
+    // One evaluation more: a fault since the last (a heartbeat at most) latches before the
+    // stop line says whether the monitor held one.
+    Impl& m = *impl_;
+    const std::int64_t now = m.options.sim_time ? m.sim_now_ns : steady_now_ns();
+    m.take_inputs(now, counters_);
+    (void)monitor_evaluate(m.model, m.data,
+                           MonitorClock{now, m.options.sim_time ? nullptr : &steady_now_ns});
+    if (m.audit->error() == nullptr)
+      (void)m.record_changes(now);
+  }
   if (impl_->audit)
     impl_->record_stop(counters_);
 }
