@@ -309,11 +309,11 @@ Service::Service(CellConfig cell, const ServiceOptions& options)
     const std::string& last = impl_->audit->previous_last_line();
     constexpr std::string_view kKey = "\"cell_sha256\":\"";
     const std::size_t at = last.find(kKey);
-    const bool same_config = at != std::string::npos && !impl_->cell_sha256.empty() &&
-                             last.compare(at + kKey.size(), impl_->cell_sha256.size(),
-                                          impl_->cell_sha256) == 0 &&
-                             last.size() > at + kKey.size() + impl_->cell_sha256.size() &&
-                             last[at + kKey.size() + impl_->cell_sha256.size()] == '"';
+    const bool same_config =
+        at != std::string::npos && !impl_->cell_sha256.empty() &&
+        last.compare(at + kKey.size(), impl_->cell_sha256.size(), impl_->cell_sha256) == 0 &&
+        last.size() > at + kKey.size() + impl_->cell_sha256.size() &&
+        last[at + kKey.size() + impl_->cell_sha256.size()] == '"';
     // Held until a reset unless the record shows the monitor before this one stopped cleanly,
     // holding no latched fault: it may have been killed while it held the robot (a fault,
     // somebody close), and without a record nothing says otherwise (a start interlock).
