@@ -287,6 +287,12 @@ TEST(Cli, SecurityInitMakesTwoAuthoritiesAndSignedDocuments) {
   EXPECT_EQ(again.exit_code, 2);
   EXPECT_NE(again.err.find("never overwritten"), std::string::npos) << again.err;
   std::filesystem::remove_all(dir);
+  // Without openssl: said so, exit 1, and nothing half made left behind.
+  const auto none = run_command({"/usr/bin/env", "PATH=/nonexistent", bin(), "security", "init",
+                                 dir.string(), "--config", cell});
+  EXPECT_EQ(none.exit_code, 1);
+  EXPECT_NE(none.err.find("cannot run openssl"), std::string::npos) << none.err;
+  EXPECT_FALSE(std::filesystem::exists(dir));
 }
 
 // `teach-background` end to end over DDS: `feed --walk` publishes the default cell's two

@@ -84,24 +84,36 @@ bool openssl(const std::vector<std::string>& args) {
   for (std::string& a : argv)
     c.push_back(a.data());
   c.push_back(nullptr);
+  // Its chatter goes to a file, printed only when it fails.
+  char errors[] = "/tmp/cobot-guard-openssl-XXXXXX";
+  const int err_fd = ::mkstemp(errors);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  if (err_fd >= 0)
+    posix_spawn_file_actions_adddup2(&actions, err_fd, 2);
   pid_t pid = -1;
   const int rc = posix_spawnp(&pid, "openssl", &actions, nullptr, c.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
+  int status = 0;
+  if (rc == 0)
+    waitpid(pid, &status, 0);
+  const bool ok = rc == 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  if (err_fd >= 0) {
+    if (!ok) {
+      std::ifstream text(errors);
+      if (text.peek() != std::ifstream::traits_type::eof())
+        std::cerr << text.rdbuf();  // an empty one would set cerr's failbit
+    }
+    ::close(err_fd);
+    ::unlink(errors);
+  }
+  if (rc != 0)
     std::cerr << "security: cannot run openssl (apt-get install openssl): " << std::strerror(rc)
               << "\n";
-    return false;
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+  else if (!ok)
     std::cerr << "security: openssl " << args.front() << " failed\n";
-    return false;
-  }
-  return true;
+  return ok;
 }
 
 void write_file(const fs::path& file, const std::string& text, mode_t mode) {
@@ -204,6 +216,17 @@ int cmd_security_init(const std::string& dir_text, const std::string& cell_file,
               << " exists and is not empty: a keystore is never overwritten (remove it first)\n";
     return kExitConfig;
   }
+  // A keystore half made is removed again (the next run would refuse a folder not empty).
+  struct Cleanup {
+    fs::path dir;
+    bool done = false;
+    ~Cleanup() {
+      if (!done) {
+        std::error_code ignored;
+        fs::remove_all(dir, ignored);
+      }
+    }
+  } cleanup{dir};
   const int domain = cell.dds_domain;
   const fs::path pub = dir / "public", priv = dir / "private", enclaves = dir / "enclaves";
   for (const fs::path& d : {dir, pub, priv, enclaves})
@@ -260,6 +283,7 @@ int cmd_security_init(const std::string& dir_text, const std::string& cell_file,
     fs::copy_file(enclaves / "governance.p7s", e / "governance.p7s");
   }
   fs::remove(pub / "identity_ca.cert.srl");
+  cleanup.done = true;
   std::cout << "security: keystore for cell '" << cell.name << "' (DDS domain " << domain << ") in "
             << dir.string() << ": " << roles_of(cell).size()
             << " roles under enclaves/cobot_guard/, the CA keys in private/ (keep them off the "
