@@ -764,6 +764,22 @@ class ServeAudit : public Serve {
     }));
     send_reset();
   }
+  /// Every status for a second is a fault stop at scale 0, and there are some (the monitor
+  /// publishes at least every 20 ms heartbeat).
+  void expect_held_for_a_second() {
+    const std::int64_t until = cg::steady_now_ns() + 1'000'000'000;
+    cg::SafetyStatusSample st;
+    int seen = 0;
+    while (cg::steady_now_ns() < until) {
+      if (status->take_latest(st) > 0) {
+        ASSERT_EQ(st.mode, cg::Mode::kFaultStop) << st.fault_reason;
+        ASSERT_EQ(st.speed_scaling, 0.0);
+        ++seen;
+      }
+      std::this_thread::sleep_for(5ms);
+    }
+    EXPECT_GE(seen, 20);
+  }
   /// A reset, with every input valid: the record's fault stays, the robot stopped.
   void expect_a_reset_leaves_it_stopped() {
     ASSERT_NO_FATAL_FAILURE(send_reset());
@@ -900,18 +916,7 @@ TEST_F(ServeAudit, AMonitorRestartedAfterAKillHoldsTheRobotUntilAReset) {
   ASSERT_TRUE(held) << cg::test::read_text(err);
   // Every input valid (the feeder never stopped), and still held for a second: no status of
   // the new monitor lets the robot move.
-  const std::int64_t until = cg::steady_now_ns() + 1'000'000'000;
-  cg::SafetyStatusSample st;
-  int seen = 0;
-  while (cg::steady_now_ns() < until) {
-    if (status->take_latest(st) > 0) {
-      ASSERT_EQ(st.mode, cg::Mode::kFaultStop) << st.fault_reason;
-      ASSERT_EQ(st.speed_scaling, 0.0);
-      ++seen;
-    }
-    std::this_thread::sleep_for(5ms);
-  }
-  EXPECT_GE(seen, 20) << "the monitor published (at least every 20 ms heartbeat)";
+  ASSERT_NO_FATAL_FAILURE(expect_held_for_a_second());
   ASSERT_NO_FATAL_FAILURE(send_reset());
   ASSERT_TRUE(wait_status([](const auto& s) { return s.mode == cg::Mode::kNormal; }));
   // A clean stop (SIGTERM): the next monitor starts as any does, without a reset.
@@ -1096,6 +1101,45 @@ TEST_F(ServeAuditSlowDisk, TheEventIsWrittenBeforeTheStatusThatShowsIt) {
                  }),
             ev.size())
       << cg::test::read_text(audit_file);
+}
+
+/// The log's first write (the start line, made after every DDS entity exists and before the
+/// first publication) takes 4 s: a window in which the monitor is on the domain but has
+/// published nothing.
+class ServeAuditSlowStart : public ServeAuditFaults {
+ protected:
+  const char* shim_mode() override { return "slow_write"; }
+  std::vector<std::string> serve_argv() override {
+    std::vector<std::string> argv = ServeAuditFaults::serve_argv();
+    argv.insert(argv.begin() + 1, "COBOT_SHIM_SLEEP_MS=4000");
+    std::ofstream(trigger) << "armed\n";  // from the start
+    return argv;
+  }
+};
+
+// Review helper-27: a reset sent while no monitor ran (typed while it was down) was taken by
+// the one that starts next, releasing its start latch before anyone saw its state. Every
+// input is valid from the first cycle on, so such a reset would be taken at once.
+// (Fails with the service taking resets before its first publication.)
+TEST_F(ServeAuditSlowStart, AResetBeforeTheMonitorsFirstStatusIsIgnored) {
+  feeder->send_joints = true;
+  feeder->send_points = true;
+  t::Writer<t::BoolSample> early(*participant, cg::topics::kReset.name,
+                                 cg::topics::kReset.writer_qos());
+  ASSERT_TRUE(cg::test::wait_for([&] { return early.matched_subscribers() > 0; }, 3s));
+  cg::SafetyStatusSample st;
+  ASSERT_EQ(status->take_latest(st), 0) << "premise: the monitor has published nothing yet";
+  ASSERT_TRUE(early.write(t::BoolSample{true}));
+  ASSERT_TRUE(early.wait_for_acks(2'000'000'000));
+  ASSERT_EQ(status->take_latest(st), 0) << "premise: the reset came before the first status";
+  std::filesystem::remove(trigger);
+  ASSERT_TRUE(wait_status(
+      [](const auto& s) { return s.fault_reason.find("start interlock") != std::string::npos; },
+      15s));
+  ASSERT_NO_FATAL_FAILURE(expect_held_for_a_second());
+  // A reset sent now, with the state seen, is taken.
+  ASSERT_NO_FATAL_FAILURE(send_reset());
+  ASSERT_TRUE(wait_status([](const auto& s) { return s.mode == cg::Mode::kNormal; }));
 }
 
 class ServeAuditSyncFails : public ServeAuditFaults {

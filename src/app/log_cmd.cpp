@@ -76,21 +76,18 @@ int cmd_log(const std::vector<std::string>& files, const LogFilter& filter) {
       ++number;
       const bool complete = !in.eof();  // getline hit a newline
       nlohmann::json j;
+      const char* problem = nullptr;
       try {
         j = nlohmann::json::parse(line);
+        if (!j.is_object() || !j.contains("event") || !j.contains("t_wall"))
+          problem = "not an audit event (no event or t_wall)";
       } catch (const nlohmann::json::exception&) {
-        std::cerr << file << ":" << number << ": "
-                  << (complete ? "not a JSON object"
-                               : "incomplete last line (the writer stopped in it)")
-                  << "\n";
-        ++bad;
-        continue;
+        problem = "not a JSON object";
       }
-      if (!j.is_object() || !j.contains("event") || !j.contains("t_wall") || !complete) {
-        std::cerr << file << ":" << number << ": "
-                  << (complete ? "not an audit event (no event or t_wall)"
-                               : "no newline at the end (the writer stopped in it)")
-                  << "\n";
+      if (!complete)
+        problem = "incomplete last line (the writer stopped in it)";
+      if (problem != nullptr) {
+        std::cerr << file << ":" << number << ": " << problem << "\n";
         ++bad;
         continue;
       }

@@ -267,7 +267,7 @@ AuditLog::AuditLog(const AuditOptions& options) : options_(options) {
       ::close(older);
   }
   if (any) {
-    previous_last_line_ = last;
+    previous_cell_sha256_ = text_after(last, "\"cell_sha256\":\"");
     previous_last_event_ = last.empty() ? "a cut line" : text_after(last, "\"event\":\"");
     if (previous_last_event_.empty())
       previous_last_event_ = "an unreadable line";

@@ -94,9 +94,9 @@ class AuditLog {
   [[nodiscard]] const std::string& previous_last_event() const noexcept {
     return previous_last_event_;
   }
-  /// That last line itself (empty when cut or absent).
-  [[nodiscard]] const std::string& previous_last_line() const noexcept {
-    return previous_last_line_;
+  /// The cell file's SHA-256 that last line names (a stop line's), empty without one.
+  [[nodiscard]] const std::string& previous_cell_sha256() const noexcept {
+    return previous_cell_sha256_;
   }
 
  private:
@@ -107,7 +107,7 @@ class AuditLog {
   AuditOptions options_;
   std::string path_text_;
   PreviousEnd previous_end_ = PreviousEnd::kNone;
-  std::string previous_last_event_, previous_last_line_;
+  std::string previous_last_event_, previous_cell_sha256_;
   int fd_ = -1;
   int lock_fd_ = -1;  ///< FILE.lock, flock'ed: one monitor per log
   std::uint64_t size_ = 0;

@@ -1,6 +1,7 @@
 #include "service/service.hpp"
 
 #include <algorithm>
+#include <array>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -306,14 +307,8 @@ Service::Service(CellConfig cell, const ServiceOptions& options)
   if (!options.audit.path.empty()) {
     impl_->audit = std::make_unique<AuditLog>(options.audit);
     impl_->cell_sha256 = file_sha256(impl_->model.cell.file);
-    const std::string& last = impl_->audit->previous_last_line();
-    constexpr std::string_view kKey = "\"cell_sha256\":\"";
-    const std::size_t at = last.find(kKey);
     const bool same_config =
-        at != std::string::npos && !impl_->cell_sha256.empty() &&
-        last.compare(at + kKey.size(), impl_->cell_sha256.size(), impl_->cell_sha256) == 0 &&
-        last.size() > at + kKey.size() + impl_->cell_sha256.size() &&
-        last[at + kKey.size() + impl_->cell_sha256.size()] == '"';
+        !impl_->cell_sha256.empty() && impl_->audit->previous_cell_sha256() == impl_->cell_sha256;
     // Held until a reset unless the record shows the monitor before this one stopped cleanly,
     // holding no latched fault: it may have been killed while it held the robot (a fault,
     // somebody close), and without a record nothing says otherwise (a start interlock).
@@ -329,27 +324,6 @@ Service::Service(CellConfig cell, const ServiceOptions& options)
 
 Service::~Service() = default;
 
-namespace {
-
-/// systemd's STATUS= line for a mode (fixed strings: nothing is formatted in the cycle).
-const char* systemd_status(Mode mode) noexcept {
-  switch (mode) {
-    case Mode::kNormal:
-      return "STATUS=mode normal";
-    case Mode::kReduced:
-      return "STATUS=mode reduced";
-    case Mode::kProtectiveStop:
-      return "STATUS=mode protective_stop";
-    case Mode::kFaultStop:
-      return "STATUS=mode fault_stop";
-    case Mode::kHandGuiding:
-      return "STATUS=mode hand_guiding";
-  }
-  return "STATUS=mode unknown";
-}
-
-}  // namespace
-
 void Service::run(const std::atomic<bool>& stop) {
   // systemd (Type=notify): ready once every DDS entity exists; with WatchdogSec, the watchdog
   // is fed from this loop, after a cycle that published, at half its period: a cycle that
@@ -363,6 +337,10 @@ void Service::run(const std::atomic<bool>& stop) {
   std::int64_t fed_ns = steady_now_ns();
   std::uint64_t fed_publications = 0;
   std::optional<Mode> told_mode;
+  // systemd's STATUS= line per mode, made once (nothing is formatted in the cycle).
+  std::array<std::string, 5> status_lines;
+  for (std::size_t m = 0; m < status_lines.size(); ++m)
+    status_lines[m] = std::string("STATUS=mode ") + mode_name(static_cast<Mode>(m));
   (void)sd_notify(0, "READY=1\nSTATUS=monitoring");
   while (!stop.load(std::memory_order_relaxed)) {
     // Simulated time: the heartbeat is counted in it, the waitset only wakes the loop.
@@ -374,7 +352,7 @@ void Service::run(const std::atomic<bool>& stop) {
     impl_->cycle(counters_);
     const Mode mode = impl_->data.status.mode;
     if (told_mode != mode) {
-      (void)sd_notify(0, systemd_status(mode));
+      (void)sd_notify(0, status_lines[static_cast<std::size_t>(mode)].c_str());
       told_mode = mode;
     }
     // Fed only when the monitor published since the last feed: a loop that turns without

@@ -276,11 +276,10 @@ int Reader<T>::take_latest(T& out, SampleSource& source) noexcept {
 }
 
 template <class T>
-int Reader<T>::take_preferring(T& out, bool (*prefer)(const T&), SampleSource* source) noexcept {
+template <class OnBatch>
+int Reader<T>::take_batches(OnBatch&& on_batch) noexcept {
   constexpr int kBatch = 8;
   int valid = 0;
-  bool preferred = false;
-  dds_instance_handle_t writer = 0;
   dds_return_t n = kBatch;
   while (n == kBatch) {
     void* samples[kBatch] = {};
@@ -288,26 +287,38 @@ int Reader<T>::take_preferring(T& out, bool (*prefer)(const T&), SampleSource* s
     n = dds_take(reader_, samples, infos, kBatch, kBatch);
     if (n <= 0)
       break;
-    for (int i = 0; i < n; ++i) {
-      if (!infos[i].valid_data)
-        continue;
-      ++valid;
-      try {
-        T sample{};
-        Wire<T>::from_wire(*static_cast<const typename Wire<T>::Type*>(samples[i]), sample);
-        const bool p = prefer(sample);
-        if (p || !preferred) {  // oldest first: a later one of the same kind replaces it
-          out = std::move(sample);
-          writer = infos[i].publication_handle;
-          preferred = preferred || p;
-        }
-      } catch (...) {  // allocation failure copying a sample: report nothing taken
-        valid = 0;
-        preferred = false;
-      }
-    }
+    valid = on_batch(samples, infos, static_cast<int>(n), valid);
     dds_return_loan(reader_, samples, n);
   }
+  return valid;
+}
+
+template <class T>
+int Reader<T>::take_preferring(T& out, bool (*prefer)(const T&), SampleSource* source) noexcept {
+  bool preferred = false;
+  dds_instance_handle_t writer = 0;
+  const int valid =
+      take_batches([&](void** samples, const dds_sample_info_t* infos, int n, int so_far) {
+        for (int i = 0; i < n; ++i) {
+          if (!infos[i].valid_data)
+            continue;
+          ++so_far;
+          try {
+            T sample{};
+            Wire<T>::from_wire(*static_cast<const typename Wire<T>::Type*>(samples[i]), sample);
+            const bool p = prefer(sample);
+            if (p || !preferred) {  // oldest first: a later one of the same kind replaces it
+              out = std::move(sample);
+              writer = infos[i].publication_handle;
+              preferred = preferred || p;
+            }
+          } catch (...) {  // allocation failure copying a sample: report nothing taken
+            so_far = 0;
+            preferred = false;
+          }
+        }
+        return so_far;
+      });
   if (valid > 0 && source != nullptr) {
     try {
       *source = source_of(reader_, writer);
@@ -320,33 +331,24 @@ int Reader<T>::take_preferring(T& out, bool (*prefer)(const T&), SampleSource* s
 
 template <class T>
 int Reader<T>::take_newest(T& out, std::uint64_t& writer) noexcept {
-  constexpr int kBatch = 8;
-  int valid = 0;
-  dds_return_t n = kBatch;
-  while (n == kBatch) {
-    void* samples[kBatch] = {};
-    dds_sample_info_t infos[kBatch];
-    n = dds_take(reader_, samples, infos, kBatch, kBatch);
-    if (n <= 0)
-      break;
+  return take_batches([&](void** samples, const dds_sample_info_t* infos, int n, int so_far) {
     int newest = -1;  // samples arrive oldest first: keep the last valid one of the batch
     for (int i = 0; i < n; ++i) {
       if (infos[i].valid_data) {
         newest = i;
-        ++valid;
+        ++so_far;
       }
     }
     if (newest >= 0) {
       writer = infos[newest].publication_handle;
-      try {
+      try {  // only the newest is converted (a cloud is a megabyte)
         Wire<T>::from_wire(*static_cast<const typename Wire<T>::Type*>(samples[newest]), out);
       } catch (...) {  // allocation failure copying a sample: report nothing taken
-        valid = 0;
+        so_far = 0;
       }
     }
-    dds_return_loan(reader_, samples, n);
-  }
-  return valid;
+    return so_far;
+  });
 }
 
 template <class T>

@@ -158,6 +158,10 @@ class Reader {
 
  private:
   int take_newest(T& out, std::uint64_t& writer) noexcept;
+  /// dds_take in batches until the reader is empty; `on_batch(samples, infos, n, valid)`
+  /// returns the valid count so far. The loans are returned here.
+  template <class OnBatch>
+  int take_batches(OnBatch&& on_batch) noexcept;
   std::int32_t topic_;
   std::int32_t reader_;
 };
