@@ -1,10 +1,16 @@
 // End-to-end latency over real DDS: from publishing a /human/points cloud to the first
 // /safety/speed_scaling-carrying /safety/status computed from it, with the monitor (Service)
-// running in this process on its own participant and thread, joint states at 500 Hz from a
-// third participant. panda, one person in a 320 x 240 cloud (1.2 MB) that alternates between
-// two positions so each status can be matched to its cloud by its distance.
+// running in a child process (forked before any DDS entity exists), joint states at 500 Hz
+// from this one. panda, one person in a 320 x 240 cloud (1.2 MB) that alternates between two
+// positions so each status can be matched to its cloud by its distance.
 //
-// Usage: e2e_latency [samples=200] [width=320] [height=240]
+// Usage: e2e_latency [samples=200] [width=320] [height=240] [KEYSTORE]
+//
+// With KEYSTORE (`cobot-guard security init KEYSTORE --config config/cells/single_camera.yaml
+// --domain 91`), DDS Security is on: the monitor runs as role monitor, this process as the
+// simulated cell, every cloud encrypted on the wire. The monitor is in another process so
+// that the samples cross the network stack (within one process Cyclone hands them over
+// directly, neither serialized nor encrypted).
 
 #include <algorithm>
 #include <atomic>
@@ -13,10 +19,16 @@
 #include <cstdio>
 #include <thread>
 
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "config/config.hpp"
 #include "core/clock.hpp"
 #include "service/service.hpp"
 #include "support/synthetic_cloud.hpp"
+#include "transport/security.hpp"
 #include "transport/topics.hpp"
 #include "transport/transport.hpp"
 
@@ -32,14 +44,46 @@ int main(int argc, char** argv) {
   cell.robot = cg::load_robot_model(src + "/config/robots/panda.yaml");
   cell.sensors.at(0).width_px = w;  // its reference background at that resolution too
   cell.sensors.at(0).height_px = h;
+  const std::string keystore = argc > 4 ? argv[4] : "";
   cg::ServiceOptions options;
   options.domain = 91;
   options.dds_config = src + "/config/cyclonedds.xml";
-  cg::Service service(cell, options);
-  std::atomic<bool> stop{false};
-  std::thread monitor([&] { service.run(stop); });
+  if (!keystore.empty())
+    options.enclave = t::enclave_of(keystore, "monitor");
+  const pid_t child = ::fork();
+  if (child < 0) {
+    std::perror("e2e_latency: fork");
+    return 1;
+  }
+  if (child == 0) {  // the monitor, until SIGTERM
+    static std::atomic<bool> stop{false};
+    struct sigaction sa {};
+    sa.sa_handler = [](int) { stop = true; };
+    sigaction(SIGTERM, &sa, nullptr);
+    try {
+      cg::Service service(cell, options);
+      service.run(stop);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "e2e_latency: monitor: %s\n", e.what());
+      ::_exit(1);
+    }
+    ::_exit(0);
+  }
+  // The monitor's CPU time (user + system) once it ended: the per-cloud cost of decoding (and,
+  // with security, decrypting and checking) besides the monitor's own work.
+  double monitor_cpu_s = 0.0;
+  const auto end_monitor = [child, &monitor_cpu_s] {
+    ::kill(child, SIGTERM);
+    int st = 0;
+    rusage use{};
+    ::wait4(child, &st, 0, &use);
+    monitor_cpu_s = static_cast<double>(use.ru_utime.tv_sec + use.ru_stime.tv_sec) +
+                    1e-6 * static_cast<double>(use.ru_utime.tv_usec + use.ru_stime.tv_usec);
+  };
 
-  t::Participant p(options.domain, options.dds_config);
+  t::Participant p(
+      options.domain, options.dds_config,
+      keystore.empty() ? std::filesystem::path{} : t::enclave_of(keystore, "simulated_cell"));
   namespace topics = cg::topics;
   t::Writer<cg::JointStateSample> joints(p, topics::kJointStates.name,
                                          topics::kJointStates.writer_qos());
@@ -94,8 +138,7 @@ int main(int argc, char** argv) {
                  cg::mode_name(s.mode), s.fault_reason.c_str());
     feeding = false;
     feeder.join();
-    stop = true;
-    monitor.join();
+    end_monitor();
     return 1;
   }
   const double d_far = s.min_distance_m;
@@ -123,17 +166,24 @@ int main(int argc, char** argv) {
   }
   feeding = false;
   feeder.join();
-  stop = true;
-  monitor.join();
+  end_monitor();
   if (lat_ms.empty()) {
     std::fprintf(stderr, "e2e_latency: no status matched a cloud\n");
     return 1;
   }
   std::sort(lat_ms.begin(), lat_ms.end());
+  rusage self{};
+  ::getrusage(RUSAGE_SELF, &self);
+  const double self_cpu_s =
+      static_cast<double>(self.ru_utime.tv_sec + self.ru_stime.tv_sec) +
+      1e-6 * static_cast<double>(self.ru_utime.tv_usec + self.ru_stime.tv_usec);
   std::printf(
-      "e2e_latency %dx%d cloud (%zu bytes): %zu/%d matched, median %.3f ms, p99 %.3f ms, "
-      "max %.3f ms\n",
-      w, h, near.data.size(), lat_ms.size(), samples, lat_ms[lat_ms.size() / 2],
-      lat_ms[std::min(lat_ms.size() - 1, lat_ms.size() * 99 / 100)], lat_ms.back());
+      "e2e_latency %dx%d cloud (%zu bytes), DDS Security %s: %zu/%d matched, median %.3f ms, "
+      "p99 %.3f ms, max %.3f ms; CPU per cloud sent (%d): monitor %.2f ms, publisher %.2f ms "
+      "(both with the 500 Hz joint states)\n",
+      w, h, near.data.size(), keystore.empty() ? "off" : "on", lat_ms.size(), samples,
+      lat_ms[lat_ms.size() / 2], lat_ms[std::min(lat_ms.size() - 1, lat_ms.size() * 99 / 100)],
+      lat_ms.back(), sent, 1e3 * monitor_cpu_s / std::max(sent, 1),
+      1e3 * self_cpu_s / std::max(sent, 1));
   return 0;
 }

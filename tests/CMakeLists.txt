@@ -88,6 +88,14 @@ cobot_guard_test(test_human_speed LIBS cobot_guard::perception)
 target_link_libraries(test_human_speed PRIVATE cobot_guard_allocation_counter)
 cobot_guard_test(test_joint_history LIBS cobot_guard::model)
 target_link_libraries(test_joint_history PRIVATE cobot_guard_allocation_counter)
+# A rogue participant for test_security: what an attacker on the domain would publish.
+add_executable(rogue_participant support/rogue_participant.cpp)
+target_link_libraries(rogue_participant PRIVATE cobot_guard::transport cobot_guard_warnings)
+cobot_guard_test(test_security TIMEOUT 300 LIBS cobot_guard::transport cobot_guard::config
+                 OpenSSL::Crypto nlohmann_json::nlohmann_json)
+add_dependencies(test_security rogue_participant)
+target_compile_definitions(test_security PRIVATE
+  ROGUE_PARTICIPANT="$<TARGET_FILE:rogue_participant>")
 cobot_guard_test(test_audit LIBS cobot_guard::service nlohmann_json::nlohmann_json)
 # LD_PRELOADed into serve by test_serve's ServeAuditFaults: a slow or failing audit log file.
 add_library(cobot_guard_audit_fault_shim SHARED support/audit_fault_shim.cpp)

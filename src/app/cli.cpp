@@ -42,6 +42,23 @@ void add_dds_options(CLI::App* cmd, DdsOptions& o, bool cell_required) {
                   "Cyclone DDS XML (default: the cell's dds.config, else the bundled "
                   "config/cyclonedds.xml)")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--keystore", o.keystore,
+                  "DDS Security keystore (security init), instead of the cell's "
+                  "security.keystore")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--role", o.role,
+                  "DDS Security role to run as (an enclave of the keystore), instead of the "
+                  "command's own");
+}
+
+std::filesystem::path enclave_for(const DdsSetup& s, const DdsOptions& o, const char* role) {
+  if (s.keystore.empty()) {
+    if (!o.role.empty())
+      throw CLI::ValidationError("--role",
+                                 "needs DDS Security (a keystore: the cell's or --keystore)");
+    return {};
+  }
+  return s.keystore / "enclaves" / "cobot_guard" / (o.role.empty() ? std::string(role) : o.role);
 }
 
 std::filesystem::path default_dds_config() {
@@ -64,6 +81,10 @@ DdsSetup resolve_dds(const DdsOptions& o, const cg::CellConfig* cell) {
           "defaults apply (multicast discovery on every interface)");
     }
   }
+  if (!o.keystore.empty())
+    s.keystore = o.keystore;
+  else if (cell != nullptr)
+    s.keystore = cell_keystore(*cell, s.domain);
   return s;
 }
 

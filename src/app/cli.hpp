@@ -32,11 +32,14 @@ struct DdsOptions {
   std::optional<int> domain;
   std::string dds_config;
   std::string cell_file;
+  std::string keystore;  ///< --keystore: instead of the cell's security.keystore
+  std::string role;      ///< --role: instead of the command's own role
 };
 
 struct DdsSetup {
   int domain = 0;
   std::filesystem::path xml;
+  std::filesystem::path keystore;  ///< empty: DDS Security off
 };
 
 /// --config, --domain, --dds-config on a DDS subcommand.
@@ -45,8 +48,17 @@ void add_dds_options(CLI::App* cmd, DdsOptions& o, bool cell_required);
 /// The bundled config/cyclonedds.xml (app/bundled.hpp), or empty: Cyclone's defaults.
 std::filesystem::path default_dds_config();
 
-/// The domain and Cyclone XML: the options', else the cell's, else 0 and the bundled file.
+/// The domain and Cyclone XML: the options', else the cell's, else 0 and the bundled file; the
+/// keystore: --keystore, else the cell's (cell_keystore).
 DdsSetup resolve_dds(const DdsOptions& o, const CellConfig* cell);
+
+/// The enclave of the role a command runs as (--role, else `role`); empty when security is off.
+std::filesystem::path enclave_for(const DdsSetup& s, const DdsOptions& o, const char* role);
+
+/// The keystore the cell's programs use on DDS `domain` (empty: security off). With
+/// `security.create_if_missing` it is KEYSTORE/domain-N, made here (security init) when it
+/// does not exist yet; throws ConfigError when that fails.
+std::filesystem::path cell_keystore(const CellConfig& cell, int domain);
 
 /// "1,2.5,3" as numbers; throws CLI::ValidationError naming `what` on anything else.
 std::vector<double> parse_list(const std::string& text, const char* what);
@@ -70,8 +82,10 @@ int cmd_echo(const std::string& topic, const EchoOptions& e, const DdsOptions& o
 /// --no-audit-log says otherwise (a warning).
 int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log, bool no_audit_log);
 
-/// `security init DIR --config CELL [--days N]`: a DDS Security keystore for the cell's roles.
-int cmd_security_init(const std::string& dir, const std::string& cell_file, int days);
+/// `security init DIR --config CELL [--domain N] [--days N]`: a DDS Security keystore for the
+/// cell's roles. The governance and permissions name `domain`, else the cell's.
+int cmd_security_init(const std::string& dir, const std::string& cell_file,
+                      std::optional<int> domain, int days);
 
 /// What `log` prints.
 struct LogFilter {

@@ -18,10 +18,11 @@ int cmd_identify(const std::string& robot_file, const std::string& log_file, int
 /// monitor law called in this process without DDS (lockstep, the same timeline).
 int cmd_run(const std::vector<std::string>& scenarios, bool json, int domain,
             const std::string& report_file, const std::string& timeline_file, bool realtime,
-            bool direct);
+            bool direct, const std::string& keystore);
 
 /// `replay SCENARIO.yaml --domain N`: the simulated cell only, against a running `serve`.
-int cmd_replay(const std::string& scenario, bool json, int domain, bool realtime);
+int cmd_replay(const std::string& scenario, bool json, int domain, bool realtime,
+               const std::string& keystore);
 
 int cmd_calibrate(const std::string& robot_file, const std::string& measurements_file,
                   const std::string& output_file, double threshold);

@@ -62,7 +62,7 @@ int cmd_echo(const std::string& topic, const EchoOptions& e, const DdsOptions& o
   if (!o.cell_file.empty())
     cell = cg::load_cell(o.cell_file);
   const DdsSetup dds = resolve_dds(o, cell ? &*cell : nullptr);
-  cg::transport::Participant p(dds.domain, dds.xml);
+  cg::transport::Participant p(dds.domain, dds.xml, enclave_for(dds, o, "observer"));
   namespace t = cg::transport;
   namespace topics = cg::topics;
   const topics::Topic* known = topics::find(topic);

@@ -34,7 +34,7 @@ void person_cloud(const cg::CellConfig& cell, std::size_t sensor, double x, doub
 int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk) {
   const cg::CellConfig cell = cg::load_cell(o.cell_file);
   const DdsSetup dds = resolve_dds(o, &cell);
-  cg::transport::Participant p(dds.domain, dds.xml);
+  cg::transport::Participant p(dds.domain, dds.xml, enclave_for(dds, o, "simulated_cell"));
   namespace topics = cg::topics;
   cg::transport::Writer<cg::JointStateSample> writer(p, topics::kJointStates.name,
                                                      topics::kJointStates.writer_qos());

@@ -251,7 +251,11 @@ json to_json(const CellConfig& cell) {
           {"hand_guiding", hand_guiding(cell.hand_guiding)},
           {"dds",
            {{"domain", cell.dds_domain},
-            {"config", cell.dds_config.empty() ? json(nullptr) : json(cell.dds_config.string())}}}};
+            {"config", cell.dds_config.empty() ? json(nullptr) : json(cell.dds_config.string())}}},
+          {"security", cell.security.keystore.empty()
+                           ? json(nullptr)
+                           : json{{"keystore", cell.security.keystore.string()},
+                                  {"create_if_missing", cell.security.create_if_missing}}}};
 }
 
 json to_json(const SafetyStatusSample& s) {
@@ -277,7 +281,8 @@ json to_json(const SafetyStatusSample& s) {
           {"cycle_latency_s", number(s.cycle_latency_s)},
           {"inputs_taken", s.inputs_taken},
           {"fault_reason", s.fault_reason},
-          {"warnings", s.warnings}};
+          {"warnings", s.warnings},
+          {"security", s.security}};
 }
 
 json to_json(const JointStateSample& s) {

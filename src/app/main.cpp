@@ -10,6 +10,7 @@
 
 #include "app/cli.hpp"
 #include "app/commands.hpp"
+#include "transport/security.hpp"
 #include "transport/topics.hpp"
 #include "transport/transport.hpp"
 
@@ -82,6 +83,12 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   security_init->add_option("--days", security_days, "Validity of certificates and permissions")
       ->check(CLI::Range(1, 3650));
+  std::optional<int> security_domain;
+  security_init
+      ->add_option("--domain", security_domain,
+                   "DDS domain the governance and permissions name (default: the "
+                   "cell's)")
+      ->check(CLI::Range(0, 232));
 
   std::vector<std::string> log_files;
   LogFilter log_filter;
@@ -160,6 +167,11 @@ int main(int argc, char** argv) {
                   "Write a CSV of every robot step of every scenario (docs/formats.md)");
   run->add_option("--domain", run_domain, "DDS domain (default: a private one per process)")
       ->check(CLI::Range(0, 232));
+  std::string run_keystore;
+  run->add_option("--keystore", run_keystore,
+                  "DDS Security keystore made for the run's --domain (default: the cell's "
+                  "security.keystore)")
+      ->check(CLI::ExistingDirectory);
 
   std::string replay_file;
   bool replay_json = false;
@@ -178,6 +190,11 @@ int main(int argc, char** argv) {
   replay->add_option("--domain", replay_domain, "DDS domain of the running serve")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
+  std::string replay_keystore;
+  replay
+      ->add_option("--keystore", replay_keystore,
+                   "DDS Security keystore (default: the cell's security.keystore)")
+      ->check(CLI::ExistingDirectory);
 
   DdsOptions reset_dds;
   double reset_timeout_s = 5.0;
@@ -233,7 +250,7 @@ int main(int argc, char** argv) {
       return cmd_serve(serve_dds, serve_sim_time, serve_audit_log, serve_no_audit_log);
     }
     if (security_init->parsed()) {
-      return cmd_security_init(security_dir, security_cell, security_days);
+      return cmd_security_init(security_dir, security_cell, security_domain, security_days);
     }
     if (log->parsed()) {
       return cmd_log(log_files, log_filter);
@@ -247,10 +264,11 @@ int main(int argc, char** argv) {
     }
     if (run->parsed()) {
       return cg::app::cmd_run(run_files, run_json, run_domain, run_report, run_timeline,
-                              run_realtime, run_direct);
+                              run_realtime, run_direct, run_keystore);
     }
     if (replay->parsed()) {
-      return cg::app::cmd_replay(replay_file, replay_json, replay_domain, replay_realtime);
+      return cg::app::cmd_replay(replay_file, replay_json, replay_domain, replay_realtime,
+                                 replay_keystore);
     }
     if (reset->parsed()) {
       return cmd_reset(reset_dds, reset_timeout_s);
@@ -263,6 +281,9 @@ int main(int argc, char** argv) {
     }
   } catch (const cg::ConfigError& e) {
     std::cerr << "configuration error: " << e.what() << "\n";
+    return kExitConfig;
+  } catch (const cg::transport::SecurityError& e) {
+    std::cerr << "security error: " << e.what() << "\n";
     return kExitConfig;
   } catch (const CLI::ParseError& e) {
     std::cerr << "usage error: " << e.what() << "\n";

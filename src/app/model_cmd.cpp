@@ -1,6 +1,7 @@
 // `check-config` and `model`.
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 #include "app/json_out.hpp"
 #include "model/dynamics.hpp"
 #include "perception/unseen_space.hpp"
+#include "transport/security.hpp"
 
 namespace cobot_guard::app {
 
@@ -19,7 +21,9 @@ int cmd_check_config(const std::string& file) {
   if (cg::detect_config_kind(file) == cg::ConfigKind::kRobot) {
     std::cout << cg::app::to_json(cg::load_robot_model(file)).dump(2) << "\n";
   } else {
-    const cg::CellConfig cell = cg::load_cell(file);
+    cg::CellConfig cell = cg::load_cell(file);
+    if (cell.security.keystore.empty())
+      cell.warnings.push_back(cg::security_off_warning(cell.dds_domain));
     // How much of the monitored volume the cameras see (of the static cell; issue 15): what no
     // camera sees counts as free unless occluded_space is possibly_occupied.
     const cg::UnseenSpace space(cg::unseen_params(cell), cg::unseen_cameras(cell), cell.X_WB);
@@ -34,6 +38,14 @@ int cmd_check_config(const std::string& file) {
     out["coverage"] = {{"voxels", c.space},
                        {"seen_percent", percent(c.seen)},
                        {"seen_by_two_percent", percent(c.seen_twice)}};
+    // The monitor's enclave, checked as serve will (a keystore made on first use is not yet).
+    if (!cell.security.keystore.empty() && !cell.security.create_if_missing) {
+      const std::filesystem::path enclave =
+          cg::transport::enclave_of(cell.security.keystore, "monitor");
+      cg::transport::check_enclave(enclave, "monitor", cell.dds_domain,
+                                   std::chrono::system_clock::now());
+      out["security"]["monitor_enclave_checked"] = enclave.string();
+    }
     std::cout << out.dump(2) << "\n";
     for (const std::string& w : cell.warnings)
       std::cerr << file << ": warning: " << w << "\n";

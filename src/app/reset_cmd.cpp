@@ -21,7 +21,7 @@ int cmd_reset(const DdsOptions& o, double timeout_s) {
   if (!o.cell_file.empty())
     cell = cg::load_cell(o.cell_file);
   const DdsSetup dds = resolve_dds(o, cell ? &*cell : nullptr);
-  cg::transport::Participant p(dds.domain, dds.xml);
+  cg::transport::Participant p(dds.domain, dds.xml, enclave_for(dds, o, "operator"));
   // Who resets, for the monitor's audit log: the writer's USER_DATA.
   cg::transport::Qos qos = cg::topics::kReset.writer_qos();
   char host[256] = "?";

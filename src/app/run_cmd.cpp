@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "app/bundled.hpp"
+#include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "app/json_out.hpp"
 #include "app/report.hpp"
@@ -37,6 +38,8 @@ bool run_one(const std::string& f, RunOptions o, bool json, std::vector<ReportEn
   const Scenario sc = load_scenario(f);
   RunResult r;
   o.progress = progress_bar(sc.name);
+  if (o.keystore.empty() && !o.direct)
+    o.keystore = cell_keystore(sc.cell, o.domain);
   try {
     r = run_scenario(sc, o);
   } catch (const std::invalid_argument& e) {
@@ -138,7 +141,7 @@ void write_report(const std::string& file, const std::vector<ReportEntry>& entri
 
 int cmd_run(const std::vector<std::string>& files, bool json, int domain,
             const std::string& report_file, const std::string& timeline_file, bool realtime,
-            bool direct) {
+            bool direct, const std::string& keystore) {
   if (direct && realtime)
     throw ConfigError("run: --direct runs in lockstep simulated time; it excludes --realtime");
   std::vector<std::string> list = files;
@@ -154,6 +157,7 @@ int cmd_run(const std::vector<std::string>& files, bool json, int domain,
   RunOptions o;
   o.lockstep = !realtime;
   o.direct = direct;
+  o.keystore = keystore;
   // A private domain per process, so parallel runs do not meet.
   o.domain = domain >= 0 ? domain : 100 + static_cast<int>(::getpid() % 120);
   bool all = true;
@@ -167,8 +171,10 @@ int cmd_run(const std::vector<std::string>& files, bool json, int domain,
   return all ? 0 : 1;
 }
 
-int cmd_replay(const std::string& scenario, bool json, int domain, bool realtime) {
+int cmd_replay(const std::string& scenario, bool json, int domain, bool realtime,
+               const std::string& keystore) {
   RunOptions o;
+  o.keystore = keystore;
   o.domain = domain;
   o.start_service = false;
   o.lockstep = !realtime;

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "app/cli.hpp"
+#include "config/config_error.hpp"
 #include "transport/topics.hpp"
 #include "transport/transport.hpp"
 
@@ -208,14 +209,11 @@ std::string permissions(const std::string& cell, int domain, const Role& role,
 
 }  // namespace
 
-int cmd_security_init(const std::string& dir_text, const std::string& cell_file, int days) {
-  const cg::CellConfig cell = cg::load_cell(cell_file);
-  const fs::path dir(dir_text);
-  if (fs::exists(dir) && !fs::is_empty(dir)) {
-    std::cerr << "security: " << dir.string()
-              << " exists and is not empty: a keystore is never overwritten (remove it first)\n";
-    return kExitConfig;
-  }
+namespace {
+
+/// Writes a keystore for `cell` on DDS `domain` into `dir` (new or empty); false when openssl
+/// failed (its message printed). Never leaves a keystore half made.
+bool write_keystore(const fs::path& dir, const cg::CellConfig& cell, int domain, int days) {
   // A keystore half made is removed again (the next run would refuse a folder not empty).
   struct Cleanup {
     fs::path dir;
@@ -227,7 +225,6 @@ int cmd_security_init(const std::string& dir_text, const std::string& cell_file,
       }
     }
   } cleanup{dir};
-  const int domain = cell.dds_domain;
   const fs::path pub = dir / "public", priv = dir / "private", enclaves = dir / "enclaves";
   for (const fs::path& d : {dir, pub, priv, enclaves})
     fs::create_directories(d);
@@ -247,10 +244,14 @@ int cmd_security_init(const std::string& dir_text, const std::string& cell_file,
                        "/CN=" + cn + "/O=cobot-guard/OU=cell " + cell.name});
     return openssl(a);
   };
-  ::umask(077);  // every key is the owner's alone
+  const mode_t old_mask = ::umask(077);  // every key is the owner's alone
+  struct MaskGuard {
+    mode_t old;
+    ~MaskGuard() { ::umask(old); }
+  } mask_guard{old_mask};
   if (!make_ca("identity_ca", "cobot-guard identity CA") ||
       !make_ca("permissions_ca", "cobot-guard permissions CA"))
-    return kExitRuntime;
+    return false;
   const fs::path id_ca = pub / "identity_ca.cert.pem", id_key = priv / "identity_ca.key.pem";
   const fs::path perm_ca = pub / "permissions_ca.cert.pem",
                  perm_key = priv / "permissions_ca.key.pem";
@@ -260,7 +261,7 @@ int cmd_security_init(const std::string& dir_text, const std::string& cell_file,
   };
   write_file(enclaves / "governance.xml", governance(domain), 0644);
   if (!sign(enclaves / "governance.xml", enclaves / "governance.p7s"))
-    return kExitRuntime;
+    return false;
   for (const Role& role : roles_of(cell)) {
     const fs::path e = enclaves / "cobot_guard" / role.name;
     fs::create_directories(e);
@@ -273,22 +274,69 @@ int cmd_security_init(const std::string& dir_text, const std::string& cell_file,
     if (!openssl(req) || !openssl({"x509", "-req", "-in", (e / "req.csr").string(), "-CA",
                                    id_ca.string(), "-CAkey", id_key.string(), "-CAcreateserial",
                                    "-out", (e / "cert.pem").string(), "-days", days_text}))
-      return kExitRuntime;
+      return false;
     fs::remove(e / "req.csr");
     write_file(e / "permissions.xml", permissions(cell.name, domain, role, now, until), 0644);
     if (!sign(e / "permissions.xml", e / "permissions.p7s"))
-      return kExitRuntime;
+      return false;
     fs::copy_file(id_ca, e / "identity_ca.cert.pem");
     fs::copy_file(perm_ca, e / "permissions_ca.cert.pem");
     fs::copy_file(enclaves / "governance.p7s", e / "governance.p7s");
   }
   fs::remove(pub / "identity_ca.cert.srl");
   cleanup.done = true;
+  return true;
+}
+
+}  // namespace
+
+int cmd_security_init(const std::string& dir_text, const std::string& cell_file,
+                      std::optional<int> domain_option, int days) {
+  const cg::CellConfig cell = cg::load_cell(cell_file);
+  const fs::path dir(dir_text);
+  if (fs::exists(dir) && !fs::is_empty(dir)) {
+    std::cerr << "security: " << dir.string()
+              << " exists and is not empty: a keystore is never overwritten (remove it first)\n";
+    return kExitConfig;
+  }
+  const int domain = domain_option ? *domain_option : cell.dds_domain;
+  if (!write_keystore(dir, cell, domain, days))
+    return kExitRuntime;
   std::cout << "security: keystore for cell '" << cell.name << "' (DDS domain " << domain << ") in "
             << dir.string() << ": " << roles_of(cell).size()
             << " roles under enclaves/cobot_guard/, the CA keys in private/ (keep them off the "
-               "cell's machines)\n";
+               "cell's machines)\n"
+            << "security: add to the cell:\n  security:\n    keystore: "
+            << fs::absolute(dir).string() << "\n";
   return 0;
+}
+
+fs::path cell_keystore(const cg::CellConfig& cell, int domain) {
+  if (cell.security.keystore.empty())
+    return {};
+  if (!cell.security.create_if_missing)
+    return cell.security.keystore;  // checked when a participant is made (names the file)
+  // One keystore per domain it is used on (a run picks a private domain), made once: built
+  // beside and renamed into place, so that programs starting together agree on one.
+  const fs::path dir = cell.security.keystore / ("domain-" + std::to_string(domain));
+  if (fs::exists(dir))
+    return dir;
+  fs::create_directories(cell.security.keystore);
+  fs::permissions(cell.security.keystore, fs::perms::owner_all, fs::perm_options::replace);
+  const fs::path building = dir.string() + ".building-" + std::to_string(::getpid());
+  fs::remove_all(building);
+  if (!write_keystore(building, cell, domain, 365))
+    throw ConfigError("security: cannot make the keystore " + dir.string() +
+                      " (security.create_if_missing; openssl's message above)");
+  std::error_code ec;
+  fs::rename(building, dir, ec);
+  if (ec) {  // another program made it first
+    fs::remove_all(building);
+    if (!fs::exists(dir))
+      throw ConfigError("security: cannot put the keystore in place at " + dir.string() + ": " +
+                        ec.message());
+  }
+  return dir;
 }
 
 }  // namespace cobot_guard::app

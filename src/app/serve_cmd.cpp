@@ -5,6 +5,7 @@
 #include "app/cli.hpp"
 #include "service/audit_log.hpp"
 #include "service/service.hpp"
+#include "transport/security.hpp"
 
 namespace cobot_guard::app {
 
@@ -37,10 +38,15 @@ int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log, 
   if (no_audit_log)
     options.audit.path.clear();
   options.program = kProgramVersion;
+  options.enclave = enclave_for(dds, o, "monitor");
+  if (options.enclave.empty())
+    cell.warnings.push_back(cg::security_off_warning(dds.domain));
   spdlog::info("serve: cell '{}', robot '{}' ({} joints), DDS domain {}, config {}, {}", cell.name,
                cell.robot.name, cell.robot.dof(), dds.domain,
                dds.xml.empty() ? std::string("(Cyclone defaults)") : dds.xml.string(),
                sim_time ? "simulated time from /clock" : "CLOCK_MONOTONIC");
+  if (!options.enclave.empty())
+    spdlog::info("serve: DDS Security, enclave {}", options.enclave.string());
   for (const std::string& w : cell.warnings)
     spdlog::warn("serve: {}", w);
   if (!options.audit.path.empty())
@@ -51,6 +57,9 @@ int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log, 
     service = std::make_unique<cg::Service>(cell, options);
   } catch (const cg::AuditError& e) {
     spdlog::error("serve: {} (the monitor does not start without its safety record)", e.what());
+    return kExitConfig;
+  } catch (const cg::transport::SecurityError& e) {
+    spdlog::error("serve: {} (the monitor does not start with security it cannot run)", e.what());
     return kExitConfig;
   }
   install_signal_handlers();

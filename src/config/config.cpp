@@ -6,12 +6,16 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 #include "config/yaml_reader.hpp"
+
+#include <unistd.h>
 
 namespace cobot_guard {
 
@@ -1070,8 +1074,49 @@ CellConfig load_cell(const std::filesystem::path& file) {
       cell.audit.keep = audit.integer("keep", 1, 100);
     audit.finish();
   }
+  if (top.has("security")) {
+    Map security = top.map("security");
+    const std::string keystore = security.string("keystore");
+    if (keystore.empty())
+      security.fail("keystore", "must name a folder");
+    static constexpr std::string_view kRuntime = "${RUNTIME_DIR}";
+    if (keystore.compare(0, kRuntime.size(), kRuntime) == 0) {
+      const std::string rest = keystore.substr(kRuntime.size());
+      if (!rest.empty() && rest.front() != '/')
+        security.fail("keystore", "${RUNTIME_DIR} must be followed by / or nothing");
+      cell.security.keystore = runtime_dir().string() + rest;
+    } else {
+      cell.security.keystore = dir / keystore;
+    }
+    if (security.has("create_if_missing"))
+      cell.security.create_if_missing = security.boolean("create_if_missing");
+    security.finish();
+    if (cell.security.create_if_missing)
+      if (cell.security.create_if_missing) {
+        std::string w = "security.create_if_missing: the monitor makes its own keystore, with ";
+        w += "both CA keys, on this machine (";
+        w += cell.security.keystore.string();
+        w += "): a demonstration; a plant keeps the CA keys off the cell's machines";
+        cell.warnings.push_back(std::move(w));
+      }
+  }
   top.finish();
   return cell;
+}
+
+std::string security_off_warning(int domain) {
+  std::string w = "DDS Security off (no security section, no --keystore): any process on DDS ";
+  w += "domain ";
+  w += std::to_string(domain);
+  w += " may publish the speed scaling, a camera's cloud, joint states or a reset";
+  return w;
+}
+
+std::filesystem::path runtime_dir() {
+  const char* xdg = std::getenv("XDG_RUNTIME_DIR");
+  if (xdg != nullptr && xdg[0] == '/')
+    return std::filesystem::path(xdg) / "cobot-guard";
+  return "/tmp/cobot-guard-" + std::to_string(::getuid());
 }
 
 }  // namespace cobot_guard

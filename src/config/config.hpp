@@ -72,6 +72,15 @@ struct AuditConfig {
   int keep = 5;                          ///< rotated files kept (FILE.1 .. FILE.keep), >= 1
 };
 
+/// The cell's `security` section: DDS Security with a keystore of the cell's roles
+/// (docs/security.md). Without it, DDS Security is off (a warning).
+struct SecurityConfig {
+  std::filesystem::path keystore;  ///< resolved; empty: DDS Security off
+  /// serve, run and replay make the keystore (`security init`) when it does not exist: a
+  /// demonstration's choice (the CA keys then live on the cell's machine; a warning).
+  bool create_if_missing = false;
+};
+
 struct CellConfig {
   std::string name;
   std::filesystem::path file;        ///< where it was read from
@@ -90,11 +99,19 @@ struct CellConfig {
   int dds_domain = 0;
   std::filesystem::path dds_config;  ///< Cyclone XML, resolved; empty: the bundled default
   AuditConfig audit;
+  SecurityConfig security;
   /// What the cell runs with that is less safe than the standard or the safe choice: its
   /// named deviations and less safe options, one line each. The status carries them
   /// (`warnings`), check-config and serve print them.
   std::vector<std::string> warnings;
 };
+
+/// The warning of a monitor run without DDS Security on `domain` (serve, run, check-config).
+[[nodiscard]] std::string security_off_warning(int domain);
+
+/// Where `${RUNTIME_DIR}` in a cell's paths points: $XDG_RUNTIME_DIR/cobot-guard, else
+/// /tmp/cobot-guard-UID.
+[[nodiscard]] std::filesystem::path runtime_dir();
 
 /// What kind of file a YAML configuration is (by its top-level keys).
 enum class ConfigKind { kRobot, kCell };

@@ -112,6 +112,8 @@ struct SafetyStatusSample {
   /// The cell's deviations from the standard and less safe options, "; "-separated (constant
   /// for a run); empty: none.
   std::string warnings;
+  /// DDS Security of the monitor's participant: "off", or "dds_security role ROLE".
+  std::string security;
 };
 
 }  // namespace cobot_guard

@@ -1,8 +1,13 @@
 // The simulated cell's side of the monitor's topics over real DDS (runner/monitor_link.hpp).
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -12,6 +17,7 @@
 #include "core/clock.hpp"
 #include "scenario/monitor_link.hpp"
 #include "service/service.hpp"
+#include "transport/security.hpp"
 #include "transport/topics.hpp"
 #include "transport/transport.hpp"
 
@@ -26,12 +32,85 @@ transport::Qos reset_qos(const Scenario& sc) {
   return q;
 }
 
+/// With DDS Security the monitor runs in a child process, forked before this process makes any
+/// DDS entity: Cyclone 0.10.2 checks the endpoints of a second secured participant of a
+/// domain in one process against the wrong permissions (seen: the monitor's reader of
+/// /joint_states refused once the simulated cell's participant existed; docs/security.md),
+/// so one process holds one identity.
+class ForkedMonitor {
+ public:
+  ForkedMonitor(const Scenario& sc, const RunOptions& options, const std::filesystem::path& xml) {
+    if (!options.start_service || options.keystore.empty())
+      return;
+    if (threads_running() != 1)
+      throw std::invalid_argument(
+          "run with DDS Security forks the monitor, which needs this process single-threaded");
+    ServiceOptions so;
+    so.domain = options.domain;
+    so.dds_config = xml;
+    so.sim_time = options.lockstep;
+    so.enclave = transport::enclave_of(options.keystore, "monitor");
+    std::fflush(nullptr);
+    pid_ = ::fork();
+    if (pid_ < 0)
+      throw std::runtime_error("run: cannot fork the monitor");
+    if (pid_ == 0) {
+      static std::atomic<bool> quit{false};
+      struct sigaction sa {};
+      sa.sa_handler = [](int) { quit = true; };
+      sigaction(SIGTERM, &sa, nullptr);
+      int code = 0;
+      try {
+        Service service(sc.cell, so);
+        service.run(quit);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "run: the monitor (forked): %s\n", e.what());
+        code = 1;
+      }
+      std::fflush(nullptr);
+      ::_exit(code);
+    }
+  }
+  ~ForkedMonitor() { stop(); }
+  ForkedMonitor(const ForkedMonitor&) = delete;
+  ForkedMonitor& operator=(const ForkedMonitor&) = delete;
+  [[nodiscard]] bool running() const { return pid_ > 0; }
+  /// SIGTERM, then SIGKILL after 5 s; `hard`: SIGKILL at once (kill_monitor).
+  void stop(bool hard = false) {
+    if (pid_ <= 0)
+      return;
+    ::kill(pid_, hard ? SIGKILL : SIGTERM);
+    int status = 0;
+    for (int i = 0; i < 500 && ::waitpid(pid_, &status, WNOHANG) == 0; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (::waitpid(pid_, &status, WNOHANG) == 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, &status, 0);
+    }
+    pid_ = -1;
+  }
+
+ private:
+  static int threads_running() {
+    std::error_code ec;
+    int n = 0;
+    for (auto it = std::filesystem::directory_iterator("/proc/self/task", ec);
+         !ec && it != std::filesystem::directory_iterator(); it.increment(ec))
+      ++n;
+    return n;
+  }
+  pid_t pid_ = -1;
+};
+
 class DdsLink final : public MonitorLink {
  public:
   DdsLink(const Scenario& sc, const RunOptions& options)
       : lockstep_(options.lockstep),
         xml_(!options.dds_config.empty() ? options.dds_config : sc.cell.dds_config),
-        p_(options.domain, xml_),
+        forked_(sc, options, xml_),
+        p_(options.domain, xml_,
+           options.keystore.empty() ? std::filesystem::path{}
+                                    : transport::enclave_of(options.keystore, "simulated_cell")),
         joints_(p_, topics::kJointStates.name, topics::kJointStates.writer_qos()),
         scaling_(p_, topics::kSpeedScaling.name, topics::kSpeedScaling.reader_qos()),
         status_(p_, topics::kStatus.name, topics::kStatus.reader_qos()),
@@ -45,13 +124,15 @@ class DdsLink final : public MonitorLink {
       points_.push_back(std::make_unique<transport::Writer<PointCloudSample>>(
           p_, s.topic, topics::kHumanPoints.writer_qos()));
     }
-    in_process_ = options.start_service;
-    if (options.start_service) {
+    in_process_ = options.start_service && !forked_.running();
+    if (in_process_) {
       ServiceOptions so;
       so.domain = options.domain;
       so.dds_config = xml_;
       so.sim_time = options.lockstep;
-      service_ = std::make_unique<Service>(sc.cell, so);
+      CellConfig cell = sc.cell;
+      cell.warnings.push_back(security_off_warning(options.domain));
+      service_ = std::make_unique<Service>(std::move(cell), so);
       monitor_ = std::thread([this] { service_->run(stop_monitor_); });
     }
     // Wait until the monitor is matched both ways (discovery), at most 10 s.
@@ -164,6 +245,7 @@ class DdsLink final : public MonitorLink {
   }
   void kill() override {
     stop();
+    forked_.stop(true);
     killed_ = true;
     expect_answers_ = false;
   }
@@ -219,6 +301,7 @@ class DdsLink final : public MonitorLink {
 
   bool lockstep_;
   std::filesystem::path xml_;
+  ForkedMonitor forked_;  ///< before p_: forked before this process makes a DDS entity
   std::unique_ptr<Service> service_;
   std::atomic<bool> stop_monitor_{false};
   std::thread monitor_;

@@ -23,6 +23,9 @@ namespace cobot_guard {
 struct RunOptions {
   int domain = 0;
   std::filesystem::path dds_config;  ///< empty: the cell's, else Cyclone defaults
+  /// DDS Security keystore (docs/security.md) made for `domain`: the simulated cell runs as
+  /// role simulated_cell, the monitor run here as role monitor; empty: security off.
+  std::filesystem::path keystore;
   double robot_rate_hz = 500.0;
   /// false: `replay` against a monitor already running on the domain (`cobot-guard serve`);
   /// a kill_monitor fault cannot be applied then and is refused.

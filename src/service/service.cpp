@@ -45,7 +45,7 @@ struct Service::Impl {
       : model(std::move(c)),
         data(model),
         options(o),
-        participant(o.domain, o.dds_config),
+        participant(o.domain, o.dds_config, o.enclave),
         joint_reader(participant, topics::kJointStates.name, topics::kJointStates.reader_qos()),
         reset_reader(participant, topics::kReset.name, reset_reader_qos()),
         wrench_reader(participant, topics::kWrench.name, topics::kWrench.reader_qos()),
@@ -78,6 +78,12 @@ struct Service::Impl {
     }
     command.data.assign(model.cell.robot.dof(), 0.0);
     wrench.frame_id.reserve(64);
+    if (o.enclave.empty()) {
+      data.status.security = "off";
+    } else {
+      data.status.security = "dds_security role ";
+      data.status.security += o.enclave.filename().string();
+    }
     cloud.data.reserve(model.cell.perception.max_points * 32);
   }
 
@@ -278,6 +284,10 @@ void Service::Impl::record_start() {
       .text("dds_config_sha256",
             options.dds_config.empty() ? std::string() : file_sha256(options.dds_config))
       .integer("dds_domain", options.domain)
+      .text("security", data.status.security)
+      .text("keystore", options.enclave.empty()
+                            ? std::string()
+                            : std::filesystem::absolute(options.enclave).string())
       .boolean("sim_time", options.sim_time)
       .text("previous_end", audit->previous_end() == AuditLog::PreviousEnd::kNone      ? "none"
                             : audit->previous_end() == AuditLog::PreviousEnd::kStopped ? "stopped"

@@ -27,6 +27,9 @@ struct ServiceOptions {
   bool sim_time = false;
   /// The safety record (the cell's `audit`, or serve's --audit-log); empty path: none.
   AuditConfig audit;
+  /// DDS Security: the enclave of the monitor's role (transport/security.hpp); empty: off (the
+  /// status says so in `security`).
+  std::filesystem::path enclave;
   /// The program and its version, for the record's start line.
   std::string program = "cobot-guard";
 };

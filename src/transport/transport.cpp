@@ -10,6 +10,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "transport/security.hpp"
 #include "transport/wire.hpp"
 
 namespace cobot_guard::transport {
@@ -90,11 +91,27 @@ SampleSource source_of(dds_entity_t reader, dds_instance_handle_t writer) {
   return s;
 }
 
+/// An endpoint or topic refused; with DDS Security, the role's permissions are named.
+[[noreturn]] void throw_endpoint(const char* what, dds_return_t rc, const Participant& p,
+                                 std::string_view ros_topic) {
+  std::string m = std::string(what) + " of " + std::string(ros_topic) + " failed: ";
+  m += dds_strretcode(rc);
+  if (!p.enclave().empty()) {
+    m += " (DDS Security: the permissions of role '";
+    m += p.enclave().filename().string();
+    m += "' do not grant this topic)";
+  }
+  throw DdsError(m);
+}
+
 template <class T>
 dds_entity_t make_topic(const Participant& p, std::string_view ros_topic) {
   const std::string name = wire_topic_name(ros_topic);
-  return check(dds_create_topic(p.handle(), Wire<T>::descriptor(), name.c_str(), nullptr, nullptr),
-               "dds_create_topic");
+  const dds_entity_t t =
+      dds_create_topic(p.handle(), Wire<T>::descriptor(), name.c_str(), nullptr, nullptr);
+  if (t < 0)
+    throw_endpoint("dds_create_topic", t, p, ros_topic);
+  return t;
 }
 
 std::string topic_name_of(dds_entity_t topic) {
@@ -147,12 +164,64 @@ Qos safety_watch(std::int64_t deadline_ns, std::int64_t lease_ns) {
 }
 }  // namespace qos
 
-Participant::Participant(int domain, const std::filesystem::path& config_xml) : domain_(domain) {
+namespace {
+
+/// The participant QoS of DDS Security (Cyclone's dds.sec.* properties) for `enclave`.
+dds_qos_t* security_qos(const std::filesystem::path& enclave, int domain, bool check_files) {
+  const std::filesystem::path plugins = security_plugin_dir();
+  if (plugins.empty())
+    throw SecurityError(
+        "DDS Security: this build found no Cyclone DDS security plugins "
+        "(libdds_security_auth.so, in Debian's libddsc0debian) when it was configured");
+  if (check_files)
+    check_enclave(enclave, enclave.filename().string(), domain, std::chrono::system_clock::now());
+  const EnclaveFiles f = enclave_files(enclave);
+  dds_qos_t* q = dds_create_qos();
+  const auto set = [q](const char* name, const std::string& value) {
+    dds_qset_prop(q, name, value.c_str());
+  };
+  const auto uri = [](const std::filesystem::path& file) {
+    return "file:" + std::filesystem::absolute(file).string();
+  };
+  for (const char* plugin : {"auth", "crypto", "access"}) {
+    const std::string kind = plugin;
+    const std::string lib = kind == "access" ? "ac" : kind;
+    const std::string init = kind == "auth"     ? "authentication"
+                             : kind == "crypto" ? "crypto"
+                                                : "access_control";
+    const std::string prefix = "dds.sec." + kind + ".library.";
+    set((prefix + "path").c_str(), (plugins / ("libdds_security_" + lib + ".so")).string());
+    set((prefix + "init").c_str(), "init_" + init);
+    set((prefix + "finalize").c_str(), "finalize_" + init);
+  }
+  set("dds.sec.auth.identity_ca", uri(f.identity_ca));
+  set("dds.sec.auth.identity_certificate", uri(f.certificate));
+  set("dds.sec.auth.private_key", uri(f.private_key));
+  set("dds.sec.access.permissions_ca", uri(f.permissions_ca));
+  set("dds.sec.access.governance", uri(f.governance));
+  set("dds.sec.access.permissions", uri(f.permissions));
+  return q;
+}
+
+}  // namespace
+
+Participant::Participant(int domain, const std::filesystem::path& config_xml,
+                         const std::filesystem::path& enclave, EnclaveCheck check)
+    : domain_(domain), enclave_(enclave) {
   if (domain < 0 || domain > 232)
     throw DdsError("DDS domain must be in [0, 232]");
   std::string xml;
   if (!config_xml.empty())
     xml = read_text(config_xml);
+  dds_qos_t* qos =
+      enclave.empty() ? nullptr : security_qos(enclave, domain, check == EnclaveCheck::kFilesFirst);
+  struct QosGuard {
+    dds_qos_t* q;
+    ~QosGuard() {
+      if (q != nullptr)
+        dds_delete_qos(q);
+    }
+  } guard{qos};
   {
     std::lock_guard<std::mutex> lock(registry().mutex);
     auto it = registry().domains.find(domain);
@@ -163,9 +232,18 @@ Participant::Participant(int domain, const std::filesystem::path& config_xml) : 
         throw_dds("dds_create_domain (check the DDS config XML)", d);
       it = registry().domains.emplace(domain, std::make_pair(d, 0)).first;
     }
-    participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
-    if (participant_ < 0)
+    participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain), qos, nullptr);
+    if (participant_ < 0) {
+      if (it->second.second == 0) {
+        dds_delete(it->second.first);
+        registry().domains.erase(it);
+      }
+      if (!enclave.empty())
+        throw SecurityError("DDS Security refused the participant of enclave " + enclave.string() +
+                            ": " + dds_strretcode(participant_) +
+                            " (Cyclone's log on stderr says why)");
       throw_dds("dds_create_participant", participant_);
+    }
     ++it->second.second;
   }
 }
@@ -192,7 +270,10 @@ Writer<T>::Writer(const Participant& participant, std::string_view ros_topic, co
   dds_qos_t* q = make_qos(qos);
   writer_ = dds_create_writer(participant.handle(), topic_, q, nullptr);
   dds_delete_qos(q);
-  check(writer_, "dds_create_writer");
+  if (writer_ < 0) {
+    dds_delete(topic_);  // the destructor does not run
+    throw_endpoint("dds_create_writer", writer_, participant, ros_topic);
+  }
 }
 
 template <class T>
@@ -246,7 +327,10 @@ Reader<T>::Reader(const Participant& participant, std::string_view ros_topic, co
   dds_qos_t* q = make_qos(qos);
   reader_ = dds_create_reader(participant.handle(), topic_, q, nullptr);
   dds_delete_qos(q);
-  check(reader_, "dds_create_reader");
+  if (reader_ < 0) {
+    dds_delete(topic_);
+    throw_endpoint("dds_create_reader", reader_, participant, ros_topic);
+  }
 }
 
 template <class T>

@@ -81,18 +81,32 @@ Qos safety_watch(std::int64_t deadline_ns, std::int64_t lease_ns);
 /// A domain participant. The Cyclone XML (socket buffers, interfaces, discovery) is loaded by
 /// the program itself from `config_xml`; an empty path means the bundled config/cyclonedds.xml
 /// when it can be found, else Cyclone's own defaults.
+///
+/// With an `enclave` (KEYSTORE/enclaves/cobot_guard/ROLE, transport/security.hpp) the
+/// participant runs DDS Security with that role's identity and permissions: the files are
+/// checked first (SecurityError names the file and the problem), then Cyclone's plugins
+/// authenticate it and every remote participant, and refuse every topic its permissions do not
+/// grant (a Writer or Reader of such a topic throws DdsError). Cyclone refuses a participant
+/// without security beside a secured one of the same domain in one process.
 class Participant {
  public:
-  Participant(int domain, const std::filesystem::path& config_xml);
+  /// kPluginsOnly leaves the files' check to Cyclone's plugins (for tests of the plugins).
+  enum class EnclaveCheck { kFilesFirst, kPluginsOnly };
+  Participant(int domain, const std::filesystem::path& config_xml,
+              const std::filesystem::path& enclave = {},
+              EnclaveCheck check = EnclaveCheck::kFilesFirst);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
   [[nodiscard]] std::int32_t handle() const noexcept { return participant_; }
   [[nodiscard]] int domain() const noexcept { return domain_; }
+  /// The enclave it runs with; empty: no DDS Security.
+  [[nodiscard]] const std::filesystem::path& enclave() const noexcept { return enclave_; }
 
  private:
   int domain_;
+  std::filesystem::path enclave_;
   std::int32_t participant_;
 };
 

@@ -194,6 +194,7 @@ struct Wire<SafetyStatusSample> {
     w.inputs_taken = s.inputs_taken;
     w.fault_reason = c_str(s.fault_reason);
     w.warnings = c_str(s.warnings);
+    w.security = c_str(s.security);
   }
   static void from_wire(const Type& w, SafetyStatusSample& s) {
     s.stamp_ns = from_wire_time(w.stamp);
@@ -220,6 +221,7 @@ struct Wire<SafetyStatusSample> {
     s.inputs_taken = w.inputs_taken;
     s.fault_reason = from_c(w.fault_reason);
     s.warnings = from_c(w.warnings);
+    s.security = from_c(w.security);
   }
 };
 

@@ -25,3 +25,5 @@ float64 cycle_latency_s
 uint64 inputs_taken
 string fault_reason
 string warnings
+# DDS Security of the monitor: "off", or "dds_security role monitor" (docs/security.md)
+string security

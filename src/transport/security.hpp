@@ -1,0 +1,45 @@
+#pragma once
+/// DDS Security of a participant (docs/security.md): the enclave of its role, in SROS2's
+/// keystore layout, and the check made before Cyclone's plugins see it, so that a missing,
+/// expired or mismatched file stops a program with a message that names the file and the
+/// problem (the plugins refuse the same files, but say why only in Cyclone's log).
+
+#include <chrono>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+namespace cobot_guard::transport {
+
+/// An enclave (or the keystore around it) that DDS Security refuses; the message names the
+/// file and the problem.
+class SecurityError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The files of one enclave (KEYSTORE/enclaves/cobot_guard/ROLE/).
+struct EnclaveFiles {
+  std::filesystem::path identity_ca, certificate, private_key, permissions_ca, governance,
+      permissions;
+};
+[[nodiscard]] EnclaveFiles enclave_files(const std::filesystem::path& enclave);
+
+/// KEYSTORE/enclaves/cobot_guard/ROLE
+[[nodiscard]] std::filesystem::path enclave_of(const std::filesystem::path& keystore,
+                                               const std::string& role);
+
+/// Checks an enclave as Cyclone's plugins will: every file there and readable, the private key
+/// the owner's alone and the certificate's, the certificate valid at `now` and issued by the
+/// identity CA, its common name `role`, the governance and permissions S/MIME-signed by the
+/// permissions CA (not tampered with), the permissions granted to the certificate's subject
+/// and valid at `now`, both for DDS `domain`. Throws SecurityError naming the first problem
+/// found.
+void check_enclave(const std::filesystem::path& enclave, const std::string& role, int domain,
+                   std::chrono::system_clock::time_point now);
+
+/// The folder of Cyclone's security plugins found when this program was built; empty when it
+/// was built without them (then every secured participant is refused).
+[[nodiscard]] std::filesystem::path security_plugin_dir();
+
+}  // namespace cobot_guard::transport
