@@ -218,7 +218,8 @@ TEST(Cli, SecurityInitMakesTwoAuthoritiesAndSignedDocuments) {
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "keystore";
   std::filesystem::remove_all(dir);
   const std::string cell = cg::test::source_path("config/cells/default.yaml").string();
-  const auto r = run_command({bin(), "security", "init", dir.string(), "--config", cell});
+  const auto r =
+      run_command({bin(), "security", "init", dir.string(), "--config", cell, "--simulation"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const std::filesystem::path pub = dir / "public", priv = dir / "private";
   const std::string id_ca = (pub / "identity_ca.cert.pem").string();
@@ -233,7 +234,7 @@ TEST(Cli, SecurityInitMakesTwoAuthoritiesAndSignedDocuments) {
   // The default cell's cameras are 'overhead' and 'opposite'.
   for (const char* role :
        {"monitor", "robot_driver", "camera_overhead", "camera_opposite", "ft_sensor",
-        "enabling_device", "operator", "observer", "simulated_cell"}) {
+        "enabling_device", "operator", "observer", "commissioning", "simulated_cell"}) {
     const std::filesystem::path e = enclave(role);
     SCOPED_TRACE(role);
     for (const char* f : {"cert.pem", "key.pem", "identity_ca.cert.pem", "permissions_ca.cert.pem",

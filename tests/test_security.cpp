@@ -23,6 +23,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -59,14 +60,27 @@ fs::path temp(const std::string& name) {
   return fs::path(::testing::TempDir()) / name;
 }
 
-/// A keystore made by `security init` for `cell` on `domain` (once per process and name).
-fs::path keystore(const std::string& name, const fs::path& cell, int domain) {
+/// A keystore made by `security init` for `cell` on `domain` (once per process and name), with
+/// the simulated cell's role unless `simulation` is false.
+fs::path keystore(const std::string& name, const fs::path& cell, int domain,
+                  bool simulation = true) {
+  // Made anew by the first call of each process (TempDir outlives a run).
+  static std::set<std::string> made;
   const fs::path dir = temp("keystores") / name;
-  if (!fs::exists(dir)) {
+  if (made.insert(name).second) {
+    fs::remove_all(dir);
     fs::create_directories(dir.parent_path());
-    const auto r =
-        cg::test::run_command({cg::test::binary_path().string(), "security", "init", dir.string(),
-                               "--config", cell.string(), "--domain", std::to_string(domain)});
+    std::vector<std::string> argv = {cg::test::binary_path().string(),
+                                     "security",
+                                     "init",
+                                     dir.string(),
+                                     "--config",
+                                     cell.string(),
+                                     "--domain",
+                                     std::to_string(domain)};
+    if (simulation)
+      argv.push_back("--simulation");
+    const auto r = cg::test::run_command(argv);
     EXPECT_EQ(r.exit_code, 0) << r.err;
   }
   return dir;
@@ -95,10 +109,12 @@ fs::path rogue_keystore() {
   return ks;
 }
 
-/// The monitor's enclave copied to a fresh folder, to be spoiled by a test.
+/// A role's enclave copied to a fresh keystore folder (NAME/enclaves/cobot_guard/ROLE, the
+/// layout the check walks up), to be spoiled by a test.
 fs::path enclave_copy(const std::string& name, const std::string& role = "monitor") {
-  const fs::path dir = temp("enclaves") / name;
-  fs::remove_all(dir);
+  const fs::path top = temp("spoiled") / name;
+  fs::remove_all(top);
+  const fs::path dir = t::enclave_of(top, role);
   fs::create_directories(dir.parent_path());
   fs::copy(t::enclave_of(good_keystore(), role), dir, fs::copy_options::recursive);
   return dir;
@@ -187,8 +203,9 @@ bool plugins_refuse(const fs::path& enclave, int domain = kDomain) {
 
 TEST(EnclaveCheck, EveryRoleOfAFreshKeystorePassesAndCycloneAcceptsIt) {
   const fs::path ks = good_keystore();
-  for (const std::string role : {"monitor", "robot_driver", "camera_overhead", "ft_sensor",
-                                 "enabling_device", "operator", "observer", "simulated_cell"}) {
+  for (const std::string role :
+       {"monitor", "robot_driver", "camera_overhead", "ft_sensor", "enabling_device", "operator",
+        "observer", "commissioning", "simulated_cell"}) {
     EXPECT_EQ(check_message(t::enclave_of(ks, role), role), "") << role;
     EXPECT_FALSE(plugins_refuse(t::enclave_of(ks, role))) << role;
   }
@@ -265,6 +282,45 @@ TEST(EnclaveCheck, EachSpoiledFileIsNamedAndTheDdsPluginsRefuseItToo) {
          fs::copy_file(e / "identity_ca.cert.pem", e / "permissions_ca.cert.pem",
                        fs::copy_options::overwrite_existing);
        }},
+      // Signed by the cell's permissions CA, but weakened: the plugins would run it.
+      {"governance_letting_anyone_in", "governance.p7s",
+       "allow_unauthenticated_participants is 'true' (must be false)",
+       [&](const fs::path& e) {
+         std::string g = read(ks / "enclaves/governance.xml");
+         const std::string from = "<allow_unauthenticated_participants>false";
+         const std::size_t at = g.find(from);
+         ASSERT_NE(at, std::string::npos);
+         g.replace(at, from.size(), "<allow_unauthenticated_participants>true");
+         write(e / "governance.xml", g);
+         sign(e / "governance.xml", e / "governance.p7s", ks / "public/permissions_ca.cert.pem",
+              ks / "private/permissions_ca.key.pem");
+       },
+       false},
+      {"governance_in_plaintext", "governance.p7s", "data_protection_kind is 'none'",
+       [&](const fs::path& e) {
+         std::string g = read(ks / "enclaves/governance.xml");
+         const std::string from = "<data_protection_kind>ENCRYPT";
+         const std::size_t at = g.find(from);
+         ASSERT_NE(at, std::string::npos);
+         g.replace(at, from.size(), "<data_protection_kind>NONE");
+         write(e / "governance.xml", g);
+         sign(e / "governance.xml", e / "governance.p7s", ks / "public/permissions_ca.cert.pem",
+              ks / "private/permissions_ca.key.pem");
+       },
+       false},
+      // Another user's files: a link to elsewhere, a folder anyone may write (review: a runtime
+      // folder made by another user let them swap in their own governance and CA).
+      {"a_linked_certificate", "cert.pem", "a symbolic link",
+       [](const fs::path& e) {
+         fs::rename(e / "cert.pem", e / "real.pem");
+         fs::create_symlink(e / "real.pem", e / "cert.pem");
+       },
+       false},
+      {"an_enclave_anyone_may_write", "", "writable by group or others",
+       [](const fs::path& e) {
+         fs::permissions(e, fs::perms::others_write, fs::perm_options::add);
+       },
+       false},
       {"governance_of_another_domain", "governance.p7s", "governs no rule for DDS domain 46",
        [&](const fs::path& e) {
          std::string g = read(ks / "enclaves/governance.xml");
@@ -281,7 +337,8 @@ TEST(EnclaveCheck, EachSpoiledFileIsNamedAndTheDdsPluginsRefuseItToo) {
     const fs::path e = enclave_copy(c.name);
     c.spoil(e);
     const std::string m = check_message(e);
-    EXPECT_NE(m.find((e / c.file).string()), std::string::npos) << m;
+    EXPECT_NE(m.find(c.file.empty() ? e.string() + ":" : (e / c.file).string()), std::string::npos)
+        << m;
     EXPECT_NE(m.find(c.problem), std::string::npos) << m;
     EXPECT_EQ(plugins_refuse(e), c.plugins_refuse_locally);
     // And the monitor does not start: exit 2, the file and the problem named.
@@ -563,12 +620,14 @@ TEST_F(RogueAgainstServe, AStolenCertificateWithoutItsKeyIsNotAuthenticated) {
 
 namespace {
 
-/// Every packet on the loopback interface while it runs (AF_PACKET; root or CAP_NET_RAW), and
-/// how many of them hold each marker.
+/// Every UDP packet of one DDS domain on the loopback interface while it runs (AF_PACKET; root
+/// or CAP_NET_RAW), and how many of them hold each marker. The domain's packets are those with
+/// a port in its RTPS range, 7400 + 250 d to 7400 + 250 (d + 1) (the other tests of a ctest
+/// run talk on other domains, some without security).
 class LoopbackCapture {
  public:
-  explicit LoopbackCapture(std::vector<std::string> markers)
-      : markers_(std::move(markers)), hits_(markers_.size(), 0) {
+  LoopbackCapture(std::vector<std::string> markers, int domain)
+      : markers_(std::move(markers)), hits_(markers_.size(), 0), port_min_(7400 + 250 * domain) {
     fd_ = ::socket(AF_PACKET, SOCK_RAW, htons(ETH_P_ALL));
     if (fd_ < 0)
       return;
@@ -608,6 +667,19 @@ class LoopbackCapture {
       const ssize_t n = ::recv(fd_, buf.data(), buf.size(), 0);
       if (n <= 0)
         continue;
+      // Loopback frames: a 14-byte Ethernet header, then IPv4 with UDP.
+      constexpr ssize_t kEth = 14;
+      if (n < kEth + 28 || (static_cast<unsigned char>(buf[kEth]) >> 4) != 4 || buf[kEth + 9] != 17)
+        continue;
+      const ssize_t udp = kEth + 4 * (static_cast<unsigned char>(buf[kEth]) & 0x0f);
+      const auto port = [&](ssize_t at) {
+        return (static_cast<unsigned char>(buf[at]) << 8) | static_cast<unsigned char>(buf[at + 1]);
+      };
+      const auto ours = [this](int port_number) {
+        return port_number >= port_min_ && port_number < port_min_ + 250;
+      };
+      if (udp + 8 > n || !(ours(port(udp)) || ours(port(udp + 2))))
+        continue;
       ++packets_;
       for (std::size_t m = 0; m < markers_.size(); ++m) {
         if (std::search(buf.begin(), buf.begin() + n, markers_[m].begin(), markers_[m].end()) !=
@@ -619,6 +691,7 @@ class LoopbackCapture {
   std::vector<std::string> markers_;
   std::vector<long> hits_;
   long packets_ = 0;
+  int port_min_;
   int fd_ = -1;
   std::atomic<bool> quit_{false};
   std::thread thread_;
@@ -634,7 +707,7 @@ struct WireResult {
 WireResult capture_feed(bool secure, const std::vector<std::string>& markers) {
   WireResult r;
   const int domain = secure ? kDomain : kPlainDomain;
-  LoopbackCapture capture(markers);
+  LoopbackCapture capture(markers, domain);
   if (!capture.open())
     return r;
   t::Participant p(domain, dds_xml(),
@@ -682,7 +755,7 @@ WireResult capture_feed(bool secure, const std::vector<std::string>& markers) {
 TEST(SecureDds, OnTheWireNoPayloadOrTypeNameIsPlaintext) {
   const std::vector<std::string> markers = {"shoulder_pan_joint", "overhead",
                                             "sensor_msgs::msg::dds_::JointState_"};
-  if (!LoopbackCapture({}).open())
+  if (!LoopbackCapture({}, kDomain).open())
     GTEST_SKIP() << "capturing loopback packets needs root or CAP_NET_RAW (AF_PACKET)";
   const WireResult secure = capture_feed(true, markers);
   EXPECT_GT(secure.joint_states, 20);
@@ -750,4 +823,87 @@ TEST(SecureScenario, TheDemoWithSecurityHasTheTimelineOfTheDemoWithout) {
                                 "enclaves/cobot_guard/monitor/key.pem")
                          .permissions();
   EXPECT_EQ(perms & (fs::perms::group_all | fs::perms::others_all), fs::perms::none);
+}
+
+namespace {
+
+cg::test::CommandResult serve_briefly(const std::vector<std::string>& extra) {
+  std::vector<std::string> argv = {"/usr/bin/timeout",
+                                   "10",
+                                   cg::test::binary_path().string(),
+                                   "serve",
+                                   "--domain",
+                                   std::to_string(kDomain),
+                                   "--no-audit-log"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return cg::test::run_command(argv);
+}
+
+}  // namespace
+
+// The bundled secure cell makes its keystore on first use under ${RUNTIME_DIR}: a folder there
+// that another user made, or that others may write, is refused before anything is made or
+// read (review: an attacker who made /tmp/cobot-guard-UID first swapped in a governance of
+// their own and let participants without a certificate in).
+TEST(SecureRuntime, AKeystoreFolderAnotherUserCouldChangeIsRefused) {
+  const fs::path runtime = temp("runtime_taken");
+  fs::remove_all(runtime);
+  fs::create_directories(runtime / "cobot-guard");
+  fs::permissions(runtime / "cobot-guard", fs::perms::all);  // 0777
+  ASSERT_EQ(::setenv("XDG_RUNTIME_DIR", runtime.c_str(), 1), 0);
+  const std::string cell = cg::test::source_path("config/cells/secure.yaml").string();
+  auto r = serve_briefly({"--config", cell});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find((runtime / "cobot-guard").string() + ": writable by group or others"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(runtime / "cobot-guard/keystores")) << "made inside a folder not ours";
+  if (::getuid() == 0) {  // another owner, with the right mode
+    fs::permissions(runtime / "cobot-guard", fs::perms::owner_all, fs::perm_options::replace);
+    ASSERT_EQ(::chown((runtime / "cobot-guard").c_str(), 4242, 4242), 0);
+    r = serve_briefly({"--config", cell});
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("owned by user 4242"), std::string::npos) << r.err;
+  }
+}
+
+// A keystore made for another cell: serve exits 2 naming the certificate (its subject names
+// the other cell); and one of a cell of the same name with fewer cameras, which the monitor's
+// permissions do not grant all of: exit 2 naming the permissions, not 1 with a DDS error
+// (review).
+TEST(SecureRuntime, AKeystoreOfAnotherCellStopsServeNamingTheFile) {
+  const fs::path other =
+      keystore("other_cell", cg::test::source_path("config/cells/tracking.yaml"), kDomain);
+  auto r = serve_briefly({"--config", test_cell().string(), "--keystore", other.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find((t::enclave_of(other, "monitor") / "cert.pem").string() + ": its subject"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("is not of this cell 'single_camera'"), std::string::npos) << r.err;
+  // The two-camera default cell under the test cell's name, run with the test cell's keystore
+  // (one camera): the second camera's topic is not granted.
+  const fs::path two = cg::test::edited_cell("default.yaml", "two_cameras_as_single",
+                                             {{"name: default", "name: single_camera"}});
+  r = serve_briefly({"--config", two.string(), "--keystore", good_keystore().string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find((t::enclave_of(good_keystore(), "monitor") / "permissions.p7s").string()),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("/cameras/opposite/points"), std::string::npos) << r.err;
+}
+
+// A keystore for a plant (security init without --simulation) has no simulated cell, the role
+// that may publish every input: feed, which runs as it, is refused naming the enclave.
+TEST(SecureRuntime, APlantKeystoreHasNoRoleThatMayPublishEveryInput) {
+  const fs::path plant = keystore("plant", test_cell(), kDomain, false);
+  EXPECT_TRUE(fs::exists(t::enclave_of(plant, "monitor")));
+  EXPECT_TRUE(fs::exists(t::enclave_of(plant, "commissioning")));
+  EXPECT_FALSE(fs::exists(t::enclave_of(plant, "simulated_cell")));
+  const auto r = cg::test::run_command({cg::test::binary_path().string(), "feed", "--config",
+                                        test_cell().string(), "--domain", std::to_string(kDomain),
+                                        "--keystore", plant.string(), "--duration", "0.1"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(t::enclave_of(plant, "simulated_cell").string() + ": no such enclave"),
+            std::string::npos)
+      << r.err;
 }

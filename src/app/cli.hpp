@@ -84,8 +84,9 @@ int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log, 
 
 /// `security init DIR --config CELL [--domain N] [--days N]`: a DDS Security keystore for the
 /// cell's roles. The governance and permissions name `domain`, else the cell's.
+/// `simulation`: also the role simulated_cell (run, replay, feed), which may publish every input.
 int cmd_security_init(const std::string& dir, const std::string& cell_file,
-                      std::optional<int> domain, int days);
+                      std::optional<int> domain, int days, bool simulation);
 
 /// What `log` prints.
 struct LogFilter {

@@ -83,6 +83,10 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   security_init->add_option("--days", security_days, "Validity of certificates and permissions")
       ->check(CLI::Range(1, 3650));
+  bool security_simulation = false;
+  security_init->add_flag("--simulation", security_simulation,
+                          "Also the role simulated_cell (run, replay, feed), which may publish "
+                          "every input of the monitor: for test and simulation keystores only");
   std::optional<int> security_domain;
   security_init
       ->add_option("--domain", security_domain,
@@ -250,7 +254,8 @@ int main(int argc, char** argv) {
       return cmd_serve(serve_dds, serve_sim_time, serve_audit_log, serve_no_audit_log);
     }
     if (security_init->parsed()) {
-      return cmd_security_init(security_dir, security_cell, security_domain, security_days);
+      return cmd_security_init(security_dir, security_cell, security_domain, security_days,
+                               security_simulation);
     }
     if (log->parsed()) {
       return cmd_log(log_files, log_filter);

@@ -10,11 +10,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -44,7 +47,7 @@ std::string dds(std::string_view ros) {
 }
 
 /// The roles of a cell (docs/security.md, "Roles").
-std::vector<Role> roles_of(const cg::CellConfig& cell) {
+std::vector<Role> roles_of(const cg::CellConfig& cell, bool simulation) {
   namespace t = cg::topics;
   std::vector<std::string> inputs = {dds(t::kJointStates.name), dds(t::kReset.name),
                                      dds(t::kWrench.name), dds(t::kGuidingEnable.name),
@@ -63,7 +66,17 @@ std::vector<Role> roles_of(const cg::CellConfig& cell) {
   roles.push_back({"enabling_device", {dds(t::kGuidingEnable.name)}, watch});
   roles.push_back({"operator", {dds(t::kReset.name)}, watch});
   roles.push_back({"observer", {}, watch});
-  // The simulated cell of `run`/`replay` (every simulated part, and its clock).
+  // teach-background: reads the cameras, publishes nothing (not the monitor's key on the
+  // commissioning machine: review).
+  std::vector<std::string> cameras;
+  for (const cg::SensorConfig& s : cell.sensors)
+    cameras.push_back(dds(s.topic));
+  roles.push_back({"commissioning", {}, cameras});
+  if (!simulation)
+    return roles;
+  // The simulated cell of `run`/`replay`/`feed` (every simulated part, and its clock): it may
+  // publish every input, so only a keystore made for simulation has it (security init
+  // --simulation, or one made on first use).
   std::vector<std::string> sim_publish = {dds(t::kJointStates.name), dds(t::kWrench.name),
                                           dds(t::kGuidingEnable.name), dds(t::kReset.name),
                                           dds(t::kClock.name)};
@@ -213,7 +226,8 @@ namespace {
 
 /// Writes a keystore for `cell` on DDS `domain` into `dir` (new or empty); false when openssl
 /// failed (its message printed). Never leaves a keystore half made.
-bool write_keystore(const fs::path& dir, const cg::CellConfig& cell, int domain, int days) {
+bool write_keystore(const fs::path& dir, const cg::CellConfig& cell, int domain, int days,
+                    bool simulation) {
   // A keystore half made is removed again (the next run would refuse a folder not empty).
   struct Cleanup {
     fs::path dir;
@@ -225,6 +239,13 @@ bool write_keystore(const fs::path& dir, const cg::CellConfig& cell, int domain,
       }
     }
   } cleanup{dir};
+  // The cell's name is in every certificate's subject (OU=cell NAME): no character that a
+  // distinguished name gives a meaning to.
+  if (cell.name.find_first_of(",=+<>#;\"\\/") != std::string::npos) {
+    std::cerr << "security: the cell's name '" << cell.name
+              << "' holds a character of a certificate's subject syntax (,=+<>#;\"\\/)\n";
+    return false;
+  }
   const fs::path pub = dir / "public", priv = dir / "private", enclaves = dir / "enclaves";
   for (const fs::path& d : {dir, pub, priv, enclaves})
     fs::create_directories(d);
@@ -262,7 +283,7 @@ bool write_keystore(const fs::path& dir, const cg::CellConfig& cell, int domain,
   write_file(enclaves / "governance.xml", governance(domain), 0644);
   if (!sign(enclaves / "governance.xml", enclaves / "governance.p7s"))
     return false;
-  for (const Role& role : roles_of(cell)) {
+  for (const Role& role : roles_of(cell, simulation)) {
     const fs::path e = enclaves / "cobot_guard" / role.name;
     fs::create_directories(e);
     fs::permissions(e, fs::perms::owner_all, fs::perm_options::replace);
@@ -291,7 +312,7 @@ bool write_keystore(const fs::path& dir, const cg::CellConfig& cell, int domain,
 }  // namespace
 
 int cmd_security_init(const std::string& dir_text, const std::string& cell_file,
-                      std::optional<int> domain_option, int days) {
+                      std::optional<int> domain_option, int days, bool simulation) {
   const cg::CellConfig cell = cg::load_cell(cell_file);
   const fs::path dir(dir_text);
   if (fs::exists(dir) && !fs::is_empty(dir)) {
@@ -300,10 +321,10 @@ int cmd_security_init(const std::string& dir_text, const std::string& cell_file,
     return kExitConfig;
   }
   const int domain = domain_option ? *domain_option : cell.dds_domain;
-  if (!write_keystore(dir, cell, domain, days))
+  if (!write_keystore(dir, cell, domain, days, simulation))
     return kExitRuntime;
   std::cout << "security: keystore for cell '" << cell.name << "' (DDS domain " << domain << ") in "
-            << dir.string() << ": " << roles_of(cell).size()
+            << dir.string() << ": " << roles_of(cell, simulation).size()
             << " roles under enclaves/cobot_guard/, the CA keys in private/ (keep them off the "
                "cell's machines)\n"
             << "security: add to the cell:\n  security:\n    keystore: "
@@ -311,21 +332,69 @@ int cmd_security_init(const std::string& dir_text, const std::string& cell_file,
   return 0;
 }
 
+namespace {
+
+/// A folder only this user can change: made 0700 when missing (its parent exists), else
+/// refused when it is a symbolic link, not a folder, another user's, or writable by group or
+/// others (review: another user who made /tmp/cobot-guard-UID first could swap the keystore).
+void own_folder(const fs::path& dir) {
+  if (::mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST)
+    throw ConfigError("security: cannot make the folder " + dir.string() + ": " +
+                      std::strerror(errno));
+  struct stat st {};
+  std::string problem;
+  if (::lstat(dir.c_str(), &st) != 0)
+    problem = std::strerror(errno);
+  else if (S_ISLNK(st.st_mode))
+    problem = "a symbolic link";
+  else if (!S_ISDIR(st.st_mode))
+    problem = "not a folder";
+  else if (st.st_uid != ::getuid())
+    problem = "owned by user " + std::to_string(st.st_uid) + ", not by this user";
+  else if ((st.st_mode & (S_IWGRP | S_IWOTH)) != 0)
+    problem = "writable by group or others";
+  if (!problem.empty())
+    throw ConfigError("security: " + dir.string() + ": " + problem +
+                      ": a keystore made on first use must be in folders of this user's alone");
+}
+
+}  // namespace
+
 fs::path cell_keystore(const cg::CellConfig& cell, int domain) {
   if (cell.security.keystore.empty())
     return {};
   if (!cell.security.create_if_missing)
     return cell.security.keystore;  // checked when a participant is made (names the file)
   // One keystore per domain it is used on (a run picks a private domain), made once: built
-  // beside and renamed into place, so that programs starting together agree on one.
-  const fs::path dir = cell.security.keystore / ("domain-" + std::to_string(domain));
-  if (fs::exists(dir))
+  // beside and renamed into place, so that programs starting together agree on one. Every
+  // folder from the runtime folder (or the keystore's own) down is this user's alone.
+  const fs::path keystore = cell.security.keystore.lexically_normal();
+  const fs::path runtime = cg::runtime_dir().lexically_normal();
+  const auto [end, ignored] =
+      std::mismatch(runtime.begin(), runtime.end(), keystore.begin(), keystore.end());
+  fs::path folder;
+  auto part = keystore.begin();
+  if (end == runtime.end()) {  // under the runtime folder: from it down
+    folder = runtime.parent_path();
+    part = std::next(keystore.begin(), std::distance(runtime.begin(), runtime.end()) - 1);
+  } else {  // elsewhere: the keystore's parent must exist, the keystore down is ours
+    folder = keystore.parent_path();
+    part = std::prev(keystore.end());
+  }
+  if (!fs::is_directory(folder))
+    throw ConfigError("security: " + folder.string() + " does not exist (the keystore's parent)");
+  for (; part != keystore.end(); ++part) {
+    folder /= *part;
+    own_folder(folder);
+  }
+  const fs::path dir = keystore / ("domain-" + std::to_string(domain));
+  if (fs::exists(dir)) {
+    own_folder(dir);
     return dir;
-  fs::create_directories(cell.security.keystore);
-  fs::permissions(cell.security.keystore, fs::perms::owner_all, fs::perm_options::replace);
+  }
   const fs::path building = dir.string() + ".building-" + std::to_string(::getpid());
   fs::remove_all(building);
-  if (!write_keystore(building, cell, domain, 365))
+  if (!write_keystore(building, cell, domain, 365, true))
     throw ConfigError("security: cannot make the keystore " + dir.string() +
                       " (security.create_if_missing; openssl's message above)");
   std::error_code ec;
@@ -336,6 +405,7 @@ fs::path cell_keystore(const cg::CellConfig& cell, int domain) {
       throw ConfigError("security: cannot put the keystore in place at " + dir.string() + ": " +
                         ec.message());
   }
+  own_folder(dir);
   return dir;
 }
 

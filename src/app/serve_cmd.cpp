@@ -2,10 +2,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
 #include "app/cli.hpp"
 #include "service/audit_log.hpp"
 #include "service/service.hpp"
 #include "transport/security.hpp"
+#include "transport/transport.hpp"
 
 namespace cobot_guard::app {
 
@@ -41,6 +44,19 @@ int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log, 
   options.enclave = enclave_for(dds, o, "monitor");
   if (options.enclave.empty())
     cell.warnings.push_back(cg::security_off_warning(dds.domain));
+  // The CA keys beside the monitor (every identity and permissions can be made here) or the
+  // other roles' enclaves readable by it: each role's key belongs on its own machine.
+  if (!options.enclave.empty() && !cell.security.create_if_missing) {
+    for (const char* key : {"private/identity_ca.key.pem", "private/permissions_ca.key.pem"}) {
+      if (::access((dds.keystore / key).c_str(), R_OK) == 0) {
+        std::string w = "DDS Security: the keystore's CA key ";
+        w += (dds.keystore / key).string();
+        w += " is readable on the monitor's machine: whoever runs here can make any identity "
+             "and permissions (keep private/ off the cell's machines)";
+        cell.warnings.push_back(std::move(w));
+      }
+    }
+  }
   spdlog::info("serve: cell '{}', robot '{}' ({} joints), DDS domain {}, config {}, {}", cell.name,
                cell.robot.name, cell.robot.dof(), dds.domain,
                dds.xml.empty() ? std::string("(Cyclone defaults)") : dds.xml.string(),
@@ -54,12 +70,21 @@ int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log, 
                  options.audit.max_bytes, options.audit.keep);
   std::unique_ptr<cg::Service> service;
   try {
+    if (!options.enclave.empty())
+      cg::transport::check_enclave_cell(options.enclave, cell.name);
     service = std::make_unique<cg::Service>(cell, options);
   } catch (const cg::AuditError& e) {
     spdlog::error("serve: {} (the monitor does not start without its safety record)", e.what());
     return kExitConfig;
   } catch (const cg::transport::SecurityError& e) {
     spdlog::error("serve: {} (the monitor does not start with security it cannot run)", e.what());
+    return kExitConfig;
+  } catch (const cg::transport::DdsError& e) {
+    if (options.enclave.empty())
+      throw;
+    // A topic the permissions do not grant: a keystore made for another cell (its sensors).
+    spdlog::error("serve: {}: {} (a keystore made for another cell? security init --config {})",
+                  (options.enclave / "permissions.p7s").string(), e.what(), o.cell_file);
     return kExitConfig;
   }
   install_signal_handlers();

@@ -40,7 +40,7 @@ int cmd_teach_background(const DdsOptions& o, const std::string& sensor_name,
                                                "' has background: none; give it "
                                                "{tolerance_m, max_mismatch_fraction} first");
   const DdsSetup dds = resolve_dds(o, &cell);
-  cg::transport::Participant p(dds.domain, dds.xml, enclave_for(dds, o, "monitor"));
+  cg::transport::Participant p(dds.domain, dds.xml, enclave_for(dds, o, "commissioning"));
   cg::transport::Reader<cg::PointCloudSample> reader(p, sensor.topic,
                                                      cg::topics::kHumanPoints.reader_qos());
   cg::transport::Waitset ws(p);

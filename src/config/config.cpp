@@ -5,8 +5,10 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <numbers>
 #include <set>
@@ -546,11 +548,23 @@ HandGuidingConfig read_hand_guiding(Map m) {
 SensorConfig read_sensor(Map m, const std::filesystem::path& dir) {
   SensorConfig s;
   s.name = m.string("name");
+  // Names become DDS Security roles (camera_NAME, a certificate's CN) and permission topics:
+  // letters, digits and '_' only (a '*' in a topic granted a camera every topic: review).
+  const auto plain = [](const std::string& text, const char* extra) {
+    return !text.empty() && std::all_of(text.begin(), text.end(), [extra](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '_' ||
+             std::strchr(extra, c) != nullptr;
+    });
+  };
+  if (!plain(s.name, ""))
+    m.fail("name", "expected letters, digits and '_' only (it names the camera's role)");
   if (const auto topic = m.optional_string("topic")) {
     s.topic = *topic;
     if (s.topic.size() < 2 || s.topic[0] != '/' || s.topic.back() == '/' ||
-        s.topic.find_first_of(" \t") != std::string::npos)
-      m.fail("topic", "expected a topic name such as /cameras/side/points");
+        s.topic.find("//") != std::string::npos || !plain(s.topic, "/"))
+      m.fail("topic",
+             "expected a topic name such as /cameras/side/points (letters, digits, '_' "
+             "and '/')");
   }
   s.X_WS = read_pose(m.map("pose"));
   const std::vector<double> res = m.numbers("resolution_px", 2, Range{1.0, 4096.0});

@@ -1,6 +1,7 @@
 // The simulated cell's side of the monitor's topics over real DDS (runner/monitor_link.hpp).
 
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -51,10 +52,16 @@ class ForkedMonitor {
     so.sim_time = options.lockstep;
     so.enclave = transport::enclave_of(options.keystore, "monitor");
     std::fflush(nullptr);
+    const pid_t parent = ::getpid();
     pid_ = ::fork();
     if (pid_ < 0)
       throw std::runtime_error("run: cannot fork the monitor");
     if (pid_ == 0) {
+      // It ends with the run, even a killed one (review: an orphan kept publishing as the
+      // monitor on the domain).
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != parent)
+        ::_exit(1);
       static std::atomic<bool> quit{false};
       struct sigaction sa {};
       sa.sa_handler = [](int) { quit = true; };

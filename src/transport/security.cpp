@@ -7,6 +7,7 @@
 #include <openssl/x509.h>
 #include <openssl/x509_vfy.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cctype>
 #include <cerrno>
@@ -48,10 +49,27 @@ std::string ssl_error() {
   return buf;
 }
 
+/// A file or folder of the keystore must be what it says and no one else's to change: not a
+/// symbolic link, owned by this user or root, not writable by group or others (review: a
+/// runtime folder in /tmp another user made let them swap in a governance of their own).
+void check_owned(const fs::path& path) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0)
+    fail(path, std::string("missing (") + std::strerror(errno) + ")");
+  if (S_ISLNK(st.st_mode))
+    fail(path, "a symbolic link: the keystore's files and folders must be its own");
+  if (st.st_uid != ::getuid() && st.st_uid != 0)
+    fail(path, "owned by user " + std::to_string(st.st_uid) + ", not by this user (" +
+                   std::to_string(::getuid()) + ") or root");
+  if ((st.st_mode & (S_IWGRP | S_IWOTH)) != 0)
+    fail(path, "writable by group or others (chmod go-w): anyone could replace it");
+}
+
 Bio open_file(const fs::path& file) {
   std::error_code ec;
   if (!fs::exists(file, ec))
     fail(file, "missing");
+  check_owned(file);
   if (!fs::is_regular_file(file, ec))
     fail(file, "not a regular file");
   Bio b(BIO_new_file(file.c_str(), "r"));
@@ -187,6 +205,49 @@ std::time_t parse_utc(const std::string& text) {
   return timegm(&tm);
 }
 
+/// The text of every `tag` element of the document, lower case.
+std::vector<std::string> element_values(const std::string& xml, const std::string& tag) {
+  std::vector<std::string> values;
+  const std::string open = "<" + tag + ">";
+  for (std::size_t at = xml.find(open); at != std::string::npos; at = xml.find(open, at + 1)) {
+    std::string v = element(xml, tag, at, xml.size());
+    for (char& c : v)
+      c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    values.push_back(v);
+  }
+  return values;
+}
+
+/// The governance protects what the monitor relies on: only authenticated participants, join
+/// and topic access control, discovery, liveliness and every topic's data protected (a
+/// governance signed by the right CA but weakened is refused, not only a forged one).
+void check_governance(const fs::path& file, const std::string& xml) {
+  struct Rule {
+    const char* tag;
+    const char* must;      ///< every element must be this (empty: any but `must_not`)
+    const char* must_not;  ///< no element may be this
+  };
+  for (const Rule r :
+       {Rule{"allow_unauthenticated_participants", "false", ""},
+        Rule{"enable_join_access_control", "true", ""},
+        Rule{"enable_read_access_control", "true", ""},
+        Rule{"enable_write_access_control", "true", ""},
+        Rule{"discovery_protection_kind", "", "none"},
+        Rule{"liveliness_protection_kind", "", "none"},
+        Rule{"metadata_protection_kind", "", "none"}, Rule{"data_protection_kind", "", "none"}}) {
+    const std::vector<std::string> values = element_values(xml, r.tag);
+    bool ok = !values.empty();
+    for (const std::string& v : values)
+      ok = ok && (r.must[0] != '\0' ? v == r.must : v != r.must_not);
+    if (!ok)
+      fail(file, std::string("a governance whose ") + r.tag + " is " +
+                     (values.empty() ? std::string("unset") : "'" + values.front() + "'") +
+                     (r.must[0] != '\0' ? std::string(" (must be ") + r.must + ")"
+                                        : std::string(" (must not be none)")) +
+                     ": the monitor's inputs and outputs would be open");
+  }
+}
+
 /// Whether the <id> elements between `from` and `until` name `domain`.
 bool names_domain(const std::string& xml, int domain, std::size_t from, std::size_t until) {
   const std::string id = "<id>" + std::to_string(domain) + "</id>";
@@ -244,6 +305,12 @@ void check_enclave(const fs::path& enclave, const std::string& role, int domain,
   if (!fs::is_directory(enclave, ec))
     fail(enclave, "no such enclave (the keystore has no role '" + role +
                       "': made by `cobot-guard security init` for this cell?)");
+  // The enclave and the folders above it, up to the keystore (KEYSTORE/enclaves/cobot_guard/ROLE).
+  {
+    fs::path folder = enclave;
+    for (int up = 0; up < 4 && !folder.empty(); ++up, folder = folder.parent_path())
+      check_owned(folder);
+  }
   const EnclaveFiles f = enclave_files(enclave);
   const Cert id_ca = read_cert(f.identity_ca);
   check_dates(f.identity_ca, id_ca.get(), now);
@@ -266,6 +333,16 @@ void check_enclave(const fs::path& enclave, const std::string& role, int domain,
                X509_verify_cert_error_string(X509_STORE_CTX_get_error(ctx.get())) + ")");
     }
   }
+  {  // one CA for both, even as two certificates of one key: the identity verifies as a signer
+    Store store = store_of(perm_ca.get(), now);
+    StoreCtx ctx(X509_STORE_CTX_new());
+    if (ctx && X509_STORE_CTX_init(ctx.get(), store.get(), cert.get(), nullptr) == 1 &&
+        X509_verify_cert(ctx.get()) == 1)
+      fail(f.permissions_ca,
+           "the identity certificate verifies against the permissions CA: one CA for both, so "
+           "any participant could sign its own permissions (CVE-2023-24011)");
+    ERR_clear_error();
+  }
   const std::set<std::string> subject = name_parts(X509_get_subject_name(cert.get()));
   if (subject.count("CN=" + role) == 0)
     fail(f.certificate, "its subject " + joined(subject) + " is not the role '" + role + "'");
@@ -285,12 +362,22 @@ void check_enclave(const fs::path& enclave, const std::string& role, int domain,
       verified_document(f.governance, perm_ca.get(), now, f.permissions_ca);
   if (governance.find("<domain_access_rules>") == std::string::npos)
     fail(f.governance, "not a governance document (no domain_access_rules)");
+  check_governance(f.governance, governance);
   if (!names_domain(governance, domain, 0, governance.size()))
     fail(f.governance, "governs no rule for DDS domain " + std::to_string(domain) +
                            " (a keystore made for another domain: security init --domain)");
   const std::string permissions =
       verified_document(f.permissions, perm_ca.get(), now, f.permissions_ca);
   check_grant(f.permissions, permissions, subject, domain, now);
+}
+
+void check_enclave_cell(const fs::path& enclave, const std::string& cell) {
+  const fs::path file = enclave_files(enclave).certificate;
+  const Cert cert = read_cert(file);
+  const std::set<std::string> subject = name_parts(X509_get_subject_name(cert.get()));
+  if (subject.count("OU=cell " + cell) == 0)
+    fail(file, "its subject " + joined(subject) + " is not of this cell '" + cell +
+                   "' (a keystore made for another cell: security init --config THIS_CELL)");
 }
 
 fs::path security_plugin_dir() {

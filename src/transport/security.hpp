@@ -38,6 +38,11 @@ struct EnclaveFiles {
 void check_enclave(const std::filesystem::path& enclave, const std::string& role, int domain,
                    std::chrono::system_clock::time_point now);
 
+/// The enclave's certificate names the cell (`security init` puts OU=cell NAME in every
+/// subject): throws SecurityError when it names another, so that a keystore of another cell is
+/// refused with that reason.
+void check_enclave_cell(const std::filesystem::path& enclave, const std::string& cell);
+
 /// The folder of Cyclone's security plugins found when this program was built; empty when it
 /// was built without them (then every secured participant is refused).
 [[nodiscard]] std::filesystem::path security_plugin_dir();

@@ -96,7 +96,7 @@ SampleSource source_of(dds_entity_t reader, dds_instance_handle_t writer) {
                                  std::string_view ros_topic) {
   std::string m = std::string(what) + " of " + std::string(ros_topic) + " failed: ";
   m += dds_strretcode(rc);
-  if (!p.enclave().empty()) {
+  if (!p.enclave().empty() && rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
     m += " (DDS Security: the permissions of role '";
     m += p.enclave().filename().string();
     m += "' do not grant this topic)";
