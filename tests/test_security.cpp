@@ -217,6 +217,17 @@ TEST(EnclaveCheck, EveryRoleOfAFreshKeystorePassesAndCycloneAcceptsIt) {
 TEST(EnclaveCheck, EachSpoiledFileIsNamedAndTheDdsPluginsRefuseItToo) {
   const fs::path ks = good_keystore();
   const fs::path observer = t::enclave_of(ks, "observer");
+  // The cell's governance with one text changed, signed by the cell's permissions CA.
+  const auto weaken_governance = [&](const fs::path& e, const std::string& from,
+                                     const std::string& to) {
+    std::string g = read(ks / "enclaves/governance.xml");
+    const std::size_t at = g.find(from);
+    ASSERT_NE(at, std::string::npos);
+    g.replace(at, from.size(), to);
+    write(e / "governance.xml", g);
+    sign(e / "governance.xml", e / "governance.p7s", ks / "public/permissions_ca.cert.pem",
+         ks / "private/permissions_ca.key.pem");
+  };
   struct Case {
     std::string name, file, problem;
     std::function<void(const fs::path&)> spoil;
@@ -286,26 +297,13 @@ TEST(EnclaveCheck, EachSpoiledFileIsNamedAndTheDdsPluginsRefuseItToo) {
       {"governance_letting_anyone_in", "governance.p7s",
        "allow_unauthenticated_participants is 'true' (must be false)",
        [&](const fs::path& e) {
-         std::string g = read(ks / "enclaves/governance.xml");
-         const std::string from = "<allow_unauthenticated_participants>false";
-         const std::size_t at = g.find(from);
-         ASSERT_NE(at, std::string::npos);
-         g.replace(at, from.size(), "<allow_unauthenticated_participants>true");
-         write(e / "governance.xml", g);
-         sign(e / "governance.xml", e / "governance.p7s", ks / "public/permissions_ca.cert.pem",
-              ks / "private/permissions_ca.key.pem");
+         weaken_governance(e, "<allow_unauthenticated_participants>false",
+                           "<allow_unauthenticated_participants>true");
        },
        false},
       {"governance_in_plaintext", "governance.p7s", "data_protection_kind is 'none'",
        [&](const fs::path& e) {
-         std::string g = read(ks / "enclaves/governance.xml");
-         const std::string from = "<data_protection_kind>ENCRYPT";
-         const std::size_t at = g.find(from);
-         ASSERT_NE(at, std::string::npos);
-         g.replace(at, from.size(), "<data_protection_kind>NONE");
-         write(e / "governance.xml", g);
-         sign(e / "governance.xml", e / "governance.p7s", ks / "public/permissions_ca.cert.pem",
-              ks / "private/permissions_ca.key.pem");
+         weaken_governance(e, "<data_protection_kind>ENCRYPT", "<data_protection_kind>NONE");
        },
        false},
       // Another user's files: a link to elsewhere, a folder anyone may write (review: a runtime
@@ -322,15 +320,7 @@ TEST(EnclaveCheck, EachSpoiledFileIsNamedAndTheDdsPluginsRefuseItToo) {
        },
        false},
       {"governance_of_another_domain", "governance.p7s", "governs no rule for DDS domain 46",
-       [&](const fs::path& e) {
-         std::string g = read(ks / "enclaves/governance.xml");
-         const std::size_t at = g.find("<id>46</id>");
-         ASSERT_NE(at, std::string::npos);
-         g.replace(at, 11, "<id>99</id>");
-         write(e / "governance.xml", g);
-         sign(e / "governance.xml", e / "governance.p7s", ks / "public/permissions_ca.cert.pem",
-              ks / "private/permissions_ca.key.pem");
-       }},
+       [&](const fs::path& e) { weaken_governance(e, "<id>46</id>", "<id>99</id>"); }},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
