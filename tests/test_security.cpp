@@ -294,18 +294,41 @@ TEST(EnclaveCheck, EachSpoiledFileIsNamedAndTheDdsPluginsRefuseItToo) {
                        fs::copy_options::overwrite_existing);
        }},
       // Signed by the cell's permissions CA, but weakened: the plugins would run it.
-      {"governance_letting_anyone_in", "governance.p7s",
-       "allow_unauthenticated_participants is 'true' (must be false)",
+      {"governance_letting_anyone_in", "governance.p7s", "not the governance",
        [&](const fs::path& e) {
          weaken_governance(e, "<allow_unauthenticated_participants>false",
                            "<allow_unauthenticated_participants>true");
        },
        false},
-      {"governance_in_plaintext", "governance.p7s", "data_protection_kind is 'none'",
+      {"governance_in_plaintext", "governance.p7s", "not the governance",
        [&](const fs::path& e) {
          weaken_governance(e, "<data_protection_kind>ENCRYPT", "<data_protection_kind>NONE");
        },
        false},
+      // The second review's: a repeated element in upper case, which Cyclone's parser reads
+      // (case-insensitively, the last one winning) and a string match did not.
+      {"governance_with_a_second_shouted_setting", "governance.p7s", "not the governance",
+       [&](const fs::path& e) {
+         weaken_governance(
+             e, "<allow_unauthenticated_participants>false</allow_unauthenticated_participants>",
+             "<allow_unauthenticated_participants>false</allow_unauthenticated_participants>"
+             "<ALLOW_UNAUTHENTICATED_PARTICIPANTS>true</ALLOW_UNAUTHENTICATED_PARTICIPANTS>");
+       },
+       false},
+      // One CA key behind two certificates: the "permissions CA" is a second self-signed
+      // certificate of the identity CA's key and subject (not byte-equal to the first).
+      {"one_ca_key_two_certificates", "permissions_ca.cert.pem",
+       "verifies against the permissions CA",
+       [&](const fs::path& e) {
+         const auto subject = cg::test::run_command({"/usr/bin/openssl", "x509", "-in",
+                                                     (ks / "public/identity_ca.cert.pem").string(),
+                                                     "-noout", "-subject", "-nameopt", "compat"});
+         ASSERT_EQ(subject.exit_code, 0);
+         std::string subj = subject.out.substr(subject.out.find('=') + 1);
+         subj.erase(subj.find_last_not_of("\n ") + 1);
+         openssl({"req", "-x509", "-key", (ks / "private/identity_ca.key.pem").string(), "-subj",
+                  subj, "-days", "30", "-out", (e / "permissions_ca.cert.pem").string()});
+       }},
       // Another user's files: a link to elsewhere, a folder anyone may write (review: a runtime
       // folder made by another user let them swap in their own governance and CA).
       {"a_linked_certificate", "cert.pem", "a symbolic link",
@@ -784,6 +807,7 @@ std::pair<std::string, nlohmann::json> run_timeline(const std::string& scenario)
 // timeline is the same, bit for bit, and so are the summary's figures.
 TEST(SecureScenario, TheDemoWithSecurityHasTheTimelineOfTheDemoWithout) {
   const fs::path runtime = temp("runtime");
+  fs::remove_all(runtime);  // made on first use: by this run
   fs::create_directories(runtime);
   ASSERT_EQ(::setenv("XDG_RUNTIME_DIR", runtime.c_str(), 1), 0);
   const auto [plain_rows, plain] = run_timeline("demo.yaml");
@@ -896,4 +920,82 @@ TEST(SecureRuntime, APlantKeystoreHasNoRoleThatMayPublishEveryInput) {
   EXPECT_NE(r.err.find(t::enclave_of(plant, "simulated_cell").string() + ": no such enclave"),
             std::string::npos)
       << r.err;
+}
+
+// A folder above the keystore that another user owns could have the keystore moved out of it
+// and another put in its place between the check and the plugins' reading (second review).
+TEST(SecureRuntime, AFolderAboveTheKeystoreOfAnotherUserIsRefused) {
+  if (::getuid() != 0)
+    GTEST_SKIP() << "giving a folder to another user needs root";
+  const fs::path parent = temp("foreign_parent");
+  fs::remove_all(parent);
+  fs::create_directories(parent);
+  fs::copy(good_keystore(), parent / "ks", fs::copy_options::recursive);
+  ASSERT_EQ(::chown(parent.c_str(), 4242, 4242), 0);
+  const std::string m = check_message(t::enclave_of(parent / "ks", "monitor"));
+  EXPECT_NE(m.find(parent.string() + ": a folder above the keystore owned by user 4242"),
+            std::string::npos)
+      << m;
+}
+
+// The keystore's CA keys beside the monitor: serve warns (in its log and every status) when
+// it can read them, whether the keystore is the cell's or --keystore's (second review).
+TEST(SecureRuntime, ServeWarnsWhenTheCaKeysAreBesideIt) {
+  const auto r =
+      cg::test::run_command({"/usr/bin/timeout", "3", cg::test::binary_path().string(), "serve",
+                             "--config", test_cell().string(), "--domain", std::to_string(kDomain),
+                             "--no-audit-log", "--keystore", good_keystore().string()});
+  EXPECT_NE(r.err.find("the keystore's CA key " +
+                       (good_keystore() / "private/identity_ca.key.pem").string()),
+            std::string::npos)
+      << r.err;
+}
+
+// teach-background runs as commissioning: a keystore without the monitor's enclave (as on a
+// commissioning machine) still lets it start and wait for the camera (exit 1 when no frame
+// comes, not 2 for a missing enclave).
+TEST(SecureRuntime, TeachBackgroundNeedsNotTheMonitorsKey) {
+  const fs::path ks = temp("keystores/without_monitor");
+  fs::remove_all(ks);
+  fs::copy(good_keystore(), ks, fs::copy_options::recursive);
+  fs::remove_all(t::enclave_of(ks, "monitor"));
+  const auto r = cg::test::run_command(
+      {cg::test::binary_path().string(), "teach-background", "--config",
+       cg::test::source_path("config/cells/single_camera.yaml").string(), "--domain",
+       std::to_string(kDomain), "--keystore", ks.string(), "--sensor", "overhead", "--output",
+       temp("taught.pcd").string(), "--timeout", "1"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.err.find("no such enclave"), std::string::npos) << r.err;
+}
+
+// The monitor a secured run forks ends with the run, even when the run is killed (review:
+// an orphan kept publishing as the monitor on the domain).
+TEST(SecureRuntime, AForkedMonitorEndsWithItsKilledRun) {
+  const fs::path runtime = temp("runtime_fork");
+  fs::remove_all(runtime);
+  fs::create_directories(runtime);
+  ASSERT_EQ(::setenv("XDG_RUNTIME_DIR", runtime.c_str(), 1), 0);
+  cg::test::ChildProcess run({cg::test::binary_path().string(), "run",
+                              cg::test::source_path("scenarios/secure_demo.yaml").string(),
+                              "--realtime", "--domain", std::to_string(kScenarioDomain)},
+                             temp("fork_run.log").string());
+  // Its child: the forked monitor.
+  int child = -1;
+  ASSERT_TRUE(cg::test::wait_for(
+      [&] {
+        std::ifstream children("/proc/" + std::to_string(run.pid()) + "/task/" +
+                               std::to_string(run.pid()) + "/children");
+        return static_cast<bool>(children >> child);
+      },
+      20s))
+      << read(temp("fork_run.log"));
+  const auto alive = [](int pid) {
+    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+    std::string pid_text, name, state;
+    return stat >> pid_text >> name >> state && state != "Z";
+  };
+  ASSERT_TRUE(alive(child));
+  run.kill_hard();
+  EXPECT_TRUE(cg::test::wait_for([&] { return !alive(child); }, 5s))
+      << "the forked monitor " << child << " outlived its run";
 }

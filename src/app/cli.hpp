@@ -97,7 +97,8 @@ struct LogFilter {
 /// `log FILE...`: an audit log, filtered. Exit 1 when a line is not a complete event.
 int cmd_log(const std::vector<std::string>& files, const LogFilter& filter);
 /// `feed --config CELL`: a built-in joint-state feed, with `--walk` a walking person.
-int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk);
+/// `no_joints`: the clouds only (a camera's host).
+int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk, bool no_joints);
 /// `reset`: asks the monitor to clear a latched fault (/safety/reset).
 int cmd_reset(const DdsOptions& o, double timeout_s);
 

@@ -4,9 +4,12 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <random>
 #include <thread>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "app/cli.hpp"
 #include "core/clock.hpp"
@@ -31,13 +34,16 @@ void person_cloud(const cg::CellConfig& cell, std::size_t sensor, double x, doub
   cg::sim::render_depth(cg::simulated_sensor(cell.sensors[sensor], false), scene, rng, stamp_ns, c);
 }
 
-int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk) {
+int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk, bool no_joints) {
+  if (no_joints && !walk)
+    throw CLI::ValidationError("--no-joints", "publishes clouds only: needs --walk");
   const cg::CellConfig cell = cg::load_cell(o.cell_file);
   const DdsSetup dds = resolve_dds(o, &cell);
   cg::transport::Participant p(dds.domain, dds.xml, enclave_for(dds, o, "simulated_cell"));
   namespace topics = cg::topics;
-  cg::transport::Writer<cg::JointStateSample> writer(p, topics::kJointStates.name,
-                                                     topics::kJointStates.writer_qos());
+  std::optional<cg::transport::Writer<cg::JointStateSample>> writer;
+  if (!no_joints)
+    writer.emplace(p, topics::kJointStates.name, topics::kJointStates.writer_qos());
   // One writer per sensor, on its topic (every sensor must send: each has its own health).
   std::vector<std::unique_ptr<cg::transport::Writer<cg::PointCloudSample>>> points;
   if (walk) {
@@ -80,7 +86,7 @@ int cmd_feed(const DdsOptions& o, double duration_s, double rate_hz, bool walk) 
     // Stamped at the instant the positions are computed for (not when the thread got to send
     // them): positions, velocities and stamps stay consistent, as a driver's are.
     s.stamp_ns = wall_start + (next - start);
-    if (writer.write(s)) {
+    if (writer && writer->write(s)) {
       ++sent;
     }
     if (walk && next - start >= next_cloud) {

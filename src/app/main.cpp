@@ -122,6 +122,10 @@ int main(int argc, char** argv) {
   feed->add_flag("--walk", feed_walk,
                  "Also publish /human/points from the cell's first sensor: a person walking "
                  "along -x from 2.6 m to 1.1 m from the robot base in 60 % of the duration");
+  bool feed_no_joints = false;
+  feed->add_flag("--no-joints", feed_no_joints,
+                 "With --walk: publish only the cameras' clouds (a camera's host), no joint "
+                 "states");
   feed->add_option("--rate", feed_rate_hz, "Publication rate [Hz]")
       ->check(CLI::Range(1.0, 2000.0))
       ->capture_default_str();
@@ -261,7 +265,7 @@ int main(int argc, char** argv) {
       return cmd_log(log_files, log_filter);
     }
     if (feed->parsed()) {
-      return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz, feed_walk);
+      return cmd_feed(feed_dds, feed_duration_s, feed_rate_hz, feed_walk, feed_no_joints);
     }
     if (teach->parsed()) {
       return cmd_teach_background(teach_dds, teach_sensor, teach_output, teach_frames,

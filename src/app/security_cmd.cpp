@@ -24,6 +24,7 @@
 
 #include "app/cli.hpp"
 #include "config/config_error.hpp"
+#include "transport/security.hpp"
 #include "transport/topics.hpp"
 #include "transport/transport.hpp"
 
@@ -149,40 +150,6 @@ std::string utc(std::chrono::system_clock::time_point t) {
   return buf;
 }
 
-/// The governance: who may join the cell's domain and how each topic is protected
-/// (docs/security.md, "Governance").
-std::string governance(int domain) {
-  std::ostringstream g;
-  g << R"(<?xml version="1.0" encoding="UTF-8"?>
-<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
-     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
-  <domain_access_rules>
-    <domain_rule>
-      <domains><id>)"
-    << domain << R"(</id></domains>
-      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
-      <enable_join_access_control>true</enable_join_access_control>
-      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
-      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
-      <rtps_protection_kind>NONE</rtps_protection_kind>
-      <topic_access_rules>
-        <topic_rule>
-          <topic_expression>*</topic_expression>
-          <enable_discovery_protection>true</enable_discovery_protection>
-          <enable_liveliness_protection>true</enable_liveliness_protection>
-          <enable_read_access_control>true</enable_read_access_control>
-          <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>SIGN</metadata_protection_kind>
-          <data_protection_kind>ENCRYPT</data_protection_kind>
-        </topic_rule>
-      </topic_access_rules>
-    </domain_rule>
-  </domain_access_rules>
-</dds>
-)";
-  return g.str();
-}
-
 std::string permissions(const std::string& cell, int domain, const Role& role,
                         std::chrono::system_clock::time_point from,
                         std::chrono::system_clock::time_point until) {
@@ -280,7 +247,7 @@ bool write_keystore(const fs::path& dir, const cg::CellConfig& cell, int domain,
     return openssl({"smime", "-sign", "-text", "-in", in.string(), "-out", out.string(), "-signer",
                     perm_ca.string(), "-inkey", perm_key.string()});
   };
-  write_file(enclaves / "governance.xml", governance(domain), 0644);
+  write_file(enclaves / "governance.xml", cg::transport::cell_governance(domain), 0644);
   if (!sign(enclaves / "governance.xml", enclaves / "governance.p7s"))
     return false;
   for (const Role& role : roles_of(cell, simulation)) {
@@ -383,6 +350,7 @@ fs::path cell_keystore(const cg::CellConfig& cell, int domain) {
   }
   if (!fs::is_directory(folder))
     throw ConfigError("security: " + folder.string() + " does not exist (the keystore's parent)");
+  cg::transport::check_folders_from(folder);
   for (; part != keystore.end(); ++part) {
     folder /= *part;
     own_folder(folder);
@@ -390,7 +358,16 @@ fs::path cell_keystore(const cg::CellConfig& cell, int domain) {
   const fs::path dir = keystore / ("domain-" + std::to_string(domain));
   if (fs::exists(dir)) {
     own_folder(dir);
-    return dir;
+    // One made by an earlier version, with another governance, is made again (a keystore
+    // made on first use is a demonstration's; the check would refuse the old one).
+    std::ifstream in(dir / "enclaves" / "governance.xml");
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (text.str() == cg::transport::cell_governance(domain))
+      return dir;
+    std::cerr << "security: " << dir.string()
+              << " was made with another governance (an earlier version): made again\n";
+    fs::remove_all(dir);
   }
   const fs::path building = dir.string() + ".building-" + std::to_string(::getpid());
   fs::remove_all(building);

@@ -4,6 +4,8 @@
 
 #include <unistd.h>
 
+#include <string_view>
+
 #include "app/cli.hpp"
 #include "service/audit_log.hpp"
 #include "service/service.hpp"
@@ -46,7 +48,7 @@ int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log, 
     cell.warnings.push_back(cg::security_off_warning(dds.domain));
   // The CA keys beside the monitor (every identity and permissions can be made here) or the
   // other roles' enclaves readable by it: each role's key belongs on its own machine.
-  if (!options.enclave.empty() && !cell.security.create_if_missing) {
+  if (!options.enclave.empty() && (!o.keystore.empty() || !cell.security.create_if_missing)) {
     for (const char* key : {"private/identity_ca.key.pem", "private/permissions_ca.key.pem"}) {
       if (::access((dds.keystore / key).c_str(), R_OK) == 0) {
         std::string w = "DDS Security: the keystore's CA key ";
@@ -80,7 +82,10 @@ int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log, 
     spdlog::error("serve: {} (the monitor does not start with security it cannot run)", e.what());
     return kExitConfig;
   } catch (const cg::transport::DdsError& e) {
-    if (options.enclave.empty())
+    // Only a topic the permissions refuse (the transport says "DDS Security: the permissions
+    // of role ..." for that return code alone).
+    if (options.enclave.empty() ||
+        std::string_view(e.what()).find("DDS Security: the permissions") == std::string_view::npos)
       throw;
     // A topic the permissions do not grant: a keystore made for another cell (its sensors).
     spdlog::error("serve: {}: {} (a keystore made for another cell? security init --config {})",

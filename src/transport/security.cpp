@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cstring>
@@ -205,49 +206,6 @@ std::time_t parse_utc(const std::string& text) {
   return timegm(&tm);
 }
 
-/// The text of every `tag` element of the document, lower case.
-std::vector<std::string> element_values(const std::string& xml, const std::string& tag) {
-  std::vector<std::string> values;
-  const std::string open = "<" + tag + ">";
-  for (std::size_t at = xml.find(open); at != std::string::npos; at = xml.find(open, at + 1)) {
-    std::string v = element(xml, tag, at, xml.size());
-    for (char& c : v)
-      c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    values.push_back(v);
-  }
-  return values;
-}
-
-/// The governance protects what the monitor relies on: only authenticated participants, join
-/// and topic access control, discovery, liveliness and every topic's data protected (a
-/// governance signed by the right CA but weakened is refused, not only a forged one).
-void check_governance(const fs::path& file, const std::string& xml) {
-  struct Rule {
-    const char* tag;
-    const char* must;      ///< every element must be this (empty: any but `must_not`)
-    const char* must_not;  ///< no element may be this
-  };
-  for (const Rule r :
-       {Rule{"allow_unauthenticated_participants", "false", ""},
-        Rule{"enable_join_access_control", "true", ""},
-        Rule{"enable_read_access_control", "true", ""},
-        Rule{"enable_write_access_control", "true", ""},
-        Rule{"discovery_protection_kind", "", "none"},
-        Rule{"liveliness_protection_kind", "", "none"},
-        Rule{"metadata_protection_kind", "", "none"}, Rule{"data_protection_kind", "", "none"}}) {
-    const std::vector<std::string> values = element_values(xml, r.tag);
-    bool ok = !values.empty();
-    for (const std::string& v : values)
-      ok = ok && (r.must[0] != '\0' ? v == r.must : v != r.must_not);
-    if (!ok)
-      fail(file, std::string("a governance whose ") + r.tag + " is " +
-                     (values.empty() ? std::string("unset") : "'" + values.front() + "'") +
-                     (r.must[0] != '\0' ? std::string(" (must be ") + r.must + ")"
-                                        : std::string(" (must not be none)")) +
-                     ": the monitor's inputs and outputs would be open");
-  }
-}
-
 /// Whether the <id> elements between `from` and `until` name `domain`.
 bool names_domain(const std::string& xml, int domain, std::size_t from, std::size_t until) {
   const std::string id = "<id>" + std::to_string(domain) + "</id>";
@@ -305,11 +263,14 @@ void check_enclave(const fs::path& enclave, const std::string& role, int domain,
   if (!fs::is_directory(enclave, ec))
     fail(enclave, "no such enclave (the keystore has no role '" + role +
                       "': made by `cobot-guard security init` for this cell?)");
-  // The enclave and the folders above it, up to the keystore (KEYSTORE/enclaves/cobot_guard/ROLE).
+  // The enclave and the folders above it, up to the keystore (KEYSTORE/enclaves/cobot_guard/ROLE),
+  // this user's; every folder above, up to /, this user's or root's and, if others may write
+  // it, sticky (/tmp): none that another user could rename the keystore out of (review).
   {
-    fs::path folder = enclave;
-    for (int up = 0; up < 4 && !folder.empty(); ++up, folder = folder.parent_path())
+    fs::path folder = fs::absolute(enclave).lexically_normal();
+    for (int up = 0; up < 4 && folder.has_relative_path(); ++up, folder = folder.parent_path())
       check_owned(folder);
+    check_folders_from(folder);
   }
   const EnclaveFiles f = enclave_files(enclave);
   const Cert id_ca = read_cert(f.identity_ca);
@@ -362,10 +323,21 @@ void check_enclave(const fs::path& enclave, const std::string& role, int domain,
       verified_document(f.governance, perm_ca.get(), now, f.permissions_ca);
   if (governance.find("<domain_access_rules>") == std::string::npos)
     fail(f.governance, "not a governance document (no domain_access_rules)");
-  check_governance(f.governance, governance);
   if (!names_domain(governance, domain, 0, governance.size()))
     fail(f.governance, "governs no rule for DDS domain " + std::to_string(domain) +
                            " (a keystore made for another domain: security init --domain)");
+  // Exactly the governance `security init` writes (review: a governance matched by strings
+  // was fooled by case, entities and repeated elements, which Cyclone's parser reads
+  // otherwise); S/MIME text mode may have turned its line ends into CRLF.
+  std::string canonical = governance;
+  canonical.erase(std::remove(canonical.begin(), canonical.end(), '\r'), canonical.end());
+  if (canonical != cell_governance(domain))
+    fail(f.governance,
+         "not the governance `cobot-guard security init` writes for DDS domain " +
+             std::to_string(domain) +
+             " (any other is refused: one that lets unauthenticated participants in, turns "
+             "access control off or leaves a topic unprotected would open the monitor)");
+
   const std::string permissions =
       verified_document(f.permissions, perm_ca.get(), now, f.permissions_ca);
   check_grant(f.permissions, permissions, subject, domain, now);
@@ -378,6 +350,55 @@ void check_enclave_cell(const fs::path& enclave, const std::string& cell) {
   if (subject.count("OU=cell " + cell) == 0)
     fail(file, "its subject " + joined(subject) + " is not of this cell '" + cell +
                    "' (a keystore made for another cell: security init --config THIS_CELL)");
+}
+
+std::string cell_governance(int domain) {
+  std::string g = R"(<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
+  <domain_access_rules>
+    <domain_rule>
+      <domains><id>)";
+  g += std::to_string(domain);
+  g += R"(</id></domains>
+      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
+      <enable_join_access_control>true</enable_join_access_control>
+      <discovery_protection_kind>ENCRYPT_WITH_ORIGIN_AUTHENTICATION</discovery_protection_kind>
+      <liveliness_protection_kind>ENCRYPT_WITH_ORIGIN_AUTHENTICATION</liveliness_protection_kind>
+      <rtps_protection_kind>NONE</rtps_protection_kind>
+      <topic_access_rules>
+        <topic_rule>
+          <topic_expression>*</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>ENCRYPT_WITH_ORIGIN_AUTHENTICATION</metadata_protection_kind>
+          <data_protection_kind>ENCRYPT</data_protection_kind>
+        </topic_rule>
+      </topic_access_rules>
+    </domain_rule>
+  </domain_access_rules>
+</dds>
+)";
+  return g;
+}
+
+void check_folders_from(const fs::path& start) {
+  for (fs::path folder = fs::absolute(start).lexically_normal();; folder = folder.parent_path()) {
+    struct stat st {};
+    if (::stat(folder.c_str(), &st) != 0)
+      fail(folder, std::string("cannot be read (") + std::strerror(errno) + ")");
+    if (st.st_uid != ::getuid() && st.st_uid != 0)
+      fail(folder, "a folder above the keystore owned by user " + std::to_string(st.st_uid) +
+                       ": they could move the keystore away and put another in its place");
+    if ((st.st_mode & (S_IWGRP | S_IWOTH)) != 0 && (st.st_mode & S_ISVTX) == 0)
+      fail(folder,
+           "a folder above the keystore that others may write and that is not sticky: "
+           "they could move the keystore away and put another in its place");
+    if (!folder.has_relative_path())
+      return;
+  }
 }
 
 fs::path security_plugin_dir() {

@@ -43,6 +43,17 @@ void check_enclave(const std::filesystem::path& enclave, const std::string& role
 /// refused with that reason.
 void check_enclave_cell(const std::filesystem::path& enclave, const std::string& cell);
 
+/// `start` and every folder above it, up to /, owned by this user or root and, if group or
+/// others may write it, sticky (as /tmp): throws SecurityError naming the first that is not.
+void check_folders_from(const std::filesystem::path& start);
+
+/// The governance of a cell's domain, as `security init` writes and signs it and as
+/// check_enclave requires it (docs/security.md, "Governance"): only authenticated
+/// participants, join, read and write access control on every topic, discovery, liveliness and
+/// every submessage encrypted with origin authentication (a reader cannot forge a writer's
+/// samples with the key it shares), every topic's data encrypted.
+[[nodiscard]] std::string cell_governance(int domain);
+
 /// The folder of Cyclone's security plugins found when this program was built; empty when it
 /// was built without them (then every secured participant is refused).
 [[nodiscard]] std::filesystem::path security_plugin_dir();
