@@ -203,6 +203,17 @@ bool plugins_refuse(const fs::path& enclave, int domain = kDomain) {
 
 TEST(EnclaveCheck, EveryRoleOfAFreshKeystorePassesAndCycloneAcceptsIt) {
   const fs::path ks = good_keystore();
+  // The governance docs/security.md gives: nobody unauthenticated, access control, data
+  // encrypted, and discovery, liveliness and submessages with origin authentication.
+  const std::string g = read(ks / "enclaves/governance.xml");
+  for (const char* setting :
+       {"<allow_unauthenticated_participants>false<", "<enable_join_access_control>true<",
+        "<enable_read_access_control>true<", "<enable_write_access_control>true<",
+        "<data_protection_kind>ENCRYPT<",
+        "<discovery_protection_kind>ENCRYPT_WITH_ORIGIN_AUTHENTICATION<",
+        "<liveliness_protection_kind>ENCRYPT_WITH_ORIGIN_AUTHENTICATION<",
+        "<metadata_protection_kind>ENCRYPT_WITH_ORIGIN_AUTHENTICATION<"})
+    EXPECT_NE(g.find(setting), std::string::npos) << setting;
   for (const std::string role :
        {"monitor", "robot_driver", "camera_overhead", "ft_sensor", "enabling_device", "operator",
         "observer", "commissioning", "simulated_cell"}) {
@@ -941,10 +952,12 @@ TEST(SecureRuntime, AFolderAboveTheKeystoreOfAnotherUserIsRefused) {
 // The keystore's CA keys beside the monitor: serve warns (in its log and every status) when
 // it can read them, whether the keystore is the cell's or --keystore's (second review).
 TEST(SecureRuntime, ServeWarnsWhenTheCaKeysAreBesideIt) {
-  const auto r =
-      cg::test::run_command({"/usr/bin/timeout", "3", cg::test::binary_path().string(), "serve",
-                             "--config", test_cell().string(), "--domain", std::to_string(kDomain),
-                             "--no-audit-log", "--keystore", good_keystore().string()});
+  // The secure cell makes its own keystore (create_if_missing): --keystore replaces it, and
+  // the warning holds for that one (it was skipped for such a cell: third review).
+  const auto r = cg::test::run_command(
+      {"/usr/bin/timeout", "3", cg::test::binary_path().string(), "serve", "--config",
+       cg::test::source_path("config/cells/secure.yaml").string(), "--domain",
+       std::to_string(kDomain), "--no-audit-log", "--keystore", good_keystore().string()});
   EXPECT_NE(r.err.find("the keystore's CA key " +
                        (good_keystore() / "private/identity_ca.key.pem").string()),
             std::string::npos)
@@ -998,4 +1011,25 @@ TEST(SecureRuntime, AForkedMonitorEndsWithItsKilledRun) {
   run.kill_hard();
   EXPECT_TRUE(cg::test::wait_for([&] { return !alive(child); }, 5s))
       << "the forked monitor " << child << " outlived its run";
+}
+
+// A folder above the keystore that others may write and that is not sticky, reached directly
+// or through a link: refused either way (third review: stat() of a linked folder judged the
+// link's target and skipped the folders above it).
+TEST(SecureRuntime, AnOpenFolderAboveTheKeystoreIsRefusedAlsoThroughALink) {
+  const fs::path top = temp("open_parent");
+  fs::remove_all(top);
+  fs::create_directories(top / "team");
+  fs::permissions(top / "team", fs::perms::all);  // 0777, not sticky
+  fs::copy(good_keystore(), top / "team/ks", fs::copy_options::recursive);
+  std::string m = check_message(t::enclave_of(top / "team/ks", "monitor"));
+  EXPECT_NE(m.find((top / "team").string() + ": a folder above the keystore that others may write"),
+            std::string::npos)
+      << m;
+  fs::create_directories(top / "safe");
+  fs::create_directory_symlink(top / "team", top / "safe/link");
+  m = check_message(t::enclave_of(top / "safe/link/ks", "monitor"));
+  EXPECT_NE(m.find((top / "team").string() + ": a folder above the keystore that others may write"),
+            std::string::npos)
+      << m;
 }

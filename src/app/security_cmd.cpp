@@ -363,11 +363,17 @@ fs::path cell_keystore(const cg::CellConfig& cell, int domain) {
     std::ifstream in(dir / "enclaves" / "governance.xml");
     std::ostringstream text;
     text << in.rdbuf();
-    if (text.str() == cg::transport::cell_governance(domain))
-      return dir;
+    if (!in || text.str() == cg::transport::cell_governance(domain))
+      return dir;  // as it is (one unreadable is refused with its file named when used)
+    // Kept aside, not deleted: a program running with it keeps its files.
+    const fs::path aside = dir.string() + ".old-" + std::to_string(::getpid());
     std::cerr << "security: " << dir.string()
-              << " was made with another governance (an earlier version): made again\n";
-    fs::remove_all(dir);
+              << " was made with another governance (an earlier version): moved to "
+              << aside.string() << " and made again\n";
+    std::error_code moved;
+    fs::rename(dir, aside, moved);  // another program may have moved it first
+    if (fs::exists(dir) && moved)
+      throw ConfigError("security: cannot move " + dir.string() + " aside: " + moved.message());
   }
   const fs::path building = dir.string() + ".building-" + std::to_string(::getpid());
   fs::remove_all(building);

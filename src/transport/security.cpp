@@ -256,10 +256,24 @@ fs::path enclave_of(const fs::path& keystore, const std::string& role) {
   return keystore / "enclaves" / "cobot_guard" / role;
 }
 
-void check_enclave(const fs::path& enclave, const std::string& role, int domain,
+fs::path real_enclave(const fs::path& enclave) {
+  std::error_code ec;
+  const fs::path real = fs::canonical(enclave, ec);
+  if (ec || !fs::is_directory(real, ec))
+    fail(enclave, "no such enclave (made by `cobot-guard security init` for this cell?)");
+  return real;
+}
+
+void check_enclave(const fs::path& given, const std::string& role, int domain,
                    std::chrono::system_clock::time_point now_point) {
   const std::time_t now = std::chrono::system_clock::to_time_t(now_point);
   std::error_code ec;
+  if (!fs::is_directory(given, ec))
+    fail(given, "no such enclave (the keystore has no role '" + role +
+                    "': made by `cobot-guard security init` for this cell?)");
+  // The folders as the kernel finds them (review: a linked folder, or '..' after a link, had
+  // other folders checked than those read).
+  const fs::path enclave = real_enclave(given);
   if (!fs::is_directory(enclave, ec))
     fail(enclave, "no such enclave (the keystore has no role '" + role +
                       "': made by `cobot-guard security init` for this cell?)");
@@ -267,7 +281,7 @@ void check_enclave(const fs::path& enclave, const std::string& role, int domain,
   // this user's; every folder above, up to /, this user's or root's and, if others may write
   // it, sticky (/tmp): none that another user could rename the keystore out of (review).
   {
-    fs::path folder = fs::absolute(enclave).lexically_normal();
+    fs::path folder = enclave;
     for (int up = 0; up < 4 && folder.has_relative_path(); ++up, folder = folder.parent_path())
       check_owned(folder);
     check_folders_from(folder);
@@ -329,8 +343,11 @@ void check_enclave(const fs::path& enclave, const std::string& role, int domain,
   // Exactly the governance `security init` writes (review: a governance matched by strings
   // was fooled by case, entities and repeated elements, which Cyclone's parser reads
   // otherwise); S/MIME text mode may have turned its line ends into CRLF.
-  std::string canonical = governance;
-  canonical.erase(std::remove(canonical.begin(), canonical.end(), '\r'), canonical.end());
+  std::string canonical;
+  for (std::size_t i = 0; i < governance.size(); ++i) {
+    if (!(governance[i] == '\r' && i + 1 < governance.size() && governance[i + 1] == '\n'))
+      canonical += governance[i];
+  }
   if (canonical != cell_governance(domain))
     fail(f.governance,
          "not the governance `cobot-guard security init` writes for DDS domain " +

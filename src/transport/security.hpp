@@ -25,6 +25,10 @@ struct EnclaveFiles {
 };
 [[nodiscard]] EnclaveFiles enclave_files(const std::filesystem::path& enclave);
 
+/// The enclave's folder with every link and '..' resolved, as check_enclave checks it and the
+/// plugins are to read it; throws SecurityError when there is none.
+[[nodiscard]] std::filesystem::path real_enclave(const std::filesystem::path& enclave);
+
 /// KEYSTORE/enclaves/cobot_guard/ROLE
 [[nodiscard]] std::filesystem::path enclave_of(const std::filesystem::path& keystore,
                                                const std::string& role);

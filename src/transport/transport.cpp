@@ -173,9 +173,11 @@ dds_qos_t* security_qos(const std::filesystem::path& enclave, int domain, bool c
     throw SecurityError(
         "DDS Security: this build found no Cyclone DDS security plugins "
         "(libdds_security_auth.so, in Debian's libddsc0debian) when it was configured");
+  // The files as checked: the folder with its links resolved, given to the plugins as such.
+  const std::filesystem::path real = check_files ? real_enclave(enclave) : enclave;
   if (check_files)
-    check_enclave(enclave, enclave.filename().string(), domain, std::chrono::system_clock::now());
-  const EnclaveFiles f = enclave_files(enclave);
+    check_enclave(real, enclave.filename().string(), domain, std::chrono::system_clock::now());
+  const EnclaveFiles f = enclave_files(real);
   dds_qos_t* q = dds_create_qos();
   const auto set = [q](const char* name, const std::string& value) {
     dds_qset_prop(q, name, value.c_str());
