@@ -13,6 +13,7 @@ packages=(
   openssl  # `security init` makes the DDS Security keystore with its command line
   libsystemd-dev  # sd_notify: serve as a systemd service (Type=notify, watchdog)
   systemd  # systemd-analyze verifies the installed unit in a test
+  iproute2  # ip netns: test_netns runs the camera and the monitor as two hosts
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
   # tests and benchmarks (KDL is a test-only oracle)
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev

@@ -96,6 +96,8 @@ cobot_guard_test(test_security TIMEOUT 300 LIBS cobot_guard::transport cobot_gua
 add_dependencies(test_security rogue_participant)
 target_compile_definitions(test_security PRIVATE
   ROGUE_PARTICIPANT="$<TARGET_FILE:rogue_participant>")
+# Several hosts (issue 17): network namespaces joined by veth (root only; skipped otherwise).
+cobot_guard_test(test_netns LIBS cobot_guard::config nlohmann_json::nlohmann_json)
 cobot_guard_test(test_audit LIBS cobot_guard::service nlohmann_json::nlohmann_json)
 # LD_PRELOADed into serve by test_serve's ServeAuditFaults: a slow or failing audit log file.
 add_library(cobot_guard_audit_fault_shim SHARED support/audit_fault_shim.cpp)
