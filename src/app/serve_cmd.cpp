@@ -46,8 +46,8 @@ int cmd_serve(const DdsOptions& o, bool sim_time, const std::string& audit_log, 
   options.enclave = enclave_for(dds, o, "monitor");
   if (options.enclave.empty())
     cell.warnings.push_back(cg::security_off_warning(dds.domain));
-  // The CA keys beside the monitor (every identity and permissions can be made here) or the
-  // other roles' enclaves readable by it: each role's key belongs on its own machine.
+  // The CA keys beside the monitor: every identity and permissions could be made here (each
+  // role's key belongs on its own machine, the CA keys on none of the cell's).
   if (!options.enclave.empty() && (!o.keystore.empty() || !cell.security.create_if_missing)) {
     for (const char* key : {"private/identity_ca.key.pem", "private/permissions_ca.key.pem"}) {
       if (::access((dds.keystore / key).c_str(), R_OK) == 0) {

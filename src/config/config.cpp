@@ -1105,14 +1105,13 @@ CellConfig load_cell(const std::filesystem::path& file) {
     if (security.has("create_if_missing"))
       cell.security.create_if_missing = security.boolean("create_if_missing");
     security.finish();
-    if (cell.security.create_if_missing)
-      if (cell.security.create_if_missing) {
-        std::string w = "security.create_if_missing: the monitor makes its own keystore, with ";
-        w += "both CA keys, on this machine (";
-        w += cell.security.keystore.string();
-        w += "): a demonstration; a plant keeps the CA keys off the cell's machines";
-        cell.warnings.push_back(std::move(w));
-      }
+    if (cell.security.create_if_missing) {
+      std::string w = "security.create_if_missing: the monitor makes its own keystore, with ";
+      w += "both CA keys, on this machine (";
+      w += cell.security.keystore.string();
+      w += "): a demonstration; a plant keeps the CA keys off the cell's machines";
+      cell.warnings.push_back(std::move(w));
+    }
   }
   top.finish();
   return cell;
