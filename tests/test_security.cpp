@@ -526,11 +526,19 @@ class RogueAgainstServe : public ::testing::Test {
     return rogue_matches(r.out);
   }
   /// A person 5 cm from the UR5e's base link (as in test_serve): a protective stop.
-  void person_at_the_base() {
+  /// serve (with or without security) fed as the simulated cell, a person 5 cm from the UR5e's
+  /// base link (as in test_serve): the robot held in a protective stop; that status.
+  std::optional<cg::SafetyStatusSample> hold_for_a_person_at_the_base(bool secure) {
+    start(secure);
+    if (::testing::Test::HasFatalFailure())
+      return std::nullopt;
+    feeder->send_joints = true;
+    feeder->send_points = true;
     std::vector<Eigen::Vector3d> person;
     for (double z = 0.85; z < 1.1; z += 0.02)
       person.emplace_back(0.0, 0.13, z);
     feeder->set_person(person);
+    return wait_status([](const auto& s) { return s.mode == cg::Mode::kProtectiveStop; });
   }
 
   int domain = kDomain;
@@ -555,11 +563,7 @@ class RogueAgainstServe : public ::testing::Test {
 // person, and none of the rogue's writers is matched by anyone. Then a latched fault: the
 // rogue's reset does not clear it, the simulated cell's does.
 TEST_F(RogueAgainstServe, ARogueWithoutACertificateReachesNeitherTheRobotNorTheMonitor) {
-  start(true);
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  person_at_the_base();
-  const auto held = wait_status([](const auto& s) { return s.mode == cg::Mode::kProtectiveStop; });
+  const auto held = hold_for_a_person_at_the_base(true);
   ASSERT_TRUE(held);
   EXPECT_EQ(held->security, "dds_security role monitor");
   const auto matched = rogue(3.0, "-");
@@ -596,11 +600,7 @@ TEST_F(RogueAgainstServe, ARogueWithoutACertificateReachesNeitherTheRobotNorTheM
 // An attacker who made a keystore of their own for the same cell (`security init`, CAs of
 // their own, a "monitor" identity): not authenticated, so not matched either.
 TEST_F(RogueAgainstServe, AnAttackersOwnKeystoreIsNotAuthenticated) {
-  start(true);
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  person_at_the_base();
-  ASSERT_TRUE(wait_status([](const auto& s) { return s.mode == cg::Mode::kProtectiveStop; }));
+  ASSERT_TRUE(hold_for_a_person_at_the_base(true));
   const auto matched = rogue(3.0, t::enclave_of(rogue_keystore(), "monitor").string());
   EXPECT_EQ(max_scale_seen, 0.0);
   EXPECT_EQ(statuses_without_the_person, 0);
@@ -612,11 +612,7 @@ TEST_F(RogueAgainstServe, AnAttackersOwnKeystoreIsNotAuthenticated) {
 // The control: the same rogue against serve without security reaches the robot's reader and
 // the monitor (so the secured tests above can fail).
 TEST_F(RogueAgainstServe, WithoutSecurityTheSameRogueReachesBoth) {
-  start(false);
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  person_at_the_base();
-  const auto held = wait_status([](const auto& s) { return s.mode == cg::Mode::kProtectiveStop; });
+  const auto held = hold_for_a_person_at_the_base(false);
   ASSERT_TRUE(held);
   EXPECT_EQ(held->security, "off");
   EXPECT_NE(held->warnings.find("DDS Security off"), std::string::npos) << held->warnings;
@@ -630,11 +626,7 @@ TEST_F(RogueAgainstServe, WithoutSecurityTheSameRogueReachesBoth) {
 // Certificates are public: an attacker who copies the monitor's certificate and permissions
 // but not its key (here: another role's key in their place) is not authenticated.
 TEST_F(RogueAgainstServe, AStolenCertificateWithoutItsKeyIsNotAuthenticated) {
-  start(true);
-  feeder->send_joints = true;
-  feeder->send_points = true;
-  person_at_the_base();
-  ASSERT_TRUE(wait_status([](const auto& s) { return s.mode == cg::Mode::kProtectiveStop; }));
+  ASSERT_TRUE(hold_for_a_person_at_the_base(true));
   const fs::path e = enclave_copy("stolen_certificate", "simulated_cell");
   fs::copy_file(t::enclave_of(good_keystore(), "observer") / "key.pem", e / "key.pem",
                 fs::copy_options::overwrite_existing);

@@ -273,10 +273,7 @@ void check_enclave(const fs::path& given, const std::string& role, int domain,
                     "': made by `cobot-guard security init` for this cell?)");
   // The folders as the kernel finds them (review: a linked folder, or '..' after a link, had
   // other folders checked than those read).
-  const fs::path enclave = real_enclave(given);
-  if (!fs::is_directory(enclave, ec))
-    fail(enclave, "no such enclave (the keystore has no role '" + role +
-                      "': made by `cobot-guard security init` for this cell?)");
+  const fs::path enclave = real_enclave(given);  // a folder, or it throws
   // The enclave and the folders above it, up to the keystore (KEYSTORE/enclaves/cobot_guard/ROLE),
   // this user's; every folder above, up to /, this user's or root's and, if others may write
   // it, sticky (/tmp): none that another user could rename the keystore out of (review).
